@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# Installs every Debian package nav4d needs to build, test and benchmark.
+# The README's Quick start and .ci/run both call this script; it is the only place
+# where dependencies are listed. Safe to run again (apt-get skips what is installed).
+set -euo pipefail
+
+packages=(
+  build-essential cmake ninja-build pkg-config
+  libeigen3-dev          # linear algebra (spacetime, imu)
+  libcli11-dev           # command-line parsing (apps/nav4d)
+  nlohmann-json3-dev     # summary.json, eval --json
+  libyaml-cpp-dev        # ASL/EuRoC sensor.yaml
+  libhdf5-dev            # BROAD .hdf5 trials
+  libgtest-dev libgmock-dev libbenchmark-dev
+)
+
+sudo_cmd=()
+if [ "$(id -u)" -ne 0 ]; then sudo_cmd=(sudo); fi
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#packages[@]} packages already installed"
+  exit 0
+fi
+echo "install-deps: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+"${sudo_cmd[@]}" apt-get update -qq
+"${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"

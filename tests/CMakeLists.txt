@@ -1,0 +1,25 @@
+include(GoogleTest)
+
+# Real public data (../shared/data by default). Tests that need it skip with a message if absent.
+set(NAV4D_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Folder of the public datasets")
+
+function(nav4d_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  nav4d_executable(${name} SOURCES ${ARG_SOURCES} DEPS ${ARG_DEPS} GTest::gmock GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE
+    NAV4D_DATA_DIR_DEFAULT="${NAV4D_DATA_DIR}"
+    NAV4D_CLI_PATH="$<$<TARGET_EXISTS:nav4d>:$<TARGET_FILE:nav4d>>")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+endfunction()
+
+nav4d_test(test_core SOURCES core/test_parse.cpp core/test_atomic_file.cpp core/test_frames.cpp
+           DEPS nav4d::core)
+nav4d_test(test_spacetime
+  SOURCES spacetime/test_metric.cpp spacetime/test_lorentz.cpp spacetime/test_rotation4.cpp
+          spacetime/test_translation4.cpp spacetime/test_spacetime_pose.cpp
+  DEPS nav4d::spacetime)
+if(TARGET nav4d)
+  nav4d_test(test_cli SOURCES cli/test_cli.cpp DEPS nav4d::core)
+  add_dependencies(test_cli nav4d)
+endif()

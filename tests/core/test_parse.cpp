@@ -1,0 +1,35 @@
+/// @file
+/// @brief Checked parsing.
+#include "nav4d/core/parse.hpp"
+
+#include <gtest/gtest.h>
+
+namespace nav4d {
+namespace {
+
+TEST(ParseDouble, AcceptsOnlyFullFiniteNumbers) {
+  EXPECT_EQ(parse_double(" 1.5 "), 1.5);
+  EXPECT_EQ(parse_double("+2e-3"), 2e-3);
+  EXPECT_EQ(parse_double("-7"), -7.0);
+  EXPECT_FALSE(parse_double(""));
+  EXPECT_FALSE(parse_double("1.5x"));
+  EXPECT_FALSE(parse_double("abc"));
+  EXPECT_FALSE(parse_double("nan"));
+  EXPECT_FALSE(parse_double("inf"));
+  EXPECT_FALSE(parse_double("1e999"));
+}
+
+TEST(ParseInt64, AcceptsOnlyIntegers) {
+  EXPECT_EQ(parse_int64("1403715523912140000"), 1403715523912140000LL);
+  EXPECT_FALSE(parse_int64("1.5"));
+  EXPECT_FALSE(parse_int64("99999999999999999999"));
+}
+
+TEST(Split, KeepsEmptyFieldsAndWhitespaceVariant) {
+  EXPECT_EQ(split("a,,b", ',').size(), 3u);
+  EXPECT_EQ(split_whitespace("  a \t b  c ").size(), 3u);
+  EXPECT_EQ(to_lower("ENU"), "enu");
+}
+
+}  // namespace
+}  // namespace nav4d
