@@ -9,3 +9,25 @@ nav4d_module(spacetime
   SOURCES spacetime/metric.cpp spacetime/lorentz.cpp spacetime/rotation4.cpp
           spacetime/translation4.cpp spacetime/spacetime_pose.cpp
   PUBLIC_DEPS nav4d::core)
+
+nav4d_module(imu
+  SOURCES imu/imu_types.cpp imu/stationary_detector.cpp imu/ins_filter.cpp imu/positioner4d.cpp
+  PUBLIC_DEPS nav4d::spacetime)
+
+nav4d_module(sim
+  SOURCES sim/walk_simulator.cpp
+  PUBLIC_DEPS nav4d::imu)
+
+nav4d_module(eval
+  SOURCES eval/trajectory_metrics.cpp
+  PUBLIC_DEPS nav4d::core)
+
+nav4d_module(io
+  SOURCES io/csv_reader.cpp io/recording_validate.cpp io/asl_io.cpp io/csv_log_io.cpp
+          io/broad_io.cpp io/trajectory_io.cpp
+  PUBLIC_DEPS nav4d::imu
+  PRIVATE_DEPS yaml-cpp hdf5::hdf5)
+
+nav4d_module(jobs
+  SOURCES jobs/jobs.cpp
+  PUBLIC_DEPS nav4d::io nav4d::sim nav4d::eval nlohmann_json::nlohmann_json)

@@ -1,1 +1,3 @@
-nav4d_executable(nav4d SOURCES main.cpp commands.cpp DEPS nav4d::core CLI11::CLI11)
+nav4d_executable(nav4d
+  SOURCES main.cpp commands.cpp cmd_run.cpp cmd_simulate.cpp cmd_eval.cpp
+  DEPS nav4d::jobs CLI11::CLI11)

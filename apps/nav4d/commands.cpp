@@ -3,5 +3,15 @@
 #include "commands.hpp"
 
 namespace nav4d::cli {
-void register_commands(CLI::App& /*app*/, Registry& /*registry*/) {}
+
+void add_run(CLI::App& app, Registry& registry);
+void add_simulate(CLI::App& app, Registry& registry);
+void add_eval(CLI::App& app, Registry& registry);
+
+void register_commands(CLI::App& app, Registry& registry) {
+  add_run(app, registry);
+  add_simulate(app, registry);
+  add_eval(app, registry);
+}
+
 }  // namespace nav4d::cli

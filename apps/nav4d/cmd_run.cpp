@@ -1,0 +1,97 @@
+/// @file
+/// @brief `nav4d run`: the main job.
+#include <iostream>
+#include <memory>
+
+#include "commands.hpp"
+#include "nav4d/core/frames.hpp"
+#include "nav4d/jobs/jobs.hpp"
+#include "progress.hpp"
+
+namespace nav4d::cli {
+
+void add_run(CLI::App& app, Registry& registry) {
+  struct Args {
+    std::string recording;
+    std::string out = "nav4d-out";
+    double c = spacetime::kPaperSpeedOfLight;
+    std::string tau = "gamma";
+    std::string superluminal = "error";
+    std::string frame = "enu";
+    std::string mode = "ins";
+    double rate = 0.0;
+    bool smooth = false;
+    bool quiet = false;
+    bool no_mag = false;
+    double align_s = 1.0;
+    std::uint64_t seed = 1;
+    double duration = 120.0;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* sub = app.add_subcommand(
+      "run", "4D positioning of an IMU recording: trajectory.tum, trajectory4d.csv, summary.json");
+  sub->add_option("recording", a->recording,
+                  "ASL/EuRoC folder, CSV log or BROAD .hdf5 (default: the built-in simulated walk)");
+  sub->add_option("--out", a->out, "output folder")->capture_default_str();
+  sub->add_option("--c", a->c, "speed of light in m/s (the paper's unit reduction: 1; SI: 299792458)")
+      ->capture_default_str();
+  sub->add_option("--tau", a->tau, "reading of tau_Gamma in Eqs. 8 and 11: gamma or gamma-1")
+      ->check(CLI::IsMember({"gamma", "gamma-1"}))
+      ->capture_default_str();
+  sub->add_option("--superluminal", a->superluminal, "at |v| >= c: error (stop) or clamp (saturate, flag)")
+      ->check(CLI::IsMember({"error", "clamp"}))
+      ->capture_default_str();
+  sub->add_option("--frame", a->frame, "world frame: enu, ned or nwu")
+      ->check(CLI::IsMember({"enu", "ned", "nwu"}))
+      ->capture_default_str();
+  sub->add_option("--mode", a->mode, "ins (position with zero-velocity updates) or ahrs (orientation only)")
+      ->check(CLI::IsMember({"ins", "ahrs"}))
+      ->capture_default_str();
+  sub->add_option("--rate", a->rate, "sample rate in Hz for CSV logs without a time column");
+  sub->add_option("--align-s", a->align_s, "length of the stationary start used for alignment, s")
+      ->capture_default_str();
+  sub->add_flag("--no-mag", a->no_mag, "ignore the magnetometer (6-axis)");
+  sub->add_flag("--smooth", a->smooth, "add an offline backward (RTS) smoothing pass");
+  sub->add_flag("--quiet", a->quiet, "no progress bar");
+  sub->add_option("--seed", a->seed, "seed of the built-in simulated walk")->capture_default_str();
+  sub->add_option("--duration", a->duration, "duration of the built-in simulated walk, s")
+      ->capture_default_str();
+  registry.add(sub, [a] {
+    jobs::RunOptions o;
+    if (!a->recording.empty()) o.recording = a->recording;
+    o.out_dir = a->out;
+    o.settings.c = a->c;
+    o.settings.tau = a->tau == "gamma" ? spacetime::TauReading::kGamma : spacetime::TauReading::kGammaMinusOne;
+    o.settings.superluminal = a->superluminal == "error" ? imu::SuperluminalPolicy::kError
+                                                         : imu::SuperluminalPolicy::kClamp;
+    o.settings.frame = parse_world_frame(a->frame);
+    o.settings.mode = a->mode == "ins" ? imu::EstimatorMode::kIns : imu::EstimatorMode::kAhrs;
+    o.settings.use_mag = !a->no_mag;
+    o.settings.align_s = a->align_s;
+    if (a->rate > 0) o.read.rate_hz = a->rate;
+    o.default_walk.seed = a->seed;
+    o.default_walk.duration_s = a->duration;
+    o.smooth = a->smooth;
+    o.progress = make_progress("nav4d run", a->quiet);
+    const jobs::RunResult r = jobs::run(o);
+    const auto& s = r.summary;
+    if (!a->quiet) {
+      std::cout << "recording: " << s["recording"]["source"].get<std::string>() << "\n"
+                << "samples: " << s["samples"] << ", duration " << s["duration_s"].get<double>()
+                << " s, distance " << s["distance_m"].get<double>() << " m, top speed "
+                << s["top_speed_mps"].get<double>() << " m/s, Gamma " << s["gamma_min"].get<double>()
+                << " .. " << s["gamma_max"].get<double>() << "\n";
+      if (s.contains("accuracy") && s["accuracy"].contains("ate_m")) {
+        std::cout << "ATE (SE3) against ground truth: " << s["accuracy"]["ate_m"]["rmse"].get<double>()
+                  << " m = " << s["accuracy"]["ate_percent_of_distance"].get<double>()
+                  << " % of the distance\n";
+      }
+    }
+    std::cout << "wrote " << r.trajectory_tum.string() << "\n"
+              << "wrote " << r.trajectory4d_csv.string() << "\n"
+              << "wrote " << r.summary_json.string() << "\n";
+    return 0;
+  });
+}
+
+}  // namespace nav4d::cli

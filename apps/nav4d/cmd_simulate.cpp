@@ -1,0 +1,36 @@
+/// @file
+/// @brief `nav4d simulate`: the built-in walk as an ASL recording.
+#include <iostream>
+#include <memory>
+
+#include "commands.hpp"
+#include "nav4d/jobs/jobs.hpp"
+
+namespace nav4d::cli {
+
+void add_simulate(CLI::App& app, Registry& registry) {
+  struct Args {
+    std::string out;
+    std::uint64_t seed = 1;
+    double duration = 120.0;
+    bool no_mag = false;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* sub = app.add_subcommand(
+      "simulate", "write a simulated IMU + magnetometer walk with ground truth (ASL layout)");
+  sub->add_option("--out", a->out, "output folder")->required();
+  sub->add_option("--seed", a->seed, "random seed (same seed, same recording)")->capture_default_str();
+  sub->add_option("--duration", a->duration, "length in seconds")->capture_default_str();
+  sub->add_flag("--no-mag", a->no_mag, "no magnetometer stream");
+  registry.add(sub, [a] {
+    jobs::SimulateOptions o;
+    o.out_dir = a->out;
+    o.walk.seed = a->seed;
+    o.walk.duration_s = a->duration;
+    o.walk.with_mag = !a->no_mag;
+    std::cout << "wrote " << jobs::simulate(o).string() << "/mav0\n";
+    return 0;
+  });
+}
+
+}  // namespace nav4d::cli

@@ -1,0 +1,85 @@
+/// @file
+/// @brief Trajectory accuracy as evo defines it: timestamp association, Umeyama alignment
+/// (SE3, Sim3 or none), absolute trajectory error (ATE) and relative pose error (RPE); and the
+/// orientation error of the BROAD protocol.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "nav4d/core/stamped_pose.hpp"
+
+namespace nav4d::eval {
+
+enum class Alignment { kNone, kSe3, kSim3 };
+[[nodiscard]] Alignment parse_alignment(const std::string& text);
+[[nodiscard]] std::string to_string(Alignment a);
+
+/// Pairs of indices (gt, est) whose stamps differ by at most max_dt_s (nearest neighbour, evo's
+/// t_max_diff default 0.01 s).
+struct Association {
+  std::vector<std::size_t> gt;
+  std::vector<std::size_t> est;
+};
+[[nodiscard]] Association associate(const StampedTrajectory& gt, const StampedTrajectory& est,
+                                    double max_dt_s = 0.01);
+
+/// Similarity transform mapping est points onto gt points: gt ~ s R est + t (Umeyama 1991).
+struct Similarity {
+  Eigen::Matrix3d r = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d t = Eigen::Vector3d::Zero();
+  double s = 1.0;
+};
+/// Least-squares alignment of corresponding points (columns). Throws InvalidArgument with fewer
+/// than 3 points or degenerate (collinear) data for SE3/Sim3.
+[[nodiscard]] Similarity umeyama(const Eigen::Matrix3Xd& est, const Eigen::Matrix3Xd& gt,
+                                 bool with_scale);
+
+struct ErrorStats {
+  double rmse = 0.0;
+  double mean = 0.0;
+  double median = 0.0;
+  double std = 0.0;
+  double min = 0.0;
+  double max = 0.0;
+  std::size_t count = 0;
+};
+[[nodiscard]] ErrorStats stats_of(std::vector<double> errors);
+
+struct TrajectoryErrors {
+  Alignment alignment = Alignment::kSe3;
+  Similarity transform;
+  std::size_t matched = 0;
+  double gt_length_m = 0.0;            ///< path length of the matched ground truth
+  ErrorStats ate_m;                    ///< translation ATE, m
+  ErrorStats ate_rot_deg;              ///< rotation part of the absolute error, deg
+  double rpe_delta_s = 1.0;
+  ErrorStats rpe_trans_m;              ///< translation RPE over rpe_delta_s
+  ErrorStats rpe_rot_deg;
+  /// ATE RMSE as a share of the travelled distance, %.
+  [[nodiscard]] double ate_percent_of_distance() const {
+    return gt_length_m > 0 ? 100.0 * ate_m.rmse / gt_length_m : 0.0;
+  }
+};
+
+/// ATE and RPE of `est` against `gt`. Throws InvalidArgument if fewer than 3 stamps match.
+[[nodiscard]] TrajectoryErrors evaluate(const StampedTrajectory& gt, const StampedTrajectory& est,
+                                        Alignment alignment, double rpe_delta_s = 1.0,
+                                        double max_dt_s = 0.01);
+
+/// Orientation error of q_est * q_ref^-1 (BROAD protocol), split into heading (about world z)
+/// and inclination. `scored[i]` selects gt samples (movement = 1 and a valid reference).
+struct OrientationErrors {
+  ErrorStats total_deg;
+  ErrorStats heading_deg;
+  ErrorStats inclination_deg;
+};
+[[nodiscard]] OrientationErrors orientation_errors(const StampedTrajectory& gt,
+                                                   const std::vector<bool>& scored,
+                                                   const StampedTrajectory& est,
+                                                   double max_dt_s = 0.002);
+
+}  // namespace nav4d::eval

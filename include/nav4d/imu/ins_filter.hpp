@@ -1,0 +1,128 @@
+/// @file
+/// @brief Error-state Kalman filter for strapdown inertial navigation (15 states: position,
+/// velocity, attitude error, gyro bias, accel bias) with zero-velocity, zero-rate and
+/// magnetometer-heading updates. World frame ENU internally (z up); outputs convert frames.
+///
+/// Attitude error convention: R_true = Exp(dtheta) R_est, dtheta in the world frame (left
+/// perturbation), documented in docs/conventions.md.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <optional>
+
+#include "nav4d/imu/imu_types.hpp"
+
+namespace nav4d::imu {
+
+inline constexpr int kStateDim = 15;
+using StateCov = Eigen::Matrix<double, kStateDim, kStateDim>;
+using ErrorState = Eigen::Matrix<double, kStateDim, 1>;
+
+/// Nominal navigation state, ENU world frame.
+struct NavState {
+  std::int64_t t_ns = 0;
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();       ///< position, m
+  Eigen::Vector3d v = Eigen::Vector3d::Zero();       ///< velocity, m/s
+  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();  ///< body -> world
+  Eigen::Vector3d bg = Eigen::Vector3d::Zero();      ///< gyro bias, rad/s
+  Eigen::Vector3d ba = Eigen::Vector3d::Zero();      ///< accel bias, m/s^2
+};
+
+/// x (+) dx: applies an error state to a nominal state.
+[[nodiscard]] NavState boxplus(const NavState& x, const ErrorState& dx);
+/// a (-) b: the error state that takes b to a.
+[[nodiscard]] ErrorState boxminus(const NavState& a, const NavState& b);
+
+struct InsSettings {
+  ImuNoise noise;
+  double gravity = 9.80665;           ///< m/s^2
+  double zupt_sigma_mps = 0.01;       ///< zero-velocity pseudo-measurement noise, m/s
+  double zupt_gate_chi2 = 50.0;       ///< reject ZUPT innovations above this (3 dof)
+  double zaru_scale = 1.0;            ///< zero-rate update noise = scale * per-sample gyro noise
+  double mag_heading_sigma_rad = 0.05;  ///< heading measurement noise from the magnetometer
+  double mag_gate_chi2 = 9.0;         ///< innovation gate of the heading update (1 dof)
+  double mag_norm_tol = 0.10;         ///< reject |B| outside (1 +- tol) |B_ref|
+  double mag_dip_tol_rad = 0.0873;    ///< reject dip angles farther than this from the reference
+  /// Heading update Jacobian on all three attitude-error axes (evaluated at the reference field);
+  /// false: yaw only.
+  bool mag_full_jacobian = true;
+  double init_sigma_tilt_rad = 0.01;
+  double init_sigma_yaw_rad = 0.2;
+  double init_sigma_gyro_bias = 0.005;
+  double init_sigma_accel_bias = 0.05;
+  double init_sigma_velocity = 0.01;
+  /// false: orientation only (AHRS mode); position and velocity stay zero.
+  bool integrate_translation = true;
+  double gravity_gate_chi2 = 16.0;    ///< innovation gate of the gravity update (3 dof)
+  void validate() const;
+};
+
+/// Why a magnetometer sample did or did not update the heading.
+enum class MagDecision { kNone, kUsed, kRejectedNorm, kRejectedDip, kRejectedInnovation };
+
+/// Error-state Kalman filter. Propagation runs per IMU sample for the nominal state and per call
+/// of propagate_covariance() for the covariance (block-averaged, see docs/equations.md#eq-5).
+class InsFilter {
+ public:
+  explicit InsFilter(const InsSettings& settings);
+
+  /// Starts the filter at a state; covariance from the settings' initial sigmas.
+  void initialize(const NavState& x0);
+  /// Sets the magnetic reference field (world frame, uT) used by heading updates.
+  void set_mag_reference(const Eigen::Vector3d& b_world_ut);
+
+  /// Strapdown step from the previous sample to `s` (midpoint integration). Accumulates what
+  /// propagate_covariance() needs.
+  void integrate(const ImuSample& s, double dt);
+  /// Propagates the covariance over the samples integrated since the last call.
+  void propagate_covariance();
+
+  /// Zero-velocity update; returns false if the innovation gate rejected it. With `force` the
+  /// gate is skipped (used after a long stationary stretch whose updates were all rejected).
+  bool update_zero_velocity(bool force = false);
+  /// Zero angular-rate update at rest: `gyro_mean_raw` is the raw gyro averaged over
+  /// `averaging_s` seconds, which then measures the gyro bias.
+  void update_zero_rate(const Eigen::Vector3d& gyro_mean_raw, double averaging_s);
+  /// Gravity (tilt) update from a raw accelerometer sample, assuming no linear acceleration
+  /// beyond `sigma_lin_mps2` (AHRS mode). Returns false if the innovation gate rejected it.
+  bool update_gravity(const Eigen::Vector3d& accel_raw, double sigma_lin_mps2);
+  /// Heading update from a magnetometer sample (body frame, uT).
+  MagDecision update_mag_heading(const Eigen::Vector3d& m_body_ut);
+
+  [[nodiscard]] const NavState& state() const { return x_; }
+  [[nodiscard]] const StateCov& covariance() const { return p_; }
+  /// Transition matrix of the last propagate_covariance() call.
+  [[nodiscard]] const StateCov& last_transition() const { return phi_; }
+  [[nodiscard]] const InsSettings& settings() const { return s_; }
+  [[nodiscard]] bool has_mag_reference() const { return mag_ref_.has_value(); }
+
+ private:
+  void apply_correction(const ErrorState& dx);
+  InsSettings s_;
+  NavState x_;
+  StateCov p_ = StateCov::Identity();
+  StateCov phi_ = StateCov::Identity();
+  Eigen::Vector3d g_world_;
+  // Accumulators over the current covariance block.
+  double acc_dt_ = 0.0;
+  Eigen::Vector3d acc_f_world_ = Eigen::Vector3d::Zero();   // sum of R f dt
+  Eigen::Matrix3d acc_r_ = Eigen::Matrix3d::Zero();          // sum of R dt
+  Eigen::Vector3d last_gyro_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d last_accel_ = Eigen::Vector3d::Zero();
+  bool have_last_ = false;
+  std::optional<Eigen::Vector3d> mag_ref_;
+  double mag_ref_norm_ = 0.0;
+  double mag_ref_dip_ = 0.0;
+  double mag_ref_heading_ = 0.0;
+};
+
+/// Skew-symmetric matrix [v]x.
+[[nodiscard]] Eigen::Matrix3d skew(const Eigen::Vector3d& v);
+/// SO(3) exponential of a rotation vector.
+[[nodiscard]] Eigen::Quaterniond exp_so3(const Eigen::Vector3d& w);
+/// SO(3) logarithm (rotation vector, |result| <= pi).
+[[nodiscard]] Eigen::Vector3d log_so3(const Eigen::Quaterniond& q);
+
+}  // namespace nav4d::imu

@@ -1,0 +1,213 @@
+/// @file
+/// @brief The paper's sensor-based 4D positioning (Section "Design of Sensor based
+/// 4D-Navigation"): IMU -> orientation, velocity, translation -> Lorentz factor of the previous
+/// step's velocity -> temporal translation (Eq. 8) and temporal-shifted angles (Eq. 11) -> 4D
+/// position chi and the 10-DoF pose (Eq. 3), per sample. Streaming: push samples in timestamp
+/// order, pop poses as they come. The batch function runs the same code.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "nav4d/core/frames.hpp"
+#include "nav4d/imu/imu_types.hpp"
+#include "nav4d/imu/ins_filter.hpp"
+#include "nav4d/imu/stationary_detector.hpp"
+#include "nav4d/spacetime/metric.hpp"
+#include "nav4d/spacetime/rotation4.hpp"
+#include "nav4d/spacetime/spacetime_pose.hpp"
+#include "nav4d/spacetime/translation4.hpp"
+
+namespace nav4d::imu {
+
+/// What to do when the estimated speed reaches c.
+enum class SuperluminalPolicy {
+  kError,  ///< stop with SuperluminalError naming time, speed and c (default)
+  kClamp,  ///< saturate the speed used for Gamma at (1 - 1e-6) c and flag the sample
+};
+
+/// Estimation mode.
+enum class EstimatorMode {
+  kIns,   ///< full strapdown INS with zero-velocity updates (position, velocity, attitude)
+  kAhrs,  ///< orientation only (attitude + gyro bias, gravity and magnetometer updates)
+};
+
+struct PositionerSettings {
+  InsSettings ins;
+  StationarySettings stationary;
+  double c = spacetime::kPaperSpeedOfLight;   ///< speed of light, m/s
+  spacetime::TauReading tau = spacetime::TauReading::kGamma;
+  SuperluminalPolicy superluminal = SuperluminalPolicy::kError;
+  WorldFrame frame = WorldFrame::kEnu;
+  EstimatorMode mode = EstimatorMode::kIns;
+  double align_s = 1.0;        ///< stationary start used for the initial alignment, s
+  bool use_mag = true;         ///< use the magnetometer when the recording has one
+  int cov_block = 4;           ///< IMU samples per covariance step and update
+  double gravity_sigma_mps2 = 0.3;   ///< AHRS gravity update noise (linear accel allowance)
+  double accel_reject_mps2 = 0.6;    ///< AHRS: skip gravity updates when ||a| - g| exceeds this
+  double gyro_reject_radps = 1.5;    ///< AHRS: skip gravity updates above this rate
+  bool gravity_updates_in_ins = false;  ///< also use gravity updates while moving in INS mode
+  double zupt_force_s = 0.3;   ///< accept gated-out zero-velocity updates after this long at rest
+  void validate() const;
+};
+
+/// Per-sample flags (bit set), written to trajectory4d.csv.
+enum PoseFlag : std::uint32_t {
+  kFlagAtRest = 1u << 0,          ///< the stationary detector says at rest
+  kFlagZupt = 1u << 1,            ///< a zero-velocity update was applied at this sample
+  kFlagAccelRejected = 1u << 2,   ///< gravity update skipped (linear acceleration detected)
+  kFlagMagUsed = 1u << 3,         ///< a magnetometer heading update was applied
+  kFlagMagRejected = 1u << 4,     ///< a magnetometer sample was rejected (disturbance)
+  kFlagSuperluminal = 1u << 5,    ///< speed >= c, clamped (--superluminal clamp)
+  kFlagAlignment = 1u << 6,       ///< sample inside the initial alignment window
+};
+
+/// One output sample: navigation state plus its 4D quantities, world frame of the settings.
+struct Pose4D {
+  std::int64_t t_ns = 0;
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  Eigen::Vector3d v = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond q_world_body = Eigen::Quaterniond::Identity();
+  double speed = 0.0;       ///< |v|, m/s
+  double gamma = 1.0;       ///< Lorentz factor of the previous step's velocity (Eq. 4)
+  double tau = 1.0;         ///< tau_Gamma under the chosen reading
+  double t_zeta = 0.0;      ///< temporal translation of this step, Eq. (8), m
+  double zeta = 0.0;        ///< c (t - t0), m
+  double zeta_temporal = 0.0;  ///< running sum of t_zeta, m
+  spacetime::Angles6 angles;   ///< psi, theta, phi and the shifted angles (Eq. 11)
+  std::uint32_t flags = 0;
+  double rest_statistic = 0.0;
+  /// The four-vector chi = (zeta, x, y, z) (Eq. 2).
+  [[nodiscard]] spacetime::FourVector chi() const { return {zeta, p.x(), p.y(), p.z()}; }
+  /// The 10-DoF pose (R_6 | T_4), T_4 = chi (Eq. 3).
+  [[nodiscard]] spacetime::SpacetimePose pose() const { return {chi(), angles}; }
+};
+
+/// Builds the 4D quantities of consecutive navigation states (Eqs. 4, 8, 10, 11).
+class Pose4DBuilder {
+ public:
+  explicit Pose4DBuilder(const PositionerSettings& settings);
+  /// Next sample (ENU state); returns its Pose4D in the settings' frame. Throws
+  /// SuperluminalError under SuperluminalPolicy::kError.
+  Pose4D next(const NavState& x, std::uint32_t flags, double rest_statistic);
+
+ private:
+  PositionerSettings s_;
+  Eigen::Matrix3d r_frame_enu_;
+  bool first_ = true;
+  std::int64_t t0_ns_ = 0;
+  Eigen::Vector3d prev_p_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d prev_v_ = Eigen::Vector3d::Zero();
+  double zeta_temporal_ = 0.0;
+};
+
+/// Diagnostics of one run, for summary.json.
+struct PositionerStats {
+  std::size_t imu_samples = 0;
+  std::size_t mag_samples = 0;
+  std::size_t rest_samples = 0;
+  std::size_t zupt_updates = 0;
+  std::size_t zupt_rejected = 0;
+  std::size_t zupt_forced = 0;       ///< accepted past the gate after zupt_force_s at rest
+  std::size_t gravity_updates = 0;
+  std::size_t accel_rejected = 0;
+  std::size_t mag_used = 0;
+  std::size_t mag_rejected = 0;
+  std::size_t superluminal_clamped = 0;
+  double align_accel_std = 0.0;   ///< per-sample accel std in the alignment window, m/s^2
+  double align_gyro_std = 0.0;    ///< rad/s
+  bool align_stationary = true;   ///< false if the start did not look stationary
+  bool mag_available = false;
+  std::string noise_source;       ///< "sensor.yaml", "default", "alignment window"
+};
+
+/// Everything the backward smoother needs from one covariance step.
+struct SmootherLogEntry {
+  std::size_t last_sample = 0;   ///< index of the sample the step ends at
+  NavState prior;                ///< nominal state before this step's updates
+  NavState posterior;            ///< after them
+  StateCov p_prior;
+  StateCov p_posterior;
+  StateCov phi;                  ///< transition from the previous step to this one
+};
+
+/// Streaming 4D positioner.
+class Positioner4D {
+ public:
+  /// `rate_hz`: nominal IMU rate; `noise`: the sensor's noise model if known.
+  Positioner4D(const PositionerSettings& settings, double rate_hz,
+               std::optional<ImuNoise> noise = std::nullopt);
+  /// Adds an IMU sample; stamps must increase strictly. Throws InvalidArgument otherwise.
+  void push_imu(const ImuSample& s);
+  /// Adds a magnetometer sample (any rate); pushed in timestamp order with the IMU samples.
+  void push_mag(const MagSample& m);
+  /// Processes what is buffered even if the alignment window is not full yet.
+  void finish();
+  /// Moves the poses produced so far into `out`; returns how many.
+  std::size_t drain(std::vector<Pose4D>& out);
+  /// Keeps the per-sample ENU states and the per-step filter log (for smoothing).
+  void keep_history(bool on) { keep_history_ = on; }
+  [[nodiscard]] const std::vector<NavState>& state_history() const { return states_; }
+  [[nodiscard]] const std::vector<std::uint32_t>& flag_history() const { return flags_; }
+  [[nodiscard]] const std::vector<double>& statistic_history() const { return stats_hist_; }
+  [[nodiscard]] const std::vector<SmootherLogEntry>& smoother_log() const { return log_; }
+  [[nodiscard]] const PositionerStats& stats() const { return stats_; }
+  [[nodiscard]] const PositionerSettings& settings() const { return s_; }
+
+ private:
+  void align();
+  void process(const ImuSample& s);
+  PositionerSettings s_;
+  double rate_hz_;
+  std::optional<ImuNoise> noise_;
+  std::unique_ptr<InsFilter> filter_;
+  std::unique_ptr<StationaryDetector> detector_;
+  Pose4DBuilder builder_;
+  std::vector<ImuSample> align_buf_;
+  std::vector<MagSample> align_mag_;
+  std::deque<MagSample> mag_queue_;
+  std::optional<MagSample> pending_mag_;
+  bool aligned_ = false;
+  std::int64_t last_t_ns_ = 0;
+  bool have_last_ = false;
+  std::int64_t prev_processed_t_ns_ = 0;
+  bool have_prev_processed_ = false;
+  int block_count_ = 0;
+  Eigen::Vector3d block_gyro_sum_ = Eigen::Vector3d::Zero();
+  double block_dt_ = 0.0;
+  bool block_rest_ = true;
+  double rest_rejected_s_ = 0.0;
+  std::size_t align_samples_left_ = 0;
+  std::size_t sample_index_ = 0;
+  std::vector<Pose4D> out_;
+  bool keep_history_ = false;
+  std::vector<NavState> states_;
+  std::vector<std::uint32_t> flags_;
+  std::vector<double> stats_hist_;
+  std::vector<SmootherLogEntry> log_;
+  PositionerStats stats_;
+};
+
+/// The result of a batch run.
+struct Trajectory4D {
+  std::vector<Pose4D> poses;
+  PositionerStats stats;
+  bool smoothed = false;
+};
+
+/// Progress callback: fraction done in [0, 1].
+using ProgressFn = std::function<void(double)>;
+
+/// Runs the positioner over a whole recording (IMU and magnetometer merged by time). With
+/// `smooth`, a Rauch-Tung-Striebel pass over the error state follows (offline).
+[[nodiscard]] Trajectory4D run_positioning(const Recording& rec, const PositionerSettings& settings,
+                                           bool smooth = false, const ProgressFn& progress = {});
+
+}  // namespace nav4d::imu

@@ -1,0 +1,50 @@
+/// @file
+/// @brief Line-oriented reader for comma-separated data files that keeps file:line for errors.
+#pragma once
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace nav4d::io {
+
+/// Reads a text file line by line; blank lines are skipped. Throws IoError if it cannot open.
+class LineReader {
+ public:
+  explicit LineReader(const std::filesystem::path& path);
+  /// Next non-blank line (CR stripped); false at the end.
+  bool next(std::string& line);
+  [[nodiscard]] std::size_t line_number() const { return line_no_; }
+  [[nodiscard]] const std::string& name() const { return name_; }
+
+ private:
+  std::ifstream in_;
+  std::string name_;
+  std::size_t line_no_ = 0;
+};
+
+/// Fields of one CSV line with checked numeric access; errors name file:line and the field.
+class CsvRow {
+ public:
+  CsvRow(const LineReader& reader, const std::string& line, char sep = ',');
+  [[nodiscard]] std::size_t size() const { return fields_.size(); }
+  /// Throws ParseError unless the row has at least `n` fields.
+  void require_fields(std::size_t n, std::string_view what) const;
+  /// Finite double of field i; ParseError naming `field_name` otherwise.
+  [[nodiscard]] double number(std::size_t i, std::string_view field_name) const;
+  /// Integer nanoseconds of field i (integer text, or a float in scientific notation).
+  [[nodiscard]] std::int64_t stamp_ns(std::size_t i, std::string_view field_name,
+                                      bool* was_float = nullptr) const;
+  [[nodiscard]] std::string_view field(std::size_t i) const { return fields_[i]; }
+
+ private:
+  [[noreturn]] void fail(std::string_view field_name, const std::string& msg) const;
+  std::string file_;
+  std::size_t line_;
+  std::string text_;
+  std::vector<std::string_view> fields_;
+};
+
+}  // namespace nav4d::io

@@ -1,0 +1,32 @@
+/// @file
+/// @brief Trajectory files: TUM (`timestamp x y z qx qy qz qw`, seconds, read by evo), EuRoC
+/// ground truth, and nav4d's trajectory4d.csv with the per-sample 4D quantities.
+#pragma once
+
+#include <filesystem>
+#include <vector>
+
+#include "nav4d/core/stamped_pose.hpp"
+#include "nav4d/imu/positioner4d.hpp"
+
+namespace nav4d::io {
+
+/// Reads a TUM file (space separated, '#' comments) or an EuRoC csv (comma separated, stamps in
+/// ns, q_w first), chosen by content. Throws ParseError with file:line on bad rows.
+[[nodiscard]] StampedTrajectory read_trajectory(const std::filesystem::path& file);
+
+/// Writes poses as TUM, atomically. Stamps in seconds with 9 decimals.
+void write_tum(const std::filesystem::path& file, const std::vector<imu::Pose4D>& poses);
+void write_tum(const std::filesystem::path& file, const StampedTrajectory& poses);
+
+/// The header line of trajectory4d.csv (documented in docs/formats.md).
+[[nodiscard]] const char* trajectory4d_header();
+/// Writes trajectory4d.csv, atomically.
+void write_trajectory4d(const std::filesystem::path& file, const std::vector<imu::Pose4D>& poses);
+/// Reads trajectory4d.csv back (for `nav4d report` and round-trip tests).
+[[nodiscard]] std::vector<imu::Pose4D> read_trajectory4d(const std::filesystem::path& file);
+
+/// Converts Pose4D samples to stamped SE(3) poses.
+[[nodiscard]] StampedTrajectory to_stamped(const std::vector<imu::Pose4D>& poses);
+
+}  // namespace nav4d::io

@@ -1,0 +1,68 @@
+/// @file
+/// @brief What each nav4d subcommand does, as one library call each, so that every front end
+/// (CLI, Python, ROS) runs the same code.
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "nav4d/eval/trajectory_metrics.hpp"
+#include "nav4d/imu/positioner4d.hpp"
+#include "nav4d/io/recording_io.hpp"
+#include "nav4d/sim/walk_simulator.hpp"
+
+namespace nav4d::jobs {
+
+struct RunOptions {
+  /// Recording (ASL folder, CSV log, BROAD .hdf5); empty: simulate the built-in default walk.
+  std::optional<std::filesystem::path> recording;
+  std::filesystem::path out_dir = "nav4d-out";
+  imu::PositionerSettings settings;
+  io::ReadOptions read;
+  sim::WalkSettings default_walk;   ///< the built-in input when no recording is given
+  bool smooth = false;
+  std::function<void(double)> progress;   ///< fraction done, optional
+};
+
+struct RunResult {
+  std::filesystem::path trajectory_tum;
+  std::filesystem::path trajectory4d_csv;
+  std::filesystem::path summary_json;
+  std::optional<std::filesystem::path> groundtruth_tum;
+  nlohmann::json summary;
+};
+
+/// `nav4d run`: reads (or simulates) a recording, runs the 4D positioning, writes
+/// trajectory.tum, trajectory4d.csv and summary.json into out_dir (atomically).
+[[nodiscard]] RunResult run(const RunOptions& options);
+
+struct SimulateOptions {
+  std::filesystem::path out_dir;
+  sim::WalkSettings walk;
+};
+/// `nav4d simulate`: writes a simulated walk in the ASL layout; returns the recording's folder.
+std::filesystem::path simulate(const SimulateOptions& options);
+
+struct EvalOptions {
+  std::filesystem::path ground_truth;
+  std::filesystem::path estimate;
+  eval::Alignment alignment = eval::Alignment::kSe3;
+  double rpe_delta_s = 1.0;
+  double max_dt_s = 0.01;
+  std::optional<std::filesystem::path> json_out;
+};
+/// `nav4d eval`: ATE and RPE of a trajectory against ground truth (TUM or EuRoC files).
+[[nodiscard]] eval::TrajectoryErrors evaluate(const EvalOptions& options);
+/// The JSON form of trajectory errors (written by `nav4d eval --json`).
+[[nodiscard]] nlohmann::json to_json(const eval::TrajectoryErrors& e);
+/// A fixed-width text table of trajectory errors.
+[[nodiscard]] std::string to_table(const eval::TrajectoryErrors& e);
+
+/// Writes JSON to a file atomically (2-space indent).
+void write_json(const std::filesystem::path& file, const nlohmann::json& j);
+
+}  // namespace nav4d::jobs

@@ -1,0 +1,181 @@
+/// @file
+/// @brief ATE/RPE and orientation errors.
+#include "nav4d/eval/trajectory_metrics.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+
+#include "nav4d/core/error.hpp"
+#include "nav4d/core/parse.hpp"
+
+namespace nav4d::eval {
+namespace {
+constexpr double kRadToDeg = 180.0 / M_PI;
+
+double angle_of(const Eigen::Quaterniond& q) {
+  const double w = std::min(1.0, std::abs(q.normalized().w()));
+  return 2.0 * std::acos(w);
+}
+}  // namespace
+
+Alignment parse_alignment(const std::string& text) {
+  const std::string t = to_lower(text);
+  if (t == "none") return Alignment::kNone;
+  if (t == "se3") return Alignment::kSe3;
+  if (t == "sim3") return Alignment::kSim3;
+  throw InvalidArgument("alignment '" + text + "' must be one of se3, sim3, none");
+}
+
+std::string to_string(Alignment a) {
+  switch (a) {
+    case Alignment::kNone: return "none";
+    case Alignment::kSe3: return "se3";
+    case Alignment::kSim3: return "sim3";
+  }
+  return "se3";
+}
+
+Association associate(const StampedTrajectory& gt, const StampedTrajectory& est, double max_dt_s) {
+  Association a;
+  const auto max_dt = static_cast<std::int64_t>(std::llround(max_dt_s * 1e9));
+  std::size_t j = 0;
+  for (std::size_t i = 0; i < est.size(); ++i) {
+    const std::int64_t t = est[i].t_ns;
+    while (j + 1 < gt.size() && std::llabs(gt[j + 1].t_ns - t) <= std::llabs(gt[j].t_ns - t)) ++j;
+    if (!gt.empty() && std::llabs(gt[j].t_ns - t) <= max_dt) {
+      if (!a.gt.empty() && a.gt.back() == j) continue;  // one est per gt sample
+      a.gt.push_back(j);
+      a.est.push_back(i);
+    }
+  }
+  return a;
+}
+
+Similarity umeyama(const Eigen::Matrix3Xd& est, const Eigen::Matrix3Xd& gt, bool with_scale) {
+  const Eigen::Index n = est.cols();
+  if (n < 3 || gt.cols() != n) {
+    throw InvalidArgument("alignment needs at least 3 matched positions, got " + std::to_string(n));
+  }
+  const Eigen::Vector3d mu_e = est.rowwise().mean();
+  const Eigen::Vector3d mu_g = gt.rowwise().mean();
+  const Eigen::Matrix3Xd ec = est.colwise() - mu_e;
+  const Eigen::Matrix3Xd gc = gt.colwise() - mu_g;
+  const double var_e = ec.squaredNorm() / static_cast<double>(n);
+  if (!(var_e > 1e-18)) throw InvalidArgument("alignment is degenerate: the estimate does not move");
+  const Eigen::Matrix3d cov = gc * ec.transpose() / static_cast<double>(n);
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(cov, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d s = Eigen::Matrix3d::Identity();
+  if (svd.matrixU().determinant() * svd.matrixV().determinant() < 0) s(2, 2) = -1;
+  Similarity out;
+  out.r = svd.matrixU() * s * svd.matrixV().transpose();
+  out.s = with_scale ? (svd.singularValues().asDiagonal() * s).trace() / var_e : 1.0;
+  out.t = mu_g - out.s * out.r * mu_e;
+  return out;
+}
+
+ErrorStats stats_of(std::vector<double> e) {
+  ErrorStats s;
+  s.count = e.size();
+  if (e.empty()) return s;
+  double sum = 0.0;
+  double sum2 = 0.0;
+  for (double x : e) {
+    sum += x;
+    sum2 += x * x;
+  }
+  const double n = static_cast<double>(e.size());
+  s.mean = sum / n;
+  s.rmse = std::sqrt(sum2 / n);
+  s.std = std::sqrt(std::max(0.0, sum2 / n - s.mean * s.mean));
+  std::sort(e.begin(), e.end());
+  s.min = e.front();
+  s.max = e.back();
+  s.median = e.size() % 2 ? e[e.size() / 2] : 0.5 * (e[e.size() / 2 - 1] + e[e.size() / 2]);
+  return s;
+}
+
+TrajectoryErrors evaluate(const StampedTrajectory& gt, const StampedTrajectory& est,
+                          Alignment alignment, double rpe_delta_s, double max_dt_s) {
+  const Association a = associate(gt, est, max_dt_s);
+  if (a.gt.size() < 3) {
+    throw InvalidArgument("only " + std::to_string(a.gt.size()) +
+                          " timestamps of the estimate match the ground truth within " +
+                          std::to_string(max_dt_s) + " s; at least 3 are needed (same clock?)");
+  }
+  const auto n = static_cast<Eigen::Index>(a.gt.size());
+  Eigen::Matrix3Xd pe(3, n);
+  Eigen::Matrix3Xd pg(3, n);
+  for (Eigen::Index k = 0; k < n; ++k) {
+    pe.col(k) = est[a.est[static_cast<std::size_t>(k)]].p;
+    pg.col(k) = gt[a.gt[static_cast<std::size_t>(k)]].p;
+  }
+  TrajectoryErrors out;
+  out.alignment = alignment;
+  out.matched = a.gt.size();
+  out.rpe_delta_s = rpe_delta_s;
+  if (alignment != Alignment::kNone) out.transform = umeyama(pe, pg, alignment == Alignment::kSim3);
+  const Eigen::Quaterniond qa(out.transform.r);
+  std::vector<double> et;
+  std::vector<double> er;
+  std::vector<StampedPose> aligned(a.est.size());
+  for (std::size_t k = 0; k < a.est.size(); ++k) {
+    const auto& e = est[a.est[k]];
+    const auto& g = gt[a.gt[k]];
+    aligned[k].t_ns = e.t_ns;
+    aligned[k].p = out.transform.s * out.transform.r * e.p + out.transform.t;
+    aligned[k].q = (qa * e.q).normalized();
+    et.push_back((aligned[k].p - g.p).norm());
+    er.push_back(angle_of(g.q.conjugate() * aligned[k].q) * kRadToDeg);
+    if (k > 0) out.gt_length_m += (g.p - gt[a.gt[k - 1]].p).norm();
+  }
+  out.ate_m = stats_of(et);
+  out.ate_rot_deg = stats_of(er);
+  // RPE over pairs (i, j) with t_j - t_i closest to delta (evo: E = (Q_i^-1 Q_j)^-1 (P_i^-1 P_j)).
+  std::vector<double> rt;
+  std::vector<double> rr;
+  const auto delta = static_cast<std::int64_t>(std::llround(rpe_delta_s * 1e9));
+  std::size_t j = 0;
+  for (std::size_t i = 0; i < aligned.size(); ++i) {
+    j = std::max(j, i + 1);
+    while (j < aligned.size() && aligned[j].t_ns - aligned[i].t_ns < delta) ++j;
+    if (j >= aligned.size()) break;
+    const auto& gi = gt[a.gt[i]];
+    const auto& gj = gt[a.gt[j]];
+    const auto& ei = aligned[i];
+    const auto& ej = aligned[j];
+    const Eigen::Quaterniond dq_g = gi.q.conjugate() * gj.q;
+    const Eigen::Vector3d dp_g = gi.q.conjugate() * (gj.p - gi.p);
+    const Eigen::Quaterniond dq_e = ei.q.conjugate() * ej.q;
+    const Eigen::Vector3d dp_e = ei.q.conjugate() * (ej.p - ei.p);
+    // E = dG^-1 dE: translation dq_g^-1 (dp_e - dp_g), rotation dq_g^-1 dq_e.
+    rt.push_back((dq_g.conjugate() * (dp_e - dp_g)).norm());
+    rr.push_back(angle_of(dq_g.conjugate() * dq_e) * kRadToDeg);
+  }
+  out.rpe_trans_m = stats_of(rt);
+  out.rpe_rot_deg = stats_of(rr);
+  return out;
+}
+
+OrientationErrors orientation_errors(const StampedTrajectory& gt, const std::vector<bool>& scored,
+                                     const StampedTrajectory& est, double max_dt_s) {
+  if (scored.size() != gt.size()) throw InvalidArgument("scored mask size differs from ground truth");
+  const Association a = associate(gt, est, max_dt_s);
+  std::vector<double> tot;
+  std::vector<double> head;
+  std::vector<double> incl;
+  for (std::size_t k = 0; k < a.gt.size(); ++k) {
+    if (!scored[a.gt[k]]) continue;
+    // Error in the world frame: q_e = q_est q_ref^-1 = q_heading(z) q_incl.
+    const Eigen::Quaterniond qe = (est[a.est[k]].q * gt[a.gt[k]].q.conjugate()).normalized();
+    tot.push_back(angle_of(qe) * kRadToDeg);
+    const Eigen::Quaterniond qh(qe.w(), 0, 0, qe.z());
+    const Eigen::Quaterniond qh_n = qh.norm() > 0 ? qh.normalized() : Eigen::Quaterniond::Identity();
+    head.push_back(angle_of(qh_n) * kRadToDeg);
+    incl.push_back(angle_of(qh_n.conjugate() * qe) * kRadToDeg);
+  }
+  if (tot.empty()) throw InvalidArgument("no scored orientation samples match the estimate");
+  return {stats_of(tot), stats_of(head), stats_of(incl)};
+}
+
+}  // namespace nav4d::eval

@@ -1,0 +1,288 @@
+/// @file
+/// @brief Error-state Kalman filter (see docs/equations.md#eq-5 and #eq-6).
+#include "nav4d/imu/ins_filter.hpp"
+
+#include <Eigen/Dense>
+#include <cmath>
+
+#include "nav4d/core/check.hpp"
+
+namespace nav4d::imu {
+namespace {
+constexpr int kP = 0;
+constexpr int kV = 3;
+constexpr int kT = 6;   // attitude error
+constexpr int kBg = 9;
+constexpr int kBa = 12;
+
+double wrap_pi(double a) {
+  while (a > M_PI) a -= 2 * M_PI;
+  while (a <= -M_PI) a += 2 * M_PI;
+  return a;
+}
+
+double heading_of(const Eigen::Vector3d& u) { return std::atan2(u.y(), u.x()); }
+}  // namespace
+
+Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d m;
+  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return m;
+}
+
+Eigen::Quaterniond exp_so3(const Eigen::Vector3d& w) {
+  const double theta = w.norm();
+  // Below 1e-8 rad the second-order series is exact to double precision.
+  if (theta < 1e-8) {
+    Eigen::Quaterniond q(1.0, 0.5 * w.x(), 0.5 * w.y(), 0.5 * w.z());
+    return q.normalized();
+  }
+  const double half = 0.5 * theta;
+  const Eigen::Vector3d axis = w / theta;
+  return {std::cos(half), std::sin(half) * axis.x(), std::sin(half) * axis.y(),
+          std::sin(half) * axis.z()};
+}
+
+Eigen::Vector3d log_so3(const Eigen::Quaterniond& q_in) {
+  Eigen::Quaterniond q = q_in.normalized();
+  if (q.w() < 0) q.coeffs() = -q.coeffs();
+  const Eigen::Vector3d v = q.vec();
+  const double s = v.norm();
+  if (s < 1e-12) return 2.0 * v;
+  return 2.0 * std::atan2(s, q.w()) * v / s;
+}
+
+NavState boxplus(const NavState& x, const ErrorState& dx) {
+  NavState y = x;
+  y.p += dx.segment<3>(kP);
+  y.v += dx.segment<3>(kV);
+  y.q = (exp_so3(dx.segment<3>(kT)) * x.q).normalized();
+  y.bg += dx.segment<3>(kBg);
+  y.ba += dx.segment<3>(kBa);
+  return y;
+}
+
+ErrorState boxminus(const NavState& a, const NavState& b) {
+  ErrorState d;
+  d.segment<3>(kP) = a.p - b.p;
+  d.segment<3>(kV) = a.v - b.v;
+  d.segment<3>(kT) = log_so3(a.q * b.q.conjugate());
+  d.segment<3>(kBg) = a.bg - b.bg;
+  d.segment<3>(kBa) = a.ba - b.ba;
+  return d;
+}
+
+void InsSettings::validate() const {
+  noise.validate();
+  require_positive("gravity", gravity);
+  require_positive("zupt_sigma_mps", zupt_sigma_mps);
+  require_positive("zupt_gate_chi2", zupt_gate_chi2);
+  require_positive("zaru_scale", zaru_scale);
+  require_positive("mag_heading_sigma_rad", mag_heading_sigma_rad);
+  require_positive("mag_gate_chi2", mag_gate_chi2);
+  require_positive("mag_norm_tol", mag_norm_tol);
+  require_positive("mag_dip_tol_rad", mag_dip_tol_rad);
+  require_positive("init_sigma_tilt_rad", init_sigma_tilt_rad);
+  require_positive("init_sigma_yaw_rad", init_sigma_yaw_rad);
+  require_positive("init_sigma_gyro_bias", init_sigma_gyro_bias);
+  require_positive("init_sigma_accel_bias", init_sigma_accel_bias);
+  require_positive("init_sigma_velocity", init_sigma_velocity);
+  require_positive("gravity_gate_chi2", gravity_gate_chi2);
+}
+
+InsFilter::InsFilter(const InsSettings& settings) : s_(settings) {
+  s_.validate();
+  g_world_ = Eigen::Vector3d(0, 0, -s_.gravity);
+}
+
+void InsFilter::initialize(const NavState& x0) {
+  x_ = x0;
+  p_.setZero();
+  const double v2 = s_.init_sigma_velocity * s_.init_sigma_velocity;
+  p_.block<3, 3>(kP, kP).diagonal().setConstant(1e-6);
+  p_.block<3, 3>(kV, kV).diagonal().setConstant(v2);
+  p_(kT, kT) = p_(kT + 1, kT + 1) = s_.init_sigma_tilt_rad * s_.init_sigma_tilt_rad;
+  p_(kT + 2, kT + 2) = s_.init_sigma_yaw_rad * s_.init_sigma_yaw_rad;
+  p_.block<3, 3>(kBg, kBg).diagonal().setConstant(s_.init_sigma_gyro_bias *
+                                                   s_.init_sigma_gyro_bias);
+  p_.block<3, 3>(kBa, kBa).diagonal().setConstant(s_.init_sigma_accel_bias *
+                                                   s_.init_sigma_accel_bias);
+  if (!s_.integrate_translation) {
+    p_.topLeftCorner<6, 6>().setZero();
+    x_.p.setZero();
+    x_.v.setZero();
+  }
+  have_last_ = false;
+  acc_dt_ = 0.0;
+  acc_f_world_.setZero();
+  acc_r_.setZero();
+}
+
+void InsFilter::set_mag_reference(const Eigen::Vector3d& b_world_ut) {
+  require_finite("magnetic reference field", b_world_ut);
+  mag_ref_ = b_world_ut;
+  mag_ref_norm_ = b_world_ut.norm();
+  require_positive("|magnetic reference field|", mag_ref_norm_);
+  mag_ref_dip_ = std::asin(-b_world_ut.z() / mag_ref_norm_);
+  mag_ref_heading_ = heading_of(b_world_ut);
+}
+
+void InsFilter::integrate(const ImuSample& s, double dt) {
+  if (!have_last_) {
+    last_gyro_ = s.gyro_radps;
+    last_accel_ = s.accel_mps2;
+    have_last_ = true;
+  }
+  const Eigen::Vector3d w = 0.5 * (last_gyro_ + s.gyro_radps) - x_.bg;
+  const Eigen::Matrix3d r0 = x_.q.toRotationMatrix();
+  const Eigen::Quaterniond q1 = (x_.q * exp_so3(w * dt)).normalized();
+  const Eigen::Matrix3d r1 = q1.toRotationMatrix();
+  const Eigen::Vector3d f0 = r0 * (last_accel_ - x_.ba);
+  const Eigen::Vector3d f1 = r1 * (s.accel_mps2 - x_.ba);
+  const Eigen::Vector3d f_mid = 0.5 * (f0 + f1);
+  if (s_.integrate_translation) {
+    const Eigen::Vector3d a = f_mid + g_world_;
+    x_.p += x_.v * dt + 0.5 * a * dt * dt;
+    x_.v += a * dt;
+  }
+  x_.q = q1;
+  x_.t_ns = s.t_ns;
+  acc_dt_ += dt;
+  acc_f_world_ += f_mid * dt;
+  acc_r_ += 0.5 * (r0 + r1) * dt;
+  last_gyro_ = s.gyro_radps;
+  last_accel_ = s.accel_mps2;
+}
+
+void InsFilter::propagate_covariance() {
+  const double t = acc_dt_;
+  if (!(t > 0.0)) {
+    phi_.setIdentity();
+    return;
+  }
+  const Eigen::Vector3d f = acc_f_world_ / t;
+  const Eigen::Matrix3d r = acc_r_ / t;
+  const Eigen::Matrix3d fx = skew(f);
+  const Eigen::Matrix3d i3 = Eigen::Matrix3d::Identity();
+  // Phi = I + A T + A^2 T^2/2 + A^3 T^3/6 (A is nilpotent beyond the third power).
+  phi_.setIdentity();
+  if (s_.integrate_translation) {
+    phi_.block<3, 3>(kP, kV) = i3 * t;
+    phi_.block<3, 3>(kP, kT) = -fx * (t * t / 2);
+    phi_.block<3, 3>(kP, kBg) = fx * r * (t * t * t / 6);
+    phi_.block<3, 3>(kP, kBa) = -r * (t * t / 2);
+    phi_.block<3, 3>(kV, kT) = -fx * t;
+    phi_.block<3, 3>(kV, kBg) = fx * r * (t * t / 2);
+    phi_.block<3, 3>(kV, kBa) = -r * t;
+  }
+  phi_.block<3, 3>(kT, kBg) = -r * t;
+
+  const double qa = s_.noise.accel_noise_density * s_.noise.accel_noise_density;
+  const double qg = s_.noise.gyro_noise_density * s_.noise.gyro_noise_density;
+  const double qbg = s_.noise.gyro_random_walk * s_.noise.gyro_random_walk;
+  const double qba = s_.noise.accel_random_walk * s_.noise.accel_random_walk;
+  StateCov q = StateCov::Zero();
+  if (s_.integrate_translation) {
+    q.block<3, 3>(kP, kP) = i3 * (qa * t * t * t / 3);
+    q.block<3, 3>(kP, kV) = i3 * (qa * t * t / 2);
+    q.block<3, 3>(kV, kP) = i3 * (qa * t * t / 2);
+    q.block<3, 3>(kV, kV) = i3 * (qa * t);
+  }
+  q.block<3, 3>(kT, kT) = i3 * (qg * t);
+  q.block<3, 3>(kBg, kBg) = i3 * (qbg * t);
+  q.block<3, 3>(kBa, kBa) = i3 * (qba * t);
+
+  p_ = (phi_ * p_ * phi_.transpose()).eval() + q;
+  p_ = 0.5 * (p_ + p_.transpose()).eval();
+  acc_dt_ = 0.0;
+  acc_f_world_.setZero();
+  acc_r_.setZero();
+}
+
+void InsFilter::apply_correction(const ErrorState& dx) {
+  x_ = boxplus(x_, dx);
+  if (!s_.integrate_translation) {
+    x_.p.setZero();
+    x_.v.setZero();
+  }
+}
+
+bool InsFilter::update_zero_velocity(bool force) {
+  if (!s_.integrate_translation) return true;
+  const Eigen::Vector3d y = -x_.v;
+  const Eigen::Matrix3d s =
+      p_.block<3, 3>(kV, kV) + Eigen::Matrix3d::Identity() * (s_.zupt_sigma_mps * s_.zupt_sigma_mps);
+  const Eigen::LLT<Eigen::Matrix3d> llt(s);
+  if (!force && y.dot(llt.solve(y)) > s_.zupt_gate_chi2) return false;
+  const Eigen::Matrix<double, kStateDim, 3> k =
+      llt.solve(p_.block<3, kStateDim>(kV, 0)).transpose();
+  apply_correction(k * y);
+  p_ -= k * p_.block<3, kStateDim>(kV, 0);
+  p_ = 0.5 * (p_ + p_.transpose()).eval();
+  return true;
+}
+
+void InsFilter::update_zero_rate(const Eigen::Vector3d& gyro_mean_raw, double averaging_s) {
+  require_positive("zero-rate averaging time", averaging_s);
+  const Eigen::Vector3d y = gyro_mean_raw - x_.bg;
+  const double sig = s_.zaru_scale * s_.noise.gyro_noise_density;
+  const Eigen::Matrix3d s =
+      p_.block<3, 3>(kBg, kBg) + Eigen::Matrix3d::Identity() * (sig * sig / averaging_s);
+  const Eigen::LLT<Eigen::Matrix3d> llt(s);
+  const Eigen::Matrix<double, kStateDim, 3> k =
+      llt.solve(p_.block<3, kStateDim>(kBg, 0)).transpose();
+  apply_correction(k * y);
+  p_ -= k * p_.block<3, kStateDim>(kBg, 0);
+  p_ = 0.5 * (p_ + p_.transpose()).eval();
+}
+
+bool InsFilter::update_gravity(const Eigen::Vector3d& accel_raw, double sigma_lin_mps2) {
+  require_positive("gravity update sigma", sigma_lin_mps2);
+  const Eigen::Matrix3d rt = x_.q.toRotationMatrix().transpose();
+  const Eigen::Vector3d h = rt * (-g_world_) + x_.ba;
+  const Eigen::Vector3d y = accel_raw - h;
+  Eigen::Matrix<double, 3, kStateDim> hm = Eigen::Matrix<double, 3, kStateDim>::Zero();
+  hm.block<3, 3>(0, kT) = -rt * skew(g_world_);
+  hm.block<3, 3>(0, kBa) = Eigen::Matrix3d::Identity();
+  const Eigen::Matrix<double, kStateDim, 3> pht = p_ * hm.transpose();
+  const Eigen::Matrix3d s =
+      hm * pht + Eigen::Matrix3d::Identity() * (sigma_lin_mps2 * sigma_lin_mps2);
+  const Eigen::LLT<Eigen::Matrix3d> llt(s);
+  if (y.dot(llt.solve(y)) > s_.gravity_gate_chi2) return false;
+  const Eigen::Matrix<double, kStateDim, 3> k = llt.solve(pht.transpose()).transpose();
+  apply_correction(k * y);
+  p_ -= k * pht.transpose();
+  p_ = 0.5 * (p_ + p_.transpose()).eval();
+  return true;
+}
+
+MagDecision InsFilter::update_mag_heading(const Eigen::Vector3d& m_body_ut) {
+  if (!mag_ref_) return MagDecision::kNone;
+  const double n = m_body_ut.norm();
+  if (!(n > 0.0) || std::abs(n - mag_ref_norm_) > s_.mag_norm_tol * mag_ref_norm_) {
+    return MagDecision::kRejectedNorm;
+  }
+  const Eigen::Matrix3d r = x_.q.toRotationMatrix();
+  const Eigen::Vector3d m_world = r * m_body_ut;
+  const double dip = std::asin(std::clamp(-m_world.z() / n, -1.0, 1.0));
+  if (std::abs(dip - mag_ref_dip_) > s_.mag_dip_tol_rad) return MagDecision::kRejectedDip;
+  // Heading error: angle from the measured horizontal field to the reference one (world frame).
+  const double y = wrap_pi(mag_ref_heading_ - heading_of(m_world));
+  // Jacobian of y with respect to the attitude error, evaluated at the reference field B:
+  // y ~ -(g x B) . dtheta with g the gradient of the heading angle at B (docs/equations.md#mag).
+  const Eigen::Vector3d& b = *mag_ref_;
+  const double bh2 = b.x() * b.x() + b.y() * b.y();
+  const Eigen::Vector3d grad(-b.y() / bh2, b.x() / bh2, 0.0);
+  const Eigen::Vector3d h_theta = s_.mag_full_jacobian ? Eigen::Vector3d(-grad.cross(b))
+                                                       : Eigen::Vector3d(0, 0, 1);
+  const ErrorState pht = p_.middleCols<3>(kT) * h_theta;
+  const double s = h_theta.dot(pht.segment<3>(kT)) + s_.mag_heading_sigma_rad * s_.mag_heading_sigma_rad;
+  if (y * y / s > s_.mag_gate_chi2) return MagDecision::kRejectedInnovation;
+  const ErrorState k = pht / s;
+  apply_correction(k * y);
+  p_ -= k * pht.transpose();
+  p_ = 0.5 * (p_ + p_.transpose()).eval();
+  return MagDecision::kUsed;
+}
+
+}  // namespace nav4d::imu

@@ -1,0 +1,71 @@
+/// @file
+/// @brief Windowed SHOE stationary detector.
+#include "nav4d/imu/stationary_detector.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "nav4d/core/check.hpp"
+
+namespace nav4d::imu {
+
+void StationarySettings::validate() const {
+  require_positive("stationary window_s", window_s);
+  require_non_negative("stationary sigma_accel", sigma_accel);
+  require_non_negative("stationary sigma_gyro", sigma_gyro);
+  require_positive("stationary threshold", threshold);
+}
+
+StationaryDetector::StationaryDetector(const StationarySettings& settings, double rate_hz,
+                                       double sigma_accel, double sigma_gyro, double gravity) {
+  settings.validate();
+  require_positive("IMU rate", rate_hz);
+  require_positive("detector sigma_accel", sigma_accel);
+  require_positive("detector sigma_gyro", sigma_gyro);
+  size_ = std::max<std::size_t>(3, static_cast<std::size_t>(std::lround(settings.window_s * rate_hz)));
+  hold_in_ = settings.hold_in;
+  inv_var_a_ = 1.0 / (sigma_accel * sigma_accel);
+  inv_var_w_ = 1.0 / (sigma_gyro * sigma_gyro);
+  gravity_ = gravity;
+  threshold_ = settings.threshold * 6.0;
+}
+
+bool StationaryDetector::push(const Eigen::Vector3d& accel, const Eigen::Vector3d& gyro_unbiased) {
+  window_.push_back({accel, gyro_unbiased});
+  sum_a_ += accel;
+  sum_a2_ += accel.squaredNorm();
+  sum_w2_ += gyro_unbiased.squaredNorm();
+  if (window_.size() > size_) {
+    const Entry& old = window_.front();
+    sum_a_ -= old.a;
+    sum_a2_ -= old.a.squaredNorm();
+    sum_w2_ -= old.w.squaredNorm();
+    window_.pop_front();
+  }
+  // Running sums drift by rounding; rebuild them once per window length.
+  if (++pushes_since_rebuild_ >= size_) {
+    pushes_since_rebuild_ = 0;
+    sum_a_.setZero();
+    sum_a2_ = 0.0;
+    sum_w2_ = 0.0;
+    for (const auto& e : window_) {
+      sum_a_ += e.a;
+      sum_a2_ += e.a.squaredNorm();
+      sum_w2_ += e.w.squaredNorm();
+    }
+  }
+  const double n = static_cast<double>(window_.size());
+  // sum |a_k - g u|^2 with u = mean(a)/|mean(a)| equals sum|a|^2 - 2 g |sum a| + n g^2.
+  const double acc_term = std::max(0.0, sum_a2_ - 2.0 * gravity_ * sum_a_.norm() + n * gravity_ * gravity_);
+  statistic_ = (acc_term * inv_var_a_ + sum_w2_ * inv_var_w_) / n;
+  if (window_.size() < size_) {
+    below_ = 0;
+    at_rest_ = false;
+    return false;
+  }
+  below_ = statistic_ < threshold_ ? below_ + 1 : 0;
+  at_rest_ = below_ >= hold_in_;
+  return at_rest_;
+}
+
+}  // namespace nav4d::imu

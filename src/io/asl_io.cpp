@@ -1,0 +1,226 @@
+/// @file
+/// @brief ASL/EuRoC folders: reader and writer.
+#include <yaml-cpp/yaml.h>
+
+#include <Eigen/Geometry>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+
+#include "nav4d/core/atomic_file.hpp"
+#include "nav4d/core/error.hpp"
+#include "nav4d/io/csv_reader.hpp"
+#include "nav4d/io/recording_io.hpp"
+#include "recording_validate.hpp"
+
+namespace nav4d::io {
+namespace fs = std::filesystem;
+namespace {
+
+/// Finds the folder that holds imu0/ (sequence folder, mav0, or the folder itself).
+fs::path find_sensor_root(const fs::path& path) {
+  for (const fs::path& cand : {path / "mav0", path}) {
+    if (fs::is_directory(cand / "imu0")) return cand;
+  }
+  throw IoError("'" + path.string() +
+                "' is not an ASL/EuRoC recording: expected mav0/imu0/data.csv or imu0/data.csv");
+}
+
+/// Loads a Kalibr/EuRoC sensor.yaml (its OpenCV-style "%YAML:1.0" line is not YAML 1.2).
+YAML::Node load_sensor_yaml(const fs::path& file) {
+  std::ifstream in(file);
+  if (!in) throw IoError("cannot open '" + file.string() + "'");
+  std::stringstream ss;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("%YAML", 0) == 0) continue;
+    ss << line << '\n';
+  }
+  try {
+    return YAML::Load(ss.str());
+  } catch (const YAML::Exception& e) {
+    throw ParseError(file.string(), static_cast<std::size_t>(e.mark.line + 1), "",
+                     std::string("invalid YAML: ") + e.msg);
+  }
+}
+
+double yaml_positive(const YAML::Node& n, const char* key, const fs::path& file) {
+  if (!n[key]) throw ParseError(file.string(), 0, key, "missing");
+  try {
+    const double v = n[key].as<double>();
+    if (!(v > 0) || !std::isfinite(v)) {
+      throw ParseError(file.string(), static_cast<std::size_t>(n[key].Mark().line + 1), key,
+                       "must be a finite number > 0");
+    }
+    return v;
+  } catch (const YAML::Exception&) {
+    throw ParseError(file.string(), static_cast<std::size_t>(n[key].Mark().line + 1), key,
+                     "is not a number");
+  }
+}
+
+void read_imu_yaml(const fs::path& file, imu::Recording& rec) {
+  const YAML::Node y = load_sensor_yaml(file);
+  if (y["gyroscope_noise_density"]) {
+    imu::ImuNoise n;
+    n.gyro_noise_density = yaml_positive(y, "gyroscope_noise_density", file);
+    n.gyro_random_walk = yaml_positive(y, "gyroscope_random_walk", file);
+    n.accel_noise_density = yaml_positive(y, "accelerometer_noise_density", file);
+    n.accel_random_walk = yaml_positive(y, "accelerometer_random_walk", file);
+    rec.noise = n;
+  }
+  if (y["T_BS"] && y["T_BS"]["data"]) {
+    const auto d = y["T_BS"]["data"];
+    if (!d.IsSequence() || d.size() != 16) {
+      throw ParseError(file.string(), static_cast<std::size_t>(d.Mark().line + 1), "T_BS.data",
+                       "expected 16 numbers (4x4 row-major)");
+    }
+    Eigen::Matrix4d m;
+    for (int i = 0; i < 16; ++i) m(i / 4, i % 4) = d[static_cast<std::size_t>(i)].as<double>();
+    rec.t_body_sensor.matrix() = m;
+  }
+}
+
+}  // namespace
+
+std::vector<imu::TruthSample> read_euroc_groundtruth(const fs::path& file) {
+  LineReader reader(file);
+  std::vector<imu::TruthSample> out;
+  std::string line;
+  while (reader.next(line)) {
+    if (line[0] == '#') continue;
+    CsvRow row(reader, line);
+    row.require_fields(8, "timestamp, p_x, p_y, p_z, q_w, q_x, q_y, q_z");
+    imu::TruthSample s;
+    s.t_ns = row.stamp_ns(0, "timestamp");
+    s.p_world = {row.number(1, "p_x"), row.number(2, "p_y"), row.number(3, "p_z")};
+    Eigen::Quaterniond q(row.number(4, "q_w"), row.number(5, "q_x"), row.number(6, "q_y"),
+                         row.number(7, "q_z"));
+    if (std::abs(q.norm() - 1.0) > 1e-3) {
+      throw ParseError(reader.name(), reader.line_number(), "q",
+                       "quaternion norm " + std::to_string(q.norm()) + " is not 1");
+    }
+    s.q_world_body = q.normalized();
+    if (row.size() >= 17) {
+      s.v_world = Eigen::Vector3d(row.number(8, "v_x"), row.number(9, "v_y"), row.number(10, "v_z"));
+      s.gyro_bias = Eigen::Vector3d(row.number(11, "bw_x"), row.number(12, "bw_y"), row.number(13, "bw_z"));
+      s.accel_bias = Eigen::Vector3d(row.number(14, "ba_x"), row.number(15, "ba_y"), row.number(16, "ba_z"));
+    }
+    if (!out.empty() && s.t_ns <= out.back().t_ns) {
+      throw ParseError(reader.name(), reader.line_number(), "timestamp",
+                       "timestamps must increase strictly");
+    }
+    out.push_back(s);
+  }
+  return out;
+}
+
+imu::Recording read_asl(const fs::path& path, const ReadOptions& options) {
+  const fs::path root = find_sensor_root(path);
+  imu::Recording rec;
+  rec.source = path.string();
+  rec.format = "asl";
+  {
+    const fs::path file = root / "imu0" / "data.csv";
+    LineReader reader(file);
+    std::string line;
+    bool float_stamps = false;
+    while (reader.next(line)) {
+      if (line[0] == '#') continue;
+      CsvRow row(reader, line);
+      row.require_fields(7, "timestamp [ns], w_x, w_y, w_z [rad/s], a_x, a_y, a_z [m/s^2]");
+      imu::ImuSample s;
+      bool f = false;
+      s.t_ns = row.stamp_ns(0, "timestamp [ns]", &f);
+      float_stamps = float_stamps || f;
+      s.gyro_radps = {row.number(1, "w_RS_S_x"), row.number(2, "w_RS_S_y"), row.number(3, "w_RS_S_z")};
+      s.accel_mps2 = {row.number(4, "a_RS_S_x"), row.number(5, "a_RS_S_y"), row.number(6, "a_RS_S_z")};
+      detail::append_imu(rec, s, reader.name(), reader.line_number(), options.drop_exact_duplicates);
+    }
+  }
+  if (fs::exists(root / "imu0" / "sensor.yaml")) read_imu_yaml(root / "imu0" / "sensor.yaml", rec);
+  if (fs::exists(root / "mag0" / "data.csv")) {
+    LineReader reader(root / "mag0" / "data.csv");
+    std::string line;
+    while (reader.next(line)) {
+      if (line[0] == '#') continue;
+      CsvRow row(reader, line);
+      row.require_fields(4, "timestamp [ns], m_x, m_y, m_z [uT]");
+      imu::MagSample m;
+      m.t_ns = row.stamp_ns(0, "timestamp [ns]");
+      m.field_ut = {row.number(1, "m_x [uT]"), row.number(2, "m_y [uT]"), row.number(3, "m_z [uT]")};
+      detail::append_mag(rec, m, reader.name(), reader.line_number());
+    }
+  }
+  detail::finish_recording(rec, (root / "imu0" / "data.csv").string());
+  for (const char* gt : {"state_groundtruth_estimate0", "gt0"}) {
+    if (fs::exists(root / gt / "data.csv")) {
+      rec.truth = read_euroc_groundtruth(root / gt / "data.csv");
+      break;
+    }
+  }
+  return rec;
+}
+
+void write_asl(const imu::Recording& rec, const fs::path& dir) {
+  const fs::path root = dir / "mav0";
+  ensure_directory(root / "imu0");
+  write_file_atomically(root / "imu0" / "data.csv", [&](std::ostream& os) {
+    os << "#timestamp [ns],w_RS_S_x [rad s^-1],w_RS_S_y [rad s^-1],w_RS_S_z [rad s^-1],"
+          "a_RS_S_x [m s^-2],a_RS_S_y [m s^-2],a_RS_S_z [m s^-2]\n";
+    os << std::setprecision(12);
+    for (const auto& s : rec.imu) {
+      os << s.t_ns << ',' << s.gyro_radps.x() << ',' << s.gyro_radps.y() << ',' << s.gyro_radps.z()
+         << ',' << s.accel_mps2.x() << ',' << s.accel_mps2.y() << ',' << s.accel_mps2.z() << '\n';
+    }
+  });
+  const imu::ImuNoise n = rec.noise.value_or(imu::ImuNoise{});
+  write_file_atomically(root / "imu0" / "sensor.yaml", [&](std::ostream& os) {
+    os << "%YAML:1.0\nsensor_type: imu\ncomment: " << rec.source << "\n"
+       << "T_BS:\n  cols: 4\n  rows: 4\n  data: [1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0,\n"
+       << "         0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0]\n"
+       << "rate_hz: " << rec.imu_rate_hz() << "\n"
+       << std::setprecision(6) << "gyroscope_noise_density: " << n.gyro_noise_density
+       << "\ngyroscope_random_walk: " << n.gyro_random_walk
+       << "\naccelerometer_noise_density: " << n.accel_noise_density
+       << "\naccelerometer_random_walk: " << n.accel_random_walk << "\n";
+  });
+  if (!rec.mag.empty()) {
+    ensure_directory(root / "mag0");
+    write_file_atomically(root / "mag0" / "data.csv", [&](std::ostream& os) {
+      os << "#timestamp [ns],m_x [uT],m_y [uT],m_z [uT]\n" << std::setprecision(10);
+      for (const auto& m : rec.mag) {
+        os << m.t_ns << ',' << m.field_ut.x() << ',' << m.field_ut.y() << ',' << m.field_ut.z() << '\n';
+      }
+    });
+  }
+  if (!rec.truth.empty()) {
+    ensure_directory(root / "state_groundtruth_estimate0");
+    write_file_atomically(root / "state_groundtruth_estimate0" / "data.csv", [&](std::ostream& os) {
+      os << "#timestamp, p_RS_R_x [m], p_RS_R_y [m], p_RS_R_z [m], q_RS_w [], q_RS_x [], q_RS_y [], "
+            "q_RS_z [], v_RS_R_x [m s^-1], v_RS_R_y [m s^-1], v_RS_R_z [m s^-1], "
+            "b_w_RS_S_x [rad s^-1], b_w_RS_S_y [rad s^-1], b_w_RS_S_z [rad s^-1], "
+            "b_a_RS_S_x [m s^-2], b_a_RS_S_y [m s^-2], b_a_RS_S_z [m s^-2]\n"
+         << std::setprecision(10);
+      for (const auto& g : rec.truth) {
+        const Eigen::Vector3d v = g.v_world.value_or(Eigen::Vector3d::Zero());
+        const Eigen::Vector3d bw = g.gyro_bias.value_or(Eigen::Vector3d::Zero());
+        const Eigen::Vector3d ba = g.accel_bias.value_or(Eigen::Vector3d::Zero());
+        os << g.t_ns << ',' << g.p_world.x() << ',' << g.p_world.y() << ',' << g.p_world.z() << ','
+           << g.q_world_body.w() << ',' << g.q_world_body.x() << ',' << g.q_world_body.y() << ','
+           << g.q_world_body.z() << ',' << v.x() << ',' << v.y() << ',' << v.z() << ',' << bw.x()
+           << ',' << bw.y() << ',' << bw.z() << ',' << ba.x() << ',' << ba.y() << ',' << ba.z() << '\n';
+      }
+    });
+  }
+}
+
+imu::Recording read_recording(const fs::path& path, const ReadOptions& options) {
+  if (!fs::exists(path)) throw IoError("recording '" + path.string() + "' does not exist");
+  if (fs::is_directory(path)) return read_asl(path, options);
+  const std::string ext = path.extension().string();
+  if (ext == ".hdf5" || ext == ".h5") return read_broad(path, options);
+  return read_csv_log(path, options);
+}
+
+}  // namespace nav4d::io

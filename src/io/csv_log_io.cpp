@@ -1,0 +1,170 @@
+/// @file
+/// @brief Single-file CSV IMU logs with units in the header (x-io style).
+#include <cmath>
+#include <optional>
+
+#include "nav4d/core/error.hpp"
+#include "nav4d/core/format.hpp"
+#include "nav4d/core/parse.hpp"
+#include "nav4d/io/csv_reader.hpp"
+#include "nav4d/io/recording_io.hpp"
+#include "recording_validate.hpp"
+
+namespace nav4d::io {
+namespace {
+
+constexpr double kStandardGravity = 9.80665;
+
+struct Column {
+  int index = -1;
+  double scale = 1.0;   // to SI (rad/s, m/s^2, uT, ns)
+  std::string name;
+};
+
+/// Splits "Gyroscope X (deg/s)" into lower-case name and unit.
+void name_and_unit(std::string_view header, std::string& name, std::string& unit) {
+  const std::string h(trim(header));
+  const auto open = h.find_first_of("([");
+  if (open == std::string::npos) {
+    name = to_lower(h);
+    unit.clear();
+    return;
+  }
+  const auto close = h.find_first_of(")]", open);
+  name = to_lower(trim(std::string_view(h).substr(0, open)));
+  unit = to_lower(trim(std::string_view(h).substr(open + 1, close == std::string::npos ? std::string::npos : close - open - 1)));
+}
+
+std::optional<double> gyro_scale(const std::string& u) {
+  if (u == "deg/s" || u == "dps" || u == "°/s") return M_PI / 180.0;
+  if (u == "rad/s" || u == "rad s^-1" || u == "rad s-1") return 1.0;
+  return std::nullopt;
+}
+std::optional<double> accel_scale(const std::string& u) {
+  if (u == "g") return kStandardGravity;
+  if (u == "m/s^2" || u == "m/s2" || u == "m s^-2" || u == "m/s²") return 1.0;
+  return std::nullopt;
+}
+std::optional<double> mag_scale(const std::string& u) {
+  if (u == "ut" || u == "µt" || u == "microtesla") return 1.0;
+  if (u == "g" || u == "gauss") return 100.0;
+  if (u == "mg" || u == "milligauss") return 0.1;
+  if (u == "nt") return 1e-3;
+  return std::nullopt;
+}
+std::optional<double> time_scale(const std::string& u) {
+  if (u == "s") return 1e9;
+  if (u == "ms") return 1e6;
+  if (u == "us" || u == "µs") return 1e3;
+  if (u == "ns") return 1.0;
+  return std::nullopt;
+}
+
+int axis_of(const std::string& name) {
+  if (name.empty()) return -1;
+  const char last = name.back();
+  if (last == 'x') return 0;
+  if (last == 'y') return 1;
+  if (last == 'z') return 2;
+  return -1;
+}
+
+}  // namespace
+
+imu::Recording read_csv_log(const std::filesystem::path& path, const ReadOptions& options) {
+  LineReader reader(path);
+  std::string line;
+  if (!reader.next(line)) throw ParseError(reader.name(), 1, "", "file is empty; expected a header line");
+  CsvRow header(reader, line);
+  Column time;
+  Column gyro[3];
+  Column accel[3];
+  Column mag[3];
+  for (std::size_t i = 0; i < header.size(); ++i) {
+    std::string name;
+    std::string unit;
+    name_and_unit(header.field(i), name, unit);
+    const int ax = axis_of(name);
+    const auto bad_unit = [&](const char* expected) {
+      throw ParseError(reader.name(), 1, std::string(trim(header.field(i))),
+                       "unknown unit '" + unit + "'; expected " + expected);
+    };
+    if (name == "time" || name == "timestamp" || name == "#timestamp" || name == "t") {
+      const auto s = time_scale(unit.empty() ? "s" : unit);
+      if (!s) bad_unit("s, ms, us or ns");
+      time = {static_cast<int>(i), *s, name};
+    } else if (name.find("gyro") != std::string::npos && ax >= 0) {
+      const auto s = gyro_scale(unit);
+      if (!s) bad_unit("deg/s or rad/s");
+      gyro[ax] = {static_cast<int>(i), *s, std::string(trim(header.field(i)))};
+    } else if (name.find("acc") != std::string::npos && ax >= 0) {
+      const auto s = accel_scale(unit);
+      if (!s) bad_unit("g or m/s^2");
+      accel[ax] = {static_cast<int>(i), *s, std::string(trim(header.field(i)))};
+    } else if (name.find("mag") != std::string::npos && ax >= 0) {
+      const auto s = mag_scale(unit);
+      if (!s) bad_unit("uT, G (Gauss), mG or nT");
+      mag[ax] = {static_cast<int>(i), *s, std::string(trim(header.field(i)))};
+    }
+  }
+  for (int a = 0; a < 3; ++a) {
+    const char* axn[] = {"X", "Y", "Z"};
+    if (gyro[a].index < 0) {
+      throw ParseError(reader.name(), 1, "", std::string("missing column 'Gyroscope ") + axn[a] + " (deg/s|rad/s)'");
+    }
+    if (accel[a].index < 0) {
+      throw ParseError(reader.name(), 1, "", std::string("missing column 'Accelerometer ") + axn[a] + " (g|m/s^2)'");
+    }
+  }
+  const bool has_mag = mag[0].index >= 0 && mag[1].index >= 0 && mag[2].index >= 0;
+  if (time.index < 0 && !options.rate_hz) {
+    throw ParseError(reader.name(), 1, "",
+                     "no time column ('Time (s)'); give the sample rate (--rate HZ)");
+  }
+  if (options.rate_hz && !(*options.rate_hz > 0 && std::isfinite(*options.rate_hz))) {
+    throw InvalidArgument("rate = " + fmt_num(*options.rate_hz) + " Hz must be finite and > 0");
+  }
+  imu::Recording rec;
+  rec.source = path.string();
+  rec.format = "csv";
+  std::size_t needed = 0;
+  for (int a = 0; a < 3; ++a) {
+    needed = std::max({needed, static_cast<std::size_t>(gyro[a].index + 1),
+                       static_cast<std::size_t>(accel[a].index + 1),
+                       has_mag ? static_cast<std::size_t>(mag[a].index + 1) : 0});
+  }
+  needed = std::max(needed, static_cast<std::size_t>(time.index + 1));
+  std::size_t i = 0;
+  std::optional<Eigen::Vector3d> last_mag;
+  while (reader.next(line)) {
+    CsvRow row(reader, line);
+    row.require_fields(needed, "as many as the header's IMU columns");
+    imu::ImuSample s;
+    if (time.index >= 0) {
+      const double tv = row.number(static_cast<std::size_t>(time.index), time.name);
+      s.t_ns = static_cast<std::int64_t>(std::llround(tv * time.scale));
+    } else {
+      s.t_ns = static_cast<std::int64_t>(std::llround(static_cast<double>(i) * 1e9 / *options.rate_hz));
+    }
+    for (int a = 0; a < 3; ++a) {
+      s.gyro_radps(a) = row.number(static_cast<std::size_t>(gyro[a].index), gyro[a].name) * gyro[a].scale;
+      s.accel_mps2(a) = row.number(static_cast<std::size_t>(accel[a].index), accel[a].name) * accel[a].scale;
+    }
+    const std::size_t before = rec.imu.size();
+    detail::append_imu(rec, s, reader.name(), reader.line_number(), options.drop_exact_duplicates);
+    if (has_mag && rec.imu.size() > before) {
+      Eigen::Vector3d m;
+      for (int a = 0; a < 3; ++a) m(a) = row.number(static_cast<std::size_t>(mag[a].index), mag[a].name) * mag[a].scale;
+      // A held (repeated) magnetometer value is not a new measurement.
+      if (!last_mag || m != *last_mag) {
+        detail::append_mag(rec, {s.t_ns, m}, reader.name(), reader.line_number());
+        last_mag = m;
+      }
+    }
+    ++i;
+  }
+  detail::finish_recording(rec, reader.name());
+  return rec;
+}
+
+}  // namespace nav4d::io

@@ -1,0 +1,189 @@
+/// @file
+/// @brief TUM, EuRoC and trajectory4d.csv files.
+#include "nav4d/io/trajectory_io.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "nav4d/core/atomic_file.hpp"
+#include "nav4d/core/error.hpp"
+#include "nav4d/core/parse.hpp"
+#include "nav4d/io/csv_reader.hpp"
+
+namespace nav4d::io {
+namespace {
+
+/// Appends a double with fixed decimals (fast, locale-free).
+void put(std::string& out, double v, int decimals) {
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof(buf), v, std::chars_format::fixed, decimals);
+  out.append(buf, r.ptr);
+}
+
+void put_seconds(std::string& out, std::int64_t t_ns) {
+  const std::int64_t s = t_ns / 1'000'000'000;
+  const std::int64_t ns = t_ns % 1'000'000'000;
+  char buf[48];
+  std::snprintf(buf, sizeof(buf), "%lld.%09lld", static_cast<long long>(s), static_cast<long long>(ns));
+  out += buf;
+}
+
+std::int64_t seconds_to_ns(double s) { return static_cast<std::int64_t>(std::llround(s * 1e9)); }
+
+}  // namespace
+
+StampedTrajectory read_trajectory(const std::filesystem::path& file) {
+  LineReader reader(file);
+  StampedTrajectory out;
+  std::string line;
+  while (reader.next(line)) {
+    const std::string_view t = trim(line);
+    if (t.front() == '#') continue;
+    const bool csv = t.find(',') != std::string_view::npos;
+    StampedPose p;
+    if (csv) {
+      // EuRoC: t_ns, p, q_w, q_x, q_y, q_z, ...
+      CsvRow row(reader, line);
+      row.require_fields(8, "EuRoC ground truth: timestamp [ns], p_x, p_y, p_z, q_w, q_x, q_y, q_z");
+      p.t_ns = row.stamp_ns(0, "timestamp [ns]");
+      p.p = {row.number(1, "p_x"), row.number(2, "p_y"), row.number(3, "p_z")};
+      p.q = Eigen::Quaterniond(row.number(4, "q_w"), row.number(5, "q_x"), row.number(6, "q_y"),
+                               row.number(7, "q_z"));
+    } else {
+      const auto f = split_whitespace(t);
+      if (f.size() != 8) {
+        throw ParseError(reader.name(), reader.line_number(), "",
+                         "expected 8 space-separated fields (TUM: timestamp x y z qx qy qz qw), got " +
+                             std::to_string(f.size()));
+      }
+      static const char* names[] = {"timestamp", "x", "y", "z", "qx", "qy", "qz", "qw"};
+      double v[8];
+      for (int i = 0; i < 8; ++i) {
+        const auto d = parse_double(f[static_cast<std::size_t>(i)]);
+        if (!d) {
+          throw ParseError(reader.name(), reader.line_number(), names[i],
+                           "value '" + std::string(f[static_cast<std::size_t>(i)]) + "' is not a finite number");
+        }
+        v[i] = *d;
+      }
+      p.t_ns = seconds_to_ns(v[0]);
+      p.p = {v[1], v[2], v[3]};
+      p.q = Eigen::Quaterniond(v[7], v[4], v[5], v[6]);
+    }
+    if (std::abs(p.q.norm() - 1.0) > 1e-3) {
+      throw ParseError(reader.name(), reader.line_number(), "q",
+                       "quaternion norm " + std::to_string(p.q.norm()) + " is not 1");
+    }
+    p.q.normalize();
+    if (!out.empty() && p.t_ns <= out.back().t_ns) {
+      throw ParseError(reader.name(), reader.line_number(), "timestamp",
+                       "timestamps must increase strictly");
+    }
+    out.push_back(p);
+  }
+  if (out.empty()) throw ParseError(reader.name(), 0, "", "no poses in file");
+  return out;
+}
+
+StampedTrajectory to_stamped(const std::vector<imu::Pose4D>& poses) {
+  StampedTrajectory out;
+  out.reserve(poses.size());
+  for (const auto& p : poses) out.push_back({p.t_ns, p.p, p.q_world_body});
+  return out;
+}
+
+void write_tum(const std::filesystem::path& file, const StampedTrajectory& poses) {
+  write_file_atomically(file, [&](std::ostream& os) {
+    std::string buf;
+    buf.reserve(1 << 20);
+    buf += "# timestamp x y z qx qy qz qw (nav4d; body-to-world orientation)\n";
+    for (const auto& p : poses) {
+      put_seconds(buf, p.t_ns);
+      for (double v : {p.p.x(), p.p.y(), p.p.z(), p.q.x(), p.q.y(), p.q.z(), p.q.w()}) {
+        buf += ' ';
+        put(buf, v, 6);
+      }
+      buf += '\n';
+      if (buf.size() > (1 << 20) - 256) {
+        os << buf;
+        buf.clear();
+      }
+    }
+    os << buf;
+  });
+}
+
+void write_tum(const std::filesystem::path& file, const std::vector<imu::Pose4D>& poses) {
+  write_tum(file, to_stamped(poses));
+}
+
+const char* trajectory4d_header() {
+  return "t_s,zeta_m,x_m,y_m,z_m,psi_rad,theta_rad,phi_rad,psi_p_rad,theta_p_rad,phi_p_rad,"
+         "speed_mps,gamma,tau,t_zeta_m,zeta_temporal_m,qw,qx,qy,qz,vx_mps,vy_mps,vz_mps,"
+         "rest_statistic,flags";
+}
+
+void write_trajectory4d(const std::filesystem::path& file, const std::vector<imu::Pose4D>& poses) {
+  write_file_atomically(file, [&](std::ostream& os) {
+    std::string buf;
+    buf.reserve(1 << 20);
+    buf += trajectory4d_header();
+    buf += '\n';
+    for (const auto& p : poses) {
+      put_seconds(buf, p.t_ns);
+      const auto& a = p.angles;
+      for (double v : {p.zeta, p.p.x(), p.p.y(), p.p.z(), a.psi, a.theta, a.phi, a.psi_p, a.theta_p,
+                       a.phi_p, p.speed, p.gamma, p.tau, p.t_zeta, p.zeta_temporal,
+                       p.q_world_body.w(), p.q_world_body.x(), p.q_world_body.y(),
+                       p.q_world_body.z(), p.v.x(), p.v.y(), p.v.z(), p.rest_statistic}) {
+        buf += ',';
+        put(buf, v, 9);
+      }
+      buf += ',';
+      buf += std::to_string(p.flags);
+      buf += '\n';
+      if (buf.size() > (1 << 20) - 1024) {
+        os << buf;
+        buf.clear();
+      }
+    }
+    os << buf;
+  });
+}
+
+std::vector<imu::Pose4D> read_trajectory4d(const std::filesystem::path& file) {
+  LineReader reader(file);
+  std::string line;
+  if (!reader.next(line) || trim(line) != trajectory4d_header()) {
+    throw ParseError(reader.name(), 1, "", "expected the trajectory4d.csv header");
+  }
+  std::vector<imu::Pose4D> out;
+  while (reader.next(line)) {
+    CsvRow row(reader, line);
+    row.require_fields(25, "trajectory4d.csv");
+    imu::Pose4D p;
+    p.t_ns = seconds_to_ns(row.number(0, "t_s"));
+    p.zeta = row.number(1, "zeta_m");
+    p.p = {row.number(2, "x_m"), row.number(3, "y_m"), row.number(4, "z_m")};
+    p.angles = {row.number(5, "psi_rad"), row.number(6, "theta_rad"), row.number(7, "phi_rad"),
+                row.number(8, "psi_p_rad"), row.number(9, "theta_p_rad"), row.number(10, "phi_p_rad")};
+    p.speed = row.number(11, "speed_mps");
+    p.gamma = row.number(12, "gamma");
+    p.tau = row.number(13, "tau");
+    p.t_zeta = row.number(14, "t_zeta_m");
+    p.zeta_temporal = row.number(15, "zeta_temporal_m");
+    p.q_world_body = Eigen::Quaterniond(row.number(16, "qw"), row.number(17, "qx"),
+                                        row.number(18, "qy"), row.number(19, "qz")).normalized();
+    p.v = {row.number(20, "vx_mps"), row.number(21, "vy_mps"), row.number(22, "vz_mps")};
+    p.rest_statistic = row.number(23, "rest_statistic");
+    const auto f = parse_int64(row.field(24));
+    if (!f || *f < 0) throw ParseError(reader.name(), reader.line_number(), "flags", "not a flag set");
+    p.flags = static_cast<std::uint32_t>(*f);
+    out.push_back(p);
+  }
+  return out;
+}
+
+}  // namespace nav4d::io

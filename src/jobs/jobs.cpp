@@ -1,0 +1,199 @@
+/// @file
+/// @brief The subcommands' library calls.
+#include "nav4d/jobs/jobs.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <iomanip>
+#include <sstream>
+
+#include "nav4d/core/atomic_file.hpp"
+#include "nav4d/core/error.hpp"
+#include "nav4d/core/version.hpp"
+#include "nav4d/io/trajectory_io.hpp"
+
+namespace nav4d::jobs {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+json stats_json(const eval::ErrorStats& s) {
+  return {{"rmse", s.rmse}, {"mean", s.mean}, {"median", s.median}, {"std", s.std},
+          {"min", s.min},   {"max", s.max},   {"count", s.count}};
+}
+
+std::string tau_name(spacetime::TauReading t) {
+  return t == spacetime::TauReading::kGamma ? "gamma" : "gamma-1";
+}
+
+json settings_json(const imu::PositionerSettings& s, bool smooth) {
+  return {{"c_mps", s.c},
+          {"tau_reading", tau_name(s.tau)},
+          {"superluminal", s.superluminal == imu::SuperluminalPolicy::kError ? "error" : "clamp"},
+          {"world_frame", to_string(s.frame)},
+          {"mode", s.mode == imu::EstimatorMode::kIns ? "ins" : "ahrs"},
+          {"align_s", s.align_s},
+          {"use_mag", s.use_mag},
+          {"cov_block", s.cov_block},
+          {"smooth", smooth},
+          {"stationary", {{"window_s", s.stationary.window_s},
+                          {"hold_in", s.stationary.hold_in},
+                          {"threshold", s.stationary.threshold}}},
+          {"zupt_sigma_mps", s.ins.zupt_sigma_mps},
+          {"mag_heading_sigma_rad", s.ins.mag_heading_sigma_rad}};
+}
+
+}  // namespace
+
+void write_json(const fs::path& file, const json& j) {
+  write_file_atomically(file, [&](std::ostream& os) { os << j.dump(2) << '\n'; });
+}
+
+RunResult run(const RunOptions& options) {
+  const auto t_start = std::chrono::steady_clock::now();
+  options.settings.validate();
+  imu::Recording rec;
+  if (options.recording) {
+    rec = io::read_recording(*options.recording, options.read);
+  } else {
+    rec = sim::simulate_walk(options.default_walk);
+  }
+  const auto t_read = std::chrono::steady_clock::now();
+  ensure_directory(options.out_dir);
+  const imu::Trajectory4D traj =
+      imu::run_positioning(rec, options.settings, options.smooth, options.progress);
+  const auto t_est = std::chrono::steady_clock::now();
+
+  RunResult r;
+  r.trajectory_tum = options.out_dir / "trajectory.tum";
+  r.trajectory4d_csv = options.out_dir / "trajectory4d.csv";
+  r.summary_json = options.out_dir / "summary.json";
+  io::write_tum(r.trajectory_tum, traj.poses);
+  io::write_trajectory4d(r.trajectory4d_csv, traj.poses);
+
+  const auto& p = traj.poses;
+  double distance = 0.0;
+  double top_speed = 0.0;
+  double top_speed_t = 0.0;
+  double gmin = p.empty() ? 1.0 : p.front().gamma;
+  double gmax = gmin;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (i > 0) distance += (p[i].p - p[i - 1].p).norm();
+    if (p[i].speed > top_speed) {
+      top_speed = p[i].speed;
+      top_speed_t = static_cast<double>(p[i].t_ns - p.front().t_ns) * 1e-9;
+    }
+    gmin = std::min(gmin, p[i].gamma);
+    gmax = std::max(gmax, p[i].gamma);
+  }
+  const auto& st = traj.stats;
+  const double duration = p.size() > 1 ? static_cast<double>(p.back().t_ns - p.front().t_ns) * 1e-9 : 0.0;
+  json summary = {
+      {"nav4d_version", version()},
+      {"recording", {{"source", rec.source}, {"format", rec.format}, {"imu_rate_hz", rec.imu_rate_hz()},
+                     {"imu_samples", rec.imu.size()}, {"mag_samples", rec.mag.size()},
+                     {"truth_samples", rec.truth.size()}}},
+      {"duration_s", duration},
+      {"samples", p.size()},
+      {"distance_m", distance},
+      {"top_speed_mps", top_speed},
+      {"top_speed_t_s", top_speed_t},
+      {"gamma_min", gmin},
+      {"gamma_max", gmax},
+      {"share_at_rest", p.empty() ? 0.0 : static_cast<double>(st.rest_samples) / static_cast<double>(p.size())},
+      {"repairs", {{"exact_duplicates_dropped", rec.repairs.exact_duplicates_dropped},
+                   {"gaps", rec.repairs.gaps},
+                   {"longest_gap_s", rec.repairs.longest_gap_s},
+                   {"mag_samples_dropped", rec.repairs.mag_samples_dropped}}},
+      {"rejected", {{"zupt_rejected", st.zupt_rejected}, {"zupt_forced", st.zupt_forced}, {"accel_rejected", st.accel_rejected},
+                    {"mag_rejected", st.mag_rejected}, {"superluminal_clamped", st.superluminal_clamped}}},
+      {"updates", {{"zupt", st.zupt_updates}, {"gravity", st.gravity_updates}, {"mag_used", st.mag_used}}},
+      {"alignment", {{"accel_std_mps2", st.align_accel_std}, {"gyro_std_radps", st.align_gyro_std},
+                     {"stationary", st.align_stationary}, {"noise_source", st.noise_source},
+                     {"magnetometer", st.mag_available && options.settings.use_mag}}},
+      {"settings", settings_json(options.settings, options.smooth)},
+      {"smoothed", traj.smoothed},
+  };
+  // Ground truth present (simulated or EuRoC): write it next to the estimate and score it.
+  if (!rec.truth.empty()) {
+    StampedTrajectory gt;
+    const Eigen::Matrix3d r_fe = rotation_from_enu(options.settings.frame);
+    for (const auto& g : rec.truth) {
+      if (!g.position_valid || !g.orientation_valid) continue;
+      gt.push_back({g.t_ns, rec.format == "simulated" ? Eigen::Vector3d(r_fe * g.p_world) : g.p_world,
+                    rec.format == "simulated" ? Eigen::Quaterniond(r_fe * g.q_world_body.toRotationMatrix())
+                                              : g.q_world_body});
+    }
+    if (gt.size() >= 3) {
+      r.groundtruth_tum = options.out_dir / "groundtruth.tum";
+      io::write_tum(*r.groundtruth_tum, gt);
+      try {
+        const auto e = eval::evaluate(gt, io::to_stamped(p), eval::Alignment::kSe3, 1.0, 0.003);
+        summary["accuracy"] = to_json(e);
+      } catch (const InvalidArgument& e) {
+        summary["accuracy"] = {{"error", e.what()}};
+      }
+    }
+  }
+  const auto t_end = std::chrono::steady_clock::now();
+  const auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
+  summary["timing_ms"] = {{"read", ms(t_start, t_read)}, {"estimate", ms(t_read, t_est)},
+                          {"write", ms(t_est, t_end)}, {"total", ms(t_start, t_end)}};
+  write_json(r.summary_json, summary);
+  r.summary = std::move(summary);
+  return r;
+}
+
+fs::path simulate(const SimulateOptions& options) {
+  const imu::Recording rec = sim::simulate_walk(options.walk);
+  io::write_asl(rec, options.out_dir);
+  return options.out_dir;
+}
+
+eval::TrajectoryErrors evaluate(const EvalOptions& options) {
+  const StampedTrajectory gt = io::read_trajectory(options.ground_truth);
+  const StampedTrajectory est = io::read_trajectory(options.estimate);
+  const auto e = eval::evaluate(gt, est, options.alignment, options.rpe_delta_s, options.max_dt_s);
+  if (options.json_out) write_json(*options.json_out, to_json(e));
+  return e;
+}
+
+json to_json(const eval::TrajectoryErrors& e) {
+  return {{"alignment", eval::to_string(e.alignment)},
+          {"matched_poses", e.matched},
+          {"gt_length_m", e.gt_length_m},
+          {"scale", e.transform.s},
+          {"ate_m", stats_json(e.ate_m)},
+          {"ate_percent_of_distance", e.ate_percent_of_distance()},
+          {"ate_rot_deg", stats_json(e.ate_rot_deg)},
+          {"rpe_delta_s", e.rpe_delta_s},
+          {"rpe_trans_m", stats_json(e.rpe_trans_m)},
+          {"rpe_rot_deg", stats_json(e.rpe_rot_deg)}};
+}
+
+std::string to_table(const eval::TrajectoryErrors& e) {
+  std::ostringstream os;
+  os << std::fixed << std::setprecision(4);
+  os << "alignment " << eval::to_string(e.alignment) << ", " << e.matched << " matched poses, "
+     << "ground-truth length " << e.gt_length_m << " m";
+  if (e.alignment == eval::Alignment::kSim3) os << ", scale " << e.transform.s;
+  os << "\n";
+  os << std::left << std::setw(22) << "metric" << std::right << std::setw(10) << "rmse"
+     << std::setw(10) << "mean" << std::setw(10) << "median" << std::setw(10) << "max" << "\n";
+  const auto row = [&](const char* name, const eval::ErrorStats& s) {
+    os << std::left << std::setw(22) << name << std::right << std::setw(10) << s.rmse << std::setw(10)
+       << s.mean << std::setw(10) << s.median << std::setw(10) << s.max << "\n";
+  };
+  row("ATE trans [m]", e.ate_m);
+  row("ATE rot [deg]", e.ate_rot_deg);
+  std::ostringstream rp;
+  rp << "RPE trans/" << e.rpe_delta_s << "s [m]";
+  row(rp.str().c_str(), e.rpe_trans_m);
+  row("RPE rot [deg]", e.rpe_rot_deg);
+  os << "ATE rmse / distance: " << std::setprecision(3) << e.ate_percent_of_distance() << " %\n";
+  return os.str();
+}
+
+}  // namespace nav4d::jobs

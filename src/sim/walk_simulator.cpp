@@ -1,0 +1,244 @@
+/// @file
+/// @brief Walk simulator: analytic speed, heading-rate, stairs and gait profiles integrated on a
+/// 10x finer grid; IMU readings are the exact derivatives plus the noise model.
+#include "nav4d/sim/walk_simulator.hpp"
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "nav4d/core/check.hpp"
+#include "nav4d/core/error.hpp"
+
+namespace nav4d::sim {
+namespace {
+
+/// A walking segment between two stops.
+struct Segment {
+  double t0;
+  double t1;
+  double cruise;
+  double slope;   // stairs rise over run (0 on flat ground)
+  struct Turn {
+    double start;
+    double length;
+    double angle;
+  };
+  std::vector<Turn> turns;
+};
+
+/// Speed envelope in [0, 1] with its first two derivatives: cosine ramps at both ends.
+struct Env {
+  double e;
+  double de;
+  double dde;
+};
+
+Env envelope(const Segment& s, double t, double ramp) {
+  if (t <= s.t0 || t >= s.t1) return {0, 0, 0};
+  const double len = s.t1 - s.t0;
+  const double r = std::min(ramp, len / 2);
+  const double w = M_PI / r;
+  double u = t - s.t0;
+  double sign = 1.0;
+  if (t > s.t1 - r) {
+    u = s.t1 - t;
+    sign = -1.0;
+  } else if (u >= r) {
+    return {1, 0, 0};
+  }
+  return {0.5 * (1 - std::cos(w * u)), sign * 0.5 * w * std::sin(w * u),
+          0.5 * w * w * std::cos(w * u)};
+}
+
+/// Heading rate of a segment's turns (sin^2 bumps integrating to each turn's angle).
+double yaw_rate(const Segment& s, double t) {
+  double r = 0.0;
+  for (const auto& turn : s.turns) {
+    const double u = t - turn.start;
+    if (u > 0 && u < turn.length) {
+      r += turn.angle / turn.length * 2.0 * std::pow(std::sin(M_PI * u / turn.length), 2);
+    }
+  }
+  return r;
+}
+
+}  // namespace
+
+void WalkSettings::validate() const {
+  require_positive("duration_s", duration_s);
+  require_positive("imu_rate_hz", imu_rate_hz);
+  require_positive("mag_rate_hz", mag_rate_hz);
+  require_non_negative("initial_rest_s", initial_rest_s);
+  require_positive("cruise_min_mps", cruise_min_mps);
+  require_positive("cruise_max_mps", cruise_max_mps);
+  if (cruise_max_mps < cruise_min_mps) {
+    throw InvalidArgument("cruise_max_mps must be >= cruise_min_mps");
+  }
+  require_positive("move_min_s", move_min_s);
+  require_positive("move_max_s", move_max_s);
+  require_positive("stop_min_s", stop_min_s);
+  require_positive("stop_max_s", stop_max_s);
+  require_positive("ramp_s", ramp_s);
+  require_in_range("stairs_probability", stairs_probability, 0.0, 1.0);
+  require_non_negative("stairs_slope", stairs_slope);
+  require_non_negative("bob_amplitude_m", bob_amplitude_m);
+  require_positive("step_hz", step_hz);
+  require_non_negative("sway_amplitude_rad", sway_amplitude_rad);
+  require_non_negative("gyro_bias_sigma", gyro_bias_sigma);
+  require_non_negative("accel_bias_sigma", accel_bias_sigma);
+  noise.validate();
+  if (mag_rate_hz > imu_rate_hz) throw InvalidArgument("mag_rate_hz must be <= imu_rate_hz");
+}
+
+imu::Recording simulate_walk(const WalkSettings& cfg) {
+  cfg.validate();
+  std::mt19937_64 rng(cfg.seed);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  const auto u = [&](double a, double b) { return a + (b - a) * uni(rng); };
+  const auto randn3 = [&] { return Eigen::Vector3d(gauss(rng), gauss(rng), gauss(rng)); };
+
+  // Schedule of walking segments separated by stops.
+  std::vector<Segment> segs;
+  double t = cfg.initial_rest_s;
+  while (t < cfg.duration_s - 1.0) {
+    Segment s;
+    s.t0 = t;
+    s.t1 = std::min(t + u(cfg.move_min_s, cfg.move_max_s), cfg.duration_s - 1.0);
+    s.cruise = u(cfg.cruise_min_mps, cfg.cruise_max_mps);
+    s.slope = uni(rng) < cfg.stairs_probability ? (uni(rng) < 0.5 ? 1 : -1) * cfg.stairs_slope : 0;
+    // Turns inside the cruise part.
+    double tt = s.t0 + cfg.ramp_s + u(0.0, 2.0);
+    while (tt + 2.0 < s.t1 - cfg.ramp_s) {
+      const double len = u(2.0, 4.0);
+      if (tt + len > s.t1 - cfg.ramp_s) break;
+      s.turns.push_back({tt, len, u(-cfg.max_turn_rad, cfg.max_turn_rad)});
+      tt += len + u(1.0, 4.0);
+    }
+    segs.push_back(s);
+    t = s.t1 + u(cfg.stop_min_s, cfg.stop_max_s);
+  }
+
+  const int sub = 10;
+  const double dt_imu = 1.0 / cfg.imu_rate_hz;
+  const double h = dt_imu / sub;
+  const auto n_imu = static_cast<std::size_t>(std::floor(cfg.duration_s * cfg.imu_rate_hz)) + 1;
+  const int mag_every = std::max(1, static_cast<int>(std::lround(cfg.imu_rate_hz / cfg.mag_rate_hz)) * sub);
+  const double w_step = 2.0 * M_PI * cfg.step_hz;
+  const double w_sway = M_PI * cfg.step_hz;
+  const std::int64_t t0_ns = 1'000'000'000'000LL;
+  const Eigen::Vector3d g_w(0, 0, -9.80665);
+
+  imu::Recording rec;
+  rec.format = "simulated";
+  rec.source = "simulated walk (seed " + std::to_string(cfg.seed) + ", " +
+               std::to_string(cfg.duration_s) + " s)";
+  rec.noise = cfg.noise;
+  rec.imu.reserve(n_imu);
+  rec.truth.reserve(n_imu);
+
+  Eigen::Vector3d bg = cfg.gyro_bias_sigma * randn3();
+  Eigen::Vector3d ba = cfg.accel_bias_sigma * randn3();
+  double heading = u(-M_PI, M_PI);
+  Eigen::Vector2d ph(0, 0);
+  double z_lin = 0.0;  // integral of the stairs climb rate
+  const double sg = cfg.noise.gyro_noise_density / std::sqrt(dt_imu);
+  const double sa = cfg.noise.accel_noise_density / std::sqrt(dt_imu);
+  const double sbg = cfg.noise.gyro_random_walk * std::sqrt(dt_imu);
+  const double sba = cfg.noise.accel_random_walk * std::sqrt(dt_imu);
+  std::size_t seg_i = 0;
+
+  struct Kin {
+    double speed;
+    double dspeed;
+    double rate;
+    double vz;
+    double az;
+    double bob;
+    double roll, droll, pitch, dpitch;
+  };
+  const auto kin = [&](double tk) {
+    while (seg_i + 1 < segs.size() && tk >= segs[seg_i].t1 && tk >= segs[seg_i + 1].t0) ++seg_i;
+    Kin k{0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
+    if (segs.empty()) return k;
+    const Segment& s = segs[seg_i];
+    const Env e = envelope(s, tk, cfg.ramp_s);
+    k.speed = s.cruise * e.e;
+    k.dspeed = s.cruise * e.de;
+    k.rate = e.e > 0 ? yaw_rate(s, tk) : 0.0;
+    const double a = cfg.bob_amplitude_m;
+    const double sn = std::sin(w_step * tk);
+    const double cs = std::cos(w_step * tk);
+    k.bob = a * e.e * sn;
+    k.vz = s.slope * k.speed + a * (e.de * sn + e.e * w_step * cs);
+    k.az = s.slope * k.dspeed +
+           a * (e.dde * sn + 2 * e.de * w_step * cs - e.e * w_step * w_step * sn);
+    // Sway: roll at half the step frequency, pitch at the step frequency.
+    const double r = cfg.sway_amplitude_rad;
+    k.roll = r * e.e * std::sin(w_sway * tk);
+    k.droll = r * (e.de * std::sin(w_sway * tk) + e.e * w_sway * std::cos(w_sway * tk));
+    k.pitch = 0.5 * r * e.e * std::sin(w_step * tk + 0.5);
+    k.dpitch = 0.5 * r * (e.de * std::sin(w_step * tk + 0.5) + e.e * w_step * std::cos(w_step * tk + 0.5));
+    return k;
+  };
+
+  const std::size_t n_fine = (n_imu - 1) * static_cast<std::size_t>(sub);
+  for (std::size_t i = 0; i <= n_fine; ++i) {
+    const double tk = static_cast<double>(i) * h;
+    const Kin k = kin(tk);
+    const bool imu_tick = i % static_cast<std::size_t>(sub) == 0;
+    const bool mag_tick = cfg.with_mag && i % static_cast<std::size_t>(mag_every) == 3;
+    if (imu_tick || mag_tick) {
+      const Eigen::Matrix3d r = (Eigen::AngleAxisd(heading, Eigen::Vector3d::UnitZ()) *
+                                 Eigen::AngleAxisd(k.pitch, Eigen::Vector3d::UnitY()) *
+                                 Eigen::AngleAxisd(k.roll, Eigen::Vector3d::UnitX()))
+                                    .toRotationMatrix();
+      const std::int64_t t_ns = t0_ns + static_cast<std::int64_t>(std::llround(tk * 1e9));
+      if (imu_tick) {
+        const Eigen::Vector2d dir(std::cos(heading), std::sin(heading));
+        const Eigen::Vector2d nor(-std::sin(heading), std::cos(heading));
+        const Eigen::Vector2d a_h = k.dspeed * dir + k.speed * k.rate * nor;
+        const Eigen::Vector3d a_w(a_h.x(), a_h.y(), k.az);
+        const Eigen::Vector3d v_w(k.speed * dir.x(), k.speed * dir.y(), k.vz);
+        const double sp = std::sin(k.pitch);
+        const double cp = std::cos(k.pitch);
+        const double sr = std::sin(k.roll);
+        const double cr = std::cos(k.roll);
+        const Eigen::Vector3d w_b(k.droll - k.rate * sp, k.dpitch * cr + k.rate * cp * sr,
+                                  -k.dpitch * sr + k.rate * cp * cr);
+        imu::ImuSample s;
+        s.t_ns = t_ns;
+        s.gyro_radps = w_b + bg + sg * randn3();
+        s.accel_mps2 = r.transpose() * (a_w - g_w) + ba + sa * randn3();
+        rec.imu.push_back(s);
+        imu::TruthSample gt;
+        gt.t_ns = t_ns;
+        gt.p_world = Eigen::Vector3d(ph.x(), ph.y(), z_lin + k.bob);
+        gt.q_world_body = Eigen::Quaterniond(r).normalized();
+        gt.v_world = v_w;
+        gt.gyro_bias = bg;
+        gt.accel_bias = ba;
+        rec.truth.push_back(gt);
+        bg += sbg * randn3();
+        ba += sba * randn3();
+      }
+      if (mag_tick) {
+        rec.mag.push_back({t_ns, r.transpose() * cfg.mag_field_enu_ut +
+                                     cfg.noise.mag_noise_ut * randn3()});
+      }
+    }
+    if (i == n_fine) break;
+    // Midpoint rule on the fine grid for heading, horizontal position and stairs height.
+    const Kin km = kin(tk + 0.5 * h);
+    const double heading_mid = heading + 0.5 * h * k.rate;
+    const Eigen::Vector2d dir_mid(std::cos(heading_mid), std::sin(heading_mid));
+    ph += h * km.speed * dir_mid;
+    heading += h * km.rate;
+    const Segment* sg_ptr = segs.empty() ? nullptr : &segs[seg_i];
+    z_lin += h * (sg_ptr ? sg_ptr->slope * km.speed : 0.0);
+  }
+  return rec;
+}
+
+}  // namespace nav4d::sim
