@@ -88,6 +88,7 @@ void InsSettings::validate() const {
   require_positive("init_sigma_accel_bias", init_sigma_accel_bias);
   require_positive("init_sigma_velocity", init_sigma_velocity);
   require_positive("gravity_gate_chi2", gravity_gate_chi2);
+  require_non_negative("gyro_scale_sigma", gyro_scale_sigma);
 }
 
 InsFilter::InsFilter(const InsSettings& settings) : s_(settings) {
@@ -108,7 +109,10 @@ void InsFilter::initialize(const NavState& x0) {
   p_.block<3, 3>(kBa, kBa).diagonal().setConstant(s_.init_sigma_accel_bias *
                                                    s_.init_sigma_accel_bias);
   if (!s_.integrate_translation) {
+    // Orientation only: no position/velocity states, and without them the accelerometer bias
+    // cannot be told apart from tilt, so it stays at its alignment value.
     p_.topLeftCorner<6, 6>().setZero();
+    p_.block<3, 3>(kBa, kBa).setZero();
     x_.p.setZero();
     x_.v.setZero();
   }
@@ -116,6 +120,7 @@ void InsFilter::initialize(const NavState& x0) {
   acc_dt_ = 0.0;
   acc_f_world_.setZero();
   acc_r_.setZero();
+  acc_w2_ = 0.0;
 }
 
 void InsFilter::set_mag_reference(const Eigen::Vector3d& b_world_ut) {
@@ -149,7 +154,10 @@ void InsFilter::integrate(const ImuSample& s, double dt) {
   x_.t_ns = s.t_ns;
   acc_dt_ += dt;
   acc_f_world_ += f_mid * dt;
+  grav_f_sum_ += f_mid * dt;
+  grav_dt_ += dt;
   acc_r_ += 0.5 * (r0 + r1) * dt;
+  acc_w2_ += w.squaredNorm() * dt;
   last_gyro_ = s.gyro_radps;
   last_accel_ = s.accel_mps2;
 }
@@ -188,19 +196,23 @@ void InsFilter::propagate_covariance() {
     q.block<3, 3>(kV, kP) = i3 * (qa * t * t / 2);
     q.block<3, 3>(kV, kV) = i3 * (qa * t);
   }
-  q.block<3, 3>(kT, kT) = i3 * (qg * t);
+  const double qs = s_.gyro_scale_sigma * s_.gyro_scale_sigma * acc_w2_;  // integral of (s|w|)^2
+  q.block<3, 3>(kT, kT) = i3 * (qg * t + qs);
   q.block<3, 3>(kBg, kBg) = i3 * (qbg * t);
-  q.block<3, 3>(kBa, kBa) = i3 * (qba * t);
+  if (s_.integrate_translation) q.block<3, 3>(kBa, kBa) = i3 * (qba * t);
 
   p_ = (phi_ * p_ * phi_.transpose()).eval() + q;
   p_ = 0.5 * (p_ + p_.transpose()).eval();
   acc_dt_ = 0.0;
   acc_f_world_.setZero();
   acc_r_.setZero();
+  acc_w2_ = 0.0;
 }
 
 void InsFilter::apply_correction(const ErrorState& dx) {
   x_ = boxplus(x_, dx);
+  // The low-passed world-frame accelerometer was rotated with the old attitude: rotate it along.
+  if (acc_lp_init_) acc_lp_world_ = exp_so3(dx.segment<3>(kT)) * acc_lp_world_;
   if (!s_.integrate_translation) {
     x_.p.setZero();
     x_.v.setZero();
@@ -254,6 +266,39 @@ bool InsFilter::update_gravity(const Eigen::Vector3d& accel_raw, double sigma_li
   p_ -= k * pht.transpose();
   p_ = 0.5 * (p_ + p_.transpose()).eval();
   return true;
+}
+
+Eigen::Vector3d InsFilter::gravity_span_mean() const {
+  return grav_dt_ > 0 ? Eigen::Vector3d(grav_f_sum_ / grav_dt_) : Eigen::Vector3d::Zero();
+}
+
+void InsFilter::update_gravity_lowpass(double tau_s, double sigma_mps2, bool use) {
+  require_positive("gravity low-pass tau", tau_s);
+  require_positive("gravity low-pass sigma", sigma_mps2);
+  const double dt = grav_dt_;
+  const Eigen::Vector3d f_world = gravity_span_mean();
+  grav_f_sum_.setZero();
+  grav_dt_ = 0.0;
+  if (!use || !(dt > 0)) return;
+  if (!acc_lp_init_) {
+    acc_lp_world_ = f_world;
+    acc_lp_init_ = true;
+  } else {
+    const double k = 1.0 - std::exp(-dt / tau_s);
+    acc_lp_world_ += k * (f_world - acc_lp_world_);
+  }
+  // Model: acc_lp = Exp(-dtheta) (0, 0, g)  =>  y = acc_lp - up*g = [up g]x dtheta (x, y rows).
+  const Eigen::Vector3d up_g(0, 0, s_.gravity);
+  const Eigen::Vector2d y = (acc_lp_world_ - up_g).head<2>() * (s_.gravity / acc_lp_world_.norm());
+  Eigen::Matrix<double, 2, 3> h = skew(up_g).topRows<2>();
+  // Successive low-passed values are correlated: one independent measurement per tau.
+  const double r = sigma_mps2 * sigma_mps2 * (tau_s / dt);
+  const Eigen::Matrix<double, kStateDim, 2> pht = p_.middleCols<3>(kT) * h.transpose();
+  const Eigen::Matrix2d sm = h * pht.middleRows<3>(kT) + Eigen::Matrix2d::Identity() * r;
+  const Eigen::Matrix<double, kStateDim, 2> k = pht * sm.inverse();
+  apply_correction(k * y);
+  p_ -= k * pht.transpose();
+  p_ = 0.5 * (p_ + p_.transpose()).eval();
 }
 
 MagDecision InsFilter::update_mag_heading(const Eigen::Vector3d& m_body_ut) {

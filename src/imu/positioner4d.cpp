@@ -34,8 +34,8 @@ void PositionerSettings::validate() const {
     throw InvalidArgument("cov_block = " + std::to_string(cov_block) + " must be in [1, 1000]");
   }
   require_positive("gravity_sigma_mps2", gravity_sigma_mps2);
+  require_positive("gravity_tau_s", gravity_tau_s);
   require_positive("accel_reject_mps2", accel_reject_mps2);
-  require_positive("gyro_reject_radps", gyro_reject_radps);
   require_positive("zupt_force_s", zupt_force_s);
 }
 
@@ -179,6 +179,7 @@ void Positioner4D::align() {
     stats_.noise_source = "default";
   }
   filter_ = std::make_unique<InsFilter>(ins);
+  gravity_norm_ = a0.norm();
 
   NavState x0;
   x0.t_ns = align_buf_.front().t_ns;
@@ -236,6 +237,7 @@ void Positioner4D::process(const ImuSample& s) {
   }
   if (rest) ++stats_.rest_samples;
   block_gyro_sum_ += s.gyro_radps * dt;
+  block_acc_sum_ += s.accel_mps2 * dt;
   block_dt_ += dt;
   block_rest_ = block_rest_ && rest;
   while (!mag_queue_.empty() && mag_queue_.front().t_ns <= s.t_ns) {
@@ -270,14 +272,12 @@ void Positioner4D::process(const ImuSample& s) {
     } else {
       rest_rejected_s_ = 0.0;
     }
-    const bool want_gravity = s_.mode == EstimatorMode::kAhrs ||
-                              (s_.gravity_updates_in_ins && !block_rest_);
-    if (want_gravity) {
-      const Eigen::Vector3d a = s.accel_mps2;
-      const bool quiet =
-          std::abs(a.norm() - s_.ins.gravity) < s_.accel_reject_mps2 &&
-          (s.gyro_radps - filter_->state().bg).norm() < s_.gyro_reject_radps;
-      if (quiet && filter_->update_gravity(a, s_.gravity_sigma_mps2)) {
+    if (s_.mode == EstimatorMode::kAhrs || (s_.gravity_updates_in_ins && !block_rest_)) {
+      // Shocks and strong linear accelerations stay out of the low-pass.
+      const double dev = std::abs(filter_->gravity_span_mean().norm() - gravity_norm_);
+      const bool use = block_dt_ > 0 && dev < s_.accel_reject_mps2;
+      filter_->update_gravity_lowpass(s_.gravity_tau_s, s_.gravity_sigma_mps2, use);
+      if (use) {
         ++stats_.gravity_updates;
       } else {
         flags |= kFlagAccelRejected;
@@ -305,6 +305,7 @@ void Positioner4D::process(const ImuSample& s) {
     }
     block_count_ = 0;
     block_gyro_sum_.setZero();
+    block_acc_sum_.setZero();
     block_dt_ = 0.0;
     block_rest_ = true;
   }

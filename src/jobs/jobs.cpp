@@ -116,26 +116,46 @@ RunResult run(const RunOptions& options) {
       {"settings", settings_json(options.settings, options.smooth)},
       {"smoothed", traj.smoothed},
   };
-  // Ground truth present (simulated or EuRoC): write it next to the estimate and score it.
+  // Ground truth present (simulated, EuRoC, BROAD): write it next to the estimate and score it.
   if (!rec.truth.empty()) {
-    StampedTrajectory gt;
+    const bool sim_truth = rec.format == "simulated";
     const Eigen::Matrix3d r_fe = rotation_from_enu(options.settings.frame);
+    StampedTrajectory gt_all;
+    std::vector<bool> scored;
+    StampedTrajectory gt;
     for (const auto& g : rec.truth) {
-      if (!g.position_valid || !g.orientation_valid) continue;
-      gt.push_back({g.t_ns, rec.format == "simulated" ? Eigen::Vector3d(r_fe * g.p_world) : g.p_world,
-                    rec.format == "simulated" ? Eigen::Quaterniond(r_fe * g.q_world_body.toRotationMatrix())
-                                              : g.q_world_body});
+      StampedPose sp{g.t_ns, g.p_world, g.q_world_body};
+      // Simulated and BROAD references are ENU: express them in the output frame.
+      if (sim_truth || rec.format == "broad") {
+        sp.p = r_fe * g.p_world;
+        sp.q = Eigen::Quaterniond(r_fe * g.q_world_body.toRotationMatrix());
+      }
+      gt_all.push_back(sp);
+      scored.push_back(g.scored && g.orientation_valid);
+      if (g.position_valid && g.orientation_valid) gt.push_back(sp);
     }
+    json acc;
     if (gt.size() >= 3) {
       r.groundtruth_tum = options.out_dir / "groundtruth.tum";
       io::write_tum(*r.groundtruth_tum, gt);
+    }
+    if (gt.size() >= 3 && options.settings.mode == imu::EstimatorMode::kIns) {
       try {
-        const auto e = eval::evaluate(gt, io::to_stamped(p), eval::Alignment::kSe3, 1.0, 0.003);
-        summary["accuracy"] = to_json(e);
+        acc = to_json(eval::evaluate(gt, io::to_stamped(p), eval::Alignment::kSe3, 1.0, 0.003));
       } catch (const InvalidArgument& e) {
-        summary["accuracy"] = {{"error", e.what()}};
+        acc["error"] = e.what();
       }
     }
+    try {
+      const auto oe = eval::orientation_errors(gt_all, scored, io::to_stamped(p), 0.002);
+      acc["orientation_deg"] = {{"total_rmse", oe.total_deg.rmse},
+                                {"heading_rmse", oe.heading_deg.rmse},
+                                {"inclination_rmse", oe.inclination_deg.rmse},
+                                {"scored_samples", oe.total_deg.count}};
+    } catch (const InvalidArgument& e) {
+      acc["orientation_error"] = e.what();
+    }
+    summary["accuracy"] = acc;
   }
   const auto t_end = std::chrono::steady_clock::now();
   const auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };

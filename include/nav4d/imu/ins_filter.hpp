@@ -41,13 +41,15 @@ struct InsSettings {
   double zupt_sigma_mps = 0.01;       ///< zero-velocity pseudo-measurement noise, m/s
   double zupt_gate_chi2 = 50.0;       ///< reject ZUPT innovations above this (3 dof)
   double zaru_scale = 1.0;            ///< zero-rate update noise = scale * per-sample gyro noise
-  double mag_heading_sigma_rad = 0.05;  ///< heading measurement noise from the magnetometer
+  /// Heading noise per magnetometer update, rad. Large on purpose: indoor fields bend by degrees
+  /// from place to place, so heading leans on the gyro and follows the magnetometer slowly.
+  double mag_heading_sigma_rad = 3.0;
   double mag_gate_chi2 = 9.0;         ///< innovation gate of the heading update (1 dof)
   double mag_norm_tol = 0.10;         ///< reject |B| outside (1 +- tol) |B_ref|
   double mag_dip_tol_rad = 0.0873;    ///< reject dip angles farther than this from the reference
   /// Heading update Jacobian on all three attitude-error axes (evaluated at the reference field);
   /// false: yaw only.
-  bool mag_full_jacobian = true;
+  bool mag_full_jacobian = false;
   double init_sigma_tilt_rad = 0.01;
   double init_sigma_yaw_rad = 0.2;
   double init_sigma_gyro_bias = 0.005;
@@ -56,6 +58,9 @@ struct InsSettings {
   /// false: orientation only (AHRS mode); position and velocity stay zero.
   bool integrate_translation = true;
   double gravity_gate_chi2 = 16.0;    ///< innovation gate of the gravity update (3 dof)
+  /// Unmodelled gyro errors (scale factor, misalignment) as attitude process noise proportional
+  /// to the rotation rate: q = (gyro_scale_sigma |w|)^2 per second (relative, 0.01 = 1 %).
+  double gyro_scale_sigma = 0.003;
   void validate() const;
 };
 
@@ -88,6 +93,13 @@ class InsFilter {
   /// Gravity (tilt) update from a raw accelerometer sample, assuming no linear acceleration
   /// beyond `sigma_lin_mps2` (AHRS mode). Returns false if the innovation gate rejected it.
   bool update_gravity(const Eigen::Vector3d& accel_raw, double sigma_lin_mps2);
+  /// Gravity (tilt) update from the accelerometer low-passed in the world frame (time constant
+  /// `tau_s`), so that linear accelerations average out (the idea of VQF's tilt correction).
+  /// Uses the world-frame specific force integrated since the previous call; with use = false
+  /// that span is discarded (rejected as linear acceleration).
+  void update_gravity_lowpass(double tau_s, double sigma_mps2, bool use = true);
+  /// Mean world-frame specific force since the last gravity update (m/s^2), or zero.
+  [[nodiscard]] Eigen::Vector3d gravity_span_mean() const;
   /// Heading update from a magnetometer sample (body frame, uT).
   MagDecision update_mag_heading(const Eigen::Vector3d& m_body_ut);
 
@@ -109,10 +121,15 @@ class InsFilter {
   double acc_dt_ = 0.0;
   Eigen::Vector3d acc_f_world_ = Eigen::Vector3d::Zero();   // sum of R f dt
   Eigen::Matrix3d acc_r_ = Eigen::Matrix3d::Zero();          // sum of R dt
+  double acc_w2_ = 0.0;                                      // sum of |w|^2 dt
   Eigen::Vector3d last_gyro_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d last_accel_ = Eigen::Vector3d::Zero();
   bool have_last_ = false;
   std::optional<Eigen::Vector3d> mag_ref_;
+  Eigen::Vector3d acc_lp_world_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d grav_f_sum_ = Eigen::Vector3d::Zero();
+  double grav_dt_ = 0.0;
+  bool acc_lp_init_ = false;
   double mag_ref_norm_ = 0.0;
   double mag_ref_dip_ = 0.0;
   double mag_ref_heading_ = 0.0;

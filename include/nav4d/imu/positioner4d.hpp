@@ -50,9 +50,9 @@ struct PositionerSettings {
   double align_s = 1.0;        ///< stationary start used for the initial alignment, s
   bool use_mag = true;         ///< use the magnetometer when the recording has one
   int cov_block = 4;           ///< IMU samples per covariance step and update
-  double gravity_sigma_mps2 = 0.3;   ///< AHRS gravity update noise (linear accel allowance)
-  double accel_reject_mps2 = 0.6;    ///< AHRS: skip gravity updates when ||a| - g| exceeds this
-  double gyro_reject_radps = 1.5;    ///< AHRS: skip gravity updates above this rate
+  double gravity_sigma_mps2 = 0.1;   ///< residual linear acceleration after low-pass, m/s^2
+  double gravity_tau_s = 3.0;        ///< time constant of the accelerometer low-pass, s
+  double accel_reject_mps2 = 30.0;   ///< keep blocks with ||a| - g| above this (impacts) out of the low-pass
   bool gravity_updates_in_ins = false;  ///< also use gravity updates while moving in INS mode
   double zupt_force_s = 0.3;   ///< accept gated-out zero-velocity updates after this long at rest
   void validate() const;
@@ -181,9 +181,11 @@ class Positioner4D {
   bool have_prev_processed_ = false;
   int block_count_ = 0;
   Eigen::Vector3d block_gyro_sum_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d block_acc_sum_ = Eigen::Vector3d::Zero();
   double block_dt_ = 0.0;
   bool block_rest_ = true;
   double rest_rejected_s_ = 0.0;
+  double gravity_norm_ = 9.80665;
   std::size_t align_samples_left_ = 0;
   std::size_t sample_index_ = 0;
   std::vector<Pose4D> out_;
