@@ -26,6 +26,9 @@ void add_run(CLI::App& app, Registry& registry) {
     double align_s = 1.0;
     std::uint64_t seed = 1;
     double duration = 120.0;
+    std::string preset = "default";
+    double zupt_window = 0.0;
+    double zupt_threshold = 0.0;
   };
   auto a = std::make_shared<Args>();
   CLI::App* sub = app.add_subcommand(
@@ -51,6 +54,12 @@ void add_run(CLI::App& app, Registry& registry) {
   sub->add_option("--align-s", a->align_s, "length of the stationary start used for alignment, s")
       ->capture_default_str();
   sub->add_flag("--no-mag", a->no_mag, "ignore the magnetometer (6-axis)");
+  sub->add_option("--preset", a->preset, "detector preset: default or foot (foot-mounted IMU)")
+      ->check(CLI::IsMember({"default", "foot"}))
+      ->capture_default_str();
+  sub->add_option("--zupt-window", a->zupt_window, "stationary detector window, s (default 0.2)");
+  sub->add_option("--zupt-threshold", a->zupt_threshold,
+                  "stationary detector threshold in units of its at-rest value (default 2.5)");
   sub->add_flag("--smooth", a->smooth, "add an offline backward (RTS) smoothing pass");
   sub->add_flag("--quiet", a->quiet, "no progress bar");
   sub->add_option("--seed", a->seed, "seed of the built-in simulated walk")->capture_default_str();
@@ -58,6 +67,9 @@ void add_run(CLI::App& app, Registry& registry) {
       ->capture_default_str();
   registry.add(sub, [a] {
     jobs::RunOptions o;
+    if (a->preset == "foot") o.settings = imu::foot_mounted_settings();
+    if (a->zupt_window > 0) o.settings.stationary.window_s = a->zupt_window;
+    if (a->zupt_threshold > 0) o.settings.stationary.threshold = a->zupt_threshold;
     if (!a->recording.empty()) o.recording = a->recording;
     o.out_dir = a->out;
     o.settings.c = a->c;

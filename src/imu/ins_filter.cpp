@@ -201,7 +201,16 @@ void InsFilter::propagate_covariance() {
   q.block<3, 3>(kBg, kBg) = i3 * (qbg * t);
   if (s_.integrate_translation) q.block<3, 3>(kBa, kBa) = i3 * (qba * t);
 
-  p_ = (phi_ * p_ * phi_.transpose()).eval() + q;
+  // Phi differs from I only in the p, v and theta block rows (columns v..ba): form Phi P and
+  // (Phi P) Phi^T block-wise instead of two dense 15x15 products.
+  Eigen::Matrix<double, 9, 12> n = phi_.block<9, 12>(0, 3);  // (Phi - I), rows p..theta
+  n.block<3, 3>(3, 0) -= i3;   // v <- v
+  n.block<3, 3>(6, 3) -= i3;   // theta <- theta
+  StateCov m = p_;
+  m.topRows<9>().noalias() += n * p_.bottomRows<12>();
+  StateCov out = m;
+  out.leftCols<9>().noalias() += m.rightCols<12>() * n.transpose();
+  p_ = out + q;
   p_ = 0.5 * (p_ + p_.transpose()).eval();
   acc_dt_ = 0.0;
   acc_f_world_.setZero();

@@ -39,6 +39,14 @@ void PositionerSettings::validate() const {
   require_positive("zupt_force_s", zupt_force_s);
 }
 
+PositionerSettings foot_mounted_settings(PositionerSettings base) {
+  base.stationary.window_s = 0.05;
+  base.stationary.hold_in = 2;
+  base.stationary.sigma_accel = 0.3;
+  base.stationary.sigma_gyro = 0.1;
+  return base;
+}
+
 // ---------------------------------------------------------------------------------------------
 Pose4DBuilder::Pose4DBuilder(const PositionerSettings& settings)
     : s_(settings), r_frame_enu_(rotation_from_enu(settings.frame)) {}
@@ -203,8 +211,13 @@ void Positioner4D::align() {
   x0.q = Eigen::Quaterniond(r0).normalized();
   x0.bg = w0;
   x0.ba = (a0.norm() - ins.gravity) * up;
+  if (s_.initial_state) {
+    const std::int64_t t0 = x0.t_ns;
+    x0 = *s_.initial_state;
+    x0.t_ns = t0;
+  }
   filter_->initialize(x0);
-  if (m0) filter_->set_mag_reference(r0 * *m0);
+  if (m0) filter_->set_mag_reference(x0.q * *m0);
   for (const auto& m : align_mag_) mag_queue_.push_back(m);
   align_mag_.clear();
 
@@ -215,7 +228,7 @@ void Positioner4D::align() {
                            ? s_.stationary.sigma_gyro
                            : ins.noise.gyro_noise_density * std::sqrt(rate_hz_);
   detector_ = std::make_unique<StationaryDetector>(s_.stationary, rate_hz_, sig_a, sig_g,
-                                                   a0.norm());
+                                                   ins.gravity);
   align_samples_left_ = align_buf_.size();
   for (const auto& s : align_buf_) process(s);
   align_buf_.clear();
@@ -229,7 +242,8 @@ void Positioner4D::process(const ImuSample& s) {
   const bool first = !have_prev_processed_;
   have_prev_processed_ = true;
   if (!first) filter_->integrate(s, dt);
-  const bool rest = detector_->push(s.accel_mps2, s.gyro_radps - filter_->state().bg);
+  // The test uses the filter's current bias estimates, so slowly drifting biases do not hide stops.
+  const bool rest = detector_->push(s.accel_mps2 - filter_->state().ba, s.gyro_radps - filter_->state().bg);
   std::uint32_t flags = rest ? kFlagAtRest : 0u;
   if (align_samples_left_ > 0) {
     --align_samples_left_;
@@ -253,7 +267,7 @@ void Positioner4D::process(const ImuSample& s) {
       entry.p_prior = filter_->covariance();
       entry.phi = filter_->last_transition();
     }
-    if (block_rest_ && block_dt_ > 0) {
+    if (s_.zupt && block_rest_ && block_dt_ > 0) {
       if (s_.ins.integrate_translation) {
         // A stop whose every update the gate rejected for zupt_force_s is a real stop with a
         // large velocity error: accept it rather than lock the filter out.

@@ -5,6 +5,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <string>
 
 #include "nav4d/core/atomic_file.hpp"
@@ -31,6 +32,28 @@ void put_seconds(std::string& out, std::int64_t t_ns) {
 }
 
 std::int64_t seconds_to_ns(double s) { return static_cast<std::int64_t>(std::llround(s * 1e9)); }
+
+/// Seconds as text ("1403715523.912140000") to nanoseconds without the rounding of a double.
+std::optional<std::int64_t> text_seconds_to_ns(std::string_view t) {
+  t = trim(t);
+  const auto dot = t.find('.');
+  if (dot == std::string_view::npos || t.find_first_of("eE") != std::string_view::npos) {
+    const auto d = parse_double(t);
+    if (!d) return std::nullopt;
+    return seconds_to_ns(*d);
+  }
+  const auto whole = parse_int64(t.substr(0, dot));
+  std::string frac(t.substr(dot + 1));
+  if (!whole || *whole < 0 || frac.size() > 9 || frac.find_first_not_of("0123456789") != std::string::npos) {
+    const auto d = parse_double(t);
+    if (!d) return std::nullopt;
+    return seconds_to_ns(*d);
+  }
+  frac.resize(9, '0');
+  const auto f = parse_int64(frac);
+  if (!f) return std::nullopt;
+  return *whole * 1'000'000'000LL + *f;
+}
 
 }  // namespace
 
@@ -68,7 +91,7 @@ StampedTrajectory read_trajectory(const std::filesystem::path& file) {
         }
         v[i] = *d;
       }
-      p.t_ns = seconds_to_ns(v[0]);
+      p.t_ns = *text_seconds_to_ns(f[0]);  // f[0] parsed as a number above
       p.p = {v[1], v[2], v[3]};
       p.q = Eigen::Quaterniond(v[7], v[4], v[5], v[6]);
     }
@@ -139,7 +162,7 @@ void write_trajectory4d(const std::filesystem::path& file, const std::vector<imu
                        p.q_world_body.w(), p.q_world_body.x(), p.q_world_body.y(),
                        p.q_world_body.z(), p.v.x(), p.v.y(), p.v.z(), p.rest_statistic}) {
         buf += ',';
-        put(buf, v, 9);
+        put(buf, v, 6);
       }
       buf += ',';
       buf += std::to_string(p.flags);
@@ -164,7 +187,8 @@ std::vector<imu::Pose4D> read_trajectory4d(const std::filesystem::path& file) {
     CsvRow row(reader, line);
     row.require_fields(25, "trajectory4d.csv");
     imu::Pose4D p;
-    p.t_ns = seconds_to_ns(row.number(0, "t_s"));
+    (void)row.number(0, "t_s");
+    p.t_ns = *text_seconds_to_ns(row.field(0));
     p.zeta = row.number(1, "zeta_m");
     p.p = {row.number(2, "x_m"), row.number(3, "y_m"), row.number(4, "z_m")};
     p.angles = {row.number(5, "psi_rad"), row.number(6, "theta_rad"), row.number(7, "phi_rad"),

@@ -55,8 +55,16 @@ struct PositionerSettings {
   double accel_reject_mps2 = 30.0;   ///< keep blocks with ||a| - g| above this (impacts) out of the low-pass
   bool gravity_updates_in_ins = false;  ///< also use gravity updates while moving in INS mode
   double zupt_force_s = 0.3;   ///< accept gated-out zero-velocity updates after this long at rest
+  bool zupt = true;            ///< zero-velocity and zero-rate updates at detected rest
+  /// Start from this state (ENU) instead of the stationary alignment, e.g. a ground-truth state
+  /// for pure inertial integration. Its t_ns is ignored (the first sample's stamp is used).
+  std::optional<NavState> initial_state;
   void validate() const;
 };
+
+/// Settings for a foot-mounted IMU (short stance phases, violent swings): a 50 ms detector window
+/// with a 2-sample hold-in and noise levels that tolerate the foot's small stance motions.
+[[nodiscard]] PositionerSettings foot_mounted_settings(PositionerSettings base = {});
 
 /// Per-sample flags (bit set), written to trajectory4d.csv.
 enum PoseFlag : std::uint32_t {

@@ -1,0 +1,181 @@
+/// @file
+/// @brief Recording readers: round trips, every bad-input path with file:line, real files.
+#include "nav4d/io/recording_io.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "nav4d/core/error.hpp"
+#include "nav4d/sim/walk_simulator.hpp"
+#include "support/data_dir.hpp"
+#include "support/temp_dir.hpp"
+
+namespace nav4d::io {
+namespace {
+
+using ::testing::HasSubstr;
+using test::fresh_dir;
+using test::write_text;
+
+const char* kImuHeader =
+    "#timestamp [ns],w_RS_S_x [rad s^-1],w_RS_S_y [rad s^-1],w_RS_S_z [rad s^-1],a_RS_S_x [m s^-2],"
+    "a_RS_S_y [m s^-2],a_RS_S_z [m s^-2]\n";
+
+std::filesystem::path asl_with_imu(const std::string& rows) {
+  const auto d = fresh_dir();
+  write_text(d / "mav0/imu0/data.csv", std::string(kImuHeader) + rows);
+  return d;
+}
+
+TEST(AslReader, RoundTripOfSimulatedRecording) {
+  sim::WalkSettings w;
+  w.duration_s = 10;
+  const auto rec = sim::simulate_walk(w);
+  const auto d = fresh_dir();
+  write_asl(rec, d);
+  const auto back = read_asl(d);
+  ASSERT_EQ(back.imu.size(), rec.imu.size());
+  ASSERT_EQ(back.mag.size(), rec.mag.size());
+  ASSERT_EQ(back.truth.size(), rec.truth.size());
+  EXPECT_EQ(back.imu[100].t_ns, rec.imu[100].t_ns);
+  EXPECT_LT((back.imu[100].accel_mps2 - rec.imu[100].accel_mps2).norm(), 1e-9);
+  EXPECT_LT((back.truth[500].p_world - rec.truth[500].p_world).norm(), 1e-8);
+  ASSERT_TRUE(back.noise.has_value());
+  EXPECT_NEAR(back.noise->accel_random_walk, rec.noise->accel_random_walk, 1e-9);
+  // The mav0 folder itself is accepted too.
+  EXPECT_EQ(read_asl(d / "mav0").imu.size(), rec.imu.size());
+}
+
+TEST(AslReader, ErrorsNameFileLineAndField) {
+  EXPECT_THAT([] { (void)read_asl(asl_with_imu("1000,0,0,0,0,0,9.8\n2000,0,0,0,0,9.8\n")); },
+              ::testing::ThrowsMessage<ParseError>(
+                  ::testing::AllOf(HasSubstr("imu0/data.csv:3"), HasSubstr("expected 7"), HasSubstr("got 6"))));
+  EXPECT_THAT([] { (void)read_asl(asl_with_imu("1000,0,0,0,0,0,9.8\n2000,0,abc,0,0,0,9.8\n")); },
+              ::testing::ThrowsMessage<ParseError>(
+                  ::testing::AllOf(HasSubstr(":3"), HasSubstr("w_RS_S_y"), HasSubstr("'abc'"))));
+  EXPECT_THAT([] { (void)read_asl(asl_with_imu("1000,0,0,0,0,0,9.8\n2000,0,nan,0,0,0,9.8\n")); },
+              ::testing::ThrowsMessage<ParseError>(HasSubstr("not a finite number")));
+  EXPECT_THAT([] { (void)read_asl(asl_with_imu("1000,0,0,0,0,0,9.8\n900,0,0,0,0,0,9.8\n")); },
+              ::testing::ThrowsMessage<ParseError>(
+                  ::testing::AllOf(HasSubstr(":3"), HasSubstr("not after the previous"))));
+  EXPECT_THAT([] { (void)read_asl(asl_with_imu("1000,0,0,0,0,0,9.8\n1000,0,0,0,0,0,9.7\n")); },
+              ::testing::ThrowsMessage<ParseError>(HasSubstr("must increase strictly")));
+  EXPECT_THAT([] { (void)read_asl(asl_with_imu("")); },
+              ::testing::ThrowsMessage<ParseError>(HasSubstr("at least 2 IMU samples")));
+  EXPECT_THAT([] { (void)read_asl(fresh_dir()); },
+              ::testing::ThrowsMessage<IoError>(HasSubstr("not an ASL/EuRoC recording")));
+}
+
+TEST(AslReader, ExactDuplicateRowsAreDroppedAndCounted) {
+  const auto rec = read_asl(asl_with_imu(
+      "1000,0,0,0,0,0,9.8\n1000,0,0,0,0,0,9.8\n2000,0,0,0,0,0,9.8\n3000,0,0,0,0,0,9.8\n"));
+  EXPECT_EQ(rec.imu.size(), 3u);
+  EXPECT_EQ(rec.repairs.exact_duplicates_dropped, 1u);
+  ReadOptions strict;
+  strict.drop_exact_duplicates = false;
+  EXPECT_THROW((void)read_asl(asl_with_imu("1000,0,0,0,0,0,9.8\n1000,0,0,0,0,0,9.8\n"), strict), ParseError);
+}
+
+TEST(AslReader, GapsAreCounted) {
+  const auto rec = read_asl(asl_with_imu(
+      "1000,0,0,0,0,0,9.8\n2000,0,0,0,0,0,9.8\n3000,0,0,0,0,0,9.8\n4000,0,0,0,0,0,9.8\n"
+      "20000,0,0,0,0,0,9.8\n21000,0,0,0,0,0,9.8\n"));
+  EXPECT_EQ(rec.repairs.gaps, 1u);
+  EXPECT_NEAR(rec.repairs.longest_gap_s, 16e-6, 1e-12);
+}
+
+TEST(AslReader, MagnetometerStreamHasItsOwnStamps) {
+  const auto d = asl_with_imu("1000,0,0,0,0,0,9.8\n2000,0,0,0,0,0,9.8\n3000,0,0,0,0,0,9.8\n");
+  write_text(d / "mav0/mag0/data.csv", "#timestamp [ns],m_x [uT],m_y [uT],m_z [uT]\n1500,1,2,3\n2500,1,2,4\n9000,1,1,1\n");
+  const auto rec = read_asl(d);
+  EXPECT_EQ(rec.mag.size(), 2u);
+  EXPECT_EQ(rec.repairs.mag_samples_dropped, 1u);  // after the last IMU sample
+  write_text(d / "mav0/mag0/data.csv", "#timestamp [ns],m_x [uT],m_y [uT],m_z [uT]\n1500,1,2\n");
+  EXPECT_THAT([&] { (void)read_asl(d); }, ::testing::ThrowsMessage<ParseError>(HasSubstr("mag0/data.csv:2")));
+}
+
+TEST(CsvLogReader, UnitsFromHeader) {
+  const auto d = fresh_dir();
+  write_text(d / "log.csv",
+             "Time (s),Gyroscope X (deg/s),Gyroscope Y (deg/s),Gyroscope Z (deg/s),Accelerometer X (g),"
+             "Accelerometer Y (g),Accelerometer Z (g),Magnetometer X (uT),Magnetometer Y (uT),Magnetometer Z (uT)\n"
+             "0,180,0,0,0,0,1,10,20,30\n0.01,0,0,0,0,0,1,10,20,30\n0.02,0,0,0,0,0,1,11,20,30\n");
+  const auto rec = read_csv_log(d / "log.csv");
+  ASSERT_EQ(rec.imu.size(), 3u);
+  EXPECT_NEAR(rec.imu[0].gyro_radps.x(), M_PI, 1e-12);
+  EXPECT_NEAR(rec.imu[0].accel_mps2.z(), 9.80665, 1e-12);
+  EXPECT_EQ(rec.imu[1].t_ns, 10'000'000);
+  EXPECT_EQ(rec.mag.size(), 2u);  // the held (repeated) value is not a new measurement
+}
+
+TEST(CsvLogReader, GaussAndRateForLogsWithoutTime) {
+  const auto d = fresh_dir();
+  write_text(d / "g.csv",
+             "Packet number,Gyroscope X (deg/s),Gyroscope Y (deg/s),Gyroscope Z (deg/s),Accelerometer X (g),"
+             "Accelerometer Y (g),Accelerometer Z (g),Magnetometer X (G),Magnetometer Y (G),Magnetometer Z (G)\n"
+             "3,0,0,0,0,0,1,0.1,0.2,0.3\n5,0,0,0,0,0,1,0.1,0.2,0.4\n");
+  EXPECT_THAT([&] { (void)read_csv_log(d / "g.csv"); },
+              ::testing::ThrowsMessage<ParseError>(HasSubstr("--rate")));
+  ReadOptions o;
+  o.rate_hz = 256.0;
+  const auto rec = read_csv_log(d / "g.csv", o);
+  EXPECT_EQ(rec.imu[1].t_ns, 3'906'250);
+  EXPECT_NEAR(rec.mag[0].field_ut.y(), 20.0, 1e-12);
+}
+
+TEST(CsvLogReader, BadHeadersAndRows) {
+  const auto d = fresh_dir();
+  write_text(d / "u.csv", "Time (s),Gyroscope X (rpm),Gyroscope Y (deg/s)\n");
+  EXPECT_THAT([&] { (void)read_csv_log(d / "u.csv"); },
+              ::testing::ThrowsMessage<ParseError>(::testing::AllOf(HasSubstr("u.csv:1"), HasSubstr("unknown unit 'rpm'"))));
+  write_text(d / "m.csv", "Time (s),Gyroscope X (deg/s),Gyroscope Y (deg/s),Gyroscope Z (deg/s)\n");
+  EXPECT_THAT([&] { (void)read_csv_log(d / "m.csv"); },
+              ::testing::ThrowsMessage<ParseError>(HasSubstr("missing column 'Accelerometer X")));
+  write_text(d / "e.csv", "");
+  EXPECT_THAT([&] { (void)read_csv_log(d / "e.csv"); }, ::testing::ThrowsMessage<ParseError>(HasSubstr("empty")));
+  write_text(d / "s.csv",
+             "Time (s),Gyroscope X (deg/s),Gyroscope Y (deg/s),Gyroscope Z (deg/s),Accelerometer X (g),"
+             "Accelerometer Y (g),Accelerometer Z (g)\n0,0,0,0,0,0,1\n0.01,0,0,0,0\n");
+  EXPECT_THAT([&] { (void)read_csv_log(d / "s.csv"); }, ::testing::ThrowsMessage<ParseError>(HasSubstr("s.csv:3")));
+  EXPECT_THROW((void)read_recording(d / "missing.csv"), IoError);
+}
+
+TEST(RealData, XioFusionLogReads) {
+  const auto p = test::dataset("xio-fusion-sensor-data/Examples/Python/sensor_data.csv");
+  NAV4D_REQUIRE_DATASET(p);
+  const auto rec = read_recording(p);
+  EXPECT_EQ(rec.imu.size(), 13514u);
+  EXPECT_NEAR(rec.imu_rate_hz(), 100.0, 2.0);
+  EXPECT_GT(rec.mag.size(), 2000u);   // held values removed: about 20 Hz
+  EXPECT_LT(rec.mag.size(), 3500u);
+  EXPECT_NEAR(rec.imu[0].accel_mps2.norm(), 9.78, 0.1);
+}
+
+TEST(RealData, BroadTrialReadsWithMaskAndNanRows) {
+  const auto p = test::dataset("broad/data_hdf5/30_disturbed_stationary_magnet_C.hdf5");
+  NAV4D_REQUIRE_DATASET(p);
+  const auto rec = read_recording(p);
+  EXPECT_EQ(rec.imu.size(), 50059u);
+  EXPECT_EQ(rec.truth.size(), 50059u);
+  std::size_t invalid = 0;
+  std::size_t scored = 0;
+  for (const auto& g : rec.truth) {
+    invalid += !g.orientation_valid;
+    scored += g.scored;
+  }
+  EXPECT_EQ(invalid, 1347u);
+  EXPECT_NEAR(static_cast<double>(scored) / 50059.0, 0.55, 0.02);
+  EXPECT_NEAR(rec.imu_rate_hz(), 285.714, 0.01);
+}
+
+TEST(RealData, EurocWindowWithGroundTruthState) {
+  const auto p = test::dataset("euroc-v1-02-imu-window/real_data");
+  NAV4D_REQUIRE_DATASET(p);
+  const auto rec = read_recording(p);
+  EXPECT_EQ(rec.imu.size(), 7999u);
+  EXPECT_EQ(rec.truth.size(), 3340u);
+  EXPECT_TRUE(rec.truth[0].v_world.has_value());
+}
+
+}  // namespace
+}  // namespace nav4d::io

@@ -1,0 +1,108 @@
+/// @file
+/// @brief Real public data against thresholds (skipped where ../shared/data is absent). The
+/// figures printed here are the ones docs/benchmarks.md reports.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include "nav4d/eval/trajectory_metrics.hpp"
+#include "nav4d/imu/positioner4d.hpp"
+#include "nav4d/io/recording_io.hpp"
+#include "nav4d/io/trajectory_io.hpp"
+#include "support/data_dir.hpp"
+
+namespace nav4d {
+namespace {
+
+eval::OrientationErrors broad_errors(const std::string& trial) {
+  const auto rec = io::read_recording(test::dataset("broad/data_hdf5/" + trial + ".hdf5"));
+  imu::PositionerSettings s;
+  s.mode = imu::EstimatorMode::kAhrs;
+  const auto t = imu::run_positioning(rec, s);
+  StampedTrajectory gt;
+  std::vector<bool> scored;
+  for (const auto& g : rec.truth) {
+    gt.push_back({g.t_ns, g.p_world, g.q_world_body});
+    scored.push_back(g.scored && g.orientation_valid);
+  }
+  const auto e = eval::orientation_errors(gt, scored, io::to_stamped(t.poses), 0.002);
+  std::printf("BROAD %s: total %.2f deg, heading %.2f deg, inclination %.2f deg (%zu samples)\n",
+              trial.c_str(), e.total_deg.rmse, e.heading_deg.rmse, e.inclination_deg.rmse,
+              e.total_deg.count);
+  return e;
+}
+
+// Goal: at or below VQF (9D, online, defaults) under the published protocol: 1.80 and 2.57 deg.
+TEST(RealBroad, Trial10OrientationAtOrBelowVqf) {
+  NAV4D_REQUIRE_DATASET(test::dataset("broad/data_hdf5/10_undisturbed_slow_translation_A.hdf5"));
+  EXPECT_LE(broad_errors("10_undisturbed_slow_translation_A").total_deg.rmse, 1.80);
+}
+
+TEST(RealBroad, Trial30OrientationAtOrBelowVqf) {
+  NAV4D_REQUIRE_DATASET(test::dataset("broad/data_hdf5/30_disturbed_stationary_magnet_C.hdf5"));
+  EXPECT_LE(broad_errors("30_disturbed_stationary_magnet_C").total_deg.rmse, 2.57);
+}
+
+TEST(RealEuroc, V102PureInertialFromGroundTruthState) {
+  const auto dir = test::dataset("euroc-v1-02-imu-window/real_data");
+  NAV4D_REQUIRE_DATASET(dir);
+  auto rec = io::read_recording(dir);
+  const auto& g0 = rec.truth.front();
+  std::erase_if(rec.imu, [&](const imu::ImuSample& s) { return s.t_ns < g0.t_ns; });
+  imu::PositionerSettings s;
+  s.c = spacetime::kSpeedOfLightSI;  // a MAV flies faster than the paper's 1 m/s
+  s.zupt = false;
+  s.use_mag = false;
+  s.align_s = 0.001;
+  imu::NavState x0;
+  x0.p = g0.p_world;
+  x0.v = *g0.v_world;
+  x0.q = g0.q_world_body;
+  x0.bg = *g0.gyro_bias;
+  x0.ba = *g0.accel_bias;
+  s.initial_state = x0;
+  const auto t = imu::run_positioning(rec, s);
+  // Measured 0.57, 1.65 and 7.8 m (docs/benchmarks.md); the limits leave room, not slack.
+  const double limits[] = {1.0, 3.0, 15.0};
+  int k = 0;
+  for (double after : {5.0, 10.0, 20.0}) {
+    const auto t_ns = g0.t_ns + static_cast<std::int64_t>(after * 1e9);
+    const auto est = std::lower_bound(t.poses.begin(), t.poses.end(), t_ns,
+                                      [](const imu::Pose4D& p, std::int64_t v) { return p.t_ns < v; });
+    const auto gt = std::lower_bound(rec.truth.begin(), rec.truth.end(), t_ns,
+                                     [](const imu::TruthSample& p, std::int64_t v) { return p.t_ns < v; });
+    ASSERT_NE(est, t.poses.end());
+    ASSERT_NE(gt, rec.truth.end());
+    const double err = (est->p - gt->p_world).norm();
+    std::printf("EuRoC V1_02 pure inertial from the ground-truth state: %.0f s -> %.3f m\n", after, err);
+    EXPECT_LT(err, limits[k++]);
+  }
+}
+
+TEST(RealXio, StairsClimbIsPlausible) {
+  const auto p = test::dataset("xio-gait-tracking/Gait Tracking With x-IMU/Datasets/stairsAndCorridor_CalInertialAndMag.csv");
+  NAV4D_REQUIRE_DATASET(p);
+  io::ReadOptions o;
+  o.rate_hz = 256.0;
+  const auto rec = io::read_recording(p, o);
+  imu::PositionerSettings s = imu::foot_mounted_settings();
+  s.c = spacetime::kSpeedOfLightSI;  // a foot swings faster than 1 m/s
+  const auto t = imu::run_positioning(rec, s);
+  double zmax = -1e9;
+  double zmin = 1e9;
+  for (const auto& q : t.poses) {
+    zmax = std::max(zmax, q.p.z());
+    zmin = std::min(zmin, q.p.z());
+  }
+  const double climb = t.poses.back().p.z() - t.poses.front().p.z();
+  std::printf("x-io stairs and corridor: net climb %.2f m, z range %.2f m, rest share %.2f\n", climb,
+              zmax - zmin, static_cast<double>(t.stats.rest_samples) / static_cast<double>(t.poses.size()));
+  EXPECT_GT(t.stats.zupt_updates, 100u);  // foot stances are detected
+  // One storey of stairs, then a level corridor: about 3 m up, ending near the top.
+  EXPECT_GT(climb, 2.0);
+  EXPECT_LT(climb, 4.0);
+  EXPECT_LT(zmax - zmin, 4.5);
+}
+
+}  // namespace
+}  // namespace nav4d
