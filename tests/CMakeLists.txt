@@ -20,7 +20,7 @@ nav4d_test(test_spacetime
           spacetime/test_translation4.cpp spacetime/test_spacetime_pose.cpp
   DEPS nav4d::spacetime)
 if(TARGET nav4d)
-  nav4d_test(test_cli SOURCES cli/test_cli.cpp DEPS nav4d::core)
+  nav4d_test(test_cli SOURCES cli/test_cli.cpp DEPS nav4d::core nlohmann_json::nlohmann_json)
   add_dependencies(test_cli nav4d)
 endif()
 nav4d_test(test_imu

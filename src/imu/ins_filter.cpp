@@ -201,15 +201,30 @@ void InsFilter::propagate_covariance() {
   q.block<3, 3>(kBg, kBg) = i3 * (qbg * t);
   if (s_.integrate_translation) q.block<3, 3>(kBa, kBa) = i3 * (qba * t);
 
-  // Phi differs from I only in the p, v and theta block rows (columns v..ba): form Phi P and
-  // (Phi P) Phi^T block-wise instead of two dense 15x15 products.
-  Eigen::Matrix<double, 9, 12> n = phi_.block<9, 12>(0, 3);  // (Phi - I), rows p..theta
-  n.block<3, 3>(3, 0) -= i3;   // v <- v
-  n.block<3, 3>(6, 3) -= i3;   // theta <- theta
+  // Phi = I + N with N non-zero only in a few 3x3 blocks (rows p, v, theta): form
+  // Phi P Phi^T = M + M N^T with M = P + N P, block by block, instead of dense 15x15 products.
+  const Eigen::Matrix3d pt = phi_.block<3, 3>(kP, kT);
+  const Eigen::Matrix3d pbg = phi_.block<3, 3>(kP, kBg);
+  const Eigen::Matrix3d pba = phi_.block<3, 3>(kP, kBa);
+  const Eigen::Matrix3d vt = phi_.block<3, 3>(kV, kT);
+  const Eigen::Matrix3d vbg = phi_.block<3, 3>(kV, kBg);
+  const Eigen::Matrix3d vba = phi_.block<3, 3>(kV, kBa);
+  const Eigen::Matrix3d tbg = phi_.block<3, 3>(kT, kBg);
+  const double tv = s_.integrate_translation ? t : 0.0;
   StateCov m = p_;
-  m.topRows<9>().noalias() += n * p_.bottomRows<12>();
+  m.middleRows<3>(kP).noalias() += tv * p_.middleRows<3>(kV) + pt * p_.middleRows<3>(kT) +
+                                   pbg * p_.middleRows<3>(kBg) + pba * p_.middleRows<3>(kBa);
+  m.middleRows<3>(kV).noalias() +=
+      vt * p_.middleRows<3>(kT) + vbg * p_.middleRows<3>(kBg) + vba * p_.middleRows<3>(kBa);
+  m.middleRows<3>(kT).noalias() += tbg * p_.middleRows<3>(kBg);
   StateCov out = m;
-  out.leftCols<9>().noalias() += m.rightCols<12>() * n.transpose();
+  out.middleCols<3>(kP).noalias() += tv * m.middleCols<3>(kV) + m.middleCols<3>(kT) * pt.transpose() +
+                                     m.middleCols<3>(kBg) * pbg.transpose() +
+                                     m.middleCols<3>(kBa) * pba.transpose();
+  out.middleCols<3>(kV).noalias() += m.middleCols<3>(kT) * vt.transpose() +
+                                     m.middleCols<3>(kBg) * vbg.transpose() +
+                                     m.middleCols<3>(kBa) * vba.transpose();
+  out.middleCols<3>(kT).noalias() += m.middleCols<3>(kBg) * tbg.transpose();
   p_ = out + q;
   p_ = 0.5 * (p_ + p_.transpose()).eval();
   acc_dt_ = 0.0;

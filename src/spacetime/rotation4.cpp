@@ -27,9 +27,10 @@ Eigen::Matrix4d plane(int i, int j, double a, double sign, const char* name) {
   return m;
 }
 
-void require_rotation(const Eigen::MatrixXd& r, const char* what) {
-  require_finite(what, r);
-  const double ortho = (r.transpose() * r - Eigen::MatrixXd::Identity(r.rows(), r.cols())).norm();
+template <int N>
+void require_rotation(const Eigen::Matrix<double, N, N>& r, const char* what) {
+  if (!r.allFinite()) throw InvalidArgument(std::string(what) + " has a non-finite entry");
+  const double ortho = (r.transpose() * r - Eigen::Matrix<double, N, N>::Identity()).norm();
   const double det = r.determinant();
   if (ortho > 1e-6 || std::abs(det - 1.0) > 1e-6) {
     throw InvalidArgument(std::string(what) + " must be a rotation (R^T R = I, det 1); got |R^T R - I| = " +

@@ -1,28 +1,120 @@
 /// @file
-/// @brief Black-box tests of the nav4d command as a user calls it.
+/// @brief Black-box tests of the nav4d command as a user calls it: exit codes, messages, files.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
 #include "cli_runner.hpp"
+#include "support/data_dir.hpp"
+#include "support/temp_dir.hpp"
 
 namespace nav4d::test {
 namespace {
 
 using ::testing::HasSubstr;
+namespace fs = std::filesystem;
+
+/// Shell-quotes a path.
+std::string q(const fs::path& p) {
+  std::string out(1, '\'');
+  out.append(p.string());
+  out.push_back('\'');
+  return out;
+}
 
 TEST(Cli, HelpAndVersion) {
   const auto help = run_cli("--help");
   EXPECT_EQ(help.exit_code, 0);
-  EXPECT_THAT(help.out, HasSubstr("nav4d"));
+  EXPECT_THAT(help.out, HasSubstr("run"));
+  EXPECT_THAT(help.out, HasSubstr("simulate"));
+  EXPECT_THAT(help.out, HasSubstr("eval"));
   const auto version = run_cli("--version");
   EXPECT_EQ(version.exit_code, 0);
   EXPECT_THAT(version.out, HasSubstr("nav4d 0."));
+  EXPECT_EQ(run_cli("run --help").exit_code, 0);
 }
 
-TEST(Cli, UnknownOptionIsUsageError) {
+TEST(Cli, UsageErrorsExitWithTwo) {
   const auto r = run_cli("--no-such-flag");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_THAT(r.err, HasSubstr("no-such-flag"));
+  EXPECT_EQ(run_cli("run --tau banana").exit_code, 2);
+  EXPECT_EQ(run_cli("simulate").exit_code, 2);  // --out is required
+  const auto c = run_cli("run --c 0 --quiet --out " + q(fresh_dir()));
+  EXPECT_EQ(c.exit_code, 2);
+  EXPECT_THAT(c.err, HasSubstr("speed of light c = 0"));
+}
+
+TEST(Cli, DefaultRunWritesTheThreeOutputs) {
+  const auto d = fresh_dir();
+  const auto r = run_cli("run --duration 30 --out " + q(d));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("trajectory.tum"));
+  for (const char* f : {"trajectory.tum", "trajectory4d.csv", "summary.json"}) {
+    EXPECT_TRUE(fs::exists(d / f)) << f;
+  }
+  const auto s = nlohmann::json::parse(read_all(d / "summary.json"));
+  EXPECT_EQ(s["samples"].get<int>(), 30 * 200 + 1);
+  EXPECT_GT(s["distance_m"].get<double>(), 5.0);
+  EXPECT_EQ(s["settings"]["c_mps"].get<double>(), 1.0);
+  EXPECT_TRUE(s["accuracy"].contains("ate_m"));
+  for (const auto& e : fs::directory_iterator(d)) {
+    EXPECT_EQ(e.path().string().find(".tmp-nav4d"), std::string::npos);  // nothing half written
+  }
+}
+
+TEST(Cli, SimulateRunEvalRoundTrip) {
+  const auto d = fresh_dir();
+  ASSERT_EQ(run_cli("simulate --seed 3 --duration 30 --out " + q(d / "rec")).exit_code, 0);
+  EXPECT_TRUE(fs::exists(d / "rec/mav0/imu0/data.csv"));
+  EXPECT_TRUE(fs::exists(d / "rec/mav0/mag0/data.csv"));
+  ASSERT_EQ(run_cli("run " + q(d / "rec") + " --smooth --quiet --out " + q(d / "out")).exit_code, 0);
+  const auto e = run_cli("eval " + q(d / "rec/mav0/state_groundtruth_estimate0/data.csv") + " " +
+                         q(d / "out/trajectory.tum") + " --align se3 --json " + q(d / "eval.json"));
+  ASSERT_EQ(e.exit_code, 0) << e.err;
+  EXPECT_THAT(e.out, HasSubstr("ATE trans [m]"));
+  const auto j = nlohmann::json::parse(read_all(d / "eval.json"));
+  EXPECT_LT(j["ate_m"]["rmse"].get<double>(), 1.0);
+  EXPECT_EQ(j["alignment"], "se3");
+}
+
+TEST(Cli, SuperluminalRunStopsWithTheTimeSpeedAndAHint) {
+  const auto d = fresh_dir();
+  const auto r = run_cli("run --c 0.2 --duration 20 --quiet --out " + q(d));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.err, HasSubstr("reached c = 0.2 m/s"));
+  EXPECT_THAT(r.err, HasSubstr("--superluminal clamp"));
+  EXPECT_FALSE(fs::exists(d / "trajectory.tum"));
+  const auto ok = run_cli("run --c 0.2 --duration 20 --quiet --superluminal clamp --out " + q(d));
+  EXPECT_EQ(ok.exit_code, 0) << ok.err;
+}
+
+TEST(Cli, BadRecordingNamesFileAndLine) {
+  const auto d = fresh_dir();
+  write_text(d / "rec/mav0/imu0/data.csv", "#timestamp [ns],wx,wy,wz,ax,ay,az\n1000,0,0,0,0,0,9.8\n2000,0,0,x,0,0,9.8\n");
+  const auto r = run_cli("run " + q(d / "rec") + " --quiet --out " + q(d / "out"));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.err, HasSubstr("imu0/data.csv:3"));
+  EXPECT_THAT(r.err, HasSubstr("'x'"));
+  const auto m = run_cli("run " + q(d / "nothing-here") + " --quiet --out " + q(d / "out"));
+  EXPECT_EQ(m.exit_code, 1);
+  EXPECT_THAT(m.err, HasSubstr("does not exist"));
+  const auto e = run_cli("eval " + q(d / "nope.tum") + " " + q(d / "nope.tum"));
+  EXPECT_EQ(e.exit_code, 1);
+  EXPECT_THAT(e.err, HasSubstr("cannot open"));
+}
+
+TEST(Cli, RunsOnRealCsvLogWithUnitsInHeader) {
+  const auto p = dataset("xio-fusion-sensor-data/Examples/Python/sensor_data.csv");
+  NAV4D_REQUIRE_DATASET(p);
+  const auto d = fresh_dir();
+  const auto r = run_cli("run " + q(p) + " --mode ahrs --quiet --out " + q(d));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto s = nlohmann::json::parse(read_all(d / "summary.json"));
+  EXPECT_EQ(s["recording"]["format"], "csv");
+  EXPECT_EQ(s["settings"]["mode"], "ahrs");
 }
 
 }  // namespace

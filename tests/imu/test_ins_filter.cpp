@@ -135,6 +135,30 @@ TEST(InsFilter, MagnetometerHeadingCorrectsYawAndRejectsDisturbances) {
   EXPECT_EQ(f.update_mag_heading(dipped * (b_world.norm() / dipped.norm())), MagDecision::kRejectedDip);
 }
 
+TEST(InsFilter, BlockwiseCovariancePropagationEqualsDenseProduct) {
+  InsSettings s;
+  s.noise.gyro_noise_density = 1e-15;
+  s.noise.accel_noise_density = 1e-15;
+  s.noise.gyro_random_walk = 1e-15;
+  s.noise.accel_random_walk = 1e-15;
+  s.gyro_scale_sigma = 0.0;
+  InsFilter f(s);
+  NavState x0;
+  x0.q = exp_so3(Eigen::Vector3d(0.3, -0.2, 1.0));
+  f.initialize(x0);
+  // Correlate every state with a few updates first.
+  (void)f.update_zero_velocity();
+  f.update_zero_rate(Eigen::Vector3d(0.001, 0, 0), 0.02);
+  const StateCov before = f.covariance();
+  for (int i = 1; i <= 4; ++i) {
+    f.integrate({i * 5'000'000LL, Eigen::Vector3d(0.2, 0.1, -0.3), Eigen::Vector3d(0.5, -0.4, 9.9)}, 0.005);
+  }
+  f.propagate_covariance();
+  const StateCov& phi = f.last_transition();
+  const StateCov dense = phi * before * phi.transpose();
+  EXPECT_LT((f.covariance() - dense).cwiseAbs().maxCoeff(), 1e-12 * dense.cwiseAbs().maxCoeff());
+}
+
 TEST(InsFilter, SettingsAreValidated) {
   InsSettings s;
   s.zupt_sigma_mps = -1;
