@@ -11,6 +11,7 @@ packages=(
   nlohmann-json3-dev     # summary.json, eval --json
   libyaml-cpp-dev        # ASL/EuRoC sensor.yaml
   libhdf5-dev            # BROAD .hdf5 trials
+  libopencv-dev          # stereo: images, rectification, StereoSGBM baseline
   libgtest-dev libgmock-dev libbenchmark-dev
 )
 

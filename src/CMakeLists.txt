@@ -15,8 +15,9 @@ nav4d_module(imu
   PUBLIC_DEPS nav4d::spacetime)
 
 nav4d_module(sim
-  SOURCES sim/walk_simulator.cpp
-  PUBLIC_DEPS nav4d::imu)
+  SOURCES sim/walk_simulator.cpp sim/stereo_scene.cpp
+  PUBLIC_DEPS nav4d::imu opencv_core)
+target_include_directories(nav4d_sim SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 
 nav4d_module(eval
   SOURCES eval/trajectory_metrics.cpp
@@ -24,10 +25,17 @@ nav4d_module(eval
 
 nav4d_module(io
   SOURCES io/csv_reader.cpp io/recording_validate.cpp io/asl_io.cpp io/csv_log_io.cpp
-          io/broad_io.cpp io/trajectory_io.cpp
+          io/broad_io.cpp io/trajectory_io.cpp io/sensor_yaml.cpp io/camera_io.cpp
   PUBLIC_DEPS nav4d::imu
   PRIVATE_DEPS yaml-cpp hdf5::hdf5)
 
+nav4d_module(stereo
+  SOURCES stereo/sgm_matcher.cpp stereo/stereo_io.cpp stereo/stereo_metrics.cpp
+          stereo/rectification.cpp
+  PUBLIC_DEPS nav4d::io opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d)
+target_include_directories(nav4d_stereo SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+
 nav4d_module(jobs
-  SOURCES jobs/jobs.cpp
-  PUBLIC_DEPS nav4d::io nav4d::sim nav4d::eval nlohmann_json::nlohmann_json)
+  SOURCES jobs/jobs.cpp jobs/stereo_job.cpp
+  PUBLIC_DEPS nav4d::io nav4d::sim nav4d::eval nav4d::stereo nlohmann_json::nlohmann_json)
+

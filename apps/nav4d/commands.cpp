@@ -7,11 +7,15 @@ namespace nav4d::cli {
 void add_run(CLI::App& app, Registry& registry);
 void add_simulate(CLI::App& app, Registry& registry);
 void add_eval(CLI::App& app, Registry& registry);
+void add_stereo(CLI::App& app, Registry& registry);
+void add_stereo_eval(CLI::App& app, Registry& registry);
 
 void register_commands(CLI::App& app, Registry& registry) {
   add_run(app, registry);
   add_simulate(app, registry);
   add_eval(app, registry);
+  add_stereo(app, registry);
+  add_stereo_eval(app, registry);
 }
 
 }  // namespace nav4d::cli

@@ -12,6 +12,7 @@
 #include "nav4d/io/csv_reader.hpp"
 #include "nav4d/io/recording_io.hpp"
 #include "recording_validate.hpp"
+#include "sensor_yaml.hpp"
 
 namespace nav4d::io {
 namespace fs = std::filesystem;
@@ -26,59 +27,17 @@ fs::path find_sensor_root(const fs::path& path) {
                 "' is not an ASL/EuRoC recording: expected mav0/imu0/data.csv or imu0/data.csv");
 }
 
-/// Loads a Kalibr/EuRoC sensor.yaml (its OpenCV-style "%YAML:1.0" line is not YAML 1.2).
-YAML::Node load_sensor_yaml(const fs::path& file) {
-  std::ifstream in(file);
-  if (!in) throw IoError("cannot open '" + file.string() + "'");
-  std::stringstream ss;
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.rfind("%YAML", 0) == 0) continue;
-    ss << line << '\n';
-  }
-  try {
-    return YAML::Load(ss.str());
-  } catch (const YAML::Exception& e) {
-    throw ParseError(file.string(), static_cast<std::size_t>(e.mark.line + 1), "",
-                     std::string("invalid YAML: ") + e.msg);
-  }
-}
-
-double yaml_positive(const YAML::Node& n, const char* key, const fs::path& file) {
-  if (!n[key]) throw ParseError(file.string(), 0, key, "missing");
-  try {
-    const double v = n[key].as<double>();
-    if (!(v > 0) || !std::isfinite(v)) {
-      throw ParseError(file.string(), static_cast<std::size_t>(n[key].Mark().line + 1), key,
-                       "must be a finite number > 0");
-    }
-    return v;
-  } catch (const YAML::Exception&) {
-    throw ParseError(file.string(), static_cast<std::size_t>(n[key].Mark().line + 1), key,
-                     "is not a number");
-  }
-}
-
 void read_imu_yaml(const fs::path& file, imu::Recording& rec) {
-  const YAML::Node y = load_sensor_yaml(file);
+  const YAML::Node y = detail::load_sensor_yaml(file);
   if (y["gyroscope_noise_density"]) {
     imu::ImuNoise n;
-    n.gyro_noise_density = yaml_positive(y, "gyroscope_noise_density", file);
-    n.gyro_random_walk = yaml_positive(y, "gyroscope_random_walk", file);
-    n.accel_noise_density = yaml_positive(y, "accelerometer_noise_density", file);
-    n.accel_random_walk = yaml_positive(y, "accelerometer_random_walk", file);
+    n.gyro_noise_density = detail::yaml_positive(y, "gyroscope_noise_density", file);
+    n.gyro_random_walk = detail::yaml_positive(y, "gyroscope_random_walk", file);
+    n.accel_noise_density = detail::yaml_positive(y, "accelerometer_noise_density", file);
+    n.accel_random_walk = detail::yaml_positive(y, "accelerometer_random_walk", file);
     rec.noise = n;
   }
-  if (y["T_BS"] && y["T_BS"]["data"]) {
-    const auto d = y["T_BS"]["data"];
-    if (!d.IsSequence() || d.size() != 16) {
-      throw ParseError(file.string(), static_cast<std::size_t>(d.Mark().line + 1), "T_BS.data",
-                       "expected 16 numbers (4x4 row-major)");
-    }
-    Eigen::Matrix4d m;
-    for (int i = 0; i < 16; ++i) m(i / 4, i % 4) = d[static_cast<std::size_t>(i)].as<double>();
-    rec.t_body_sensor.matrix() = m;
-  }
+  if (y["T_BS"] && y["T_BS"]["data"]) rec.t_body_sensor = detail::yaml_transform(y["T_BS"]["data"], file);
 }
 
 }  // namespace

@@ -12,6 +12,7 @@
 #include "nav4d/core/error.hpp"
 #include "nav4d/core/version.hpp"
 #include "nav4d/io/trajectory_io.hpp"
+#include "nav4d/jobs/stereo_job.hpp"
 
 namespace nav4d::jobs {
 namespace fs = std::filesystem;
@@ -157,6 +158,8 @@ RunResult run(const RunOptions& options) {
     }
     summary["accuracy"] = acc;
   }
+  // The built-in default also shows depth: a rendered stereo pair of the simulator's scene.
+  if (!options.recording && options.default_stereo) summary["stereo"] = simulated_stereo(options.out_dir / "stereo");
   const auto t_end = std::chrono::steady_clock::now();
   const auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
   summary["timing_ms"] = {{"read", ms(t_start, t_read)}, {"estimate", ms(t_read, t_est)},

@@ -63,6 +63,89 @@ TEST(Cli, DefaultRunWritesTheThreeOutputs) {
   for (const auto& e : fs::directory_iterator(d)) {
     EXPECT_EQ(e.path().string().find(".tmp-nav4d"), std::string::npos);  // nothing half written
   }
+  // The built-in default also shows depth of a rendered stereo pair, scored against its truth.
+  for (const char* f : {"left.png", "right.png", "disparity.pfm", "depth.png", "depth_preview.png", "cloud.ply"}) {
+    EXPECT_TRUE(fs::exists(d / "stereo" / f)) << f;
+  }
+  EXPECT_LT(s["stereo"]["depth_error"]["median_rel"].get<double>(), 0.02);
+}
+
+TEST(Cli, StereoOnAPairThenStereoEval) {
+  const auto d = fresh_dir();
+  ASSERT_EQ(run_cli("run --duration 10 --out " + q(d / "run")).exit_code, 0);
+  const fs::path st = d / "run" / "stereo";
+  const auto r = run_cli("stereo --left " + q(st / "left.png") + " --right " + q(st / "right.png") +
+                         " --max-disp 48 --out " + q(d / "out"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("valid"));
+  EXPECT_TRUE(fs::exists(d / "out" / "disparity.pfm"));
+  EXPECT_TRUE(fs::exists(d / "out" / "disparity.png"));
+  EXPECT_FALSE(fs::exists(d / "out" / "depth.png"));  // no calibration: disparity only
+  const auto s = nlohmann::json::parse(read_all(d / "out" / "summary.json"));
+  EXPECT_EQ(s["width"].get<int>(), 640);
+  EXPECT_GT(s["valid_share"].get<double>(), 0.9);
+  EXPECT_GT(s["compute_ms"].get<double>(), 0.0);
+  const auto e = run_cli("stereo-eval " + q(d / "out" / "disparity.pfm") + " " + q(st / "disparity.pfm") +
+                         " --json " + q(d / "eval.json"));
+  ASSERT_EQ(e.exit_code, 0) << e.err;
+  EXPECT_THAT(e.out, HasSubstr("bad-2.0"));
+  const auto j = nlohmann::json::parse(read_all(d / "eval.json"));
+  EXPECT_LT(j["bad2_percent"].get<double>(), 1.0);  // same matcher, same images
+}
+
+TEST(Cli, StereoBadInputExitsWithAMessageAndWritesNothing) {
+  const auto d = fresh_dir();
+  auto r = run_cli("stereo --left " + q(d / "nope.png") + " --right " + q(d / "nope.png") + " --out " + q(d / "o"));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.err, HasSubstr("nope.png"));
+  EXPECT_FALSE(fs::exists(d / "o" / "summary.json"));
+  r = run_cli("stereo --left " + q(d / "a.png") + " --out " + q(d / "o"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("--right"));
+  write_text(d / "broken.png", "\x89PNG not really");
+  r = run_cli("stereo --left " + q(d / "broken.png") + " --right " + q(d / "broken.png") + " --out " + q(d / "o"));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.err, HasSubstr("cannot decode"));
+  ASSERT_EQ(run_cli("run --duration 10 --out " + q(d / "run")).exit_code, 0);
+  const fs::path st = d / "run" / "stereo";
+  r = run_cli("stereo --left " + q(st / "left.png") + " --right " + q(st / "right.png") + " --max-disp 5000 --out " +
+              q(d / "o"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("num_disparities = 5000 must be in [1, 256]"));
+  EXPECT_FALSE(fs::exists(d / "o" / "summary.json"));
+}
+
+TEST(Cli, StereoMiddleburyWithCalibrationWritesDepthAndCloud) {
+  const fs::path s = dataset("middlebury-2014-trainingQ/MiddEval3/trainingQ/Motorcycle");
+  NAV4D_REQUIRE_DATASET(s);
+  const auto d = fresh_dir();
+  const auto r = run_cli("stereo --left " + q(s / "im0.png") + " --right " + q(s / "im1.png") + " --calib " +
+                         q(s / "calib.txt") + " --out " + q(d));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* f : {"disparity.pfm", "depth.png", "depth_preview.png", "cloud.ply", "summary.json"}) {
+    EXPECT_TRUE(fs::exists(d / f)) << f;
+  }
+  const std::string ply = read_all(d / "cloud.ply");
+  EXPECT_EQ(ply.rfind("ply\nformat binary_little_endian 1.0", 0), 0u);
+  const fs::path gt = dataset("middlebury-2014-trainingQ/MiddEval3GT/trainingQ/Motorcycle");
+  const auto e = run_cli("stereo-eval " + q(d / "disparity.pfm") + " " + q(gt / "disp0GT.pfm") + " --mask " +
+                         q(gt / "mask0nocc.png") + " --json " + q(d / "eval.json"));
+  ASSERT_EQ(e.exit_code, 0) << e.err;
+  EXPECT_LT(nlohmann::json::parse(read_all(d / "eval.json"))["bad2_percent"].get<double>(), 10.0);
+}
+
+TEST(Cli, StereoOnAnAslRecordingRectifiesAndCountsSkippedRows) {
+  const fs::path root = dataset("euroc-mh-01-motion/MachineHall01_reduced");
+  NAV4D_REQUIRE_DATASET(root);
+  const auto d = fresh_dir();
+  const auto r = run_cli("stereo --dataset " + q(root) + " --every 40 --no-cloud --quiet --out " + q(d));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto s = nlohmann::json::parse(read_all(d / "summary.json"));
+  EXPECT_EQ(s["frames_matched"].get<int>(), 3);
+  EXPECT_EQ(s["pairs_available"].get<int>(), 120);
+  EXPECT_GT(s["skipped"]["cam0_missing_images"].get<int>(), 3000);
+  EXPECT_NEAR(s["calibration"]["baseline_m"].get<double>(), 0.110, 0.002);
+  EXPECT_TRUE(fs::exists(d / "frames" / std::to_string(s["frames"][0]["t_ns"].get<long long>()) / "depth.png"));
 }
 
 TEST(Cli, SimulateRunEvalRoundTrip) {

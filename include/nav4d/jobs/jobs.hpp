@@ -25,6 +25,7 @@ struct RunOptions {
   io::ReadOptions read;
   sim::WalkSettings default_walk;   ///< the built-in input when no recording is given
   bool smooth = false;
+  bool default_stereo = true;       ///< built-in input only: also render and match a stereo pair
   std::function<void(double)> progress;   ///< fraction done, optional
 };
 

@@ -1,0 +1,276 @@
+/// @file
+/// @brief `nav4d stereo` and `nav4d stereo-eval`.
+#include "nav4d/jobs/stereo_job.hpp"
+
+#include <algorithm>
+#include <map>
+#include <opencv2/imgcodecs.hpp>
+#include <string>
+
+#include "nav4d/core/atomic_file.hpp"
+#include "nav4d/core/error.hpp"
+#include "nav4d/core/version.hpp"
+#include "nav4d/io/camera_io.hpp"
+#include "nav4d/jobs/jobs.hpp"
+#include "nav4d/sim/stereo_scene.hpp"
+#include "nav4d/stereo/rectification.hpp"
+
+namespace nav4d::jobs {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+json calib_json(const stereo::StereoCalib& c) {
+  return {{"f_px", c.f}, {"cx_px", c.cx0}, {"cy_px", c.cy}, {"doffs_px", c.doffs}, {"baseline_m", c.baseline_m}};
+}
+
+json settings_json(const stereo::SgmSettings& s) {
+  return {{"min_disparity", s.min_disparity}, {"num_disparities", s.num_disparities}, {"paths", s.paths},
+          {"p1", s.p1}, {"p2", s.p2}, {"adaptive_p2", s.adaptive_p2}, {"uniqueness_percent", s.uniqueness_percent},
+          {"lr_max_diff", s.lr_max_diff}, {"median", s.median}, {"speckle_window", s.speckle_window},
+          {"threads", s.threads}, {"fill", s.fill}, {"avx2", stereo::SgmMatcher::uses_avx2()}};
+}
+
+cv::Mat read_gray(const fs::path& file) {
+  if (!fs::exists(file)) throw IoError("image '" + file.string() + "' does not exist");
+  cv::Mat img = cv::imread(file.string(), cv::IMREAD_GRAYSCALE);
+  if (img.empty()) throw IoError("cannot decode image '" + file.string() + "' (unreadable or truncated)");
+  return img;
+}
+
+/// Finite range of a map, for preview scales: [min, 99th percentile].
+std::pair<double, double> preview_range(const cv::Mat& m) {
+  std::vector<float> v;
+  v.reserve(m.total());
+  for (int y = 0; y < m.rows; ++y) {
+    const float* p = m.ptr<float>(y);
+    for (int x = 0; x < m.cols; ++x) {
+      if (std::isfinite(p[x])) v.push_back(p[x]);
+    }
+  }
+  if (v.empty()) return {0.0, 1.0};
+  const auto hi = v.begin() + static_cast<std::ptrdiff_t>(static_cast<double>(v.size() - 1) * 0.99);
+  std::nth_element(v.begin(), hi, v.end());
+  const double vmax = *hi;
+  const double vmin = *std::min_element(v.begin(), v.end());
+  return {vmin, vmax > vmin ? vmax : vmin + 1.0};
+}
+
+}  // namespace
+
+json write_stereo_outputs(const fs::path& dir, const stereo::StereoPair& pair, const stereo::DisparityResult& result,
+                          const stereo::SgmSettings& settings, bool cloud) {
+  ensure_directory(dir);
+  const cv::Mat& d = result.disparity;
+  stereo::write_pfm(dir / "disparity.pfm", d);
+  stereo::write_preview(dir / "disparity.png", d, settings.min_disparity,
+                        settings.min_disparity + settings.num_disparities, "px");
+  double dmin = 0, dmax = 0;
+  {
+    cv::Mat valid = d != std::numeric_limits<float>::infinity();
+    if (cv::countNonZero(valid) > 0) cv::minMaxLoc(d, &dmin, &dmax, nullptr, nullptr, valid);
+  }
+  json j = {{"width", d.cols}, {"height", d.rows}, {"valid_share", result.valid_share},
+            {"disparity_min_px", dmin}, {"disparity_max_px", dmax}, {"compute_ms", result.compute_ms},
+            {"files", {"disparity.pfm", "disparity.png"}}};
+  if (pair.calib) {
+    const cv::Mat depth = stereo::depth_from_disparity(d, *pair.calib);
+    stereo::write_depth_png(dir / "depth.png", depth);
+    const auto [zmin, zmax] = preview_range(depth);
+    stereo::write_preview(dir / "depth_preview.png", depth, zmin, zmax, "m");
+    j["files"].push_back("depth.png");
+    j["files"].push_back("depth_preview.png");
+    j["depth_min_m"] = zmin;
+    j["depth_p99_m"] = zmax;
+    if (cloud) {
+      j["cloud_points"] = stereo::write_ply(dir / "cloud.ply", depth, pair.left, *pair.calib);
+      j["files"].push_back("cloud.ply");
+    }
+  }
+  return j;
+}
+
+StereoResult stereo(const StereoOptions& o) {
+  if (o.dataset.has_value() == (o.left.has_value() || o.right.has_value())) {
+    throw InvalidArgument("give either --left and --right, or --dataset (not both)");
+  }
+  if (!o.dataset && !(o.left && o.right)) throw InvalidArgument("--left needs --right and vice versa");
+  if (o.every < 1) throw InvalidArgument("--every = " + std::to_string(o.every) + " must be >= 1");
+  if (o.max_disp && *o.max_disp <= 0) {
+    throw InvalidArgument("--max-disp = " + std::to_string(*o.max_disp) + " must be > 0");
+  }
+  stereo::SgmSettings st = o.matcher;
+  json summary = {{"nav4d_version", version()}};
+  StereoResult r;
+  r.summary_json = o.out_dir / "summary.json";
+  if (!o.dataset) {
+    const stereo::StereoPair pair = stereo::read_pair(*o.left, *o.right, o.calib);
+    if (o.max_disp) st.num_disparities = *o.max_disp;
+    else if (pair.calib && pair.calib->ndisp > 0) st.num_disparities = pair.calib->ndisp;
+    st.validate(pair.left.size());
+    stereo::SgmMatcher matcher(st);
+    const auto res = matcher.match(pair.left, pair.right);
+    ensure_directory(o.out_dir);
+    summary["input"] = {{"left", o.left->string()}, {"right", o.right->string()},
+                        {"calib", o.calib ? o.calib->string() : ""}};
+    if (pair.calib) summary["calibration"] = calib_json(*pair.calib);
+    summary["settings"] = settings_json(st);
+    summary.update(write_stereo_outputs(o.out_dir, pair, res, st, o.clouds));
+    if (o.progress) o.progress(1.0);
+  } else {
+    const fs::path root = io::find_stereo_root(*o.dataset);
+    const io::CameraFolder cam0 = io::read_camera_folder(root / "cam0");
+    const io::CameraFolder cam1 = io::read_camera_folder(root / "cam1");
+    const stereo::Rectifier rect(cam0.sensor, cam1.sensor);
+    std::map<std::int64_t, fs::path> right_by_stamp;
+    for (const auto& f : cam1.frames) right_by_stamp[f.t_ns] = f.image;
+    std::vector<std::pair<io::CameraFrame, fs::path>> pairs;
+    std::size_t unmatched = 0;
+    for (const auto& f : cam0.frames) {
+      const auto it = right_by_stamp.find(f.t_ns);
+      if (it == right_by_stamp.end()) {
+        ++unmatched;
+        continue;
+      }
+      pairs.emplace_back(f, it->second);
+    }
+    if (pairs.empty()) throw NoResult("no stereo pair in '" + root.string() + "': cam0 and cam1 share no timestamp with an image");
+    st.num_disparities = o.max_disp.value_or(st.num_disparities);
+    st.validate(rect.size());
+    stereo::SgmMatcher matcher(st);
+    ensure_directory(o.out_dir);
+    json frames = json::array();
+    double total_ms = 0.0, valid = 0.0;
+    std::size_t done = 0;
+    const std::size_t limit = o.max_frames.value_or(pairs.size());
+    for (std::size_t i = 0; i < pairs.size() && done < limit; i += static_cast<std::size_t>(o.every)) {
+      const stereo::StereoPair pr = rect.rectify(read_gray(pairs[i].first.image), read_gray(pairs[i].second));
+      const auto res = matcher.match(pr.left, pr.right);
+      const std::string name = std::to_string(pairs[i].first.t_ns);
+      json fj = write_stereo_outputs(o.out_dir / "frames" / name, pr, res, st, o.clouds);
+      fj["t_ns"] = pairs[i].first.t_ns;
+      fj["dir"] = "frames/" + name;
+      frames.push_back(fj);
+      total_ms += res.compute_ms;
+      valid += res.valid_share;
+      ++done;
+      if (o.progress) o.progress(static_cast<double>(done) / static_cast<double>(std::min(limit, (pairs.size() + static_cast<std::size_t>(o.every) - 1) / static_cast<std::size_t>(o.every))));
+    }
+    summary["input"] = {{"dataset", o.dataset->string()}, {"root", root.string()}};
+    summary["calibration"] = calib_json(rect.calib());
+    summary["settings"] = settings_json(st);
+    summary["width"] = rect.size().width;
+    summary["height"] = rect.size().height;
+    summary["pairs_available"] = pairs.size();
+    summary["frames_matched"] = done;
+    summary["skipped"] = {{"cam0_missing_images", cam0.missing_images}, {"cam1_missing_images", cam1.missing_images},
+                          {"cam0_without_cam1", unmatched}};
+    summary["compute_ms"] = total_ms;
+    summary["compute_ms_per_frame"] = total_ms / static_cast<double>(done);
+    summary["valid_share"] = valid / static_cast<double>(done);
+    summary["frames"] = frames;
+  }
+  write_json(r.summary_json, summary);
+  r.summary = std::move(summary);
+  return r;
+}
+
+DepthErrors depth_errors(const cv::Mat& disparity, const cv::Mat& true_depth, const stereo::StereoCalib& calib) {
+  if (disparity.size() != true_depth.size()) throw InvalidArgument("disparity and true depth differ in size");
+  const cv::Mat z = stereo::depth_from_disparity(disparity, calib);
+  std::vector<double> abs_err, rel_err;
+  std::size_t with_truth = 0, within = 0, est = 0;
+  for (int y = 0; y < z.rows; ++y) {
+    for (int x = 0; x < z.cols; ++x) {
+      const double zt = true_depth.at<float>(y, x);
+      const double ze = z.at<float>(y, x);
+      if (std::isfinite(ze)) ++est;
+      if (!std::isfinite(zt)) continue;
+      ++with_truth;
+      if (!std::isfinite(ze)) continue;
+      abs_err.push_back(std::abs(ze - zt));
+      rel_err.push_back(std::abs(ze - zt) / zt);
+      if (rel_err.back() <= 0.05) ++within;
+    }
+  }
+  DepthErrors e;
+  auto median = [](std::vector<double>& v) {
+    if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+    const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+    std::nth_element(v.begin(), mid, v.end());
+    return *mid;
+  };
+  e.median_abs_m = median(abs_err);
+  e.median_rel = median(rel_err);
+  e.share_within_5pc = rel_err.empty() ? 0.0 : static_cast<double>(within) / static_cast<double>(rel_err.size());
+  e.valid_share = static_cast<double>(est) / static_cast<double>(z.total());
+  cv::Mat true_disp(true_depth.size(), CV_32F);
+  for (int y = 0; y < z.rows; ++y) {
+    for (int x = 0; x < z.cols; ++x) {
+      const float zt = true_depth.at<float>(y, x);
+      true_disp.at<float>(y, x) = std::isfinite(zt) ? static_cast<float>(calib.f * calib.baseline_m / static_cast<double>(zt) - calib.doffs)
+                                                    : std::numeric_limits<float>::infinity();
+    }
+  }
+  e.bad2_percent = stereo::evaluate_disparity(disparity, true_disp).bad2;
+  (void)with_truth;
+  return e;
+}
+
+json simulated_stereo(const fs::path& dir) {
+  const sim::StereoScene scene = sim::StereoScene::default_scene();
+  const sim::StereoRigModel rig;
+  const Eigen::Isometry3d pose = sim::look_at({-2.0, -0.3, 1.4}, {3.0, 0.3, 0.9});
+  const sim::RenderedPair rp = sim::render_stereo(scene, rig, pose);
+  stereo::StereoPair pair;
+  pair.left = rp.left;
+  pair.right = rp.right;
+  pair.calib = stereo::StereoCalib{rig.f, rig.cx, rig.cy, 0.0, rig.baseline_m, 0};
+  stereo::SgmSettings st;
+  st.num_disparities = 64;  // depth >= f B / 64 = 0.72 m
+  stereo::SgmMatcher matcher(st);
+  const auto res = matcher.match(pair.left, pair.right);
+  json j = write_stereo_outputs(dir, pair, res, st, true);
+  const auto png = [&](const std::string& name, const cv::Mat& img) {
+    std::vector<uchar> buf;
+    if (!cv::imencode(".png", img, buf)) throw IoError("cannot encode " + name);
+    write_file_atomically(dir / name, [&](std::ostream& os) { os.write(reinterpret_cast<const char*>(buf.data()), static_cast<std::streamsize>(buf.size())); }, true);
+  };
+  png("left.png", rp.left);
+  png("right.png", rp.right);
+  stereo::write_depth_png(dir / "depth_truth.png", rp.depth);
+  const DepthErrors e = depth_errors(res.disparity, rp.depth, *pair.calib);
+  j["source"] = "simulated textured room (sim::StereoScene::default_scene)";
+  j["calibration"] = calib_json(*pair.calib);
+  j["depth_error"] = {{"median_abs_m", e.median_abs_m}, {"median_rel", e.median_rel},
+                      {"share_within_5pc", e.share_within_5pc}, {"bad2_percent", e.bad2_percent}};
+  return j;
+}
+
+stereo::StereoMetrics stereo_evaluate(const StereoEvalOptions& o) {
+  const cv::Mat est = stereo::read_disparity(o.estimate, 1.0);
+  const cv::Mat gt = stereo::read_disparity(o.ground_truth, o.gt_scale);
+  cv::Mat mask;
+  if (o.mask) {
+    if (!fs::exists(*o.mask)) throw IoError("mask '" + o.mask->string() + "' does not exist");
+    mask = cv::imread(o.mask->string(), cv::IMREAD_GRAYSCALE);
+    if (mask.empty()) throw IoError("cannot decode mask '" + o.mask->string() + "'");
+  }
+  if (est.size() != gt.size()) {
+    throw InvalidArgument("estimate " + o.estimate.string() + " is " + std::to_string(est.cols) + "x" +
+                          std::to_string(est.rows) + " but ground truth " + o.ground_truth.string() + " is " +
+                          std::to_string(gt.cols) + "x" + std::to_string(gt.rows));
+  }
+  const auto m = stereo::evaluate_disparity(est, gt, mask);
+  if (o.json_out) write_json(*o.json_out, to_json(m));
+  return m;
+}
+
+json to_json(const stereo::StereoMetrics& m) {
+  return {{"bad0.5_percent", m.bad05}, {"bad1_percent", m.bad1}, {"bad2_percent", m.bad2}, {"bad4_percent", m.bad4},
+          {"invalid_percent", m.invalid}, {"density_percent", m.density}, {"avg_error_px", m.avg_err},
+          {"rms_error_px", m.rms_err}, {"evaluated_pixels", m.evaluated}};
+}
+
+}  // namespace nav4d::jobs

@@ -1,0 +1,78 @@
+/// @file
+/// @brief Stereo rectification with OpenCV.
+#include "nav4d/stereo/rectification.hpp"
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+#include <string>
+
+#include "nav4d/core/error.hpp"
+
+namespace nav4d::stereo {
+namespace {
+
+cv::Mat camera_matrix(const io::CameraSensor& s) {
+  const auto& k = s.intrinsics;
+  return (cv::Mat_<double>(3, 3) << k[0], 0, k[2], 0, k[1], k[3], 0, 0, 1);
+}
+
+cv::Mat distortion(const io::CameraSensor& s) {
+  cv::Mat d = cv::Mat::zeros(1, 4, CV_64F);
+  for (std::size_t i = 0; i < s.distortion.size() && i < 4; ++i) d.at<double>(0, static_cast<int>(i)) = s.distortion[i];
+  return d;
+}
+
+}  // namespace
+
+Rectifier::Rectifier(const io::CameraSensor& left, const io::CameraSensor& right) {
+  if (left.width != right.width || left.height != right.height) {
+    throw InvalidArgument("stereo cameras differ in resolution: " + std::to_string(left.width) + "x" +
+                          std::to_string(left.height) + " vs " + std::to_string(right.width) + "x" +
+                          std::to_string(right.height));
+  }
+  size_ = cv::Size(left.width, left.height);
+  // x_cam1 = R x_cam0 + T.
+  const Eigen::Isometry3d t_c1_c0 = right.t_body_sensor.inverse() * left.t_body_sensor;
+  if (t_c1_c0.translation().norm() < 1e-4) throw InvalidArgument("stereo baseline is below 0.1 mm: check T_BS of both cameras");
+  cv::Mat R(3, 3, CV_64F), T(3, 1, CV_64F);
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) R.at<double>(i, j) = t_c1_c0.linear()(i, j);
+    T.at<double>(i, 0) = t_c1_c0.translation()(i);
+  }
+  const cv::Mat k0 = camera_matrix(left), k1 = camera_matrix(right), d0 = distortion(left), d1 = distortion(right);
+  cv::Mat r0, r1, p0, p1, q;
+  cv::stereoRectify(k0, d0, k1, d1, size_, R, T, r0, r1, p0, p1, q, cv::CALIB_ZERO_DISPARITY, 0.0, size_);
+  cv::initUndistortRectifyMap(k0, d0, r0, p0, size_, CV_32FC1, map0x_, map0y_);
+  cv::initUndistortRectifyMap(k1, d1, r1, p1, size_, CV_32FC1, map1x_, map1y_);
+  calib_.f = p0.at<double>(0, 0);
+  calib_.cx0 = p0.at<double>(0, 2);
+  calib_.cy = p0.at<double>(1, 2);
+  calib_.doffs = p1.at<double>(0, 2) - p0.at<double>(0, 2);
+  calib_.baseline_m = -p1.at<double>(0, 3) / p1.at<double>(0, 0);
+  if (!(calib_.baseline_m > 0)) {
+    throw InvalidArgument("cam1 is not to the right of cam0 after rectification (baseline " +
+                          std::to_string(calib_.baseline_m) + " m): swap the cameras");
+  }
+  Eigen::Matrix3d r0e;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) r0e(i, j) = r0.at<double>(i, j);
+  }
+  t_body_rect_ = left.t_body_sensor;
+  t_body_rect_.linear() = left.t_body_sensor.linear() * r0e.transpose();
+}
+
+StereoPair Rectifier::rectify(const cv::Mat& left_raw, const cv::Mat& right_raw) const {
+  if (left_raw.size() != size_ || right_raw.size() != size_) {
+    throw InvalidArgument("raw images are " + std::to_string(left_raw.cols) + "x" + std::to_string(left_raw.rows) +
+                          " and " + std::to_string(right_raw.cols) + "x" + std::to_string(right_raw.rows) +
+                          " but the calibration is for " + std::to_string(size_.width) + "x" +
+                          std::to_string(size_.height));
+  }
+  StereoPair p;
+  cv::remap(left_raw, p.left, map0x_, map0y_, cv::INTER_LINEAR);
+  cv::remap(right_raw, p.right, map1x_, map1y_, cv::INTER_LINEAR);
+  p.calib = calib_;
+  return p;
+}
+
+}  // namespace nav4d::stereo

@@ -1,0 +1,266 @@
+/// @file
+/// @brief Stereo module: file formats round trip, metrics against hand counts, the matcher
+/// against exact truth (rendered pairs, a pure shift), rectification of a known rig, real
+/// Middlebury and EuRoC data against thresholds.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <random>
+
+#include "nav4d/core/error.hpp"
+#include "nav4d/io/camera_io.hpp"
+#include "nav4d/jobs/stereo_job.hpp"
+#include "nav4d/sim/stereo_scene.hpp"
+#include "nav4d/stereo/rectification.hpp"
+#include "nav4d/stereo/sgm_matcher.hpp"
+#include "nav4d/stereo/stereo_io.hpp"
+#include "nav4d/stereo/stereo_metrics.hpp"
+#include "support/data_dir.hpp"
+#include "support/temp_dir.hpp"
+
+namespace nav4d::test {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace nav4d::stereo;
+constexpr float kInf = std::numeric_limits<float>::infinity();
+
+TEST(Pfm, RoundTripKeepsValuesAndInfinity) {
+  const fs::path d = fresh_dir();
+  cv::Mat m(7, 5, CV_32F);
+  for (int y = 0; y < m.rows; ++y) {
+    for (int x = 0; x < m.cols; ++x) m.at<float>(y, x) = static_cast<float>(y * 10 + x) + 0.25f;
+  }
+  m.at<float>(2, 3) = kInf;
+  write_pfm(d / "a.pfm", m);
+  const cv::Mat r = read_pfm(d / "a.pfm");
+  ASSERT_EQ(r.size(), m.size());
+  for (int y = 0; y < m.rows; ++y) {
+    for (int x = 0; x < m.cols; ++x) EXPECT_EQ(r.at<float>(y, x), m.at<float>(y, x)) << y << "," << x;
+  }
+}
+
+TEST(Pfm, TruncatedFileIsAnError) {
+  const fs::path d = fresh_dir();
+  write_text(d / "t.pfm", "Pf\n5 7\n-1.0\nabc");
+  EXPECT_THROW((void)read_pfm(d / "t.pfm"), Error);
+}
+
+TEST(MiddleburyCalib, IrregularWhitespaceParsesAndGivesMetricDepth) {
+  const fs::path d = fresh_dir();
+  write_text(d / "calib.txt",
+             "cam0=[1000.5 0 300; 0 1000.5 200; 0 0 1]\ncam1=[1000.5 0 310;0 1000.5 200;0 0 1]\n"
+             "doffs=10\nbaseline=  200.0\nwidth=640\nheight=480\nndisp=  96 \nvmin=1\nvmax=90\n");
+  const StereoCalib c = read_middlebury_calib(d / "calib.txt");
+  EXPECT_DOUBLE_EQ(c.f, 1000.5);
+  EXPECT_DOUBLE_EQ(c.cx0, 300.0);
+  EXPECT_DOUBLE_EQ(c.doffs, 10.0);
+  EXPECT_DOUBLE_EQ(c.baseline_m, 0.2);
+  EXPECT_EQ(c.ndisp, 96);
+  EXPECT_NEAR(c.depth_of(90.0), 0.2 * 1000.5 / 100.0, 1e-12);
+}
+
+TEST(MiddleburyCalib, MissingBaselineNamesFileAndKey) {
+  const fs::path d = fresh_dir();
+  write_text(d / "calib.txt", "cam0=[1 0 0; 0 1 0; 0 0 1]\ndoffs=0\n");
+  try {
+    (void)read_middlebury_calib(d / "calib.txt");
+    FAIL() << "expected ParseError";
+  } catch (const ParseError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("calib.txt"));
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("baseline"));
+  }
+}
+
+TEST(Metrics, CountsMatchAHandComputedExample) {
+  cv::Mat gt(1, 10, CV_32F, cv::Scalar(10.0f));
+  cv::Mat est = gt.clone();
+  est.at<float>(0, 0) = 10.4f;  // good at 0.5
+  est.at<float>(0, 1) = 10.7f;  // bad-0.5 only
+  est.at<float>(0, 2) = 11.5f;  // bad-0.5, bad-1
+  est.at<float>(0, 3) = 13.0f;  // bad-0.5, 1, 2
+  est.at<float>(0, 4) = 15.0f;  // bad at every threshold
+  est.at<float>(0, 5) = kInf;   // invalid: bad everywhere
+  gt.at<float>(0, 9) = kInf;    // not evaluated
+  const StereoMetrics m = evaluate_disparity(est, gt);
+  EXPECT_EQ(m.evaluated, 9u);
+  EXPECT_NEAR(m.bad05, 100.0 * 5 / 9, 1e-9);
+  EXPECT_NEAR(m.bad1, 100.0 * 4 / 9, 1e-9);
+  EXPECT_NEAR(m.bad2, 100.0 * 3 / 9, 1e-9);
+  EXPECT_NEAR(m.bad4, 100.0 * 2 / 9, 1e-9);
+  EXPECT_NEAR(m.invalid, 100.0 / 9, 1e-9);
+  EXPECT_NEAR(m.density, 100.0 * 8 / 9, 1e-9);
+  EXPECT_NEAR(m.avg_err, (0.4 + 0.7 + 1.5 + 3.0 + 5.0) / 8, 1e-5);
+}
+
+TEST(Matcher, PureShiftOfRandomTextureGivesTheShift) {
+  std::mt19937 rng(3);
+  std::uniform_int_distribution<int> u(0, 255);
+  cv::Mat base(120, 200, CV_8U);
+  for (int y = 0; y < base.rows; ++y) {
+    for (int x = 0; x < base.cols; ++x) base.at<uchar>(y, x) = static_cast<uchar>(u(rng));
+  }
+  cv::GaussianBlur(base, base, cv::Size(3, 3), 0.8);
+  const int shift = 7;
+  // A scene point at left column x appears at right column x - shift.
+  const cv::Mat left = base(cv::Rect(0, 0, 180, 120)).clone();
+  const cv::Mat right = base(cv::Rect(shift, 0, 180, 120)).clone();
+  SgmSettings s;
+  s.num_disparities = 32;
+  SgmMatcher m(s);
+  const auto r = m.match(left, right);
+  int good = 0, total = 0;
+  for (int y = 5; y < 115; ++y) {
+    for (int x = 40; x < 175; ++x) {
+      ++total;
+      if (std::abs(r.disparity.at<float>(y, x) - static_cast<float>(shift)) < 0.25f) ++good;
+    }
+  }
+  EXPECT_GT(static_cast<double>(good) / total, 0.98);
+}
+
+TEST(Matcher, RenderedPairMatchesExactDepth) {
+  const auto scene = sim::StereoScene::default_scene();
+  sim::StereoRigModel rig;
+  rig.width = 320;
+  rig.height = 240;
+  rig.f = 210;
+  rig.cx = 159.5;
+  rig.cy = 119.5;
+  rig.baseline_m = 0.2;
+  const auto rp = sim::render_stereo(scene, rig, sim::look_at({-2.0, -0.3, 1.4}, {3.0, 0.3, 0.9}));
+  SgmSettings s;
+  s.num_disparities = 48;
+  for (int paths : {4, 8}) {
+    s.paths = paths;
+    SgmMatcher m(s);
+    const auto r = m.match(rp.left, rp.right);
+    const auto e = jobs::depth_errors(r.disparity, rp.depth, StereoCalib{rig.f, rig.cx, rig.cy, 0.0, rig.baseline_m, 0});
+    EXPECT_LT(e.median_rel, 0.02) << paths << " paths";
+    EXPECT_GT(e.share_within_5pc, 0.9) << paths << " paths";
+    EXPECT_LT(e.bad2_percent, 6.0) << paths << " paths";
+    EXPECT_GT(r.valid_share, 0.9);
+  }
+}
+
+TEST(Matcher, RejectsBadInputWithAClearMessage) {
+  SgmMatcher m(SgmSettings{});
+  const cv::Mat a(50, 60, CV_8U, cv::Scalar(0)), b(50, 61, CV_8U, cv::Scalar(0));
+  EXPECT_THROW((void)m.match(a, b), InvalidArgument);
+  EXPECT_THROW((void)m.match(cv::Mat(), a), InvalidArgument);
+  try {
+    (void)m.match(a, a);  // 64 disparities on a 60 px wide image
+    FAIL();
+  } catch (const InvalidArgument& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("narrower than the image width 60"));
+  }
+  SgmSettings s;
+  s.num_disparities = 0;
+  EXPECT_THROW(s.validate(cv::Size(100, 100)), InvalidArgument);
+  s.num_disparities = 16;
+  s.paths = 5;
+  EXPECT_THROW(s.validate(cv::Size(100, 100)), InvalidArgument);
+}
+
+TEST(Matcher, ReusedAcrossFramesGivesTheSameResult) {
+  const auto rp = sim::render_stereo(sim::StereoScene::default_scene(), sim::StereoRigModel{},
+                                     sim::look_at({-2.0, 0.0, 1.4}, {3.0, 0.0, 1.0}));
+  SgmSettings s;
+  s.num_disparities = 48;
+  SgmMatcher m(s);
+  const cv::Mat a = m.match(rp.left, rp.right).disparity.clone();
+  const cv::Mat b = m.match(rp.left, rp.right).disparity;
+  EXPECT_EQ(cv::norm(a != b, cv::NORM_L1), 0.0);
+}
+
+TEST(Rectifier, RecoversBaselineOfAKnownRig) {
+  io::CameraSensor c0;
+  c0.width = 320;
+  c0.height = 240;
+  c0.intrinsics = {300.0, 300.0, 160.0, 120.0};
+  io::CameraSensor c1 = c0;
+  // cam1 0.12 m to the right of cam0, slightly rotated about y.
+  c1.t_body_sensor.translation() = Eigen::Vector3d(0.12, 0.0, 0.0);
+  c1.t_body_sensor.linear() = Eigen::AngleAxisd(0.02, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  const Rectifier r(c0, c1);
+  EXPECT_NEAR(r.calib().baseline_m, 0.12, 1e-9);
+  EXPECT_NEAR(r.calib().doffs, 0.0, 1e-9);
+  // Swapped cameras are refused.
+  EXPECT_THROW(Rectifier(c1, c0), InvalidArgument);
+  c1.width = 300;
+  EXPECT_THROW(Rectifier(c0, c1), InvalidArgument);
+}
+
+TEST(RealMiddlebury, TeddyQuarterBad2BelowTenPercent) {
+  const fs::path root = dataset("middlebury-2014-trainingQ");
+  NAV4D_REQUIRE_DATASET(root);
+  const fs::path s = root / "MiddEval3/trainingQ/Teddy";
+  const fs::path g = root / "MiddEval3GT/trainingQ/Teddy";
+  const StereoPair p = read_pair(s / "im0.png", s / "im1.png", s / "calib.txt");
+  SgmSettings st;
+  st.num_disparities = p.calib->ndisp;
+  SgmMatcher m(st);
+  const auto r = m.match(p.left, p.right);
+  const cv::Mat mask = cv::imread((g / "mask0nocc.png").string(), cv::IMREAD_GRAYSCALE);
+  const auto e = evaluate_disparity(r.disparity, read_pfm(g / "disp0GT.pfm"), mask);
+  EXPECT_LT(e.bad2, 10.0);
+  // OpenCV StereoSGBM with the parameters, same range: ours must not be worse.
+  auto sgbm = cv::StereoSGBM::create(0, ((p.calib->ndisp + 15) / 16) * 16, 5, 8 * 25, 32 * 25, 1, 63, 10, 0, 0,
+                                     cv::StereoSGBM::MODE_SGBM_3WAY);
+  cv::Mat raw, ds;
+  sgbm->compute(p.left, p.right, raw);
+  raw.convertTo(ds, CV_32F, 1.0 / 16.0);
+  ds.setTo(kInf, raw < 0);
+  EXPECT_LT(e.bad2, evaluate_disparity(ds, read_pfm(g / "disp0GT.pfm"), mask).bad2);
+}
+
+TEST(RealMiddlebury, TsukubaPaletteGroundTruthDecodesAndMatches) {
+  const fs::path d = dataset("middlebury-v2/data/MiddV2/tsukuba");
+  NAV4D_REQUIRE_DATASET(d);
+  const StereoPair p = read_pair(d / "imL.png", d / "imR.png");
+  const cv::Mat gt = read_disparity(d / "groundtruth.png", 16.0);  // palette PNG, value / 16 = px
+  double lo = 0, hi = 0;
+  cv::minMaxLoc(gt, &lo, &hi, nullptr, nullptr, gt != kInf);
+  EXPECT_GE(lo, 4.0);  // palette grey 80 / 16: raw indices would give 0..7
+  EXPECT_LE(hi, 15.0);
+  SgmSettings st;
+  st.num_disparities = 16;
+  SgmMatcher m(st);
+  const cv::Mat mask = cv::imread((d / "nonocc.png").string(), cv::IMREAD_GRAYSCALE);
+  const auto e = evaluate_disparity(m.match(p.left, p.right).disparity, gt, mask);
+  EXPECT_LT(e.bad2, 10.0);  // 8.2 % measured; SGBM gets 4.0 % here (docs/benchmarks.md)
+}
+
+TEST(RealEuroc, CameraFolderSkipsAndCountsRowsWithoutImages) {
+  const fs::path root = dataset("euroc-mh-01-motion/MachineHall01_reduced");
+  NAV4D_REQUIRE_DATASET(root);
+  const auto cam0 = io::read_camera_folder(io::find_stereo_root(root) / "cam0");
+  EXPECT_EQ(cam0.frames.size(), 120u);
+  EXPECT_GT(cam0.missing_images, 3000u);
+  EXPECT_EQ(cam0.sensor.width, 752);
+  EXPECT_NEAR(cam0.sensor.intrinsics[0], 458.654, 1e-9);
+  const auto cam1 = io::read_camera_folder(io::find_stereo_root(root) / "cam1");
+  const Rectifier r(cam0.sensor, cam1.sensor);
+  EXPECT_NEAR(r.calib().baseline_m, 0.110, 0.002);  // EuRoC's VI-sensor baseline is 11 cm
+}
+
+TEST(CameraYaml, UnsupportedModelNamesTheField) {
+  const fs::path d = fresh_dir();
+  write_text(d / "sensor.yaml", "%YAML:1.0\ncamera_model: omni\nresolution: [752, 480]\n");
+  try {
+    (void)io::read_camera_yaml(d / "sensor.yaml");
+    FAIL();
+  } catch (const ParseError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("camera_model"));
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("omni"));
+  }
+}
+
+}  // namespace
+}  // namespace nav4d::test
