@@ -35,7 +35,12 @@ nav4d_module(stereo
   PUBLIC_DEPS nav4d::io opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d)
 target_include_directories(nav4d_stereo SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 
+nav4d_module(planning
+  SOURCES planning/scenario.cpp planning/planner.cpp
+  PUBLIC_DEPS nav4d::core
+  PRIVATE_DEPS yaml-cpp nlohmann_json::nlohmann_json)
+
 nav4d_module(jobs
-  SOURCES jobs/jobs.cpp jobs/stereo_job.cpp
-  PUBLIC_DEPS nav4d::io nav4d::sim nav4d::eval nav4d::stereo nlohmann_json::nlohmann_json)
+  SOURCES jobs/jobs.cpp jobs/stereo_job.cpp jobs/plan_job.cpp
+  PUBLIC_DEPS nav4d::io nav4d::sim nav4d::eval nav4d::stereo nav4d::planning nlohmann_json::nlohmann_json)
 

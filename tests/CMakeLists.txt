@@ -31,3 +31,4 @@ nav4d_test(test_io SOURCES io/test_recording_io.cpp io/test_trajectory_io.cpp DE
 nav4d_test(test_eval SOURCES eval/test_trajectory_metrics.cpp DEPS nav4d::eval)
 nav4d_test(test_real_data SOURCES real/test_real_positioning.cpp DEPS nav4d::jobs)
 nav4d_test(test_stereo SOURCES stereo/test_stereo.cpp DEPS nav4d::jobs)
+nav4d_test(test_planning SOURCES planning/test_planner.cpp DEPS nav4d::jobs)

@@ -9,6 +9,7 @@ void add_simulate(CLI::App& app, Registry& registry);
 void add_eval(CLI::App& app, Registry& registry);
 void add_stereo(CLI::App& app, Registry& registry);
 void add_stereo_eval(CLI::App& app, Registry& registry);
+void add_plan(CLI::App& app, Registry& registry);
 
 void register_commands(CLI::App& app, Registry& registry) {
   add_run(app, registry);
@@ -16,6 +17,7 @@ void register_commands(CLI::App& app, Registry& registry) {
   add_eval(app, registry);
   add_stereo(app, registry);
   add_stereo_eval(app, registry);
+  add_plan(app, registry);
 }
 
 }  // namespace nav4d::cli

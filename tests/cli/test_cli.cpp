@@ -200,5 +200,45 @@ TEST(Cli, RunsOnRealCsvLogWithUnitsInHeader) {
   EXPECT_EQ(s["settings"]["mode"], "ahrs");
 }
 
+TEST(Cli, PlanRandomThenReplanTheWrittenScenario) {
+  const auto d = fresh_dir();
+  auto r = run_cli("plan --random 15 --size 64 --seed 4 --out " + q(d / "a"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("plan.csv"));
+  for (const char* f : {"scenario.json", "plan.csv", "plan.json"}) EXPECT_TRUE(fs::exists(d / "a" / f)) << f;
+  const auto j = nlohmann::json::parse(read_all(d / "a" / "plan.json"));
+  EXPECT_TRUE(j["found"].get<bool>());
+  EXPECT_GE(j["min_clearance_dynamic_m"].get<double>(), j["safety_distance_m"].get<double>());
+  EXPECT_LE(j["max_accel_mps2"].get<double>(), 1.001);
+  r = run_cli("plan " + q(d / "a" / "scenario.json") + " --planner astar --out " + q(d / "b"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto k = nlohmann::json::parse(read_all(d / "b" / "plan.json"));
+  EXPECT_NEAR(k["lattice_arrival_time_s"].get<double>(), j["lattice_arrival_time_s"].get<double>(), 1e-9);
+  EXPECT_GE(k["expansions"].get<double>(), j["expansions"].get<double>());
+}
+
+TEST(Cli, PlanNoPathExitsWithThreeAndBadScenarioWithAMessage) {
+  const auto d = fresh_dir();
+  write_text(d / "walled.json", R"({"map": {"resolution": 0.5, "grid": ["....#....", "....#....", "....#...."]},
+    "start": [0.75, 0.75], "goal": [4.25, 0.75], "robot": {"radius": 0.1, "max_speed": 0.5, "max_accel": 1.0},
+    "safety_distance": 0.05})");
+  auto r = run_cli("plan " + q(d / "walled.json") + " --out " + q(d / "o"));
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("blocked"));
+  const auto j = nlohmann::json::parse(read_all(d / "o" / "plan.json"));
+  EXPECT_FALSE(j["found"].get<bool>());
+  EXPECT_EQ(j["reason"], "blocked");
+  EXPECT_FALSE(fs::exists(d / "o" / "plan.csv"));
+  write_text(d / "bad.json", R"({"map": {"resolution": 0.5, "grid": ["....", "...."]}, "start": [0.75, 0.75],
+    "goal": [1.75, 0.75], "obstacles": [{"radius": 0.2, "waypoints": [[5, 1, 1], [2, 1.5, 1]]}]})");
+  r = run_cli("plan " + q(d / "bad.json") + " --out " + q(d / "p"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("obstacles[0].waypoints[1]"));
+  write_text(d / "broken.json", "{\"map\": ");
+  r = run_cli("plan " + q(d / "broken.json") + " --out " + q(d / "p"));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.err, HasSubstr("broken.json"));
+}
+
 }  // namespace
 }  // namespace nav4d::test

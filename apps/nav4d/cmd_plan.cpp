@@ -1,0 +1,50 @@
+/// @file
+/// @brief `nav4d plan`: a space-time path among moving obstacles.
+#include <iomanip>
+#include <iostream>
+#include <memory>
+
+#include "commands.hpp"
+#include "nav4d/jobs/plan_job.hpp"
+
+namespace nav4d::cli {
+
+void add_plan(CLI::App& app, Registry& registry) {
+  struct Args {
+    std::string scenario, out = "nav4d-plan", planner = "sipp";
+    int random = -1;
+    std::uint64_t seed = 1;
+    int size = 256;
+    double horizon = 300.0;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* sub = app.add_subcommand("plan", "Space-time path among moving obstacles (SIPP or space-time A*)");
+  sub->add_option("scenario", a->scenario, "scenario JSON (docs/planning.md)");
+  sub->add_option("--random", a->random, "generate a random solvable scenario with N moving obstacles");
+  sub->add_option("--seed", a->seed, "random scenario seed")->capture_default_str();
+  sub->add_option("--size", a->size, "random scenario: cells per side")->capture_default_str();
+  sub->add_option("--horizon", a->horizon, "random scenario: horizon, s")->capture_default_str();
+  sub->add_option("--planner", a->planner, "sipp or astar")->check(CLI::IsMember({"sipp", "astar"}))->capture_default_str();
+  sub->add_option("--out", a->out, "output folder")->capture_default_str();
+  registry.add(sub, [a] {
+    jobs::PlanOptions o;
+    if (!a->scenario.empty()) o.scenario = a->scenario;
+    if (a->random >= 0) o.random_obstacles = a->random;
+    o.seed = a->seed;
+    o.random_size = a->size;
+    o.random_horizon_s = a->horizon;
+    o.out_dir = a->out;
+    o.planner.algorithm = a->planner == "astar" ? planning::Algorithm::kAstar : planning::Algorithm::kSipp;
+    const auto r = jobs::plan(o);
+    const auto& s = r.summary;
+    std::cout << std::fixed << std::setprecision(2) << "arrival " << s["travel_time_s"].get<double>() << " s after start, length "
+              << s["length_m"].get<double>() << " m, " << s["expansions"].get<std::size_t>() << " expansions, "
+              << s["planning_ms"].get<double>() << " ms, min clearance "
+              << (s["min_clearance_dynamic_m"].is_null() ? s["min_clearance_static_m"].get<double>()
+                                                         : std::min(s["min_clearance_static_m"].get<double>(), s["min_clearance_dynamic_m"].get<double>()))
+              << " m\nwrote " << (o.out_dir / "plan.csv").string() << "\nwrote " << r.plan_json.string() << '\n';
+    return 0;
+  });
+}
+
+}  // namespace nav4d::cli

@@ -1,0 +1,86 @@
+/// @file
+/// @brief SIPP against plain space-time A* on random scenarios (256x256 cells, 100 moving
+/// obstacles, 300 s horizon by default): planning time, expansions, their ratio, arrival times
+/// (must agree: same lattice) and the minimum clearance of every plan.
+/// Usage: plan_random [--seeds N] [--obstacles N] [--size N] [--resolution M] [--steps-per-cell N] [--no-astar]
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "nav4d/jobs/plan_job.hpp"
+
+using namespace nav4d;
+
+namespace {
+double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  int seeds = 50, obstacles = 100, size = 256, spc = 2;
+  double resolution = 0.25;
+  bool astar = true;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto next = [&] { return i + 1 < argc ? std::atoi(argv[++i]) : 0; };
+    if (a == "--seeds") seeds = next();
+    else if (a == "--obstacles") obstacles = next();
+    else if (a == "--size") size = next();
+    else if (a == "--steps-per-cell") spc = next();
+    else if (a == "--no-astar") astar = false;
+    else if (a == "--resolution" && i + 1 < argc) resolution = std::atof(argv[++i]);
+  }
+  std::printf("%5s %9s %10s %10s %12s %10s %8s %10s %10s %9s\n", "seed", "sipp_ms", "sipp_exp", "astar_ms", "astar_exp",
+              "ratio", "arr_s", "arr_astar", "clear_m", "safety");
+  std::vector<double> t_sipp, t_astar, e_ratio, e_sipp, e_astar, s_sipp, s_astar;
+  int mismatches = 0, unsafe = 0;
+  for (int seed = 1; seed <= seeds; ++seed) {
+    planning::RandomScenarioSettings rs;
+    rs.size = size;
+    rs.obstacles = obstacles;
+    rs.resolution = resolution;
+    rs.seed = static_cast<std::uint64_t>(seed);
+    const planning::Scenario sc = jobs::solvable_random_scenario(rs);
+    planning::PlannerSettings ps;
+    ps.steps_per_cell = spc;
+    const auto s = planning::plan(sc, ps);
+    if (!s.plan) continue;
+    const double clear = std::min(s.plan->min_clearance_static_m, s.plan->min_clearance_dynamic());
+    if (clear < sc.safety_m) ++unsafe;
+    t_sipp.push_back(s.planning_ms);
+    s_sipp.push_back(s.plan->search_ms);
+    e_sipp.push_back(static_cast<double>(s.expansions));
+    double a_ms = 0, a_arr = 0;
+    std::size_t a_exp = 0;
+    if (astar) {
+      ps.algorithm = planning::Algorithm::kAstar;
+      const auto a = planning::plan(sc, ps);
+      a_ms = a.planning_ms;
+      a_exp = a.expansions;
+      if (a.plan) {
+        a_arr = a.plan->lattice_arrival_time;
+        if (std::abs(a_arr - s.plan->lattice_arrival_time) > 1e-6) ++mismatches;
+      }
+      t_astar.push_back(a_ms);
+      if (a.plan) s_astar.push_back(a.plan->search_ms);
+      e_astar.push_back(static_cast<double>(a_exp));
+      e_ratio.push_back(static_cast<double>(a_exp) / static_cast<double>(std::max<std::size_t>(1, s.expansions)));
+    }
+    std::printf("%5d %9.2f %10zu %10.1f %12zu %10.1f %8.2f %10.2f %10.3f %9.2f\n", seed, s.planning_ms, s.expansions, a_ms,
+                a_exp, e_ratio.empty() ? 0.0 : e_ratio.back(), s.plan->lattice_arrival_time, a_arr, clear, sc.safety_m);
+    std::fflush(stdout);
+  }
+  std::printf("\nscenarios %zu (%d cells of %.2f m, %d obstacles, %d steps per cell): SIPP median %.2f ms (search alone %.2f ms), median %.0f expansions",
+              t_sipp.size(), size, resolution, obstacles, spc, median(t_sipp), median(s_sipp), median(e_sipp));
+  if (astar) {
+    std::printf("; A* median %.1f ms (search alone %.1f ms), median %.0f expansions; median expansion ratio %.1fx (min %.1fx); arrival mismatches %d",
+                median(t_astar), median(s_astar), median(e_astar), median(e_ratio), *std::min_element(e_ratio.begin(), e_ratio.end()), mismatches);
+  }
+  std::printf("; plans below the safety distance: %d\n", unsafe);
+  return 0;
+}

@@ -1,0 +1,40 @@
+/// @file
+/// @brief `nav4d plan` as a library call.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+
+#include <nlohmann/json.hpp>
+
+#include "nav4d/planning/planner.hpp"
+#include "nav4d/planning/scenario.hpp"
+
+namespace nav4d::jobs {
+
+struct PlanOptions {
+  std::optional<std::filesystem::path> scenario;  ///< scenario JSON, or ...
+  std::optional<int> random_obstacles;            ///< ... a random scenario with this many obstacles
+  std::uint64_t seed = 1;
+  int random_size = 256;
+  double random_horizon_s = 300.0;
+  std::filesystem::path out_dir = "nav4d-plan";
+  planning::PlannerSettings planner;
+};
+
+struct PlanJobResult {
+  planning::Scenario scenario;
+  planning::PlanOutcome outcome;
+  nlohmann::json summary;
+  std::filesystem::path plan_json;
+};
+
+/// Plans; writes DIR/plan.csv, DIR/plan.json (and DIR/scenario.json for a random scenario).
+/// A scenario without a path writes plan.json with the reason and throws NoResult.
+[[nodiscard]] PlanJobResult plan(const PlanOptions& options);
+
+/// A random scenario that SIPP can solve: tries seeds derived from `seed` until one is solvable.
+[[nodiscard]] planning::Scenario solvable_random_scenario(const planning::RandomScenarioSettings& settings,
+                                                          int max_tries = 20);
+
+}  // namespace nav4d::jobs

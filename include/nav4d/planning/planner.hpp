@@ -1,0 +1,93 @@
+/// @file
+/// @brief Space-time planning on a grid lattice: safe interval path planning (SIPP, Phillips &
+/// Likhachev 2011) and plain space-time A* as its baseline and oracle, on one discretisation
+/// (8-connected cells, moves at the lattice speed, waiting in steps of dt); then an
+/// acceleration-limited time parameterisation and a continuous-time collision check of every
+/// plan. Replanning from a current state when obstacle predictions change.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "nav4d/planning/scenario.hpp"
+
+namespace nav4d::planning {
+
+enum class Algorithm { kSipp, kAstar };
+
+struct PlannerSettings {
+  Algorithm algorithm = Algorithm::kSipp;
+  double lattice_speed_fraction = 0.8;  ///< lattice moves at this share of max speed (headroom to catch up)
+  int steps_per_cell = 2;               ///< time steps of a straight move (diagonal: ceil(sqrt 2 * n))
+  double margin_m = -1.0;               ///< extra inflation for tracking; < 0: half a cell
+  int repairs = 3;                      ///< retries with doubled margin when the check fails
+  std::size_t max_expansions = 20'000'000;
+  double sample_dt = 0.05;              ///< output trajectory sampling, s
+};
+
+/// One sample of the executed trajectory.
+struct TrajectorySample {
+  double t = 0;
+  Eigen::Vector2d p = Eigen::Vector2d::Zero();
+  Eigen::Vector2d v = Eigen::Vector2d::Zero();
+};
+
+struct Plan {
+  std::vector<TrajectorySample> trajectory;    ///< accel-limited, ends at rest at the goal
+  std::vector<Eigen::Vector3d> lattice;        ///< (t, x, y) of the lattice path's states
+  double arrival_time = 0;       ///< trajectory reaches the goal (within 1 cm, at rest), s
+  double lattice_arrival_time = 0;
+  double length_m = 0;
+  double energy = 0;             ///< length + idle_weight * time, the energy measure
+  std::size_t expansions = 0;
+  double planning_ms = 0;        ///< all of plan(): lattice setup, search, tracking, check
+  double search_ms = 0;          ///< the search alone (SIPP or A*), accepted attempt
+  double margin_m = 0;           ///< inflation margin of the accepted attempt
+  int attempts = 0;
+  double max_speed = 0, max_accel = 0;           ///< of the trajectory
+  double min_clearance_static_m = 0;             ///< robot surface to nearest occupied cell
+  std::vector<double> min_clearance_m;           ///< per obstacle, surface to surface
+  [[nodiscard]] double min_clearance_dynamic() const;
+};
+
+/// Why there is no plan.
+enum class NoPathReason { kBlocked, kHorizon, kExpansionLimit, kSafetyCheck };
+[[nodiscard]] std::string to_string(NoPathReason r);
+
+struct PlanOutcome {
+  std::optional<Plan> plan;
+  NoPathReason reason = NoPathReason::kBlocked;
+  std::string message;
+  std::size_t expansions = 0;
+  double planning_ms = 0;
+};
+
+/// Plans a scenario (validated first). Never returns a plan that failed the continuous-time
+/// check: it repairs (larger margin) or reports why not.
+[[nodiscard]] PlanOutcome plan(const Scenario& scenario, const PlannerSettings& settings = {});
+
+/// Continuous-time check of a trajectory (piecewise linear between samples) against the
+/// scenario: fills the clearances, max speed and acceleration of `plan`.
+void check_trajectory(const Scenario& scenario, Plan& plan);
+
+/// Replanning hook: keeps the scenario, takes new obstacle predictions and plans again from the
+/// robot's current state (position, time; the new plan starts at rest there).
+class Replanner {
+ public:
+  Replanner(Scenario scenario, PlannerSettings settings);
+  /// Replaces the moving obstacles (their predicted waypoints).
+  void update_obstacles(std::vector<MovingObstacle> obstacles);
+  /// Plans from `position` at time `t` to the scenario's goal.
+  [[nodiscard]] PlanOutcome replan(const Eigen::Vector2d& position, double t);
+  [[nodiscard]] const Scenario& scenario() const { return scenario_; }
+
+ private:
+  Scenario scenario_;
+  PlannerSettings settings_;
+};
+
+}  // namespace nav4d::planning

@@ -1,0 +1,94 @@
+/// @file
+/// @brief `nav4d plan`.
+#include "nav4d/jobs/plan_job.hpp"
+
+#include <iomanip>
+
+#include "nav4d/core/atomic_file.hpp"
+#include "nav4d/core/error.hpp"
+#include "nav4d/core/version.hpp"
+#include "nav4d/jobs/jobs.hpp"
+
+namespace nav4d::jobs {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+planning::Scenario solvable_random_scenario(const planning::RandomScenarioSettings& settings, int max_tries) {
+  planning::RandomScenarioSettings rs = settings;
+  for (int i = 0; i < max_tries; ++i) {
+    rs.seed = settings.seed * std::uint64_t{7919} + static_cast<std::uint64_t>(i);
+    planning::Scenario s = planning::random_scenario(rs);
+    if (planning::plan(s).plan) return s;
+  }
+  throw NoResult("no solvable random scenario in " + std::to_string(max_tries) + " tries from seed " +
+                 std::to_string(settings.seed));
+}
+
+PlanJobResult plan(const PlanOptions& o) {
+  if (o.scenario.has_value() == o.random_obstacles.has_value()) {
+    throw InvalidArgument("give either a SCENARIO file or --random N (not both)");
+  }
+  PlanJobResult r;
+  ensure_directory(o.out_dir);
+  if (o.scenario) {
+    r.scenario = planning::read_scenario(*o.scenario);
+  } else {
+    if (*o.random_obstacles < 0) throw InvalidArgument("--random = " + std::to_string(*o.random_obstacles) + " must be >= 0");
+    planning::RandomScenarioSettings rs;
+    rs.obstacles = *o.random_obstacles;
+    rs.seed = o.seed;
+    rs.size = o.random_size;
+    rs.horizon_s = o.random_horizon_s;
+    r.scenario = solvable_random_scenario(rs);
+    planning::write_scenario(o.out_dir / "scenario.json", r.scenario);
+  }
+  r.outcome = planning::plan(r.scenario, o.planner);
+  const auto& sc = r.scenario;
+  json j = {{"nav4d_version", version()},
+            {"scenario", sc.source},
+            {"planner", o.planner.algorithm == planning::Algorithm::kSipp ? "sipp" : "astar"},
+            {"objective", sc.objective == planning::Objective::kTime ? "time" : "energy"},
+            {"obstacles", sc.obstacles.size()},
+            {"map", {{"width", sc.map.width}, {"height", sc.map.height}, {"resolution_m", sc.map.resolution}}},
+            {"found", r.outcome.plan.has_value()},
+            {"expansions", r.outcome.expansions},
+            {"planning_ms", r.outcome.planning_ms}};
+  r.plan_json = o.out_dir / "plan.json";
+  if (!r.outcome.plan) {
+    j["reason"] = planning::to_string(r.outcome.reason);
+    j["message"] = r.outcome.message;
+    write_json(r.plan_json, j);
+    r.summary = j;
+    throw NoResult("no path: " + planning::to_string(r.outcome.reason) + ": " + r.outcome.message);
+  }
+  const auto& p = *r.outcome.plan;
+  json clear = json::object();
+  for (std::size_t i = 0; i < sc.obstacles.size(); ++i) clear[sc.obstacles[i].id] = p.min_clearance_m[i];
+  j["arrival_time_s"] = p.arrival_time;
+  j["travel_time_s"] = p.arrival_time - sc.start_time;
+  j["lattice_arrival_time_s"] = p.lattice_arrival_time;
+  j["length_m"] = p.length_m;
+  j["energy"] = p.energy;
+  j["energy_definition"] = "length_m + idle_weight * travel_time_s";
+  j["idle_weight"] = sc.idle_weight;
+  j["max_speed_mps"] = p.max_speed;
+  j["max_accel_mps2"] = p.max_accel;
+  j["limits"] = {{"max_speed_mps", sc.robot.max_speed}, {"max_accel_mps2", sc.robot.max_accel}};
+  j["safety_distance_m"] = sc.safety_m;
+  j["margin_m"] = p.margin_m;
+  j["attempts"] = p.attempts;
+  j["min_clearance_static_m"] = p.min_clearance_static_m;
+  j["min_clearance_dynamic_m"] = sc.obstacles.empty() ? json(nullptr) : json(p.min_clearance_dynamic());
+  j["min_clearance_m"] = clear;
+  j["c_mps"] = sc.c;
+  write_file_atomically(o.out_dir / "plan.csv", [&](std::ostream& os) {
+    os << "# nav4d plan: t [s], zeta = c t [m] (c = " << sc.c << " m/s), x [m], y [m], speed [m/s]\n";
+    os << "t,zeta,x,y,speed\n" << std::setprecision(10);
+    for (const auto& s : p.trajectory) os << s.t << ',' << sc.c * s.t << ',' << s.p.x() << ',' << s.p.y() << ',' << s.v.norm() << '\n';
+  });
+  write_json(r.plan_json, j);
+  r.summary = j;
+  return r;
+}
+
+}  // namespace nav4d::jobs

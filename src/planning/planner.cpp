@@ -1,0 +1,750 @@
+/// @file
+/// @brief SIPP and space-time A* on one lattice, time parameterisation, continuous check.
+#include "nav4d/planning/planner.hpp"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <limits>
+#include <queue>
+#include <tuple>
+#include <unordered_map>
+
+#include "nav4d/core/error.hpp"
+
+namespace nav4d::planning {
+namespace {
+
+constexpr double kBig = 1e18;
+
+/// Obstacle motion on one time piece: p(t) = p0 + v (t - t0) for t in [t0, t1].
+struct Piece {
+  double t0, t1;
+  Eigen::Vector2d p0, v;
+  int obstacle;
+};
+
+std::vector<Piece> pieces_of(const MovingObstacle& o, int index) {
+  std::vector<Piece> out;
+  const auto& w = o.waypoints;
+  out.push_back({-kBig, w.front()(0), w.front().tail<2>(), Eigen::Vector2d::Zero(), index});
+  for (std::size_t i = 1; i < w.size(); ++i) {
+    out.push_back({w[i - 1](0), w[i](0), w[i - 1].tail<2>(), (w[i].tail<2>() - w[i - 1].tail<2>()) / (w[i](0) - w[i - 1](0)), index});
+  }
+  out.push_back({w.back()(0), kBig, w.back().tail<2>(), Eigen::Vector2d::Zero(), index});
+  return out;
+}
+
+/// Open time interval (in [lo, hi]) during which |d0 + u (t - ts)| < r, or empty.
+bool close_interval(const Eigen::Vector2d& d0, const Eigen::Vector2d& u, double ts, double lo, double hi, double r,
+                    double& a, double& b) {
+  const double uu = u.squaredNorm();
+  const double c = d0.squaredNorm() - r * r;
+  if (uu < 1e-18) {
+    if (c >= 0) return false;
+    a = lo;
+    b = hi;
+    return true;
+  }
+  const double bd = d0.dot(u);
+  const double disc = bd * bd - uu * c;
+  if (disc <= 0) return false;
+  const double sq = std::sqrt(disc);
+  a = std::max(lo, ts + (-bd - sq) / uu);
+  b = std::min(hi, ts + (-bd + sq) / uu);
+  return a < b;
+}
+
+struct Interval {
+  int s, e;  // lattice times, inclusive
+};
+
+/// The lattice world of one planning attempt.
+class World {
+ public:
+  World(const Scenario& sc, double margin, double dt) : sc_(sc), dt_(dt), margin_(margin) {
+    const auto& m = sc.map;
+    w_ = m.width;
+    h_ = m.height;
+    k_max_ = static_cast<int>(std::floor(sc.horizon_s / dt));
+    // Static inflation: a cell is blocked if its centre is closer than robot + safety + margin
+    // to an occupied cell's square.
+    const double infl = sc.robot.radius + sc.safety_m + margin;
+    blocked_.assign(static_cast<std::size_t>(w_) * static_cast<std::size_t>(h_), 0);
+    const int r = static_cast<int>(std::ceil(infl / m.resolution)) + 1;
+    for (int iy = 0; iy < h_; ++iy) {
+      for (int ix = 0; ix < w_; ++ix) {
+        if (!m.occ(ix, iy)) continue;
+        for (int y = std::max(0, iy - r); y <= std::min(h_ - 1, iy + r); ++y) {
+          for (int x = std::max(0, ix - r); x <= std::min(w_ - 1, ix + r); ++x) {
+            auto& b = blocked_[idx(x, y)];
+            if (b) continue;
+            const Eigen::Vector2d c = m.center(x, y);
+            const Eigen::Vector2d lo = m.origin + m.resolution * Eigen::Vector2d(ix, iy);
+            const Eigen::Vector2d hi = lo + Eigen::Vector2d::Constant(m.resolution);
+            const Eigen::Vector2d d = (lo - c).cwiseMax(c - hi).cwiseMax(Eigen::Vector2d::Zero());
+            if (d.norm() < infl) b = 1;
+          }
+        }
+      }
+    }
+    // Dynamic obstacles, bucketed by blocks of cells for fast candidate lookup.
+    for (std::size_t i = 0; i < sc.obstacles.size(); ++i) {
+      for (const auto& p : pieces_of(sc.obstacles[i], static_cast<int>(i))) pieces_.push_back(p);
+      radius_.push_back(sc.obstacles[i].radius + sc.robot.radius + sc.safety_m + margin);
+    }
+    bw_ = (w_ + kBlock - 1) / kBlock;
+    bh_ = (h_ + kBlock - 1) / kBlock;
+    buckets_.resize(static_cast<std::size_t>(bw_) * static_cast<std::size_t>(bh_));
+    const double t_end = sc.start_time + sc.horizon_s;
+    for (std::size_t pi = 0; pi < pieces_.size(); ++pi) {
+      const Piece& p = pieces_[pi];
+      if (p.t1 < sc.start_time || p.t0 > t_end) continue;
+      const double ta = std::max(p.t0, sc.start_time), tb = std::min(p.t1, t_end);
+      const Eigen::Vector2d a = p.p0 + p.v * (ta - (p.t0 > -kBig / 2 ? p.t0 : ta));
+      const Eigen::Vector2d b = p.p0 + p.v * (tb - (p.t0 > -kBig / 2 ? p.t0 : tb));
+      const double grow = radius_[static_cast<std::size_t>(p.obstacle)] + m.resolution * 1.5;
+      const double bs = kBlock * m.resolution;
+      // Walk along the swept segment and add every block within `grow` of it (once per piece).
+      const double len = (b - a).norm();
+      const int steps = std::max(1, static_cast<int>(std::ceil(len / (0.5 * bs))));
+      const int reach = static_cast<int>(std::ceil(grow / bs));
+      for (int i = 0; i <= steps; ++i) {
+        const Eigen::Vector2d q = (a + (b - a) * (static_cast<double>(i) / steps) - m.origin) / bs;
+        const int qx = static_cast<int>(std::floor(q.x())), qy = static_cast<int>(std::floor(q.y()));
+        for (int y = std::max(0, qy - reach); y <= std::min(bh_ - 1, qy + reach); ++y) {
+          for (int x = std::max(0, qx - reach); x <= std::min(bw_ - 1, qx + reach); ++x) {
+            auto& bucket = buckets_[static_cast<std::size_t>(y) * static_cast<std::size_t>(bw_) + static_cast<std::size_t>(x)];
+            if (bucket.empty() || bucket.back() != static_cast<int>(pi)) bucket.push_back(static_cast<int>(pi));
+          }
+        }
+      }
+    }
+    cache_.resize(static_cast<std::size_t>(w_) * static_cast<std::size_t>(h_));
+    cached_.assign(cache_.size(), 0);
+  }
+
+  [[nodiscard]] std::size_t idx(int x, int y) const { return static_cast<std::size_t>(y) * static_cast<std::size_t>(w_) + static_cast<std::size_t>(x); }
+  [[nodiscard]] bool blocked(int x, int y) const { return !sc_.map.inside(x, y) || blocked_[idx(x, y)] != 0; }
+  [[nodiscard]] double time_of(int k) const { return sc_.start_time + k * dt_; }
+  [[nodiscard]] int k_max() const { return k_max_; }
+  [[nodiscard]] double dt() const { return dt_; }
+  [[nodiscard]] int width() const { return w_; }
+  [[nodiscard]] int height() const { return h_; }
+
+  /// Safe intervals of lattice times at a cell (sorted, disjoint); empty if statically blocked.
+  const std::vector<Interval>& intervals(int x, int y) {
+    const std::size_t i = idx(x, y);
+    if (cached_[i]) return cache_[i];
+    cached_[i] = 1;
+    auto& out = cache_[i];
+    if (blocked_[i]) return out;
+    const Eigen::Vector2d c = sc_.map.center(x, y);
+    std::vector<std::pair<double, double>> unsafe;
+    for (int pi : bucket(x, y)) {
+      const Piece& p = pieces_[static_cast<std::size_t>(pi)];
+      const double ts = p.t0 > -kBig / 2 ? p.t0 : 0.0;
+      double a = 0, b = 0;
+      if (close_interval(p.p0 - c, p.v, ts, p.t0, p.t1, radius_[static_cast<std::size_t>(p.obstacle)], a, b)) unsafe.emplace_back(a, b);
+    }
+    std::sort(unsafe.begin(), unsafe.end());
+    int start = 0;
+    double cur_a = 0, cur_b = -kBig;
+    auto flush = [&](double ua, double ub) {
+      // Unsafe steps: (T_k, T_k+1) meets (ua, ub).
+      const double base = sc_.start_time;
+      int k_lo = static_cast<int>(std::floor((ua - base) / dt_)) - 1;
+      while (time_of(k_lo + 1) <= ua) ++k_lo;
+      int k_hi = static_cast<int>(std::ceil((ub - base) / dt_)) + 1;
+      while (k_hi > k_lo && time_of(k_hi) >= ub) --k_hi;
+      if (k_hi < 0 || k_lo > k_max_) return;
+      if (k_lo >= start) out.push_back({start, std::min(k_lo, k_max_)});
+      start = std::max(start, k_hi + 1);
+    };
+    for (const auto& [a, b] : unsafe) {
+      if (a > cur_b) {
+        if (cur_b > -kBig / 2) flush(cur_a, cur_b);
+        cur_a = a;
+        cur_b = b;
+      } else {
+        cur_b = std::max(cur_b, b);
+      }
+    }
+    if (cur_b > -kBig / 2) flush(cur_a, cur_b);
+    if (start <= k_max_) out.push_back({start, k_max_});
+    return out;
+  }
+
+  /// Robot moving straight from centre a to centre b during [T_k0, T_k1]: clear of every obstacle?
+  bool edge_ok(int ax, int ay, int bx, int by, int k0, int k1) {
+    ++edge_checks_;
+    const Eigen::Vector2d pa = sc_.map.center(ax, ay), pb = sc_.map.center(bx, by);
+    const double t0 = time_of(k0), t1 = time_of(k1);
+    const Eigen::Vector2d vr = (pb - pa) / (t1 - t0);
+    auto check = [&](const std::vector<int>& cand) {
+      for (int pi : cand) {
+        const Piece& p = pieces_[static_cast<std::size_t>(pi)];
+        const double lo = std::max(t0, p.t0), hi = std::min(t1, p.t1);
+        if (lo >= hi) continue;
+        // d(t) = robot - obstacle = d(lo) + (vr - v)(t - lo)
+        const Eigen::Vector2d rl = pa + vr * (lo - t0);
+        const Eigen::Vector2d ol = p.p0 + p.v * (p.t0 > -kBig / 2 ? lo - p.t0 : 0.0);
+        double a = 0, b = 0;
+        if (close_interval(rl - ol, vr - p.v, lo, lo, hi, radius_[static_cast<std::size_t>(p.obstacle)], a, b)) return false;
+      }
+      return true;
+    };
+    if (!check(bucket(ax, ay))) return false;
+    if (bucket_id(ax, ay) != bucket_id(bx, by) && !check(bucket(bx, by))) return false;
+    return true;
+  }
+  [[nodiscard]] std::size_t edge_checks() const { return edge_checks_; }
+
+ private:
+  static constexpr int kBlock = 8;
+  [[nodiscard]] std::size_t bucket_id(int x, int y) const {
+    return static_cast<std::size_t>(y / kBlock) * static_cast<std::size_t>(bw_) + static_cast<std::size_t>(x / kBlock);
+  }
+  const std::vector<int>& bucket(int x, int y) const { return buckets_[bucket_id(x, y)]; }
+
+  const Scenario& sc_;
+  double dt_;
+  double margin_;
+  int w_ = 0, h_ = 0, k_max_ = 0, bw_ = 0, bh_ = 0;
+  std::vector<std::uint8_t> blocked_;
+  std::vector<Piece> pieces_;
+  std::vector<double> radius_;
+  std::vector<std::vector<int>> buckets_;
+  std::vector<std::vector<Interval>> cache_;
+  std::vector<std::uint8_t> cached_;
+  std::size_t edge_checks_ = 0;
+};
+
+constexpr int kDx[8] = {1, -1, 0, 0, 1, 1, -1, -1};
+constexpr int kDy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
+
+struct Lattice {
+  int m_straight = 2, m_diag = 3;  // steps per move
+  double len_straight = 0, len_diag = 0;
+  double w_len = 0, w_time = 0;    // cost = w_len * length + w_time * time
+};
+
+struct SearchResult {
+  bool found = false;
+  std::vector<std::array<int, 3>> states;  // (x, y, k), waits implicit between consecutive states
+  double cost = 0;
+  std::size_t expansions = 0;
+  bool hit_limit = false;
+};
+
+bool diagonal_ok(World& w, int x, int y, int d) {
+  if (d < 4) return true;
+  return !w.blocked(x + kDx[d], y) && !w.blocked(x, y + kDy[d]);
+}
+
+/// The (x, y, k) states from the start to node `ni` by following parent links.
+template <class Node>
+std::vector<std::array<int, 3>> backtrack(const std::vector<Node>& nodes, int ni) {
+  std::vector<std::array<int, 3>> states;
+  for (int c = ni; c >= 0; c = nodes[static_cast<std::size_t>(c)].parent) {
+    const Node& m = nodes[static_cast<std::size_t>(c)];
+    states.push_back({m.x, m.y, m.k});
+  }
+  std::reverse(states.begin(), states.end());
+  return states;
+}
+
+/// True-distance heuristic: the cost to the goal on the static (inflated) map, ignoring moving
+/// obstacles, by Dijkstra from the goal with the lattice's move costs. Admissible and consistent;
+/// +inf where the goal is statically unreachable.
+std::vector<double> static_heuristic(World& w, const Lattice& L, int gx, int gy) {
+  std::vector<double> h(static_cast<std::size_t>(w.width()) * static_cast<std::size_t>(w.height()), std::numeric_limits<double>::infinity());
+  using QE = std::pair<double, std::size_t>;
+  std::priority_queue<QE, std::vector<QE>, std::greater<>> q;
+  h[w.idx(gx, gy)] = 0;
+  q.emplace(0.0, w.idx(gx, gy));
+  const double c_straight = L.w_len * L.len_straight + L.w_time * L.m_straight * w.dt();
+  const double c_diag = L.w_len * L.len_diag + L.w_time * L.m_diag * w.dt();
+  while (!q.empty()) {
+    const auto [d, i] = q.top();
+    q.pop();
+    if (d > h[i]) continue;
+    const int x = static_cast<int>(i % static_cast<std::size_t>(w.width())), y = static_cast<int>(i / static_cast<std::size_t>(w.width()));
+    for (int k = 0; k < 8; ++k) {
+      const int bx = x + kDx[k], by = y + kDy[k];
+      if (w.blocked(bx, by) || !diagonal_ok(w, x, y, k)) continue;  // moves are symmetric
+      const double nd = d + (k < 4 ? c_straight : c_diag);
+      const std::size_t j = w.idx(bx, by);
+      if (nd < h[j]) {
+        h[j] = nd;
+        q.emplace(nd, j);
+      }
+    }
+  }
+  return h;
+}
+
+SearchResult sipp_search(World& w, const Lattice& L, int sx, int sy, int gx, int gy, std::size_t limit) {
+  const std::vector<double> hs = static_heuristic(w, L, gx, gy);
+  auto heuristic = [&](int x, int y) { return hs[w.idx(x, y)]; };
+  struct Node {
+    int x, y, iv, k;
+    double g;
+    int parent;
+  };
+  std::vector<Node> nodes;
+  // f, then larger g first (deeper nodes break the many ties of a grid), then node id.
+  using QE = std::tuple<double, double, int>;
+  std::priority_queue<QE, std::vector<QE>, std::greater<>> open;
+  // Expanded labels per (cell, interval): (k, g).
+  std::unordered_map<std::uint64_t, std::vector<std::pair<int, double>>> done;
+  SearchResult r;
+  const auto& si = w.intervals(sx, sy);
+  int start_iv = -1;
+  for (std::size_t i = 0; i < si.size(); ++i) {
+    if (si[i].s <= 0 && si[i].e >= 0) start_iv = static_cast<int>(i);
+  }
+  if (start_iv < 0) return r;
+  nodes.push_back({sx, sy, start_iv, 0, 0.0, -1});
+  open.emplace(heuristic(sx, sy), 0.0, 0);
+  const double dt = w.dt();
+  auto dominated = [&](const std::vector<std::pair<int, double>>& labels, int k, double g) {
+    for (const auto& [k2, g2] : labels) {
+      if (k2 <= k && g2 + L.w_time * (k - k2) * dt <= g + 1e-12) return true;
+    }
+    return false;
+  };
+  while (!open.empty()) {
+    const int ni = std::get<2>(open.top());
+    open.pop();
+    const Node n = nodes[static_cast<std::size_t>(ni)];
+    const std::uint64_t key = (static_cast<std::uint64_t>(w.idx(n.x, n.y)) << 20) | static_cast<std::uint64_t>(n.iv);
+    auto& labels = done[key];
+    if (dominated(labels, n.k, n.g)) continue;
+    labels.emplace_back(n.k, n.g);
+    if (n.x == gx && n.y == gy) {
+      r.found = true;
+      r.cost = n.g;
+      r.states = backtrack(nodes, ni);
+      return r;
+    }
+    if (++r.expansions > limit) {
+      r.hit_limit = true;
+      return r;
+    }
+    const Interval ia = w.intervals(n.x, n.y)[static_cast<std::size_t>(n.iv)];
+    for (int d = 0; d < 8; ++d) {
+      const int bx = n.x + kDx[d], by = n.y + kDy[d];
+      if (w.blocked(bx, by) || !diagonal_ok(w, n.x, n.y, d)) continue;
+      const int m = d < 4 ? L.m_straight : L.m_diag;
+      const double len = d < 4 ? L.len_straight : L.len_diag;
+      const auto& ivs = w.intervals(bx, by);
+      for (std::size_t j = 0; j < ivs.size(); ++j) {
+        const Interval ib = ivs[j];
+        if (ib.s > ia.e + m) break;
+        if (ib.e < n.k + m) continue;
+        const int k_first = std::max(n.k, ib.s - m), k_last = std::min(ia.e, ib.e - m);
+        for (int k = k_first; k <= k_last; ++k) {
+          if (!w.edge_ok(n.x, n.y, bx, by, k, k + m)) continue;
+          const int ka = k + m;
+          const double g = n.g + L.w_len * len + L.w_time * (ka - n.k) * dt;
+          const std::uint64_t kb = (static_cast<std::uint64_t>(w.idx(bx, by)) << 20) | static_cast<std::uint64_t>(j);
+          const auto it = done.find(kb);
+          if (it == done.end() || !dominated(it->second, ka, g)) {
+            nodes.push_back({bx, by, static_cast<int>(j), ka, g, ni});
+            open.emplace(g + heuristic(bx, by), -g, static_cast<int>(nodes.size() - 1));
+          }
+          break;  // the earliest departure dominates later ones into the same interval
+        }
+      }
+    }
+  }
+  return r;
+}
+
+SearchResult astar_search(World& w, const Lattice& L, int sx, int sy, int gx, int gy, std::size_t limit) {
+  const std::vector<double> hs = static_heuristic(w, L, gx, gy);
+  auto heuristic = [&](int x, int y) { return hs[w.idx(x, y)]; };
+  struct Node {
+    int x, y, k;
+    double g;
+    int parent;
+  };
+  std::vector<Node> nodes;
+  using QE = std::tuple<double, double, int>;
+  std::priority_queue<QE, std::vector<QE>, std::greater<>> open;
+  std::unordered_map<std::uint64_t, double> best;
+  const auto kk = static_cast<std::uint64_t>(w.k_max() + 1);
+  auto key = [&](int x, int y, int k) { return static_cast<std::uint64_t>(w.idx(x, y)) * kk + static_cast<std::uint64_t>(k); };
+  auto interval_at = [&](int x, int y, int k) -> const Interval* {
+    for (const auto& iv : w.intervals(x, y)) {
+      if (iv.s <= k && k <= iv.e) return &iv;
+    }
+    return nullptr;
+  };
+  SearchResult r;
+  if (!interval_at(sx, sy, 0)) return r;
+  nodes.push_back({sx, sy, 0, 0.0, -1});
+  best[key(sx, sy, 0)] = 0.0;
+  open.emplace(heuristic(sx, sy), 0.0, 0);
+  const double dt = w.dt();
+  std::unordered_map<std::uint64_t, char> closed;
+  auto push = [&](int x, int y, int k, double g, int parent) {
+    const auto kk2 = key(x, y, k);
+    const auto it = best.find(kk2);
+    if (it != best.end() && it->second <= g + 1e-12) return;
+    best[kk2] = g;
+    nodes.push_back({x, y, k, g, parent});
+    open.emplace(g + heuristic(x, y), -g, static_cast<int>(nodes.size() - 1));
+  };
+  while (!open.empty()) {
+    const int ni = std::get<2>(open.top());
+    open.pop();
+    const Node n = nodes[static_cast<std::size_t>(ni)];
+    const auto nk = key(n.x, n.y, n.k);
+    if (closed.count(nk)) continue;
+    closed[nk] = 1;
+    if (n.x == gx && n.y == gy) {
+      r.found = true;
+      r.cost = n.g;
+      r.states = backtrack(nodes, ni);
+      // Drop the explicit wait states: keep the state before each move.
+      std::vector<std::array<int, 3>> compact;
+      for (std::size_t i = 0; i < r.states.size(); ++i) {
+        const bool wait_next = i + 1 < r.states.size() && r.states[i + 1][0] == r.states[i][0] && r.states[i + 1][1] == r.states[i][1];
+        if (!wait_next || i == 0) compact.push_back(r.states[i]);
+      }
+      r.states = compact;
+      return r;
+    }
+    if (++r.expansions > limit) {
+      r.hit_limit = true;
+      return r;
+    }
+    const Interval* here = interval_at(n.x, n.y, n.k);
+    if (here && n.k + 1 <= here->e) push(n.x, n.y, n.k + 1, n.g + L.w_time * dt, ni);
+    for (int d = 0; d < 8; ++d) {
+      const int bx = n.x + kDx[d], by = n.y + kDy[d];
+      if (w.blocked(bx, by) || !diagonal_ok(w, n.x, n.y, d)) continue;
+      const int m = d < 4 ? L.m_straight : L.m_diag;
+      if (n.k + m > w.k_max() || !interval_at(bx, by, n.k + m)) continue;
+      if (!w.edge_ok(n.x, n.y, bx, by, n.k, n.k + m)) continue;
+      push(bx, by, n.k + m, n.g + L.w_len * (d < 4 ? L.len_straight : L.len_diag) + L.w_time * m * dt, ni);
+    }
+  }
+  return r;
+}
+
+/// Is the goal reachable at all on the static map (ignoring moving obstacles)?
+bool statically_reachable(World& w, int sx, int sy, int gx, int gy) {
+  std::vector<std::uint8_t> seen(static_cast<std::size_t>(w.width()) * static_cast<std::size_t>(w.height()), 0);
+  std::deque<std::pair<int, int>> q{{sx, sy}};
+  seen[w.idx(sx, sy)] = 1;
+  while (!q.empty()) {
+    const auto [x, y] = q.front();
+    q.pop_front();
+    if (x == gx && y == gy) return true;
+    for (int d = 0; d < 8; ++d) {
+      const int bx = x + kDx[d], by = y + kDy[d];
+      if (w.blocked(bx, by) || !diagonal_ok(w, x, y, d) || seen[w.idx(bx, by)]) continue;
+      seen[w.idx(bx, by)] = 1;
+      q.emplace_back(bx, by);
+    }
+  }
+  return false;
+}
+
+/// Executes the lattice schedule with bounded speed and acceleration: a tracker with velocity
+/// feed-forward; ends at rest at the goal.
+std::vector<TrajectorySample> track(const std::vector<Eigen::Vector3d>& ref, const Robot& robot, double sample_dt,
+                                    double& arrival) {
+  const double h = 0.005;
+  const double kp = 2.5;
+  // Arc length of the reference at each point, and for each point the arc length of the next
+  // stop (a wait or the end), so that the robot brakes in time instead of overshooting.
+  std::vector<double> s_at(ref.size(), 0.0), s_stop(ref.size(), 0.0);
+  for (std::size_t i = 1; i < ref.size(); ++i) s_at[i] = s_at[i - 1] + (ref[i].tail<2>() - ref[i - 1].tail<2>()).norm();
+  s_stop.back() = s_at.back();
+  for (std::size_t i = ref.size() - 1; i-- > 0;) {
+    const bool still = (ref[i + 1].tail<2>() - ref[i].tail<2>()).norm() < 1e-12;  // a wait starts at i
+    s_stop[i] = still ? s_at[i] : s_stop[i + 1];
+  }
+  auto ref_at = [&](double t, Eigen::Vector2d& p, Eigen::Vector2d& v, double& s_ref, double& s_next_stop) {
+    if (t >= ref.back()(0)) {
+      p = ref.back().tail<2>();
+      v.setZero();
+      s_ref = s_next_stop = s_at.back();
+      return;
+    }
+    const auto it = std::upper_bound(ref.begin(), ref.end(), t, [](double a, const Eigen::Vector3d& b) { return a < b(0); });
+    const auto ib = static_cast<std::size_t>(it - ref.begin());
+    const Eigen::Vector3d& b = ref[ib];
+    const Eigen::Vector3d& a = ref[ib - 1];
+    const double span = b(0) - a(0);
+    v = span > 0 ? ((b.tail<2>() - a.tail<2>()) / span).eval() : Eigen::Vector2d::Zero();
+    p = a.tail<2>() + v * (t - a(0));
+    s_ref = s_at[ib - 1] + (p - a.tail<2>()).norm();
+    s_next_stop = s_stop[ib - 1] > s_at[ib - 1] + 1e-12 ? s_stop[ib - 1] : s_stop[ib];
+  };
+  std::vector<TrajectorySample> out;
+  Eigen::Vector2d p = ref.front().tail<2>(), v = Eigen::Vector2d::Zero();
+  double t = ref.front()(0);
+  const double t_limit = ref.back()(0) + 60.0;
+  double next_sample = t;
+  arrival = -1;
+  const double brake = 0.9 * robot.max_accel;
+  out.push_back({t, p, v});
+  next_sample += sample_dt;
+  while (t < t_limit) {
+    Eigen::Vector2d pr, vr;
+    double s_ref = 0, s_next = 0;
+    ref_at(t, pr, vr, s_ref, s_next);
+    Eigen::Vector2d vd = vr + kp * (pr - p);
+    // Never faster than what stops the robot at the reference's next stop.
+    const double to_stop = std::max(0.0, s_next - s_ref) + (pr - p).norm();
+    const double v_cap = std::min(robot.max_speed, std::sqrt(2.0 * brake * to_stop));
+    if (vd.norm() > v_cap) vd *= v_cap / vd.norm();
+    Eigen::Vector2d a = (vd - v) / h;
+    if (a.norm() > robot.max_accel) a *= robot.max_accel / a.norm();
+    v += a * h;
+    p += v * h;
+    t += h;
+    if (t + 1e-12 >= next_sample) {
+      out.push_back({t, p, v});
+      next_sample += sample_dt;
+    }
+    if (t >= ref.back()(0) && (p - ref.back().tail<2>()).norm() < 0.01 && v.norm() < 0.01) {
+      arrival = t;
+      break;
+    }
+  }
+  // Settle the last centimetre: one sample later, at rest on the goal.
+  out.push_back({out.back().t + sample_dt, ref.back().tail<2>(), Eigen::Vector2d::Zero()});
+  return out;
+}
+
+}  // namespace
+
+double Plan::min_clearance_dynamic() const {
+  double m = std::numeric_limits<double>::infinity();
+  for (double c : min_clearance_m) m = std::min(m, c);
+  return m;
+}
+
+std::string to_string(NoPathReason r) {
+  switch (r) {
+    case NoPathReason::kBlocked: return "blocked";
+    case NoPathReason::kHorizon: return "horizon too short";
+    case NoPathReason::kExpansionLimit: return "expansion limit";
+    case NoPathReason::kSafetyCheck: return "safety check";
+  }
+  return "unknown";
+}
+
+void check_trajectory(const Scenario& sc, Plan& plan) {
+  const auto& tr = plan.trajectory;
+  plan.min_clearance_m.assign(sc.obstacles.size(), std::numeric_limits<double>::infinity());
+  plan.max_speed = 0;
+  plan.max_accel = 0;
+  plan.length_m = 0;
+  double stat = std::numeric_limits<double>::infinity();
+  const auto& m = sc.map;
+  // Occupied squares near each visited cell, found once per cell.
+  const int reach = static_cast<int>(std::ceil((sc.robot.radius + sc.safety_m + 0.5) / m.resolution)) + 1;
+  std::unordered_map<std::size_t, std::vector<Eigen::Vector2i>> near;
+  for (std::size_t i = 0; i < tr.size(); ++i) {
+    plan.max_speed = std::max(plan.max_speed, tr[i].v.norm());
+    if (i > 0) {
+      const double dtt = tr[i].t - tr[i - 1].t;
+      if (dtt > 1e-9) plan.max_accel = std::max(plan.max_accel, (tr[i].v - tr[i - 1].v).norm() / dtt);
+      plan.length_m += (tr[i].p - tr[i - 1].p).norm();
+    }
+    const Eigen::Vector2d q = (tr[i].p - m.origin) / m.resolution;
+    const int cx = static_cast<int>(std::floor(q.x())), cy = static_cast<int>(std::floor(q.y()));
+    const std::size_t key = static_cast<std::size_t>(cy + reach) * static_cast<std::size_t>(m.width + 2 * reach + 1) +
+                            static_cast<std::size_t>(cx + reach);
+    auto it = near.find(key);
+    if (it == near.end()) {
+      std::vector<Eigen::Vector2i> cells;
+      for (int iy = cy - reach; iy <= cy + reach; ++iy) {
+        for (int ix = cx - reach; ix <= cx + reach; ++ix) {
+          if (m.inside(ix, iy) && m.occ(ix, iy)) cells.emplace_back(ix, iy);
+        }
+      }
+      it = near.emplace(key, std::move(cells)).first;
+    }
+    for (const auto& c : it->second) {
+      const Eigen::Vector2d lo = m.origin + m.resolution * c.cast<double>();
+      const Eigen::Vector2d hi = lo + Eigen::Vector2d::Constant(m.resolution);
+      const Eigen::Vector2d d = (lo - tr[i].p).cwiseMax(tr[i].p - hi).cwiseMax(Eigen::Vector2d::Zero());
+      stat = std::min(stat, d.norm() - sc.robot.radius);
+    }
+    // The map border counts as a wall.
+    const Eigen::Vector2d lo = m.origin, hi = m.origin + m.resolution * Eigen::Vector2d(m.width, m.height);
+    stat = std::min(stat, std::min((tr[i].p - lo).minCoeff(), (hi - tr[i].p).minCoeff()) - sc.robot.radius);
+  }
+  plan.min_clearance_static_m = stat;
+  // Dynamic clearance, continuous in time: robot and obstacles linear between samples and
+  // obstacle waypoints; the minimum of each linear piece in closed form. Samples and waypoints
+  // are both in time order, so one pass per obstacle.
+  for (std::size_t oi = 0; oi < sc.obstacles.size(); ++oi) {
+    const auto& o = sc.obstacles[oi];
+    const auto& w = o.waypoints;
+    std::size_t wi = 0;  // first waypoint with time > current cut
+    auto pos = [&](double t) -> Eigen::Vector2d {
+      while (wi < w.size() && w[wi](0) <= t) ++wi;
+      if (wi == 0) return w.front().tail<2>();
+      if (wi == w.size()) return w.back().tail<2>();
+      const double u = (t - w[wi - 1](0)) / (w[wi](0) - w[wi - 1](0));
+      return w[wi - 1].tail<2>() + u * (w[wi].tail<2>() - w[wi - 1].tail<2>());
+    };
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i + 1 < tr.size(); ++i) {
+      const double span = tr[i + 1].t - tr[i].t;
+      if (span <= 0) continue;
+      auto rp = [&](double t) { return (tr[i].p + (tr[i + 1].p - tr[i].p) * ((t - tr[i].t) / span)).eval(); };
+      double a = tr[i].t;
+      Eigen::Vector2d da = rp(a) - pos(a);
+      // Pieces of this segment split at the obstacle's waypoints.
+      while (true) {
+        const std::size_t save = wi;
+        double b = tr[i + 1].t;
+        if (wi < w.size() && w[wi](0) < b) b = w[wi](0);
+        const Eigen::Vector2d db = rp(b) - pos(b);
+        const Eigen::Vector2d u = db - da;
+        const double s = u.squaredNorm() > 1e-18 ? std::clamp(-da.dot(u) / u.squaredNorm(), 0.0, 1.0) : 0.0;
+        best = std::min(best, (da + s * u).norm());
+        if (b >= tr[i + 1].t) break;
+        a = b;
+        da = db;
+        if (wi == save) break;  // no progress (defensive)
+      }
+    }
+    plan.min_clearance_m[oi] = best - o.radius - sc.robot.radius;
+  }
+}
+
+PlanOutcome plan(const Scenario& sc, const PlannerSettings& st) {
+  const auto t_begin = std::chrono::steady_clock::now();
+  sc.validate();
+  if (!(st.lattice_speed_fraction > 0 && st.lattice_speed_fraction <= 1)) {
+    throw InvalidArgument("lattice_speed_fraction = " + std::to_string(st.lattice_speed_fraction) + " must be in (0, 1]");
+  }
+  const auto& m = sc.map;
+  const double v_lat = sc.robot.max_speed * st.lattice_speed_fraction;
+  Lattice L;
+  if (st.steps_per_cell < 1 || st.steps_per_cell > 64) {
+    throw InvalidArgument("steps_per_cell = " + std::to_string(st.steps_per_cell) + " must be in [1, 64]");
+  }
+  const double dt = m.resolution / v_lat / st.steps_per_cell;  // a straight move takes n steps
+  L.m_straight = st.steps_per_cell;
+  L.m_diag = static_cast<int>(std::ceil(std::sqrt(2.0) * st.steps_per_cell - 1e-9));
+  L.len_straight = m.resolution;
+  L.len_diag = m.resolution * std::sqrt(2.0);
+  if (sc.objective == Objective::kTime) {
+    L.w_time = 1.0;
+    L.w_len = 0.0;
+  } else {
+    L.w_time = sc.idle_weight;
+    L.w_len = 1.0;
+  }
+  const auto s_cell = *m.cell_of(sc.start);
+  const auto g_cell = *m.cell_of(sc.goal);
+  // Default margin: the tracker's stopping distance at lattice speed, at least 3/4 of a cell
+  // (a straight segment between free cell centres stays that close to them).
+  double margin = st.margin_m >= 0 ? st.margin_m : std::max(0.75 * m.resolution, v_lat * v_lat / (2.0 * sc.robot.max_accel));
+  PlanOutcome out;
+  for (int attempt = 0; attempt <= st.repairs; ++attempt, margin *= 2.0) {
+    World w(sc, margin, dt);
+    if (w.blocked(s_cell.x(), s_cell.y()) || w.blocked(g_cell.x(), g_cell.y())) {
+      out.reason = NoPathReason::kBlocked;
+      out.message = std::string(w.blocked(s_cell.x(), s_cell.y()) ? "start" : "goal") +
+                    " is within robot radius + safety distance + margin (" + std::to_string(margin) +
+                    " m) of the static map";
+      continue;
+    }
+    const auto t_search = std::chrono::steady_clock::now();
+    const SearchResult r = st.algorithm == Algorithm::kSipp
+                               ? sipp_search(w, L, s_cell.x(), s_cell.y(), g_cell.x(), g_cell.y(), st.max_expansions)
+                               : astar_search(w, L, s_cell.x(), s_cell.y(), g_cell.x(), g_cell.y(), st.max_expansions);
+    out.expansions += r.expansions;
+    if (!r.found) {
+      if (r.hit_limit) {
+        out.reason = NoPathReason::kExpansionLimit;
+        out.message = "stopped after " + std::to_string(st.max_expansions) + " expansions";
+      } else if (!statically_reachable(w, s_cell.x(), s_cell.y(), g_cell.x(), g_cell.y())) {
+        out.reason = NoPathReason::kBlocked;
+        out.message = "the static map separates start and goal (with robot radius + safety distance + margin = " +
+                      std::to_string(sc.robot.radius + sc.safety_m + margin) + " m)";
+      } else {
+        out.reason = NoPathReason::kHorizon;
+        out.message = "moving obstacles block every way to the goal within the horizon of " +
+                      std::to_string(sc.horizon_s) + " s";
+      }
+      continue;
+    }
+    Plan p;
+    p.search_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_search).count();
+    p.expansions = out.expansions;
+    p.margin_m = margin;
+    p.attempts = attempt + 1;
+    // Reference: start point, the lattice states (with waits), the goal point.
+    std::vector<Eigen::Vector3d> ref;
+    ref.emplace_back(sc.start_time, sc.start.x(), sc.start.y());
+    for (std::size_t i = 0; i < r.states.size(); ++i) {
+      const auto& s = r.states[i];
+      const Eigen::Vector2d c = m.center(s[0], s[1]);
+      // Arrival time of state i; departure is the next state's time minus its move steps.
+      const double t_arr = w.time_of(s[2]);
+      if (i > 0 || t_arr > ref.back()(0)) ref.emplace_back(std::max(t_arr, ref.back()(0) + 1e-6), c.x(), c.y());
+      if (i + 1 < r.states.size()) {
+        const auto& nx = r.states[i + 1];
+        const int mv = (nx[0] != s[0] && nx[1] != s[1]) ? L.m_diag : L.m_straight;
+        const double t_dep = w.time_of(nx[2] - mv);
+        if (t_dep > ref.back()(0) + 1e-9) ref.emplace_back(t_dep, c.x(), c.y());
+      }
+      p.lattice.emplace_back(t_arr, c.x(), c.y());
+    }
+    if ((sc.goal - ref.back().tail<2>()).norm() > 1e-9) {
+      ref.emplace_back(ref.back()(0) + (sc.goal - ref.back().tail<2>()).norm() / v_lat, sc.goal.x(), sc.goal.y());
+    }
+    p.lattice_arrival_time = ref.back()(0);
+    double arrival = -1;
+    p.trajectory = track(ref, sc.robot, st.sample_dt, arrival);
+    p.arrival_time = arrival;
+    check_trajectory(sc, p);
+    p.energy = p.length_m + sc.idle_weight * (p.arrival_time - sc.start_time);
+    const bool safe = p.min_clearance_dynamic() >= sc.safety_m && p.min_clearance_static_m >= sc.safety_m && arrival > 0 &&
+                      p.arrival_time <= sc.start_time + sc.horizon_s;
+    if (!safe) {
+      out.reason = NoPathReason::kSafetyCheck;
+      out.message = "the acceleration-limited trajectory came within " +
+                    std::to_string(std::min(p.min_clearance_dynamic(), p.min_clearance_static_m)) +
+                    " m of an obstacle (safety distance " + std::to_string(sc.safety_m) + " m) with margin " +
+                    std::to_string(margin) + " m";
+      continue;
+    }
+    p.planning_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_begin).count();
+    out.plan = std::move(p);
+    break;
+  }
+  out.planning_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_begin).count();
+  if (out.plan) out.plan->planning_ms = out.planning_ms;
+  return out;
+}
+
+Replanner::Replanner(Scenario scenario, PlannerSettings settings) : scenario_(std::move(scenario)), settings_(settings) {}
+
+void Replanner::update_obstacles(std::vector<MovingObstacle> obstacles) { scenario_.obstacles = std::move(obstacles); }
+
+PlanOutcome Replanner::replan(const Eigen::Vector2d& position, double t) {
+  Scenario s = scenario_;
+  s.horizon_s = std::max(1.0, scenario_.start_time + scenario_.horizon_s - t);
+  s.start = position;
+  s.start_time = t;
+  return plan(s, settings_);
+}
+
+}  // namespace nav4d::planning

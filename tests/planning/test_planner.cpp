@@ -1,0 +1,272 @@
+/// @file
+/// @brief Planning: scenario files and maps, validation messages, SIPP against closed forms and
+/// against space-time A* (the oracle on the same lattice), limits and clearance of every plan,
+/// no-path reasons, the energy objective and replanning.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "nav4d/core/error.hpp"
+#include "nav4d/jobs/plan_job.hpp"
+#include "nav4d/planning/planner.hpp"
+#include "nav4d/planning/scenario.hpp"
+#include "support/temp_dir.hpp"
+
+namespace nav4d::test {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace nav4d::planning;
+using ::testing::HasSubstr;
+
+Scenario open_field(int w, int h, double res = 0.25) {
+  Scenario s;
+  s.map.width = w;
+  s.map.height = h;
+  s.map.resolution = res;
+  s.map.occupied.assign(static_cast<std::size_t>(w * h), 0);
+  s.robot = {0.2, 0.8, 1.0};
+  s.safety_m = 0.1;
+  s.horizon_s = 120;
+  return s;
+}
+
+void expect_valid_plan(const Scenario& s, const Plan& p) {
+  EXPECT_LE(p.max_speed, s.robot.max_speed + 1e-9);
+  EXPECT_LE(p.max_accel, s.robot.max_accel * 1.001);
+  EXPECT_GE(p.min_clearance_static_m, s.safety_m);
+  if (!s.obstacles.empty()) {
+    EXPECT_GE(p.min_clearance_dynamic(), s.safety_m);
+  }
+  EXPECT_NEAR((p.trajectory.back().p - s.goal).norm(), 0.0, 1e-9);
+  EXPECT_LT(p.trajectory.back().v.norm(), 1e-9);
+  EXPECT_GT(p.arrival_time, s.start_time);
+}
+
+TEST(MovingObstacle, RestsBeforeFirstAndAfterLastWaypoint) {
+  MovingObstacle o;
+  o.waypoints = {{1.0, 0.0, 0.0}, {3.0, 2.0, 4.0}};
+  EXPECT_EQ(o.position(0.0), Eigen::Vector2d(0, 0));
+  EXPECT_TRUE(o.position(2.0).isApprox(Eigen::Vector2d(1, 2)));
+  EXPECT_EQ(o.position(5.0), Eigen::Vector2d(2, 4));
+  EXPECT_TRUE(o.velocity(2.0).isApprox(Eigen::Vector2d(1, 2)));
+  EXPECT_EQ(o.velocity(4.0), Eigen::Vector2d::Zero());
+}
+
+TEST(Scenario, InlineGridRoundTripsThroughTheFile) {
+  const fs::path d = fresh_dir();
+  RandomScenarioSettings rs;
+  rs.size = 40;
+  rs.obstacles = 5;
+  const Scenario s = random_scenario(rs);
+  write_scenario(d / "s.json", s);
+  const Scenario r = read_scenario(d / "s.json");
+  EXPECT_EQ(r.map.width, 40);
+  EXPECT_EQ(r.map.occupied, s.map.occupied);
+  ASSERT_EQ(r.obstacles.size(), 5u);
+  EXPECT_TRUE(r.obstacles[3].waypoints.back().isApprox(s.obstacles[3].waypoints.back()));
+  EXPECT_TRUE(r.goal.isApprox(s.goal));
+}
+
+TEST(Scenario, RosMapServerPgmAndYaml) {
+  const fs::path d = fresh_dir();
+  // 4 x 2 P5 image: top row white white black grey, bottom row black white white white.
+  {
+    std::ofstream pgm(d / "map.pgm", std::ios::binary);
+    pgm << "P5\n# made by a test\n4 2\n255\n";
+    const unsigned char px[8] = {254, 254, 0, 205, 0, 254, 254, 254};
+    pgm.write(reinterpret_cast<const char*>(px), 8);
+  }
+  write_text(d / "map.yaml", "image: map.pgm\nresolution: 0.5\norigin: [-1.0, 2.0, 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n");
+  const GridMap m = read_ros_map(d / "map.yaml");
+  EXPECT_EQ(m.width, 4);
+  EXPECT_EQ(m.height, 2);
+  EXPECT_DOUBLE_EQ(m.resolution, 0.5);
+  EXPECT_TRUE(m.center(0, 0).isApprox(Eigen::Vector2d(-0.75, 2.25)));
+  // Image row 0 is the top: map row 1.
+  EXPECT_FALSE(m.occ(0, 1));
+  EXPECT_TRUE(m.occ(2, 1));
+  EXPECT_TRUE(m.occ(3, 1));  // grey 205 = unknown: occupied for planning
+  EXPECT_TRUE(m.occ(0, 0));
+  EXPECT_FALSE(m.occ(1, 0));
+  write_text(d / "bad.yaml", "image: missing.pgm\nresolution: 0.5\norigin: [0, 0, 0]\noccupied_thresh: 0.65\nfree_thresh: 0.196\n");
+  EXPECT_THROW((void)read_ros_map(d / "bad.yaml"), IoError);
+  write_text(d / "nores.yaml", "image: map.pgm\norigin: [0, 0, 0]\noccupied_thresh: 0.65\nfree_thresh: 0.196\n");
+  try {
+    (void)read_ros_map(d / "nores.yaml");
+    FAIL();
+  } catch (const ParseError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("resolution"));
+  }
+}
+
+TEST(Scenario, BadInputNamesTheField) {
+  Scenario s = open_field(20, 20);
+  s.start = {1, 1};
+  s.goal = {40, 1};
+  EXPECT_THAT([&] { s.validate(); }, ::testing::ThrowsMessage<InvalidArgument>(HasSubstr("'goal' (40, 1) is off the map")));
+  s.goal = {4, 4};
+  s.map.occupied[static_cast<std::size_t>(16 * 20 + 16)] = 1;
+  s.goal = s.map.center(16, 16);
+  EXPECT_THAT([&] { s.validate(); }, ::testing::ThrowsMessage<InvalidArgument>(HasSubstr("in collision")));
+  s.goal = {2, 4};
+  s.obstacles.push_back({"walker", 0.3, {{0.0, 1.1, 1.0}, {5.0, 3.0, 3.0}}});
+  EXPECT_THAT([&] { s.validate(); }, ::testing::ThrowsMessage<InvalidArgument>(HasSubstr("covers the start")));
+  s.obstacles[0].waypoints = {{2.0, 3.0, 3.0}, {1.0, 4.0, 4.0}};
+  EXPECT_THAT([&] { s.validate(); }, ::testing::ThrowsMessage<InvalidArgument>(HasSubstr("not after the previous")));
+  s.obstacles[0].waypoints = {{1.0, 3.0, 3.0}};
+  s.obstacles[0].radius = -1;
+  EXPECT_THAT([&] { s.validate(); }, ::testing::ThrowsMessage<InvalidArgument>(HasSubstr("radius")));
+  s.obstacles.clear();
+  s.robot.max_speed = 1.0;  // = c
+  EXPECT_THROW(s.validate(), SuperluminalError);
+}
+
+TEST(Sipp, OpenFieldStraightLineTakesDistanceOverLatticeSpeed) {
+  Scenario s = open_field(40, 10);
+  s.start = s.map.center(2, 5);
+  s.goal = s.map.center(32, 5);
+  const auto out = plan(s);
+  ASSERT_TRUE(out.plan) << out.message;
+  const double v_lat = 0.8 * s.robot.max_speed;
+  EXPECT_NEAR(out.plan->lattice_arrival_time, 30 * 0.25 / v_lat, 1e-9);
+  EXPECT_EQ(out.expansions, 30u);  // the true-distance heuristic leads straight there
+  expect_valid_plan(s, *out.plan);
+  EXPECT_NEAR(out.plan->length_m, 7.5, 0.02);
+}
+
+TEST(Sipp, WaitsOrDetoursForACrossingObstacleAndKeepsTheSafetyDistance) {
+  Scenario s = open_field(40, 21);
+  s.start = s.map.center(2, 10);
+  s.goal = s.map.center(37, 10);
+  const Scenario free = s;
+  // An obstacle sweeping down across the corridor just when the robot would pass.
+  s.obstacles.push_back({"crosser", 0.4, {{0.0, 5.0, 5.0}, {6.0, 5.0, 5.0}, {9.0, 5.0, 0.0}}});
+  const auto a = plan(free);
+  const auto b = plan(s);
+  ASSERT_TRUE(a.plan && b.plan);
+  EXPECT_GT(b.plan->lattice_arrival_time, a.plan->lattice_arrival_time);
+  expect_valid_plan(s, *b.plan);
+}
+
+TEST(Sipp, SameArrivalAsSpaceTimeAStarOnRandomScenarios) {
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    RandomScenarioSettings rs;
+    rs.size = 48;
+    rs.obstacles = 25;
+    rs.resolution = 0.25;
+    rs.horizon_s = 100;
+    rs.seed = seed;
+    const Scenario sc = random_scenario(rs);
+    PlannerSettings ps;
+    const auto sipp = plan(sc, ps);
+    ps.algorithm = Algorithm::kAstar;
+    const auto astar = plan(sc, ps);
+    ASSERT_EQ(sipp.plan.has_value(), astar.plan.has_value()) << "seed " << seed;
+    if (!sipp.plan) continue;
+    EXPECT_NEAR(sipp.plan->lattice_arrival_time, astar.plan->lattice_arrival_time, 1e-9) << "seed " << seed;
+    EXPECT_LE(sipp.expansions, astar.expansions) << "seed " << seed;
+    expect_valid_plan(sc, *sipp.plan);
+  }
+}
+
+TEST(Sipp, EnergyObjectiveMatchesAStarAndNeverCostsMoreEnergyThanTheFastestPlan) {
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    RandomScenarioSettings rs;
+    rs.size = 40;
+    rs.obstacles = 20;
+    rs.horizon_s = 100;
+    rs.seed = seed;
+    Scenario sc = random_scenario(rs);
+    sc.objective = Objective::kEnergy;
+    sc.idle_weight = 0.05;
+    PlannerSettings ps;
+    const auto e = plan(sc, ps);
+    ps.algorithm = Algorithm::kAstar;
+    const auto ea = plan(sc, ps);
+    sc.objective = Objective::kTime;
+    ps.algorithm = Algorithm::kSipp;
+    const auto t = plan(sc, ps);
+    if (!e.plan || !t.plan || !ea.plan) continue;
+    // On the lattice: the energy plan is never slower-to-compute-wrong; energy <= the time plan's.
+    const double e_lat = [&](const Plan& p) {
+      double len = 0;
+      for (std::size_t i = 1; i < p.lattice.size(); ++i) len += (p.lattice[i].tail<2>() - p.lattice[i - 1].tail<2>()).norm();
+      return len + sc.idle_weight * (p.lattice_arrival_time - sc.start_time);
+    }(*e.plan);
+    double len_t = 0;
+    for (std::size_t i = 1; i < t.plan->lattice.size(); ++i) len_t += (t.plan->lattice[i].tail<2>() - t.plan->lattice[i - 1].tail<2>()).norm();
+    EXPECT_LE(e_lat, len_t + sc.idle_weight * (t.plan->lattice_arrival_time - sc.start_time) + 1e-6) << "seed " << seed;
+    EXPECT_GE(e.plan->lattice_arrival_time, t.plan->lattice_arrival_time - 1e-9) << "seed " << seed;
+    double len_a = 0;
+    for (std::size_t i = 1; i < ea.plan->lattice.size(); ++i) len_a += (ea.plan->lattice[i].tail<2>() - ea.plan->lattice[i - 1].tail<2>()).norm();
+    EXPECT_NEAR(e_lat, len_a + sc.idle_weight * (ea.plan->lattice_arrival_time - sc.start_time), 1e-6) << "seed " << seed;
+  }
+}
+
+TEST(Sipp, NoPathReasons) {
+  Scenario s = open_field(30, 20);
+  s.start = s.map.center(3, 10);
+  s.goal = s.map.center(26, 10);
+  for (int y = 0; y < 20; ++y) s.map.occupied[static_cast<std::size_t>(y * 30 + 15)] = 1;  // a full wall
+  auto out = plan(s);
+  EXPECT_FALSE(out.plan);
+  EXPECT_EQ(out.reason, NoPathReason::kBlocked);
+  EXPECT_THAT(out.message, HasSubstr("static map separates"));
+  s = open_field(30, 20);
+  s.start = s.map.center(3, 10);
+  s.goal = s.map.center(26, 10);
+  s.horizon_s = 3.0;  // 5.75 m at 0.64 m/s takes 9 s
+  out = plan(s);
+  EXPECT_FALSE(out.plan);
+  EXPECT_EQ(out.reason, NoPathReason::kHorizon);
+}
+
+TEST(Replanner, PlansAroundAnObstacleThatAppearsOnTheWay) {
+  Scenario s = open_field(40, 21);
+  s.start = s.map.center(2, 10);
+  s.goal = s.map.center(37, 10);
+  Replanner rp(s, PlannerSettings{});
+  const auto first = rp.replan(s.start, 0.0);
+  ASSERT_TRUE(first.plan);
+  // Halfway, a new prediction: an obstacle parked on the straight line ahead.
+  const double t_now = 4.0;
+  Eigen::Vector2d here = first.plan->trajectory.back().p;
+  for (const auto& smp : first.plan->trajectory) {
+    if (smp.t >= t_now) {
+      here = smp.p;
+      break;
+    }
+  }
+  rp.update_obstacles({{"parked", 0.5, {{0.0, 7.0, 2.6}}}});
+  const auto second = rp.replan(here, t_now);
+  ASSERT_TRUE(second.plan) << second.message;
+  expect_valid_plan(rp.scenario(), *second.plan);
+  Scenario from_here = rp.scenario();
+  from_here.start = here;
+  from_here.start_time = t_now;
+  expect_valid_plan(from_here, *second.plan);
+  EXPECT_GT(second.plan->min_clearance_dynamic(), s.safety_m);
+}
+
+TEST(PlanJob, RandomScenarioIsSolvableAndWritten) {
+  const fs::path d = fresh_dir();
+  jobs::PlanOptions o;
+  o.random_obstacles = 10;
+  o.random_size = 48;
+  o.seed = 3;
+  o.out_dir = d;
+  const auto r = jobs::plan(o);
+  EXPECT_TRUE(fs::exists(d / "scenario.json"));
+  EXPECT_TRUE(fs::exists(d / "plan.csv"));
+  EXPECT_TRUE(r.summary["found"].get<bool>());
+  std::ifstream csv(d / "plan.csv");
+  std::string comment, header;
+  std::getline(csv, comment);
+  std::getline(csv, header);
+  EXPECT_EQ(header, "t,zeta,x,y,speed");
+}
+
+}  // namespace
+}  // namespace nav4d::test
