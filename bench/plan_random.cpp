@@ -38,7 +38,7 @@ int main(int argc, char** argv) {
   std::printf("%5s %9s %10s %10s %12s %10s %8s %10s %10s %9s\n", "seed", "sipp_ms", "sipp_exp", "astar_ms", "astar_exp",
               "ratio", "arr_s", "arr_astar", "clear_m", "safety");
   std::vector<double> t_sipp, t_astar, e_ratio, e_sipp, e_astar, s_sipp, s_astar;
-  int mismatches = 0, unsafe = 0;
+  int mismatches = 0, unsafe = 0, repaired_differently = 0;
   for (int seed = 1; seed <= seeds; ++seed) {
     planning::RandomScenarioSettings rs;
     rs.size = size;
@@ -64,7 +64,9 @@ int main(int argc, char** argv) {
       a_exp = a.expansions;
       if (a.plan) {
         a_arr = a.plan->lattice_arrival_time;
-        if (std::abs(a_arr - s.plan->lattice_arrival_time) > 1e-6) ++mismatches;
+        // The oracle comparison holds on one lattice: the same inflation margin (attempt).
+        if (a.plan->attempts != s.plan->attempts) ++repaired_differently;
+        else if (std::abs(a_arr - s.plan->lattice_arrival_time) > 1e-6) ++mismatches;
       }
       t_astar.push_back(a_ms);
       if (a.plan) s_astar.push_back(a.plan->search_ms);
@@ -78,8 +80,8 @@ int main(int argc, char** argv) {
   std::printf("\nscenarios %zu (%d cells of %.2f m, %d obstacles, %d steps per cell): SIPP median %.2f ms (search alone %.2f ms), median %.0f expansions",
               t_sipp.size(), size, resolution, obstacles, spc, median(t_sipp), median(s_sipp), median(e_sipp));
   if (astar) {
-    std::printf("; A* median %.1f ms (search alone %.1f ms), median %.0f expansions; median expansion ratio %.1fx (min %.1fx); arrival mismatches %d",
-                median(t_astar), median(s_astar), median(e_astar), median(e_ratio), *std::min_element(e_ratio.begin(), e_ratio.end()), mismatches);
+    std::printf("; A* median %.1f ms (search alone %.1f ms), median %.0f expansions; median expansion ratio %.1fx (min %.1fx); arrival mismatches on the same lattice %d (plans accepted after different repairs: %d)",
+                median(t_astar), median(s_astar), median(e_astar), median(e_ratio), *std::min_element(e_ratio.begin(), e_ratio.end()), mismatches, repaired_differently);
   }
   std::printf("; plans below the safety distance: %d\n", unsafe);
   return 0;

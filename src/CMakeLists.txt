@@ -40,7 +40,12 @@ nav4d_module(planning
   PUBLIC_DEPS nav4d::core
   PRIVATE_DEPS yaml-cpp nlohmann_json::nlohmann_json)
 
+nav4d_module(viz
+  SOURCES viz/canvas.cpp viz/pictures.cpp viz/report.cpp
+  PUBLIC_DEPS nav4d::imu nav4d::planning
+  PRIVATE_DEPS PkgConfig::Cairo nlohmann_json::nlohmann_json)
+
 nav4d_module(jobs
-  SOURCES jobs/jobs.cpp jobs/stereo_job.cpp jobs/plan_job.cpp
-  PUBLIC_DEPS nav4d::io nav4d::sim nav4d::eval nav4d::stereo nav4d::planning nlohmann_json::nlohmann_json)
+  SOURCES jobs/jobs.cpp jobs/stereo_job.cpp jobs/plan_job.cpp jobs/report_job.cpp
+  PUBLIC_DEPS nav4d::io nav4d::sim nav4d::eval nav4d::stereo nav4d::planning nav4d::viz nlohmann_json::nlohmann_json)
 

@@ -102,6 +102,7 @@ void add_run(CLI::App& app, Registry& registry) {
     std::cout << "wrote " << r.trajectory_tum.string() << "\n"
               << "wrote " << r.trajectory4d_csv.string() << "\n"
               << "wrote " << r.summary_json.string() << "\n";
+    if (r.report_html) std::cout << "report: " << r.report_html->string() << "\n";
     return 0;
   });
 }

@@ -10,6 +10,7 @@ void add_eval(CLI::App& app, Registry& registry);
 void add_stereo(CLI::App& app, Registry& registry);
 void add_stereo_eval(CLI::App& app, Registry& registry);
 void add_plan(CLI::App& app, Registry& registry);
+void add_report(CLI::App& app, Registry& registry);
 
 void register_commands(CLI::App& app, Registry& registry) {
   add_run(app, registry);
@@ -18,6 +19,7 @@ void register_commands(CLI::App& app, Registry& registry) {
   add_stereo(app, registry);
   add_stereo_eval(app, registry);
   add_plan(app, registry);
+  add_report(app, registry);
 }
 
 }  // namespace nav4d::cli

@@ -12,6 +12,7 @@
 #include "nav4d/core/error.hpp"
 #include "nav4d/core/version.hpp"
 #include "nav4d/io/trajectory_io.hpp"
+#include "nav4d/jobs/report_job.hpp"
 #include "nav4d/jobs/stereo_job.hpp"
 
 namespace nav4d::jobs {
@@ -166,6 +167,7 @@ RunResult run(const RunOptions& options) {
                           {"write", ms(t_est, t_end)}, {"total", ms(t_start, t_end)}};
   write_json(r.summary_json, summary);
   r.summary = std::move(summary);
+  if (options.report) r.report_html = report(options.out_dir);
   return r;
 }
 

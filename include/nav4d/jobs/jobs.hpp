@@ -26,6 +26,7 @@ struct RunOptions {
   sim::WalkSettings default_walk;   ///< the built-in input when no recording is given
   bool smooth = false;
   bool default_stereo = true;       ///< built-in input only: also render and match a stereo pair
+  bool report = true;               ///< draw pictures/ and report.html at the end
   std::function<void(double)> progress;   ///< fraction done, optional
 };
 
@@ -34,6 +35,7 @@ struct RunResult {
   std::filesystem::path trajectory4d_csv;
   std::filesystem::path summary_json;
   std::optional<std::filesystem::path> groundtruth_tum;
+  std::optional<std::filesystem::path> report_html;  ///< pictures and report (unless options.report is off)
   nlohmann::json summary;
 };
 

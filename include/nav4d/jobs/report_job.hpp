@@ -1,0 +1,14 @@
+/// @file
+/// @brief `nav4d report`: pictures and report.html from a run's outputs, without recomputing.
+#pragma once
+
+#include <filesystem>
+
+namespace nav4d::jobs {
+
+/// Reads DIR/trajectory4d.csv and DIR/summary.json (and DIR/stereo/ previews when present),
+/// draws DIR/pictures/*.svg (the Schlingel diagram also as .pdf and .png) and writes
+/// DIR/report.html. Returns the report's path.
+std::filesystem::path report(const std::filesystem::path& dir);
+
+}  // namespace nav4d::jobs

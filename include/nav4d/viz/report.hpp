@@ -1,0 +1,29 @@
+/// @file
+/// @brief One self-contained HTML report per run: the pictures (embedded, no network, no external
+/// files), the summary figures, a 3-D trajectory view to rotate and zoom with the mouse, and a
+/// timeline slider that moves a marker to the pose at time t in every view at once.
+#pragma once
+
+#include <Eigen/Core>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "nav4d/viz/pictures.hpp"
+
+namespace nav4d::viz {
+
+struct ReportInput {
+  std::string title = "nav4d run";
+  nlohmann::json summary;                      ///< shown as a table of key figures
+  std::vector<double> times;                   ///< report times, s since start
+  std::vector<Eigen::Vector3d> positions;      ///< pose at each report time (3-D view)
+  std::vector<Picture> pictures;               ///< with marker_px per report time (or none)
+  std::vector<std::pair<std::string, std::filesystem::path>> images;  ///< more pictures without marker (title, file)
+};
+
+/// Writes the report atomically. Throws IoError if a picture cannot be read.
+void write_report(const std::filesystem::path& file, const ReportInput& input);
+
+}  // namespace nav4d::viz

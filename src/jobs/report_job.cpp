@@ -1,0 +1,62 @@
+/// @file
+/// @brief `nav4d report`.
+#include "nav4d/jobs/report_job.hpp"
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "nav4d/core/atomic_file.hpp"
+#include "nav4d/core/error.hpp"
+#include "nav4d/io/trajectory_io.hpp"
+#include "nav4d/viz/pictures.hpp"
+#include "nav4d/viz/report.hpp"
+
+namespace nav4d::jobs {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+fs::path report(const fs::path& dir) {
+  const fs::path traj = dir / "trajectory4d.csv";
+  if (!fs::exists(traj)) throw IoError("'" + dir.string() + "' holds no trajectory4d.csv: is it the --out folder of nav4d run?");
+  const std::vector<imu::Pose4D> poses = io::read_trajectory4d(traj);
+  if (poses.size() < 2) throw InvalidArgument(traj.string() + " has fewer than 2 poses: nothing to draw");
+  json summary = json::object();
+  if (fs::exists(dir / "summary.json")) {
+    std::ifstream in(dir / "summary.json");
+    try {
+      summary = json::parse(in);
+    } catch (const json::parse_error& e) {
+      throw ParseError((dir / "summary.json").string(), 0, "", std::string("invalid JSON: ") + e.what());
+    }
+  }
+  const fs::path pics = dir / "pictures";
+  ensure_directory(pics);
+  const auto samples = viz::report_samples(poses, 400);
+  viz::SchlingelOptions so;
+  if (summary.contains("settings") && summary["settings"].contains("c_mps")) so.c = summary["settings"]["c_mps"].get<double>();
+  viz::ReportInput in;
+  in.title = "nav4d run: " + (summary.contains("recording") ? summary["recording"].value("source", std::string("built-in walk")) : std::string("run"));
+  if (in.title == "nav4d run: ") in.title = "nav4d run: built-in simulated walk";
+  in.summary = summary;
+  in.pictures.push_back(viz::draw_schlingel(poses, samples, pics / "schlingel.svg", so));
+  (void)viz::draw_schlingel(poses, samples, pics / "schlingel.pdf", so);
+  (void)viz::draw_schlingel(poses, samples, pics / "schlingel.png", so);
+  in.pictures.push_back(viz::draw_euclidean(poses, samples, pics / "euclidean.svg", viz::EuclideanView::kOblique));
+  in.pictures.push_back(viz::draw_euclidean(poses, samples, pics / "top.svg", viz::EuclideanView::kTop));
+  in.pictures.push_back(viz::draw_euclidean(poses, samples, pics / "side.svg", viz::EuclideanView::kSide));
+  in.pictures.push_back(viz::draw_time_series(poses, samples, pics / "timeseries.svg"));
+  for (const std::size_t i : samples) {
+    in.times.push_back(static_cast<double>(poses[i].t_ns - poses.front().t_ns) * 1e-9);
+    in.positions.push_back(poses[i].p);
+  }
+  for (const auto& [name, title] : {std::pair{"left.png", "left image (rectified)"},
+                                    std::pair{"disparity.png", "disparity [px]"},
+                                    std::pair{"depth_preview.png", "depth [m]"}}) {
+    if (fs::exists(dir / "stereo" / name)) in.images.emplace_back(title, dir / "stereo" / name);
+  }
+  const fs::path html = dir / "report.html";
+  viz::write_report(html, in);
+  return html;
+}
+
+}  // namespace nav4d::jobs

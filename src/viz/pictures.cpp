@@ -1,0 +1,460 @@
+/// @file
+/// @brief Run and plan pictures.
+#include "nav4d/viz/pictures.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <array>
+#include <functional>
+#include <limits>
+#include <optional>
+#include <sstream>
+
+#include "nav4d/core/error.hpp"
+
+namespace nav4d::viz {
+namespace {
+
+double seconds(const imu::Pose4D& p, const imu::Pose4D& p0) { return static_cast<double>(p.t_ns - p0.t_ns) * 1e-9; }
+
+bool at_rest(const imu::Pose4D& p, double rest_speed) {
+  return (p.flags & imu::kFlagAtRest) != 0 || p.speed < rest_speed;
+}
+
+/// Fits projected 2-D points into a pixel box keeping the aspect ratio (y up).
+struct Fit {
+  Eigen::Vector2d lo, hi;
+  double s = 1;
+  Eigen::Vector2d off;
+  Fit(const std::vector<Eigen::Vector2d>& pts, const Eigen::Vector4d& box) {
+    lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
+    hi = -lo;
+    for (const auto& p : pts) {
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+    const Eigen::Vector2d span = (hi - lo).cwiseMax(Eigen::Vector2d::Constant(1e-9));
+    s = std::min((box(2) - box(0)) / span.x(), (box(3) - box(1)) / span.y());
+    const Eigen::Vector2d used = span * s;
+    off = Eigen::Vector2d(box(0) + 0.5 * ((box(2) - box(0)) - used.x()), box(3) - 0.5 * ((box(3) - box(1)) - used.y()));
+  }
+  [[nodiscard]] Eigen::Vector2d px(const Eigen::Vector2d& p) const { return {off.x() + (p.x() - lo.x()) * s, off.y() - (p.y() - lo.y()) * s}; }
+};
+
+std::vector<std::size_t> arrow_samples(std::size_t n_poses, int arrows) {
+  std::vector<std::size_t> out;
+  if (n_poses == 0) return out;
+  const int k = std::max(2, arrows);
+  for (int i = 0; i < k; ++i) out.push_back(static_cast<std::size_t>(std::llround(static_cast<double>(i) * static_cast<double>(n_poses - 1) / (k - 1))));
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+std::string fmt(double v, int prec = 3) {
+  std::ostringstream os;
+  os.precision(prec);
+  os << v;
+  return os.str();
+}
+
+}  // namespace
+
+std::vector<std::size_t> report_samples(const std::vector<imu::Pose4D>& poses, std::size_t n) {
+  std::vector<std::size_t> out;
+  if (poses.empty()) return out;
+  const double t0 = 0.0, t1 = seconds(poses.back(), poses.front());
+  std::size_t j = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double t = n > 1 ? t0 + (t1 - t0) * static_cast<double>(i) / static_cast<double>(n - 1) : t0;
+    while (j + 1 < poses.size() && seconds(poses[j + 1], poses.front()) <= t) ++j;
+    if (out.empty() || out.back() != j) out.push_back(j);
+  }
+  if (out.back() != poses.size() - 1) out.push_back(poses.size() - 1);
+  return out;
+}
+
+Picture draw_schlingel(const std::vector<imu::Pose4D>& poses, const std::vector<std::size_t>& samples,
+                       const std::filesystem::path& file, const SchlingelOptions& o) {
+  if (poses.size() < 2) throw InvalidArgument("the Schlingel diagram needs at least 2 poses");
+  // Directions of the four axes in the picture plane (y up), as in the paper's tensor-basis figure.
+  const Eigen::Vector2d e_zeta = Eigen::Vector2d(-56, -60).normalized();
+  const Eigen::Vector2d e_x = Eigen::Vector2d(111, -13).normalized();
+  const Eigen::Vector2d e_y = Eigen::Vector2d(35, 101).normalized();
+  const Eigen::Vector2d e_z = Eigen::Vector2d(-95, 84).normalized();
+  const imu::Pose4D& p0 = poses.front();
+  double zmax = 1e-9, smax = 1e-9;
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = -lo;
+  for (const auto& p : poses) {
+    zmax = std::max(zmax, std::abs(p.zeta - p0.zeta));
+    lo = lo.cwiseMin(p.p - p0.p);
+    hi = hi.cwiseMax(p.p - p0.p);
+  }
+  smax = std::max(1e-3, (hi - lo).maxCoeff());
+  // Spatial axes share one scale (metres); zeta gets its own so it spans a similar length.
+  const double k_zeta = smax / zmax;
+  auto proj = [&](double zeta, const Eigen::Vector3d& p) {
+    return Eigen::Vector2d(k_zeta * zeta * e_zeta + p.x() * e_x + p.y() * e_y + p.z() * e_z);
+  };
+  std::vector<Eigen::Vector2d> pts;
+  for (const auto& p : poses) pts.push_back(proj(p.zeta - p0.zeta, p.p - p0.p));
+  // Axis end points belong to the picture too.
+  std::vector<Eigen::Vector2d> all = pts;
+  const double axis_len = 1.1 * smax;
+  for (const auto& e : {e_zeta, e_x, e_y, e_z}) {
+    all.push_back(e * axis_len);
+    all.push_back(-0.15 * e * axis_len);
+  }
+  const int W = 900, H = 700;
+  Canvas cv(W, H);
+  const Fit fit(all, Eigen::Vector4d(60, 70, W - 60, H - 60));
+  Picture pic;
+  pic.file = file;
+  pic.title = "Schlingel diagram";
+  pic.width = W;
+  pic.height = H;
+  cv.text({W / 2.0, 30}, "Schlingel diagram: 4D trajectory in (ζ, x, y, z)", 15, 0.5, colors::kBlack, true);
+  // Axes from the origin (the first pose), with labels and units.
+  const Eigen::Vector2d origin = fit.px(Eigen::Vector2d::Zero());
+  const double zeta_len = zmax * 1.1;
+  const std::vector<std::pair<Eigen::Vector2d, std::string>> labels = {
+      {e_zeta, "ζ = c·t [m] (to " + fmt(zeta_len) + " m; c = " + fmt(o.c) + " m/s)"},
+      {e_x, "x [m] (to " + fmt(axis_len) + ")"},
+      {e_y, "y [m] (to " + fmt(axis_len) + ")"},
+      {e_z, "z [m] (to " + fmt(axis_len) + ")"}};
+  for (const auto& [e, label] : labels) {
+    const Eigen::Vector2d end = fit.px(e * axis_len);
+    cv.arrow(origin, end, colors::kSchlingel, 1.4, 9);
+    cv.segment(origin, fit.px(-0.15 * e * axis_len), colors::kSchlingel, 0.8, true);
+    cv.text(end + (end - origin).normalized() * 14 + Eigen::Vector2d(0, 4), label, 11.5, end.x() < origin.x() ? 1.0 : 0.0,
+            colors::kSchlingel);
+    ++pic.stats.axes;
+  }
+  // The world line.
+  std::vector<Eigen::Vector2d> line;
+  for (const auto& p : pts) line.push_back(fit.px(p));
+  cv.line(line, colors::kRed, 1.6);
+  // Arrows.
+  double vmax = 0;
+  for (const auto& p : poses) vmax = std::max(vmax, p.speed);
+  const double arrow_px = 38.0;
+  std::vector<std::size_t> at = arrow_samples(poses.size(), o.arrows);
+  // The moment of top speed always gets its (highlighted) arrow.
+  std::size_t i_top = 0;
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    if (poses[i].speed > poses[i_top].speed) i_top = i;
+  }
+  at.push_back(i_top);
+  std::sort(at.begin(), at.end());
+  at.erase(std::unique(at.begin(), at.end()), at.end());
+  for (std::size_t i : at) {
+    const auto& p = poses[i];
+    const Eigen::Vector2d base = fit.px(pts[i]);
+    // Orientation: the body's forward axis (x_b) in the world, projected.
+    const Eigen::Vector3d fwd = p.q_world_body * Eigen::Vector3d::UnitX();
+    Eigen::Vector2d d = proj(0.0, fwd);
+    if (d.norm() > 1e-9) {
+      d = Eigen::Vector2d(d.x(), -d.y()).normalized() * 0.6 * arrow_px;
+      cv.arrow(base, base + d, colors::kBlack, 1.2, 7);
+      ++pic.stats.orientation_arrows;
+    }
+    // Velocity: the spatial velocity projected, length growing with speed; none at rest.
+    if (at_rest(p, o.rest_speed)) {
+      ++pic.stats.rest_samples_without_arrow;
+      continue;
+    }
+    Eigen::Vector2d v = proj(0.0, p.v);
+    if (v.norm() < 1e-12 || vmax <= 0) continue;
+    v = Eigen::Vector2d(v.x(), -v.y()).normalized() * (0.25 + 0.75 * p.speed / vmax) * arrow_px;
+    const bool top = p.speed >= o.top_share * vmax;
+    cv.arrow(base, base + v, top ? colors::kYellow : colors::kBlue, top ? 2.4 : 1.6, 8);
+    ++pic.stats.velocity_arrows;
+    if (top) ++pic.stats.highlighted_arrows;
+  }
+  cv.dot(line.front(), 4, colors::kGreen);
+  cv.dot(line.back(), 4, colors::kBlack);
+  const std::vector<Canvas::LegendEntry> legend = {{colors::kRed, "4D trajectory (world line)", 'l'},
+                                                   {colors::kBlack, "sensor orientation (x_b)", 'a'},
+                                                   {colors::kBlue, "velocity (length ~ speed)", 'a'},
+                                                   {colors::kYellow, "velocity at top speed " + fmt(vmax) + " m/s", 'a'},
+                                                   {colors::kGreen, "start", 'd'}};
+  cv.legend({W - 215.0, 50}, legend);
+  pic.stats.legend_entries = static_cast<int>(legend.size());
+  cv.text({20, H - 14.0}, "spatial axes share one scale; ζ is scaled by " + fmt(k_zeta) + " to fit; no velocity arrow at rest (v = 0)", 10, 0.0, colors::kGrey);
+  for (std::size_t i : samples) pic.marker_px.push_back(fit.px(pts[i]));
+  cv.save(file);
+  return pic;
+}
+
+Picture draw_euclidean(const std::vector<imu::Pose4D>& poses, const std::vector<std::size_t>& samples,
+                       const std::filesystem::path& file, EuclideanView view, double az_deg, double el_deg) {
+  if (poses.size() < 2) throw InvalidArgument("a trajectory picture needs at least 2 poses");
+  const int W = 900, H = 640;
+  Canvas cv(W, H);
+  Picture pic;
+  pic.file = file;
+  pic.width = W;
+  pic.height = H;
+  const double az = az_deg * M_PI / 180.0, el = el_deg * M_PI / 180.0;
+  // Oblique: a camera at azimuth az, elevation el looking at the trajectory.
+  auto oblique = [&](const Eigen::Vector3d& p) {
+    return Eigen::Vector2d(-std::sin(az) * p.x() + std::cos(az) * p.y(),
+                           -std::sin(el) * std::cos(az) * p.x() - std::sin(el) * std::sin(az) * p.y() + std::cos(el) * p.z());
+  };
+  auto plane = [&](const Eigen::Vector3d& p) {
+    if (view == EuclideanView::kTop) return Eigen::Vector2d(p.x(), p.y());
+    if (view == EuclideanView::kSide) return Eigen::Vector2d(p.x(), p.z());
+    return oblique(p);
+  };
+  Eigen::Vector2d lo = Eigen::Vector2d::Constant(1e300), hi = -lo;
+  for (const auto& p : poses) {
+    lo = lo.cwiseMin(plane(p.p));
+    hi = hi.cwiseMax(plane(p.p));
+  }
+  const Eigen::Vector2d pad = ((hi - lo) * 0.08).cwiseMax(Eigen::Vector2d::Constant(0.5));
+  lo -= pad;
+  hi += pad;
+  const Eigen::Vector4d box(80, 60, W - 40, H - 70);
+  std::function<Eigen::Vector2d(const Eigen::Vector3d&)> px;
+  std::optional<Axes> axes;
+  std::optional<Fit> fit;
+  if (view == EuclideanView::kOblique) {
+    pic.title = "Euclidean view (Figure 1)";
+    cv.text({W / 2.0, 30}, "Euclidean trajectory: positions (red) and sensor orientation (black)", 14, 0.5, colors::kBlack, true);
+    std::vector<Eigen::Vector2d> corners = {lo, hi};
+    fit.emplace(corners, box);
+    px = [&](const Eigen::Vector3d& p) { return fit->px(oblique(p)); };
+    // x, y, z axes in metres at the low corner, with a nice length.
+    const double span = std::max({hi.x() - lo.x(), hi.y() - lo.y(), 1.0});
+    const auto ticks = nice_ticks(0, span / 3.0, 1);
+    const double L = ticks.size() > 1 ? ticks[1] : span / 4.0;
+    Eigen::Vector3d base = Eigen::Vector3d::Constant(1e300);
+    for (const auto& p : poses) base = base.cwiseMin(p.p);
+    const std::array<std::pair<Eigen::Vector3d, const char*>, 3> ax = {{{Eigen::Vector3d::UnitX(), "x"}, {Eigen::Vector3d::UnitY(), "y"}, {Eigen::Vector3d::UnitZ(), "z"}}};
+    for (const auto& [e, name] : ax) {
+      const Eigen::Vector2d a = px(base), b = px(base + e * L);
+      cv.arrow(a, b, colors::kSchlingel, 1.4, 8);
+      cv.text(b + (b - a).normalized() * 12 + Eigen::Vector2d(0, 4), std::string(name) + " [m] (" + fmt(L) + " m)", 11, 0.5, colors::kSchlingel);
+      ++pic.stats.axes;
+    }
+    cv.text({20, H - 14.0}, "view azimuth " + fmt(az_deg) + "°, elevation " + fmt(el_deg) + "°", 10, 0.0, colors::kGrey);
+  } else {
+    const bool top = view == EuclideanView::kTop;
+    pic.title = top ? "Top view (x-y)" : "Side view (x-z)";
+    axes.emplace(Axes::equal(box, {lo.x(), hi.x()}, {lo.y(), hi.y()}));
+    axes->draw(cv, "x [m]", top ? "y [m]" : "z [m]", top ? "Top view: x-y [m]" : "Side view: x-z [m]");
+    pic.stats.axes = 2;
+    px = [&](const Eigen::Vector3d& p) { return axes->px(plane(p)); };
+  }
+  std::vector<Eigen::Vector2d> line;
+  for (const auto& p : poses) line.push_back(px(p.p));
+  cv.line(line, Rgb{0.95, 0.6, 0.6}, 1.0);
+  for (std::size_t i : arrow_samples(poses.size(), 150)) {
+    cv.dot(line[i], 2.6, colors::kRed);
+    ++pic.stats.dots;
+  }
+  const double arrow_len = 28;
+  for (std::size_t i : arrow_samples(poses.size(), 40)) {
+    const Eigen::Vector3d fwd = poses[i].q_world_body * Eigen::Vector3d::UnitX();
+    Eigen::Vector2d d = px(poses[i].p + fwd * 1e-3) - line[i];
+    if (d.norm() < 1e-9) continue;
+    cv.arrow(line[i], line[i] + d.normalized() * arrow_len, colors::kBlack, 1.1, 6);
+    ++pic.stats.orientation_arrows;
+  }
+  const std::vector<Canvas::LegendEntry> legend = {{colors::kRed, "position", 'd'}, {colors::kBlack, "sensor orientation (x_b)", 'a'}};
+  cv.legend({W - 215.0, 50}, legend);
+  pic.stats.legend_entries = 2;
+  for (std::size_t i : samples) pic.marker_px.push_back(px(poses[i].p));
+  cv.save(file);
+  return pic;
+}
+
+Picture draw_time_series(const std::vector<imu::Pose4D>& poses, const std::vector<std::size_t>& samples,
+                         const std::filesystem::path& file) {
+  if (poses.size() < 2) throw InvalidArgument("time series need at least 2 poses");
+  const int W = 900, H = 980;
+  Canvas cv(W, H);
+  Picture pic;
+  pic.file = file;
+  pic.title = "Time series";
+  pic.width = W;
+  pic.height = H;
+  const imu::Pose4D& p0 = poses.front();
+  const double t1 = std::max(1e-9, seconds(poses.back(), p0));
+  // Decimate the lines to about 2000 points.
+  const std::size_t step = std::max<std::size_t>(1, poses.size() / 2000);
+  struct Panel {
+    std::string title, unit;
+    std::vector<std::pair<std::string, std::function<double(const imu::Pose4D&)>>> series;
+  };
+  const std::vector<Rgb> palette = {colors::kBlue, colors::kRed, colors::kGreen, Rgb{0.6, 0.2, 0.7}, Rgb{0.9, 0.5, 0.0}, Rgb{0.3, 0.3, 0.3}};
+  const std::vector<Panel> panels = {
+      {"speed", "m/s", {{"|v|", [](const imu::Pose4D& p) { return p.speed; }}}},
+      {"Lorentz factor Γ", "", {{"Γ", [](const imu::Pose4D& p) { return p.gamma; }}}},
+      {"temporal translation T_ζ (Eq. 8)", "m", {{"T_ζ", [](const imu::Pose4D& p) { return p.t_zeta; }}}},
+      {"rotation angles", "rad",
+       {{"ψ", [](const imu::Pose4D& p) { return p.angles.psi; }},
+        {"θ", [](const imu::Pose4D& p) { return p.angles.theta; }},
+        {"φ", [](const imu::Pose4D& p) { return p.angles.phi; }},
+        {"ψ'", [](const imu::Pose4D& p) { return p.angles.psi_p; }},
+        {"θ'", [](const imu::Pose4D& p) { return p.angles.theta_p; }},
+        {"φ'", [](const imu::Pose4D& p) { return p.angles.phi_p; }}}},
+  };
+  const double top0 = 50, ph = 150, gap = 50;
+  std::vector<Axes> axes_list;
+  for (std::size_t k = 0; k < panels.size(); ++k) {
+    const auto& pn = panels[k];
+    double lo = 1e300, hi = -1e300;
+    for (const auto& [name, f] : pn.series) {
+      for (std::size_t i = 0; i < poses.size(); i += step) {
+        const double v = f(poses[i]);
+        if (std::isfinite(v)) {
+          lo = std::min(lo, v);
+          hi = std::max(hi, v);
+        }
+      }
+    }
+    if (!(hi > lo)) {
+      lo -= 0.5;
+      hi += 0.5;
+    }
+    const double pad = 0.05 * (hi - lo);
+    const double top = top0 + static_cast<double>(k) * (ph + gap);
+    Axes ax(Eigen::Vector4d(80, top, W - 150, top + ph), {0.0, t1}, {lo - pad, hi + pad});
+    ax.draw(cv, k + 1 == panels.size() ? "" : "", pn.unit.empty() ? pn.title : pn.title + " [" + pn.unit + "]");
+    ++pic.stats.axes;
+    for (std::size_t s = 0; s < pn.series.size(); ++s) {
+      std::vector<Eigen::Vector2d> line;
+      for (std::size_t i = 0; i < poses.size(); i += step) line.push_back(ax.px(seconds(poses[i], p0), pn.series[s].second(poses[i])));
+      cv.line(line, palette[s % palette.size()], 1.2);
+      if (pn.series.size() > 1) {
+        cv.segment({W - 140.0, top + 12 + 16.0 * static_cast<double>(s)}, {W - 118.0, top + 12 + 16.0 * static_cast<double>(s)}, palette[s % palette.size()], 2);
+        cv.text({W - 112.0, top + 16 + 16.0 * static_cast<double>(s)}, pn.series[s].first, 10.5);
+        ++pic.stats.legend_entries;
+      }
+    }
+    axes_list.push_back(ax);
+  }
+  // Flags as rows of ticks.
+  const double ftop = top0 + static_cast<double>(panels.size()) * (ph + gap);
+  Axes fax(Eigen::Vector4d(80, ftop, W - 150, ftop + 110), {0.0, t1}, {0.0, 5.0});
+  fax.draw(cv, "t [s]", "flags");
+  ++pic.stats.axes;
+  const std::vector<std::pair<std::uint32_t, std::string>> flags = {{imu::kFlagAtRest, "at rest"},
+                                                                    {imu::kFlagZupt, "zero-velocity update"},
+                                                                    {imu::kFlagAccelRejected, "accel rejected"},
+                                                                    {imu::kFlagMagRejected, "mag rejected"},
+                                                                    {imu::kFlagSuperluminal, "v >= c clamped"}};
+  for (std::size_t f = 0; f < flags.size(); ++f) {
+    const double y = 4.5 - static_cast<double>(f);
+    // Runs of set flags as bars.
+    std::size_t i = 0;
+    while (i < poses.size()) {
+      if (!(poses[i].flags & flags[f].first)) {
+        ++i;
+        continue;
+      }
+      std::size_t j = i;
+      while (j + 1 < poses.size() && (poses[j + 1].flags & flags[f].first)) ++j;
+      Eigen::Vector2d a = fax.px(seconds(poses[i], p0), y + 0.3), b = fax.px(seconds(poses[j], p0), y - 0.3);
+      if (b.x() - a.x() < 1) b.x() = a.x() + 1;
+      cv.rect(a, b, palette[f % palette.size()], 0.8);
+      i = j + 1;
+    }
+    cv.text({W - 140.0, fax.px(0, y).y() + 4}, flags[f].second, 10);
+    ++pic.stats.legend_entries;
+  }
+  // The marker of the report moves along the speed panel.
+  for (std::size_t i : samples) pic.marker_px.push_back(axes_list[0].px(seconds(poses[i], p0), poses[i].speed));
+  cv.save(file);
+  return pic;
+}
+
+std::vector<Picture> draw_plan(const planning::Scenario& sc, const planning::Plan& plan, const std::filesystem::path& file_xy,
+                               const std::filesystem::path& file_xt) {
+  std::vector<Picture> out;
+  const auto& m = sc.map;
+  const double t0 = sc.start_time, t1 = std::max(t0 + 1e-6, plan.arrival_time);
+  const Eigen::Vector2d lo = m.origin, hi = m.origin + m.resolution * Eigen::Vector2d(m.width, m.height);
+  {
+    const int W = 820, H = 780;
+    Canvas cv(W, H);
+    Picture pic;
+    pic.file = file_xy;
+    pic.title = "Plan (x-y, time as colour)";
+    pic.width = W;
+    pic.height = H;
+    const Axes ax = Axes::equal(Eigen::Vector4d(70, 60, W - 120, H - 60), {lo.x(), hi.x()}, {lo.y(), hi.y()});
+    for (int iy = 0; iy < m.height; ++iy) {
+      for (int ix = 0; ix < m.width; ++ix) {
+        if (m.occ(ix, iy)) {
+          cv.rect(ax.px(m.origin + m.resolution * Eigen::Vector2d(ix, iy)), ax.px(m.origin + m.resolution * Eigen::Vector2d(ix + 1, iy + 1)), colors::kGrey, 1.0);
+        }
+      }
+    }
+    ax.draw(cv, "x [m]", "y [m]", "Plan among moving obstacles (colour = time)");
+    // Obstacles: their paths over the plan's time, coloured by time, with tubes (circles) at a few times.
+    for (const auto& o : sc.obstacles) {
+      const int n = 40;
+      for (int k = 0; k < n; ++k) {
+        const double ta = t0 + (t1 - t0) * k / n, tb = t0 + (t1 - t0) * (k + 1) / n;
+        cv.segment(ax.px(o.position(ta)), ax.px(o.position(tb)), colormap((ta - t0) / (t1 - t0)), 1.0);
+      }
+      for (int k = 0; k <= 4; ++k) {
+        const double t = t0 + (t1 - t0) * k / 4.0;
+        cv.circle(ax.px(o.position(t)), o.radius * ax.sx(), colormap((t - t0) / (t1 - t0)), 0.6, 0.15);
+      }
+    }
+    const auto& tr = plan.trajectory;
+    for (std::size_t i = 1; i < tr.size(); ++i) cv.segment(ax.px(tr[i - 1].p), ax.px(tr[i].p), colormap((tr[i].t - t0) / (t1 - t0)), 3.0);
+    cv.dot(ax.px(sc.start), 5, colors::kGreen);
+    cv.dot(ax.px(sc.goal), 5, colors::kBlack);
+    // Colour bar for time.
+    for (int k = 0; k < 100; ++k) {
+      cv.rect({W - 90.0, 80 + 5.0 * (99 - k)}, {W - 70.0, 85 + 5.0 * (99 - k)}, colormap(k / 99.0), 1.0);
+    }
+    cv.text({W - 65.0, 88}, fmt(t1, 4) + " s", 10);
+    cv.text({W - 65.0, 580}, fmt(t0, 4) + " s", 10);
+    cv.text({W - 95.0, 70}, "time", 10.5);
+    cv.legend({80, 70}, {{colors::kGreen, "start", 'd'}, {colors::kBlack, "goal", 'd'}, {colormap(0.5), "robot (thick), obstacles (thin)", 'l'}});
+    pic.stats.legend_entries = 3;
+    pic.stats.axes = 2;
+    out.push_back(pic);
+    cv.save(file_xy);
+  }
+  {
+    const int W = 900, H = 620;
+    Canvas cv(W, H);
+    Picture pic;
+    pic.file = file_xt;
+    pic.title = "Plan in space-time (x-t, y-t)";
+    pic.width = W;
+    pic.height = H;
+    for (int k = 0; k < 2; ++k) {
+      const double top = 60 + k * 280.0;
+      const Axes ax(Eigen::Vector4d(80, top, W - 40, top + 210), {t0, t1}, {k == 0 ? lo.x() : lo.y(), k == 0 ? hi.x() : hi.y()});
+      ax.draw(cv, k == 1 ? "t [s]" : "", k == 0 ? "x [m]" : "y [m]", k == 0 ? "World lines: x over t (obstacle tubes shaded)" : "y over t");
+      for (const auto& o : sc.obstacles) {
+        std::vector<Eigen::Vector2d> up, dn;
+        for (int j = 0; j <= 60; ++j) {
+          const double t = t0 + (t1 - t0) * j / 60.0;
+          const double c = o.position(t)[k];
+          up.push_back(ax.px(t, c + o.radius));
+          dn.push_back(ax.px(t, c - o.radius));
+        }
+        cv.line(up, Rgb{0.75, 0.75, 0.85}, 0.7);
+        cv.line(dn, Rgb{0.75, 0.75, 0.85}, 0.7);
+      }
+      std::vector<Eigen::Vector2d> rob;
+      for (const auto& s : plan.trajectory) rob.push_back(ax.px(s.t, s.p[k]));
+      cv.line(rob, colors::kRed, 2.2);
+      pic.stats.axes += 1;
+    }
+    cv.legend({W - 250.0, 70}, {{colors::kRed, "robot", 'l'}, {Rgb{0.75, 0.75, 0.85}, "obstacle tubes (±radius)", 'l'}});
+    pic.stats.legend_entries = 2;
+    out.push_back(pic);
+    cv.save(file_xt);
+  }
+  return out;
+}
+
+}  // namespace nav4d::viz

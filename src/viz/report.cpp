@@ -1,0 +1,205 @@
+/// @file
+/// @brief The self-contained HTML report.
+#include "nav4d/viz/report.hpp"
+
+#include <fstream>
+#include <sstream>
+
+#include "nav4d/core/atomic_file.hpp"
+#include "nav4d/core/error.hpp"
+
+namespace nav4d::viz {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+std::string read_bytes(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw IoError("cannot read picture '" + file.string() + "' for the report");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string data_uri(const fs::path& file) {
+  const std::string ext = file.extension().string();
+  const std::string mime = ext == ".svg" ? "image/svg+xml" : ext == ".png" ? "image/png" : "application/octet-stream";
+  return "data:" + mime + ";base64," + base64(read_bytes(file));
+}
+
+std::string escape(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    if (c == '<') o += "&lt;";
+    else if (c == '>') o += "&gt;";
+    else if (c == '&') o += "&amp;";
+    else if (c == '"') o += "&quot;";
+    else o += c;
+  }
+  return o;
+}
+
+/// Key figures of a summary.json as rows (label, value).
+std::vector<std::pair<std::string, std::string>> key_figures(const json& s) {
+  std::vector<std::pair<std::string, std::string>> rows;
+  auto num = [&](const json& j, int prec) {
+    std::ostringstream os;
+    os.precision(prec);
+    if (j.is_number()) os << j.get<double>();
+    else os << j.dump();
+    return os.str();
+  };
+  auto add = [&](const std::string& label, const json* j, int prec = 4, const std::string& unit = "") {
+    if (j && !j->is_null()) rows.emplace_back(label, num(*j, prec) + unit);
+  };
+  auto at = [&](std::initializer_list<const char*> path) -> const json* {
+    const json* j = &s;
+    for (const char* k : path) {
+      if (!j->is_object() || !j->contains(k)) return nullptr;
+      j = &(*j)[k];
+    }
+    return j;
+  };
+  if (const json* src = at({"recording", "source"})) rows.emplace_back("recording", src->get<std::string>().empty() ? "built-in simulated walk" : src->get<std::string>());
+  add("duration", at({"duration_s"}), 5, " s");
+  add("samples", at({"samples"}), 8);
+  add("distance", at({"distance_m"}), 4, " m");
+  add("top speed", at({"top_speed_mps"}), 4, " m/s");
+  add("Γ max", at({"gamma_max"}), 6);
+  add("share at rest", at({"share_at_rest"}), 3);
+  add("c", at({"settings", "c_mps"}), 10, " m/s");
+  add("ATE RMSE (SE3 aligned)", at({"accuracy", "ate_m", "rmse"}), 4, " m");
+  add("ATE / distance", at({"accuracy", "ate_percent_of_distance"}), 3, " %");
+  add("orientation RMSE", at({"accuracy", "orientation_deg", "total_rmse"}), 3, " °");
+  add("stereo: median relative depth error", at({"stereo", "depth_error", "median_rel"}), 3);
+  add("stereo: matcher time", at({"stereo", "compute_ms"}), 4, " ms");
+  add("run time", at({"timing_ms", "total"}), 5, " ms");
+  return rows;
+}
+
+const char* kStyle = R"(
+body{font-family:DejaVu Sans,Arial,sans-serif;margin:0;background:#f4f5f7;color:#222}
+header{position:sticky;top:0;background:#fff;border-bottom:1px solid #ccc;padding:8px 16px;z-index:10}
+header h1{font-size:18px;margin:0 0 6px 0}
+#timeline{width:60%;vertical-align:middle}
+#tlabel{font-family:monospace;margin-left:10px}
+main{padding:12px 16px}
+section{background:#fff;border:1px solid #ddd;border-radius:6px;margin:12px 0;padding:10px}
+section h2{font-size:15px;margin:2px 0 8px 0}
+.pic{position:relative;display:inline-block;max-width:100%}
+.pic img{display:block;max-width:100%;height:auto}
+.marker{position:absolute;width:14px;height:14px;margin:-7px 0 0 -7px;border:3px solid #e0218a;border-radius:50%;pointer-events:none;box-sizing:border-box}
+table{border-collapse:collapse}td{padding:2px 10px;border-bottom:1px solid #eee}td:first-child{color:#555}
+canvas{border:1px solid #ccc;background:#fff;cursor:grab}
+.grid{display:flex;flex-wrap:wrap;gap:10px}
+)";
+
+const char* kScript = R"JS(
+(function(){
+  var errors = 0;
+  window.addEventListener('error', function(){ errors++; document.body.dataset.errors = errors; });
+  document.body.dataset.errors = 0;
+  var R = JSON.parse(document.getElementById('nav4d-data').textContent);
+  var slider = document.getElementById('timeline');
+  var label = document.getElementById('tlabel');
+  slider.max = Math.max(0, R.t.length - 1);
+  // 3-D view: drag to rotate, wheel to zoom.
+  var cv = document.getElementById('view3d'), ctx = cv.getContext('2d');
+  var yaw = -0.8, pitch = 0.5, zoom = 1.0, idx = 0, drag = null;
+  var lo = [1e300,1e300,1e300], hi = [-1e300,-1e300,-1e300];
+  R.p.forEach(function(p){ for (var k = 0; k < 3; k++) { lo[k] = Math.min(lo[k], p[k]); hi[k] = Math.max(hi[k], p[k]); } });
+  var ctr = [0,1,2].map(function(k){ return 0.5 * (lo[k] + hi[k]); });
+  var span = Math.max(1e-6, hi[0]-lo[0], hi[1]-lo[1], hi[2]-lo[2]);
+  function project(p){
+    var x = p[0]-ctr[0], y = p[1]-ctr[1], z = p[2]-ctr[2];
+    var cy = Math.cos(yaw), sy = Math.sin(yaw), cp = Math.cos(pitch), sp = Math.sin(pitch);
+    var u = cy*x - sy*y, w = sy*x + cy*y;
+    var v = cp*z - sp*w;
+    var s = zoom * 0.8 * Math.min(cv.width, cv.height) / span;
+    return [cv.width/2 + s*u, cv.height/2 - s*v];
+  }
+  function draw3d(){
+    ctx.clearRect(0, 0, cv.width, cv.height);
+    var axes = [[[1,0,0],'x','#c00'],[[0,1,0],'y','#080'],[[0,0,1],'z','#00c']];
+    var o = project(lo);
+    axes.forEach(function(a){
+      var e = [lo[0]+a[0][0]*span*0.3, lo[1]+a[0][1]*span*0.3, lo[2]+a[0][2]*span*0.3], q = project(e);
+      ctx.strokeStyle = a[2]; ctx.beginPath(); ctx.moveTo(o[0], o[1]); ctx.lineTo(q[0], q[1]); ctx.stroke();
+      ctx.fillStyle = a[2]; ctx.fillText(a[1] + ' [m]', q[0]+4, q[1]);
+    });
+    ctx.strokeStyle = '#d22'; ctx.lineWidth = 1.5; ctx.beginPath();
+    R.p.forEach(function(p, i){ var q = project(p); if (i) ctx.lineTo(q[0], q[1]); else ctx.moveTo(q[0], q[1]); });
+    ctx.stroke(); ctx.lineWidth = 1;
+    if (R.p.length) { var m = project(R.p[idx]); ctx.strokeStyle = '#e0218a'; ctx.lineWidth = 3; ctx.beginPath(); ctx.arc(m[0], m[1], 7, 0, 2*Math.PI); ctx.stroke(); ctx.lineWidth = 1; }
+    ctx.fillStyle = '#555'; ctx.fillText('drag: rotate, wheel: zoom (span ' + span.toPrecision(3) + ' m)', 8, cv.height - 8);
+  }
+  cv.addEventListener('mousedown', function(e){ drag = [e.clientX, e.clientY]; });
+  window.addEventListener('mouseup', function(){ drag = null; });
+  window.addEventListener('mousemove', function(e){
+    if (!drag) return;
+    yaw += (e.clientX - drag[0]) * 0.01; pitch += (e.clientY - drag[1]) * 0.01;
+    pitch = Math.max(-1.55, Math.min(1.55, pitch)); drag = [e.clientX, e.clientY]; draw3d();
+  });
+  cv.addEventListener('wheel', function(e){ e.preventDefault(); zoom *= e.deltaY < 0 ? 1.1 : 1/1.1; draw3d(); }, {passive:false});
+  function setIndex(i){
+    idx = Math.max(0, Math.min(R.t.length - 1, i));
+    R.views.forEach(function(v){
+      var el = document.getElementById(v.id + '-marker');
+      if (!el || !v.m.length) return;
+      var q = v.m[Math.min(idx, v.m.length - 1)];
+      el.style.left = (100 * q[0] / v.w).toFixed(3) + '%';
+      el.style.top = (100 * q[1] / v.h).toFixed(3) + '%';
+    });
+    label.textContent = 't = ' + (R.t.length ? R.t[idx].toFixed(2) : '0') + ' s';
+    document.body.dataset.index = idx;
+    draw3d();
+  }
+  slider.addEventListener('input', function(){ setIndex(parseInt(slider.value, 10)); });
+  var h = location.hash.match(/t=([0-9.]+)/);
+  if (h) { slider.value = Math.round(parseFloat(h[1]) * (R.t.length - 1)); slider.dispatchEvent(new Event('input')); }
+  else setIndex(0);
+  document.body.dataset.ready = 1;
+})();
+)JS";
+
+}  // namespace
+
+void write_report(const fs::path& file, const ReportInput& in) {
+  json data = {{"t", in.times}, {"p", json::array()}, {"views", json::array()}};
+  for (const auto& p : in.positions) data["p"].push_back({p.x(), p.y(), p.z()});
+  std::ostringstream body;
+  body << "<section><h2>Summary</h2><table>";
+  for (const auto& [k, v] : key_figures(in.summary)) body << "<tr><td>" << escape(k) << "</td><td>" << escape(v) << "</td></tr>";
+  body << "</table></section>\n";
+  body << "<section><h2>3-D trajectory</h2><canvas id=\"view3d\" width=\"820\" height=\"520\"></canvas></section>\n";
+  int k = 0;
+  for (const auto& pic : in.pictures) {
+    std::string id = std::to_string(k++);
+    id.insert(0, 1, 'v');
+    json m = json::array();
+    for (const auto& q : pic.marker_px) m.push_back({q.x(), q.y()});
+    data["views"].push_back({{"id", id}, {"w", pic.width}, {"h", pic.height}, {"m", m}});
+    body << "<section><h2>" << escape(pic.title) << "</h2><div class=\"pic\"><img alt=\"" << escape(pic.title) << "\" src=\""
+         << data_uri(pic.file) << "\" width=\"" << pic.width << "\" height=\"" << pic.height << "\">";
+    if (!pic.marker_px.empty()) body << "<div class=\"marker\" id=\"" << id << "-marker\"></div>";
+    body << "</div></section>\n";
+  }
+  if (!in.images.empty()) {
+    body << "<section><h2>Depth</h2><div class=\"grid\">";
+    for (const auto& [title, f] : in.images) {
+      body << "<figure><img alt=\"" << escape(title) << "\" src=\"" << data_uri(f) << "\"><figcaption>" << escape(title) << "</figcaption></figure>";
+    }
+    body << "</div></section>\n";
+  }
+  std::ostringstream html;
+  html << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" << escape(in.title) << "</title><style>" << kStyle
+       << "</style></head><body>\n<header><h1>" << escape(in.title)
+       << "</h1><label>timeline <input type=\"range\" id=\"timeline\" min=\"0\" max=\"0\" value=\"0\" step=\"1\"></label><span id=\"tlabel\"></span></header>\n<main>\n"
+       << body.str() << "</main>\n<script type=\"application/json\" id=\"nav4d-data\">" << data.dump() << "</script>\n<script>" << kScript
+       << "</script>\n</body></html>\n";
+  const std::string text = html.str();
+  write_file_atomically(file, [&](std::ostream& os) { os << text; });
+}
+
+}  // namespace nav4d::viz
