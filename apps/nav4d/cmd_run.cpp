@@ -22,6 +22,7 @@ void add_run(CLI::App& app, Registry& registry) {
     double rate = 0.0;
     bool smooth = false;
     bool quiet = false;
+    bool no_report = false;
     bool no_mag = false;
     double align_s = 1.0;
     std::uint64_t seed = 1;
@@ -62,6 +63,7 @@ void add_run(CLI::App& app, Registry& registry) {
                   "stationary detector threshold in units of its at-rest value (default 2.5)");
   sub->add_flag("--smooth", a->smooth, "add an offline backward (RTS) smoothing pass");
   sub->add_flag("--quiet", a->quiet, "no progress bar");
+  sub->add_flag("--no-report", a->no_report, "do not draw pictures/ and report.html");
   sub->add_option("--seed", a->seed, "seed of the built-in simulated walk")->capture_default_str();
   sub->add_option("--duration", a->duration, "duration of the built-in simulated walk, s")
       ->capture_default_str();
@@ -85,6 +87,7 @@ void add_run(CLI::App& app, Registry& registry) {
     o.default_walk.duration_s = a->duration;
     o.smooth = a->smooth;
     o.progress = make_progress("nav4d run", a->quiet);
+    o.report = !a->no_report;
     const jobs::RunResult r = jobs::run(o);
     const auto& s = r.summary;
     if (!a->quiet) {

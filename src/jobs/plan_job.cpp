@@ -8,6 +8,8 @@
 #include "nav4d/core/error.hpp"
 #include "nav4d/core/version.hpp"
 #include "nav4d/jobs/jobs.hpp"
+#include "nav4d/viz/pictures.hpp"
+#include "nav4d/viz/report.hpp"
 
 namespace nav4d::jobs {
 namespace fs = std::filesystem;
@@ -86,6 +88,20 @@ PlanJobResult plan(const PlanOptions& o) {
     os << "t,zeta,x,y,speed\n" << std::setprecision(10);
     for (const auto& s : p.trajectory) os << s.t << ',' << sc.c * s.t << ',' << s.p.x() << ',' << s.p.y() << ',' << s.v.norm() << '\n';
   });
+  // Pictures and a report of the plan (timeline marker on the robot).
+  std::vector<std::size_t> samples;
+  const std::size_t n = p.trajectory.size();
+  for (std::size_t k = 0; k < std::min<std::size_t>(n, 300); ++k) samples.push_back(k * (n - 1) / std::max<std::size_t>(1, std::min<std::size_t>(n, 300) - 1));
+  viz::ReportInput rep;
+  rep.title = "nav4d plan: " + sc.source;
+  rep.pictures = viz::draw_plan(sc, p, samples, o.out_dir / "plan_xy.svg", o.out_dir / "plan_xt.svg");
+  for (std::size_t i : samples) {
+    rep.times.push_back(p.trajectory[i].t - sc.start_time);
+    rep.positions.emplace_back(p.trajectory[i].p.x(), p.trajectory[i].p.y(), p.trajectory[i].t - sc.start_time);
+  }
+  rep.summary = {{"duration_s", p.arrival_time - sc.start_time}, {"distance_m", p.length_m}, {"top_speed_mps", p.max_speed}};
+  viz::write_report(o.out_dir / "report.html", rep);
+  j["files"] = {"plan.csv", "plan.json", "plan_xy.svg", "plan_xt.svg", "report.html"};
   write_json(r.plan_json, j);
   r.summary = j;
   return r;

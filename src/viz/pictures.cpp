@@ -369,8 +369,8 @@ Picture draw_time_series(const std::vector<imu::Pose4D>& poses, const std::vecto
   return pic;
 }
 
-std::vector<Picture> draw_plan(const planning::Scenario& sc, const planning::Plan& plan, const std::filesystem::path& file_xy,
-                               const std::filesystem::path& file_xt) {
+std::vector<Picture> draw_plan(const planning::Scenario& sc, const planning::Plan& plan, const std::vector<std::size_t>& samples,
+                               const std::filesystem::path& file_xy, const std::filesystem::path& file_xt) {
   std::vector<Picture> out;
   const auto& m = sc.map;
   const double t0 = sc.start_time, t1 = std::max(t0 + 1e-6, plan.arrival_time);
@@ -418,6 +418,7 @@ std::vector<Picture> draw_plan(const planning::Scenario& sc, const planning::Pla
     cv.legend({80, 70}, {{colors::kGreen, "start", 'd'}, {colors::kBlack, "goal", 'd'}, {colormap(0.5), "robot (thick), obstacles (thin)", 'l'}});
     pic.stats.legend_entries = 3;
     pic.stats.axes = 2;
+    for (std::size_t i : samples) pic.marker_px.push_back(ax.px(tr[i].p));
     out.push_back(pic);
     cv.save(file_xy);
   }
@@ -448,6 +449,9 @@ std::vector<Picture> draw_plan(const planning::Scenario& sc, const planning::Pla
       for (const auto& s : plan.trajectory) rob.push_back(ax.px(s.t, s.p[k]));
       cv.line(rob, colors::kRed, 2.2);
       pic.stats.axes += 1;
+      if (k == 0) {
+        for (std::size_t i : samples) pic.marker_px.push_back(ax.px(plan.trajectory[i].t, plan.trajectory[i].p.x()));
+      }
     }
     cv.legend({W - 250.0, 70}, {{colors::kRed, "robot", 'l'}, {Rgb{0.75, 0.75, 0.85}, "obstacle tubes (±radius)", 'l'}});
     pic.stats.legend_entries = 2;

@@ -59,8 +59,9 @@ Picture draw_time_series(const std::vector<imu::Pose4D>& poses, const std::vecto
                          const std::filesystem::path& file);
 
 /// A plan among the obstacles' space-time tubes: x-y with time as colour (`file_xy`) and the
-/// x-t / y-t view (`file_xt`).
+/// x-t / y-t view (`file_xt`); markers at the trajectory samples `samples` (indices).
 std::vector<Picture> draw_plan(const planning::Scenario& scenario, const planning::Plan& plan,
-                               const std::filesystem::path& file_xy, const std::filesystem::path& file_xt);
+                               const std::vector<std::size_t>& samples, const std::filesystem::path& file_xy,
+                               const std::filesystem::path& file_xt);
 
 }  // namespace nav4d::viz
