@@ -50,6 +50,14 @@ std::vector<std::size_t> arrow_samples(std::size_t n_poses, int arrows) {
   return out;
 }
 
+/// At most `n` points of a polyline, evenly spread, ends kept (long runs stay small pictures).
+std::vector<Eigen::Vector2d> decimate(const std::vector<Eigen::Vector2d>& line, std::size_t n = 4000) {
+  if (line.size() <= n) return line;
+  std::vector<Eigen::Vector2d> out;
+  for (std::size_t k = 0; k < n; ++k) out.push_back(line[k * (line.size() - 1) / (n - 1)]);
+  return out;
+}
+
 std::string fmt(double v, int prec = 3) {
   std::ostringstream os;
   os.precision(prec);
@@ -132,7 +140,7 @@ Picture draw_schlingel(const std::vector<imu::Pose4D>& poses, const std::vector<
   // The world line.
   std::vector<Eigen::Vector2d> line;
   for (const auto& p : pts) line.push_back(fit.px(p));
-  cv.line(line, colors::kRed, 1.6);
+  cv.line(decimate(line), colors::kRed, 1.6);
   // Arrows.
   double vmax = 0;
   for (const auto& p : poses) vmax = std::max(vmax, p.speed);
@@ -247,7 +255,7 @@ Picture draw_euclidean(const std::vector<imu::Pose4D>& poses, const std::vector<
   }
   std::vector<Eigen::Vector2d> line;
   for (const auto& p : poses) line.push_back(px(p.p));
-  cv.line(line, Rgb{0.95, 0.6, 0.6}, 1.0);
+  cv.line(decimate(line), Rgb{0.95, 0.6, 0.6}, 1.0);
   for (std::size_t i : arrow_samples(poses.size(), 150)) {
     cv.dot(line[i], 2.6, colors::kRed);
     ++pic.stats.dots;
