@@ -35,6 +35,10 @@ nav4d_module(stereo
   PUBLIC_DEPS nav4d::io opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d)
 target_include_directories(nav4d_stereo SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 
+nav4d_module(perception
+  SOURCES perception/perceiver.cpp
+  PUBLIC_DEPS nav4d::stereo nav4d::spacetime opencv_video)
+
 nav4d_module(planning
   SOURCES planning/scenario.cpp planning/planner.cpp
   PUBLIC_DEPS nav4d::core
@@ -46,6 +50,6 @@ nav4d_module(viz
   PRIVATE_DEPS PkgConfig::Cairo nlohmann_json::nlohmann_json)
 
 nav4d_module(jobs
-  SOURCES jobs/jobs.cpp jobs/stereo_job.cpp jobs/plan_job.cpp jobs/report_job.cpp
-  PUBLIC_DEPS nav4d::io nav4d::sim nav4d::eval nav4d::stereo nav4d::planning nav4d::viz nlohmann_json::nlohmann_json)
+  SOURCES jobs/jobs.cpp jobs/stereo_job.cpp jobs/plan_job.cpp jobs/report_job.cpp jobs/perception_job.cpp
+  PUBLIC_DEPS nav4d::io nav4d::sim nav4d::eval nav4d::stereo nav4d::planning nav4d::viz nav4d::perception nlohmann_json::nlohmann_json)
 

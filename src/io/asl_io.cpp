@@ -87,6 +87,16 @@ imu::Recording read_asl(const fs::path& path, const ReadOptions& options) {
     while (reader.next(line)) {
       if (line[0] == '#') continue;
       CsvRow row(reader, line);
+      // Rows whose six sample fields are all empty are spreadsheet trailers (",,,,,,",
+      // "Step: 0.005 = 1/200,,,,,,"): skipped and counted, not an error.
+      bool empty_sample = row.size() >= 2;
+      for (std::size_t i = 1; i < row.size() && empty_sample; ++i) {
+        empty_sample = row.field(i).find_first_not_of(" \t\r") == std::string_view::npos;
+      }
+      if (empty_sample) {
+        ++rec.repairs.junk_rows_skipped;
+        continue;
+      }
       row.require_fields(7, "timestamp [ns], w_x, w_y, w_z [rad/s], a_x, a_y, a_z [m/s^2]");
       imu::ImuSample s;
       bool f = false;

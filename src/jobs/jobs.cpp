@@ -12,6 +12,8 @@
 #include "nav4d/core/error.hpp"
 #include "nav4d/core/version.hpp"
 #include "nav4d/io/trajectory_io.hpp"
+#include "nav4d/io/camera_io.hpp"
+#include "nav4d/jobs/perception_job.hpp"
 #include "nav4d/jobs/report_job.hpp"
 #include "nav4d/jobs/stereo_job.hpp"
 
@@ -108,7 +110,8 @@ RunResult run(const RunOptions& options) {
       {"repairs", {{"exact_duplicates_dropped", rec.repairs.exact_duplicates_dropped},
                    {"gaps", rec.repairs.gaps},
                    {"longest_gap_s", rec.repairs.longest_gap_s},
-                   {"mag_samples_dropped", rec.repairs.mag_samples_dropped}}},
+                   {"mag_samples_dropped", rec.repairs.mag_samples_dropped},
+                   {"junk_rows_skipped", rec.repairs.junk_rows_skipped}}},
       {"rejected", {{"zupt_rejected", st.zupt_rejected}, {"zupt_forced", st.zupt_forced}, {"accel_rejected", st.accel_rejected},
                     {"mag_rejected", st.mag_rejected}, {"superluminal_clamped", st.superluminal_clamped}}},
       {"updates", {{"zupt", st.zupt_updates}, {"gravity", st.gravity_updates}, {"mag_used", st.mag_used}}},
@@ -160,7 +163,26 @@ RunResult run(const RunOptions& options) {
     summary["accuracy"] = acc;
   }
   // The built-in default also shows depth: a rendered stereo pair of the simulator's scene.
-  if (!options.recording && options.default_stereo) summary["stereo"] = simulated_stereo(options.out_dir / "stereo");
+  if (!options.recording && options.default_stereo) {
+    summary["stereo"] = simulated_stereo(options.out_dir / "stereo");
+    PerceptionOptions po;
+    po.settings.c = options.settings.c;
+    summary["perception"] = perceive_simulated(rec, traj.poses, options.out_dir / "perception", po);
+  } else if (options.recording && options.perception && rec.format == "asl" && fs::is_directory(*options.recording)) {
+    // A recording with stereo cameras: depth, dynamic depth and sensor maps, the 4D cloud.
+    bool has_cameras = true;
+    try {
+      (void)io::find_stereo_root(*options.recording);
+    } catch (const IoError&) {
+      has_cameras = false;
+    }
+    if (has_cameras) {
+      PerceptionOptions po;
+      po.settings.c = options.settings.c;
+      po.time_offset_s = options.camera_time_offset_s;
+      summary["perception"] = perceive_asl(*options.recording, traj.poses, options.out_dir / "perception", po);
+    }
+  }
   const auto t_end = std::chrono::steady_clock::now();
   const auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
   summary["timing_ms"] = {{"read", ms(t_start, t_read)}, {"estimate", ms(t_read, t_est)},

@@ -2,6 +2,7 @@
 /// @brief `nav4d report`.
 #include "nav4d/jobs/report_job.hpp"
 
+#include <algorithm>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -53,6 +54,27 @@ fs::path report(const fs::path& dir) {
                                     std::pair{"disparity.png", "disparity [px]"},
                                     std::pair{"depth_preview.png", "depth [m]"}}) {
     if (fs::exists(dir / "stereo" / name)) in.images.emplace_back(title, dir / "stereo" / name);
+  }
+  // Perception: the middle written frame's maps.
+  if (fs::is_directory(dir / "perception" / "frames")) {
+    std::vector<int> ks;
+    for (const auto& e : fs::directory_iterator(dir / "perception" / "frames")) {
+      try {
+        ks.push_back(std::stoi(e.path().filename().string()));
+      } catch (const std::exception&) {
+      }
+    }
+    std::sort(ks.begin(), ks.end());
+    if (!ks.empty()) {
+      const fs::path f = dir / "perception" / "frames" / std::to_string(ks[ks.size() / 2]);
+      for (const auto& [name, title] : {std::pair{"left.png", "perception: left image"},
+                                        std::pair{"residual.png", "dynamic depth map: measured - predicted depth"},
+                                        std::pair{"moving_mask.png", "moving regions"},
+                                        std::pair{"sensor_map.png", "sensor map: positional change relative to the sensor"},
+                                        std::pair{"sensor_map_unexplained.png", "sensor map: change not explained by ego-motion"}}) {
+        if (fs::exists(f / name)) in.images.emplace_back(std::string(title) + " (frame " + f.filename().string() + ")", f / name);
+      }
+    }
   }
   const fs::path html = dir / "report.html";
   viz::write_report(html, in);

@@ -141,11 +141,20 @@ StereoResult stereo(const StereoOptions& o) {
     stereo::SgmMatcher matcher(st);
     ensure_directory(o.out_dir);
     json frames = json::array();
+    std::vector<std::string> unreadable;
     double total_ms = 0.0, valid = 0.0;
     std::size_t done = 0;
     const std::size_t limit = o.max_frames.value_or(pairs.size());
     for (std::size_t i = 0; i < pairs.size() && done < limit; i += static_cast<std::size_t>(o.every)) {
-      const stereo::StereoPair pr = rect.rectify(read_gray(pairs[i].first.image), read_gray(pairs[i].second));
+      cv::Mat raw_l, raw_r;
+      try {
+        raw_l = read_gray(pairs[i].first.image);
+        raw_r = read_gray(pairs[i].second);
+      } catch (const IoError& e) {
+        unreadable.push_back(e.what());  // a corrupt image: skip the pair, name it in summary.json
+        continue;
+      }
+      const stereo::StereoPair pr = rect.rectify(raw_l, raw_r);
       const auto res = matcher.match(pr.left, pr.right);
       const std::string name = std::to_string(pairs[i].first.t_ns);
       json fj = write_stereo_outputs(o.out_dir / "frames" / name, pr, res, st, o.clouds);
@@ -165,8 +174,9 @@ StereoResult stereo(const StereoOptions& o) {
     summary["pairs_available"] = pairs.size();
     summary["frames_matched"] = done;
     summary["skipped"] = {{"cam0_missing_images", cam0.missing_images}, {"cam1_missing_images", cam1.missing_images},
-                          {"cam0_without_cam1", unmatched}};
+                          {"cam0_without_cam1", unmatched}, {"unreadable", unreadable}};
     summary["compute_ms"] = total_ms;
+    if (done == 0) throw NoResult("every selected pair of '" + root.string() + "' was unreadable");
     summary["compute_ms_per_frame"] = total_ms / static_cast<double>(done);
     summary["valid_share"] = valid / static_cast<double>(done);
     summary["frames"] = frames;

@@ -55,6 +55,7 @@ double shade(const Eigen::Vector3d& p, const Eigen::Vector3d& n, std::uint32_t s
 struct Hit {
   double t = kInf;
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
+  Eigen::Vector3d shift = Eigen::Vector3d::Zero();  ///< the object's displacement: texture moves with it
   std::uint32_t seed = 0;
   std::uint16_t id = 0;
 };
@@ -116,10 +117,15 @@ Hit cast(const StereoScene& s, double time, const Eigen::Vector3d& o, const Eige
   std::uint16_t id = 1;
   for (const auto& b : s.boxes) {
     const Eigen::Vector3d shift = b.velocity * time;
+    const std::uint16_t before = best.id;
+    const double t_before = best.t;
     hit_box(o, d, b.min + shift, b.max + shift, b.texture_seed, id++, best);
+    if (best.t != t_before || best.id != before) best.shift = shift;
   }
   for (const auto& sp : s.spheres) {
+    const double t_before = best.t;
     hit_sphere(o, d, sp.center + sp.velocity * time, sp.radius, sp.texture_seed, id++, best);
+    if (best.t != t_before) best.shift = sp.velocity * time;
   }
   return best;
 }
@@ -187,7 +193,7 @@ RenderedPair render_stereo(const StereoScene& scene, const StereoRigModel& rig,
               const double pu = u + (sx + 0.5) / ss - 0.5, pv = v + (sy + 0.5) / ss - 0.5;
               const Eigen::Vector3d d = (R * Eigen::Vector3d((pu - rig.cx) / rig.f, (pv - rig.cy) / rig.f, 1.0)).normalized();
               const Hit h = cast(scene, t, o, d);
-              if (std::isfinite(h.t)) sum += shade(o + h.t * d, h.normal, h.seed, scene.texture_scale_m);
+              if (std::isfinite(h.t)) sum += shade(o + h.t * d - h.shift, h.normal, h.seed, scene.texture_scale_m);
             }
           }
           double g = sum / (ss * ss);

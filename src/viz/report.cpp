@@ -186,7 +186,7 @@ void write_report(const fs::path& file, const ReportInput& in) {
     body << "</div></section>\n";
   }
   if (!in.images.empty()) {
-    body << "<section><h2>Depth</h2><div class=\"grid\">";
+    body << "<section><h2>Depth and perception</h2><div class=\"grid\">";
     for (const auto& [title, f] : in.images) {
       body << "<figure><img alt=\"" << escape(title) << "\" src=\"" << data_uri(f) << "\"><figcaption>" << escape(title) << "</figcaption></figure>";
     }

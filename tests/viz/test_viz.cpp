@@ -9,7 +9,6 @@
 #include <fstream>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
-#include <regex>
 #include <sstream>
 
 #include "cli/cli_runner.hpp"
@@ -142,11 +141,14 @@ Browser open_report(const fs::path& html, const std::string& hash, const fs::pat
   return {slurp(out), slurp(err)};
 }
 
+/// The marker's position (left %, top %) in a DOM dump: `id="v0-marker" style="left: X%; top: Y%;"`.
 std::pair<double, double> marker(const std::string& dom, const std::string& id) {
-  const std::regex re("id=\"" + id + "-marker\" style=\"left: ([0-9.]+)%; top: ([0-9.]+)%;");
-  std::smatch m;
-  if (!std::regex_search(dom, m, re)) return {-1, -1};
-  return {std::stod(m[1]), std::stod(m[2])};
+  const std::string key = "id=\"" + id + "-marker\" style=\"left: ";
+  const auto at = dom.find(key);
+  if (at == std::string::npos) return {-1, -1};
+  const auto top = dom.find("top: ", at);
+  if (top == std::string::npos) return {-1, -1};
+  return {std::stod(dom.substr(at + key.size(), 12)), std::stod(dom.substr(top + 5, 12))};
 }
 
 TEST(Report, OpensInHeadlessChromiumWithoutErrorsAndTheTimelineMovesTheMarker) {

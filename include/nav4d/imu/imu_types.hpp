@@ -54,6 +54,7 @@ struct RepairCounts {
   std::size_t gaps = 0;                 ///< steps longer than 5x the median step
   double longest_gap_s = 0.0;
   std::size_t mag_samples_dropped = 0;  ///< before the first or after the last IMU sample
+  std::size_t junk_rows_skipped = 0;    ///< rows without any sample value (spreadsheet trailers)
 };
 
 /// A whole recording: IMU (sorted, strictly increasing stamps), optional magnetometer and truth.

@@ -27,6 +27,8 @@ struct RunOptions {
   bool smooth = false;
   bool default_stereo = true;       ///< built-in input only: also render and match a stereo pair
   bool report = true;               ///< draw pictures/ and report.html at the end
+  bool perception = true;           ///< ASL recordings with cam0/cam1: perception over time
+  double camera_time_offset_s = 0;  ///< t_imu = t_camera + offset
   std::function<void(double)> progress;   ///< fraction done, optional
 };
 

@@ -1,0 +1,44 @@
+/// @file
+/// @brief Perception over time as a job: a simulated stereo sequence with moving objects along the
+/// built-in walk (the default), or an ASL recording's cameras, with the ego-motion taken from the
+/// run's 4D trajectory.
+#pragma once
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <vector>
+
+#include "nav4d/imu/imu_types.hpp"
+#include "nav4d/imu/positioner4d.hpp"
+#include "nav4d/perception/perceiver.hpp"
+
+namespace nav4d::jobs {
+
+struct PerceptionOptions {
+  perception::PerceptionSettings settings;
+  int every = 5;                 ///< write the per-frame pictures of every N-th frame
+  double time_offset_s = 0.0;    ///< t_imu = t_camera + offset
+  std::size_t max_frames = 0;    ///< 0: all
+};
+
+/// The camera's world pose at time t from a trajectory (linear in position, slerp in rotation)
+/// and the body-to-camera transform; also the body velocity. Throws InvalidArgument outside it.
+struct PoseAt {
+  Eigen::Isometry3d t_world_cam;
+  Eigen::Vector3d v_world;
+};
+[[nodiscard]] PoseAt camera_pose(const std::vector<imu::Pose4D>& trajectory, std::int64_t t_ns,
+                                 const Eigen::Isometry3d& t_body_cam);
+
+/// Built-in default: renders stereo frames of a room with two moving spheres along the simulated
+/// walk's true path (camera forward on the body), perceives them with the ego-motion of the
+/// estimated `trajectory`, scores against the exact truth, writes DIR (frames/, map4d.ply,
+/// obstacles.json) and returns the summary entry.
+nlohmann::json perceive_simulated(const imu::Recording& walk, const std::vector<imu::Pose4D>& trajectory,
+                                  const std::filesystem::path& dir, const PerceptionOptions& options = {});
+
+/// An ASL recording's cam0/cam1 (rectified), ego-motion from `trajectory` and cam0's T_BS.
+nlohmann::json perceive_asl(const std::filesystem::path& recording, const std::vector<imu::Pose4D>& trajectory,
+                            const std::filesystem::path& dir, const PerceptionOptions& options = {});
+
+}  // namespace nav4d::jobs

@@ -1,0 +1,130 @@
+/// @file
+/// @brief Perception over time (the paper's "Design of 4D-based Robot Perception"): per stereo
+/// frame the depth, the ego-motion from the 4D trajectory, the dynamic depth map (measured depth,
+/// depth predicted from the previous frame by the ego-motion, their residual), the sensor map
+/// (3-D positional change of every pixel's scene point relative to the sensor, and the part the
+/// ego-motion does not explain), moving regions with world velocities (also relative to the robot
+/// by the Lorentz transformation of Eq. 9), and a voxel-filtered world-frame 4D point cloud.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <filesystem>
+#include <opencv2/core.hpp>
+#include <unordered_map>
+#include <vector>
+
+#include "nav4d/stereo/sgm_matcher.hpp"
+#include "nav4d/stereo/stereo_io.hpp"
+
+namespace nav4d::perception {
+
+struct PerceptionSettings {
+  double c = 1.0;                  ///< speed of light (zeta = c t, Lorentz transformation)
+  double sigma_disparity_px = 0.3; ///< stereo disparity noise: depth sigma = z^2 sigma_d / (f B)
+  double sigma_flow_px = 0.5;      ///< optical-flow noise
+  double k_sigma = 3.0;            ///< moving if the unexplained displacement's Mahalanobis distance exceeds k
+  double min_motion_m = 0.02;      ///< and at least this per frame
+  double min_region_share = 0.002; ///< regions smaller than this share of the image are dropped
+  double max_depth_m = 20.0;       ///< points farther are ignored
+  double voxel_m = 0.05;           ///< 4D cloud voxel edge (x, y, z)
+  double zeta_bin_m = 0.5;         ///< moving points: one voxel per zeta bin (in metres of zeta)
+  std::size_t max_voxels = 2'000'000;  ///< memory bound of the 4D cloud
+  int cloud_stride = 2;            ///< every n-th pixel in each direction enters the cloud
+  double track_gate_m = 0.75;      ///< a region joins a track whose prediction is this close
+  double max_object_speed_mps = 5.0;  ///< faster world changes are correspondence failures: no estimate
+  void validate() const;
+};
+
+/// A moving region of one frame.
+struct Region {
+  int track = -1;
+  std::size_t pixels = 0;
+  cv::Rect bbox;
+  Eigen::Vector3d centroid_w = Eigen::Vector3d::Zero();  ///< world, m
+  Eigen::Vector3d velocity_w = Eigen::Vector3d::Zero();  ///< world, m/s
+  Eigen::Vector3d relative_plain = Eigen::Vector3d::Zero();    ///< velocity_w - robot velocity
+  Eigen::Vector3d relative_lorentz = Eigen::Vector3d::Zero();  ///< in the robot's frame, Eq. 9 (NaN if |v| >= c)
+  bool superluminal = false;  ///< the region's or the robot's speed reached c: no Lorentz result
+  double radius_m = 0.0;  ///< horizontal extent (90th percentile from the centroid)
+};
+
+struct FrameResult {
+  std::int64_t t_ns = 0;
+  bool has_previous = false;
+  cv::Mat depth;            ///< CV_32F m, inf invalid
+  cv::Mat predicted_depth;  ///< previous depth moved by the ego-motion (CV_32F, inf none)
+  cv::Mat residual;         ///< depth - predicted (CV_32F, NaN where either is missing)
+  cv::Mat moving;           ///< CV_8U 255 where the scene point moved
+  cv::Mat sensor_flow;      ///< CV_32FC3 m/s: positional change relative to the sensor (camera frame)
+  cv::Mat unexplained_flow; ///< CV_32FC3 m/s: world positional change (ego-motion removed)
+  cv::Mat significance;     ///< CV_32F: Mahalanobis distance of that change under the stereo/flow noise
+  std::vector<Region> regions;
+  Eigen::Isometry3d t_world_cam = Eigen::Isometry3d::Identity();
+  Eigen::Vector3d robot_velocity_w = Eigen::Vector3d::Zero();
+  double valid_share = 0;           ///< pixels with depth
+  double moving_share = 0;          ///< of the pixels with a positional change
+  double median_abs_residual_m = 0; ///< dynamic depth residual, static and moving together
+  double stereo_ms = 0, total_ms = 0;
+};
+
+/// A moving region followed over frames: the obstacle of a plan.
+struct Track {
+  int id = 0;
+  double radius_m = 0;
+  std::vector<Eigen::Vector4d> waypoints;  ///< (t s since the first frame, x, y, z) world
+  Eigen::Vector3d last_velocity = Eigen::Vector3d::Zero();
+};
+
+/// Voxel-filtered world-frame 4D cloud: static points keep one voxel per (x, y, z) cell (latest
+/// zeta), moving points one per (x, y, z, zeta bin).
+class Cloud4D {
+ public:
+  explicit Cloud4D(const PerceptionSettings& s) : s_(s) {}
+  void add(const Eigen::Vector3d& p_w, double zeta, const cv::Vec3b& bgr, bool moving);
+  [[nodiscard]] std::size_t size() const { return static_.size() + moving_.size(); }
+  [[nodiscard]] std::size_t moving_size() const { return moving_.size(); }
+  [[nodiscard]] std::size_t dropped() const { return dropped_; }
+  /// Binary PLY: float x y z zeta, uchar red green blue moving. Atomic. Returns the point count.
+  std::size_t write_ply(const std::filesystem::path& file) const;
+
+ private:
+  struct Voxel {
+    float x = 0, y = 0, z = 0, zeta = 0;
+    std::uint32_t n = 0;
+    cv::Vec3b bgr;
+  };
+  PerceptionSettings s_;
+  std::unordered_map<std::uint64_t, Voxel> static_, moving_;
+  std::size_t dropped_ = 0;
+};
+
+/// Streaming perception: push rectified stereo frames in time order with the camera's world pose
+/// (from the 4D trajectory) and the robot's velocity at that time.
+class Perceiver {
+ public:
+  Perceiver(const stereo::StereoCalib& calib, const stereo::SgmSettings& matcher, const PerceptionSettings& settings);
+  /// `left` and `right` rectified 8-bit; `t_world_cam` the rectified left camera in the world.
+  FrameResult push(std::int64_t t_ns, const cv::Mat& left, const cv::Mat& right, const Eigen::Isometry3d& t_world_cam,
+                   const Eigen::Vector3d& robot_velocity_w);
+  [[nodiscard]] const Cloud4D& cloud() const { return cloud_; }
+  [[nodiscard]] const std::vector<Track>& tracks() const { return tracks_; }
+  [[nodiscard]] const PerceptionSettings& settings() const { return s_; }
+
+ private:
+  stereo::StereoCalib calib_;
+  stereo::SgmMatcher matcher_;
+  PerceptionSettings s_;
+  Cloud4D cloud_;
+  std::vector<Track> tracks_;
+  bool have_prev_ = false;
+  std::int64_t t0_ns_ = 0, prev_t_ns_ = 0;
+  cv::Mat prev_gray_, prev_depth_;
+  Eigen::Isometry3d prev_pose_ = Eigen::Isometry3d::Identity();
+};
+
+/// Colour-wheel picture of a 3-D flow field (hue = direction in the image plane, saturation =
+/// magnitude up to `max_mps`), invalid black, with a wheel legend and the scale in m/s. PNG, atomic.
+void write_flow_picture(const std::filesystem::path& file, const cv::Mat& flow, double max_mps, const std::string& title);
+
+}  // namespace nav4d::perception

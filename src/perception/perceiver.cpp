@@ -1,0 +1,333 @@
+/// @file
+/// @brief Perception over time.
+#include "nav4d/perception/perceiver.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/video/tracking.hpp>
+
+#include "nav4d/core/atomic_file.hpp"
+#include "nav4d/core/error.hpp"
+#include "nav4d/spacetime/lorentz.hpp"
+
+namespace nav4d::perception {
+namespace {
+
+constexpr float kInf = std::numeric_limits<float>::infinity();
+
+cv::Mat gray_of(const cv::Mat& img) {
+  if (img.channels() == 1) return img;
+  cv::Mat g;
+  cv::cvtColor(img, g, img.channels() == 4 ? cv::COLOR_BGRA2GRAY : cv::COLOR_BGR2GRAY);
+  return g;
+}
+
+double median_of(std::vector<double>& v) {
+  if (v.empty()) return 0.0;
+  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  return *mid;
+}
+
+std::uint64_t voxel_key(const Eigen::Vector3d& p, double edge, std::int64_t bin) {
+  const auto q = [&](double v) { return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v / edge)) & 0xFFFF); };
+  return q(p.x()) | (q(p.y()) << 16) | (q(p.z()) << 32) | (static_cast<std::uint64_t>(bin & 0xFFFF) << 48);
+}
+
+}  // namespace
+
+void PerceptionSettings::validate() const {
+  if (!(c > 0)) throw InvalidArgument("perception: c must be > 0");
+  if (!(sigma_disparity_px > 0) || !(sigma_flow_px >= 0) || !(k_sigma > 0) || !(min_motion_m >= 0)) {
+    throw InvalidArgument("perception: noise levels and thresholds must be positive");
+  }
+  if (!(voxel_m > 0) || !(zeta_bin_m > 0) || max_voxels == 0 || cloud_stride < 1) {
+    throw InvalidArgument("perception: voxel_m, zeta_bin_m must be > 0, max_voxels and cloud_stride >= 1");
+  }
+  if (!(min_region_share >= 0 && min_region_share < 1)) throw InvalidArgument("perception: min_region_share must be in [0, 1)");
+  if (!(max_object_speed_mps > 0)) throw InvalidArgument("perception: max_object_speed_mps must be > 0");
+}
+
+void Cloud4D::add(const Eigen::Vector3d& p, double zeta, const cv::Vec3b& bgr, bool moving) {
+  auto& map = moving ? moving_ : static_;
+  const std::uint64_t key = voxel_key(p, s_.voxel_m, moving ? static_cast<std::int64_t>(std::floor(zeta / s_.zeta_bin_m)) : 0);
+  auto it = map.find(key);
+  if (it == map.end()) {
+    if (size() >= s_.max_voxels) {
+      ++dropped_;
+      return;
+    }
+    it = map.emplace(key, Voxel{}).first;
+  }
+  Voxel& v = it->second;
+  // Running mean of the position; latest zeta and colour.
+  const auto n = static_cast<float>(v.n);
+  v.x = (v.x * n + static_cast<float>(p.x())) / (n + 1);
+  v.y = (v.y * n + static_cast<float>(p.y())) / (n + 1);
+  v.z = (v.z * n + static_cast<float>(p.z())) / (n + 1);
+  v.zeta = static_cast<float>(zeta);
+  v.bgr = bgr;
+  ++v.n;
+}
+
+std::size_t Cloud4D::write_ply(const std::filesystem::path& file) const {
+  const std::size_t n = size();
+  write_file_atomically(file, [&](std::ostream& os) {
+    os << "ply\nformat binary_little_endian 1.0\ncomment nav4d 4D point cloud: world frame, metres; zeta = c t\n"
+       << "element vertex " << n << "\nproperty float x\nproperty float y\nproperty float z\nproperty float zeta\n"
+       << "property uchar red\nproperty uchar green\nproperty uchar blue\nproperty uchar moving\nend_header\n";
+    for (const auto* map : {&static_, &moving_}) {
+      const unsigned char flag = map == &moving_ ? 1 : 0;
+      for (const auto& [k, v] : *map) {
+        const float xyz[4] = {v.x, v.y, v.z, v.zeta};
+        const unsigned char c[4] = {v.bgr[2], v.bgr[1], v.bgr[0], flag};
+        os.write(reinterpret_cast<const char*>(xyz), sizeof xyz);
+        os.write(reinterpret_cast<const char*>(c), sizeof c);
+      }
+    }
+  }, true);
+  return n;
+}
+
+Perceiver::Perceiver(const stereo::StereoCalib& calib, const stereo::SgmSettings& matcher, const PerceptionSettings& settings)
+    : calib_(calib), matcher_(matcher), s_(settings), cloud_(settings) {
+  s_.validate();
+  if (!(calib.f > 0) || !(calib.baseline_m > 0)) throw InvalidArgument("perception needs a calibrated rig (f, baseline > 0)");
+}
+
+FrameResult Perceiver::push(std::int64_t t_ns, const cv::Mat& left, const cv::Mat& right, const Eigen::Isometry3d& t_wc,
+                            const Eigen::Vector3d& v_robot) {
+  const auto t_start = std::chrono::steady_clock::now();
+  if (have_prev_ && t_ns <= prev_t_ns_) {
+    throw InvalidArgument("perception frames must come in time order: " + std::to_string(t_ns) + " ns after " + std::to_string(prev_t_ns_) + " ns");
+  }
+  FrameResult r;
+  r.t_ns = t_ns;
+  r.t_world_cam = t_wc;
+  r.robot_velocity_w = v_robot;
+  const auto st = matcher_.match(left, right);
+  r.stereo_ms = st.compute_ms;
+  r.depth = stereo::depth_from_disparity(st.disparity, calib_);
+  r.depth.setTo(kInf, r.depth > s_.max_depth_m);
+  const int W = r.depth.cols, H = r.depth.rows;
+  const double f = calib_.f, cx = calib_.cx0, cy = calib_.cy;
+  auto backproject = [&](double u, double v, double z) { return Eigen::Vector3d((u - cx) * z / f, (v - cy) * z / f, z); };
+  r.valid_share = static_cast<double>(cv::countNonZero(r.depth != kInf)) / static_cast<double>(W * H);
+  const cv::Mat gray = gray_of(left);
+  if (!have_prev_) t0_ns_ = t_ns;
+  const double zeta = s_.c * static_cast<double>(t_ns - t0_ns_) * 1e-9;
+  r.moving = cv::Mat::zeros(H, W, CV_8U);
+  if (have_prev_) {
+    r.has_previous = true;
+    const double dt = static_cast<double>(t_ns - prev_t_ns_) * 1e-9;
+    const Eigen::Isometry3d t_cur_prev = t_wc.inverse() * prev_pose_;  // previous camera in the current one
+    // Dynamic depth map: the previous depth moved by the ego-motion (z-buffer splat).
+    r.predicted_depth = cv::Mat(H, W, CV_32F, cv::Scalar(kInf));
+    for (int v = 0; v < H; ++v) {
+      const float* zp = prev_depth_.ptr<float>(v);
+      for (int u = 0; u < W; ++u) {
+        if (!std::isfinite(zp[u])) continue;
+        const Eigen::Vector3d q = t_cur_prev * backproject(u, v, zp[u]);
+        if (q.z() <= 0.05) continue;
+        const int uu = static_cast<int>(std::lround(f * q.x() / q.z() + cx)), vv = static_cast<int>(std::lround(f * q.y() / q.z() + cy));
+        if (uu < 0 || vv < 0 || uu >= W || vv >= H) continue;
+        float& dst = r.predicted_depth.at<float>(vv, uu);
+        dst = std::min(dst, static_cast<float>(q.z()));
+      }
+    }
+    r.residual = cv::Mat(H, W, CV_32F, cv::Scalar(std::numeric_limits<float>::quiet_NaN()));
+    std::vector<double> abs_res;
+    for (int v = 0; v < H; ++v) {
+      for (int u = 0; u < W; ++u) {
+        const float a = r.depth.at<float>(v, u), b = r.predicted_depth.at<float>(v, u);
+        if (std::isfinite(a) && std::isfinite(b)) {
+          r.residual.at<float>(v, u) = a - b;
+          abs_res.push_back(std::abs(a - b));
+        }
+      }
+    }
+    r.median_abs_residual_m = median_of(abs_res);
+    // Correspondences from dense optical flow (current -> previous), then 3-D positional change.
+    cv::Mat flow;
+    cv::Ptr<cv::DISOpticalFlow> dis = cv::DISOpticalFlow::create(cv::DISOpticalFlow::PRESET_MEDIUM);
+    dis->calc(gray, prev_gray_, flow);
+    r.sensor_flow = cv::Mat(H, W, CV_32FC3, cv::Scalar::all(std::numeric_limits<float>::quiet_NaN()));
+    r.unexplained_flow = r.sensor_flow.clone();
+    r.significance = cv::Mat(H, W, CV_32F, cv::Scalar(std::numeric_limits<float>::quiet_NaN()));
+    const double fb = f * calib_.baseline_m;
+    std::size_t with_change = 0, moving = 0;
+    for (int v = 0; v < H; ++v) {
+      for (int u = 0; u < W; ++u) {
+        const float z = r.depth.at<float>(v, u);
+        if (!std::isfinite(z)) continue;
+        const cv::Vec2f fl = flow.at<cv::Vec2f>(v, u);
+        const double up = u + static_cast<double>(fl[0]), vp = v + static_cast<double>(fl[1]);
+        const int iu = static_cast<int>(std::lround(up)), iv = static_cast<int>(std::lround(vp));
+        if (iu < 0 || iv < 0 || iu >= W || iv >= H) continue;
+        const float zp = prev_depth_.at<float>(iv, iu);
+        if (!std::isfinite(zp)) continue;
+        const Eigen::Vector3d pc = backproject(u, v, z), pp = backproject(up, vp, zp);
+        const Eigen::Vector3d rel = (pc - pp) / dt;                       // relative to the sensor
+        const Eigen::Vector3d world = (t_wc * pc - prev_pose_ * pp) / dt;  // ego-motion removed
+        if (world.norm() > s_.max_object_speed_mps) continue;  // a correspondence failure, not a motion
+        r.sensor_flow.at<cv::Vec3f>(v, u) = cv::Vec3f(static_cast<float>(rel.x()), static_cast<float>(rel.y()), static_cast<float>(rel.z()));
+        r.unexplained_flow.at<cv::Vec3f>(v, u) = cv::Vec3f(static_cast<float>(world.x()), static_cast<float>(world.y()), static_cast<float>(world.z()));
+        ++with_change;
+        // Uncertainty of the displacement, anisotropic: along the viewing ray two stereo depths
+        // (sigma grows with z^2), across it the optical flow (grows with z).
+        const double zd = static_cast<double>(z);
+        const double s_ray = std::sqrt(2.0) * zd * zd * s_.sigma_disparity_px / fb;
+        const double s_lat = std::sqrt(2.0) * s_.sigma_flow_px * zd / f;
+        const Eigen::Vector3d ray = (t_wc.linear() * pc).normalized();
+        const Eigen::Vector3d d = world * dt;
+        const double d_ray = d.dot(ray), d_lat = (d - d_ray * ray).norm();
+        const double m2 = (d_ray * d_ray) / (s_ray * s_ray) + (d_lat * d_lat) / (s_lat * s_lat);
+        r.significance.at<float>(v, u) = static_cast<float>(std::sqrt(m2));
+        if (m2 > s_.k_sigma * s_.k_sigma && d.norm() > s_.min_motion_m) {
+          r.moving.at<std::uint8_t>(v, u) = 255;
+          ++moving;
+        }
+      }
+    }
+    cv::morphologyEx(r.moving, r.moving, cv::MORPH_OPEN, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3)));
+    cv::Mat labels, stats, cents;
+    const int n = cv::connectedComponentsWithStats(r.moving, labels, stats, cents, 8, CV_32S);
+    const auto min_px = static_cast<int>(s_.min_region_share * W * H);
+    cv::Mat kept = cv::Mat::zeros(H, W, CV_8U);
+    const double t_rel = static_cast<double>(t_ns - t0_ns_) * 1e-9;
+    std::vector<bool> used(tracks_.size(), false);
+    for (int l = 1; l < n; ++l) {
+      if (stats.at<int>(l, cv::CC_STAT_AREA) < std::max(1, min_px)) continue;
+      Region reg;
+      reg.bbox = cv::Rect(stats.at<int>(l, cv::CC_STAT_LEFT), stats.at<int>(l, cv::CC_STAT_TOP), stats.at<int>(l, cv::CC_STAT_WIDTH),
+                          stats.at<int>(l, cv::CC_STAT_HEIGHT));
+      std::vector<double> px, py, pz, vx, vy, vz;
+      for (int v = reg.bbox.y; v < reg.bbox.y + reg.bbox.height; ++v) {
+        for (int u = reg.bbox.x; u < reg.bbox.x + reg.bbox.width; ++u) {
+          if (labels.at<int>(v, u) != l) continue;
+          kept.at<std::uint8_t>(v, u) = 255;
+          const Eigen::Vector3d pw = t_wc * backproject(u, v, r.depth.at<float>(v, u));
+          px.push_back(pw.x());
+          py.push_back(pw.y());
+          pz.push_back(pw.z());
+          const cv::Vec3f w = r.unexplained_flow.at<cv::Vec3f>(v, u);
+          if (std::isfinite(w[0])) {
+            vx.push_back(w[0]);
+            vy.push_back(w[1]);
+            vz.push_back(w[2]);
+          }
+        }
+      }
+      reg.pixels = px.size();
+      std::vector<double> cxs = px, cys = py, czs = pz;
+      reg.centroid_w = Eigen::Vector3d(median_of(cxs), median_of(cys), median_of(czs));
+      reg.velocity_w = Eigen::Vector3d(median_of(vx), median_of(vy), median_of(vz));
+      std::vector<double> rad;
+      for (std::size_t i = 0; i < px.size(); ++i) rad.push_back(std::hypot(px[i] - reg.centroid_w.x(), py[i] - reg.centroid_w.y()));
+      std::sort(rad.begin(), rad.end());
+      reg.radius_m = rad.empty() ? 0.0 : rad[static_cast<std::size_t>(0.9 * static_cast<double>(rad.size() - 1))];
+      reg.relative_plain = reg.velocity_w - v_robot;
+      try {
+        reg.relative_lorentz = spacetime::relative_velocity(reg.velocity_w, v_robot, s_.c);
+      } catch (const SuperluminalError&) {
+        // v >= c: the transformation is undefined; say so instead of a number.
+        reg.relative_lorentz = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+        reg.superluminal = true;
+      }
+      // Tracking: the nearest prediction within the gate.
+      int best = -1;
+      double best_d = s_.track_gate_m;
+      for (std::size_t k = 0; k < tracks_.size(); ++k) {
+        if (used[k]) continue;
+        const auto& w = tracks_[k].waypoints.back();
+        const Eigen::Vector3d pred = w.tail<3>() + tracks_[k].last_velocity * (t_rel - w(0));
+        const double d = (pred - reg.centroid_w).norm();
+        if (d < best_d) {
+          best_d = d;
+          best = static_cast<int>(k);
+        }
+      }
+      if (best < 0) {
+        tracks_.push_back(Track{static_cast<int>(tracks_.size()), 0.0, {}, Eigen::Vector3d::Zero()});
+        used.push_back(false);
+        best = static_cast<int>(tracks_.size() - 1);
+      }
+      used[static_cast<std::size_t>(best)] = true;
+      Track& tr = tracks_[static_cast<std::size_t>(best)];
+      tr.waypoints.emplace_back(t_rel, reg.centroid_w.x(), reg.centroid_w.y(), reg.centroid_w.z());
+      tr.last_velocity = reg.velocity_w;
+      tr.radius_m = std::max(tr.radius_m, reg.radius_m);
+      reg.track = tr.id;
+      r.regions.push_back(reg);
+    }
+    r.moving = kept;
+    r.moving_share = with_change ? static_cast<double>(cv::countNonZero(kept)) / static_cast<double>(with_change) : 0.0;
+    (void)moving;
+  }
+  // The 4D cloud: valid points in the world, stamped with zeta, static and moving apart.
+  const cv::Mat color = left.channels() == 3 ? left : cv::Mat();
+  for (int v = 0; v < H; v += s_.cloud_stride) {
+    for (int u = 0; u < W; u += s_.cloud_stride) {
+      const float z = r.depth.at<float>(v, u);
+      if (!std::isfinite(z)) continue;
+      const cv::Vec3b bgr = color.empty() ? cv::Vec3b::all(gray.at<std::uint8_t>(v, u)) : color.at<cv::Vec3b>(v, u);
+      cloud_.add(t_wc * backproject(u, v, z), zeta, bgr, r.moving.at<std::uint8_t>(v, u) != 0);
+    }
+  }
+  prev_gray_ = gray.clone();
+  prev_depth_ = r.depth.clone();
+  prev_pose_ = t_wc;
+  prev_t_ns_ = t_ns;
+  have_prev_ = true;
+  r.total_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_start).count();
+  return r;
+}
+
+void write_flow_picture(const std::filesystem::path& file, const cv::Mat& flow, double max_mps, const std::string& title) {
+  const int W = flow.cols, H = flow.rows;
+  const double vmax = max_mps > 0 ? max_mps : 1.0;
+  cv::Mat hsv(H, W, CV_8UC3, cv::Scalar(0, 0, 0));
+  for (int v = 0; v < H; ++v) {
+    for (int u = 0; u < W; ++u) {
+      const cv::Vec3f f = flow.at<cv::Vec3f>(v, u);
+      if (!std::isfinite(f[0])) continue;
+      const double ang = std::atan2(static_cast<double>(f[1]), static_cast<double>(f[0]));  // image plane: x right, y down
+      const double mag = std::sqrt(static_cast<double>(f.dot(f)));
+      hsv.at<cv::Vec3b>(v, u) = cv::Vec3b(static_cast<std::uint8_t>(std::lround((ang + M_PI) / (2 * M_PI) * 179.0)),
+                                          static_cast<std::uint8_t>(std::lround(255.0 * std::min(1.0, mag / vmax))), 255);
+    }
+  }
+  cv::Mat bgr;
+  cv::cvtColor(hsv, bgr, cv::COLOR_HSV2BGR);
+  // Legend: the colour wheel and the scale, below the map.
+  const int leg = 90;
+  cv::Mat canvas(H + leg, W, CV_8UC3, cv::Scalar(255, 255, 255));
+  bgr.copyTo(canvas(cv::Rect(0, 0, W, H)));
+  const int R = 36, cxw = 45, cyw = H + leg / 2;
+  for (int y = -R; y <= R; ++y) {
+    for (int x = -R; x <= R; ++x) {
+      const double rr = std::hypot(x, y);
+      if (rr > R) continue;
+      const double ang = std::atan2(static_cast<double>(y), static_cast<double>(x));
+      cv::Mat px(1, 1, CV_8UC3, cv::Scalar(std::round((ang + M_PI) / (2 * M_PI) * 179.0), std::round(255.0 * rr / R), 255));
+      cv::cvtColor(px, px, cv::COLOR_HSV2BGR);
+      canvas.at<cv::Vec3b>(cyw + y, cxw + x) = px.at<cv::Vec3b>(0, 0);
+    }
+  }
+  std::ostringstream os;
+  os.precision(3);
+  os << title << "   hue: direction (x right, y down), saturation: |change| up to " << vmax << " m/s, black: no estimate";
+  cv::putText(canvas, os.str(), cv::Point(95, H + 40), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  cv::putText(canvas, "wheel edge = " + std::to_string(vmax).substr(0, 5) + " m/s", cv::Point(95, H + 62), cv::FONT_HERSHEY_SIMPLEX, 0.4,
+              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  std::vector<uchar> buf;
+  if (!cv::imencode(".png", canvas, buf)) throw IoError("cannot encode " + file.string());
+  write_file_atomically(file, [&](std::ostream& o) { o.write(reinterpret_cast<const char*>(buf.data()), static_cast<std::streamsize>(buf.size())); }, true);
+}
+
+}  // namespace nav4d::perception

@@ -1,0 +1,186 @@
+/// @file
+/// @brief Perception over time against exact truth: rendered sequences with known camera motion
+/// (static scene: nothing moves; moving spheres: masks, velocities), the Lorentz relative
+/// velocity, the bounded 4D cloud, pose interpolation and bad input.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <fstream>
+#include <sstream>
+
+#include "nav4d/core/error.hpp"
+#include "nav4d/jobs/perception_job.hpp"
+#include "nav4d/perception/perceiver.hpp"
+#include "nav4d/sim/stereo_scene.hpp"
+#include "support/temp_dir.hpp"
+
+namespace nav4d::test {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace nav4d::perception;
+
+sim::StereoRigModel rig() {
+  sim::StereoRigModel r;
+  r.width = 320;
+  r.height = 240;
+  r.f = 260;
+  r.cx = 159.5;
+  r.cy = 119.5;
+  r.baseline_m = 0.2;
+  r.supersample = 1;
+  return r;
+}
+
+struct Sequence {
+  std::vector<FrameResult> frames;
+  std::vector<sim::RenderedPair> truth;
+  std::vector<Eigen::Isometry3d> poses;
+};
+
+/// Camera walking along +x at 0.4 m/s looking along +x, 5 Hz.
+Sequence run(const sim::StereoScene& scene, PerceptionSettings ps, int n = 6, double robot_speed = 0.4) {
+  const auto r = rig();
+  stereo::SgmSettings ms;
+  ms.num_disparities = 64;
+  Perceiver p(stereo::StereoCalib{r.f, r.cx, r.cy, 0.0, r.baseline_m, 0}, ms, ps);
+  Sequence s;
+  for (int k = 0; k < n; ++k) {
+    const double t = 0.2 * k;
+    const Eigen::Isometry3d pose = sim::look_at({-1.0 + robot_speed * t, 0.0, 1.5}, {10.0 + robot_speed * t, 0.0, 1.4});
+    s.truth.push_back(sim::render_stereo(scene, r, pose, t, static_cast<std::uint64_t>(k + 1)));
+    s.poses.push_back(pose);
+    s.frames.push_back(p.push(static_cast<std::int64_t>(std::llround(t * 1e9)), s.truth.back().left, s.truth.back().right, pose,
+                              Eigen::Vector3d(robot_speed, 0, 0)));
+  }
+  return s;
+}
+
+sim::StereoScene room() {
+  sim::StereoScene s;
+  s.room_min = {-6, -6, 0};
+  s.room_max = {9, 6, 3};
+  s.boxes.push_back({{3.0, 1.5, 0.0}, {3.8, 2.3, 1.0}, Eigen::Vector3d::Zero(), 31});
+  return s;
+}
+
+TEST(Perceiver, StaticSceneUnderKnownEgoMotionHasNoMovingPixels) {
+  const auto s = run(room(), PerceptionSettings{});
+  for (std::size_t k = 1; k < s.frames.size(); ++k) {
+    EXPECT_LT(s.frames[k].moving_share, 0.01) << "frame " << k;
+    EXPECT_LT(s.frames[k].median_abs_residual_m, 0.1) << "frame " << k;
+    EXPECT_TRUE(s.frames[k].regions.empty()) << "frame " << k;
+  }
+}
+
+TEST(Perceiver, MovingSphereMaskVelocityAndLorentzRelativeVelocity) {
+  sim::StereoScene sc = room();
+  sc.spheres.push_back({{4.0, -1.6, 1.2}, 0.5, {0.0, 0.7, 0.0}, 41});  // id 2
+  const auto s = run(sc, PerceptionSettings{});
+  const Eigen::Vector3d v_true(0.0, 0.7, 0.0);
+  int checked = 0;
+  std::vector<double> ious, errs;
+  for (std::size_t k = 1; k < s.frames.size(); ++k) {
+    const auto& f = s.frames[k];
+    std::size_t inter = 0, uni = 0;
+    for (int v = 0; v < f.moving.rows; ++v) {
+      for (int u = 0; u < f.moving.cols; ++u) {
+        if (!std::isfinite(f.unexplained_flow.at<cv::Vec3f>(v, u)[0])) continue;
+        const bool truly = s.truth[k].object_id.at<std::uint16_t>(v, u) == 2;
+        const bool est = f.moving.at<std::uint8_t>(v, u) != 0;
+        inter += truly && est;
+        uni += truly || est;
+      }
+    }
+    ASSERT_GT(uni, 0u);
+    ious.push_back(static_cast<double>(inter) / static_cast<double>(uni));
+    EXPECT_GT(ious.back(), 0.6) << "frame " << k;
+    ASSERT_EQ(f.regions.size(), 1u) << "frame " << k;
+    const Region& r = f.regions[0];
+    errs.push_back((r.velocity_w - v_true).norm());
+    EXPECT_LT(errs.back(), 0.3) << "frame " << k;
+    EXPECT_TRUE((r.relative_plain - (r.velocity_w - Eigen::Vector3d(0.4, 0, 0))).norm() < 1e-12);
+    // At c = 1 m/s the Lorentz relative velocity is below c and differs from the plain difference.
+    EXPECT_LT(r.relative_lorentz.norm(), 1.0);
+    EXPECT_GT((r.relative_lorentz - r.relative_plain).norm(), 0.01);
+    ++checked;
+  }
+  EXPECT_EQ(checked, 5);
+  std::sort(ious.begin(), ious.end());
+  std::sort(errs.begin(), errs.end());
+  EXPECT_GE(ious[ious.size() / 2], 0.8);   // the goal, median over the frames
+  EXPECT_LT(errs[errs.size() / 2], 0.1);   // m/s
+  // At the SI c both agree.
+  PerceptionSettings si;
+  si.c = 299792458.0;
+  const auto s2 = run(sc, si, 3);
+  ASSERT_FALSE(s2.frames[2].regions.empty());
+  const Region& r = s2.frames[2].regions[0];
+  EXPECT_LT((r.relative_lorentz - r.relative_plain).norm(), 1e-9);
+}
+
+TEST(Perceiver, SuperluminalRegionIsFlaggedNotSilent) {
+  sim::StereoScene sc = room();
+  sc.spheres.push_back({{4.0, -1.6, 1.2}, 0.5, {0.0, 0.7, 0.0}, 41});
+  PerceptionSettings ps;
+  ps.c = 0.5;  // the sphere (0.7 m/s) is faster than this c
+  const auto s = run(sc, ps, 3, 0.3);
+  ASSERT_FALSE(s.frames[2].regions.empty());
+  EXPECT_TRUE(s.frames[2].regions[0].superluminal);
+  EXPECT_TRUE(s.frames[2].regions[0].relative_lorentz.hasNaN());
+}
+
+TEST(Perceiver, FramesOutOfOrderAreRejected) {
+  const auto r = rig();
+  Perceiver p(stereo::StereoCalib{r.f, r.cx, r.cy, 0.0, r.baseline_m, 0}, stereo::SgmSettings{}, PerceptionSettings{});
+  const auto pose = sim::look_at({0, 0, 1.5}, {5, 0, 1.5});
+  const auto rp = sim::render_stereo(room(), r, pose);
+  (void)p.push(1000, rp.left, rp.right, pose, Eigen::Vector3d::Zero());
+  EXPECT_THROW((void)p.push(1000, rp.left, rp.right, pose, Eigen::Vector3d::Zero()), InvalidArgument);
+  PerceptionSettings bad;
+  bad.voxel_m = 0;
+  EXPECT_THROW(Perceiver(stereo::StereoCalib{r.f, r.cx, r.cy, 0.0, r.baseline_m, 0}, stereo::SgmSettings{}, bad), InvalidArgument);
+}
+
+TEST(Cloud4D, StaticAndMovingApartAndMemoryBounded) {
+  PerceptionSettings ps;
+  ps.max_voxels = 3;
+  Cloud4D c(ps);
+  c.add({0.01, 0.01, 0.01}, 0.0, cv::Vec3b(1, 2, 3), false);
+  c.add({0.02, 0.02, 0.02}, 1.0, cv::Vec3b(1, 2, 3), false);  // same voxel: merged
+  c.add({0.01, 0.01, 0.01}, 0.1, cv::Vec3b(9, 9, 9), true);   // moving: kept apart
+  c.add({0.01, 0.01, 0.01}, 2.0, cv::Vec3b(9, 9, 9), true);   // another zeta bin
+  c.add({5.0, 5.0, 5.0}, 2.0, cv::Vec3b(9, 9, 9), false);     // over the bound: dropped
+  EXPECT_EQ(c.size(), 3u);
+  EXPECT_EQ(c.moving_size(), 2u);
+  EXPECT_EQ(c.dropped(), 1u);
+  const fs::path d = fresh_dir();
+  EXPECT_EQ(c.write_ply(d / "m.ply"), 3u);
+  std::ifstream in(d / "m.ply", std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string all = ss.str();
+  const auto header_end = all.find("end_header\n");
+  ASSERT_NE(header_end, std::string::npos);
+  EXPECT_NE(all.find("property float zeta"), std::string::npos);
+  EXPECT_NE(all.find("property uchar moving"), std::string::npos);
+  EXPECT_EQ(all.size() - header_end - 11, 3u * 20u);  // 4 floats + 4 bytes per point
+}
+
+TEST(CameraPose, InterpolatesBetweenPosesAndRefusesOutside) {
+  std::vector<imu::Pose4D> tr(2);
+  tr[0].t_ns = 0;
+  tr[1].t_ns = 1'000'000'000;
+  tr[1].p = Eigen::Vector3d(2, 0, 0);
+  tr[1].q_world_body = Eigen::Quaterniond(Eigen::AngleAxisd(1.0, Eigen::Vector3d::UnitZ()));
+  tr[1].v = Eigen::Vector3d(1, 0, 0);
+  const auto p = jobs::camera_pose(tr, 500'000'000, Eigen::Isometry3d::Identity());
+  EXPECT_TRUE(p.t_world_cam.translation().isApprox(Eigen::Vector3d(1, 0, 0)));
+  EXPECT_NEAR(Eigen::AngleAxisd(p.t_world_cam.linear()).angle(), 0.5, 1e-12);
+  EXPECT_TRUE(p.v_world.isApprox(Eigen::Vector3d(0.5, 0, 0)));
+  EXPECT_THROW((void)jobs::camera_pose(tr, 2'000'000'000, Eigen::Isometry3d::Identity()), InvalidArgument);
+}
+
+}  // namespace
+}  // namespace nav4d::test
