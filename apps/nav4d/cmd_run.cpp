@@ -23,6 +23,8 @@ void add_run(CLI::App& app, Registry& registry) {
     bool smooth = false;
     bool quiet = false;
     bool no_report = false;
+    bool no_perception = false;
+    double camera_offset = 0.0;
     bool no_mag = false;
     double align_s = 1.0;
     std::uint64_t seed = 1;
@@ -64,6 +66,8 @@ void add_run(CLI::App& app, Registry& registry) {
   sub->add_flag("--smooth", a->smooth, "add an offline backward (RTS) smoothing pass");
   sub->add_flag("--quiet", a->quiet, "no progress bar");
   sub->add_flag("--no-report", a->no_report, "do not draw pictures/ and report.html");
+  sub->add_flag("--no-perception", a->no_perception, "skip stereo perception (default input or ASL cameras)");
+  sub->add_option("--camera-offset", a->camera_offset, "camera time offset: t_imu = t_camera + S, seconds")->capture_default_str();
   sub->add_option("--seed", a->seed, "seed of the built-in simulated walk")->capture_default_str();
   sub->add_option("--duration", a->duration, "duration of the built-in simulated walk, s")
       ->capture_default_str();
@@ -88,6 +92,9 @@ void add_run(CLI::App& app, Registry& registry) {
     o.smooth = a->smooth;
     o.progress = make_progress("nav4d run", a->quiet);
     o.report = !a->no_report;
+    o.perception = !a->no_perception;
+    o.default_stereo = !a->no_perception;
+    o.camera_time_offset_s = a->camera_offset;
     const jobs::RunResult r = jobs::run(o);
     const auto& s = r.summary;
     if (!a->quiet) {

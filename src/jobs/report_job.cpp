@@ -3,6 +3,7 @@
 #include "nav4d/jobs/report_job.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -16,7 +17,10 @@ namespace nav4d::jobs {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-fs::path report(const fs::path& dir) {
+fs::path report(const fs::path& dir, double azimuth_deg, double elevation_deg) {
+  if (!std::isfinite(azimuth_deg) || !(elevation_deg >= -90.0 && elevation_deg <= 90.0)) {
+    throw InvalidArgument("viewpoint: elevation = " + std::to_string(elevation_deg) + " must be in [-90, 90] degrees");
+  }
   const fs::path traj = dir / "trajectory4d.csv";
   if (!fs::exists(traj)) throw IoError("'" + dir.string() + "' holds no trajectory4d.csv: is it the --out folder of nav4d run?");
   const std::vector<imu::Pose4D> poses = io::read_trajectory4d(traj);
@@ -42,7 +46,7 @@ fs::path report(const fs::path& dir) {
   in.pictures.push_back(viz::draw_schlingel(poses, samples, pics / "schlingel.svg", so));
   (void)viz::draw_schlingel(poses, samples, pics / "schlingel.pdf", so);
   (void)viz::draw_schlingel(poses, samples, pics / "schlingel.png", so);
-  in.pictures.push_back(viz::draw_euclidean(poses, samples, pics / "euclidean.svg", viz::EuclideanView::kOblique));
+  in.pictures.push_back(viz::draw_euclidean(poses, samples, pics / "euclidean.svg", viz::EuclideanView::kOblique, azimuth_deg, elevation_deg));
   in.pictures.push_back(viz::draw_euclidean(poses, samples, pics / "top.svg", viz::EuclideanView::kTop));
   in.pictures.push_back(viz::draw_euclidean(poses, samples, pics / "side.svg", viz::EuclideanView::kSide));
   in.pictures.push_back(viz::draw_time_series(poses, samples, pics / "timeseries.svg"));

@@ -9,6 +9,7 @@ namespace nav4d::jobs {
 /// Reads DIR/trajectory4d.csv and DIR/summary.json (and DIR/stereo/ previews when present),
 /// draws DIR/pictures/*.svg (the Schlingel diagram also as .pdf and .png) and writes
 /// DIR/report.html. Returns the report's path.
-std::filesystem::path report(const std::filesystem::path& dir);
+/// The Euclidean view's viewpoint: azimuth and elevation in degrees.
+std::filesystem::path report(const std::filesystem::path& dir, double azimuth_deg = -60.0, double elevation_deg = 25.0);
 
 }  // namespace nav4d::jobs

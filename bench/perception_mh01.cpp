@@ -1,0 +1,126 @@
+/// @file
+/// @brief Perception over time on EuRoC MH_01 (120 stereo pairs while the camera is carried, a
+/// static scene): the share of valid pixels flagged moving, the median dynamic-depth residual,
+/// the sensor map's consistency with the ground-truth camera motion, and frames per second of the
+/// whole per-frame work (rectification, stereo, flow, maps, cloud) at 752x480 on 2 threads.
+/// The ego-motion comes from the reference cam0 poses (MH01_GT.txt, read as its SOURCE.md
+/// establishes: (c5, c6, c7, c8) = (w, x, y, z) of R_c_w), because nav4d's IMU-only INS has no
+/// zero-velocity updates on this hand-carried MAV and drifts within seconds.
+/// Usage: perception_mh01 [DATA_DIR]
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <opencv2/imgcodecs.hpp>
+#include <sstream>
+#include <string>
+
+#include "nav4d/io/camera_io.hpp"
+#include "nav4d/perception/perceiver.hpp"
+#include "nav4d/stereo/rectification.hpp"
+
+using namespace nav4d;
+namespace fs = std::filesystem;
+
+int main(int argc, char** argv) {
+  const fs::path data = argc > 1 ? fs::path(argv[1]) : fs::path("../shared/data");
+  const fs::path root = data / "euroc-mh-01-motion/MachineHall01_reduced";
+  const fs::path gt_file = data / "euroc-mh-01-motion/evaluation/Ground_truth/EuRoC_left_cam/MH01_GT.txt";
+  if (!fs::exists(root) || !fs::exists(gt_file)) {
+    std::printf("dataset not found at %s\n", root.string().c_str());
+    return 0;
+  }
+  std::map<std::int64_t, Eigen::Isometry3d> gt;  // T_world_cam0 at the image stamps
+  {
+    std::ifstream in(gt_file);
+    std::string line;
+    while (std::getline(in, line)) {
+      std::istringstream ss(line);
+      double t, x, y, z, c5, c6, c7, c8;
+      if (!(ss >> t >> x >> y >> z >> c5 >> c6 >> c7 >> c8)) continue;
+      Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+      T.linear() = Eigen::Quaterniond(c5, -c6, -c7, -c8).normalized().toRotationMatrix();  // R_w_c
+      T.translation() = Eigen::Vector3d(x, y, z);
+      gt[static_cast<std::int64_t>(std::llround(t))] = T;
+    }
+  }
+  const io::CameraFolder cam0 = io::read_camera_folder(root / "cam0");
+  const io::CameraFolder cam1 = io::read_camera_folder(root / "cam1");
+  const stereo::Rectifier rect(cam0.sensor, cam1.sensor);
+  // The rectified left camera relative to cam0: T_cam0_rect = T_BS0^-1 T_B_rect.
+  const Eigen::Isometry3d t_cam0_rect = cam0.sensor.t_body_sensor.inverse() * rect.t_body_rectified();
+  std::map<std::int64_t, fs::path> right;
+  for (const auto& f : cam1.frames) right[f.t_ns] = f.image;
+  stereo::SgmSettings ms;
+  ms.num_disparities = 64;
+  perception::PerceptionSettings ps;
+  perception::Perceiver p(rect.calib(), ms, ps);
+  std::vector<double> moving, residual, unexplained, consistent;
+  double total_ms = 0, stereo_ms = 0;
+  int frames = 0, skipped = 0;
+  Eigen::Isometry3d prev = Eigen::Isometry3d::Identity();
+  std::int64_t prev_t = 0;
+  for (const auto& f : cam0.frames) {
+    const auto r = right.find(f.t_ns);
+    const auto g = gt.find(f.t_ns);
+    if (r == right.end() || g == gt.end()) {
+      ++skipped;
+      continue;
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    const cv::Mat l = cv::imread(f.image.string(), cv::IMREAD_GRAYSCALE), rr = cv::imread(r->second.string(), cv::IMREAD_GRAYSCALE);
+    if (l.empty() || rr.empty()) {
+      ++skipped;
+      continue;
+    }
+    const auto pair = rect.rectify(l, rr);
+    const Eigen::Isometry3d t_wc = g->second * t_cam0_rect;
+    const Eigen::Vector3d v = prev_t ? Eigen::Vector3d((t_wc.translation() - prev.translation()) / (static_cast<double>(f.t_ns - prev_t) * 1e-9))
+                                     : Eigen::Vector3d::Zero();
+    const auto res = p.push(f.t_ns, pair.left, pair.right, t_wc, v);
+    total_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    stereo_ms += res.stereo_ms;
+    ++frames;
+    if (res.has_previous) {
+      moving.push_back(res.moving_share);
+      residual.push_back(res.median_abs_residual_m);
+      // Consistency with the ground-truth motion: for a static scene the change not explained
+      // by the (ground-truth) ego-motion is noise; its median size and the share within 3 sigma.
+      std::vector<double> mags;
+      std::size_t ok = 0, n = 0;
+      for (int y = 0; y < res.significance.rows; ++y) {
+        for (int x = 0; x < res.significance.cols; ++x) {
+          const float s = res.significance.at<float>(y, x);
+          if (!std::isfinite(s)) continue;
+          const cv::Vec3f w = res.unexplained_flow.at<cv::Vec3f>(y, x);
+          mags.push_back(std::sqrt(static_cast<double>(w.dot(w))));
+          ok += s <= 3.0f;
+          ++n;
+        }
+      }
+      if (!mags.empty()) {
+        std::nth_element(mags.begin(), mags.begin() + static_cast<std::ptrdiff_t>(mags.size() / 2), mags.end());
+        unexplained.push_back(mags[mags.size() / 2]);
+        consistent.push_back(static_cast<double>(ok) / static_cast<double>(n));
+      }
+    }
+    prev = t_wc;
+    prev_t = f.t_ns;
+  }
+  auto median = [](std::vector<double> v) {
+    if (v.empty()) return 0.0;
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  auto maxv = [](const std::vector<double>& v) { return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end()); };
+  std::printf("EuRoC MH_01: %d frames (%d skipped: no pair, no reference pose or unreadable)\n", frames, skipped);
+  std::printf("moving share of valid pixels: median %.2f %%, worst frame %.2f %% (target < 2 %%)\n", 100 * median(moving), 100 * maxv(moving));
+  std::printf("median |dynamic depth residual|: %.3f m (median over frames)\n", median(residual));
+  std::printf("sensor map vs ground-truth motion: median unexplained change %.3f m/s; %.1f %% of pixels within 3 sigma\n",
+              median(unexplained), 100 * median(consistent));
+  std::printf("speed: %.1f ms per frame (stereo %.1f ms), %.1f frames/s at %dx%d, 2 threads (goal 20)\n", total_ms / frames,
+              stereo_ms / frames, 1000.0 * frames / total_ms, rect.size().width, rect.size().height);
+  std::printf("4D cloud: %zu voxels (%zu moving), %zu dropped at the bound\n", p.cloud().size(), p.cloud().moving_size(), p.cloud().dropped());
+  return 0;
+}
