@@ -158,6 +158,7 @@ json perceive_simulated(const imu::Recording& walk, const std::vector<imu::Pose4
   const std::int64_t t_first = truth.front().t_ns + 2'500'000'000LL;
   const int n_frames = o.max_frames ? static_cast<int>(o.max_frames) : 21;
   std::vector<perception::FrameResult> frames;
+  json written = json::array();  // the frames with pictures, on the trajectory's clock
   std::vector<double> iou, speed_err, pix_err;
   double stereo_ms = 0, total_ms = 0;
   for (int k = 0; k < n_frames; ++k) {
@@ -204,9 +205,13 @@ json perceive_simulated(const imu::Recording& walk, const std::vector<imu::Pose4
         speed_err.push_back((reg.velocity_w - v_true).norm());
       }
     }
-    if (k % std::max(1, o.every) == 0) write_frame(dir / "frames" / std::to_string(k), r, rp.left);
+    if (k % std::max(1, o.every) == 0) {
+      write_frame(dir / "frames" / std::to_string(k), r, rp.left);
+      written.push_back({{"frame", k}, {"t_ns", t}});
+    }
     frames.push_back(std::move(r));
   }
+  write_json(dir / "frames.json", written);
   json j = finish(perceiver, frames, dir, ps.c, stereo_ms, total_ms);
   j["source"] = "simulated room with two moving spheres along the built-in walk (t = 2.5 .. 6.5 s, 5 Hz, 480x360)";
   j["truth"] = {{"mask_iou_median", median(iou)},
@@ -241,6 +246,7 @@ json perceive_asl(const fs::path& recording, const std::vector<imu::Pose4D>& tra
   perception::Perceiver perceiver(rect.calib(), ms, o.settings);
   ensure_directory(dir);
   std::vector<perception::FrameResult> frames;
+  json written = json::array();  // the frames with pictures, on the trajectory's clock
   double stereo_ms = 0, total_ms = 0;
   std::size_t outside = 0;
   std::vector<std::string> unreadable;
@@ -266,11 +272,15 @@ json perceive_asl(const fs::path& recording, const std::vector<imu::Pose4D>& tra
     total_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     stereo_ms += res.stereo_ms;
     const std::size_t k = frames.size();
-    if (k % static_cast<std::size_t>(std::max(1, o.every)) == 0) write_frame(dir / "frames" / std::to_string(k), res, pr.left);
+    if (k % static_cast<std::size_t>(std::max(1, o.every)) == 0) {
+      write_frame(dir / "frames" / std::to_string(k), res, pr.left);
+      written.push_back({{"frame", k}, {"t_ns", t_imu}});
+    }
     frames.push_back(std::move(res));
     if (o.max_frames && frames.size() >= o.max_frames) break;
   }
   if (frames.empty()) throw NoResult("no stereo frame of '" + recording.string() + "' lies within the trajectory (time offset " + std::to_string(o.time_offset_s) + " s)");
+  write_json(dir / "frames.json", written);
   json j = finish(perceiver, frames, dir, o.settings.c, stereo_ms, total_ms);
   j["source"] = recording.string();
   j["frames_outside_trajectory"] = outside;

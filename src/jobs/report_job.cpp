@@ -59,25 +59,27 @@ fs::path report(const fs::path& dir, double azimuth_deg, double elevation_deg) {
                                     std::pair{"depth_preview.png", "depth [m]"}}) {
     if (fs::exists(dir / "stereo" / name)) in.images.emplace_back(title, dir / "stereo" / name);
   }
-  // Perception: the middle written frame's maps.
-  if (fs::is_directory(dir / "perception" / "frames")) {
-    std::vector<int> ks;
-    for (const auto& e : fs::directory_iterator(dir / "perception" / "frames")) {
-      try {
-        ks.push_back(std::stoi(e.path().filename().string()));
-      } catch (const std::exception&) {
-      }
+  // Perception: the written frames follow the timeline.
+  if (fs::exists(dir / "perception" / "frames.json")) {
+    std::ifstream fin(dir / "perception" / "frames.json");
+    json frames;
+    try {
+      frames = json::parse(fin);
+    } catch (const json::parse_error& e) {
+      throw ParseError((dir / "perception" / "frames.json").string(), 0, "", std::string("invalid JSON: ") + e.what());
     }
-    std::sort(ks.begin(), ks.end());
-    if (!ks.empty()) {
-      const fs::path f = dir / "perception" / "frames" / std::to_string(ks[ks.size() / 2]);
-      for (const auto& [name, title] : {std::pair{"left.png", "perception: left image"},
-                                        std::pair{"residual.png", "dynamic depth map: measured - predicted depth"},
-                                        std::pair{"moving_mask.png", "moving regions"},
-                                        std::pair{"sensor_map.png", "sensor map: positional change relative to the sensor"},
-                                        std::pair{"sensor_map_unexplained.png", "sensor map: change not explained by ego-motion"}}) {
-        if (fs::exists(f / name)) in.images.emplace_back(std::string(title) + " (frame " + f.filename().string() + ")", f / name);
-      }
+    const std::vector<std::pair<const char*, const char*>> kinds = {
+        {"left.png", "left image"},
+        {"residual.png", "dynamic depth map: measured - predicted depth"},
+        {"moving_mask.png", "moving regions"},
+        {"sensor_map.png", "sensor map: change relative to the sensor"},
+        {"sensor_map_unexplained.png", "sensor map: change not explained by ego-motion"}};
+    for (const auto& k : kinds) in.timed_titles.emplace_back(k.second);
+    for (const auto& f : frames) {
+      const fs::path fd = dir / "perception" / "frames" / std::to_string(f.at("frame").get<int>());
+      std::vector<fs::path> files;
+      for (const auto& k : kinds) files.push_back(fd / k.first);
+      in.timed.emplace_back(static_cast<double>(f.at("t_ns").get<std::int64_t>() - poses.front().t_ns) * 1e-9, files);
     }
   }
   const fs::path html = dir / "report.html";

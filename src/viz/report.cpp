@@ -152,6 +152,13 @@ const char* kScript = R"JS(
       el.style.top = (100 * q[1] / v.h).toFixed(3) + '%';
     });
     label.textContent = 't = ' + (R.t.length ? R.t[idx].toFixed(2) : '0') + ' s';
+    if (R.timed.length && R.t.length) {
+      var tc = R.t[idx], best = 0;
+      for (var j = 0; j < R.timed.length; j++) { if (R.timed[j].t <= tc) best = j; }
+      R.timed[best].img.forEach(function(src, n){ var im = document.getElementById('timed-' + n); if (im && src) im.src = src; });
+      document.getElementById('timed-label').textContent = '(frame at t = ' + R.timed[best].t.toFixed(2) + ' s)';
+      document.body.dataset.timed = best;
+    }
     document.body.dataset.index = idx;
     draw3d();
   }
@@ -184,6 +191,20 @@ void write_report(const fs::path& file, const ReportInput& in) {
          << data_uri(pic.file) << "\" width=\"" << pic.width << "\" height=\"" << pic.height << "\">";
     if (!pic.marker_px.empty()) body << "<div class=\"marker\" id=\"" << id << "-marker\"></div>";
     body << "</div></section>\n";
+  }
+  data["timed"] = json::array();
+  if (!in.timed.empty()) {
+    body << "<section><h2>Perception at the timeline's time <span id=\"timed-label\"></span></h2><div class=\"grid\">";
+    for (std::size_t i = 0; i < in.timed_titles.size(); ++i) {
+      body << "<figure><img id=\"timed-" << i << "\" alt=\"" << escape(in.timed_titles[i]) << "\"><figcaption>"
+           << escape(in.timed_titles[i]) << "</figcaption></figure>";
+    }
+    body << "</div></section>\n";
+    for (const auto& [t, files] : in.timed) {
+      json imgs = json::array();
+      for (const auto& f : files) imgs.push_back(fs::exists(f) ? data_uri(f) : std::string());
+      data["timed"].push_back({{"t", t}, {"img", imgs}});
+    }
   }
   if (!in.images.empty()) {
     body << "<section><h2>Depth and perception</h2><div class=\"grid\">";

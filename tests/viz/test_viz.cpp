@@ -176,6 +176,9 @@ TEST(Report, OpensInHeadlessChromiumWithoutErrorsAndTheTimelineMovesTheMarker) {
     ASSERT_GE(a.first, 0) << id;
     EXPECT_GT(std::hypot(a.first - b.first, a.second - b.second), 1.0) << id;
   }
+  // The perception frames follow the timeline (frames 0 and 20 of the built-in sequence).
+  EXPECT_THAT(start.dom, HasSubstr("data-timed=\"0\""));
+  EXPECT_THAT(end.dom, HasSubstr("data-timed=\"4\""));
   const Browser shot = open_report(d / "report.html", "#t=0.5", d / "shot.png");
   const cv::Mat img = cv::imread((d / "shot.png").string());
   ASSERT_FALSE(img.empty()) << shot.log;

@@ -21,6 +21,10 @@ struct ReportInput {
   std::vector<Eigen::Vector3d> positions;      ///< pose at each report time (3-D view)
   std::vector<Picture> pictures;               ///< with marker_px per report time (or none)
   std::vector<std::pair<std::string, std::filesystem::path>> images;  ///< more pictures without marker (title, file)
+  /// Pictures that change with the timeline: per time (s since start, as `times`) one picture
+  /// for each of `timed_titles`; the report shows the set at or before the slider's time.
+  std::vector<std::string> timed_titles;
+  std::vector<std::pair<double, std::vector<std::filesystem::path>>> timed;
 };
 
 /// Writes the report atomically. Throws IoError if a picture cannot be read.
