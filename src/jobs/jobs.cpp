@@ -189,7 +189,7 @@ RunResult run(const RunOptions& options) {
                           {"write", ms(t_est, t_end)}, {"total", ms(t_start, t_end)}};
   write_json(r.summary_json, summary);
   r.summary = std::move(summary);
-  if (options.report) r.report_html = report(options.out_dir);
+  if (options.report) r.report_html = report(options.out_dir, traj.poses, r.summary);
   return r;
 }
 

@@ -32,20 +32,14 @@ double median(std::vector<double> v) {
 /// Per-frame pictures: depth, dynamic depth residual, moving mask, sensor maps.
 void write_frame(const fs::path& d, const perception::FrameResult& r, const cv::Mat& left) {
   ensure_directory(d);
-  std::vector<uchar> buf;
-  auto png = [&](const std::string& name, const cv::Mat& img) {
-    buf.clear();
-    if (!cv::imencode(".png", img, buf)) throw IoError("cannot encode " + name);
-    write_file_atomically(d / name, [&](std::ostream& os) { os.write(reinterpret_cast<const char*>(buf.data()), static_cast<std::streamsize>(buf.size())); }, true);
-  };
-  png("left.png", left);
+  stereo::write_png(d / "left.png", left);
   stereo::write_preview(d / "depth.png", r.depth, 0.0, 8.0, "m");
   if (!r.has_previous) return;
   stereo::write_preview(d / "predicted_depth.png", r.predicted_depth, 0.0, 8.0, "m");
   cv::Mat res = r.residual.clone();
   res.setTo(std::numeric_limits<float>::infinity(), res != res);  // NaN -> invalid (black)
   stereo::write_preview(d / "residual.png", res, -0.5, 0.5, "m (measured - predicted)");
-  png("moving_mask.png", r.moving);
+  stereo::write_png(d / "moving_mask.png", r.moving);
   perception::write_flow_picture(d / "sensor_map.png", r.sensor_flow, 2.0, "relative to the sensor");
   // The unexplained change is kept in the world frame; drawn in the camera's axes like the other.
   cv::Mat unexplained_cam = r.unexplained_flow.clone();

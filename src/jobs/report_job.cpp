@@ -18,9 +18,6 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 fs::path report(const fs::path& dir, double azimuth_deg, double elevation_deg) {
-  if (!std::isfinite(azimuth_deg) || !(elevation_deg >= -90.0 && elevation_deg <= 90.0)) {
-    throw InvalidArgument("viewpoint: elevation = " + std::to_string(elevation_deg) + " must be in [-90, 90] degrees");
-  }
   const fs::path traj = dir / "trajectory4d.csv";
   if (!fs::exists(traj)) throw IoError("'" + dir.string() + "' holds no trajectory4d.csv: is it the --out folder of nav4d run?");
   const std::vector<imu::Pose4D> poses = io::read_trajectory4d(traj);
@@ -34,6 +31,15 @@ fs::path report(const fs::path& dir, double azimuth_deg, double elevation_deg) {
       throw ParseError((dir / "summary.json").string(), 0, "", std::string("invalid JSON: ") + e.what());
     }
   }
+  return report(dir, poses, summary, azimuth_deg, elevation_deg);
+}
+
+fs::path report(const fs::path& dir, const std::vector<imu::Pose4D>& poses, const json& summary, double azimuth_deg,
+                double elevation_deg) {
+  if (!std::isfinite(azimuth_deg) || !(elevation_deg >= -90.0 && elevation_deg <= 90.0)) {
+    throw InvalidArgument("viewpoint: elevation = " + std::to_string(elevation_deg) + " must be in [-90, 90] degrees");
+  }
+  if (poses.size() < 2) throw InvalidArgument("the run has fewer than 2 poses: nothing to draw");
   const fs::path pics = dir / "pictures";
   ensure_directory(pics);
   const auto samples = viz::report_samples(poses, 400);

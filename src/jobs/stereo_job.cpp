@@ -242,13 +242,8 @@ json simulated_stereo(const fs::path& dir) {
   stereo::SgmMatcher matcher(st);
   const auto res = matcher.match(pair.left, pair.right);
   json j = write_stereo_outputs(dir, pair, res, st, true);
-  const auto png = [&](const std::string& name, const cv::Mat& img) {
-    std::vector<uchar> buf;
-    if (!cv::imencode(".png", img, buf)) throw IoError("cannot encode " + name);
-    write_file_atomically(dir / name, [&](std::ostream& os) { os.write(reinterpret_cast<const char*>(buf.data()), static_cast<std::streamsize>(buf.size())); }, true);
-  };
-  png("left.png", rp.left);
-  png("right.png", rp.right);
+  stereo::write_png(dir / "left.png", rp.left);
+  stereo::write_png(dir / "right.png", rp.right);
   stereo::write_depth_png(dir / "depth_truth.png", rp.depth);
   const DepthErrors e = depth_errors(res.disparity, rp.depth, *pair.calib);
   j["source"] = "simulated textured room (sim::StereoScene::default_scene)";

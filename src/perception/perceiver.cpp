@@ -95,7 +95,11 @@ std::size_t Cloud4D::write_ply(const std::filesystem::path& file) const {
 }
 
 Perceiver::Perceiver(const stereo::StereoCalib& calib, const stereo::SgmSettings& matcher, const PerceptionSettings& settings)
-    : calib_(calib), matcher_(matcher), s_(settings), cloud_(settings) {
+    : calib_(calib),
+      matcher_(matcher),
+      s_(settings),
+      cloud_(settings),
+      flow_(cv::DISOpticalFlow::create(cv::DISOpticalFlow::PRESET_MEDIUM)) {
   s_.validate();
   if (!(calib.f > 0) || !(calib.baseline_m > 0)) throw InvalidArgument("perception needs a calibrated rig (f, baseline > 0)");
 }
@@ -154,13 +158,12 @@ FrameResult Perceiver::push(std::int64_t t_ns, const cv::Mat& left, const cv::Ma
     r.median_abs_residual_m = median_of(abs_res);
     // Correspondences from dense optical flow (current -> previous), then 3-D positional change.
     cv::Mat flow;
-    cv::Ptr<cv::DISOpticalFlow> dis = cv::DISOpticalFlow::create(cv::DISOpticalFlow::PRESET_MEDIUM);
-    dis->calc(gray, prev_gray_, flow);
+    flow_->calc(gray, prev_gray_, flow);
     r.sensor_flow = cv::Mat(H, W, CV_32FC3, cv::Scalar::all(std::numeric_limits<float>::quiet_NaN()));
     r.unexplained_flow = r.sensor_flow.clone();
     r.significance = cv::Mat(H, W, CV_32F, cv::Scalar(std::numeric_limits<float>::quiet_NaN()));
     const double fb = f * calib_.baseline_m;
-    std::size_t with_change = 0, moving = 0;
+    std::size_t with_change = 0;
     for (int v = 0; v < H; ++v) {
       for (int u = 0; u < W; ++u) {
         const float z = r.depth.at<float>(v, u);
@@ -190,7 +193,6 @@ FrameResult Perceiver::push(std::int64_t t_ns, const cv::Mat& left, const cv::Ma
         r.significance.at<float>(v, u) = static_cast<float>(std::sqrt(m2));
         if (m2 > s_.k_sigma * s_.k_sigma && d.norm() > s_.min_motion_m) {
           r.moving.at<std::uint8_t>(v, u) = 255;
-          ++moving;
         }
       }
     }
@@ -267,7 +269,6 @@ FrameResult Perceiver::push(std::int64_t t_ns, const cv::Mat& left, const cv::Ma
     }
     r.moving = kept;
     r.moving_share = with_change ? static_cast<double>(cv::countNonZero(kept)) / static_cast<double>(with_change) : 0.0;
-    (void)moving;
   }
   // The 4D cloud: valid points in the world, stamped with zeta, static and moving apart.
   const cv::Mat color = left.channels() == 3 ? left : cv::Mat();
@@ -325,9 +326,7 @@ void write_flow_picture(const std::filesystem::path& file, const cv::Mat& flow, 
   cv::putText(canvas, os.str(), cv::Point(95, H + 40), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   cv::putText(canvas, "wheel edge = " + std::to_string(vmax).substr(0, 5) + " m/s", cv::Point(95, H + 62), cv::FONT_HERSHEY_SIMPLEX, 0.4,
               cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  std::vector<uchar> buf;
-  if (!cv::imencode(".png", canvas, buf)) throw IoError("cannot encode " + file.string());
-  write_file_atomically(file, [&](std::ostream& o) { o.write(reinterpret_cast<const char*>(buf.data()), static_cast<std::streamsize>(buf.size())); }, true);
+  stereo::write_png(file, canvas);
 }
 
 }  // namespace nav4d::perception

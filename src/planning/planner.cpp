@@ -81,11 +81,7 @@ class World {
           for (int x = std::max(0, ix - r); x <= std::min(w_ - 1, ix + r); ++x) {
             auto& b = blocked_[idx(x, y)];
             if (b) continue;
-            const Eigen::Vector2d c = m.center(x, y);
-            const Eigen::Vector2d lo = m.origin + m.resolution * Eigen::Vector2d(ix, iy);
-            const Eigen::Vector2d hi = lo + Eigen::Vector2d::Constant(m.resolution);
-            const Eigen::Vector2d d = (lo - c).cwiseMax(c - hi).cwiseMax(Eigen::Vector2d::Zero());
-            if (d.norm() < infl) b = 1;
+            if (m.distance_to_cell(m.center(x, y), ix, iy) < infl) b = 1;
           }
         }
       }
@@ -575,12 +571,7 @@ void check_trajectory(const Scenario& sc, Plan& plan) {
       }
       it = near.emplace(key, std::move(cells)).first;
     }
-    for (const auto& c : it->second) {
-      const Eigen::Vector2d lo = m.origin + m.resolution * c.cast<double>();
-      const Eigen::Vector2d hi = lo + Eigen::Vector2d::Constant(m.resolution);
-      const Eigen::Vector2d d = (lo - tr[i].p).cwiseMax(tr[i].p - hi).cwiseMax(Eigen::Vector2d::Zero());
-      stat = std::min(stat, d.norm() - sc.robot.radius);
-    }
+    for (const auto& c : it->second) stat = std::min(stat, m.distance_to_cell(tr[i].p, c.x(), c.y()) - sc.robot.radius);
     // The map border counts as a wall.
     const Eigen::Vector2d lo = m.origin, hi = m.origin + m.resolution * Eigen::Vector2d(m.width, m.height);
     stat = std::min(stat, std::min((tr[i].p - lo).minCoeff(), (hi - tr[i].p).minCoeff()) - sc.robot.radius);

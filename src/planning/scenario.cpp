@@ -68,10 +68,7 @@ double static_distance(const GridMap& m, const Eigen::Vector2d& p, double cap) {
   for (int iy = cy - r; iy <= cy + r; ++iy) {
     for (int ix = cx - r; ix <= cx + r; ++ix) {
       if (!m.inside(ix, iy) || !m.occ(ix, iy)) continue;
-      const Eigen::Vector2d lo = m.origin + m.resolution * Eigen::Vector2d(ix, iy);
-      const Eigen::Vector2d hi = lo + Eigen::Vector2d::Constant(m.resolution);
-      const Eigen::Vector2d d = (lo - p).cwiseMax(p - hi).cwiseMax(Eigen::Vector2d::Zero());
-      best = std::min(best, d.norm());
+      best = std::min(best, m.distance_to_cell(p, ix, iy));
     }
   }
   return best;

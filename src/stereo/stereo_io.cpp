@@ -160,6 +160,14 @@ cv::Mat depth_from_disparity(const cv::Mat& disparity, const StereoCalib& calib)
   return depth;
 }
 
+void write_png(const fs::path& file, const cv::Mat& image) {
+  std::vector<uchar> buf;
+  if (!cv::imencode(".png", image, buf)) throw IoError("cannot encode '" + file.string() + "' as PNG");
+  write_file_atomically(file, [&](std::ostream& os) {
+    os.write(reinterpret_cast<const char*>(buf.data()), static_cast<std::streamsize>(buf.size()));
+  }, true);
+}
+
 void write_depth_png(const fs::path& file, const cv::Mat& depth_m) {
   cv::Mat mm(depth_m.size(), CV_16U, cv::Scalar(0));
   for (int y = 0; y < depth_m.rows; ++y) {
@@ -169,9 +177,7 @@ void write_depth_png(const fs::path& file, const cv::Mat& depth_m) {
       if (std::isfinite(d[x]) && d[x] > 0.0f && d[x] * 1000.0f < 65535.0f) o[x] = static_cast<std::uint16_t>(std::lround(d[x] * 1000.0f));
     }
   }
-  std::vector<uchar> buf;
-  if (!cv::imencode(".png", mm, buf)) throw IoError("cannot encode depth PNG");
-  write_file_atomically(file, [&](std::ostream& os) { os.write(reinterpret_cast<const char*>(buf.data()), static_cast<std::streamsize>(buf.size())); }, true);
+  write_png(file, mm);
 }
 
 void write_preview(const fs::path& file, const cv::Mat& values, double vmin, double vmax, const std::string& unit) {
@@ -212,9 +218,7 @@ void write_preview(const fs::path& file, const cv::Mat& values, double vmin, dou
   cv::putText(canvas, label(vmin), cv::Point(2, color.rows + 34), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   const std::string hi = label(vmax);
   cv::putText(canvas, hi, cv::Point(std::max(0, color.cols - 8 * static_cast<int>(hi.size())), color.rows + 34), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  std::vector<uchar> buf;
-  if (!cv::imencode(".png", canvas, buf)) throw IoError("cannot encode preview PNG");
-  write_file_atomically(file, [&](std::ostream& os) { os.write(reinterpret_cast<const char*>(buf.data()), static_cast<std::streamsize>(buf.size())); }, true);
+  write_png(file, canvas);
 }
 
 std::size_t write_ply(const fs::path& file, const cv::Mat& depth_m, const cv::Mat& color, const StereoCalib& calib) {

@@ -58,6 +58,16 @@ std::vector<Eigen::Vector2d> decimate(const std::vector<Eigen::Vector2d>& line, 
   return out;
 }
 
+/// A picture's bookkeeping: file, title and size.
+Picture picture(const std::filesystem::path& file, const std::string& title, int width, int height) {
+  Picture pic;
+  pic.file = file;
+  pic.title = title;
+  pic.width = width;
+  pic.height = height;
+  return pic;
+}
+
 std::string fmt(double v, int prec = 3) {
   std::ostringstream os;
   os.precision(prec);
@@ -115,11 +125,7 @@ Picture draw_schlingel(const std::vector<imu::Pose4D>& poses, const std::vector<
   const int W = 900, H = 700;
   Canvas cv(W, H);
   const Fit fit(all, Eigen::Vector4d(60, 70, W - 60, H - 60));
-  Picture pic;
-  pic.file = file;
-  pic.title = "Schlingel diagram";
-  pic.width = W;
-  pic.height = H;
+  Picture pic = picture(file, "Schlingel diagram", W, H);
   cv.text({W / 2.0, 30}, "Schlingel diagram: 4D trajectory in (ζ, x, y, z)", 15, 0.5, colors::kBlack, true);
   // Axes from the origin (the first pose), with labels and units.
   const Eigen::Vector2d origin = fit.px(Eigen::Vector2d::Zero());
@@ -198,10 +204,7 @@ Picture draw_euclidean(const std::vector<imu::Pose4D>& poses, const std::vector<
   if (poses.size() < 2) throw InvalidArgument("a trajectory picture needs at least 2 poses");
   const int W = 900, H = 640;
   Canvas cv(W, H);
-  Picture pic;
-  pic.file = file;
-  pic.width = W;
-  pic.height = H;
+  Picture pic = picture(file, "", W, H);
   const double az = az_deg * M_PI / 180.0, el = el_deg * M_PI / 180.0;
   // Oblique: a camera at azimuth az, elevation el looking at the trajectory.
   auto oblique = [&](const Eigen::Vector3d& p) {
@@ -281,11 +284,7 @@ Picture draw_time_series(const std::vector<imu::Pose4D>& poses, const std::vecto
   if (poses.size() < 2) throw InvalidArgument("time series need at least 2 poses");
   const int W = 900, H = 980;
   Canvas cv(W, H);
-  Picture pic;
-  pic.file = file;
-  pic.title = "Time series";
-  pic.width = W;
-  pic.height = H;
+  Picture pic = picture(file, "Time series", W, H);
   const imu::Pose4D& p0 = poses.front();
   const double t1 = std::max(1e-9, seconds(poses.back(), p0));
   // Decimate the lines to about 2000 points.
@@ -328,7 +327,7 @@ Picture draw_time_series(const std::vector<imu::Pose4D>& poses, const std::vecto
     const double pad = 0.05 * (hi - lo);
     const double top = top0 + static_cast<double>(k) * (ph + gap);
     Axes ax(Eigen::Vector4d(80, top, W - 150, top + ph), {0.0, t1}, {lo - pad, hi + pad});
-    ax.draw(cv, k + 1 == panels.size() ? "" : "", pn.unit.empty() ? pn.title : pn.title + " [" + pn.unit + "]");
+    ax.draw(cv, "", pn.unit.empty() ? pn.title : pn.title + " [" + pn.unit + "]");
     ++pic.stats.axes;
     for (std::size_t s = 0; s < pn.series.size(); ++s) {
       std::vector<Eigen::Vector2d> line;
@@ -386,11 +385,7 @@ std::vector<Picture> draw_plan(const planning::Scenario& sc, const planning::Pla
   {
     const int W = 820, H = 780;
     Canvas cv(W, H);
-    Picture pic;
-    pic.file = file_xy;
-    pic.title = "Plan (x-y, time as colour)";
-    pic.width = W;
-    pic.height = H;
+    Picture pic = picture(file_xy, "Plan (x-y, time as colour)", W, H);
     const Axes ax = Axes::equal(Eigen::Vector4d(70, 60, W - 120, H - 60), {lo.x(), hi.x()}, {lo.y(), hi.y()});
     for (int iy = 0; iy < m.height; ++iy) {
       for (int ix = 0; ix < m.width; ++ix) {
@@ -433,11 +428,7 @@ std::vector<Picture> draw_plan(const planning::Scenario& sc, const planning::Pla
   {
     const int W = 900, H = 620;
     Canvas cv(W, H);
-    Picture pic;
-    pic.file = file_xt;
-    pic.title = "Plan in space-time (x-t, y-t)";
-    pic.width = W;
-    pic.height = H;
+    Picture pic = picture(file_xt, "Plan in space-time (x-t, y-t)", W, H);
     for (int k = 0; k < 2; ++k) {
       const double top = 60 + k * 280.0;
       const Axes ax(Eigen::Vector4d(80, top, W - 40, top + 210), {t0, t1}, {k == 0 ? lo.x() : lo.y(), k == 0 ? hi.x() : hi.y()});

@@ -44,6 +44,13 @@ void expect_valid_plan(const Scenario& s, const Plan& p) {
   EXPECT_GT(p.arrival_time, s.start_time);
 }
 
+/// The energy measure of a plan on its lattice: path length + idle_weight * travel time.
+double lattice_energy(const Scenario& s, const Plan& p) {
+  double len = 0;
+  for (std::size_t i = 1; i < p.lattice.size(); ++i) len += (p.lattice[i].tail<2>() - p.lattice[i - 1].tail<2>()).norm();
+  return len + s.idle_weight * (p.lattice_arrival_time - s.start_time);
+}
+
 TEST(MovingObstacle, RestsBeforeFirstAndAfterLastWaypoint) {
   MovingObstacle o;
   o.waypoints = {{1.0, 0.0, 0.0}, {3.0, 2.0, 4.0}};
@@ -189,19 +196,11 @@ TEST(Sipp, EnergyObjectiveMatchesAStarAndNeverCostsMoreEnergyThanTheFastestPlan)
     ps.algorithm = Algorithm::kSipp;
     const auto t = plan(sc, ps);
     if (!e.plan || !t.plan || !ea.plan) continue;
-    // On the lattice: the energy plan is never slower-to-compute-wrong; energy <= the time plan's.
-    const double e_lat = [&](const Plan& p) {
-      double len = 0;
-      for (std::size_t i = 1; i < p.lattice.size(); ++i) len += (p.lattice[i].tail<2>() - p.lattice[i - 1].tail<2>()).norm();
-      return len + sc.idle_weight * (p.lattice_arrival_time - sc.start_time);
-    }(*e.plan);
-    double len_t = 0;
-    for (std::size_t i = 1; i < t.plan->lattice.size(); ++i) len_t += (t.plan->lattice[i].tail<2>() - t.plan->lattice[i - 1].tail<2>()).norm();
-    EXPECT_LE(e_lat, len_t + sc.idle_weight * (t.plan->lattice_arrival_time - sc.start_time) + 1e-6) << "seed " << seed;
+    // On the lattice: the energy plan's energy is at most the fastest plan's, and it is not faster.
+    const double e_lat = lattice_energy(sc, *e.plan);
+    EXPECT_LE(e_lat, lattice_energy(sc, *t.plan) + 1e-6) << "seed " << seed;
     EXPECT_GE(e.plan->lattice_arrival_time, t.plan->lattice_arrival_time - 1e-9) << "seed " << seed;
-    double len_a = 0;
-    for (std::size_t i = 1; i < ea.plan->lattice.size(); ++i) len_a += (ea.plan->lattice[i].tail<2>() - ea.plan->lattice[i - 1].tail<2>()).norm();
-    EXPECT_NEAR(e_lat, len_a + sc.idle_weight * (ea.plan->lattice_arrival_time - sc.start_time), 1e-6) << "seed " << seed;
+    EXPECT_NEAR(e_lat, lattice_energy(sc, *ea.plan), 1e-6) << "seed " << seed;
   }
 }
 

@@ -3,6 +3,10 @@
 #pragma once
 
 #include <filesystem>
+#include <nlohmann/json.hpp>
+#include <vector>
+
+#include "nav4d/imu/positioner4d.hpp"
 
 namespace nav4d::jobs {
 
@@ -11,5 +15,9 @@ namespace nav4d::jobs {
 /// DIR/report.html. Returns the report's path.
 /// The Euclidean view's viewpoint: azimuth and elevation in degrees.
 std::filesystem::path report(const std::filesystem::path& dir, double azimuth_deg = -60.0, double elevation_deg = 25.0);
+
+/// The same from a run still in memory (`nav4d run` does not read back what it just wrote).
+std::filesystem::path report(const std::filesystem::path& dir, const std::vector<imu::Pose4D>& poses,
+                             const nlohmann::json& summary, double azimuth_deg = -60.0, double elevation_deg = 25.0);
 
 }  // namespace nav4d::jobs

@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <opencv2/core.hpp>
+#include <opencv2/video/tracking.hpp>
 #include <unordered_map>
 #include <vector>
 
@@ -116,6 +117,7 @@ class Perceiver {
   stereo::SgmMatcher matcher_;
   PerceptionSettings s_;
   Cloud4D cloud_;
+  cv::Ptr<cv::DISOpticalFlow> flow_;  ///< dense flow, its buffers reused across frames
   std::vector<Track> tracks_;
   bool have_prev_ = false;
   std::int64_t t0_ns_ = 0, prev_t_ns_ = 0;

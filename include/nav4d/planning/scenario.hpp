@@ -29,6 +29,12 @@ struct GridMap {
   [[nodiscard]] Eigen::Vector2d center(int ix, int iy) const {
     return origin + resolution * Eigen::Vector2d(ix + 0.5, iy + 0.5);
   }
+  /// Distance from a world point to the square of cell (ix, iy) (0 inside it).
+  [[nodiscard]] double distance_to_cell(const Eigen::Vector2d& p, int ix, int iy) const {
+    const Eigen::Vector2d lo = origin + resolution * Eigen::Vector2d(ix, iy);
+    const Eigen::Vector2d hi = lo + Eigen::Vector2d::Constant(resolution);
+    return (lo - p).cwiseMax(p - hi).cwiseMax(Eigen::Vector2d::Zero()).norm();
+  }
   /// The cell holding a world point, if on the map.
   [[nodiscard]] std::optional<Eigen::Vector2i> cell_of(const Eigen::Vector2d& p) const;
 };

@@ -49,6 +49,9 @@ void write_pfm(const std::filesystem::path& file, const cv::Mat& disparity);
 /// Depth in metres (CV_32F, +inf where the disparity is invalid or d + doffs <= 0).
 [[nodiscard]] cv::Mat depth_from_disparity(const cv::Mat& disparity, const StereoCalib& calib);
 
+/// Any 8- or 16-bit image as PNG, atomically. Throws IoError naming the file.
+void write_png(const std::filesystem::path& file, const cv::Mat& image);
+
 /// 16-bit PNG depth in millimetres, 0 = invalid (or beyond 65.535 m).
 void write_depth_png(const std::filesystem::path& file, const cv::Mat& depth_m);
 /// Colour preview of a float map with a colour bar and labels in `unit`; invalid pixels black.
