@@ -38,6 +38,8 @@ std::string to_string(Alignment a) {
 
 Association associate(const StampedTrajectory& gt, const StampedTrajectory& est, double max_dt_s) {
   Association a;
+  a.gt.reserve(est.size());
+  a.est.reserve(est.size());
   const auto max_dt = static_cast<std::int64_t>(std::llround(max_dt_s * 1e9));
   std::size_t j = 0;
   for (std::size_t i = 0; i < est.size(); ++i) {
@@ -88,10 +90,13 @@ ErrorStats stats_of(std::vector<double> e) {
   s.mean = sum / n;
   s.rmse = std::sqrt(sum2 / n);
   s.std = std::sqrt(std::max(0.0, sum2 / n - s.mean * s.mean));
-  std::sort(e.begin(), e.end());
-  s.min = e.front();
-  s.max = e.back();
-  s.median = e.size() % 2 ? e[e.size() / 2] : 0.5 * (e[e.size() / 2 - 1] + e[e.size() / 2]);
+  const auto [lo, hi] = std::minmax_element(e.begin(), e.end());
+  s.min = *lo;
+  s.max = *hi;
+  // Median in linear time: the upper middle element, and for an even count the largest below it.
+  const auto mid = e.begin() + static_cast<std::ptrdiff_t>(e.size() / 2);
+  std::nth_element(e.begin(), mid, e.end());
+  s.median = e.size() % 2 ? *mid : 0.5 * (*std::max_element(e.begin(), mid) + *mid);
   return s;
 }
 
@@ -118,6 +123,8 @@ TrajectoryErrors evaluate(const StampedTrajectory& gt, const StampedTrajectory& 
   const Eigen::Quaterniond qa(out.transform.r);
   std::vector<double> et;
   std::vector<double> er;
+  et.reserve(a.est.size());
+  er.reserve(a.est.size());
   std::vector<StampedPose> aligned(a.est.size());
   for (std::size_t k = 0; k < a.est.size(); ++k) {
     const auto& e = est[a.est[k]];
@@ -134,6 +141,8 @@ TrajectoryErrors evaluate(const StampedTrajectory& gt, const StampedTrajectory& 
   // RPE over pairs (i, j) with t_j - t_i closest to delta (evo: E = (Q_i^-1 Q_j)^-1 (P_i^-1 P_j)).
   std::vector<double> rt;
   std::vector<double> rr;
+  rt.reserve(aligned.size());
+  rr.reserve(aligned.size());
   const auto delta = static_cast<std::int64_t>(std::llround(rpe_delta_s * 1e9));
   std::size_t j = 0;
   for (std::size_t i = 0; i < aligned.size(); ++i) {
@@ -164,6 +173,9 @@ OrientationErrors orientation_errors(const StampedTrajectory& gt, const std::vec
   std::vector<double> tot;
   std::vector<double> head;
   std::vector<double> incl;
+  tot.reserve(a.gt.size());
+  head.reserve(a.gt.size());
+  incl.reserve(a.gt.size());
   for (std::size_t k = 0; k < a.gt.size(); ++k) {
     if (!scored[a.gt[k]]) continue;
     // Error in the world frame: q_e = q_est q_ref^-1 = q_heading(z) q_incl.

@@ -3,6 +3,7 @@
 #include "nav4d/imu/ins_filter.hpp"
 
 #include <Eigen/Dense>
+#include <array>
 #include <cmath>
 
 #include "nav4d/core/check.hpp"
@@ -31,12 +32,17 @@ Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
 }
 
 Eigen::Quaterniond exp_so3(const Eigen::Vector3d& w) {
-  const double theta = w.norm();
-  // Below 1e-8 rad the second-order series is exact to double precision.
-  if (theta < 1e-8) {
-    Eigen::Quaterniond q(1.0, 0.5 * w.x(), 0.5 * w.y(), 0.5 * w.z());
-    return q.normalized();
+  const double theta2 = w.squaredNorm();
+  // One IMU step turns by far less than 0.05 rad: there the Taylor series of cos(theta/2) and
+  // sin(theta/2)/theta, cut after the h^6 terms (h = theta/2), are exact to double precision
+  // (first dropped term h^8/9! < 1e-18) and cost no sin/cos.
+  if (theta2 < 0.05 * 0.05) {
+    const double h2 = 0.25 * theta2;
+    const double c = 1.0 - h2 / 2.0 * (1.0 - h2 / 12.0 * (1.0 - h2 / 30.0 * (1.0 - h2 / 56.0)));
+    const double s = 0.5 * (1.0 - h2 / 6.0 * (1.0 - h2 / 20.0 * (1.0 - h2 / 42.0)));
+    return {c, s * w.x(), s * w.y(), s * w.z()};  // unit to rounding: c^2 + s^2 theta^2 = 1
   }
+  const double theta = std::sqrt(theta2);
   const double half = 0.5 * theta;
   const Eigen::Vector3d axis = w / theta;
   return {std::cos(half), std::sin(half) * axis.x(), std::sin(half) * axis.y(),
@@ -98,6 +104,7 @@ InsFilter::InsFilter(const InsSettings& settings) : s_(settings) {
 
 void InsFilter::initialize(const NavState& x0) {
   x_ = x0;
+  r_valid_ = false;
   p_.setZero();
   const double v2 = s_.init_sigma_velocity * s_.init_sigma_velocity;
   p_.block<3, 3>(kP, kP).diagonal().setConstant(1e-6);
@@ -139,7 +146,9 @@ void InsFilter::integrate(const ImuSample& s, double dt) {
     have_last_ = true;
   }
   const Eigen::Vector3d w = 0.5 * (last_gyro_ + s.gyro_radps) - x_.bg;
-  const Eigen::Matrix3d r0 = x_.q.toRotationMatrix();
+  // The attitude's matrix is kept from the previous step unless a correction changed it.
+  if (!r_valid_) r_cur_ = x_.q.toRotationMatrix();
+  const Eigen::Matrix3d r0 = r_cur_;
   const Eigen::Quaterniond q1 = (x_.q * exp_so3(w * dt)).normalized();
   const Eigen::Matrix3d r1 = q1.toRotationMatrix();
   const Eigen::Vector3d f0 = r0 * (last_accel_ - x_.ba);
@@ -151,6 +160,8 @@ void InsFilter::integrate(const ImuSample& s, double dt) {
     x_.v += a * dt;
   }
   x_.q = q1;
+  r_cur_ = r1;
+  r_valid_ = true;
   x_.t_ns = s.t_ns;
   acc_dt_ += dt;
   acc_f_world_ += f_mid * dt;
@@ -164,77 +175,111 @@ void InsFilter::integrate(const ImuSample& s, double dt) {
 
 void InsFilter::propagate_covariance() {
   const double t = acc_dt_;
-  if (!(t > 0.0)) {
-    phi_.setIdentity();
-    return;
-  }
+  phi_t_ = t > 0.0 ? t : 0.0;
+  if (!(t > 0.0)) return;
   const Eigen::Vector3d f = acc_f_world_ / t;
   const Eigen::Matrix3d r = acc_r_ / t;
   const Eigen::Matrix3d fx = skew(f);
-  const Eigen::Matrix3d i3 = Eigen::Matrix3d::Identity();
-  // Phi = I + A T + A^2 T^2/2 + A^3 T^3/6 (A is nilpotent beyond the third power).
-  phi_.setIdentity();
-  if (s_.integrate_translation) {
-    phi_.block<3, 3>(kP, kV) = i3 * t;
-    phi_.block<3, 3>(kP, kT) = -fx * (t * t / 2);
-    phi_.block<3, 3>(kP, kBg) = fx * r * (t * t * t / 6);
-    phi_.block<3, 3>(kP, kBa) = -r * (t * t / 2);
-    phi_.block<3, 3>(kV, kT) = -fx * t;
-    phi_.block<3, 3>(kV, kBg) = fx * r * (t * t / 2);
-    phi_.block<3, 3>(kV, kBa) = -r * t;
+  const bool tr = s_.integrate_translation;
+  // Phi = I + N (docs/equations.md#eq-5): N has the blocks N_pv = t I, N_pθ = (t/2) D,
+  // N_pbg = (t/3) E, N_pba = (t/2) F, N_vθ = D, N_vbg = E, N_vba = F, N_θbg = F with
+  // D = -[f]x t, E = [f]x R t^2/2, F = -R t (A is nilpotent: the series ends after A^3).
+  phi_d_ = tr ? Eigen::Matrix3d(-fx * t) : Eigen::Matrix3d::Zero();
+  phi_e_ = tr ? Eigen::Matrix3d(fx * r * (t * t / 2)) : Eigen::Matrix3d::Zero();
+  phi_f_ = -r * t;
+  const Eigen::Matrix3d& d = phi_d_;
+  const Eigen::Matrix3d& e = phi_e_;
+  const Eigen::Matrix3d& fm = phi_f_;
+  // P' = Phi P Phi^T + Q on 3x3 blocks (indices 0 p, 1 v, 2 θ, 3 bg, 4 ba), upper triangle
+  // only, then mirrored: M = Phi P (blocks M_ik, k >= i), P'_ij = sum_k M_ik Phi_jk^T (k >= j).
+  const auto pb = [&](int i, int k) { return p_.block<3, 3>(3 * i, 3 * k); };
+  std::array<std::array<Eigen::Matrix3d, 5>, 3> m;
+  for (int k = 0; k < 5; ++k) {
+    // Rows p and v share the products with D, E, F.
+    const Eigen::Matrix3d pf = fm * pb(4, k);
+    if (tr) {
+      const Eigen::Matrix3d y = d * pb(2, k);
+      const Eigen::Matrix3d z = e * pb(3, k);
+      m[0][static_cast<std::size_t>(k)] = pb(0, k) + t * pb(1, k) + (t / 2) * y + (t / 3) * z + (t / 2) * pf;
+      if (k >= 1) m[1][static_cast<std::size_t>(k)] = pb(1, k) + y + z + pf;
+    } else {
+      // Orientation only: the rows p and v of Phi are those of the identity.
+      m[0][static_cast<std::size_t>(k)] = pb(0, k);
+      m[1][static_cast<std::size_t>(k)] = pb(1, k);
+    }
+    if (k >= 2) m[2][static_cast<std::size_t>(k)] = pb(2, k) + fm * pb(3, k);
   }
-  phi_.block<3, 3>(kT, kBg) = -r * t;
+  const auto mb = [&](int i, int k) -> const Eigen::Matrix3d& {
+    return m[static_cast<std::size_t>(i)][static_cast<std::size_t>(k)];
+  };
+  const auto set = [&](int i, int j, const Eigen::Matrix3d& v) {
+    p_.block<3, 3>(3 * i, 3 * j) = v;
+    if (i != j) p_.block<3, 3>(3 * j, 3 * i) = v.transpose();
+  };
+  const Eigen::Matrix3d dt_ = d.transpose();
+  const Eigen::Matrix3d et = e.transpose();
+  const Eigen::Matrix3d ft = fm.transpose();
+  if (tr) {
+    const Eigen::Matrix3d a0 = mb(0, 2) * dt_;
+    const Eigen::Matrix3d b0 = mb(0, 3) * et;
+    const Eigen::Matrix3d c0 = mb(0, 4) * ft;
+    const Eigen::Matrix3d p00 = mb(0, 0) + t * mb(0, 1) + (t / 2) * a0 + (t / 3) * b0 + (t / 2) * c0;
+    const Eigen::Matrix3d p01 = mb(0, 1) + a0 + b0 + c0;
+    const Eigen::Matrix3d p11 = mb(1, 1) + mb(1, 2) * dt_ + mb(1, 3) * et + mb(1, 4) * ft;
+    set(0, 0, 0.5 * (p00 + p00.transpose()));
+    set(0, 1, p01);
+    set(1, 1, 0.5 * (p11 + p11.transpose()));
+  }
+  for (int i = 0; i < 2; ++i) {
+    set(i, 2, mb(i, 2) + mb(i, 3) * ft);
+    set(i, 3, mb(i, 3));
+    set(i, 4, mb(i, 4));
+  }
+  const Eigen::Matrix3d p22 = mb(2, 2) + mb(2, 3) * ft;
+  set(2, 2, 0.5 * (p22 + p22.transpose()));
+  set(2, 3, mb(2, 3));
+  set(2, 4, mb(2, 4));
 
   const double qa = s_.noise.accel_noise_density * s_.noise.accel_noise_density;
   const double qg = s_.noise.gyro_noise_density * s_.noise.gyro_noise_density;
   const double qbg = s_.noise.gyro_random_walk * s_.noise.gyro_random_walk;
   const double qba = s_.noise.accel_random_walk * s_.noise.accel_random_walk;
-  StateCov q = StateCov::Zero();
-  if (s_.integrate_translation) {
-    q.block<3, 3>(kP, kP) = i3 * (qa * t * t * t / 3);
-    q.block<3, 3>(kP, kV) = i3 * (qa * t * t / 2);
-    q.block<3, 3>(kV, kP) = i3 * (qa * t * t / 2);
-    q.block<3, 3>(kV, kV) = i3 * (qa * t);
-  }
   const double qs = s_.gyro_scale_sigma * s_.gyro_scale_sigma * acc_w2_;  // integral of (s|w|)^2
-  q.block<3, 3>(kT, kT) = i3 * (qg * t + qs);
-  q.block<3, 3>(kBg, kBg) = i3 * (qbg * t);
-  if (s_.integrate_translation) q.block<3, 3>(kBa, kBa) = i3 * (qba * t);
-
-  // Phi = I + N with N non-zero only in a few 3x3 blocks (rows p, v, theta): form
-  // Phi P Phi^T = M + M N^T with M = P + N P, block by block, instead of dense 15x15 products.
-  const Eigen::Matrix3d pt = phi_.block<3, 3>(kP, kT);
-  const Eigen::Matrix3d pbg = phi_.block<3, 3>(kP, kBg);
-  const Eigen::Matrix3d pba = phi_.block<3, 3>(kP, kBa);
-  const Eigen::Matrix3d vt = phi_.block<3, 3>(kV, kT);
-  const Eigen::Matrix3d vbg = phi_.block<3, 3>(kV, kBg);
-  const Eigen::Matrix3d vba = phi_.block<3, 3>(kV, kBa);
-  const Eigen::Matrix3d tbg = phi_.block<3, 3>(kT, kBg);
-  const double tv = s_.integrate_translation ? t : 0.0;
-  StateCov m = p_;
-  m.middleRows<3>(kP).noalias() += tv * p_.middleRows<3>(kV) + pt * p_.middleRows<3>(kT) +
-                                   pbg * p_.middleRows<3>(kBg) + pba * p_.middleRows<3>(kBa);
-  m.middleRows<3>(kV).noalias() +=
-      vt * p_.middleRows<3>(kT) + vbg * p_.middleRows<3>(kBg) + vba * p_.middleRows<3>(kBa);
-  m.middleRows<3>(kT).noalias() += tbg * p_.middleRows<3>(kBg);
-  StateCov out = m;
-  out.middleCols<3>(kP).noalias() += tv * m.middleCols<3>(kV) + m.middleCols<3>(kT) * pt.transpose() +
-                                     m.middleCols<3>(kBg) * pbg.transpose() +
-                                     m.middleCols<3>(kBa) * pba.transpose();
-  out.middleCols<3>(kV).noalias() += m.middleCols<3>(kT) * vt.transpose() +
-                                     m.middleCols<3>(kBg) * vbg.transpose() +
-                                     m.middleCols<3>(kBa) * vba.transpose();
-  out.middleCols<3>(kT).noalias() += m.middleCols<3>(kBg) * tbg.transpose();
-  p_ = out + q;
-  p_ = 0.5 * (p_ + p_.transpose()).eval();
+  if (tr) {
+    p_.block<3, 3>(kP, kP).diagonal().array() += qa * t * t * t / 3;
+    p_.block<3, 3>(kP, kV).diagonal().array() += qa * t * t / 2;
+    p_.block<3, 3>(kV, kP).diagonal().array() += qa * t * t / 2;
+    p_.block<3, 3>(kV, kV).diagonal().array() += qa * t;
+    p_.block<3, 3>(kBa, kBa).diagonal().array() += qba * t;
+  }
+  p_.block<3, 3>(kT, kT).diagonal().array() += qg * t + qs;
+  p_.block<3, 3>(kBg, kBg).diagonal().array() += qbg * t;
   acc_dt_ = 0.0;
   acc_f_world_.setZero();
   acc_r_.setZero();
   acc_w2_ = 0.0;
 }
 
+StateCov InsFilter::last_transition() const {
+  StateCov phi = StateCov::Identity();
+  const double t = phi_t_;
+  if (!(t > 0.0)) return phi;
+  if (s_.integrate_translation) {
+    phi.block<3, 3>(kP, kV) = Eigen::Matrix3d::Identity() * t;
+    phi.block<3, 3>(kP, kT) = (t / 2) * phi_d_;
+    phi.block<3, 3>(kP, kBg) = (t / 3) * phi_e_;
+    phi.block<3, 3>(kP, kBa) = (t / 2) * phi_f_;
+    phi.block<3, 3>(kV, kT) = phi_d_;
+    phi.block<3, 3>(kV, kBg) = phi_e_;
+    phi.block<3, 3>(kV, kBa) = phi_f_;
+  }
+  phi.block<3, 3>(kT, kBg) = phi_f_;
+  return phi;
+}
+
 void InsFilter::apply_correction(const ErrorState& dx) {
   x_ = boxplus(x_, dx);
+  r_valid_ = false;
   // The low-passed world-frame accelerometer was rotated with the old attitude: rotate it along.
   if (acc_lp_init_) acc_lp_world_ = exp_so3(dx.segment<3>(kT)) * acc_lp_world_;
   if (!s_.integrate_translation) {
@@ -347,10 +392,10 @@ MagDecision InsFilter::update_mag_heading(const Eigen::Vector3d& m_body_ut) {
   const ErrorState pht = p_.middleCols<3>(kT) * h_theta;
   const double s = h_theta.dot(pht.segment<3>(kT)) + s_.mag_heading_sigma_rad * s_.mag_heading_sigma_rad;
   if (y * y / s > s_.mag_gate_chi2) return MagDecision::kRejectedInnovation;
-  const ErrorState k = pht / s;
-  apply_correction(k * y);
-  p_ -= k * pht.transpose();
-  p_ = 0.5 * (p_ + p_.transpose()).eval();
+  apply_correction(pht * (y / s));
+  // Rank-one update P -= u u^T with u = pht / sqrt(s): symmetric entry by entry.
+  const ErrorState u = pht / std::sqrt(s);
+  p_.noalias() -= u * u.transpose();
   return MagDecision::kUsed;
 }
 

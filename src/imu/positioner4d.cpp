@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "nav4d/core/check.hpp"
+#include "nav4d/core/memory.hpp"
 #include "nav4d/core/error.hpp"
 #include "nav4d/core/format.hpp"
 #include "nav4d/spacetime/lorentz.hpp"
@@ -49,7 +50,7 @@ PositionerSettings foot_mounted_settings(PositionerSettings base) {
 
 // ---------------------------------------------------------------------------------------------
 Pose4DBuilder::Pose4DBuilder(const PositionerSettings& settings)
-    : s_(settings), r_frame_enu_(rotation_from_enu(settings.frame)) {}
+    : s_(settings), r_frame_enu_(rotation_from_enu(settings.frame)), q_frame_enu_(r_frame_enu_) {}
 
 Pose4D Pose4DBuilder::next(const NavState& x, std::uint32_t flags, double rest_statistic) {
   Pose4D out;
@@ -58,7 +59,7 @@ Pose4D Pose4DBuilder::next(const NavState& x, std::uint32_t flags, double rest_s
   out.rest_statistic = rest_statistic;
   out.p = r_frame_enu_ * x.p;
   out.v = r_frame_enu_ * x.v;
-  out.q_world_body = Eigen::Quaterniond(r_frame_enu_ * x.q.toRotationMatrix()).normalized();
+  out.q_world_body = (q_frame_enu_ * x.q).normalized();
   out.speed = out.v.norm();
   if (first_) {
     first_ = false;
@@ -95,7 +96,7 @@ Pose4D Pose4DBuilder::next(const NavState& x, std::uint32_t flags, double rest_s
   out.zeta_temporal = zeta_temporal_;
   out.zeta = s_.c * static_cast<double>(x.t_ns - t0_ns_) * 1e-9;
   // Eq. (10): angles from the integrated orientation; Eq. (11): shifted angles.
-  const Eigen::Vector3d ypr = spacetime::yaw_pitch_roll(out.q_world_body.toRotationMatrix());
+  const Eigen::Vector3d ypr = spacetime::yaw_pitch_roll(out.q_world_body);
   const Eigen::Vector3d shifted = spacetime::temporal_shifted_angles(ypr, out.tau);
   out.angles = {ypr(0), ypr(1), ypr(2), shifted(0), shifted(1), shifted(2)};
   prev_p_ = out.p;
@@ -152,10 +153,16 @@ void Positioner4D::finish() {
 
 std::size_t Positioner4D::drain(std::vector<Pose4D>& out) {
   const std::size_t n = out_.size();
-  out.insert(out.end(), out_.begin(), out_.end());
+  if (out.empty()) {
+    out.swap(out_);
+  } else {
+    out.insert(out.end(), out_.begin(), out_.end());
+  }
   out_.clear();
   return n;
 }
+
+void Positioner4D::reserve_output(std::size_t n) { reserve_large(out_, out_.size() + n); }
 
 void Positioner4D::align() {
   aligned_ = true;
@@ -387,7 +394,7 @@ Trajectory4D run_positioning(const Recording& rec, const PositionerSettings& set
   Positioner4D pos(settings, rate, rec.noise);
   pos.keep_history(smooth);
   Trajectory4D traj;
-  traj.poses.reserve(rec.imu.size());
+  pos.reserve_output(rec.imu.size());
   std::size_t mi = 0;
   const std::size_t n = rec.imu.size();
   const std::size_t step = std::max<std::size_t>(1, n / 100);
@@ -395,7 +402,6 @@ Trajectory4D run_positioning(const Recording& rec, const PositionerSettings& set
     const auto& s = rec.imu[i];
     while (mi < rec.mag.size() && rec.mag[mi].t_ns <= s.t_ns) pos.push_mag(rec.mag[mi++]);
     pos.push_imu(s);
-    if (i % 1024 == 0) pos.drain(traj.poses);
     if (progress && i % step == 0) progress(static_cast<double>(i) / static_cast<double>(n));
   }
   pos.finish();

@@ -4,11 +4,14 @@
 
 #include <Eigen/Geometry>
 #include <fstream>
+#include <future>
 #include <iomanip>
+#include <optional>
 #include <sstream>
 
 #include "nav4d/core/atomic_file.hpp"
 #include "nav4d/core/error.hpp"
+#include "nav4d/core/memory.hpp"
 #include "nav4d/io/csv_reader.hpp"
 #include "nav4d/io/recording_io.hpp"
 #include "recording_validate.hpp"
@@ -45,6 +48,7 @@ void read_imu_yaml(const fs::path& file, imu::Recording& rec) {
 std::vector<imu::TruthSample> read_euroc_groundtruth(const fs::path& file) {
   LineReader reader(file);
   std::vector<imu::TruthSample> out;
+  reserve_large(out, static_cast<std::size_t>(reader.size_bytes() / 16 + 1));  // rows >= 16 bytes
   std::string line;
   while (reader.next(line)) {
     if (line[0] == '#') continue;
@@ -76,12 +80,23 @@ std::vector<imu::TruthSample> read_euroc_groundtruth(const fs::path& file) {
 
 imu::Recording read_asl(const fs::path& path, const ReadOptions& options) {
   const fs::path root = find_sensor_root(path);
+  // The ground truth (the largest file) is read on a second thread.
+  std::optional<fs::path> gt_file;
+  for (const char* gt : {"state_groundtruth_estimate0", "gt0"}) {
+    if (fs::exists(root / gt / "data.csv")) {
+      gt_file = root / gt / "data.csv";
+      break;
+    }
+  }
+  std::future<std::vector<imu::TruthSample>> truth;
+  if (gt_file) truth = std::async(std::launch::async, [&] { return read_euroc_groundtruth(*gt_file); });
   imu::Recording rec;
   rec.source = path.string();
   rec.format = "asl";
   {
     const fs::path file = root / "imu0" / "data.csv";
     LineReader reader(file);
+    reserve_large(rec.imu, static_cast<std::size_t>(reader.size_bytes() / 14 + 1));  // rows >= 14 bytes
     std::string line;
     bool float_stamps = false;
     while (reader.next(line)) {
@@ -110,6 +125,7 @@ imu::Recording read_asl(const fs::path& path, const ReadOptions& options) {
   if (fs::exists(root / "imu0" / "sensor.yaml")) read_imu_yaml(root / "imu0" / "sensor.yaml", rec);
   if (fs::exists(root / "mag0" / "data.csv")) {
     LineReader reader(root / "mag0" / "data.csv");
+    reserve_large(rec.mag, static_cast<std::size_t>(reader.size_bytes() / 8 + 1));  // rows >= 8 bytes
     std::string line;
     while (reader.next(line)) {
       if (line[0] == '#') continue;
@@ -122,12 +138,7 @@ imu::Recording read_asl(const fs::path& path, const ReadOptions& options) {
     }
   }
   detail::finish_recording(rec, (root / "imu0" / "data.csv").string());
-  for (const char* gt : {"state_groundtruth_estimate0", "gt0"}) {
-    if (fs::exists(root / gt / "data.csv")) {
-      rec.truth = read_euroc_groundtruth(root / gt / "data.csv");
-      break;
-    }
-  }
+  if (truth.valid()) rec.truth = truth.get();
   return rec;
 }
 

@@ -10,25 +10,60 @@
 
 #include "nav4d/core/atomic_file.hpp"
 #include "nav4d/core/error.hpp"
+#include "nav4d/core/memory.hpp"
 #include "nav4d/core/parse.hpp"
 #include "nav4d/io/csv_reader.hpp"
 
 namespace nav4d::io {
 namespace {
 
-/// Appends a double with fixed decimals (fast, locale-free).
+constexpr std::int64_t kPow10[] = {1, 10, 100, 1000, 10000, 100000, 1000000, 10000000, 100000000, 1000000000};
+
+/// Appends the digits of 0 <= v < 10^width, zero-padded to `width`.
+void put_padded(std::string& out, std::int64_t v, int width) {
+  char buf[20];
+  for (int i = width - 1; i >= 0; --i) {
+    buf[i] = static_cast<char>('0' + v % 10);
+    v /= 10;
+  }
+  out.append(buf, static_cast<std::size_t>(width));
+}
+
+/// Appends a double with fixed decimals (0..9), locale-free. Values below 1e9 in magnitude take
+/// the integer path (v * 10^decimals rounded to the nearest integer: the same text as printf's
+/// "%.*f" except, at most, in the last digit of a value within one ulp of a rounding tie);
+/// larger and non-finite values go through std::to_chars.
 void put(std::string& out, double v, int decimals) {
-  char buf[64];
+  const auto scale = static_cast<double>(kPow10[decimals]);
+  if (std::isfinite(v) && std::abs(v) < 1e9) {
+    const auto q = static_cast<std::int64_t>(std::llround(std::abs(v) * scale));
+    if (q != 0 && v < 0) out += '-';
+    char buf[24];
+    const auto r = std::to_chars(buf, buf + sizeof(buf), q / kPow10[decimals]);
+    out.append(buf, r.ptr);
+    if (decimals > 0) {
+      out += '.';
+      put_padded(out, q % kPow10[decimals], decimals);
+    }
+    return;
+  }
+  char buf[400];
   const auto r = std::to_chars(buf, buf + sizeof(buf), v, std::chars_format::fixed, decimals);
   out.append(buf, r.ptr);
 }
 
 void put_seconds(std::string& out, std::int64_t t_ns) {
-  const std::int64_t s = t_ns / 1'000'000'000;
-  const std::int64_t ns = t_ns % 1'000'000'000;
-  char buf[48];
-  std::snprintf(buf, sizeof(buf), "%lld.%09lld", static_cast<long long>(s), static_cast<long long>(ns));
-  out += buf;
+  // Magnitude in unsigned arithmetic: defined for every int64 value, the most negative included.
+  auto mag = static_cast<std::uint64_t>(t_ns);
+  if (t_ns < 0) {
+    out += '-';
+    mag = ~mag + 1;
+  }
+  char buf[24];
+  const auto r = std::to_chars(buf, buf + sizeof(buf), mag / 1'000'000'000u);
+  out.append(buf, r.ptr);
+  out += '.';
+  put_padded(out, static_cast<std::int64_t>(mag % 1'000'000'000u), 9);
 }
 
 std::int64_t seconds_to_ns(double s) { return static_cast<std::int64_t>(std::llround(s * 1e9)); }
@@ -42,9 +77,11 @@ std::optional<std::int64_t> text_seconds_to_ns(std::string_view t) {
     if (!d) return std::nullopt;
     return seconds_to_ns(*d);
   }
-  const auto whole = parse_int64(t.substr(0, dot));
+  const bool negative = !t.empty() && t.front() == '-';
+  const auto whole = parse_int64(t.substr(negative ? 1 : 0, dot - (negative ? 1 : 0)));
   std::string frac(t.substr(dot + 1));
-  if (!whole || *whole < 0 || frac.size() > 9 || frac.find_first_not_of("0123456789") != std::string::npos) {
+  if (!whole || *whole < 0 || *whole > 9'000'000'000LL || frac.size() > 9 ||
+      frac.find_first_not_of("0123456789") != std::string::npos) {
     const auto d = parse_double(t);
     if (!d) return std::nullopt;
     return seconds_to_ns(*d);
@@ -52,7 +89,8 @@ std::optional<std::int64_t> text_seconds_to_ns(std::string_view t) {
   frac.resize(9, '0');
   const auto f = parse_int64(frac);
   if (!f) return std::nullopt;
-  return *whole * 1'000'000'000LL + *f;
+  const std::int64_t ns = *whole * 1'000'000'000LL + *f;
+  return negative ? -ns : ns;
 }
 
 }  // namespace
@@ -112,7 +150,7 @@ StampedTrajectory read_trajectory(const std::filesystem::path& file) {
 
 StampedTrajectory to_stamped(const std::vector<imu::Pose4D>& poses) {
   StampedTrajectory out;
-  out.reserve(poses.size());
+  reserve_large(out, poses.size());
   for (const auto& p : poses) out.push_back({p.t_ns, p.p, p.q_world_body});
   return out;
 }

@@ -5,11 +5,13 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <future>
 #include <iomanip>
 #include <sstream>
 
 #include "nav4d/core/atomic_file.hpp"
 #include "nav4d/core/error.hpp"
+#include "nav4d/core/memory.hpp"
 #include "nav4d/core/version.hpp"
 #include "nav4d/io/trajectory_io.hpp"
 #include "nav4d/io/camera_io.hpp"
@@ -74,8 +76,17 @@ RunResult run(const RunOptions& options) {
   r.trajectory_tum = options.out_dir / "trajectory.tum";
   r.trajectory4d_csv = options.out_dir / "trajectory4d.csv";
   r.summary_json = options.out_dir / "summary.json";
-  io::write_tum(r.trajectory_tum, traj.poses);
-  io::write_trajectory4d(r.trajectory4d_csv, traj.poses);
+  // The output files are written on their own threads while the summary and the scores are made.
+  // Everything a writer thread reads is declared before `writes`, whose futures wait for their
+  // threads when destroyed, also when an exception unwinds this function.
+  const StampedTrajectory est = io::to_stamped(traj.poses);
+  StampedTrajectory gt_all;  // ground truth, all samples, in the output frame
+  std::vector<bool> scored;
+  StampedTrajectory gt;  // ground truth with position and orientation
+  std::vector<std::future<void>> writes;
+  writes.push_back(std::async(std::launch::async, [&] { io::write_tum(r.trajectory_tum, est); }));
+  writes.push_back(
+      std::async(std::launch::async, [&] { io::write_trajectory4d(r.trajectory4d_csv, traj.poses); }));
 
   const auto& p = traj.poses;
   double distance = 0.0;
@@ -125,9 +136,9 @@ RunResult run(const RunOptions& options) {
   if (!rec.truth.empty()) {
     const bool sim_truth = rec.format == "simulated";
     const Eigen::Matrix3d r_fe = rotation_from_enu(options.settings.frame);
-    StampedTrajectory gt_all;
-    std::vector<bool> scored;
-    StampedTrajectory gt;
+    reserve_large(gt_all, rec.truth.size());
+    reserve_large(gt, rec.truth.size());
+    scored.reserve(rec.truth.size());
     for (const auto& g : rec.truth) {
       StampedPose sp{g.t_ns, g.p_world, g.q_world_body};
       // Simulated and BROAD references are ENU: express them in the output frame.
@@ -142,17 +153,17 @@ RunResult run(const RunOptions& options) {
     json acc;
     if (gt.size() >= 3) {
       r.groundtruth_tum = options.out_dir / "groundtruth.tum";
-      io::write_tum(*r.groundtruth_tum, gt);
+      writes.push_back(std::async(std::launch::async, [&] { io::write_tum(*r.groundtruth_tum, gt); }));
     }
     if (gt.size() >= 3 && options.settings.mode == imu::EstimatorMode::kIns) {
       try {
-        acc = to_json(eval::evaluate(gt, io::to_stamped(p), eval::Alignment::kSe3, 1.0, 0.003));
+        acc = to_json(eval::evaluate(gt, est, eval::Alignment::kSe3, 1.0, 0.003));
       } catch (const InvalidArgument& e) {
         acc["error"] = e.what();
       }
     }
     try {
-      const auto oe = eval::orientation_errors(gt_all, scored, io::to_stamped(p), 0.002);
+      const auto oe = eval::orientation_errors(gt_all, scored, est, 0.002);
       acc["orientation_deg"] = {{"total_rmse", oe.total_deg.rmse},
                                 {"heading_rmse", oe.heading_deg.rmse},
                                 {"inclination_rmse", oe.inclination_deg.rmse},
@@ -161,6 +172,9 @@ RunResult run(const RunOptions& options) {
       acc["orientation_error"] = e.what();
     }
     summary["accuracy"] = acc;
+  }
+  for (auto& w : writes) {
+    if (w.valid()) w.get();
   }
   // The built-in default also shows depth: a rendered stereo pair of the simulator's scene.
   if (!options.recording && options.default_stereo) {

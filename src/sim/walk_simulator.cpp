@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "nav4d/core/check.hpp"
+#include "nav4d/core/memory.hpp"
 #include "nav4d/core/error.hpp"
 
 namespace nav4d::sim {
@@ -135,8 +136,8 @@ imu::Recording simulate_walk(const WalkSettings& cfg) {
   rec.source = "simulated walk (seed " + std::to_string(cfg.seed) + ", " +
                std::to_string(cfg.duration_s) + " s)";
   rec.noise = cfg.noise;
-  rec.imu.reserve(n_imu);
-  rec.truth.reserve(n_imu);
+  reserve_large(rec.imu, n_imu);
+  reserve_large(rec.truth, n_imu);
 
   Eigen::Vector3d bg = cfg.gyro_bias_sigma * randn3();
   Eigen::Vector3d ba = cfg.accel_bias_sigma * randn3();
@@ -149,47 +150,64 @@ imu::Recording simulate_walk(const WalkSettings& cfg) {
   const double sba = cfg.noise.accel_random_walk * std::sqrt(dt_imu);
   std::size_t seg_i = 0;
 
-  struct Kin {
+  // The walk's plan (speed, heading rate) is needed on the fine grid; the body's bob and sway
+  // only at the IMU and magnetometer ticks.
+  struct Motion {
+    Env e;
     double speed;
     double dspeed;
     double rate;
+    double slope;
+  };
+  const auto motion = [&](double tk) {
+    while (seg_i + 1 < segs.size() && tk >= segs[seg_i].t1 && tk >= segs[seg_i + 1].t0) ++seg_i;
+    Motion m{{0, 0, 0}, 0, 0, 0, 0};
+    if (segs.empty()) return m;
+    const Segment& s = segs[seg_i];
+    m.e = envelope(s, tk, cfg.ramp_s);
+    m.speed = s.cruise * m.e.e;
+    m.dspeed = s.cruise * m.e.de;
+    m.rate = m.e.e > 0 ? yaw_rate(s, tk) : 0.0;
+    m.slope = s.slope;
+    return m;
+  };
+  struct Kin {
     double vz;
     double az;
     double bob;
     double roll, droll, pitch, dpitch;
   };
-  const auto kin = [&](double tk) {
-    while (seg_i + 1 < segs.size() && tk >= segs[seg_i].t1 && tk >= segs[seg_i + 1].t0) ++seg_i;
-    Kin k{0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
-    if (segs.empty()) return k;
-    const Segment& s = segs[seg_i];
-    const Env e = envelope(s, tk, cfg.ramp_s);
-    k.speed = s.cruise * e.e;
-    k.dspeed = s.cruise * e.de;
-    k.rate = e.e > 0 ? yaw_rate(s, tk) : 0.0;
+  const auto kin = [&](double tk, const Motion& m) {
+    const Env& e = m.e;
+    Kin k{0, 0, 0, 0, 0, 0, 0};
     const double a = cfg.bob_amplitude_m;
     const double sn = std::sin(w_step * tk);
     const double cs = std::cos(w_step * tk);
     k.bob = a * e.e * sn;
-    k.vz = s.slope * k.speed + a * (e.de * sn + e.e * w_step * cs);
-    k.az = s.slope * k.dspeed +
+    k.vz = m.slope * m.speed + a * (e.de * sn + e.e * w_step * cs);
+    k.az = m.slope * m.dspeed +
            a * (e.dde * sn + 2 * e.de * w_step * cs - e.e * w_step * w_step * sn);
     // Sway: roll at half the step frequency, pitch at the step frequency.
     const double r = cfg.sway_amplitude_rad;
-    k.roll = r * e.e * std::sin(w_sway * tk);
-    k.droll = r * (e.de * std::sin(w_sway * tk) + e.e * w_sway * std::cos(w_sway * tk));
-    k.pitch = 0.5 * r * e.e * std::sin(w_step * tk + 0.5);
-    k.dpitch = 0.5 * r * (e.de * std::sin(w_step * tk + 0.5) + e.e * w_step * std::cos(w_step * tk + 0.5));
+    const double s_sw = std::sin(w_sway * tk);
+    const double c_sw = std::cos(w_sway * tk);
+    const double s_st = std::sin(w_step * tk + 0.5);
+    const double c_st = std::cos(w_step * tk + 0.5);
+    k.roll = r * e.e * s_sw;
+    k.droll = r * (e.de * s_sw + e.e * w_sway * c_sw);
+    k.pitch = 0.5 * r * e.e * s_st;
+    k.dpitch = 0.5 * r * (e.de * s_st + e.e * w_step * c_st);
     return k;
   };
 
   const std::size_t n_fine = (n_imu - 1) * static_cast<std::size_t>(sub);
   for (std::size_t i = 0; i <= n_fine; ++i) {
     const double tk = static_cast<double>(i) * h;
-    const Kin k = kin(tk);
+    const Motion m = motion(tk);
     const bool imu_tick = i % static_cast<std::size_t>(sub) == 0;
     const bool mag_tick = cfg.with_mag && i % static_cast<std::size_t>(mag_every) == 3;
     if (imu_tick || mag_tick) {
+      const Kin k = kin(tk, m);
       const Eigen::Matrix3d r = (Eigen::AngleAxisd(heading, Eigen::Vector3d::UnitZ()) *
                                  Eigen::AngleAxisd(k.pitch, Eigen::Vector3d::UnitY()) *
                                  Eigen::AngleAxisd(k.roll, Eigen::Vector3d::UnitX()))
@@ -197,16 +215,16 @@ imu::Recording simulate_walk(const WalkSettings& cfg) {
       const std::int64_t t_ns = t0_ns + static_cast<std::int64_t>(std::llround(tk * 1e9));
       if (imu_tick) {
         const Eigen::Vector2d dir(std::cos(heading), std::sin(heading));
-        const Eigen::Vector2d nor(-std::sin(heading), std::cos(heading));
-        const Eigen::Vector2d a_h = k.dspeed * dir + k.speed * k.rate * nor;
+        const Eigen::Vector2d nor(-dir.y(), dir.x());
+        const Eigen::Vector2d a_h = m.dspeed * dir + m.speed * m.rate * nor;
         const Eigen::Vector3d a_w(a_h.x(), a_h.y(), k.az);
-        const Eigen::Vector3d v_w(k.speed * dir.x(), k.speed * dir.y(), k.vz);
+        const Eigen::Vector3d v_w(m.speed * dir.x(), m.speed * dir.y(), k.vz);
         const double sp = std::sin(k.pitch);
         const double cp = std::cos(k.pitch);
         const double sr = std::sin(k.roll);
         const double cr = std::cos(k.roll);
-        const Eigen::Vector3d w_b(k.droll - k.rate * sp, k.dpitch * cr + k.rate * cp * sr,
-                                  -k.dpitch * sr + k.rate * cp * cr);
+        const Eigen::Vector3d w_b(k.droll - m.rate * sp, k.dpitch * cr + m.rate * cp * sr,
+                                  -k.dpitch * sr + m.rate * cp * cr);
         imu::ImuSample s;
         s.t_ns = t_ns;
         s.gyro_radps = w_b + bg + sg * randn3();
@@ -230,13 +248,12 @@ imu::Recording simulate_walk(const WalkSettings& cfg) {
     }
     if (i == n_fine) break;
     // Midpoint rule on the fine grid for heading, horizontal position and stairs height.
-    const Kin km = kin(tk + 0.5 * h);
-    const double heading_mid = heading + 0.5 * h * k.rate;
+    const Motion mm = motion(tk + 0.5 * h);
+    const double heading_mid = heading + 0.5 * h * m.rate;
     const Eigen::Vector2d dir_mid(std::cos(heading_mid), std::sin(heading_mid));
-    ph += h * km.speed * dir_mid;
-    heading += h * km.rate;
-    const Segment* sg_ptr = segs.empty() ? nullptr : &segs[seg_i];
-    z_lin += h * (sg_ptr ? sg_ptr->slope * km.speed : 0.0);
+    ph += h * mm.speed * dir_mid;
+    heading += h * mm.rate;
+    z_lin += h * mm.slope * mm.speed;
   }
   return rec;
 }

@@ -62,6 +62,20 @@ Eigen::Vector3d yaw_pitch_roll(const Eigen::Matrix3d& r) {
   return {psi, theta, phi};
 }
 
+Eigen::Vector3d yaw_pitch_roll(const Eigen::Quaterniond& q_in) {
+  const double n = q_in.norm();
+  if (!(n > 0.0) || !std::isfinite(n)) {
+    throw InvalidArgument("quaternion of norm " + fmt_num(n) + " has no rotation");
+  }
+  const Eigen::Quaterniond q(q_in.coeffs() / n);
+  const double w = q.w(), x = q.x(), y = q.y(), z = q.z();
+  // The entries r(1,0), r(0,0), r(2,0), r(2,1), r(2,2) of the rotation matrix of q.
+  const double theta = std::asin(std::clamp(2.0 * (w * y - x * z), -1.0, 1.0));
+  const double psi = std::atan2(2.0 * (x * y + w * z), 1.0 - 2.0 * (y * y + z * z));
+  const double phi = std::atan2(2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y));
+  return {psi, theta, phi};
+}
+
 Eigen::Matrix4d rotation6(const Angles6& a) {
   return rot_zeta_z(a.psi_p) * rot_zeta_y(a.theta_p) * rot_zeta_x(a.phi_p) * rot_xy(a.psi) *
          rot_xz(a.theta) * rot_yz(a.phi);

@@ -65,6 +65,19 @@ TEST(Evaluate, IdenticalIsZeroAndOffsetIsMeasured) {
   EXPECT_GT(evaluate(gt, scaled, Alignment::kSe3).ate_m.rmse, 0.1);
 }
 
+TEST(ErrorStats, MedianMinMaxOfOddAndEvenCounts) {
+  const ErrorStats odd = stats_of({5, 1, 4, 2, 3});
+  EXPECT_EQ(odd.median, 3);
+  EXPECT_EQ(odd.min, 1);
+  EXPECT_EQ(odd.max, 5);
+  const ErrorStats even = stats_of({7, 1, 3, 10});
+  EXPECT_EQ(even.median, 5);
+  EXPECT_EQ(even.min, 1);
+  EXPECT_EQ(even.max, 10);
+  EXPECT_DOUBLE_EQ(even.mean, 5.25);
+  EXPECT_EQ(stats_of({}).count, 0u);
+}
+
 TEST(Evaluate, NeedsMatchingStamps) {
   const auto gt = helix(10);
   auto other = gt;

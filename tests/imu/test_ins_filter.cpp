@@ -25,6 +25,16 @@ TEST(So3, ExpLogRoundTripIncludingSmallAndNearPi) {
               Eigen::Vector3d(1, 2, 3).cross(Eigen::Vector3d(4, 5, 6)));
 }
 
+TEST(So3, SeriesBranchMatchesClosedFormAcrossItsBound) {
+  // exp_so3 switches from the Taylor series to sin/cos at |w| = 0.05 rad.
+  for (double n : {1e-6, 1e-3, 0.02, 0.0499999, 0.0500001, 0.2}) {
+    const Eigen::Vector3d w = n * Eigen::Vector3d(0.48, -0.6, 0.64);  // unit axis
+    const Eigen::Quaterniond closed(Eigen::AngleAxisd(n, w / n));
+    SCOPED_TRACE(n);
+    EXPECT_LT((exp_so3(w).coeffs() - closed.coeffs()).cwiseAbs().maxCoeff(), 2e-16);
+  }
+}
+
 TEST(NavState, BoxPlusMinusRoundTrip) {
   NavState a;
   a.p = {1, 2, 3};

@@ -5,7 +5,11 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <random>
+
 #include "nav4d/core/error.hpp"
+#include "nav4d/io/csv_reader.hpp"
 #include "support/temp_dir.hpp"
 
 namespace nav4d::io {
@@ -63,6 +67,58 @@ TEST(Trajectory4d, RoundTrip) {
   EXPECT_EQ(back[2].t_ns, poses[2].t_ns);
   EXPECT_NEAR(back[2].angles.phi_p, 0.6, 1e-9);
   EXPECT_EQ(back[1].flags, poses[1].flags);
+}
+
+TEST(Trajectory4d, NumbersKeepSixDecimalsAndStampsStayExact) {
+  const auto d = test::fresh_dir();
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> mag(-9.0, 9.0);
+  std::vector<imu::Pose4D> poses(2000);
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    auto& p = poses[i];
+    // Stamps before and after 1970 and values spanning 1e-9 .. 1e9 and beyond (the wide path).
+    p.t_ns = (i % 2 ? 1 : -1) * static_cast<std::int64_t>(i) * 123'456'789LL;
+    const double scale = std::pow(10.0, mag(rng));
+    p.p = {mag(rng) * scale, -scale, 1e-7 * mag(rng)};
+    p.zeta = i == 0 ? 3e15 : static_cast<double>(i) * 0.0000005;  // ties at the 7th decimal
+    p.gamma = 1.0;
+  }
+  write_trajectory4d(d / "t.csv", poses);
+  const auto back = read_trajectory4d(d / "t.csv");
+  ASSERT_EQ(back.size(), poses.size());
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    SCOPED_TRACE(i);
+    EXPECT_EQ(back[i].t_ns, poses[i].t_ns);
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_LE(std::abs(back[i].p(k) - poses[i].p(k)), 5e-7 + 1e-15 * std::abs(poses[i].p(k)));
+    }
+    EXPECT_LE(std::abs(back[i].zeta - poses[i].zeta), 5e-7 + 1e-15 * std::abs(poses[i].zeta));
+  }
+}
+
+TEST(LineReader, LinesAcrossBufferBlocksAndWithoutFinalNewline) {
+  const auto d = test::fresh_dir();
+  std::string text;
+  std::vector<std::string> lines;
+  for (int i = 0; text.size() < 3'500'000; ++i) {
+    lines.push_back(std::to_string(i) + "," + std::string(static_cast<std::size_t>(i % 97), 'x'));
+    text += lines.back() + (i % 5 == 0 ? "\r\n" : "\n");
+    if (i % 11 == 0) text += "\n  \n";  // blank lines are skipped but counted
+  }
+  text += "last,line";  // no newline at the end
+  lines.push_back("last,line");
+  test::write_text(d / "big.csv", text);
+  LineReader reader(d / "big.csv");
+  EXPECT_EQ(reader.size_bytes(), text.size());
+  std::string line;
+  std::size_t n = 0;
+  while (reader.next(line)) {
+    ASSERT_LT(n, lines.size());
+    ASSERT_EQ(line, lines[n]);
+    ++n;
+  }
+  EXPECT_EQ(n, lines.size());
+  EXPECT_GT(reader.line_number(), lines.size());
 }
 
 }  // namespace

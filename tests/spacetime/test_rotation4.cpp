@@ -73,6 +73,10 @@ TEST(RotationTable, SpatialThreeAreYawPitchRoll) {
                   Eigen::RowVector4d(1, 0, 0, 0));
         const Eigen::Vector3d ypr = yaw_pitch_roll(expected);
         EXPECT_LT((spatial_rotation(ypr(0), ypr(1), ypr(2)) - expected).norm(), 1e-12);
+        // The quaternion form gives the same angles, for q and -q and unnormalised q.
+        const Eigen::Quaterniond q(expected);
+        EXPECT_LT((yaw_pitch_roll(q) - ypr).norm(), 1e-12);
+        EXPECT_LT((yaw_pitch_roll(Eigen::Quaterniond(-2.0 * q.coeffs())) - ypr).norm(), 1e-12);
       }
     }
   }
@@ -105,6 +109,7 @@ TEST(Rotation6, RejectsNonRotations) {
               ::testing::ThrowsMessage<InvalidArgument>(::testing::HasSubstr("must be a rotation")));
   EXPECT_THROW((void)rot_xy(std::nan("")), InvalidArgument);
   EXPECT_THROW((void)yaw_pitch_roll(-Eigen::Matrix3d::Identity()), InvalidArgument);
+  EXPECT_THROW((void)yaw_pitch_roll(Eigen::Quaterniond(0, 0, 0, 0)), InvalidArgument);
 }
 
 }  // namespace

@@ -106,7 +106,7 @@ class InsFilter {
   [[nodiscard]] const NavState& state() const { return x_; }
   [[nodiscard]] const StateCov& covariance() const { return p_; }
   /// Transition matrix of the last propagate_covariance() call.
-  [[nodiscard]] const StateCov& last_transition() const { return phi_; }
+  [[nodiscard]] StateCov last_transition() const;
   [[nodiscard]] const InsSettings& settings() const { return s_; }
   [[nodiscard]] bool has_mag_reference() const { return mag_ref_.has_value(); }
 
@@ -114,8 +114,14 @@ class InsFilter {
   void apply_correction(const ErrorState& dx);
   InsSettings s_;
   NavState x_;
+  Eigen::Matrix3d r_cur_ = Eigen::Matrix3d::Identity();  // x_.q as a matrix, if r_valid_
+  bool r_valid_ = false;
   StateCov p_ = StateCov::Identity();
-  StateCov phi_ = StateCov::Identity();
+  // Blocks of the last transition matrix (see last_transition()).
+  double phi_t_ = 0.0;
+  Eigen::Matrix3d phi_d_ = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d phi_e_ = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d phi_f_ = Eigen::Matrix3d::Zero();
   Eigen::Vector3d g_world_;
   // Accumulators over the current covariance block.
   double acc_dt_ = 0.0;

@@ -109,6 +109,7 @@ class Pose4DBuilder {
  private:
   PositionerSettings s_;
   Eigen::Matrix3d r_frame_enu_;
+  Eigen::Quaterniond q_frame_enu_;
   bool first_ = true;
   std::int64_t t0_ns_ = 0;
   Eigen::Vector3d prev_p_ = Eigen::Vector3d::Zero();
@@ -158,8 +159,11 @@ class Positioner4D {
   void push_mag(const MagSample& m);
   /// Processes what is buffered even if the alignment window is not full yet.
   void finish();
-  /// Moves the poses produced so far into `out`; returns how many.
+  /// Moves the poses produced so far into `out` (an empty `out` takes the buffer itself, no
+  /// copy); returns how many.
   std::size_t drain(std::vector<Pose4D>& out);
+  /// Room for n poses before the next drain (a batch run over a whole recording drains once).
+  void reserve_output(std::size_t n);
   /// Keeps the per-sample ENU states and the per-step filter log (for smoothing).
   void keep_history(bool on) { keep_history_ = on; }
   [[nodiscard]] const std::vector<NavState>& state_history() const { return states_; }

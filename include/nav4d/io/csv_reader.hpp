@@ -2,6 +2,7 @@
 /// @brief Line-oriented reader for comma-separated data files that keeps file:line for errors.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -10,7 +11,8 @@
 
 namespace nav4d::io {
 
-/// Reads a text file line by line; blank lines are skipped. Throws IoError if it cannot open.
+/// Reads a text file line by line (through a 1 MiB buffer); blank lines are skipped. Throws
+/// IoError if it cannot open or read the file.
 class LineReader {
  public:
   explicit LineReader(const std::filesystem::path& path);
@@ -18,17 +20,26 @@ class LineReader {
   bool next(std::string& line);
   [[nodiscard]] std::size_t line_number() const { return line_no_; }
   [[nodiscard]] const std::string& name() const { return name_; }
+  /// Size of the file in bytes (to reserve: rows <= size / shortest row).
+  [[nodiscard]] std::uintmax_t size_bytes() const { return size_; }
 
  private:
+  /// Moves the unread rest to the front of the buffer and appends the next block; false at EOF.
+  bool refill();
   std::ifstream in_;
   std::string name_;
+  std::uintmax_t size_ = 0;
   std::size_t line_no_ = 0;
+  std::string buf_;
+  std::size_t pos_ = 0;
+  bool eof_ = false;
 };
 
 /// Fields of one CSV line with checked numeric access; errors name file:line and the field.
+/// The row views `line` and `reader`: both must outlive it.
 class CsvRow {
  public:
-  CsvRow(const LineReader& reader, const std::string& line, char sep = ',');
+  CsvRow(const LineReader& reader, std::string_view line, char sep = ',');
   [[nodiscard]] std::size_t size() const { return fields_.size(); }
   /// Throws ParseError unless the row has at least `n` fields.
   void require_fields(std::size_t n, std::string_view what) const;
@@ -41,9 +52,8 @@ class CsvRow {
 
  private:
   [[noreturn]] void fail(std::string_view field_name, const std::string& msg) const;
-  std::string file_;
+  const LineReader* reader_;
   std::size_t line_;
-  std::string text_;
   std::vector<std::string_view> fields_;
 };
 

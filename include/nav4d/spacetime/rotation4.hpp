@@ -8,6 +8,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 namespace nav4d::spacetime {
 
@@ -42,6 +43,11 @@ struct Angles6 {
 /// Yaw, pitch, roll (psi, theta, phi) of a rotation matrix, the inverse of spatial_rotation with
 /// theta in [-pi/2, pi/2]. Throws InvalidArgument if r is not a rotation (tolerance 1e-6).
 [[nodiscard]] Eigen::Vector3d yaw_pitch_roll(const Eigen::Matrix3d& r);
+
+/// Yaw, pitch, roll of the rotation of a quaternion (normalised first; the same angles as
+/// yaw_pitch_roll(q.toRotationMatrix()) without forming the matrix). Throws InvalidArgument for a
+/// zero or non-finite quaternion.
+[[nodiscard]] Eigen::Vector3d yaw_pitch_roll(const Eigen::Quaterniond& q);
 
 /// R_6, the composition of the six rotations in the order nav4d defines
 /// (docs/equations.md#eq-3): R_6 = R_zeta,z(psi') R_zeta,y(theta') R_zeta,x(phi')

@@ -1,0 +1,25 @@
+/// @file
+/// @brief Large output buffers: reserve them so that filling them costs few page faults.
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+namespace nav4d {
+
+/// Asks the kernel to back the whole 2 MiB pages inside [data, data + bytes) with transparent huge
+/// pages (Linux madvise(MADV_HUGEPAGE)); a no-op on other systems, for small ranges, or when the
+/// kernel refuses. Only pages not yet touched benefit.
+void advise_huge_pages(void* data, std::size_t bytes) noexcept;
+
+/// v.reserve(n) for a vector about to be filled once with n elements (a trajectory of a long
+/// recording): a fresh allocation advised as huge pages, so that filling 100 MB costs tens of page
+/// faults instead of tens of thousands (which dominate on virtual machines).
+template <class T>
+void reserve_large(std::vector<T>& v, std::size_t n) {
+  if (n <= v.capacity()) return;
+  v.reserve(n);
+  advise_huge_pages(v.data() + v.size(), (n - v.size()) * sizeof(T));
+}
+
+}  // namespace nav4d
