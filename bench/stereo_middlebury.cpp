@@ -57,23 +57,24 @@ int main(int argc, char** argv) {
     auto sgbm = cv::StereoSGBM::create(0, nd, 5, 8 * 5 * 5, 32 * 5 * 5, 1, 63, 10, 0, 0, cv::StereoSGBM::MODE_SGBM_3WAY);
     cv::Mat raw;
     double best_sgbm = 1e9;
-    for (int r = 0; r < repeat; ++r) {
-      const auto t0 = std::chrono::steady_clock::now();
-      sgbm->compute(p.left, p.right, raw);
-      best_sgbm = std::min(best_sgbm, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-    }
-    cv::Mat ds;
-    raw.convertTo(ds, CV_32F, 1.0 / 16.0);
-    ds.setTo(std::numeric_limits<float>::infinity(), raw < 0);
     SgmSettings st = base;
     st.num_disparities = nd;
     SgmMatcher m(st);
     DisparityResult res;
     double best_ours = 1e9;
+    DisparityResult fastest;
+    // Both matchers in turn, best of `repeat` each: a load change on the machine hits both.
     for (int r = 0; r < repeat; ++r) {
+      const auto t0 = std::chrono::steady_clock::now();
+      sgbm->compute(p.left, p.right, raw);
+      best_sgbm = std::min(best_sgbm, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
       res = m.match(p.left, p.right);
+      if (res.compute_ms < best_ours) fastest = res;
       best_ours = std::min(best_ours, res.compute_ms);
     }
+    cv::Mat ds;
+    raw.convertTo(ds, CV_32F, 1.0 / 16.0);
+    ds.setTo(std::numeric_limits<float>::infinity(), raw < 0);
     const auto es = evaluate_disparity(ds, gt, mask);
     const auto eo = evaluate_disparity(res.disparity, gt, mask);
     cv::Mat dsf = ds.clone(), dof = res.disparity.clone();
@@ -83,6 +84,8 @@ int main(int argc, char** argv) {
     const auto eof = evaluate_disparity(dof, gt, mask);
     std::printf("%-11s %6d | %8.2f %8.2f %8.1f | %8.2f %8.2f %8.1f | %8.3f %8.3f %7.2f\n", s.c_str(), nd, es.bad2, esf.bad2, best_sgbm,
                 eo.bad2, eof.bad2, best_ours, eo.bad2 / es.bad2, eof.bad2 / esf.bad2, best_sgbm / best_ours);
+    std::printf("%-11s stages ms: cost %.1f, aggregate %.1f, select %.1f, filter %.1f\n", "", fastest.cost_ms,
+                fastest.aggregate_ms, fastest.select_ms, fastest.filter_ms);
     sum_sgbm += es.bad2;
     sum_ours += eo.bad2;
     sum_sgbm_f += esf.bad2;

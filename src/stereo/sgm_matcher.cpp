@@ -6,12 +6,15 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <limits>
+#include <memory>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 #include <thread>
 
 #include "nav4d/core/error.hpp"
+#include "nav4d/core/memory.hpp"
 
 namespace nav4d::stereo {
 namespace {
@@ -25,92 +28,184 @@ constexpr int kCensusH = 7;
 #else
 #define NAV4D_CLONES
 #endif
+// Kernels inlined into the cloned stage functions, so that each clone vectorises them for its ISA.
+#if defined(__GNUC__)
+#define NAV4D_INLINE inline __attribute__((always_inline))
+#else
+#define NAV4D_INLINE inline
+#endif
 
-/// One step of a path: Lout[d] = C[d] + min(Lp[d], Lp[d-1]+P1, Lp[d+1]+P1, minLp+P2) - minLp,
-/// S[d] (+)= Lout[d]. Lp and Lout have one padding entry on each side (index -1 and D).
-/// Returns min_d Lout[d].
-NAV4D_CLONES
-std::uint16_t path_step(const std::uint8_t* __restrict c, const std::uint16_t* __restrict lp,
-                        std::uint16_t min_lp, std::uint16_t* __restrict lout,
-                        std::uint16_t* __restrict s, int d_count, std::uint16_t p1, std::uint16_t p2,
-                        bool first) {
-  const std::uint16_t jump = static_cast<std::uint16_t>(min_lp + p2);
-  std::uint16_t mn = 0xFFFF;
-  for (int d = 0; d < d_count; ++d) {
-    std::uint16_t v = lp[d];
-    const std::uint16_t a = static_cast<std::uint16_t>(lp[d - 1] + p1);
-    const std::uint16_t b = static_cast<std::uint16_t>(lp[d + 1] + p1);
-    v = v < a ? v : a;
-    v = v < b ? v : b;
-    v = v < jump ? v : jump;
-    v = static_cast<std::uint16_t>(v - min_lp + c[d]);
-    lout[d] = v;
-    s[d] = first ? v : static_cast<std::uint16_t>(s[d] + v);
-    mn = v < mn ? v : mn;
-  }
-  return mn;
+constexpr int kLanes = 16;  // disparities per vector step (16 x uint16 = one AVX2 register)
+
+/// Disparity slots per pixel in the volumes: num_disparities rounded up to whole vectors.
+int padded_disparities(int dn) { return (dn + kLanes - 1) / kLanes * kLanes; }
+
+// Portable vectors (GCC/Clang vector extensions): each target clone compiles them for its ISA
+// (AVX2 in the x86-64-v3 clone, SSE2 pairs in the default one). The helpers taking and returning
+// them are always inlined file-local functions, so the psABI note about passing 32-byte vectors
+// without AVX does not apply to any call that is emitted.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wpsabi"
+#endif
+using V16 = std::uint16_t __attribute__((vector_size(32)));
+using V16b = std::uint8_t __attribute__((vector_size(16)));
+
+NAV4D_INLINE V16 load16(const std::uint16_t* p) {
+  V16 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+NAV4D_INLINE V16 load_cost16(const std::uint8_t* p) {
+  V16b v;
+  std::memcpy(&v, p, sizeof v);
+  return __builtin_convertvector(v, V16);
+}
+NAV4D_INLINE void store16(std::uint16_t* p, V16 v) { std::memcpy(p, &v, sizeof v); }
+NAV4D_INLINE V16 vmin(V16 a, V16 b) { return a < b ? a : b; }
+NAV4D_INLINE V16 vmax(V16 a, V16 b) { return a > b ? a : b; }
+NAV4D_INLINE V16 splat(std::uint16_t x) {
+  // Lane 0 shuffled to all lanes: one broadcast (a scalar + vector sum became 16 inserts).
+  V16 v{};
+  v[0] = x;
+  return __builtin_shufflevector(v, v, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0);
+}
+NAV4D_INLINE std::uint16_t hmin(V16 v) {
+  v = vmin(v, __builtin_shufflevector(v, v, 8, 9, 10, 11, 12, 13, 14, 15, 0, 1, 2, 3, 4, 5, 6, 7));
+  v = vmin(v, __builtin_shufflevector(v, v, 4, 5, 6, 7, 0, 1, 2, 3, 12, 13, 14, 15, 8, 9, 10, 11));
+  v = vmin(v, __builtin_shufflevector(v, v, 2, 3, 0, 1, 6, 7, 4, 5, 10, 11, 8, 9, 14, 15, 12, 13));
+  v = vmin(v, __builtin_shufflevector(v, v, 1, 0, 3, 2, 5, 4, 7, 6, 9, 8, 11, 10, 13, 12, 15, 14));
+  return v[0];
 }
 
-/// Hamming costs of one row: out[x * dn + d] = popcount(cl[x] ^ cr[x - d - dmin]); columns left of
-/// the right image's border reuse its first column.
+/// Hamming costs of one row: out[x * dp + d] = popcount(cl[x] ^ cr[x - d - dmin]) for d < dp
+/// (the padded range; entries d >= num_disparities are never selected). `rev` holds the right
+/// row reversed and extended by dp copies of its first column (the border), so that the codes of
+/// one pixel's disparities are contiguous: cr[x - d - dmin] = rev[w - 1 - x + dmin + d].
 NAV4D_CLONES
-void cost_row(const std::uint64_t* __restrict cl, const std::uint64_t* __restrict cr, int w, int dn, int dmin,
-              std::uint8_t* __restrict out) {
+void cost_row(const std::uint64_t* __restrict cl, const std::uint64_t* __restrict cr, int w, int dp, int dmin,
+              std::uint64_t* __restrict rev, std::uint8_t* __restrict out) {
+  for (int i = 0; i < w; ++i) rev[i] = cr[w - 1 - i];
+  for (int i = w; i < w + dmin + dp; ++i) rev[i] = cr[0];
   for (int x = 0; x < w; ++x) {
-    std::uint8_t* c = out + static_cast<std::size_t>(x) * static_cast<std::size_t>(dn);
+    std::uint8_t* c = out + static_cast<std::size_t>(x) * static_cast<std::size_t>(dp);
     const std::uint64_t a = cl[x];
-    for (int d = 0; d < dn; ++d) {
-      const int xr = x - d - dmin;
-      c[d] = static_cast<std::uint8_t>(__builtin_popcountll(a ^ cr[xr > 0 ? xr : 0]));
-    }
+    const std::uint64_t* r = rev + (w - 1 - x + dmin);
+    for (int d = 0; d < dp; ++d) c[d] = static_cast<std::uint8_t>(__builtin_popcountll(a ^ r[d]));
   }
 }
 
-/// Winner takes all on one row of aggregated costs: left disparities with subpixel parabola and
-/// the uniqueness test (invalid = inf), and the right view's integer winners (-1 = none) for the
-/// left-right check. `total` is scratch of w * dn entries.
+/// Winner takes all on one row: the sum of both sweeps' costs, the left disparities with subpixel
+/// parabola and the uniqueness test, and the left-right check (invalid = inf). The right view's
+/// winners are taken from the left winners, as OpenCV's StereoSGBM does: right pixel xr keeps
+/// the disparity of the cheapest left pixel whose winner lands on it. Pixels are dp entries apart;
+/// `best`, `cost_r`, `disp_r` are scratch of w entries.
 NAV4D_CLONES
-void wta_row(const std::uint16_t* __restrict sa, const std::uint16_t* __restrict sb, int w, int dn, int dmin,
-             int uniqueness, std::uint16_t* __restrict total, float* __restrict dl, short* __restrict dr) {
+void select_row(const std::uint16_t* __restrict sa, const std::uint16_t* __restrict sb, int w, int dn,
+                int dp, int dmin, int uniqueness, int lr_max_diff, float* __restrict dl, int* __restrict best,
+                std::uint16_t* __restrict cost_r, short* __restrict disp_r) {
   const float inf = std::numeric_limits<float>::infinity();
-  const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(dn);
-  for (std::size_t i = 0; i < n; ++i) total[i] = static_cast<std::uint16_t>(sa[i] + sb[i]);
   for (int x = 0; x < w; ++x) {
-    const std::uint16_t* t = total + static_cast<std::size_t>(x) * static_cast<std::size_t>(dn);
+    cost_r[x] = 0xFFFF;
+    disp_r[x] = -1;
+  }
+  for (int x = 0; x < w; ++x) {
+    const std::size_t o = static_cast<std::size_t>(x) * static_cast<std::size_t>(dp);
+    const std::uint16_t* a = sa + o;
+    const std::uint16_t* b = sb + o;
+    const auto total = [&](int d) { return static_cast<std::uint16_t>(a[d] + b[d]); };
     std::uint16_t mn = 0xFFFF;
-    for (int d = 0; d < dn; ++d) mn = t[d] < mn ? t[d] : mn;
-    int best = 0;
-    while (t[best] != mn) ++best;
-    std::uint16_t second = 0xFFFF;
-    for (int d = 0; d < best - 1; ++d) second = t[d] < second ? t[d] : second;
-    for (int d = best + 2; d < dn; ++d) second = t[d] < second ? t[d] : second;
-    if (static_cast<int>(second) * 100 < static_cast<int>(mn) * (100 + uniqueness)) {
-      dl[x] = inf;
-      continue;
+    for (int d = 0; d < dn; ++d) {
+      const auto t = static_cast<std::uint16_t>(a[d] + b[d]);
+      mn = t < mn ? t : mn;
+    }
+    int k = 0;
+    while (total(k) != mn) ++k;
+    best[x] = -1;
+    dl[x] = inf;
+    if (uniqueness > 0) {
+      std::uint16_t second = 0xFFFF;
+      for (int d = 0; d < k - 1; ++d) second = std::min(second, total(d));
+      for (int d = k + 2; d < dn; ++d) second = std::min(second, total(d));
+      if (static_cast<int>(second) * 100 < static_cast<int>(mn) * (100 + uniqueness)) continue;
     }
     float sub = 0.0f;
-    if (best > 0 && best < dn - 1) {
-      const int a = t[best - 1];
-      const int c = t[best + 1];
-      const int den = a - 2 * static_cast<int>(mn) + c;
-      if (den > 0) sub = std::clamp(0.5f * static_cast<float>(a - c) / static_cast<float>(den), -0.5f, 0.5f);
+    if (k > 0 && k < dn - 1) {
+      const int lo = total(k - 1);
+      const int hi = total(k + 1);
+      const int den = lo - 2 * static_cast<int>(mn) + hi;
+      if (den > 0) sub = std::clamp(0.5f * static_cast<float>(lo - hi) / static_cast<float>(den), -0.5f, 0.5f);
     }
-    dl[x] = static_cast<float>(best + dmin) + sub;
-  }
-  // Right view: pixel xr sees left pixel xr + d + dmin at disparity d.
-  for (int xr = 0; xr < w; ++xr) {
-    std::uint16_t mn = 0xFFFF;
-    int best = -1;
-    const int dmax = std::min(dn, w - xr - dmin);
-    for (int d = 0; d < dmax; ++d) {
-      const std::uint16_t v = total[static_cast<std::size_t>(xr + d + dmin) * static_cast<std::size_t>(dn) + static_cast<std::size_t>(d)];
-      if (v < mn) {
-        mn = v;
-        best = d;
-      }
+    dl[x] = static_cast<float>(k + dmin) + sub;
+    best[x] = k;
+    const int xr = x - k - dmin;
+    if (xr >= 0 && mn < cost_r[xr]) {
+      cost_r[xr] = mn;
+      disp_r[xr] = static_cast<short>(k);
     }
-    dr[xr] = static_cast<short>(best);
   }
+  if (lr_max_diff < 0) return;
+  for (int x = 0; x < w; ++x) {
+    if (best[x] < 0) continue;
+    const int xr = x - best[x] - dmin;
+    if (xr < 0 || disp_r[xr] < 0 || std::abs(disp_r[xr] - best[x]) > lr_max_diff) dl[x] = inf;
+  }
+}
+
+NAV4D_INLINE void sort2(float& a, float& b) {
+  const float lo = a < b ? a : b;
+  const float hi = a < b ? b : a;
+  a = lo;
+  b = hi;
+}
+
+/// Median of nine by a 19-exchange network (Paeth's median-of-9); the values end partly sorted.
+NAV4D_INLINE float median9(float p0, float p1, float p2, float p3, float p4, float p5, float p6, float p7,
+                           float p8) {
+  sort2(p1, p2); sort2(p4, p5); sort2(p7, p8);
+  sort2(p0, p1); sort2(p3, p4); sort2(p6, p7);
+  sort2(p1, p2); sort2(p4, p5); sort2(p7, p8);
+  sort2(p0, p3); sort2(p5, p8); sort2(p4, p7);
+  sort2(p3, p6); sort2(p1, p4); sort2(p2, p5);
+  sort2(p4, p7); sort2(p4, p2); sort2(p6, p4);
+  sort2(p4, p2);
+  return p4;
+}
+
+/// One row of the 3x3 median over valid pixels. `a`, `b`, `c` are the rows above, at and below
+/// (border replicated), padded by one column on each side, invalid pixels as -1. A valid pixel
+/// takes the median of its window, or becomes invalid (inf) when most of the window is invalid;
+/// invalid pixels stay invalid.
+NAV4D_CLONES
+void median3_row(const float* __restrict a, const float* __restrict b, const float* __restrict c, int w,
+                 float* __restrict out) {
+  const float inf = std::numeric_limits<float>::infinity();
+  for (int x = 0; x < w; ++x) {
+    const float m = median9(a[x], a[x + 1], a[x + 2], b[x], b[x + 1], b[x + 2], c[x], c[x + 1], c[x + 2]);
+    out[x] = b[x + 1] < 0.0f || m < 0.0f ? inf : m;
+  }
+}
+
+/// The 3x3 median over valid pixels of a disparity map (invalid = inf), in place, rows in parallel.
+void median3_valid(cv::Mat& disp) {
+  const int w = disp.cols;
+  const int h = disp.rows;
+  cv::Mat pad(h + 2, w + 2, CV_32F);
+  cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& r) {
+    for (int y = r.start; y < r.end; ++y) {
+      const float* src = disp.ptr<float>(y);
+      float* dst = pad.ptr<float>(y + 1);
+      for (int x = 0; x < w; ++x) dst[x + 1] = std::isinf(src[x]) ? -1.0f : src[x];
+      dst[0] = dst[1];
+      dst[w + 1] = dst[w];
+    }
+  });
+  pad.row(1).copyTo(pad.row(0));
+  pad.row(h).copyTo(pad.row(h + 1));
+  cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& r) {
+    for (int y = r.start; y < r.end; ++y) {
+      median3_row(pad.ptr<float>(y), pad.ptr<float>(y + 1), pad.ptr<float>(y + 2), w, disp.ptr<float>(y));
+    }
+  });
 }
 
 /// Census bits of one row: for each window offset (row-major, centre skipped) one bit, set where
@@ -163,65 +258,110 @@ struct Dir {
   int dy;
 };
 
-/// One sweep (forward: top-down, left-right; backward: the reverse) aggregating `dirs` into `s`.
-void sweep(const std::uint8_t* cost, std::uint16_t* s, const cv::Mat& gray, int w, int h, int dn,
-           const std::vector<Dir>& dirs, bool forward, const SgmSettings& st) {
-  const int stride = dn + 2;
-  const auto nd = dirs.size();
-  // prev[dir] holds the previous row's L (for vertical/diagonal) or previous pixel's L
-  // (horizontal), with padding; cur[dir] the current row's.
-  std::vector<std::vector<std::uint16_t>> prev(nd), cur(nd);
-  std::vector<std::vector<std::uint16_t>> prev_min(nd), cur_min(nd);
-  for (std::size_t k = 0; k < nd; ++k) {
-    prev[k].assign(static_cast<std::size_t>(w + 2) * static_cast<std::size_t>(stride), kPad);
-    cur[k].assign(static_cast<std::size_t>(w + 2) * static_cast<std::size_t>(stride), kPad);
-    prev_min[k].assign(static_cast<std::size_t>(w + 2), 0);
-    cur_min[k].assign(static_cast<std::size_t>(w + 2), 0);
+/// One sweep (forward: top-down, left-right; backward: the reverse) aggregating `dirs` (at most
+/// 4) into `s`. Per pixel and vector of 16 disparities, every direction's step
+///   L[d] = C[d] + min(Lp[d], Lp[d-1] + P1, Lp[d+1] + P1, min Lp + P2) - min Lp
+/// is computed and the directions' sum stored once. Pixels are dp (padded) entries apart; each
+/// direction's L rows keep kLanes entries of kPad on either side, and lanes d >= dn hold kPad.
+template <std::size_t nd>
+NAV4D_INLINE void sweep_n(const std::uint8_t* cost, std::uint16_t* s, const cv::Mat& gray, int w, int h, int dn,
+                          int dp, const std::vector<Dir>& dirs, bool forward, const SgmSettings& st) {
+  const std::size_t stride = static_cast<std::size_t>(dp + 2 * kLanes);
+  const std::size_t row_len = static_cast<std::size_t>(w) * stride;
+  std::vector<std::uint16_t> prev(nd * row_len, kPad), cur(nd * row_len, kPad);
+  std::vector<std::uint16_t> prev_min(nd * static_cast<std::size_t>(w), 0), cur_min(nd * static_cast<std::size_t>(w), 0);
+  std::vector<std::uint16_t> zero_row(stride, kPad);
+  std::fill(zero_row.begin() + kLanes, zero_row.begin() + kLanes + dn, std::uint16_t{0});
+  const int chunks = dp / kLanes;
+  V16 pad_mask{};  // kPad in the lanes of the last vector beyond the disparity range
+  for (int l = 0; l < kLanes; ++l) {
+    if ((chunks - 1) * kLanes + l >= dn) pad_mask[l] = kPad;
   }
-  const auto p1 = static_cast<std::uint16_t>(st.p1);
-  std::array<std::uint16_t, 258> zero_row{};  // stride <= 256 + 2
-  zero_row[0] = kPad;
-  zero_row[static_cast<std::size_t>(stride - 1)] = kPad;
+  const V16 p1v = splat(static_cast<std::uint16_t>(st.p1));
+  // P2 for every intensity step between a pixel and its predecessor: P2 / (1 + step / 8), at
+  // least P1 + 1 (adaptive), or P2 everywhere.
+  std::array<std::uint16_t, 256> p2_of_step{};
+  for (int step = 0; step < 256; ++step) {
+    p2_of_step[static_cast<std::size_t>(step)] = static_cast<std::uint16_t>(
+        st.adaptive_p2 ? std::max(st.p1 + 1, st.p2 * 8 / (8 + step)) : st.p2);
+  }
   for (int yi = 0; yi < h; ++yi) {
     const int y = forward ? yi : h - 1 - yi;
     const std::uint8_t* grow = gray.ptr<std::uint8_t>(y);
     for (int xi = 0; xi < w; ++xi) {
       const int x = forward ? xi : w - 1 - xi;
-      const std::size_t cell = (static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x));
-      const std::uint8_t* c = cost + cell * static_cast<std::size_t>(dn);
-      std::uint16_t* sp = s + cell * static_cast<std::size_t>(dn);
+      const std::size_t cell = static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x);
+      const std::uint8_t* c = cost + cell * static_cast<std::size_t>(dp);
+      std::uint16_t* sp = s + cell * static_cast<std::size_t>(dp);
+      std::array<const std::uint16_t*, nd> lp{};
+      std::array<std::uint16_t*, nd> lo{};
+      std::array<std::uint16_t, nd> min_lp{};
+      std::array<std::uint16_t, nd> jump{};
       for (std::size_t k = 0; k < nd; ++k) {
         // The predecessor along the path, in sweep order.
         const int px = x - (forward ? dirs[k].dx : -dirs[k].dx);
         const int py = y - (forward ? dirs[k].dy : -dirs[k].dy);
-        const bool horizontal = dirs[k].dy == 0;
         const bool inside = px >= 0 && px < w && py >= 0 && py < h;
-        const std::uint16_t* lp;
-        std::uint16_t min_lp;
+        std::uint16_t m = 0;
         if (!inside) {
-          lp = zero_row.data() + 1;
-          min_lp = 0;
-        } else if (horizontal) {
-          lp = cur[k].data() + static_cast<std::size_t>(px + 1) * static_cast<std::size_t>(stride) + 1;
-          min_lp = cur_min[k][static_cast<std::size_t>(px + 1)];
+          lp[k] = zero_row.data() + kLanes;
         } else {
-          lp = prev[k].data() + static_cast<std::size_t>(px + 1) * static_cast<std::size_t>(stride) + 1;
-          min_lp = prev_min[k][static_cast<std::size_t>(px + 1)];
+          const auto& rows = dirs[k].dy == 0 ? cur : prev;  // horizontal: this row, else the previous
+          const auto& mins = dirs[k].dy == 0 ? cur_min : prev_min;
+          lp[k] = rows.data() + k * row_len + static_cast<std::size_t>(px) * stride + kLanes;
+          m = mins[k * static_cast<std::size_t>(w) + static_cast<std::size_t>(px)];
         }
-        std::uint16_t p2 = static_cast<std::uint16_t>(st.p2);
-        if (st.adaptive_p2 && inside) {
-          const int step = std::abs(static_cast<int>(grow[x]) - static_cast<int>(gray.ptr<std::uint8_t>(py)[px]));
-          p2 = static_cast<std::uint16_t>(std::max(st.p1 + 1, st.p2 * 8 / (8 + step)));
+        std::uint16_t p2 = p2_of_step[0];
+        if (inside) {
+          p2 = p2_of_step[static_cast<std::size_t>(
+              std::abs(static_cast<int>(grow[x]) - static_cast<int>(gray.ptr<std::uint8_t>(py)[px])))];
         }
-        std::uint16_t* lout = cur[k].data() + static_cast<std::size_t>(x + 1) * static_cast<std::size_t>(stride) + 1;
-        cur_min[k][static_cast<std::size_t>(x + 1)] =
-            path_step(c, lp, min_lp, lout, sp, dn, p1, p2, k == 0);
+        lo[k] = cur.data() + k * row_len + static_cast<std::size_t>(x) * stride + kLanes;
+        min_lp[k] = m;
+        jump[k] = static_cast<std::uint16_t>(m + p2);
+      }
+      // Direction by direction: each direction's chain (this pixel's L needs the previous one's
+      // minimum) overlaps with the next direction's independent work.
+      for (std::size_t k = 0; k < nd; ++k) {
+        const V16 jv = splat(jump[k]);
+        const V16 mv = splat(min_lp[k]);
+        V16 m = splat(0xFFFF);
+        // Lp[d-1] and Lp[d+1] by lane shifts of whole, same-offset vectors (the one before, this
+        // one, the one after; the pads hold kPad): loads that straddle two stores of the previous
+        // pixel would wait for those stores instead of being forwarded from them.
+        V16 before = load16(lp[k] - kLanes);
+        V16 here = load16(lp[k]);
+        for (int j = 0; j < chunks; ++j) {
+          const std::size_t o = static_cast<std::size_t>(j * kLanes);
+          const V16 after = load16(lp[k] + o + kLanes);
+          const V16 left = __builtin_shufflevector(before, here, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27,
+                                                   28, 29, 30);
+          const V16 right = __builtin_shufflevector(here, after, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15,
+                                                    16);
+          V16 v = vmin(vmin(here, left + p1v), vmin(right + p1v, jv));
+          before = here;
+          here = after;
+          v = v - mv + load_cost16(c + o);
+          if (j == chunks - 1) v = vmax(v, pad_mask);
+          store16(lo[k] + o, v);
+          m = vmin(m, v);
+          store16(sp + o, k == 0 ? v : load16(sp + o) + v);
+        }
+        cur_min[k * static_cast<std::size_t>(w) + static_cast<std::size_t>(x)] = hmin(m);
       }
     }
-    for (std::size_t k = 0; k < nd; ++k) {
-      std::swap(prev[k], cur[k]);
-      std::swap(prev_min[k], cur_min[k]);
-    }
+    std::swap(prev, cur);
+    std::swap(prev_min, cur_min);
+  }
+}
+
+NAV4D_CLONES
+void sweep(const std::uint8_t* cost, std::uint16_t* s, const cv::Mat& gray, int w, int h, int dn, int dp,
+           const std::vector<Dir>& dirs, bool forward, const SgmSettings& st) {
+  if (dirs.size() == 4) {
+    sweep_n<4>(cost, s, gray, w, h, dn, dp, dirs, forward, st);
+  } else {
+    sweep_n<2>(cost, s, gray, w, h, dn, dp, dirs, forward, st);
   }
 }
 
@@ -274,7 +414,11 @@ DisparityResult SgmMatcher::match(const cv::Mat& left, const cv::Mat& right) {
                           std::to_string(left.channels()) + " vs " + std::to_string(right.channels()) + ")");
   }
   s_.validate(left.size());
-  const auto t0 = std::chrono::steady_clock::now();
+  using Clock = std::chrono::steady_clock;
+  const auto ms = [](Clock::time_point a, Clock::time_point b) {
+    return std::chrono::duration<double, std::milli>(b - a).count();
+  };
+  const auto t0 = Clock::now();
   const cv::Mat gl = to_gray(left);
   const cv::Mat gr = to_gray(right);
   const int w = gl.cols;
@@ -282,11 +426,19 @@ DisparityResult SgmMatcher::match(const cv::Mat& left, const cv::Mat& right) {
   const int dn = s_.num_disparities;
   const int dmin = s_.min_disparity;
   const std::size_t cells = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
-  const std::size_t vol = cells * static_cast<std::size_t>(dn);
-  if (cost_.size() < vol) {
-    cost_.resize(vol);
-    sum_a_.resize(vol);
-    sum_b_.resize(vol);
+  const int dp = padded_disparities(dn);
+  const std::size_t vol = cells * static_cast<std::size_t>(dp);
+  if (capacity_ < vol) {
+    // Uninitialised (every entry is written before it is read) and advised as huge pages: the
+    // volumes are 100+ MB, and zeroing or first-touching them in 4 KiB pages would cost more
+    // than matching.
+    cost_ = std::make_unique_for_overwrite<std::uint8_t[]>(vol);
+    sum_a_ = std::make_unique_for_overwrite<std::uint16_t[]>(vol);
+    sum_b_ = std::make_unique_for_overwrite<std::uint16_t[]>(vol);
+    advise_huge_pages(cost_.get(), vol);
+    advise_huge_pages(sum_a_.get(), vol * sizeof(std::uint16_t));
+    advise_huge_pages(sum_b_.get(), vol * sizeof(std::uint16_t));
+    capacity_ = vol;
   }
   const int old_threads = cv::getNumThreads();
   cv::setNumThreads(s_.threads);
@@ -294,11 +446,14 @@ DisparityResult SgmMatcher::match(const cv::Mat& left, const cv::Mat& right) {
   census(gr, census_r_);
   // Matching cost: Hamming distance of census codes; left x matches right x - d.
   cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& r) {
+    std::vector<std::uint64_t> rev(static_cast<std::size_t>(w + dmin + dp));
     for (int y = r.start; y < r.end; ++y) {
       const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
-      cost_row(census_l_.data() + row, census_r_.data() + row, w, dn, dmin, cost_.data() + row * static_cast<std::size_t>(dn));
+      cost_row(census_l_.data() + row, census_r_.data() + row, w, dp, dmin, rev.data(),
+               cost_.get() + row * static_cast<std::size_t>(dp));
     }
   });
+  const auto t1 = Clock::now();
   std::vector<Dir> fwd = {{1, 0}, {0, 1}};
   if (s_.paths == 8) {
     fwd.push_back({1, 1});
@@ -307,44 +462,38 @@ DisparityResult SgmMatcher::match(const cv::Mat& left, const cv::Mat& right) {
   // Backward sweep mirrors the directions.
   const std::vector<Dir>& bwd = fwd;
   if (s_.threads >= 2) {
-    std::thread tb([&] { sweep(cost_.data(), sum_b_.data(), gl, w, h, dn, bwd, false, s_); });
-    sweep(cost_.data(), sum_a_.data(), gl, w, h, dn, fwd, true, s_);
+    std::thread tb([&] { sweep(cost_.get(), sum_b_.get(), gl, w, h, dn, dp, bwd, false, s_); });
+    sweep(cost_.get(), sum_a_.get(), gl, w, h, dn, dp, fwd, true, s_);
     tb.join();
   } else {
-    sweep(cost_.data(), sum_a_.data(), gl, w, h, dn, fwd, true, s_);
-    sweep(cost_.data(), sum_b_.data(), gl, w, h, dn, bwd, false, s_);
+    sweep(cost_.get(), sum_a_.get(), gl, w, h, dn, dp, fwd, true, s_);
+    sweep(cost_.get(), sum_b_.get(), gl, w, h, dn, dp, bwd, false, s_);
   }
-  // Winner takes all, subpixel parabola, uniqueness; right disparities for the LR check.
+  const auto t2 = Clock::now();
+  // Winner takes all, subpixel parabola, uniqueness, left-right check.
   cv::Mat disp(h, w, CV_32F);
-  cv::Mat disp_r(h, w, CV_16S, cv::Scalar(-1));
   const float inf = std::numeric_limits<float>::infinity();
   cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& r) {
-    std::vector<std::uint16_t> total(static_cast<std::size_t>(w) * static_cast<std::size_t>(dn));
+    std::vector<int> best(static_cast<std::size_t>(w));
+    std::vector<std::uint16_t> cost_r(static_cast<std::size_t>(w));
+    std::vector<short> disp_r(static_cast<std::size_t>(w));
     for (int y = r.start; y < r.end; ++y) {
-      const std::size_t base = static_cast<std::size_t>(y) * static_cast<std::size_t>(w) * static_cast<std::size_t>(dn);
-      wta_row(sum_a_.data() + base, sum_b_.data() + base, w, dn, dmin, s_.uniqueness_percent, total.data(),
-              disp.ptr<float>(y), disp_r.ptr<short>(y));
+      const std::size_t base = static_cast<std::size_t>(y) * static_cast<std::size_t>(w) * static_cast<std::size_t>(dp);
+      select_row(sum_a_.get() + base, sum_b_.get() + base, w, dn, dp, dmin, s_.uniqueness_percent, s_.lr_max_diff,
+                 disp.ptr<float>(y), best.data(), cost_r.data(), disp_r.data());
     }
   });
-  if (s_.lr_max_diff >= 0) {
-    for (int y = 0; y < h; ++y) {
-      float* dl = disp.ptr<float>(y);
-      const short* dr = disp_r.ptr<short>(y);
-      for (int x = 0; x < w; ++x) {
-        if (!std::isfinite(dl[x])) continue;
-        const int xr = x - static_cast<int>(std::lround(dl[x]));
-        if (xr < 0 || dr[xr] < 0 || std::abs(static_cast<float>(dr[xr] + dmin) - dl[x]) > static_cast<float>(s_.lr_max_diff) + 0.5f) dl[x] = inf;
-      }
-    }
-  }
-  if (s_.median > 0) {
+  const auto t3 = Clock::now();
+  if (s_.median == 3) {
+    median3_valid(disp);
+  } else if (s_.median > 0) {
     // Median over valid pixels only: invalid become -1 for the filter, then back to inf.
-    cv::Mat tmp = disp.clone();
-    tmp.setTo(-1.0f, disp == inf);
+    const cv::Mat invalid = disp == inf;
+    disp.setTo(-1.0f, invalid);
     cv::Mat med;
-    cv::medianBlur(tmp, med, s_.median);
-    med.copyTo(disp, disp != inf);
-    disp.setTo(inf, med < 0);
+    cv::medianBlur(disp, med, s_.median);
+    med.copyTo(disp, ~invalid);
+    disp.setTo(inf, invalid | (med < 0));
   }
   if (s_.speckle_window > 0) {
     cv::Mat d16;
@@ -355,10 +504,15 @@ DisparityResult SgmMatcher::match(const cv::Mat& left, const cv::Mat& right) {
   }
   if (s_.fill) fill_invalid(disp);
   cv::setNumThreads(old_threads);
+  const auto t4 = Clock::now();
   DisparityResult out;
   out.disparity = disp;
   out.valid_share = static_cast<double>(cv::countNonZero(disp != inf)) / static_cast<double>(cells);
-  out.compute_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  out.cost_ms = ms(t0, t1);
+  out.aggregate_ms = ms(t1, t2);
+  out.select_ms = ms(t2, t3);
+  out.filter_ms = ms(t3, t4);
+  out.compute_ms = ms(t0, t4);
   return out;
 }
 

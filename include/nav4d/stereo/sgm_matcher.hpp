@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <opencv2/core.hpp>
 #include <vector>
 
@@ -19,7 +20,7 @@ struct SgmSettings {
   int p2 = 300;               ///< penalty for larger changes
   bool adaptive_p2 = true;    ///< P2 / (1 + |intensity step| / 8), at least P1 + 1
   int uniqueness_percent = 0; ///< best must beat the second best (|d - d_best| > 1) by this
-  int lr_max_diff = 1;        ///< left-right consistency tolerance in pixels; < 0 disables
+  int lr_max_diff = 1;        ///< left-right tolerance in pixels (right view from the left winners, as StereoSGBM); < 0 disables
   int median = 3;             ///< median filter size (0, 3 or 5)
   int speckle_window = 0;     ///< remove connected regions smaller than this (0 disables)
   double speckle_range = 2.0; ///< disparity step that separates speckle regions
@@ -32,7 +33,11 @@ struct SgmSettings {
 struct DisparityResult {
   cv::Mat disparity;
   double valid_share = 0.0;
-  double compute_ms = 0.0;
+  double compute_ms = 0.0;  ///< the whole match, the sum of the stages below
+  double cost_ms = 0.0;       ///< census transforms and Hamming cost volume
+  double aggregate_ms = 0.0;  ///< path aggregation (both sweeps)
+  double select_ms = 0.0;     ///< winner-take-all, subpixel, uniqueness, left-right check
+  double filter_ms = 0.0;     ///< median, speckle and fill filters
 };
 
 class SgmMatcher {
@@ -47,9 +52,10 @@ class SgmMatcher {
 
  private:
   SgmSettings s_;
-  std::vector<std::uint8_t> cost_;     // H x W x D
-  std::vector<std::uint16_t> sum_a_;   // H x W x D, forward pass
-  std::vector<std::uint16_t> sum_b_;   // H x W x D, backward pass
+  std::size_t capacity_ = 0;                  // entries of each volume below
+  std::unique_ptr<std::uint8_t[]> cost_;      // H x W x D
+  std::unique_ptr<std::uint16_t[]> sum_a_;    // H x W x D, forward pass
+  std::unique_ptr<std::uint16_t[]> sum_b_;    // H x W x D, backward pass
   std::vector<std::uint64_t> census_l_;
   std::vector<std::uint64_t> census_r_;
 };
