@@ -6,7 +6,7 @@
 /// The ego-motion comes from the reference cam0 poses (MH01_GT.txt, read as its SOURCE.md
 /// establishes: (c5, c6, c7, c8) = (w, x, y, z) of R_c_w), because nav4d's IMU-only INS has no
 /// zero-velocity updates on this hand-carried MAV and drifts within seconds.
-/// Usage: perception_mh01 [DATA_DIR]
+/// Usage: perception_mh01 [DATA_DIR] [--flow-preset ultrafast|fast|medium]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -16,6 +16,7 @@
 #include <sstream>
 #include <string>
 
+#include "nav4d/core/memory.hpp"
 #include "nav4d/io/camera_io.hpp"
 #include "nav4d/perception/perceiver.hpp"
 #include "nav4d/stereo/rectification.hpp"
@@ -24,7 +25,22 @@ using namespace nav4d;
 namespace fs = std::filesystem;
 
 int main(int argc, char** argv) {
-  const fs::path data = argc > 1 ? fs::path(argv[1]) : fs::path("../shared/data");
+  nav4d::keep_freed_memory();  // as the nav4d tool does
+  fs::path data = "../shared/data";
+  perception::PerceptionSettings ps;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--flow-preset" && i + 1 < argc) {
+      const std::string v = argv[++i];
+      ps.flow_preset = v == "ultrafast" ? 0 : v == "fast" ? 1 : v == "medium" ? 2 : -1;
+      if (ps.flow_preset < 0) {
+        std::fprintf(stderr, "--flow-preset must be ultrafast, fast or medium, got '%s'\n", v.c_str());
+        return 2;
+      }
+    } else {
+      data = a;
+    }
+  }
   const fs::path root = data / "euroc-mh-01-motion/MachineHall01_reduced";
   const fs::path gt_file = data / "euroc-mh-01-motion/evaluation/Ground_truth/EuRoC_left_cam/MH01_GT.txt";
   if (!fs::exists(root) || !fs::exists(gt_file)) {
@@ -54,10 +70,9 @@ int main(int argc, char** argv) {
   for (const auto& f : cam1.frames) right[f.t_ns] = f.image;
   stereo::SgmSettings ms;
   ms.num_disparities = 64;
-  perception::PerceptionSettings ps;
   perception::Perceiver p(rect.calib(), ms, ps);
   std::vector<double> moving, residual, unexplained, consistent;
-  double total_ms = 0, stereo_ms = 0;
+  double total_ms = 0, stereo_ms = 0, flow_ms = 0;
   int frames = 0, skipped = 0;
   Eigen::Isometry3d prev = Eigen::Isometry3d::Identity();
   std::int64_t prev_t = 0;
@@ -81,6 +96,7 @@ int main(int argc, char** argv) {
     const auto res = p.push(f.t_ns, pair.left, pair.right, t_wc, v);
     total_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     stereo_ms += res.stereo_ms;
+    flow_ms += res.flow_ms;
     ++frames;
     if (res.has_previous) {
       moving.push_back(res.moving_share);
@@ -119,8 +135,9 @@ int main(int argc, char** argv) {
   std::printf("median |dynamic depth residual|: %.3f m (median over frames)\n", median(residual));
   std::printf("sensor map vs ground-truth motion: median unexplained change %.3f m/s; %.1f %% of pixels within 3 sigma\n",
               median(unexplained), 100 * median(consistent));
-  std::printf("speed: %.1f ms per frame (stereo %.1f ms), %.1f frames/s at %dx%d, 2 threads (goal 20)\n", total_ms / frames,
-              stereo_ms / frames, 1000.0 * frames / total_ms, rect.size().width, rect.size().height);
+  std::printf("speed: %.1f ms per frame (stereo %.1f ms, optical flow %.1f ms), %.1f frames/s at %dx%d, 2 threads (goal 20)\n",
+              total_ms / frames, stereo_ms / frames, flow_ms / frames, 1000.0 * frames / total_ms, rect.size().width,
+              rect.size().height);
   std::printf("4D cloud: %zu voxels (%zu moving), %zu dropped at the bound\n", p.cloud().size(), p.cloud().moving_size(), p.cloud().dropped());
   return 0;
 }

@@ -3,6 +3,7 @@
 /// P1 = 8*5*5, P2 = 32*5*5, uniquenessRatio 10, disp12MaxDiff 1, preFilterCap 63, same range) on
 /// the MiddEval3 quarter-size training scenes, both in this process with 2 threads.
 /// Usage: stereo_middlebury [DATA_DIR] [--repeat N] [--paths 4|8] [--speckle N] [--median 0|3|5] [--p1 N] [--p2 N]
+///        [--uniq N] [--right-view search|left]
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -16,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "nav4d/core/memory.hpp"
 #include "nav4d/stereo/sgm_matcher.hpp"
 #include "nav4d/stereo/stereo_io.hpp"
 #include "nav4d/stereo/stereo_metrics.hpp"
@@ -24,6 +26,7 @@ using namespace nav4d::stereo;
 namespace fs = std::filesystem;
 
 int main(int argc, char** argv) {
+  nav4d::keep_freed_memory();  // as the nav4d tool does
   fs::path data = "../shared/data";
   int repeat = 3;
   SgmSettings base;
@@ -36,6 +39,14 @@ int main(int argc, char** argv) {
     else if (a == "--p1" && i + 1 < argc) base.p1 = std::atoi(argv[++i]);
     else if (a == "--p2" && i + 1 < argc) base.p2 = std::atoi(argv[++i]);
     else if (a == "--uniq" && i + 1 < argc) base.uniqueness_percent = std::atoi(argv[++i]);
+    else if (a == "--right-view" && i + 1 < argc) {
+      const std::string v = argv[++i];
+      if (v != "search" && v != "left") {
+        std::fprintf(stderr, "--right-view must be search or left, got '%s'\n", v.c_str());
+        return 2;
+      }
+      base.right_view = v == "left" ? RightView::kFromLeft : RightView::kSearch;
+    }
     else data = a;
   }
   const fs::path root = data / "middlebury-2014-trainingQ";

@@ -8,9 +8,11 @@
 
 #include "commands.hpp"
 #include "nav4d/core/error.hpp"
+#include "nav4d/core/memory.hpp"
 #include "nav4d/core/version.hpp"
 
 int main(int argc, char** argv) {
+  nav4d::keep_freed_memory();  // frames of images are allocated and freed over and over
   CLI::App app{"nav4d: 4D (space-time) robot navigation from IMU and stereo recordings"};
   app.set_version_flag("--version", std::string("nav4d ") + nav4d::version());
   app.require_subcommand(0, 1);

@@ -3,6 +3,7 @@
 #include "nav4d/perception/perceiver.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -51,6 +52,11 @@ void PerceptionSettings::validate() const {
   }
   if (!(min_region_share >= 0 && min_region_share < 1)) throw InvalidArgument("perception: min_region_share must be in [0, 1)");
   if (!(max_object_speed_mps > 0)) throw InvalidArgument("perception: max_object_speed_mps must be > 0");
+  if (flow_preset != cv::DISOpticalFlow::PRESET_ULTRAFAST && flow_preset != cv::DISOpticalFlow::PRESET_FAST &&
+      flow_preset != cv::DISOpticalFlow::PRESET_MEDIUM) {
+    throw InvalidArgument("perception: flow_preset " + std::to_string(flow_preset) +
+                          " must be a cv::DISOpticalFlow preset (ULTRAFAST 0, FAST 1, MEDIUM 2)");
+  }
 }
 
 void Cloud4D::add(const Eigen::Vector3d& p, double zeta, const cv::Vec3b& bgr, bool moving) {
@@ -99,8 +105,9 @@ Perceiver::Perceiver(const stereo::StereoCalib& calib, const stereo::SgmSettings
       matcher_(matcher),
       s_(settings),
       cloud_(settings),
-      flow_(cv::DISOpticalFlow::create(cv::DISOpticalFlow::PRESET_MEDIUM)) {
+      flow_() {
   s_.validate();
+  flow_ = cv::DISOpticalFlow::create(s_.flow_preset);
   if (!(calib.f > 0) || !(calib.baseline_m > 0)) throw InvalidArgument("perception needs a calibrated rig (f, baseline > 0)");
 }
 
@@ -145,57 +152,63 @@ FrameResult Perceiver::push(std::int64_t t_ns, const cv::Mat& left, const cv::Ma
       }
     }
     r.residual = cv::Mat(H, W, CV_32F, cv::Scalar(std::numeric_limits<float>::quiet_NaN()));
+    cv::subtract(r.depth, r.predicted_depth, r.residual, (r.depth != kInf) & (r.predicted_depth != kInf));
     std::vector<double> abs_res;
+    abs_res.reserve(static_cast<std::size_t>(W) * static_cast<std::size_t>(H));
     for (int v = 0; v < H; ++v) {
+      const float* rv = r.residual.ptr<float>(v);
       for (int u = 0; u < W; ++u) {
-        const float a = r.depth.at<float>(v, u), b = r.predicted_depth.at<float>(v, u);
-        if (std::isfinite(a) && std::isfinite(b)) {
-          r.residual.at<float>(v, u) = a - b;
-          abs_res.push_back(std::abs(a - b));
-        }
+        if (!std::isnan(rv[u])) abs_res.push_back(std::abs(rv[u]));
       }
     }
     r.median_abs_residual_m = median_of(abs_res);
     // Correspondences from dense optical flow (current -> previous), then 3-D positional change.
     cv::Mat flow;
+    const auto t_flow = std::chrono::steady_clock::now();
     flow_->calc(gray, prev_gray_, flow);
+    r.flow_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_flow).count();
     r.sensor_flow = cv::Mat(H, W, CV_32FC3, cv::Scalar::all(std::numeric_limits<float>::quiet_NaN()));
     r.unexplained_flow = r.sensor_flow.clone();
     r.significance = cv::Mat(H, W, CV_32F, cv::Scalar(std::numeric_limits<float>::quiet_NaN()));
     const double fb = f * calib_.baseline_m;
-    std::size_t with_change = 0;
-    for (int v = 0; v < H; ++v) {
-      for (int u = 0; u < W; ++u) {
-        const float z = r.depth.at<float>(v, u);
-        if (!std::isfinite(z)) continue;
-        const cv::Vec2f fl = flow.at<cv::Vec2f>(v, u);
-        const double up = u + static_cast<double>(fl[0]), vp = v + static_cast<double>(fl[1]);
-        const int iu = static_cast<int>(std::lround(up)), iv = static_cast<int>(std::lround(vp));
-        if (iu < 0 || iv < 0 || iu >= W || iv >= H) continue;
-        const float zp = prev_depth_.at<float>(iv, iu);
-        if (!std::isfinite(zp)) continue;
-        const Eigen::Vector3d pc = backproject(u, v, z), pp = backproject(up, vp, zp);
-        const Eigen::Vector3d rel = (pc - pp) / dt;                       // relative to the sensor
-        const Eigen::Vector3d world = (t_wc * pc - prev_pose_ * pp) / dt;  // ego-motion removed
-        if (world.norm() > s_.max_object_speed_mps) continue;  // a correspondence failure, not a motion
-        r.sensor_flow.at<cv::Vec3f>(v, u) = cv::Vec3f(static_cast<float>(rel.x()), static_cast<float>(rel.y()), static_cast<float>(rel.z()));
-        r.unexplained_flow.at<cv::Vec3f>(v, u) = cv::Vec3f(static_cast<float>(world.x()), static_cast<float>(world.y()), static_cast<float>(world.z()));
-        ++with_change;
-        // Uncertainty of the displacement, anisotropic: along the viewing ray two stereo depths
-        // (sigma grows with z^2), across it the optical flow (grows with z).
-        const double zd = static_cast<double>(z);
-        const double s_ray = std::sqrt(2.0) * zd * zd * s_.sigma_disparity_px / fb;
-        const double s_lat = std::sqrt(2.0) * s_.sigma_flow_px * zd / f;
-        const Eigen::Vector3d ray = (t_wc.linear() * pc).normalized();
-        const Eigen::Vector3d d = world * dt;
-        const double d_ray = d.dot(ray), d_lat = (d - d_ray * ray).norm();
-        const double m2 = (d_ray * d_ray) / (s_ray * s_ray) + (d_lat * d_lat) / (s_lat * s_lat);
-        r.significance.at<float>(v, u) = static_cast<float>(std::sqrt(m2));
-        if (m2 > s_.k_sigma * s_.k_sigma && d.norm() > s_.min_motion_m) {
-          r.moving.at<std::uint8_t>(v, u) = 255;
+    // Rows in parallel: every pixel writes only its own entries.
+    std::atomic<std::size_t> with_change{0};
+    cv::parallel_for_(cv::Range(0, H), [&](const cv::Range& rows) {
+      std::size_t changed = 0;
+      for (int v = rows.start; v < rows.end; ++v) {
+        for (int u = 0; u < W; ++u) {
+          const float z = r.depth.at<float>(v, u);
+          if (!std::isfinite(z)) continue;
+          const cv::Vec2f fl = flow.at<cv::Vec2f>(v, u);
+          const double up = u + static_cast<double>(fl[0]), vp = v + static_cast<double>(fl[1]);
+          const int iu = static_cast<int>(std::lround(up)), iv = static_cast<int>(std::lround(vp));
+          if (iu < 0 || iv < 0 || iu >= W || iv >= H) continue;
+          const float zp = prev_depth_.at<float>(iv, iu);
+          if (!std::isfinite(zp)) continue;
+          const Eigen::Vector3d pc = backproject(u, v, z), pp = backproject(up, vp, zp);
+          const Eigen::Vector3d rel = (pc - pp) / dt;                       // relative to the sensor
+          const Eigen::Vector3d world = (t_wc * pc - prev_pose_ * pp) / dt;  // ego-motion removed
+          if (world.norm() > s_.max_object_speed_mps) continue;  // a correspondence failure, not a motion
+          r.sensor_flow.at<cv::Vec3f>(v, u) = cv::Vec3f(static_cast<float>(rel.x()), static_cast<float>(rel.y()), static_cast<float>(rel.z()));
+          r.unexplained_flow.at<cv::Vec3f>(v, u) = cv::Vec3f(static_cast<float>(world.x()), static_cast<float>(world.y()), static_cast<float>(world.z()));
+          ++changed;
+          // Uncertainty of the displacement, anisotropic: along the viewing ray two stereo depths
+          // (sigma grows with z^2), across it the optical flow (grows with z).
+          const double zd = static_cast<double>(z);
+          const double s_ray = std::sqrt(2.0) * zd * zd * s_.sigma_disparity_px / fb;
+          const double s_lat = std::sqrt(2.0) * s_.sigma_flow_px * zd / f;
+          const Eigen::Vector3d ray = (t_wc.linear() * pc).normalized();
+          const Eigen::Vector3d d = world * dt;
+          const double d_ray = d.dot(ray), d_lat = (d - d_ray * ray).norm();
+          const double m2 = (d_ray * d_ray) / (s_ray * s_ray) + (d_lat * d_lat) / (s_lat * s_lat);
+          r.significance.at<float>(v, u) = static_cast<float>(std::sqrt(m2));
+          if (m2 > s_.k_sigma * s_.k_sigma && d.norm() > s_.min_motion_m) {
+            r.moving.at<std::uint8_t>(v, u) = 255;
+          }
         }
       }
-    }
+      with_change += changed;
+    });
     cv::morphologyEx(r.moving, r.moving, cv::MORPH_OPEN, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3)));
     cv::Mat labels, stats, cents;
     const int n = cv::connectedComponentsWithStats(r.moving, labels, stats, cents, 8, CV_32S);
@@ -268,7 +281,8 @@ FrameResult Perceiver::push(std::int64_t t_ns, const cv::Mat& left, const cv::Ma
       r.regions.push_back(reg);
     }
     r.moving = kept;
-    r.moving_share = with_change ? static_cast<double>(cv::countNonZero(kept)) / static_cast<double>(with_change) : 0.0;
+    const std::size_t changed_total = with_change.load();
+    r.moving_share = changed_total ? static_cast<double>(cv::countNonZero(kept)) / static_cast<double>(changed_total) : 0.0;
   }
   // The 4D cloud: valid points in the world, stamped with zeta, static and moving apart.
   const cv::Mat color = left.channels() == 3 ? left : cv::Mat();

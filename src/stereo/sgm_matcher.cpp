@@ -95,29 +95,55 @@ void cost_row(const std::uint64_t* __restrict cl, const std::uint64_t* __restric
 }
 
 /// Winner takes all on one row: the sum of both sweeps' costs, the left disparities with subpixel
-/// parabola and the uniqueness test, and the left-right check (invalid = inf). The right view's
-/// winners are taken from the left winners, as OpenCV's StereoSGBM does: right pixel xr keeps
-/// the disparity of the cheapest left pixel whose winner lands on it. Pixels are dp entries apart;
-/// `best`, `cost_r`, `disp_r` are scratch of w entries.
+/// parabola and the uniqueness test, and the left-right check (invalid = inf). Pixels are dp
+/// entries apart. The right view's winners (right pixel xr sees left pixel xr + d + dmin):
+///  - search: the minimum over all d for every right pixel, as in Hirschmüller's paper;
+///  - from the left: right pixel xr keeps the disparity of the cheapest left pixel whose winner
+///    lands on it, as OpenCV's StereoSGBM does (cheaper, more permissive).
+/// `best` is scratch of w entries, `cost_r` and `disp_r` of w + 2 dp + dmin (entry xr at
+/// xr + dp + dmin, so that the blocks of the search stay inside).
 NAV4D_CLONES
-void select_row(const std::uint16_t* __restrict sa, const std::uint16_t* __restrict sb, int w, int dn,
-                int dp, int dmin, int uniqueness, int lr_max_diff, float* __restrict dl, int* __restrict best,
-                std::uint16_t* __restrict cost_r, short* __restrict disp_r) {
+void select_row(const std::uint16_t* __restrict sa, const std::uint16_t* __restrict sb, int w, int dn, int dp,
+                int dmin, int uniqueness, int lr_max_diff, bool right_search, float* __restrict dl,
+                int* __restrict best, std::uint16_t* __restrict cost_r, std::uint16_t* __restrict disp_r) {
   const float inf = std::numeric_limits<float>::infinity();
-  for (int x = 0; x < w; ++x) {
-    cost_r[x] = 0xFFFF;
-    disp_r[x] = -1;
+  const int chunks = dp / kLanes;
+  const int off = dp + dmin;
+  for (int i = 0; i < w + 2 * dp + dmin; ++i) {
+    cost_r[i] = 0xFFFF;
+    disp_r[i] = 0xFFFF;  // none
   }
+  V16 lane{};  // 0, 1, ..., 15
+  V16 pad{};   // 0xFFFF in the lanes of the last vector beyond the disparity range
+  for (int l = 0; l < kLanes; ++l) {
+    lane[l] = static_cast<std::uint16_t>(l);
+    if ((chunks - 1) * kLanes + l >= dn) pad[l] = 0xFFFF;
+  }
+  const V16 rev_lane = __builtin_shufflevector(lane, lane, 15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
   for (int x = 0; x < w; ++x) {
     const std::size_t o = static_cast<std::size_t>(x) * static_cast<std::size_t>(dp);
     const std::uint16_t* a = sa + o;
     const std::uint16_t* b = sb + o;
     const auto total = [&](int d) { return static_cast<std::uint16_t>(a[d] + b[d]); };
-    std::uint16_t mn = 0xFFFF;
-    for (int d = 0; d < dn; ++d) {
-      const auto t = static_cast<std::uint16_t>(a[d] + b[d]);
-      mn = t < mn ? t : mn;
+    V16 mv = splat(0xFFFF);
+    for (int j = 0; j < chunks; ++j) {
+      const std::size_t jo = static_cast<std::size_t>(j * kLanes);
+      V16 t = load16(a + jo) + load16(b + jo);
+      if (j == chunks - 1) t = vmax(t, pad);
+      mv = vmin(mv, t);
+      if (right_search) {
+        // Lanes d0 + l go to right pixels x - dmin - d0 - l: a reversed block of 16 entries.
+        const int d0 = j * kLanes;
+        std::uint16_t* rc = cost_r + (off + x - dmin - d0 - (kLanes - 1));
+        std::uint16_t* rd = disp_r + (off + x - dmin - d0 - (kLanes - 1));
+        const V16 tr = __builtin_shufflevector(t, t, 15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
+        const V16 rcv = load16(rc);
+        const V16 better = tr < rcv;  // strict: the smallest d wins ties
+        store16(rc, vmin(rcv, tr));
+        store16(rd, better ? rev_lane + splat(static_cast<std::uint16_t>(d0)) : load16(rd));
+      }
     }
+    const std::uint16_t mn = hmin(mv);
     int k = 0;
     while (total(k) != mn) ++k;
     best[x] = -1;
@@ -138,16 +164,17 @@ void select_row(const std::uint16_t* __restrict sa, const std::uint16_t* __restr
     dl[x] = static_cast<float>(k + dmin) + sub;
     best[x] = k;
     const int xr = x - k - dmin;
-    if (xr >= 0 && mn < cost_r[xr]) {
-      cost_r[xr] = mn;
-      disp_r[xr] = static_cast<short>(k);
+    if (!right_search && xr >= 0 && mn < cost_r[off + xr]) {
+      cost_r[off + xr] = mn;
+      disp_r[off + xr] = static_cast<std::uint16_t>(k);
     }
   }
   if (lr_max_diff < 0) return;
   for (int x = 0; x < w; ++x) {
     if (best[x] < 0) continue;
     const int xr = x - best[x] - dmin;
-    if (xr < 0 || disp_r[xr] < 0 || std::abs(disp_r[xr] - best[x]) > lr_max_diff) dl[x] = inf;
+    const int dr = xr < 0 ? -1 : (disp_r[off + xr] == 0xFFFF ? -1 : static_cast<int>(disp_r[off + xr]));
+    if (dr < 0 || std::abs(dr - best[x]) > lr_max_diff) dl[x] = inf;
   }
 }
 
@@ -475,12 +502,13 @@ DisparityResult SgmMatcher::match(const cv::Mat& left, const cv::Mat& right) {
   const float inf = std::numeric_limits<float>::infinity();
   cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& r) {
     std::vector<int> best(static_cast<std::size_t>(w));
-    std::vector<std::uint16_t> cost_r(static_cast<std::size_t>(w));
-    std::vector<short> disp_r(static_cast<std::size_t>(w));
+    std::vector<std::uint16_t> cost_r(static_cast<std::size_t>(w + 2 * dp + dmin));
+    std::vector<std::uint16_t> disp_r(static_cast<std::size_t>(w + 2 * dp + dmin));
+    const bool search = s_.right_view == RightView::kSearch;
     for (int y = r.start; y < r.end; ++y) {
       const std::size_t base = static_cast<std::size_t>(y) * static_cast<std::size_t>(w) * static_cast<std::size_t>(dp);
       select_row(sum_a_.get() + base, sum_b_.get() + base, w, dn, dp, dmin, s_.uniqueness_percent, s_.lr_max_diff,
-                 disp.ptr<float>(y), best.data(), cost_r.data(), disp_r.data());
+                 search, disp.ptr<float>(y), best.data(), cost_r.data(), disp_r.data());
     }
   });
   const auto t3 = Clock::now();

@@ -21,6 +21,7 @@
 #include "nav4d/stereo/sgm_matcher.hpp"
 #include "nav4d/stereo/stereo_io.hpp"
 #include "nav4d/stereo/stereo_metrics.hpp"
+#include "sgm_reference.hpp"
 #include "support/data_dir.hpp"
 #include "support/temp_dir.hpp"
 
@@ -146,6 +147,48 @@ TEST(Matcher, RenderedPairMatchesExactDepth) {
     EXPECT_GT(e.share_within_5pc, 0.9) << paths << " paths";
     EXPECT_LT(e.bad2_percent, 6.0) << paths << " paths";
     EXPECT_GT(r.valid_share, 0.9);
+  }
+}
+
+TEST(Matcher, EqualsThePlainReferenceImplementation) {
+  // Disparity counts that are and are not whole vectors, a minimum disparity, both path counts,
+  // both right views, fixed and adaptive P2: the vectorised matcher must give the very same map.
+  const auto rp = sim::render_stereo(sim::StereoScene::default_scene(), sim::StereoRigModel{},
+                                     sim::look_at({-2.0, 0.0, 1.4}, {3.0, 0.0, 1.0}));
+  cv::Mat left, right;
+  cv::resize(rp.left, left, cv::Size(), 0.25, 0.25, cv::INTER_AREA);
+  cv::resize(rp.right, right, cv::Size(), 0.25, 0.25, cv::INTER_AREA);
+  if (left.channels() == 3) {
+    cv::cvtColor(left, left, cv::COLOR_BGR2GRAY);
+    cv::cvtColor(right, right, cv::COLOR_BGR2GRAY);
+  }
+  struct Case {
+    int dn, dmin, paths;
+    RightView view;
+    bool adaptive;
+  };
+  for (const Case c : {Case{16, 0, 8, RightView::kSearch, true}, Case{21, 3, 8, RightView::kSearch, true},
+                       Case{37, 0, 4, RightView::kFromLeft, false}, Case{32, 5, 8, RightView::kFromLeft, true}}) {
+    SgmSettings s;
+    s.num_disparities = c.dn;
+    s.min_disparity = c.dmin;
+    s.paths = c.paths;
+    s.right_view = c.view;
+    s.adaptive_p2 = c.adaptive;
+    s.median = 0;
+    SCOPED_TRACE(::testing::Message() << "dn " << c.dn << " dmin " << c.dmin << " paths " << c.paths);
+    const cv::Mat ours = SgmMatcher(s).match(left, right).disparity;
+    const cv::Mat ref = reference_sgm(left, right, s);
+    ASSERT_EQ(ours.size(), ref.size());
+    int differ = 0;
+    for (int y = 0; y < ref.rows; ++y) {
+      for (int x = 0; x < ref.cols; ++x) {
+        const float a = ours.at<float>(y, x), b = ref.at<float>(y, x);
+        if (!(a == b || (std::isinf(a) && std::isinf(b)))) ++differ;
+      }
+    }
+    EXPECT_EQ(differ, 0);
+    EXPECT_GT(cv::countNonZero(ref != kInf), ref.total() / 2);  // the comparison is not vacuous
   }
 }
 

@@ -12,6 +12,13 @@ namespace nav4d {
 /// kernel refuses. Only pages not yet touched benefit.
 void advise_huge_pages(void* data, std::size_t bytes) noexcept;
 
+/// Keeps freed large blocks in the process for reuse instead of returning them to the kernel
+/// (glibc: mmap threshold 32 MiB, trim threshold 1 GiB; a no-op elsewhere). For programs that
+/// allocate and free the same large images every frame: each fresh allocation would be paid
+/// again in page faults (about 2.6 ms per MB on a virtual machine). The resident size stays at
+/// its peak. Call once at program start; nav4d's command-line tool and benchmarks do.
+void keep_freed_memory() noexcept;
+
 /// v.reserve(n) for a vector about to be filled once with n elements (a trajectory of a long
 /// recording): a fresh allocation advised as huge pages, so that filling 100 MB costs tens of page
 /// faults instead of tens of thousands (which dominate on virtual machines).

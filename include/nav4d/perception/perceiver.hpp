@@ -34,6 +34,8 @@ struct PerceptionSettings {
   int cloud_stride = 2;            ///< every n-th pixel in each direction enters the cloud
   double track_gate_m = 0.75;      ///< a region joins a track whose prediction is this close
   double max_object_speed_mps = 5.0;  ///< faster world changes are correspondence failures: no estimate
+  /// OpenCV DIS optical-flow preset: cv::DISOpticalFlow::PRESET_ULTRAFAST, _FAST or _MEDIUM.
+  int flow_preset = cv::DISOpticalFlow::PRESET_MEDIUM;
   void validate() const;
 };
 
@@ -66,7 +68,7 @@ struct FrameResult {
   double valid_share = 0;           ///< pixels with depth
   double moving_share = 0;          ///< of the pixels with a positional change
   double median_abs_residual_m = 0; ///< dynamic depth residual, static and moving together
-  double stereo_ms = 0, total_ms = 0;
+  double stereo_ms = 0, flow_ms = 0, total_ms = 0;
 };
 
 /// A moving region followed over frames: the obstacle of a plan.

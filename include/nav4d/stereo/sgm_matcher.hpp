@@ -12,6 +12,12 @@
 
 namespace nav4d::stereo {
 
+/// Where the left-right check takes the right view's disparities from.
+enum class RightView {
+  kSearch,     ///< each right pixel's own minimum over all disparities (Hirschmüller; strict)
+  kFromLeft,   ///< the cheapest left winner landing on each right pixel (OpenCV's StereoSGBM)
+};
+
 struct SgmSettings {
   int min_disparity = 0;
   int num_disparities = 64;   ///< search range [min, min + num), 1..256
@@ -20,7 +26,8 @@ struct SgmSettings {
   int p2 = 300;               ///< penalty for larger changes
   bool adaptive_p2 = true;    ///< P2 / (1 + |intensity step| / 8), at least P1 + 1
   int uniqueness_percent = 0; ///< best must beat the second best (|d - d_best| > 1) by this
-  int lr_max_diff = 1;        ///< left-right tolerance in pixels (right view from the left winners, as StereoSGBM); < 0 disables
+  int lr_max_diff = 1;        ///< left-right consistency tolerance in pixels; < 0 disables
+  RightView right_view = RightView::kSearch;  ///< the right view of the left-right check
   int median = 3;             ///< median filter size (0, 3 or 5)
   int speckle_window = 0;     ///< remove connected regions smaller than this (0 disables)
   double speckle_range = 2.0; ///< disparity step that separates speckle regions
