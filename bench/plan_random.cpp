@@ -2,13 +2,15 @@
 /// @brief SIPP against plain space-time A* on random scenarios (256x256 cells, 100 moving
 /// obstacles, 300 s horizon by default): planning time, expansions, their ratio, arrival times
 /// (must agree: same lattice) and the minimum clearance of every plan.
-/// Usage: plan_random [--seeds N] [--obstacles N] [--size N] [--resolution M] [--steps-per-cell N] [--no-astar]
+/// Usage: plan_random [--seeds N] [--repeat N] [--obstacles N] [--size N] [--resolution M] [--steps-per-cell N] [--no-astar]
+///        [--heuristic true-distance|octile]  (the same heuristic for both planners)
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
 #include <vector>
 
+#include "nav4d/core/memory.hpp"
 #include "nav4d/jobs/plan_job.hpp"
 
 using namespace nav4d;
@@ -22,17 +24,28 @@ double median(std::vector<double> v) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  int seeds = 50, obstacles = 100, size = 256, spc = 2;
+  nav4d::keep_freed_memory();  // as the nav4d tool does
+  int seeds = 50, obstacles = 100, size = 256, spc = 2, repeat = 1;
   double resolution = 0.25;
   bool astar = true;
+  planning::Heuristic heuristic = planning::Heuristic::kTrueDistance;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&] { return i + 1 < argc ? std::atoi(argv[++i]) : 0; };
     if (a == "--seeds") seeds = next();
+    else if (a == "--repeat") repeat = std::max(1, next());
     else if (a == "--obstacles") obstacles = next();
     else if (a == "--size") size = next();
     else if (a == "--steps-per-cell") spc = next();
     else if (a == "--no-astar") astar = false;
+    else if (a == "--heuristic" && i + 1 < argc) {
+      const std::string v = argv[++i];
+      if (v != "true-distance" && v != "octile") {
+        std::fprintf(stderr, "--heuristic must be true-distance or octile, got '%s'\n", v.c_str());
+        return 2;
+      }
+      heuristic = v == "octile" ? planning::Heuristic::kOctile : planning::Heuristic::kTrueDistance;
+    }
     else if (a == "--resolution" && i + 1 < argc) resolution = std::atof(argv[++i]);
   }
   std::printf("%5s %9s %10s %10s %12s %10s %8s %10s %10s %9s\n", "seed", "sipp_ms", "sipp_exp", "astar_ms", "astar_exp",
@@ -48,7 +61,17 @@ int main(int argc, char** argv) {
     const planning::Scenario sc = jobs::solvable_random_scenario(rs);
     planning::PlannerSettings ps;
     ps.steps_per_cell = spc;
-    const auto s = planning::plan(sc, ps);
+    ps.heuristic = heuristic;
+    // Best of `repeat` runs (the planner is deterministic; only the time varies).
+    auto best_of = [&](const planning::PlannerSettings& settings) {
+      auto best = planning::plan(sc, settings);
+      for (int r = 1; r < repeat; ++r) {
+        auto again = planning::plan(sc, settings);
+        if (again.planning_ms < best.planning_ms) best = std::move(again);
+      }
+      return best;
+    };
+    const auto s = best_of(ps);
     if (!s.plan) continue;
     const double clear = std::min(s.plan->min_clearance_static_m, s.plan->min_clearance_dynamic());
     if (clear < sc.safety_m) ++unsafe;
@@ -59,7 +82,7 @@ int main(int argc, char** argv) {
     std::size_t a_exp = 0;
     if (astar) {
       ps.algorithm = planning::Algorithm::kAstar;
-      const auto a = planning::plan(sc, ps);
+      const auto a = best_of(ps);
       a_ms = a.planning_ms;
       a_exp = a.expansions;
       if (a.plan) {

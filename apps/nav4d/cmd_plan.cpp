@@ -11,7 +11,7 @@ namespace nav4d::cli {
 
 void add_plan(CLI::App& app, Registry& registry) {
   struct Args {
-    std::string scenario, out = "nav4d-plan", planner = "sipp";
+    std::string scenario, out = "nav4d-plan", planner = "sipp", heuristic = "true-distance";
     int random = -1;
     std::uint64_t seed = 1;
     int size = 256;
@@ -25,6 +25,9 @@ void add_plan(CLI::App& app, Registry& registry) {
   sub->add_option("--size", a->size, "random scenario: cells per side")->capture_default_str();
   sub->add_option("--horizon", a->horizon, "random scenario: horizon, s")->capture_default_str();
   sub->add_option("--planner", a->planner, "sipp or astar")->check(CLI::IsMember({"sipp", "astar"}))->capture_default_str();
+  sub->add_option("--heuristic", a->heuristic, "true-distance (Dijkstra on the static map) or octile")
+      ->check(CLI::IsMember({"true-distance", "octile"}))
+      ->capture_default_str();
   sub->add_option("--out", a->out, "output folder")->capture_default_str();
   registry.add(sub, [a] {
     jobs::PlanOptions o;
@@ -35,6 +38,7 @@ void add_plan(CLI::App& app, Registry& registry) {
     o.random_horizon_s = a->horizon;
     o.out_dir = a->out;
     o.planner.algorithm = a->planner == "astar" ? planning::Algorithm::kAstar : planning::Algorithm::kSipp;
+    o.planner.heuristic = a->heuristic == "octile" ? planning::Heuristic::kOctile : planning::Heuristic::kTrueDistance;
     const auto r = jobs::plan(o);
     const auto& s = r.summary;
     std::cout << std::fixed << std::setprecision(2) << "arrival " << s["travel_time_s"].get<double>() << " s after start, length "

@@ -49,6 +49,7 @@ PlanJobResult plan(const PlanOptions& o) {
   json j = {{"nav4d_version", version()},
             {"scenario", sc.source},
             {"planner", o.planner.algorithm == planning::Algorithm::kSipp ? "sipp" : "astar"},
+            {"heuristic", o.planner.heuristic == planning::Heuristic::kOctile ? "octile" : "true-distance"},
             {"objective", sc.objective == planning::Objective::kTime ? "time" : "energy"},
             {"obstacles", sc.obstacles.size()},
             {"map", {{"width", sc.map.width}, {"height", sc.map.height}, {"resolution_m", sc.map.resolution}}},

@@ -77,6 +77,11 @@ class World {
     for (int iy = 0; iy < h_; ++iy) {
       for (int ix = 0; ix < w_; ++ix) {
         if (!m.occ(ix, iy)) continue;
+        blocked_[idx(ix, iy)] = 1;
+        // A free cell's nearest occupied cell has a free (or off-map) 4-neighbour: only those
+        // boundary cells can block free cells.
+        const auto free_at = [&](int x, int y) { return !m.inside(x, y) || !m.occ(x, y); };
+        if (!free_at(ix - 1, iy) && !free_at(ix + 1, iy) && !free_at(ix, iy - 1) && !free_at(ix, iy + 1)) continue;
         for (int y = std::max(0, iy - r); y <= std::min(h_ - 1, iy + r); ++y) {
           for (int x = std::max(0, ix - r); x <= std::min(w_ - 1, ix + r); ++x) {
             auto& b = blocked_[idx(x, y)];
@@ -118,6 +123,8 @@ class World {
         }
       }
     }
+    slab_s_ = std::max(1.0, sc.horizon_s / 64.0);
+    n_slabs_ = std::max(1, static_cast<int>(std::ceil(sc.horizon_s / slab_s_)));
     cache_.resize(static_cast<std::size_t>(w_) * static_cast<std::size_t>(h_));
     cached_.assign(cache_.size(), 0);
   }
@@ -179,7 +186,7 @@ class World {
     const Eigen::Vector2d pa = sc_.map.center(ax, ay), pb = sc_.map.center(bx, by);
     const double t0 = time_of(k0), t1 = time_of(k1);
     const Eigen::Vector2d vr = (pb - pa) / (t1 - t0);
-    auto check = [&](const std::vector<int>& cand) {
+    auto check = [&](const auto& cand) {
       for (int pi : cand) {
         const Piece& p = pieces_[static_cast<std::size_t>(pi)];
         const double lo = std::max(t0, p.t0), hi = std::min(t1, p.t1);
@@ -192,8 +199,12 @@ class World {
       }
       return true;
     };
-    if (!check(bucket(ax, ay))) return false;
-    if (bucket_id(ax, ay) != bucket_id(bx, by) && !check(bucket(bx, by))) return false;
+    // Candidates: the pieces near either end's block during the slabs the move spans.
+    const int s0 = slab_of(t0), s1 = slab_of(t1);
+    for (int sl = s0; sl <= s1; ++sl) {
+      if (!check(slab_bucket(sl, bucket_id(ax, ay)))) return false;
+      if (bucket_id(ax, ay) != bucket_id(bx, by) && !check(slab_bucket(sl, bucket_id(bx, by)))) return false;
+    }
     return true;
   }
   [[nodiscard]] std::size_t edge_checks() const { return edge_checks_; }
@@ -205,6 +216,42 @@ class World {
   }
   const std::vector<int>& bucket(int x, int y) const { return buckets_[bucket_id(x, y)]; }
 
+  [[nodiscard]] int slab_of(double t) const {
+    const double u = (t - sc_.start_time) / slab_s_;
+    return std::clamp(static_cast<int>(std::floor(u)), 0, n_slabs_ - 1);
+  }
+
+  /// The pieces of a block's all-time bucket whose obstacle comes within reach of the block
+  /// during one time slab, found when first asked. An edge lasts a fraction of a second, so it
+  /// meets far fewer candidates than in the all-time bucket (which the safe intervals need).
+  const std::vector<int>& slab_bucket(int slab, std::size_t block) {
+    const std::size_t key = static_cast<std::size_t>(slab) * buckets_.size() + block;
+    auto it = slab_cache_.find(key);
+    if (it != slab_cache_.end()) return it->second;
+    const auto& m = sc_.map;
+    const double ts = sc_.start_time + slab * slab_s_, te = ts + slab_s_;
+    const double bs = kBlock * m.resolution;
+    const Eigen::Vector2d lo = m.origin + bs * Eigen::Vector2d(static_cast<double>(block % static_cast<std::size_t>(bw_)),
+                                                              static_cast<double>(block / static_cast<std::size_t>(bw_)));
+    const Eigen::Vector2d hi = lo + Eigen::Vector2d(bs, bs);
+    std::vector<int> out;
+    for (int pi : buckets_[block]) {
+      const Piece& p = pieces_[static_cast<std::size_t>(pi)];
+      const double ua = std::max(ts, p.t0), ub = std::min(te, p.t1);
+      if (ua > ub) continue;
+      // The piece's segment during the slab against the block grown by the obstacle's reach.
+      const auto pos = [&](double t) -> Eigen::Vector2d { return p.p0 + p.v * (p.t0 > -kBig / 2 ? t - p.t0 : 0.0); };
+      const Eigen::Vector2d a = pos(ua), b = pos(ub);
+      const double grow = radius_[static_cast<std::size_t>(p.obstacle)] + m.resolution * 1.5;
+      if (a.cwiseMin(b).x() > hi.x() + grow || a.cwiseMax(b).x() < lo.x() - grow || a.cwiseMin(b).y() > hi.y() + grow ||
+          a.cwiseMax(b).y() < lo.y() - grow) {
+        continue;
+      }
+      out.push_back(pi);
+    }
+    return slab_cache_.emplace(key, std::move(out)).first->second;
+  }
+
   const Scenario& sc_;
   double dt_;
   double margin_;
@@ -213,6 +260,9 @@ class World {
   std::vector<Piece> pieces_;
   std::vector<double> radius_;
   std::vector<std::vector<int>> buckets_;
+  double slab_s_ = 1.0;
+  int n_slabs_ = 1;
+  std::unordered_map<std::size_t, std::vector<int>> slab_cache_;
   std::vector<std::vector<Interval>> cache_;
   std::vector<std::uint8_t> cached_;
   std::size_t edge_checks_ = 0;
@@ -252,10 +302,59 @@ std::vector<std::array<int, 3>> backtrack(const std::vector<Node>& nodes, int ni
   return states;
 }
 
+/// Calls f(j, k) for every neighbour j of cell i that move k reaches on the static map. Moves
+/// are symmetric, so the same serves searches from the goal.
+template <class F>
+void for_each_move(World& w, std::size_t i, F&& f) {
+  const int x = static_cast<int>(i % static_cast<std::size_t>(w.width())), y = static_cast<int>(i / static_cast<std::size_t>(w.width()));
+  for (int k = 0; k < 8; ++k) {
+    const int bx = x + kDx[k], by = y + kDy[k];
+    if (w.blocked(bx, by) || !diagonal_ok(w, x, y, k)) continue;
+    f(w.idx(bx, by), k);
+  }
+}
+
 /// True-distance heuristic: the cost to the goal on the static (inflated) map, ignoring moving
 /// obstacles, by Dijkstra from the goal with the lattice's move costs. Admissible and consistent;
 /// +inf where the goal is statically unreachable.
 std::vector<double> static_heuristic(World& w, const Lattice& L, int gx, int gy) {
+  if (L.w_len == 0.0) {
+    // Time objective: every move costs a whole number of lattice steps, so Dial's bucket queue
+    // (buckets of equal step count, cyclic over the largest move) replaces the binary heap.
+    const int cs = L.m_straight, cd = L.m_diag, nb = std::max(cs, cd) + 1;
+    const std::size_t n = static_cast<std::size_t>(w.width()) * static_cast<std::size_t>(w.height());
+    constexpr int kNone = std::numeric_limits<int>::max();
+    std::vector<int> steps(n, kNone);
+    // At most 64 steps per cell (validated): a diagonal move is at most 91 steps.
+    std::array<std::vector<std::size_t>, 128> buckets;
+    if (nb > static_cast<int>(buckets.size())) throw InvalidArgument("steps per move exceed the heuristic's buckets");
+    steps[w.idx(gx, gy)] = 0;
+    buckets[0].push_back(w.idx(gx, gy));
+    std::size_t pending = 1;
+    for (int d = 0; pending > 0; ++d) {
+      auto& b = buckets[static_cast<std::size_t>(d % nb)];
+      while (!b.empty()) {  // moves cost 1..nb-1 steps: nothing lands in this bucket meanwhile
+        const std::size_t i = b.back();
+        b.pop_back();
+        --pending;
+        if (steps[i] != d) continue;  // settled earlier at a smaller count
+        for_each_move(w, i, [&](std::size_t j, int k) {
+          const int nd = d + (k < 4 ? cs : cd);
+          if (nd < steps[j]) {
+            steps[j] = nd;
+            buckets[static_cast<std::size_t>(nd % nb)].push_back(j);
+            ++pending;
+          }
+        });
+      }
+    }
+    std::vector<double> h(n, std::numeric_limits<double>::infinity());
+    const double unit = L.w_time * w.dt();
+    for (std::size_t i = 0; i < n; ++i) {
+      if (steps[i] != kNone) h[i] = steps[i] * unit;
+    }
+    return h;
+  }
   std::vector<double> h(static_cast<std::size_t>(w.width()) * static_cast<std::size_t>(w.height()), std::numeric_limits<double>::infinity());
   using QE = std::pair<double, std::size_t>;
   std::priority_queue<QE, std::vector<QE>, std::greater<>> q;
@@ -267,23 +366,37 @@ std::vector<double> static_heuristic(World& w, const Lattice& L, int gx, int gy)
     const auto [d, i] = q.top();
     q.pop();
     if (d > h[i]) continue;
-    const int x = static_cast<int>(i % static_cast<std::size_t>(w.width())), y = static_cast<int>(i / static_cast<std::size_t>(w.width()));
-    for (int k = 0; k < 8; ++k) {
-      const int bx = x + kDx[k], by = y + kDy[k];
-      if (w.blocked(bx, by) || !diagonal_ok(w, x, y, k)) continue;  // moves are symmetric
+    for_each_move(w, i, [&](std::size_t j, int k) {
       const double nd = d + (k < 4 ? c_straight : c_diag);
-      const std::size_t j = w.idx(bx, by);
       if (nd < h[j]) {
         h[j] = nd;
         q.emplace(nd, j);
       }
+    });
+  }
+  return h;
+}
+
+/// The octile distance to the goal with the lattice's move costs: exact on an empty grid.
+std::vector<double> octile_heuristic(World& w, const Lattice& L, int gx, int gy) {
+  const double c_straight = L.w_len * L.len_straight + L.w_time * L.m_straight * w.dt();
+  const double c_diag = L.w_len * L.len_diag + L.w_time * L.m_diag * w.dt();
+  std::vector<double> h(static_cast<std::size_t>(w.width()) * static_cast<std::size_t>(w.height()));
+  for (int y = 0; y < w.height(); ++y) {
+    for (int x = 0; x < w.width(); ++x) {
+      const int dx = std::abs(x - gx), dy = std::abs(y - gy);
+      h[w.idx(x, y)] = std::min(dx, dy) * c_diag + (std::max(dx, dy) - std::min(dx, dy)) * c_straight;
     }
   }
   return h;
 }
 
-SearchResult sipp_search(World& w, const Lattice& L, int sx, int sy, int gx, int gy, std::size_t limit) {
-  const std::vector<double> hs = static_heuristic(w, L, gx, gy);
+std::vector<double> heuristic_table(World& w, const Lattice& L, int gx, int gy, Heuristic kind) {
+  return kind == Heuristic::kOctile ? octile_heuristic(w, L, gx, gy) : static_heuristic(w, L, gx, gy);
+}
+
+SearchResult sipp_search(World& w, const Lattice& L, int sx, int sy, int gx, int gy, std::size_t limit, Heuristic kind) {
+  const std::vector<double> hs = heuristic_table(w, L, gx, gy, kind);
   auto heuristic = [&](int x, int y) { return hs[w.idx(x, y)]; };
   struct Node {
     int x, y, iv, k;
@@ -294,8 +407,14 @@ SearchResult sipp_search(World& w, const Lattice& L, int sx, int sy, int gx, int
   // f, then larger g first (deeper nodes break the many ties of a grid), then node id.
   using QE = std::tuple<double, double, int>;
   std::priority_queue<QE, std::vector<QE>, std::greater<>> open;
-  // Expanded labels per (cell, interval): (k, g).
-  std::unordered_map<std::uint64_t, std::vector<std::pair<int, double>>> done;
+  // Expanded labels (interval, k, g) of each cell, as a list through `expanded`.
+  struct Label {
+    int iv, k;
+    double g;
+    int next;
+  };
+  std::vector<Label> expanded;
+  std::vector<int> head(static_cast<std::size_t>(w.width()) * static_cast<std::size_t>(w.height()), -1);
   SearchResult r;
   const auto& si = w.intervals(sx, sy);
   int start_iv = -1;
@@ -306,9 +425,12 @@ SearchResult sipp_search(World& w, const Lattice& L, int sx, int sy, int gx, int
   nodes.push_back({sx, sy, start_iv, 0, 0.0, -1});
   open.emplace(heuristic(sx, sy), 0.0, 0);
   const double dt = w.dt();
-  auto dominated = [&](const std::vector<std::pair<int, double>>& labels, int k, double g) {
-    for (const auto& [k2, g2] : labels) {
-      if (k2 <= k && g2 + L.w_time * (k - k2) * dt <= g + 1e-12) return true;
+  // An expanded label of the same (cell, interval) arriving no later and costing no more after
+  // waiting dominates.
+  auto dominated = [&](std::size_t cell, int iv, int k, double g) {
+    for (int e = head[cell]; e >= 0; e = expanded[static_cast<std::size_t>(e)].next) {
+      const Label& l = expanded[static_cast<std::size_t>(e)];
+      if (l.iv == iv && l.k <= k && l.g + L.w_time * (k - l.k) * dt <= g + 1e-12) return true;
     }
     return false;
   };
@@ -316,10 +438,10 @@ SearchResult sipp_search(World& w, const Lattice& L, int sx, int sy, int gx, int
     const int ni = std::get<2>(open.top());
     open.pop();
     const Node n = nodes[static_cast<std::size_t>(ni)];
-    const std::uint64_t key = (static_cast<std::uint64_t>(w.idx(n.x, n.y)) << 20) | static_cast<std::uint64_t>(n.iv);
-    auto& labels = done[key];
-    if (dominated(labels, n.k, n.g)) continue;
-    labels.emplace_back(n.k, n.g);
+    const std::size_t cell = w.idx(n.x, n.y);
+    if (dominated(cell, n.iv, n.k, n.g)) continue;
+    expanded.push_back({n.iv, n.k, n.g, head[cell]});
+    head[cell] = static_cast<int>(expanded.size() - 1);
     if (n.x == gx && n.y == gy) {
       r.found = true;
       r.cost = n.g;
@@ -346,9 +468,7 @@ SearchResult sipp_search(World& w, const Lattice& L, int sx, int sy, int gx, int
           if (!w.edge_ok(n.x, n.y, bx, by, k, k + m)) continue;
           const int ka = k + m;
           const double g = n.g + L.w_len * len + L.w_time * (ka - n.k) * dt;
-          const std::uint64_t kb = (static_cast<std::uint64_t>(w.idx(bx, by)) << 20) | static_cast<std::uint64_t>(j);
-          const auto it = done.find(kb);
-          if (it == done.end() || !dominated(it->second, ka, g)) {
+          if (!dominated(w.idx(bx, by), static_cast<int>(j), ka, g)) {
             nodes.push_back({bx, by, static_cast<int>(j), ka, g, ni});
             open.emplace(g + heuristic(bx, by), -g, static_cast<int>(nodes.size() - 1));
           }
@@ -360,8 +480,8 @@ SearchResult sipp_search(World& w, const Lattice& L, int sx, int sy, int gx, int
   return r;
 }
 
-SearchResult astar_search(World& w, const Lattice& L, int sx, int sy, int gx, int gy, std::size_t limit) {
-  const std::vector<double> hs = static_heuristic(w, L, gx, gy);
+SearchResult astar_search(World& w, const Lattice& L, int sx, int sy, int gx, int gy, std::size_t limit, Heuristic kind) {
+  const std::vector<double> hs = heuristic_table(w, L, gx, gy, kind);
   auto heuristic = [&](int x, int y) { return hs[w.idx(x, y)]; };
   struct Node {
     int x, y, k;
@@ -579,38 +699,87 @@ void check_trajectory(const Scenario& sc, Plan& plan) {
   plan.min_clearance_static_m = stat;
   // Dynamic clearance, continuous in time: robot and obstacles linear between samples and
   // obstacle waypoints; the minimum of each linear piece in closed form. Samples and waypoints
-  // are both in time order, so one pass per obstacle.
+  // are both in time order, so one pass per obstacle. Chunks of segments whose bounding circle
+  // is farther from the obstacle's (over the chunk's time span) than the best distance so far
+  // cannot hold the minimum and are skipped: exact, and most obstacles are far.
+  constexpr std::size_t kChunk = 16;
+  struct Chunk {
+    Eigen::Vector2d c;
+    double r;
+  };
+  std::vector<Chunk> chunks;
+  for (std::size_t i0 = 0; i0 + 1 < tr.size(); i0 += kChunk) {
+    const std::size_t i1 = std::min(i0 + kChunk, tr.size() - 1);
+    Eigen::Vector2d lo = tr[i0].p, hi = tr[i0].p;
+    for (std::size_t i = i0; i <= i1; ++i) {
+      lo = lo.cwiseMin(tr[i].p);
+      hi = hi.cwiseMax(tr[i].p);
+    }
+    chunks.push_back({0.5 * (lo + hi), 0.5 * (hi - lo).norm()});
+  }
+  std::vector<std::pair<double, std::size_t>> order;  // (lower bound, chunk)
   for (std::size_t oi = 0; oi < sc.obstacles.size(); ++oi) {
     const auto& o = sc.obstacles[oi];
     const auto& w = o.waypoints;
-    std::size_t wi = 0;  // first waypoint with time > current cut
-    auto pos = [&](double t) -> Eigen::Vector2d {
-      while (wi < w.size() && w[wi](0) <= t) ++wi;
-      if (wi == 0) return w.front().tail<2>();
-      if (wi == w.size()) return w.back().tail<2>();
-      const double u = (t - w[wi - 1](0)) / (w[wi](0) - w[wi - 1](0));
-      return w[wi - 1].tail<2>() + u * (w[wi].tail<2>() - w[wi - 1].tail<2>());
+    // The first waypoint later than t (obstacles rest before the first and after the last).
+    const auto next_waypoint = [&](double t) {
+      return static_cast<std::size_t>(std::upper_bound(w.begin(), w.end(), t,
+                                                       [](double v, const Eigen::Vector3d& q) { return v < q(0); }) -
+                                      w.begin());
     };
+    const auto pos_at = [&](double t, std::size_t j) -> Eigen::Vector2d {  // j = next_waypoint(t)
+      if (j == 0) return w.front().tail<2>();
+      if (j == w.size()) return w.back().tail<2>();
+      const double u = (t - w[j - 1](0)) / (w[j](0) - w[j - 1](0));
+      return w[j - 1].tail<2>() + u * (w[j].tail<2>() - w[j - 1].tail<2>());
+    };
+    // Lower bound of the distance per chunk: robot circle against the obstacle's circle over the
+    // chunk's time span (its positions at both ends and the waypoints between).
+    order.clear();
+    for (std::size_t c = 0; c < chunks.size(); ++c) {
+      const std::size_t i0 = c * kChunk, i1 = std::min(i0 + kChunk, tr.size() - 1);
+      const double ta = tr[i0].t, tb = tr[i1].t;
+      std::size_t j = next_waypoint(ta);
+      Eigen::Vector2d lo = pos_at(ta, j), hi = lo;
+      for (; j < w.size() && w[j](0) < tb; ++j) {
+        lo = lo.cwiseMin(w[j].tail<2>());
+        hi = hi.cwiseMax(w[j].tail<2>());
+      }
+      const Eigen::Vector2d e = pos_at(tb, next_waypoint(tb));
+      lo = lo.cwiseMin(e);
+      hi = hi.cwiseMax(e);
+      order.emplace_back((chunks[c].c - 0.5 * (lo + hi)).norm() - chunks[c].r - 0.5 * (hi - lo).norm(), c);
+    }
+    std::sort(order.begin(), order.end());
+    // Chunks nearest first; once a chunk's bound exceeds the best distance, none can beat it.
     double best = std::numeric_limits<double>::infinity();
-    for (std::size_t i = 0; i + 1 < tr.size(); ++i) {
-      const double span = tr[i + 1].t - tr[i].t;
-      if (span <= 0) continue;
-      auto rp = [&](double t) { return (tr[i].p + (tr[i + 1].p - tr[i].p) * ((t - tr[i].t) / span)).eval(); };
-      double a = tr[i].t;
-      Eigen::Vector2d da = rp(a) - pos(a);
-      // Pieces of this segment split at the obstacle's waypoints.
-      while (true) {
-        const std::size_t save = wi;
-        double b = tr[i + 1].t;
-        if (wi < w.size() && w[wi](0) < b) b = w[wi](0);
-        const Eigen::Vector2d db = rp(b) - pos(b);
-        const Eigen::Vector2d u = db - da;
-        const double s = u.squaredNorm() > 1e-18 ? std::clamp(-da.dot(u) / u.squaredNorm(), 0.0, 1.0) : 0.0;
-        best = std::min(best, (da + s * u).norm());
-        if (b >= tr[i + 1].t) break;
-        a = b;
-        da = db;
-        if (wi == save) break;  // no progress (defensive)
+    for (const auto& [bound, c] : order) {
+      if (bound > best) break;
+      const std::size_t i0 = c * kChunk, i1 = std::min(i0 + kChunk, tr.size() - 1);
+      std::size_t wi = next_waypoint(tr[i0].t);
+      for (std::size_t i = i0; i < i1; ++i) {
+        const double span = tr[i + 1].t - tr[i].t;
+        if (span <= 0) continue;
+        auto rp = [&](double t) { return (tr[i].p + (tr[i + 1].p - tr[i].p) * ((t - tr[i].t) / span)).eval(); };
+        while (wi < w.size() && w[wi](0) <= tr[i].t) ++wi;
+        double a = tr[i].t;
+        Eigen::Vector2d da = rp(a) - pos_at(a, wi);
+        // Pieces of this segment split at the obstacle's waypoints; closed-form minimum of each.
+        while (true) {
+          double b = tr[i + 1].t;
+          if (wi < w.size() && w[wi](0) < b) b = w[wi](0);
+          std::size_t jb = wi;
+          while (jb < w.size() && w[jb](0) <= b) ++jb;
+          const Eigen::Vector2d db = rp(b) - pos_at(b, jb);
+          const Eigen::Vector2d u = db - da;
+          const double uu = u.squaredNorm();
+          const double s = uu > 1e-18 ? std::clamp(-da.dot(u) / uu, 0.0, 1.0) : 0.0;
+          best = std::min(best, (da + s * u).norm());
+          if (b >= tr[i + 1].t || jb == wi) break;
+          wi = jb;
+          a = b;
+          da = db;
+        }
       }
     }
     plan.min_clearance_m[oi] = best - o.radius - sc.robot.radius;
@@ -658,8 +827,8 @@ PlanOutcome plan(const Scenario& sc, const PlannerSettings& st) {
     }
     const auto t_search = std::chrono::steady_clock::now();
     const SearchResult r = st.algorithm == Algorithm::kSipp
-                               ? sipp_search(w, L, s_cell.x(), s_cell.y(), g_cell.x(), g_cell.y(), st.max_expansions)
-                               : astar_search(w, L, s_cell.x(), s_cell.y(), g_cell.x(), g_cell.y(), st.max_expansions);
+                               ? sipp_search(w, L, s_cell.x(), s_cell.y(), g_cell.x(), g_cell.y(), st.max_expansions, st.heuristic)
+                               : astar_search(w, L, s_cell.x(), s_cell.y(), g_cell.x(), g_cell.y(), st.max_expansions, st.heuristic);
     out.expansions += r.expansions;
     if (!r.found) {
       if (r.hit_limit) {

@@ -5,7 +5,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
+#include <limits>
 
 #include "nav4d/core/error.hpp"
 #include "nav4d/jobs/plan_job.hpp"
@@ -158,24 +160,72 @@ TEST(Sipp, WaitsOrDetoursForACrossingObstacleAndKeepsTheSafetyDistance) {
 }
 
 TEST(Sipp, SameArrivalAsSpaceTimeAStarOnRandomScenarios) {
-  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+  for (const Heuristic hk : {Heuristic::kTrueDistance, Heuristic::kOctile}) {
+    for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+      RandomScenarioSettings rs;
+      rs.size = 48;
+      rs.obstacles = 25;
+      rs.resolution = 0.25;
+      rs.horizon_s = 100;
+      rs.seed = seed;
+      const Scenario sc = random_scenario(rs);
+      PlannerSettings ps;
+      ps.heuristic = hk;
+      const auto sipp = plan(sc, ps);
+      ps.algorithm = Algorithm::kAstar;
+      const auto astar = plan(sc, ps);
+      SCOPED_TRACE(::testing::Message() << "seed " << seed << (hk == Heuristic::kOctile ? " octile" : " true distance"));
+      ASSERT_EQ(sipp.plan.has_value(), astar.plan.has_value());
+      if (!sipp.plan) continue;
+      EXPECT_NEAR(sipp.plan->lattice_arrival_time, astar.plan->lattice_arrival_time, 1e-9);
+      EXPECT_LE(sipp.expansions, astar.expansions);
+      expect_valid_plan(sc, *sipp.plan);
+      if (hk == Heuristic::kOctile) {
+        // The weaker heuristic finds the same optimum as the true-distance one.
+        PlannerSettings strong;
+        const auto s2 = plan(sc, strong);
+        ASSERT_TRUE(s2.plan.has_value());
+        EXPECT_NEAR(s2.plan->lattice_arrival_time, sipp.plan->lattice_arrival_time, 1e-9);
+      }
+    }
+  }
+}
+
+TEST(CheckTrajectory, ClearanceEqualsDenseSamplingForEveryObstacle) {
+  // The closed-form, chunk-pruned clearance against brute force: the robot and every obstacle
+  // sampled each millisecond. The sampled minimum can only be larger, by at most the relative
+  // motion within half a millisecond.
+  std::size_t checked = 0;
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
     RandomScenarioSettings rs;
-    rs.size = 48;
-    rs.obstacles = 25;
-    rs.resolution = 0.25;
-    rs.horizon_s = 100;
+    rs.size = 64;
+    rs.obstacles = 30;
+    rs.horizon_s = 120;
     rs.seed = seed;
     const Scenario sc = random_scenario(rs);
-    PlannerSettings ps;
-    const auto sipp = plan(sc, ps);
-    ps.algorithm = Algorithm::kAstar;
-    const auto astar = plan(sc, ps);
-    ASSERT_EQ(sipp.plan.has_value(), astar.plan.has_value()) << "seed " << seed;
-    if (!sipp.plan) continue;
-    EXPECT_NEAR(sipp.plan->lattice_arrival_time, astar.plan->lattice_arrival_time, 1e-9) << "seed " << seed;
-    EXPECT_LE(sipp.expansions, astar.expansions) << "seed " << seed;
-    expect_valid_plan(sc, *sipp.plan);
+    const auto out = plan(sc, PlannerSettings{});
+    if (!out.plan) continue;
+    const Plan& p = *out.plan;
+    ASSERT_EQ(p.min_clearance_m.size(), sc.obstacles.size());
+    for (std::size_t oi = 0; oi < sc.obstacles.size(); ++oi) {
+      const auto& o = sc.obstacles[oi];
+      double brute = std::numeric_limits<double>::infinity();
+      std::size_t i = 0;
+      for (double t = p.trajectory.front().t; t <= p.trajectory.back().t; t += 1e-3) {
+        while (i + 2 < p.trajectory.size() && p.trajectory[i + 1].t <= t) ++i;
+        const auto& a = p.trajectory[i];
+        const auto& b = p.trajectory[i + 1];
+        const double u = std::clamp((t - a.t) / (b.t - a.t), 0.0, 1.0);
+        const Eigen::Vector2d r = a.p + u * (b.p - a.p);
+        brute = std::min(brute, (r - o.position(t)).norm() - o.radius - sc.robot.radius);
+      }
+      SCOPED_TRACE(::testing::Message() << "seed " << seed << " obstacle " << oi);
+      EXPECT_LE(p.min_clearance_m[oi], brute + 1e-9);
+      EXPECT_GE(p.min_clearance_m[oi], brute - 0.5e-3 * (sc.robot.max_speed + 5.0) - 1e-9);
+      ++checked;
+    }
   }
+  EXPECT_GE(checked, 30u);
 }
 
 TEST(Sipp, EnergyObjectiveMatchesAStarAndNeverCostsMoreEnergyThanTheFastestPlan) {

@@ -19,8 +19,15 @@ namespace nav4d::planning {
 
 enum class Algorithm { kSipp, kAstar };
 
+/// The search's lower bound of the cost to the goal.
+enum class Heuristic {
+  kTrueDistance,  ///< Dijkstra from the goal on the static inflated map (moving obstacles ignored)
+  kOctile,        ///< the textbook octile distance on an empty grid with the lattice's move costs
+};
+
 struct PlannerSettings {
   Algorithm algorithm = Algorithm::kSipp;
+  Heuristic heuristic = Heuristic::kTrueDistance;
   double lattice_speed_fraction = 0.8;  ///< lattice moves at this share of max speed (headroom to catch up)
   int steps_per_cell = 2;               ///< time steps of a straight move (diagonal: ceil(sqrt 2 * n))
   double margin_m = -1.0;               ///< extra inflation for tracking; < 0: half a cell
