@@ -18,6 +18,7 @@ void add_stereo(CLI::App& app, Registry& registry) {
     int every = 1;
     std::size_t max_frames = 0;
     int paths = 8;
+    std::string right_view = "search";
     int threads = 2;
     bool fill = false;
     bool no_cloud = false;
@@ -34,6 +35,10 @@ void add_stereo(CLI::App& app, Registry& registry) {
   sub->add_option("--every", a->every, "dataset: match every N-th pair")->capture_default_str();
   sub->add_option("--max-frames", a->max_frames, "dataset: at most this many pairs (0 = all)");
   sub->add_option("--paths", a->paths, "aggregation paths, 4 or 8")->check(CLI::IsMember({4, 8}))->capture_default_str();
+  sub->add_option("--right-view", a->right_view,
+                  "left-right check against each right pixel's own minimum (search) or the left winners (left, as StereoSGBM)")
+      ->check(CLI::IsMember({"search", "left"}))
+      ->capture_default_str();
   sub->add_option("--threads", a->threads, "worker threads")->capture_default_str();
   sub->add_flag("--fill", a->fill, "fill invalid pixels from the background neighbour");
   sub->add_flag("--no-cloud", a->no_cloud, "do not write cloud.ply");
@@ -49,6 +54,7 @@ void add_stereo(CLI::App& app, Registry& registry) {
     o.out_dir = a->out;
     o.every = a->every;
     o.matcher.paths = a->paths;
+    o.matcher.right_view = a->right_view == "left" ? stereo::RightView::kFromLeft : stereo::RightView::kSearch;
     o.matcher.threads = a->threads;
     o.matcher.fill = a->fill;
     o.clouds = !a->no_cloud;

@@ -73,6 +73,8 @@ json write_stereo_outputs(const fs::path& dir, const stereo::StereoPair& pair, c
   }
   json j = {{"width", d.cols}, {"height", d.rows}, {"valid_share", result.valid_share},
             {"disparity_min_px", dmin}, {"disparity_max_px", dmax}, {"compute_ms", result.compute_ms},
+            {"stage_ms", {{"cost", result.cost_ms}, {"aggregate", result.aggregate_ms}, {"select", result.select_ms},
+                          {"filter", result.filter_ms}}},
             {"files", {"disparity.pfm", "disparity.png"}}};
   if (pair.calib) {
     const cv::Mat depth = stereo::depth_from_disparity(d, *pair.calib);

@@ -91,6 +91,19 @@ TEST(Cli, StereoOnAPairThenStereoEval) {
   EXPECT_THAT(e.out, HasSubstr("bad-2.0"));
   const auto j = nlohmann::json::parse(read_all(d / "eval.json"));
   EXPECT_LT(j["bad2_percent"].get<double>(), 1.0);  // same matcher, same images
+  // The stage times add up to the matcher's time; StereoSGBM's right view leaves no fewer pixels.
+  const double stages = s["stage_ms"]["cost"].get<double>() + s["stage_ms"]["aggregate"].get<double>() +
+                        s["stage_ms"]["select"].get<double>() + s["stage_ms"]["filter"].get<double>();
+  EXPECT_NEAR(stages, s["compute_ms"].get<double>(), 0.05 * s["compute_ms"].get<double>() + 0.5);
+  const auto l = run_cli("stereo --left " + q(st / "left.png") + " --right " + q(st / "right.png") +
+                         " --max-disp 48 --right-view left --out " + q(d / "out-left"));
+  ASSERT_EQ(l.exit_code, 0) << l.err;
+  const auto sl = nlohmann::json::parse(read_all(d / "out-left" / "summary.json"));
+  EXPECT_GE(sl["valid_share"].get<double>(), s["valid_share"].get<double>());
+  EXPECT_EQ(run_cli("stereo --left " + q(st / "left.png") + " --right " + q(st / "right.png") +
+                    " --right-view sideways --out " + q(d / "out-bad"))
+                .exit_code,
+            2);
 }
 
 TEST(Cli, StereoBadInputExitsWithAMessageAndWritesNothing) {
