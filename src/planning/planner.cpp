@@ -108,18 +108,33 @@ class World {
       const Eigen::Vector2d b = p.p0 + p.v * (tb - (p.t0 > -kBig / 2 ? p.t0 : tb));
       const double grow = radius_[static_cast<std::size_t>(p.obstacle)] + m.resolution * 1.5;
       const double bs = kBlock * m.resolution;
-      // Walk along the swept segment and add every block within `grow` of it (once per piece).
-      const double len = (b - a).norm();
-      const int steps = std::max(1, static_cast<int>(std::ceil(len / (0.5 * bs))));
-      const int reach = static_cast<int>(std::ceil(grow / bs));
-      for (int i = 0; i <= steps; ++i) {
-        const Eigen::Vector2d q = (a + (b - a) * (static_cast<double>(i) / steps) - m.origin) / bs;
-        const int qx = static_cast<int>(std::floor(q.x())), qy = static_cast<int>(std::floor(q.y()));
-        for (int y = std::max(0, qy - reach); y <= std::min(bh_ - 1, qy + reach); ++y) {
-          for (int x = std::max(0, qx - reach); x <= std::min(bw_ - 1, qx + reach); ++x) {
-            auto& bucket = buckets_[static_cast<std::size_t>(y) * static_cast<std::size_t>(bw_) + static_cast<std::size_t>(x)];
-            if (bucket.empty() || bucket.back() != static_cast<int>(pi)) bucket.push_back(static_cast<int>(pi));
-          }
+      // Every block within `grow` of the swept segment, row by row: in a row's band (widened by
+      // grow) the segment's x-extent, widened by grow, gives the row's blocks. A superset of the
+      // swept capsule's blocks, each added once.
+      const Eigen::Vector2d qa = (a - m.origin) / bs, qb = (b - m.origin) / bs;
+      const double g = grow / bs;
+      const int r0 = std::max(0, static_cast<int>(std::floor(std::min(qa.y(), qb.y()) - g)));
+      const int r1 = std::min(bh_ - 1, static_cast<int>(std::floor(std::max(qa.y(), qb.y()) + g)));
+      for (int row = r0; row <= r1; ++row) {
+        const double y0 = row - g, y1 = row + 1 + g;
+        double u0 = 0.0, u1 = 1.0;
+        const double dy = qb.y() - qa.y();
+        if (std::abs(dy) < 1e-12) {
+          if (qa.y() < y0 || qa.y() > y1) continue;
+        } else {
+          u0 = (y0 - qa.y()) / dy;
+          u1 = (y1 - qa.y()) / dy;
+          if (u0 > u1) std::swap(u0, u1);
+          u0 = std::max(u0, 0.0);
+          u1 = std::min(u1, 1.0);
+          if (u0 > u1) continue;
+        }
+        const double xa = qa.x() + u0 * (qb.x() - qa.x()), xb = qa.x() + u1 * (qb.x() - qa.x());
+        const int c0 = std::max(0, static_cast<int>(std::floor(std::min(xa, xb) - g)));
+        const int c1 = std::min(bw_ - 1, static_cast<int>(std::floor(std::max(xa, xb) + g)));
+        for (int col = c0; col <= c1; ++col) {
+          buckets_[static_cast<std::size_t>(row) * static_cast<std::size_t>(bw_) + static_cast<std::size_t>(col)].push_back(
+              static_cast<int>(pi));
         }
       }
     }
@@ -145,7 +160,8 @@ class World {
     auto& out = cache_[i];
     if (blocked_[i]) return out;
     const Eigen::Vector2d c = sc_.map.center(x, y);
-    std::vector<std::pair<double, double>> unsafe;
+    auto& unsafe = unsafe_;  // scratch kept across cells
+    unsafe.clear();
     for (int pi : bucket(x, y)) {
       const Piece& p = pieces_[static_cast<std::size_t>(pi)];
       const double ts = p.t0 > -kBig / 2 ? p.t0 : 0.0;
@@ -264,6 +280,7 @@ class World {
   int n_slabs_ = 1;
   std::unordered_map<std::size_t, std::vector<int>> slab_cache_;
   std::vector<std::vector<Interval>> cache_;
+  std::vector<std::pair<double, double>> unsafe_;
   std::vector<std::uint8_t> cached_;
   std::size_t edge_checks_ = 0;
 };
