@@ -110,6 +110,7 @@ Positioner4D::Positioner4D(const PositionerSettings& settings, double rate_hz,
     : s_(settings), rate_hz_(rate_hz), noise_(std::move(noise)), builder_(settings) {
   s_.validate();
   require_positive("IMU rate_hz", rate_hz);
+  stats_.imu_rate_hz = rate_hz;
   if (s_.mode == EstimatorMode::kAhrs) s_.ins.integrate_translation = false;
 }
 

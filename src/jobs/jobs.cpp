@@ -107,7 +107,7 @@ RunResult run(const RunOptions& options) {
   const double duration = p.size() > 1 ? static_cast<double>(p.back().t_ns - p.front().t_ns) * 1e-9 : 0.0;
   json summary = {
       {"nav4d_version", version()},
-      {"recording", {{"source", rec.source}, {"format", rec.format}, {"imu_rate_hz", rec.imu_rate_hz()},
+      {"recording", {{"source", rec.source}, {"format", rec.format}, {"imu_rate_hz", traj.stats.imu_rate_hz},
                      {"imu_samples", rec.imu.size()}, {"mag_samples", rec.mag.size()},
                      {"truth_samples", rec.truth.size()}}},
       {"duration_s", duration},

@@ -104,8 +104,7 @@ Perceiver::Perceiver(const stereo::StereoCalib& calib, const stereo::SgmSettings
     : calib_(calib),
       matcher_(matcher),
       s_(settings),
-      cloud_(settings),
-      flow_() {
+      cloud_(settings) {
   s_.validate();
   flow_ = cv::DISOpticalFlow::create(s_.flow_preset);
   if (!(calib.f > 0) || !(calib.baseline_m > 0)) throw InvalidArgument("perception needs a calibrated rig (f, baseline > 0)");

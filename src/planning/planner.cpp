@@ -198,11 +198,10 @@ class World {
 
   /// Robot moving straight from centre a to centre b during [T_k0, T_k1]: clear of every obstacle?
   bool edge_ok(int ax, int ay, int bx, int by, int k0, int k1) {
-    ++edge_checks_;
     const Eigen::Vector2d pa = sc_.map.center(ax, ay), pb = sc_.map.center(bx, by);
     const double t0 = time_of(k0), t1 = time_of(k1);
     const Eigen::Vector2d vr = (pb - pa) / (t1 - t0);
-    auto check = [&](const auto& cand) {
+    auto check = [&](const std::vector<int>& cand) {
       for (int pi : cand) {
         const Piece& p = pieces_[static_cast<std::size_t>(pi)];
         const double lo = std::max(t0, p.t0), hi = std::min(t1, p.t1);
@@ -223,7 +222,6 @@ class World {
     }
     return true;
   }
-  [[nodiscard]] std::size_t edge_checks() const { return edge_checks_; }
 
  private:
   static constexpr int kBlock = 8;
@@ -282,7 +280,6 @@ class World {
   std::vector<std::vector<Interval>> cache_;
   std::vector<std::pair<double, double>> unsafe_;
   std::vector<std::uint8_t> cached_;
-  std::size_t edge_checks_ = 0;
 };
 
 constexpr int kDx[8] = {1, -1, 0, 0, 1, 1, -1, -1};

@@ -119,6 +119,7 @@ class Pose4DBuilder {
 
 /// Diagnostics of one run, for summary.json.
 struct PositionerStats {
+  double imu_rate_hz = 0.0;       ///< nominal IMU rate the positioner was set up with
   std::size_t imu_samples = 0;
   std::size_t mag_samples = 0;
   std::size_t rest_samples = 0;
