@@ -2,6 +2,7 @@
 /// @brief Whole 4D positioning pipeline in one thread, samples per second, against a plain
 /// strapdown integration (quaternion + gravity removal + Euler steps, no filter) run in the same
 /// process on the same simulated recording. Prints both rates and their ratio.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -36,6 +37,7 @@ double plain_strapdown(const imu::Recording& rec, Eigen::Vector3d& p_out) {
 
 int main(int argc, char** argv) {
   const double duration = argc > 1 ? std::atof(argv[1]) : 600.0;
+  const int reps = argc > 2 ? std::max(1, std::atoi(argv[2])) : 3;
   sim::WalkSettings w;
   w.duration_s = duration;
   const imu::Recording rec = sim::simulate_walk(w);
@@ -44,7 +46,7 @@ int main(int argc, char** argv) {
   double best_plain = 1e9;
   std::size_t poses = 0;
   Eigen::Vector3d sink;
-  for (int rep = 0; rep < 3; ++rep) {
+  for (int rep = 0; rep < reps; ++rep) {
     best_plain = std::min(best_plain, plain_strapdown(rec, sink));
     const auto t0 = Clock::now();
     const auto traj = imu::run_positioning(rec, imu::PositionerSettings{});

@@ -48,6 +48,7 @@ int main(int argc, char** argv) {
     else if (k == "cruise_min") ws.cruise_min_mps = v;
     else if (k == "cruise_max") ws.cruise_max_mps = v;
     else if (k == "c") ps.c = v;
+    else if (k == "clamp") ps.superluminal = v != 0 ? imu::SuperluminalPolicy::kClamp : imu::SuperluminalPolicy::kError;
     else if (k == "stairs") ws.stairs_probability = v;
     else { std::fprintf(stderr, "unknown key %s\n", k.c_str()); return 2; }
   }

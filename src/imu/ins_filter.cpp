@@ -5,6 +5,7 @@
 #include <Eigen/Dense>
 #include <array>
 #include <cmath>
+#include <type_traits>
 
 #include "nav4d/core/check.hpp"
 
@@ -86,6 +87,7 @@ void InsSettings::validate() const {
   require_positive("zaru_scale", zaru_scale);
   require_positive("mag_heading_sigma_rad", mag_heading_sigma_rad);
   require_positive("mag_gate_chi2", mag_gate_chi2);
+  require_positive("mag_sigma_interval_s", mag_sigma_interval_s);
   require_positive("mag_norm_tol", mag_norm_tol);
   require_positive("mag_dip_tol_rad", mag_dip_tol_rad);
   require_positive("init_sigma_tilt_rad", init_sigma_tilt_rad);
@@ -212,10 +214,16 @@ void InsFilter::propagate_covariance() {
   const auto mb = [&](int i, int k) -> const Eigen::Matrix3d& {
     return m[static_cast<std::size_t>(i)][static_cast<std::size_t>(k)];
   };
-  const auto set = [&](int i, int j, const Eigen::Matrix3d& v) {
-    p_.block<3, 3>(3 * i, 3 * j) = v;
-    if (i != j) p_.block<3, 3>(3 * j, 3 * i) = v.transpose();
+  const auto set = [&]<int I, int J>(std::integral_constant<int, I>, std::integral_constant<int, J>,
+                                      const Eigen::Matrix3d& v) {
+    p_.block<3, 3>(3 * I, 3 * J) = v;
+    if constexpr (I != J) p_.block<3, 3>(3 * J, 3 * I) = v.transpose();
   };
+  constexpr std::integral_constant<int, 0> s0;
+  constexpr std::integral_constant<int, 1> s1;
+  constexpr std::integral_constant<int, 2> s2;
+  constexpr std::integral_constant<int, 3> s3;
+  constexpr std::integral_constant<int, 4> s4;
   const Eigen::Matrix3d dt_ = d.transpose();
   const Eigen::Matrix3d et = e.transpose();
   const Eigen::Matrix3d ft = fm.transpose();
@@ -226,19 +234,20 @@ void InsFilter::propagate_covariance() {
     const Eigen::Matrix3d p00 = mb(0, 0) + t * mb(0, 1) + (t / 2) * a0 + (t / 3) * b0 + (t / 2) * c0;
     const Eigen::Matrix3d p01 = mb(0, 1) + a0 + b0 + c0;
     const Eigen::Matrix3d p11 = mb(1, 1) + mb(1, 2) * dt_ + mb(1, 3) * et + mb(1, 4) * ft;
-    set(0, 0, 0.5 * (p00 + p00.transpose()));
-    set(0, 1, p01);
-    set(1, 1, 0.5 * (p11 + p11.transpose()));
+    set(s0, s0, 0.5 * (p00 + p00.transpose()));
+    set(s0, s1, p01);
+    set(s1, s1, 0.5 * (p11 + p11.transpose()));
   }
-  for (int i = 0; i < 2; ++i) {
-    set(i, 2, mb(i, 2) + mb(i, 3) * ft);
-    set(i, 3, mb(i, 3));
-    set(i, 4, mb(i, 4));
-  }
+  set(s0, s2, mb(0, 2) + mb(0, 3) * ft);
+  set(s0, s3, mb(0, 3));
+  set(s0, s4, mb(0, 4));
+  set(s1, s2, mb(1, 2) + mb(1, 3) * ft);
+  set(s1, s3, mb(1, 3));
+  set(s1, s4, mb(1, 4));
   const Eigen::Matrix3d p22 = mb(2, 2) + mb(2, 3) * ft;
-  set(2, 2, 0.5 * (p22 + p22.transpose()));
-  set(2, 3, mb(2, 3));
-  set(2, 4, mb(2, 4));
+  set(s2, s2, 0.5 * (p22 + p22.transpose()));
+  set(s2, s3, mb(2, 3));
+  set(s2, s4, mb(2, 4));
 
   const double qa = s_.noise.accel_noise_density * s_.noise.accel_noise_density;
   const double qg = s_.noise.gyro_noise_density * s_.noise.gyro_noise_density;
@@ -288,33 +297,30 @@ void InsFilter::apply_correction(const ErrorState& dx) {
   }
 }
 
-bool InsFilter::update_zero_velocity(bool force) {
-  if (!s_.integrate_translation) return true;
-  const Eigen::Vector3d y = -x_.v;
-  const Eigen::Matrix3d s =
-      p_.block<3, 3>(kV, kV) + Eigen::Matrix3d::Identity() * (s_.zupt_sigma_mps * s_.zupt_sigma_mps);
-  const Eigen::LLT<Eigen::Matrix3d> llt(s);
-  if (!force && y.dot(llt.solve(y)) > s_.zupt_gate_chi2) return false;
-  const Eigen::Matrix<double, kStateDim, 3> k =
-      llt.solve(p_.block<3, kStateDim>(kV, 0)).transpose();
+bool InsFilter::update_direct3(int index, const Eigen::Vector3d& y, double r_var, bool gate) {
+  // H selects the three states at `index`: S = P_bb + r I, K = P_:b S^-1, P -= K P_b:.
+  // Fixed-size coefficient products (Eigen would take its general matrix product path for
+  // 15x3x15 and pack both operands every time).
+  const Eigen::Matrix<double, kStateDim, 3> pcol = p_.middleCols<3>(index);
+  const Eigen::Matrix3d s_inv =
+      (pcol.middleRows<3>(index) + Eigen::Matrix3d::Identity() * r_var).inverse();
+  if (gate && y.dot(s_inv * y) > s_.zupt_gate_chi2) return false;
+  const Eigen::Matrix<double, kStateDim, 3> k = pcol.lazyProduct(s_inv);
   apply_correction(k * y);
-  p_ -= k * p_.block<3, kStateDim>(kV, 0);
+  p_.noalias() -= k.lazyProduct(pcol.transpose());
   p_ = 0.5 * (p_ + p_.transpose()).eval();
   return true;
 }
 
+bool InsFilter::update_zero_velocity(bool force) {
+  if (!s_.integrate_translation) return true;
+  return update_direct3(kV, -x_.v, s_.zupt_sigma_mps * s_.zupt_sigma_mps, !force);
+}
+
 void InsFilter::update_zero_rate(const Eigen::Vector3d& gyro_mean_raw, double averaging_s) {
   require_positive("zero-rate averaging time", averaging_s);
-  const Eigen::Vector3d y = gyro_mean_raw - x_.bg;
   const double sig = s_.zaru_scale * s_.noise.gyro_noise_density;
-  const Eigen::Matrix3d s =
-      p_.block<3, 3>(kBg, kBg) + Eigen::Matrix3d::Identity() * (sig * sig / averaging_s);
-  const Eigen::LLT<Eigen::Matrix3d> llt(s);
-  const Eigen::Matrix<double, kStateDim, 3> k =
-      llt.solve(p_.block<3, kStateDim>(kBg, 0)).transpose();
-  apply_correction(k * y);
-  p_ -= k * p_.block<3, kStateDim>(kBg, 0);
-  p_ = 0.5 * (p_ + p_.transpose()).eval();
+  update_direct3(kBg, gyro_mean_raw - x_.bg, sig * sig / averaging_s, false);
 }
 
 bool InsFilter::update_gravity(const Eigen::Vector3d& accel_raw, double sigma_lin_mps2) {
@@ -364,20 +370,21 @@ void InsFilter::update_gravity_lowpass(double tau_s, double sigma_mps2, bool use
   const double r = sigma_mps2 * sigma_mps2 * (tau_s / dt);
   const Eigen::Matrix<double, kStateDim, 2> pht = p_.middleCols<3>(kT) * h.transpose();
   const Eigen::Matrix2d sm = h * pht.middleRows<3>(kT) + Eigen::Matrix2d::Identity() * r;
-  const Eigen::Matrix<double, kStateDim, 2> k = pht * sm.inverse();
+  const Eigen::Matrix<double, kStateDim, 2> k = pht.lazyProduct(sm.inverse());
   apply_correction(k * y);
-  p_ -= k * pht.transpose();
+  p_.noalias() -= k.lazyProduct(pht.transpose());
   p_ = 0.5 * (p_ + p_.transpose()).eval();
 }
 
-MagDecision InsFilter::update_mag_heading(const Eigen::Vector3d& m_body_ut) {
+MagDecision InsFilter::update_mag_heading(const Eigen::Vector3d& m_body_ut,
+                                          const Eigen::Quaterniond* q_at_sample,
+                                          double span_s) {
   if (!mag_ref_) return MagDecision::kNone;
   const double n = m_body_ut.norm();
   if (!(n > 0.0) || std::abs(n - mag_ref_norm_) > s_.mag_norm_tol * mag_ref_norm_) {
     return MagDecision::kRejectedNorm;
   }
-  const Eigen::Matrix3d r = x_.q.toRotationMatrix();
-  const Eigen::Vector3d m_world = r * m_body_ut;
+  const Eigen::Vector3d m_world = (q_at_sample ? *q_at_sample : x_.q) * m_body_ut;
   const double dip = std::asin(std::clamp(-m_world.z() / n, -1.0, 1.0));
   if (std::abs(dip - mag_ref_dip_) > s_.mag_dip_tol_rad) return MagDecision::kRejectedDip;
   // Heading error: angle from the measured horizontal field to the reference one (world frame).
@@ -390,7 +397,10 @@ MagDecision InsFilter::update_mag_heading(const Eigen::Vector3d& m_body_ut) {
   const Eigen::Vector3d h_theta = s_.mag_full_jacobian ? Eigen::Vector3d(-grad.cross(b))
                                                        : Eigen::Vector3d(0, 0, 1);
   const ErrorState pht = p_.middleCols<3>(kT) * h_theta;
-  const double s = h_theta.dot(pht.segment<3>(kT)) + s_.mag_heading_sigma_rad * s_.mag_heading_sigma_rad;
+  const double span = span_s > 0.0 ? span_s : s_.mag_sigma_interval_s;
+  const double r = s_.mag_heading_sigma_rad * s_.mag_heading_sigma_rad *
+                   (s_.mag_sigma_interval_s / span);
+  const double s = h_theta.dot(pht.segment<3>(kT)) + r;
   if (y * y / s > s_.mag_gate_chi2) return MagDecision::kRejectedInnovation;
   apply_correction(pht * (y / s));
   // Rank-one update P -= u u^T with u = pht / sqrt(s): symmetric entry by entry.

@@ -23,6 +23,7 @@ StationaryDetector::StationaryDetector(const StationarySettings& settings, doubl
   require_positive("detector sigma_accel", sigma_accel);
   require_positive("detector sigma_gyro", sigma_gyro);
   size_ = std::max<std::size_t>(3, static_cast<std::size_t>(std::lround(settings.window_s * rate_hz)));
+  window_.reserve(size_);
   hold_in_ = settings.hold_in;
   inv_var_a_ = 1.0 / (sigma_accel * sigma_accel);
   inv_var_w_ = 1.0 / (sigma_gyro * sigma_gyro);
@@ -31,16 +32,19 @@ StationaryDetector::StationaryDetector(const StationarySettings& settings, doubl
 }
 
 bool StationaryDetector::push(const Eigen::Vector3d& accel, const Eigen::Vector3d& gyro_unbiased) {
-  window_.push_back({accel, gyro_unbiased});
-  sum_a_ += accel;
-  sum_a2_ += accel.squaredNorm();
-  sum_w2_ += gyro_unbiased.squaredNorm();
-  if (window_.size() > size_) {
-    const Entry& old = window_.front();
+  const Entry e{accel, accel.squaredNorm(), gyro_unbiased.squaredNorm()};
+  sum_a_ += e.a;
+  sum_a2_ += e.a2;
+  sum_w2_ += e.w2;
+  if (window_.size() < size_) {
+    window_.push_back(e);
+  } else {
+    Entry& old = window_[head_];
     sum_a_ -= old.a;
-    sum_a2_ -= old.a.squaredNorm();
-    sum_w2_ -= old.w.squaredNorm();
-    window_.pop_front();
+    sum_a2_ -= old.a2;
+    sum_w2_ -= old.w2;
+    old = e;
+    head_ = head_ + 1 == size_ ? 0 : head_ + 1;
   }
   // Running sums drift by rounding; rebuild them once per window length.
   if (++pushes_since_rebuild_ >= size_) {
@@ -48,10 +52,10 @@ bool StationaryDetector::push(const Eigen::Vector3d& accel, const Eigen::Vector3
     sum_a_.setZero();
     sum_a2_ = 0.0;
     sum_w2_ = 0.0;
-    for (const auto& e : window_) {
-      sum_a_ += e.a;
-      sum_a2_ += e.a.squaredNorm();
-      sum_w2_ += e.w.squaredNorm();
+    for (const auto& w : window_) {
+      sum_a_ += w.a;
+      sum_a2_ += w.a2;
+      sum_w2_ += w.w2;
     }
   }
   const double n = static_cast<double>(window_.size());

@@ -44,6 +44,10 @@ struct InsSettings {
   /// Heading noise per magnetometer update, rad. Large on purpose: indoor fields bend by degrees
   /// from place to place, so heading leans on the gyro and follows the magnetometer slowly.
   double mag_heading_sigma_rad = 3.0;
+  /// The update interval mag_heading_sigma_rad refers to: an update standing for a span dt of
+  /// magnetometer data gets the variance sigma^2 * mag_sigma_interval_s / dt, so the heading
+  /// information per second does not depend on the IMU, magnetometer or update rates.
+  double mag_sigma_interval_s = 0.02;
   double mag_gate_chi2 = 9.0;         ///< innovation gate of the heading update (1 dof)
   double mag_norm_tol = 0.10;         ///< reject |B| outside (1 +- tol) |B_ref|
   double mag_dip_tol_rad = 0.0873;    ///< reject dip angles farther than this from the reference
@@ -100,8 +104,13 @@ class InsFilter {
   void update_gravity_lowpass(double tau_s, double sigma_mps2, bool use = true);
   /// Mean world-frame specific force since the last gravity update (m/s^2), or zero.
   [[nodiscard]] Eigen::Vector3d gravity_span_mean() const;
-  /// Heading update from a magnetometer sample (body frame, uT).
-  MagDecision update_mag_heading(const Eigen::Vector3d& m_body_ut);
+  /// Heading update from a magnetometer sample (body frame, uT) taken at the current attitude,
+  /// or, given `q_at_sample`, at that attitude (a sample a few IMU steps old: its innovation is
+  /// formed with the attitude of its own time, the correction applies to the current state).
+  /// `span_s` is the span of magnetometer data the update stands for (0: mag_sigma_interval_s).
+  MagDecision update_mag_heading(const Eigen::Vector3d& m_body_ut,
+                                 const Eigen::Quaterniond* q_at_sample = nullptr,
+                                 double span_s = 0.0);
 
   [[nodiscard]] const NavState& state() const { return x_; }
   [[nodiscard]] const StateCov& covariance() const { return p_; }
@@ -112,6 +121,9 @@ class InsFilter {
 
  private:
   void apply_correction(const ErrorState& dx);
+  /// Update with a direct measurement of the three states at `index` (innovation y, noise
+  /// variance r_var per axis); with `gate` the chi-square gate zupt_gate_chi2 applies.
+  bool update_direct3(int index, const Eigen::Vector3d& y, double r_var, bool gate);
   InsSettings s_;
   NavState x_;
   Eigen::Matrix3d r_cur_ = Eigen::Matrix3d::Identity();  // x_.q as a matrix, if r_valid_

@@ -49,7 +49,7 @@ struct PositionerSettings {
   EstimatorMode mode = EstimatorMode::kIns;
   double align_s = 1.0;        ///< stationary start used for the initial alignment, s
   bool use_mag = true;         ///< use the magnetometer when the recording has one
-  int cov_block = 4;           ///< IMU samples per covariance step and update
+  int cov_block = 8;           ///< IMU samples per covariance step and update
   double gravity_sigma_mps2 = 0.1;   ///< residual linear acceleration after low-pass, m/s^2
   double gravity_tau_s = 3.0;        ///< time constant of the accelerometer low-pass, s
   double accel_reject_mps2 = 30.0;   ///< keep blocks with ||a| - g| above this (impacts) out of the low-pass
@@ -186,7 +186,16 @@ class Positioner4D {
   std::vector<ImuSample> align_buf_;
   std::vector<MagSample> align_mag_;
   std::deque<MagSample> mag_queue_;
-  std::optional<MagSample> pending_mag_;
+  /// Magnetometer samples waiting for the next covariance step, each with the attitude of the
+  /// first IMU sample at or after its stamp (the update compares the field with that attitude).
+  struct PendingMag {
+    MagSample m;
+    Eigen::Quaterniond q_world_body;
+  };
+  std::vector<PendingMag> pending_mag_;
+  bool prev_rest_ = false;
+  std::int64_t last_mag_update_t_ns_ = 0;
+  bool have_mag_update_t_ = false;
   bool aligned_ = false;
   std::int64_t last_t_ns_ = 0;
   bool have_last_ = false;

@@ -5,7 +5,7 @@
 
 #include <Eigen/Core>
 #include <cstddef>
-#include <deque>
+#include <vector>
 
 namespace nav4d::imu {
 
@@ -33,9 +33,11 @@ class StationaryDetector {
  private:
   struct Entry {
     Eigen::Vector3d a;
-    Eigen::Vector3d w;
+    double a2;   // |a|^2
+    double w2;   // |w|^2
   };
-  std::deque<Entry> window_;
+  std::vector<Entry> window_;   // ring buffer of the last size_ samples
+  std::size_t head_ = 0;        // index of the oldest entry once the ring is full
   std::size_t size_;
   std::size_t hold_in_;
   double inv_var_a_;
