@@ -1,7 +1,8 @@
 /// @file
 /// @brief Whole 4D positioning pipeline in one thread, samples per second, against a plain
 /// strapdown integration (quaternion + gravity removal + Euler steps, no filter) run in the same
-/// process on the same simulated recording. Prints both rates and their ratio.
+/// process on the same simulated recording. Prints both rates (best of REPS runs) and their ratio.
+/// Usage: bench_pipeline [DURATION_S=600] [REPS=25]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -37,7 +38,7 @@ double plain_strapdown(const imu::Recording& rec, Eigen::Vector3d& p_out) {
 
 int main(int argc, char** argv) {
   const double duration = argc > 1 ? std::atof(argv[1]) : 600.0;
-  const int reps = argc > 2 ? std::max(1, std::atoi(argv[2])) : 3;
+  const int reps = argc > 2 ? std::max(1, std::atoi(argv[2])) : 25;
   sim::WalkSettings w;
   w.duration_s = duration;
   const imu::Recording rec = sim::simulate_walk(w);

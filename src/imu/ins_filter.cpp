@@ -5,9 +5,11 @@
 #include <Eigen/Dense>
 #include <array>
 #include <cmath>
+#include <string>
 #include <type_traits>
 
 #include "nav4d/core/check.hpp"
+#include "nav4d/core/error.hpp"
 
 namespace nav4d::imu {
 namespace {
@@ -105,7 +107,13 @@ InsFilter::InsFilter(const InsSettings& settings) : s_(settings) {
 }
 
 void InsFilter::initialize(const NavState& x0) {
+  const double qn = x0.q.norm();
+  if (!(qn > 0.0) || !std::isfinite(qn)) {
+    throw InvalidArgument("initial attitude quaternion has norm " + std::to_string(qn) +
+                          "; a unit quaternion is expected");
+  }
   x_ = x0;
+  x_.q.coeffs() /= qn;
   r_valid_ = false;
   p_.setZero();
   const double v2 = s_.init_sigma_velocity * s_.init_sigma_velocity;
@@ -151,7 +159,10 @@ void InsFilter::integrate(const ImuSample& s, double dt) {
   // The attitude's matrix is kept from the previous step unless a correction changed it.
   if (!r_valid_) r_cur_ = x_.q.toRotationMatrix();
   const Eigen::Matrix3d r0 = r_cur_;
-  const Eigen::Quaterniond q1 = (x_.q * exp_so3(w * dt)).normalized();
+  Eigen::Quaterniond q1 = x_.q * exp_so3(w * dt);
+  // Both factors are unit, so |q1|^2 = 1 + e with e of a few ulp: one Newton step for
+  // 1/sqrt(1 + e), (3 - |q1|^2) / 2, renormalises to rounding without a square root or division.
+  q1.coeffs() *= 0.5 * (3.0 - q1.squaredNorm());
   const Eigen::Matrix3d r1 = q1.toRotationMatrix();
   const Eigen::Vector3d f0 = r0 * (last_accel_ - x_.ba);
   const Eigen::Vector3d f1 = r1 * (s.accel_mps2 - x_.ba);
@@ -216,8 +227,14 @@ void InsFilter::propagate_covariance() {
   };
   const auto set = [&]<int I, int J>(std::integral_constant<int, I>, std::integral_constant<int, J>,
                                       const Eigen::Matrix3d& v) {
-    p_.block<3, 3>(3 * I, 3 * J) = v;
-    if constexpr (I != J) p_.block<3, 3>(3 * J, 3 * I) = v.transpose();
+    // Element by element: a 3x3 block of the 15x15 matrix is unaligned, and Eigen's block
+    // assignment ends up as an out-of-line loop per block.
+    for (int c = 0; c < 3; ++c) {
+      for (int r = 0; r < 3; ++r) {
+        p_(3 * I + r, 3 * J + c) = v(r, c);
+        if constexpr (I != J) p_(3 * J + c, 3 * I + r) = v(r, c);
+      }
+    }
   };
   constexpr std::integral_constant<int, 0> s0;
   constexpr std::integral_constant<int, 1> s1;

@@ -51,25 +51,40 @@ PositionerSettings foot_mounted_settings(PositionerSettings base) {
 
 // ---------------------------------------------------------------------------------------------
 Pose4DBuilder::Pose4DBuilder(const PositionerSettings& settings)
-    : s_(settings), r_frame_enu_(rotation_from_enu(settings.frame)), q_frame_enu_(r_frame_enu_) {}
+    : s_(settings),
+      r_frame_enu_(rotation_from_enu(settings.frame)),
+      q_frame_enu_(r_frame_enu_),
+      frame_is_enu_(r_frame_enu_.isIdentity(0.0)) {}
 
 Pose4D Pose4DBuilder::next(const NavState& x, std::uint32_t flags, double rest_statistic) {
   Pose4D out;
+  next(x, flags, rest_statistic, out);
+  return out;
+}
+
+void Pose4DBuilder::next(const NavState& x, std::uint32_t flags, double rest_statistic,
+                         Pose4D& out) {
   out.t_ns = x.t_ns;
   out.flags = flags;
   out.rest_statistic = rest_statistic;
-  out.p = r_frame_enu_ * x.p;
-  out.v = r_frame_enu_ * x.v;
-  out.q_world_body = (q_frame_enu_ * x.q).normalized();
+  if (frame_is_enu_) {
+    out.p = x.p;
+    out.v = x.v;
+    out.q_world_body = x.q;  // the filter keeps it unit
+  } else {
+    out.p = r_frame_enu_ * x.p;
+    out.v = r_frame_enu_ * x.v;
+    out.q_world_body = (q_frame_enu_ * x.q).normalized();
+  }
   out.speed = out.v.norm();
   if (first_) {
     first_ = false;
     t0_ns_ = x.t_ns;
     prev_p_ = out.p;
-    prev_v_ = out.v;
+    prev_speed_ = out.speed;
   }
   // Gamma of the previous step's velocity (the paper's design section, tau_{n-1}).
-  double prev_speed = prev_v_.norm();
+  double prev_speed = prev_speed_;
   if (!std::isfinite(prev_speed)) {
     throw InvalidArgument("estimated velocity is not finite at t = " +
                           fmt_num(static_cast<double>(x.t_ns - t0_ns_) * 1e-9) + " s");
@@ -101,8 +116,7 @@ Pose4D Pose4DBuilder::next(const NavState& x, std::uint32_t flags, double rest_s
   const Eigen::Vector3d shifted = spacetime::temporal_shifted_angles(ypr, out.tau);
   out.angles = {ypr(0), ypr(1), ypr(2), shifted(0), shifted(1), shifted(2)};
   prev_p_ = out.p;
-  prev_v_ = out.v;
-  return out;
+  prev_speed_ = out.speed;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -354,9 +368,15 @@ void Positioner4D::process(const ImuSample& s) {
     flags_.push_back(flags);
     stats_hist_.push_back(detector_->statistic());
   }
-  Pose4D pose = builder_.next(x, flags, detector_->statistic());
+  // Built in place in the output buffer (a Pose4D is 200 bytes); a throw leaves no half pose.
+  Pose4D& pose = out_.emplace_back();
+  try {
+    builder_.next(x, flags, detector_->statistic(), pose);
+  } catch (...) {
+    out_.pop_back();
+    throw;
+  }
   if (pose.flags & kFlagSuperluminal) ++stats_.superluminal_clamped;
-  out_.push_back(std::move(pose));
   ++sample_index_;
 }
 

@@ -11,33 +11,21 @@
 
 namespace nav4d::spacetime {
 
-double beta(double speed, double c) {
+namespace detail {
+void throw_beta_domain(double speed, double c) {
   require_valid_c(c);
   if (!std::isfinite(speed) || speed < 0.0) {
     throw InvalidArgument("speed |v| = " + fmt_num(speed) + " m/s must be finite and >= 0");
   }
-  if (speed >= c) {
-    throw SuperluminalError("speed |v| = " + fmt_num(speed) + " m/s must be < c = " +
-                                fmt_num(c) + " m/s (the Lorentz factor is undefined at v >= c)",
-                            speed, c);
-  }
-  return speed / c;
+  throw SuperluminalError("speed |v| = " + fmt_num(speed) + " m/s must be < c = " + fmt_num(c) +
+                              " m/s (the Lorentz factor is undefined at v >= c)",
+                          speed, c);
 }
-
-double lorentz_factor(double speed, double c) {
-  const double b = beta(speed, c);
-  return 1.0 / std::sqrt((1.0 - b) * (1.0 + b));
-}
+}  // namespace detail
 
 double lorentz_factor(const Eigen::Vector3d& v, double c) {
   require_finite("velocity v", v);
   return lorentz_factor(v.norm(), c);
-}
-
-double lorentz_factor_minus_one(double speed, double c) {
-  const double b = beta(speed, c);
-  const double g = 1.0 / std::sqrt((1.0 - b) * (1.0 + b));
-  return b * b * g * g / (g + 1.0);
 }
 
 double rapidity(double speed, double c) { return std::atanh(beta(speed, c)); }

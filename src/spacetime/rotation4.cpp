@@ -63,11 +63,13 @@ Eigen::Vector3d yaw_pitch_roll(const Eigen::Matrix3d& r) {
 }
 
 Eigen::Vector3d yaw_pitch_roll(const Eigen::Quaterniond& q_in) {
-  const double n = q_in.norm();
-  if (!(n > 0.0) || !std::isfinite(n)) {
-    throw InvalidArgument("quaternion of norm " + fmt_num(n) + " has no rotation");
+  const double n2 = q_in.squaredNorm();
+  if (!(n2 > 0.0) || !std::isfinite(n2)) {
+    throw InvalidArgument("quaternion of norm " + fmt_num(std::sqrt(n2)) + " has no rotation");
   }
-  const Eigen::Quaterniond q(q_in.coeffs() / n);
+  // A unit quaternion (to rounding) is used as it is.
+  const Eigen::Quaterniond q(std::abs(n2 - 1.0) < 1e-14 ? q_in.coeffs()
+                                                        : Eigen::Vector4d(q_in.coeffs() / std::sqrt(n2)));
   const double w = q.w(), x = q.x(), y = q.y(), z = q.z();
   // The entries r(1,0), r(0,0), r(2,0), r(2,1), r(2,2) of the rotation matrix of q.
   const double theta = std::asin(std::clamp(2.0 * (w * y - x * z), -1.0, 1.0));

@@ -37,16 +37,4 @@ double tau_gamma(const Eigen::Vector3d& v, double c, TauReading reading) {
                                        : lorentz_factor_minus_one(v.norm(), c);
 }
 
-double temporal_translation(double tau, const Eigen::Vector3d& t) {
-  require_non_negative("tau_Gamma", tau);
-  require_finite("3D translation", t);
-  return tau * t.norm();
-}
-
-Eigen::Vector3d temporal_shifted_angles(const Eigen::Vector3d& psi_theta_phi, double tau) {
-  require_non_negative("tau_Gamma", tau);
-  require_finite("angles [psi, theta, phi]", psi_theta_phi);
-  return psi_theta_phi * (1.0 + tau);
-}
-
 }  // namespace nav4d::spacetime

@@ -145,6 +145,69 @@ TEST(InsFilter, MagnetometerHeadingCorrectsYawAndRejectsDisturbances) {
   EXPECT_EQ(f.update_mag_heading(dipped * (b_world.norm() / dipped.norm())), MagDecision::kRejectedDip);
 }
 
+TEST(InsFilter, AttitudeStaysUnitOverAnHourOfSteps) {
+  // The strapdown step renormalises with one Newton step instead of a square root: over 720 000
+  // steps of an irregular spin the norm must stay 1 to rounding, not drift.
+  InsFilter f(quiet_settings());
+  f.initialize(NavState{});
+  const double dt = 0.005;
+  for (int i = 0; i <= 720'000; ++i) {
+    const double t = i * dt;
+    const Eigen::Vector3d w(0.7 * std::sin(0.3 * t), 0.5 * std::cos(1.1 * t), 1.3 * std::sin(0.05 * t));
+    f.integrate(ImuSample{static_cast<std::int64_t>(i) * 5'000'000, w, Eigen::Vector3d(0, 0, kG)},
+                i == 0 ? 0.0 : dt);
+  }
+  EXPECT_NEAR(f.state().q.norm(), 1.0, 1e-14);
+}
+
+TEST(InsFilter, InitialAttitudeIsNormalisedAndAZeroQuaternionRejected) {
+  InsFilter f(quiet_settings());
+  NavState x0;
+  x0.q = Eigen::Quaterniond(2.0, 0.0, 0.0, 0.0);
+  f.initialize(x0);
+  EXPECT_NEAR(f.state().q.norm(), 1.0, 1e-15);
+  x0.q = Eigen::Quaterniond(0.0, 0.0, 0.0, 0.0);
+  EXPECT_THROW(f.initialize(x0), InvalidArgument);
+}
+
+TEST(InsFilter, MagnetometerUsesTheAttitudeOfItsSampleAndScalesWithItsSpan) {
+  InsSettings s;
+  s.mag_heading_sigma_rad = 0.5;
+  const Eigen::Vector3d b_world(0, 20, -43);
+  // Truth: identity attitude at the sample; the filter has turned 0.05 rad of yaw since then.
+  NavState x0;
+  x0.q = exp_so3(Eigen::Vector3d(0, 0, 0.05));
+  const Eigen::Quaterniond at_sample = Eigen::Quaterniond::Identity();
+  InsFilter a(s);
+  a.initialize(x0);
+  a.set_mag_reference(b_world);
+  // Formed with the sample's own (correct) attitude the innovation is zero: nothing moves.
+  EXPECT_EQ(a.update_mag_heading(b_world, &at_sample), MagDecision::kUsed);
+  EXPECT_LT(log_so3(a.state().q * x0.q.conjugate()).norm(), 1e-12);
+  // The same span of data in one update or in two halves gives the same correction to first order.
+  NavState x1;
+  x1.q = exp_so3(Eigen::Vector3d(0, 0, 0.05));
+  InsFilter one(s);
+  InsFilter two(s);
+  one.initialize(x1);
+  two.initialize(x1);
+  one.set_mag_reference(b_world);
+  two.set_mag_reference(b_world);
+  one.update_mag_heading(b_world, nullptr, 0.04);
+  two.update_mag_heading(b_world, nullptr, 0.02);
+  two.update_mag_heading(b_world, nullptr, 0.02);
+  const double yaw_one = log_so3(one.state().q).z();
+  const double yaw_two = log_so3(two.state().q).z();
+  EXPECT_LT(yaw_one, 0.05);
+  EXPECT_NEAR(yaw_one, yaw_two, 0.05 * 0.05);
+  // A longer span carries more information: a larger correction.
+  InsFilter shorter(s);
+  shorter.initialize(x1);
+  shorter.set_mag_reference(b_world);
+  shorter.update_mag_heading(b_world, nullptr, 0.02);
+  EXPECT_GT(0.05 - yaw_one, 0.05 - log_so3(shorter.state().q).z());
+}
+
 TEST(InsFilter, BlockwiseCovariancePropagationEqualsDenseProduct) {
   InsSettings s;
   s.noise.gyro_noise_density = 1e-15;

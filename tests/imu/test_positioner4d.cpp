@@ -142,6 +142,33 @@ TEST(Positioner4D, StopsAreDetectedAndZeroVelocityApplied) {
   EXPECT_EQ(moving_flagged, 0u);
 }
 
+TEST(Positioner4D, CovarianceStepsEndAtRestTransitions) {
+  // A step ends after cov_block samples or at the sample where the rest decision flips, so no
+  // stop waits more than one step for its first zero-velocity update (this walk's updates all
+  // pass the gate).
+  const Recording rec = short_walk(5, 60.0);
+  const PositionerSettings settings;
+  const Trajectory4D t = run_positioning(rec, settings);
+  ASSERT_EQ(t.stats.zupt_rejected, 0u);
+  std::size_t stops = 0;
+  for (std::size_t i = 1; i + 40 < t.poses.size(); ++i) {
+    const bool enter = (t.poses[i].flags & kFlagAtRest) && !(t.poses[i - 1].flags & kFlagAtRest) &&
+                       !(t.poses[i].flags & kFlagAlignment);
+    if (!enter) continue;
+    std::size_t run = 0;
+    while (i + run < t.poses.size() && (t.poses[i + run].flags & kFlagAtRest)) ++run;
+    if (run < static_cast<std::size_t>(2 * settings.cov_block)) continue;
+    ++stops;
+    std::size_t first_zupt = 0;
+    while (!(t.poses[i + first_zupt].flags & kFlagZupt)) ++first_zupt;
+    // The step holding sample i ends there: it is all rest only if it is sample i alone (the
+    // previous step ended at i - 1); otherwise the next step, i + 1 ... i + cov_block, is.
+    const auto cb = static_cast<std::size_t>(settings.cov_block);
+    EXPECT_TRUE(first_zupt == 0 || first_zupt == cb) << "stop at sample " << i << ": " << first_zupt;
+  }
+  EXPECT_GE(stops, 3u);
+}
+
 TEST(Positioner4D, WalkAccuracyCausalAndSmoothed) {
   // Walking pace (1.1-1.5 m/s) needs c above the paper's 1 m/s.
   sim::WalkSettings w;

@@ -105,6 +105,8 @@ class Pose4DBuilder {
   /// Next sample (ENU state); returns its Pose4D in the settings' frame. Throws
   /// SuperluminalError under SuperluminalPolicy::kError.
   Pose4D next(const NavState& x, std::uint32_t flags, double rest_statistic);
+  /// The same, written into `out` (every field).
+  void next(const NavState& x, std::uint32_t flags, double rest_statistic, Pose4D& out);
 
  private:
   PositionerSettings s_;
@@ -112,8 +114,9 @@ class Pose4DBuilder {
   Eigen::Quaterniond q_frame_enu_;
   bool first_ = true;
   std::int64_t t0_ns_ = 0;
+  bool frame_is_enu_;
   Eigen::Vector3d prev_p_ = Eigen::Vector3d::Zero();
-  Eigen::Vector3d prev_v_ = Eigen::Vector3d::Zero();
+  double prev_speed_ = 0.0;
   double zeta_temporal_ = 0.0;
 };
 

@@ -7,21 +7,42 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
+#include <limits>
 
 namespace nav4d::spacetime {
 
-/// beta = |v| / c. Throws unless 0 <= speed < c.
-[[nodiscard]] double beta(double speed, double c);
+namespace detail {
+/// Throws the error of beta() for arguments outside its domain.
+[[noreturn]] void throw_beta_domain(double speed, double c);
+}  // namespace detail
+
+/// beta = |v| / c. Throws unless 0 <= speed < c (c finite and > 0, speed finite).
+[[nodiscard]] inline double beta(double speed, double c) {
+  // One comparison chain; NaN fails every comparison, so it takes the throwing branch too.
+  if (!(c > 0.0 && c <= std::numeric_limits<double>::max() && speed >= 0.0 && speed < c))
+      [[unlikely]] {
+    detail::throw_beta_domain(speed, c);
+  }
+  return speed / c;
+}
 
 /// Lorentz factor Gamma = 1 / sqrt(1 - (v/c)^2), Eq. (4) [eq:LorentzFaktor], evaluated as
 /// 1 / sqrt((1 - beta)(1 + beta)), which keeps full relative precision as beta -> 1.
-[[nodiscard]] double lorentz_factor(double speed, double c);
+[[nodiscard]] inline double lorentz_factor(double speed, double c) {
+  const double b = beta(speed, c);
+  return 1.0 / std::sqrt((1.0 - b) * (1.0 + b));
+}
 /// Gamma of a velocity vector (m/s).
 [[nodiscard]] double lorentz_factor(const Eigen::Vector3d& v, double c);
 
 /// Gamma - 1 without cancellation: beta^2 Gamma^2 / (Gamma + 1). Exact identity; at small speed
 /// it is ~ beta^2 / 2 where 1/sqrt(1-beta^2) - 1 would round to 0.
-[[nodiscard]] double lorentz_factor_minus_one(double speed, double c);
+[[nodiscard]] inline double lorentz_factor_minus_one(double speed, double c) {
+  const double b = beta(speed, c);
+  const double g = 1.0 / std::sqrt((1.0 - b) * (1.0 + b));
+  return b * b * g * g / (g + 1.0);
+}
 
 /// Rapidity w = atanh(beta), so Gamma = cosh(w) and beta = tanh(w).
 [[nodiscard]] double rapidity(double speed, double c);

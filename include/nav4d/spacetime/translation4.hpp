@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 
+#include "nav4d/core/check.hpp"
 #include "nav4d/spacetime/metric.hpp"
 
 namespace nav4d::spacetime {
@@ -35,11 +36,19 @@ enum class TauReading {
 
 /// Temporal translation T_zeta = tau_Gamma * |(T_x, T_y, T_z)|, Eq. (8)
 /// [eq:Transformationskonstante]. tau must be finite and >= 0; t must be finite.
-[[nodiscard]] double temporal_translation(double tau, const Eigen::Vector3d& t);
+[[nodiscard]] inline double temporal_translation(double tau, const Eigen::Vector3d& t) {
+  require_non_negative("tau_Gamma", tau);
+  require_finite("3D translation", t);
+  return tau * t.norm();
+}
 
 /// Temporal-shifted angles [psi', theta', phi'] = [psi, theta, phi] (1 + tau_Gamma), Eq. (11)
 /// [eq:WinkelTransformation]. Returns (psi', theta', phi').
-[[nodiscard]] Eigen::Vector3d temporal_shifted_angles(const Eigen::Vector3d& psi_theta_phi,
-                                                      double tau);
+[[nodiscard]] inline Eigen::Vector3d temporal_shifted_angles(const Eigen::Vector3d& psi_theta_phi,
+                                                             double tau) {
+  require_non_negative("tau_Gamma", tau);
+  require_finite("angles [psi, theta, phi]", psi_theta_phi);
+  return psi_theta_phi * (1.0 + tau);
+}
 
 }  // namespace nav4d::spacetime
