@@ -131,7 +131,15 @@ int main(int argc, char** argv) {
   };
   auto maxv = [](const std::vector<double>& v) { return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end()); };
   std::printf("EuRoC MH_01: %d frames (%d skipped: no pair, no reference pose or unreadable)\n", frames, skipped);
-  std::printf("moving share of valid pixels: median %.2f %%, worst frame %.2f %% (target < 2 %%)\n", 100 * median(moving), 100 * maxv(moving));
+  double mean_moving = 0.0;
+  std::size_t above = 0;
+  for (double m : moving) {
+    mean_moving += m;
+    above += m > 0.02;
+  }
+  mean_moving = moving.empty() ? 0.0 : mean_moving / static_cast<double>(moving.size());
+  std::printf("moving share of valid pixels: median %.2f %%, mean %.2f %%, worst frame %.2f %%, %zu of %zu frames above 2 %% (target < 2 %%)\n",
+              100 * median(moving), 100 * mean_moving, 100 * maxv(moving), above, moving.size());
   std::printf("median |dynamic depth residual|: %.3f m (median over frames)\n", median(residual));
   std::printf("sensor map vs ground-truth motion: median unexplained change %.3f m/s; %.1f %% of pixels within 3 sigma\n",
               median(unexplained), 100 * median(consistent));
