@@ -229,10 +229,10 @@ void InsFilter::propagate_covariance() {
                                       const Eigen::Matrix3d& v) {
     // Element by element: a 3x3 block of the 15x15 matrix is unaligned, and Eigen's block
     // assignment ends up as an out-of-line loop per block.
-    for (int c = 0; c < 3; ++c) {
-      for (int r = 0; r < 3; ++r) {
-        p_(3 * I + r, 3 * J + c) = v(r, c);
-        if constexpr (I != J) p_(3 * J + c, 3 * I + r) = v(r, c);
+    for (int col = 0; col < 3; ++col) {
+      for (int row = 0; row < 3; ++row) {
+        p_(3 * I + row, 3 * J + col) = v(row, col);
+        if constexpr (I != J) p_(3 * J + col, 3 * I + row) = v(row, col);
       }
     }
   };
