@@ -124,6 +124,12 @@ int main(int argc, char** argv) {
     prev = t_wc;
     prev_t = f.t_ns;
   }
+  {
+    // The last frame's cloud insertion runs in the background: its time belongs to the frames.
+    const auto t_wait = std::chrono::steady_clock::now();
+    (void)p.cloud();
+    total_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_wait).count();
+  }
   auto median = [](std::vector<double> v) {
     if (v.empty()) return 0.0;
     std::sort(v.begin(), v.end());

@@ -14,7 +14,7 @@ function(nav4d_test name)
 endfunction()
 
 nav4d_test(test_core SOURCES core/test_parse.cpp core/test_atomic_file.cpp core/test_frames.cpp
-           core/test_memory.cpp
+           core/test_memory.cpp core/test_parallel.cpp
            DEPS nav4d::core)
 nav4d_test(test_spacetime
   SOURCES spacetime/test_metric.cpp spacetime/test_lorentz.cpp spacetime/test_rotation4.cpp

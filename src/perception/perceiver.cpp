@@ -6,6 +6,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <future>
 #include <limits>
 #include <sstream>
 #include <opencv2/imgcodecs.hpp>
@@ -110,6 +111,18 @@ Perceiver::Perceiver(const stereo::StereoCalib& calib, const stereo::SgmSettings
   if (!(calib.f > 0) || !(calib.baseline_m > 0)) throw InvalidArgument("perception needs a calibrated rig (f, baseline > 0)");
 }
 
+Perceiver::~Perceiver() {
+  try {
+    wait_cloud();
+  } catch (...) {
+    // A failed background insertion has nothing left to report to at destruction.
+  }
+}
+
+void Perceiver::wait_cloud() const {
+  if (cloud_job_.valid()) cloud_job_.get();  // rethrows what the insertion threw
+}
+
 FrameResult Perceiver::push(std::int64_t t_ns, const cv::Mat& left, const cv::Mat& right, const Eigen::Isometry3d& t_wc,
                             const Eigen::Vector3d& v_robot) {
   const auto t_start = std::chrono::steady_clock::now();
@@ -120,6 +133,18 @@ FrameResult Perceiver::push(std::int64_t t_ns, const cv::Mat& left, const cv::Ma
   r.t_ns = t_ns;
   r.t_world_cam = t_wc;
   r.robot_velocity_w = v_robot;
+  const cv::Mat gray = gray_of(left);
+  // Optical flow (current -> previous) needs only the two gray images: it runs on its own thread
+  // beside the stereo matcher, which keeps its own threads (neither touches global settings).
+  cv::Mat flow;
+  std::future<double> flow_job;
+  if (have_prev_) {
+    flow_job = std::async(std::launch::async, [&] {
+      const auto t_flow = std::chrono::steady_clock::now();
+      flow_->calc(gray, prev_gray_, flow);
+      return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_flow).count();
+    });
+  }
   const auto st = matcher_.match(left, right);
   r.stereo_ms = st.compute_ms;
   r.depth = stereo::depth_from_disparity(st.disparity, calib_);
@@ -128,7 +153,6 @@ FrameResult Perceiver::push(std::int64_t t_ns, const cv::Mat& left, const cv::Ma
   const double f = calib_.f, cx = calib_.cx0, cy = calib_.cy;
   auto backproject = [&](double u, double v, double z) { return Eigen::Vector3d((u - cx) * z / f, (v - cy) * z / f, z); };
   r.valid_share = static_cast<double>(cv::countNonZero(r.depth != kInf)) / static_cast<double>(W * H);
-  const cv::Mat gray = gray_of(left);
   if (!have_prev_) t0_ns_ = t_ns;
   const double zeta = s_.c * static_cast<double>(t_ns - t0_ns_) * 1e-9;
   r.moving = cv::Mat::zeros(H, W, CV_8U);
@@ -162,10 +186,7 @@ FrameResult Perceiver::push(std::int64_t t_ns, const cv::Mat& left, const cv::Ma
     }
     r.median_abs_residual_m = median_of(abs_res);
     // Correspondences from dense optical flow (current -> previous), then 3-D positional change.
-    cv::Mat flow;
-    const auto t_flow = std::chrono::steady_clock::now();
-    flow_->calc(gray, prev_gray_, flow);
-    r.flow_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_flow).count();
+    r.flow_ms = flow_job.get();
     r.sensor_flow = cv::Mat(H, W, CV_32FC3, cv::Scalar::all(std::numeric_limits<float>::quiet_NaN()));
     r.unexplained_flow = r.sensor_flow.clone();
     r.significance = cv::Mat(H, W, CV_32F, cv::Scalar(std::numeric_limits<float>::quiet_NaN()));
@@ -283,21 +304,29 @@ FrameResult Perceiver::push(std::int64_t t_ns, const cv::Mat& left, const cv::Ma
     const std::size_t changed_total = with_change.load();
     r.moving_share = changed_total ? static_cast<double>(cv::countNonZero(kept)) / static_cast<double>(changed_total) : 0.0;
   }
-  // The 4D cloud: valid points in the world, stamped with zeta, static and moving apart.
-  const cv::Mat color = left.channels() == 3 ? left : cv::Mat();
-  for (int v = 0; v < H; v += s_.cloud_stride) {
-    for (int u = 0; u < W; u += s_.cloud_stride) {
-      const float z = r.depth.at<float>(v, u);
-      if (!std::isfinite(z)) continue;
-      const cv::Vec3b bgr = color.empty() ? cv::Vec3b::all(gray.at<std::uint8_t>(v, u)) : color.at<cv::Vec3b>(v, u);
-      cloud_.add(t_wc * backproject(u, v, z), zeta, bgr, r.moving.at<std::uint8_t>(v, u) != 0);
-    }
-  }
+  // The previous frame's cloud insertion reads prev_gray_ and prev_depth_: done before they change.
+  wait_cloud();
   prev_gray_ = gray.clone();
   prev_depth_ = r.depth.clone();
   prev_pose_ = t_wc;
   prev_t_ns_ = t_ns;
   have_prev_ = true;
+  // The 4D cloud: valid points in the world, stamped with zeta, static and moving apart. Inserted
+  // in the background (it overlaps the next frame's matching) from the Perceiver's own copies.
+  cloud_job_ = std::async(std::launch::async, [this, moving = r.moving.clone(),
+                                               color = left.channels() == 3 ? left.clone() : cv::Mat(), t_wc, zeta, f, cx,
+                                               cy, W, H] {
+    const cv::Mat& depth = prev_depth_;
+    for (int v = 0; v < H; v += s_.cloud_stride) {
+      for (int u = 0; u < W; u += s_.cloud_stride) {
+        const double z = static_cast<double>(depth.at<float>(v, u));
+        if (!std::isfinite(z)) continue;
+        const cv::Vec3b bgr = color.empty() ? cv::Vec3b::all(prev_gray_.at<std::uint8_t>(v, u)) : color.at<cv::Vec3b>(v, u);
+        const Eigen::Vector3d pc((u - cx) * z / f, (v - cy) * z / f, z);
+        cloud_.add(t_wc * pc, zeta, bgr, moving.at<std::uint8_t>(v, u) != 0);
+      }
+    }
+  });
   r.total_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_start).count();
   return r;
 }

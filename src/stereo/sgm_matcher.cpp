@@ -15,6 +15,7 @@
 
 #include "nav4d/core/error.hpp"
 #include "nav4d/core/memory.hpp"
+#include "nav4d/core/parallel.hpp"
 
 namespace nav4d::stereo {
 namespace {
@@ -213,12 +214,12 @@ void median3_row(const float* __restrict a, const float* __restrict b, const flo
 }
 
 /// The 3x3 median over valid pixels of a disparity map (invalid = inf), in place, rows in parallel.
-void median3_valid(cv::Mat& disp) {
+void median3_valid(cv::Mat& disp, int threads) {
   const int w = disp.cols;
   const int h = disp.rows;
   cv::Mat pad(h + 2, w + 2, CV_32F);
-  cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& r) {
-    for (int y = r.start; y < r.end; ++y) {
+  parallel_chunks(h, threads, [&](int r_start, int r_end) {
+    for (int y = r_start; y < r_end; ++y) {
       const float* src = disp.ptr<float>(y);
       float* dst = pad.ptr<float>(y + 1);
       for (int x = 0; x < w; ++x) dst[x + 1] = std::isinf(src[x]) ? -1.0f : src[x];
@@ -228,8 +229,8 @@ void median3_valid(cv::Mat& disp) {
   });
   pad.row(1).copyTo(pad.row(0));
   pad.row(h).copyTo(pad.row(h + 1));
-  cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& r) {
-    for (int y = r.start; y < r.end; ++y) {
+  parallel_chunks(h, threads, [&](int r_start, int r_end) {
+    for (int y = r_start; y < r_end; ++y) {
       median3_row(pad.ptr<float>(y), pad.ptr<float>(y + 1), pad.ptr<float>(y + 2), w, disp.ptr<float>(y));
     }
   });
@@ -251,16 +252,16 @@ void census_row(const std::uint8_t* const* rows, int w, std::uint64_t* __restric
 }
 
 /// Census transform with a 9x7 window on a border-replicated gray image.
-void census(const cv::Mat& gray, std::vector<std::uint64_t>& out) {
+void census(const cv::Mat& gray, std::vector<std::uint64_t>& out, int threads) {
   cv::Mat padded;
   cv::copyMakeBorder(gray, padded, kCensusH / 2, kCensusH / 2, kCensusW / 2, kCensusW / 2,
                      cv::BORDER_REPLICATE);
   const int w = gray.cols;
   const int h = gray.rows;
   out.resize(static_cast<std::size_t>(w) * static_cast<std::size_t>(h));
-  cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& r) {
+  parallel_chunks(h, threads, [&](int r_start, int r_end) {
     std::array<const std::uint8_t*, kCensusH> rows{};
-    for (int y = r.start; y < r.end; ++y) {
+    for (int y = r_start; y < r_end; ++y) {
       for (int dy = 0; dy < kCensusH; ++dy) rows[static_cast<std::size_t>(dy)] = padded.ptr<std::uint8_t>(y + dy);
       census_row(rows.data(), w, out.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(w));
     }
@@ -467,14 +468,12 @@ DisparityResult SgmMatcher::match(const cv::Mat& left, const cv::Mat& right) {
     advise_huge_pages(sum_b_.get(), vol * sizeof(std::uint16_t));
     capacity_ = vol;
   }
-  const int old_threads = cv::getNumThreads();
-  cv::setNumThreads(s_.threads);
-  census(gl, census_l_);
-  census(gr, census_r_);
+  census(gl, census_l_, s_.threads);
+  census(gr, census_r_, s_.threads);
   // Matching cost: Hamming distance of census codes; left x matches right x - d.
-  cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& r) {
+  parallel_chunks(h, s_.threads, [&](int r_start, int r_end) {
     std::vector<std::uint64_t> rev(static_cast<std::size_t>(w + dmin + dp));
-    for (int y = r.start; y < r.end; ++y) {
+    for (int y = r_start; y < r_end; ++y) {
       const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
       cost_row(census_l_.data() + row, census_r_.data() + row, w, dp, dmin, rev.data(),
                cost_.get() + row * static_cast<std::size_t>(dp));
@@ -500,12 +499,12 @@ DisparityResult SgmMatcher::match(const cv::Mat& left, const cv::Mat& right) {
   // Winner takes all, subpixel parabola, uniqueness, left-right check.
   cv::Mat disp(h, w, CV_32F);
   const float inf = std::numeric_limits<float>::infinity();
-  cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& r) {
+  parallel_chunks(h, s_.threads, [&](int r_start, int r_end) {
     std::vector<int> best(static_cast<std::size_t>(w));
     std::vector<std::uint16_t> cost_r(static_cast<std::size_t>(w + 2 * dp + dmin));
     std::vector<std::uint16_t> disp_r(static_cast<std::size_t>(w + 2 * dp + dmin));
     const bool search = s_.right_view == RightView::kSearch;
-    for (int y = r.start; y < r.end; ++y) {
+    for (int y = r_start; y < r_end; ++y) {
       const std::size_t base = static_cast<std::size_t>(y) * static_cast<std::size_t>(w) * static_cast<std::size_t>(dp);
       select_row(sum_a_.get() + base, sum_b_.get() + base, w, dn, dp, dmin, s_.uniqueness_percent, s_.lr_max_diff,
                  search, disp.ptr<float>(y), best.data(), cost_r.data(), disp_r.data());
@@ -513,7 +512,7 @@ DisparityResult SgmMatcher::match(const cv::Mat& left, const cv::Mat& right) {
   });
   const auto t3 = Clock::now();
   if (s_.median == 3) {
-    median3_valid(disp);
+    median3_valid(disp, s_.threads);
   } else if (s_.median > 0) {
     // Median over valid pixels only: invalid become -1 for the filter, then back to inf.
     const cv::Mat invalid = disp == inf;
@@ -531,7 +530,6 @@ DisparityResult SgmMatcher::match(const cv::Mat& left, const cv::Mat& right) {
     disp.setTo(inf, d16 == -16);
   }
   if (s_.fill) fill_invalid(disp);
-  cv::setNumThreads(old_threads);
   const auto t4 = Clock::now();
   DisparityResult out;
   out.disparity = disp;

@@ -13,6 +13,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/video/tracking.hpp>
 #include <unordered_map>
+#include <future>
 #include <vector>
 
 #include "nav4d/stereo/sgm_matcher.hpp"
@@ -107,10 +108,19 @@ class Cloud4D {
 class Perceiver {
  public:
   Perceiver(const stereo::StereoCalib& calib, const stereo::SgmSettings& matcher, const PerceptionSettings& settings);
+  /// Waits for the last frame's background cloud insertion.
+  ~Perceiver();
+  Perceiver(const Perceiver&) = delete;  // a background job refers to this object
+  Perceiver& operator=(const Perceiver&) = delete;
   /// `left` and `right` rectified 8-bit; `t_world_cam` the rectified left camera in the world.
   FrameResult push(std::int64_t t_ns, const cv::Mat& left, const cv::Mat& right, const Eigen::Isometry3d& t_world_cam,
                    const Eigen::Vector3d& robot_velocity_w);
-  [[nodiscard]] const Cloud4D& cloud() const { return cloud_; }
+  /// The 4D cloud with every pushed frame in it (waits for the last frame's insertion, which runs
+  /// in the background while the next frame is matched).
+  [[nodiscard]] const Cloud4D& cloud() const {
+    wait_cloud();
+    return cloud_;
+  }
   [[nodiscard]] const std::vector<Track>& tracks() const { return tracks_; }
   [[nodiscard]] const PerceptionSettings& settings() const { return s_; }
 
@@ -125,6 +135,8 @@ class Perceiver {
   std::int64_t t0_ns_ = 0, prev_t_ns_ = 0;
   cv::Mat prev_gray_, prev_depth_;
   Eigen::Isometry3d prev_pose_ = Eigen::Isometry3d::Identity();
+  void wait_cloud() const;
+  mutable std::future<void> cloud_job_;  ///< the last frame's cloud insertion
 };
 
 /// Colour-wheel picture of a 3-D flow field (hue = direction in the image plane, saturation =
