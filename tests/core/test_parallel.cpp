@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
 #include <mutex>
 #include <set>
 #include <stdexcept>
@@ -24,7 +25,7 @@ TEST(ParallelChunks, CoversTheRangeExactlyOnceForAnyThreadCount) {
         for (int i = b; i < e; ++i) ++hits[static_cast<std::size_t>(i)];
       });
       for (const auto& h : hits) EXPECT_EQ(h.load(), 1) << "n " << n << " threads " << threads;
-      EXPECT_EQ(calls.load(), std::min(n, threads));
+      EXPECT_EQ(calls.load(), threads == 1 ? 1 : std::min(n, 4 * std::min(n, threads)));
     }
   }
   int calls = 0;
@@ -33,25 +34,36 @@ TEST(ParallelChunks, CoversTheRangeExactlyOnceForAnyThreadCount) {
 }
 
 TEST(ParallelChunks, RunsChunksOnSeparateThreads) {
+  // Each chunk waits until all four threads have started one, so no thread can take them all.
   std::mutex m;
   std::set<std::thread::id> ids;
+  std::atomic<int> started{0};
   parallel_chunks(4, 4, [&](int, int) {
-    const std::lock_guard<std::mutex> lock(m);
-    ids.insert(std::this_thread::get_id());
+    {
+      const std::lock_guard<std::mutex> lock(m);
+      ids.insert(std::this_thread::get_id());
+    }
+    ++started;
+    while (started.load() < 4) std::this_thread::yield();
   });
   EXPECT_EQ(ids.size(), 4u);
-  EXPECT_EQ(ids.count(std::this_thread::get_id()), 1u);  // chunk 0 on the caller
+  EXPECT_EQ(ids.count(std::this_thread::get_id()), 1u);  // the caller is one of them
 }
 
-TEST(ParallelChunks, RethrowsAfterEveryChunkFinished) {
-  std::atomic<int> finished{0};
-  EXPECT_THROW(parallel_chunks(8, 4,
+TEST(ParallelChunks, RethrowsAfterEveryThreadStopped) {
+  std::atomic<int> running{0};
+  std::atomic<int> calls{0};
+  EXPECT_THROW(parallel_chunks(64, 2,
                                [&](int b, int) {
-                                 if (b >= 4) throw std::runtime_error("chunk failed");
-                                 ++finished;
+                                 ++running;
+                                 ++calls;
+                                 std::this_thread::sleep_for(std::chrono::milliseconds(1));
+                                 --running;
+                                 if (b == 0) throw std::runtime_error("chunk failed");
                                }),
                std::runtime_error);
-  EXPECT_EQ(finished.load(), 2);
+  EXPECT_EQ(running.load(), 0);   // nothing still running when the exception arrives
+  EXPECT_LT(calls.load(), 8);     // and the remaining chunks were not started
 }
 
 }  // namespace
