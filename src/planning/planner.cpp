@@ -100,12 +100,22 @@ class World {
     bh_ = (h_ + kBlock - 1) / kBlock;
     buckets_.resize(static_cast<std::size_t>(bw_) * static_cast<std::size_t>(bh_));
     const double t_end = sc.start_time + sc.horizon_s;
+    box_.assign(pieces_.size(), {0.0, -1.0, 0.0, -1.0});  // empty: the piece is never a candidate
     for (std::size_t pi = 0; pi < pieces_.size(); ++pi) {
       const Piece& p = pieces_[pi];
       if (p.t1 < sc.start_time || p.t0 > t_end) continue;
       const double ta = std::max(p.t0, sc.start_time), tb = std::min(p.t1, t_end);
       const Eigen::Vector2d a = p.p0 + p.v * (ta - (p.t0 > -kBig / 2 ? p.t0 : ta));
       const Eigen::Vector2d b = p.p0 + p.v * (tb - (p.t0 > -kBig / 2 ? p.t0 : tb));
+      {
+        // Where the piece can be within its obstacle's radius of a cell centre during the steps
+        // the lattice can use (up to one step past the horizon): a box test before the quadratic.
+        const double tb2 = std::min(p.t1, t_end + dt);
+        const Eigen::Vector2d b2 = p.p0 + p.v * (tb2 - (p.t0 > -kBig / 2 ? p.t0 : tb2));
+        const double rr = radius_[static_cast<std::size_t>(p.obstacle)];
+        box_[pi] = {std::min(a.x(), b2.x()) - rr, std::max(a.x(), b2.x()) + rr, std::min(a.y(), b2.y()) - rr,
+                    std::max(a.y(), b2.y()) + rr};
+      }
       const double grow = radius_[static_cast<std::size_t>(p.obstacle)] + m.resolution * 1.5;
       const double bs = kBlock * m.resolution;
       // Every block within `grow` of the swept segment, row by row: in a row's band (widened by
@@ -163,6 +173,8 @@ class World {
     auto& unsafe = unsafe_;  // scratch kept across cells
     unsafe.clear();
     for (int pi : bucket(x, y)) {
+      const auto& reach = box_[static_cast<std::size_t>(pi)];
+      if (c.x() < reach[0] || c.x() > reach[1] || c.y() < reach[2] || c.y() > reach[3]) continue;
       const Piece& p = pieces_[static_cast<std::size_t>(pi)];
       const double ts = p.t0 > -kBig / 2 ? p.t0 : 0.0;
       double a = 0, b = 0;
@@ -272,6 +284,7 @@ class World {
   int w_ = 0, h_ = 0, k_max_ = 0, bw_ = 0, bh_ = 0;
   std::vector<std::uint8_t> blocked_;
   std::vector<Piece> pieces_;
+  std::vector<std::array<double, 4>> box_;  ///< per piece: x_min, x_max, y_min, y_max of its reach
   std::vector<double> radius_;
   std::vector<std::vector<int>> buckets_;
   double slab_s_ = 1.0;
