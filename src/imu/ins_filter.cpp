@@ -5,11 +5,11 @@
 #include <Eigen/Dense>
 #include <array>
 #include <cmath>
-#include <string>
 #include <type_traits>
 
 #include "nav4d/core/check.hpp"
 #include "nav4d/core/error.hpp"
+#include "nav4d/core/format.hpp"
 
 namespace nav4d::imu {
 namespace {
@@ -109,7 +109,7 @@ InsFilter::InsFilter(const InsSettings& settings) : s_(settings) {
 void InsFilter::initialize(const NavState& x0) {
   const double qn = x0.q.norm();
   if (!(qn > 0.0) || !std::isfinite(qn)) {
-    throw InvalidArgument("initial attitude quaternion has norm " + std::to_string(qn) +
+    throw InvalidArgument("initial attitude quaternion has norm " + fmt_num(qn) +
                           "; a unit quaternion is expected");
   }
   x_ = x0;

@@ -278,7 +278,7 @@ void Positioner4D::process(const ImuSample& s) {
   block_dt_ += dt;
   block_rest_ = block_rest_ && rest;
   while (!mag_queue_.empty() && mag_queue_.front().t_ns <= s.t_ns) {
-    pending_mag_.push_back({mag_queue_.front(), filter_->state().q});
+    pending_mag_ = PendingMag{mag_queue_.front(), filter_->state().q};
     mag_queue_.pop_front();
   }
   if (first) block_rest_ = rest;
@@ -325,31 +325,27 @@ void Positioner4D::process(const ImuSample& s) {
         ++stats_.accel_rejected;
       }
     }
-    if (s_.use_mag && !pending_mag_.empty()) {
-      // The newest sample only: one heading update per step (the gates and sigma are tuned to
-      // that rate; consecutive samples carry nearly the same disturbance).
-      {
-        const PendingMag& pm = pending_mag_.back();
-        // It stands for the magnetometer data since the previous heading update.
-        const double span = have_mag_update_t_
-                                ? static_cast<double>(pm.m.t_ns - last_mag_update_t_ns_) * 1e-9
-                                : s_.ins.mag_sigma_interval_s;
-        last_mag_update_t_ns_ = pm.m.t_ns;
-        have_mag_update_t_ = true;
-        switch (filter_->update_mag_heading(pm.m.field_ut, &pm.q_world_body,
-                                            std::clamp(span, 1e-4, 1.0))) {
-          case MagDecision::kUsed:
-            flags |= kFlagMagUsed;
-            ++stats_.mag_used;
-            break;
-          case MagDecision::kNone: break;
-          default:
-            flags |= kFlagMagRejected;
-            ++stats_.mag_rejected;
-        }
+    if (s_.use_mag && pending_mag_) {
+      const PendingMag& pm = *pending_mag_;
+      // It stands for the magnetometer data since the previous heading update.
+      const double span = have_mag_update_t_
+                              ? static_cast<double>(pm.m.t_ns - last_mag_update_t_ns_) * 1e-9
+                              : s_.ins.mag_sigma_interval_s;
+      last_mag_update_t_ns_ = pm.m.t_ns;
+      have_mag_update_t_ = true;
+      switch (filter_->update_mag_heading(pm.m.field_ut, &pm.q_world_body,
+                                          std::clamp(span, 1e-4, 1.0))) {
+        case MagDecision::kUsed:
+          flags |= kFlagMagUsed;
+          ++stats_.mag_used;
+          break;
+        case MagDecision::kNone: break;
+        default:
+          flags |= kFlagMagRejected;
+          ++stats_.mag_rejected;
       }
     }
-    pending_mag_.clear();
+    pending_mag_.reset();
     if (keep_history_) {
       entry.last_sample = sample_index_;
       entry.posterior = filter_->state();

@@ -22,6 +22,11 @@ namespace {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
 
+/// The rectified left camera's 3-D point of pixel (u, v) at depth z.
+Eigen::Vector3d camera_point(const stereo::StereoCalib& c, double u, double v, double z) {
+  return {(u - c.cx0) * z / c.f, (v - c.cy) * z / c.f, z};
+}
+
 cv::Mat gray_of(const cv::Mat& img) {
   if (img.channels() == 1) return img;
   cv::Mat g;
@@ -151,7 +156,7 @@ FrameResult Perceiver::push(std::int64_t t_ns, const cv::Mat& left, const cv::Ma
   r.depth.setTo(kInf, r.depth > s_.max_depth_m);
   const int W = r.depth.cols, H = r.depth.rows;
   const double f = calib_.f, cx = calib_.cx0, cy = calib_.cy;
-  auto backproject = [&](double u, double v, double z) { return Eigen::Vector3d((u - cx) * z / f, (v - cy) * z / f, z); };
+  auto backproject = [&](double u, double v, double z) { return camera_point(calib_, u, v, z); };
   r.valid_share = static_cast<double>(cv::countNonZero(r.depth != kInf)) / static_cast<double>(W * H);
   if (!have_prev_) t0_ns_ = t_ns;
   const double zeta = s_.c * static_cast<double>(t_ns - t0_ns_) * 1e-9;
@@ -314,16 +319,14 @@ FrameResult Perceiver::push(std::int64_t t_ns, const cv::Mat& left, const cv::Ma
   // The 4D cloud: valid points in the world, stamped with zeta, static and moving apart. Inserted
   // in the background (it overlaps the next frame's matching) from the Perceiver's own copies.
   cloud_job_ = std::async(std::launch::async, [this, moving = r.moving.clone(),
-                                               color = left.channels() == 3 ? left.clone() : cv::Mat(), t_wc, zeta, f, cx,
-                                               cy, W, H] {
+                                               color = left.channels() == 3 ? left.clone() : cv::Mat(), t_wc, zeta, W, H] {
     const cv::Mat& depth = prev_depth_;
     for (int v = 0; v < H; v += s_.cloud_stride) {
       for (int u = 0; u < W; u += s_.cloud_stride) {
         const double z = static_cast<double>(depth.at<float>(v, u));
         if (!std::isfinite(z)) continue;
         const cv::Vec3b bgr = color.empty() ? cv::Vec3b::all(prev_gray_.at<std::uint8_t>(v, u)) : color.at<cv::Vec3b>(v, u);
-        const Eigen::Vector3d pc((u - cx) * z / f, (v - cy) * z / f, z);
-        cloud_.add(t_wc * pc, zeta, bgr, moving.at<std::uint8_t>(v, u) != 0);
+        cloud_.add(t_wc * camera_point(calib_, u, v, z), zeta, bgr, moving.at<std::uint8_t>(v, u) != 0);
       }
     }
   });

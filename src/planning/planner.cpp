@@ -24,6 +24,8 @@ struct Piece {
   double t0, t1;
   Eigen::Vector2d p0, v;
   int obstacle;
+  /// Position at time t (the first piece, t0 = -inf, stands still at p0).
+  [[nodiscard]] Eigen::Vector2d at(double t) const { return p0 + v * (t0 > -kBig / 2 ? t - t0 : 0.0); }
 };
 
 std::vector<Piece> pieces_of(const MovingObstacle& o, int index) {
@@ -105,13 +107,12 @@ class World {
       const Piece& p = pieces_[pi];
       if (p.t1 < sc.start_time || p.t0 > t_end) continue;
       const double ta = std::max(p.t0, sc.start_time), tb = std::min(p.t1, t_end);
-      const Eigen::Vector2d a = p.p0 + p.v * (ta - (p.t0 > -kBig / 2 ? p.t0 : ta));
-      const Eigen::Vector2d b = p.p0 + p.v * (tb - (p.t0 > -kBig / 2 ? p.t0 : tb));
+      const Eigen::Vector2d a = p.at(ta);
+      const Eigen::Vector2d b = p.at(tb);
       {
         // Where the piece can be within its obstacle's radius of a cell centre during the steps
         // the lattice can use (up to one step past the horizon): a box test before the quadratic.
-        const double tb2 = std::min(p.t1, t_end + dt);
-        const Eigen::Vector2d b2 = p.p0 + p.v * (tb2 - (p.t0 > -kBig / 2 ? p.t0 : tb2));
+        const Eigen::Vector2d b2 = p.at(std::min(p.t1, t_end + dt));
         const double rr = radius_[static_cast<std::size_t>(p.obstacle)];
         box_[pi] = {std::min(a.x(), b2.x()) - rr, std::max(a.x(), b2.x()) + rr, std::min(a.y(), b2.y()) - rr,
                     std::max(a.y(), b2.y()) + rr};
@@ -220,7 +221,7 @@ class World {
         if (lo >= hi) continue;
         // d(t) = robot - obstacle = d(lo) + (vr - v)(t - lo)
         const Eigen::Vector2d rl = pa + vr * (lo - t0);
-        const Eigen::Vector2d ol = p.p0 + p.v * (p.t0 > -kBig / 2 ? lo - p.t0 : 0.0);
+        const Eigen::Vector2d ol = p.at(lo);
         double a = 0, b = 0;
         if (close_interval(rl - ol, vr - p.v, lo, lo, hi, radius_[static_cast<std::size_t>(p.obstacle)], a, b)) return false;
       }
@@ -266,8 +267,7 @@ class World {
       const double ua = std::max(ts, p.t0), ub = std::min(te, p.t1);
       if (ua > ub) continue;
       // The piece's segment during the slab against the block grown by the obstacle's reach.
-      const auto pos = [&](double t) -> Eigen::Vector2d { return p.p0 + p.v * (p.t0 > -kBig / 2 ? t - p.t0 : 0.0); };
-      const Eigen::Vector2d a = pos(ua), b = pos(ub);
+      const Eigen::Vector2d a = p.at(ua), b = p.at(ub);
       const double grow = radius_[static_cast<std::size_t>(p.obstacle)] + m.resolution * 1.5;
       if (a.cwiseMin(b).x() > hi.x() + grow || a.cwiseMax(b).x() < lo.x() - grow || a.cwiseMin(b).y() > hi.y() + grow ||
           a.cwiseMax(b).y() < lo.y() - grow) {

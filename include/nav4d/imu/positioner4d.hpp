@@ -189,13 +189,15 @@ class Positioner4D {
   std::vector<ImuSample> align_buf_;
   std::vector<MagSample> align_mag_;
   std::deque<MagSample> mag_queue_;
-  /// Magnetometer samples waiting for the next covariance step, each with the attitude of the
-  /// first IMU sample at or after its stamp (the update compares the field with that attitude).
+  /// The newest magnetometer sample waiting for the next covariance step, with the attitude of
+  /// the first IMU sample at or after its stamp (the update compares the field with that
+  /// attitude). One heading update per step: the gates and sigma are tuned to that rate, and
+  /// consecutive samples carry nearly the same disturbance.
   struct PendingMag {
     MagSample m;
     Eigen::Quaterniond q_world_body;
   };
-  std::vector<PendingMag> pending_mag_;
+  std::optional<PendingMag> pending_mag_;
   bool prev_rest_ = false;
   std::int64_t last_mag_update_t_ns_ = 0;
   bool have_mag_update_t_ = false;

@@ -39,8 +39,8 @@ namespace detail {
 /// Gamma - 1 without cancellation: beta^2 Gamma^2 / (Gamma + 1). Exact identity; at small speed
 /// it is ~ beta^2 / 2 where 1/sqrt(1-beta^2) - 1 would round to 0.
 [[nodiscard]] inline double lorentz_factor_minus_one(double speed, double c) {
-  const double b = beta(speed, c);
-  const double g = 1.0 / std::sqrt((1.0 - b) * (1.0 + b));
+  const double g = lorentz_factor(speed, c);  // checks the domain
+  const double b = speed / c;
   return b * b * g * g / (g + 1.0);
 }
 
