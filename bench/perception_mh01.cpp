@@ -6,10 +6,11 @@
 /// The ego-motion comes from the reference cam0 poses (MH01_GT.txt, read as its SOURCE.md
 /// establishes: (c5, c6, c7, c8) = (w, x, y, z) of R_c_w), because nav4d's IMU-only INS has no
 /// zero-velocity updates on this hand-carried MAV and drifts within seconds.
-/// Usage: perception_mh01 [DATA_DIR] [--flow-preset ultrafast|fast|medium]
+/// Usage: perception_mh01 [DATA_DIR] [--flow-preset ultrafast|fast|medium] [--levels L] [--band B]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <map>
 #include <opencv2/imgcodecs.hpp>
@@ -28,9 +29,14 @@ int main(int argc, char** argv) {
   nav4d::keep_freed_memory();  // as the nav4d tool does
   fs::path data = "../shared/data";
   perception::PerceptionSettings ps;
+  stereo::SgmSettings ms = perception::perception_matcher_settings();
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--flow-preset" && i + 1 < argc) {
+    if (a == "--levels" && i + 1 < argc) {
+      ms.levels = std::atoi(argv[++i]);
+    } else if (a == "--band" && i + 1 < argc) {
+      ms.band = std::atoi(argv[++i]);
+    } else if (a == "--flow-preset" && i + 1 < argc) {
       const std::string v = argv[++i];
       ps.flow_preset = v == "ultrafast" ? 0 : v == "fast" ? 1 : v == "medium" ? 2 : -1;
       if (ps.flow_preset < 0) {
@@ -68,8 +74,6 @@ int main(int argc, char** argv) {
   const Eigen::Isometry3d t_cam0_rect = cam0.sensor.t_body_sensor.inverse() * rect.t_body_rectified();
   std::map<std::int64_t, fs::path> right;
   for (const auto& f : cam1.frames) right[f.t_ns] = f.image;
-  stereo::SgmSettings ms;
-  ms.num_disparities = 64;
   perception::Perceiver p(rect.calib(), ms, ps);
   std::vector<double> moving, residual, unexplained, consistent;
   double total_ms = 0, stereo_ms = 0, flow_ms = 0;

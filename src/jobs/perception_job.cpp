@@ -144,8 +144,7 @@ json perceive_simulated(const imu::Recording& walk, const std::vector<imu::Pose4
   Eigen::Isometry3d t_body_cam = Eigen::Isometry3d::Identity();
   t_body_cam.linear() << 0, 0, 1, -1, 0, 0, 0, -1, 0;
   t_body_cam.translation() = Eigen::Vector3d(0.1, 0, 0);
-  stereo::SgmSettings ms;
-  ms.num_disparities = 64;  // depth >= f B / 64 = 0.98 m
+  const stereo::SgmSettings ms = perception::perception_matcher_settings();  // depth >= f B / 64 = 0.98 m
   perception::PerceptionSettings ps = o.settings;
   perception::Perceiver perceiver(stereo::StereoCalib{rig.f, rig.cx, rig.cy, 0.0, rig.baseline_m, 0}, ms, ps);
   ensure_directory(dir);
@@ -235,9 +234,7 @@ json perceive_asl(const fs::path& recording, const std::vector<imu::Pose4D>& tra
   const stereo::Rectifier rect(cam0.sensor, cam1.sensor);
   std::map<std::int64_t, fs::path> right;
   for (const auto& f : cam1.frames) right[f.t_ns] = f.image;
-  stereo::SgmSettings ms;
-  ms.num_disparities = 64;
-  perception::Perceiver perceiver(rect.calib(), ms, o.settings);
+  perception::Perceiver perceiver(rect.calib(), perception::perception_matcher_settings(), o.settings);
   ensure_directory(dir);
   std::vector<perception::FrameResult> frames;
   json written = json::array();  // the frames with pictures, on the trajectory's clock

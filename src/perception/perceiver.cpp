@@ -106,6 +106,14 @@ std::size_t Cloud4D::write_ply(const std::filesystem::path& file) const {
   return n;
 }
 
+stereo::SgmSettings perception_matcher_settings() {
+  stereo::SgmSettings s;
+  s.num_disparities = 64;
+  s.levels = 1;
+  s.band = 32;
+  return s;
+}
+
 Perceiver::Perceiver(const stereo::StereoCalib& calib, const stereo::SgmSettings& matcher, const PerceptionSettings& settings)
     : calib_(calib),
       matcher_(matcher),

@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "nav4d/core/error.hpp"
+#include "nav4d/core/format.hpp"
 #include "nav4d/core/memory.hpp"
 #include "nav4d/core/parallel.hpp"
 
@@ -78,39 +79,47 @@ NAV4D_INLINE std::uint16_t hmin(V16 v) {
   return v[0];
 }
 
-/// Hamming costs of one row: out[x * dp + d] = popcount(cl[x] ^ cr[x - d - dmin]) for d < dp
-/// (the padded range; entries d >= num_disparities are never selected). `rev` holds the right
-/// row reversed and extended by dp copies of its first column (the border), so that the codes of
-/// one pixel's disparities are contiguous: cr[x - d - dmin] = rev[w - 1 - x + dmin + d].
+/// Hamming costs of one row: out[x * dp + d] = popcount(cl[x] ^ cr[x - b[x] - d - dmin]) for d < dp
+/// (b = 0 without a band; with the full range dp is the padded range, whose entries d >=
+/// num_disparities are never selected). `rev` holds the right row reversed and extended by the
+/// padded range of copies of its first column (the border), so that the codes of one pixel's
+/// disparities are contiguous: cr[x - b - d - dmin] = rev[w - 1 - x + dmin + b + d].
 NAV4D_CLONES
 void cost_row(const std::uint64_t* __restrict cl, const std::uint64_t* __restrict cr, int w, int dp, int dmin,
-              std::uint64_t* __restrict rev, std::uint8_t* __restrict out) {
+              int span, const std::int16_t* __restrict band_base, std::uint64_t* __restrict rev,
+              std::uint8_t* __restrict out) {
   for (int i = 0; i < w; ++i) rev[i] = cr[w - 1 - i];
-  for (int i = w; i < w + dmin + dp; ++i) rev[i] = cr[0];
+  for (int i = w; i < w + dmin + span; ++i) rev[i] = cr[0];
   for (int x = 0; x < w; ++x) {
     std::uint8_t* c = out + static_cast<std::size_t>(x) * static_cast<std::size_t>(dp);
     const std::uint64_t a = cl[x];
-    const std::uint64_t* r = rev + (w - 1 - x + dmin);
+    const int b = band_base != nullptr ? band_base[x] : 0;
+    const std::uint64_t* r = rev + (w - 1 - x + dmin + b);
     for (int d = 0; d < dp; ++d) c[d] = static_cast<std::uint8_t>(__builtin_popcountll(a ^ r[d]));
   }
 }
 
 /// Winner takes all on one row: the sum of both sweeps' costs, the left disparities with subpixel
 /// parabola and the uniqueness test, and the left-right check (invalid = inf). Pixels are dp
-/// entries apart. The right view's winners (right pixel xr sees left pixel xr + d + dmin):
-///  - search: the minimum over all d for every right pixel, as in Hirschmüller's paper;
+/// entries apart; entry k of pixel x is disparity index b[x] + k (b = 0 without a band), of which
+/// the first `lanes` are real. The right view's winners (right pixel xr sees left pixel
+/// xr + d + dmin):
+///  - search: the minimum over the disparities searched for every right pixel, as in
+///    Hirschmüller's paper;
 ///  - from the left: right pixel xr keeps the disparity of the cheapest left pixel whose winner
 ///    lands on it, as OpenCV's StereoSGBM does (cheaper, more permissive).
-/// `best` is scratch of w entries, `cost_r` and `disp_r` of w + 2 dp + dmin (entry xr at
-/// xr + dp + dmin, so that the blocks of the search stay inside).
+/// `max_total` bounds the summed costs. `best` is scratch of w entries, `cost_r` and `disp_r` of
+/// w + 2 span + dmin, span being the
+/// padded full range (entry xr at xr + span + dmin, so that the blocks of the search stay inside).
 NAV4D_CLONES
-void select_row(const std::uint16_t* __restrict sa, const std::uint16_t* __restrict sb, int w, int dn, int dp,
-                int dmin, int uniqueness, int lr_max_diff, bool right_search, float* __restrict dl,
-                int* __restrict best, std::uint16_t* __restrict cost_r, std::uint16_t* __restrict disp_r) {
+void select_row(const std::uint16_t* __restrict sa, const std::uint16_t* __restrict sb, int w, int lanes, int dp,
+                int span, int dmin, int max_total, const std::int16_t* __restrict band_base, int uniqueness, int lr_max_diff,
+                bool right_search, float* __restrict dl, int* __restrict best, std::uint16_t* __restrict cost_r,
+                std::uint16_t* __restrict disp_r) {
   const float inf = std::numeric_limits<float>::infinity();
   const int chunks = dp / kLanes;
-  const int off = dp + dmin;
-  for (int i = 0; i < w + 2 * dp + dmin; ++i) {
+  const int off = span + dmin;
+  for (int i = 0; i < w + 2 * span + dmin; ++i) {
     cost_r[i] = 0xFFFF;
     disp_r[i] = 0xFFFF;  // none
   }
@@ -118,14 +127,16 @@ void select_row(const std::uint16_t* __restrict sa, const std::uint16_t* __restr
   V16 pad{};   // 0xFFFF in the lanes of the last vector beyond the disparity range
   for (int l = 0; l < kLanes; ++l) {
     lane[l] = static_cast<std::uint16_t>(l);
-    if ((chunks - 1) * kLanes + l >= dn) pad[l] = 0xFFFF;
+    if ((chunks - 1) * kLanes + l >= lanes) pad[l] = 0xFFFF;
   }
   const V16 rev_lane = __builtin_shufflevector(lane, lane, 15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
+  const bool keyed = chunks == 1 && max_total < (1 << 12) - 1;  // keys below those of the 0xFFFF pads
   for (int x = 0; x < w; ++x) {
     const std::size_t o = static_cast<std::size_t>(x) * static_cast<std::size_t>(dp);
     const std::uint16_t* a = sa + o;
     const std::uint16_t* b = sb + o;
-    const auto total = [&](int d) { return static_cast<std::uint16_t>(a[d] + b[d]); };
+    const int b0 = band_base != nullptr ? band_base[x] : 0;
+    const auto total = [&](int k) { return static_cast<std::uint16_t>(a[k] + b[k]); };
     V16 mv = splat(0xFFFF);
     for (int j = 0; j < chunks; ++j) {
       const std::size_t jo = static_cast<std::size_t>(j * kLanes);
@@ -134,7 +145,7 @@ void select_row(const std::uint16_t* __restrict sa, const std::uint16_t* __restr
       mv = vmin(mv, t);
       if (right_search) {
         // Lanes d0 + l go to right pixels x - dmin - d0 - l: a reversed block of 16 entries.
-        const int d0 = j * kLanes;
+        const int d0 = b0 + j * kLanes;
         std::uint16_t* rc = cost_r + (off + x - dmin - d0 - (kLanes - 1));
         std::uint16_t* rd = disp_r + (off + x - dmin - d0 - (kLanes - 1));
         const V16 tr = __builtin_shufflevector(t, t, 15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
@@ -144,30 +155,39 @@ void select_row(const std::uint16_t* __restrict sa, const std::uint16_t* __restr
         store16(rd, better ? rev_lane + splat(static_cast<std::uint16_t>(d0)) : load16(rd));
       }
     }
-    const std::uint16_t mn = hmin(mv);
+    std::uint16_t mn = 0;
     int k = 0;
-    while (total(k) != mn) ++k;
+    if (keyed) {
+      // One vector: the minimum of (cost << 4 | lane) gives the cost and its first lane at once.
+      const std::uint16_t key = hmin((mv << 4) | lane);
+      mn = static_cast<std::uint16_t>(key >> 4);
+      k = key & 15;
+    } else {
+      mn = hmin(mv);
+      while (total(k) != mn) ++k;
+    }
     best[x] = -1;
     dl[x] = inf;
     if (uniqueness > 0) {
       std::uint16_t second = 0xFFFF;
-      for (int d = 0; d < k - 1; ++d) second = std::min(second, total(d));
-      for (int d = k + 2; d < dn; ++d) second = std::min(second, total(d));
+      for (int i = 0; i < k - 1; ++i) second = std::min(second, total(i));
+      for (int i = k + 2; i < lanes; ++i) second = std::min(second, total(i));
       if (static_cast<int>(second) * 100 < static_cast<int>(mn) * (100 + uniqueness)) continue;
     }
     float sub = 0.0f;
-    if (k > 0 && k < dn - 1) {
+    if (k > 0 && k < lanes - 1) {
       const int lo = total(k - 1);
       const int hi = total(k + 1);
       const int den = lo - 2 * static_cast<int>(mn) + hi;
       if (den > 0) sub = std::clamp(0.5f * static_cast<float>(lo - hi) / static_cast<float>(den), -0.5f, 0.5f);
     }
-    dl[x] = static_cast<float>(k + dmin) + sub;
-    best[x] = k;
-    const int xr = x - k - dmin;
+    const int d = b0 + k;
+    dl[x] = static_cast<float>(d + dmin) + sub;
+    best[x] = d;
+    const int xr = x - d - dmin;
     if (!right_search && xr >= 0 && mn < cost_r[off + xr]) {
       cost_r[off + xr] = mn;
-      disp_r[off + xr] = static_cast<std::uint16_t>(k);
+      disp_r[off + xr] = static_cast<std::uint16_t>(d);
     }
   }
   if (lr_max_diff < 0) return;
@@ -236,18 +256,40 @@ void median3_valid(cv::Mat& disp, int threads) {
   });
 }
 
+/// One census comparison over a row: plane[x] |= bit where nb[x] < center[x] (32 pixels per AVX2
+/// compare).
+NAV4D_INLINE void census_compare(const std::uint8_t* __restrict nb, const std::uint8_t* __restrict center, int w,
+                                 std::uint8_t bit, std::uint8_t* __restrict plane) {
+  for (int x = 0; x < w; ++x) plane[x] = static_cast<std::uint8_t>(plane[x] | (nb[x] < center[x] ? bit : 0));
+}
+
 /// Census bits of one row: for each window offset (row-major, centre skipped) one bit, set where
-/// the neighbour is darker than the centre. `rows` points at the kCensusH padded rows around y.
+/// the neighbour is darker than the centre. The 62 comparisons fill eight byte planes (offset i
+/// goes to bit i % 8 of plane i / 8), which are then packed into each pixel's 64-bit code: the
+/// order of the bits is the same for both images, so Hamming distances are those of any other
+/// order. `rows` points at the kCensusH padded rows around y; `planes` is scratch of 8 w bytes.
 NAV4D_CLONES
-void census_row(const std::uint8_t* const* rows, int w, std::uint64_t* __restrict out) {
-  for (int x = 0; x < w; ++x) out[x] = 0;
+void census_row(const std::uint8_t* const* rows, int w, std::uint8_t* __restrict planes,
+                std::uint64_t* __restrict out) {
+  std::memset(planes, 0, static_cast<std::size_t>(w) * 8);
   const std::uint8_t* center = rows[kCensusH / 2] + kCensusW / 2;
+  int i = 0;
   for (int dy = 0; dy < kCensusH; ++dy) {
     for (int dx = 0; dx < kCensusW; ++dx) {
       if (dy == kCensusH / 2 && dx == kCensusW / 2) continue;
-      const std::uint8_t* nb = rows[dy] + dx;
-      for (int x = 0; x < w; ++x) out[x] = (out[x] << 1) | static_cast<std::uint64_t>(nb[x] < center[x]);
+      census_compare(rows[dy] + dx, center, w, static_cast<std::uint8_t>(1u << (i & 7)),
+                     planes + static_cast<std::size_t>(i >> 3) * static_cast<std::size_t>(w));
+      ++i;
     }
+  }
+  for (int x = 0; x < w; ++x) {
+    std::uint64_t code = 0;
+    for (int j = 0; j < 8; ++j) {
+      code |= static_cast<std::uint64_t>(planes[static_cast<std::size_t>(j) * static_cast<std::size_t>(w) +
+                                                static_cast<std::size_t>(x)])
+              << (8 * j);
+    }
+    out[x] = code;
   }
 }
 
@@ -261,9 +303,10 @@ void census(const cv::Mat& gray, std::vector<std::uint64_t>& out, int threads) {
   out.resize(static_cast<std::size_t>(w) * static_cast<std::size_t>(h));
   parallel_chunks(h, threads, [&](int r_start, int r_end) {
     std::array<const std::uint8_t*, kCensusH> rows{};
+    std::vector<std::uint8_t> planes(static_cast<std::size_t>(w) * 8);
     for (int y = r_start; y < r_end; ++y) {
       for (int dy = 0; dy < kCensusH; ++dy) rows[static_cast<std::size_t>(dy)] = padded.ptr<std::uint8_t>(y + dy);
-      census_row(rows.data(), w, out.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(w));
+      census_row(rows.data(), w, planes.data(), out.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(w));
     }
   });
 }
@@ -289,17 +332,24 @@ struct Dir {
 /// One sweep (forward: top-down, left-right; backward: the reverse) aggregating `dirs` (at most
 /// 4) into `s`. Per pixel and vector of 16 disparities, every direction's step
 ///   L[d] = C[d] + min(Lp[d], Lp[d-1] + P1, Lp[d+1] + P1, min Lp + P2) - min Lp
-/// is computed and the directions' sum stored once. Pixels are dp (padded) entries apart; each
-/// direction's L rows keep kLanes entries of kPad on either side, and lanes d >= dn hold kPad.
-template <std::size_t nd>
+/// is computed and the directions' sum stored once. Pixels are dp entries apart. Without a band
+/// (`band_base` null) entry d is disparity index d, the lanes d >= dn hold kPad, and each
+/// direction's L rows keep kLanes entries of kPad on either side. With a band, entry k of pixel p
+/// is disparity index band_base[p] + k: the predecessor's L is read shifted by the difference of
+/// the two bases, its rows keeping dp + kLanes entries of kPad on either side (disparities outside a
+/// pixel's band cost kPad, as if their matching cost were infinite).
+template <std::size_t nd, bool banded>
 NAV4D_INLINE void sweep_n(const std::uint8_t* cost, std::uint16_t* s, const cv::Mat& gray, int w, int h, int dn,
-                          int dp, const std::vector<Dir>& dirs, bool forward, const SgmSettings& st) {
-  const std::size_t stride = static_cast<std::size_t>(dp + 2 * kLanes);
+                          int dp, const std::int16_t* band_base, const std::vector<Dir>& dirs, bool forward,
+                          const SgmSettings& st) {
+  const int margin = banded ? dp + kLanes : kLanes;  // kPad entries on either side of a pixel's L
+  const std::size_t stride = static_cast<std::size_t>(dp + 2 * margin);
   const std::size_t row_len = static_cast<std::size_t>(w) * stride;
   std::vector<std::uint16_t> prev(nd * row_len, kPad), cur(nd * row_len, kPad);
   std::vector<std::uint16_t> prev_min(nd * static_cast<std::size_t>(w), 0), cur_min(nd * static_cast<std::size_t>(w), 0);
   std::vector<std::uint16_t> zero_row(stride, kPad);
-  std::fill(zero_row.begin() + kLanes, zero_row.begin() + kLanes + dn, std::uint16_t{0});
+  std::fill(zero_row.begin() + margin, zero_row.begin() + margin + std::min(dn, dp), std::uint16_t{0});
+  const std::vector<std::uint16_t> pad_row(stride, kPad);  // a predecessor whose band does not overlap
   const int chunks = dp / kLanes;
   V16 pad_mask{};  // kPad in the lanes of the last vector beyond the disparity range
   for (int l = 0; l < kLanes; ++l) {
@@ -325,6 +375,7 @@ NAV4D_INLINE void sweep_n(const std::uint8_t* cost, std::uint16_t* s, const cv::
       std::array<std::uint16_t*, nd> lo{};
       std::array<std::uint16_t, nd> min_lp{};
       std::array<std::uint16_t, nd> jump{};
+      std::array<bool, nd> shifted{};
       for (std::size_t k = 0; k < nd; ++k) {
         // The predecessor along the path, in sweep order.
         const int px = x - (forward ? dirs[k].dx : -dirs[k].dx);
@@ -332,19 +383,28 @@ NAV4D_INLINE void sweep_n(const std::uint8_t* cost, std::uint16_t* s, const cv::
         const bool inside = px >= 0 && px < w && py >= 0 && py < h;
         std::uint16_t m = 0;
         if (!inside) {
-          lp[k] = zero_row.data() + kLanes;
+          lp[k] = zero_row.data() + margin;
         } else {
           const auto& rows = dirs[k].dy == 0 ? cur : prev;  // horizontal: this row, else the previous
           const auto& mins = dirs[k].dy == 0 ? cur_min : prev_min;
-          lp[k] = rows.data() + k * row_len + static_cast<std::size_t>(px) * stride + kLanes;
+          lp[k] = rows.data() + k * row_len + static_cast<std::size_t>(px) * stride + margin;
           m = mins[k * static_cast<std::size_t>(w) + static_cast<std::size_t>(px)];
+          if constexpr (banded) {
+            // Entry k here is entry k + delta of the predecessor.
+            const int delta = band_base[cell] - band_base[static_cast<std::size_t>(py) * static_cast<std::size_t>(w) +
+                                                          static_cast<std::size_t>(px)];
+            if (delta != 0) {
+              shifted[k] = true;
+              lp[k] = std::abs(delta) > dp ? pad_row.data() + margin : lp[k] + delta;
+            }
+          }
         }
         std::uint16_t p2 = p2_of_step[0];
         if (inside) {
           p2 = p2_of_step[static_cast<std::size_t>(
               std::abs(static_cast<int>(grow[x]) - static_cast<int>(gray.ptr<std::uint8_t>(py)[px])))];
         }
-        lo[k] = cur.data() + k * row_len + static_cast<std::size_t>(x) * stride + kLanes;
+        lo[k] = cur.data() + k * row_len + static_cast<std::size_t>(x) * stride + margin;
         min_lp[k] = m;
         jump[k] = static_cast<std::uint16_t>(m + p2);
       }
@@ -354,26 +414,41 @@ NAV4D_INLINE void sweep_n(const std::uint8_t* cost, std::uint16_t* s, const cv::
         const V16 jv = splat(jump[k]);
         const V16 mv = splat(min_lp[k]);
         V16 m = splat(0xFFFF);
-        // Lp[d-1] and Lp[d+1] by lane shifts of whole, same-offset vectors (the one before, this
-        // one, the one after; the pads hold kPad): loads that straddle two stores of the previous
-        // pixel would wait for those stores instead of being forwarded from them.
-        V16 before = load16(lp[k] - kLanes);
-        V16 here = load16(lp[k]);
-        for (int j = 0; j < chunks; ++j) {
-          const std::size_t o = static_cast<std::size_t>(j * kLanes);
-          const V16 after = load16(lp[k] + o + kLanes);
-          const V16 left = __builtin_shufflevector(before, here, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27,
-                                                   28, 29, 30);
-          const V16 right = __builtin_shufflevector(here, after, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15,
-                                                    16);
-          V16 v = vmin(vmin(here, left + p1v), vmin(right + p1v, jv));
-          before = here;
-          here = after;
-          v = v - mv + load_cost16(c + o);
-          if (j == chunks - 1) v = vmax(v, pad_mask);
-          store16(lo[k] + o, v);
-          m = vmin(m, v);
-          store16(sp + o, k == 0 ? v : load16(sp + o) + v);
+        if (banded && shifted[k]) {
+          // Unaligned loads of the shifted predecessor (rare along a row: bases change slowly).
+          for (int j = 0; j < chunks; ++j) {
+            const std::size_t o = static_cast<std::size_t>(j * kLanes);
+            const V16 here = load16(lp[k] + o);
+            const V16 left = load16(lp[k] + o - 1);
+            const V16 right = load16(lp[k] + o + 1);
+            V16 v = vmin(vmin(here, left + p1v), vmin(right + p1v, jv));
+            v = v - mv + load_cost16(c + o);
+            store16(lo[k] + o, v);
+            m = vmin(m, v);
+            store16(sp + o, k == 0 ? v : load16(sp + o) + v);
+          }
+        } else {
+          // Lp[d-1] and Lp[d+1] by lane shifts of whole, same-offset vectors (the one before, this
+          // one, the one after; the pads hold kPad): loads that straddle two stores of the previous
+          // pixel would wait for those stores instead of being forwarded from them.
+          V16 before = load16(lp[k] - kLanes);
+          V16 here = load16(lp[k]);
+          for (int j = 0; j < chunks; ++j) {
+            const std::size_t o = static_cast<std::size_t>(j * kLanes);
+            const V16 after = load16(lp[k] + o + kLanes);
+            const V16 left = __builtin_shufflevector(before, here, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27,
+                                                     28, 29, 30);
+            const V16 right = __builtin_shufflevector(here, after, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15,
+                                                      16);
+            V16 v = vmin(vmin(here, left + p1v), vmin(right + p1v, jv));
+            before = here;
+            here = after;
+            v = v - mv + load_cost16(c + o);
+            if (!banded && j == chunks - 1) v = vmax(v, pad_mask);
+            store16(lo[k] + o, v);
+            m = vmin(m, v);
+            store16(sp + o, k == 0 ? v : load16(sp + o) + v);
+          }
         }
         cur_min[k * static_cast<std::size_t>(w) + static_cast<std::size_t>(x)] = hmin(m);
       }
@@ -383,13 +458,135 @@ NAV4D_INLINE void sweep_n(const std::uint8_t* cost, std::uint16_t* s, const cv::
   }
 }
 
+/// The sweep of sweep_n for bands of one or two vectors (nc x 16 disparities), every pixel's L and
+/// sum in registers: the same recursion and results, without the per-vector loop and with the
+/// directions' sum kept in registers. A predecessor whose base differs by delta is realigned
+/// through a small padded scratch (rows hold no margins).
+template <std::size_t nd, std::size_t nc>
+NAV4D_INLINE void sweep_band(const std::uint8_t* cost, std::uint16_t* s, const cv::Mat& gray, int w, int h,
+                             const std::int16_t* band_base, const std::vector<Dir>& dirs, bool forward,
+                             const SgmSettings& st) {
+  constexpr std::size_t lanes = kLanes;
+  constexpr std::size_t bw = nc * lanes;  // entries per pixel
+  constexpr std::size_t mid = bw + lanes; // where the predecessor goes in the scratch
+  constexpr int bwi = static_cast<int>(bw);
+  const std::size_t row_len = static_cast<std::size_t>(w) * bw;
+  std::vector<std::uint16_t> prev(nd * row_len, kPad), cur(nd * row_len, kPad);
+  std::vector<std::uint16_t> prev_min(nd * static_cast<std::size_t>(w), 0), cur_min(nd * static_cast<std::size_t>(w), 0);
+  alignas(32) std::array<std::uint16_t, 2 * mid + bw> scratch{};
+  scratch.fill(kPad);
+  const V16 p1v = splat(static_cast<std::uint16_t>(st.p1));
+  const V16 padv = splat(kPad);
+  std::array<std::uint16_t, 256> p2_of_step{};
+  for (int step = 0; step < 256; ++step) {
+    p2_of_step[static_cast<std::size_t>(step)] = static_cast<std::uint16_t>(
+        st.adaptive_p2 ? std::max(st.p1 + 1, st.p2 * 8 / (8 + step)) : st.p2);
+  }
+  std::array<int, nd> sdx{}, sdy{};
+  for (std::size_t k = 0; k < nd; ++k) {
+    sdx[k] = forward ? dirs[k].dx : -dirs[k].dx;
+    sdy[k] = forward ? dirs[k].dy : -dirs[k].dy;
+  }
+  for (int yi = 0; yi < h; ++yi) {
+    const int y = forward ? yi : h - 1 - yi;
+    const std::uint8_t* grow = gray.ptr<std::uint8_t>(y);
+    const std::int16_t* brow = band_base + static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
+    std::array<const std::uint8_t*, nd> gpred{};
+    std::array<const std::int16_t*, nd> bpred{};
+    std::array<bool, nd> row_inside{};
+    for (std::size_t k = 0; k < nd; ++k) {
+      const int py = y - sdy[k];
+      row_inside[k] = py >= 0 && py < h;
+      const int pyc = std::clamp(py, 0, h - 1);
+      gpred[k] = gray.ptr<std::uint8_t>(pyc);
+      bpred[k] = band_base + static_cast<std::size_t>(pyc) * static_cast<std::size_t>(w);
+    }
+    for (int xi = 0; xi < w; ++xi) {
+      const int x = forward ? xi : w - 1 - xi;
+      const std::size_t cell = static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x);
+      std::array<V16, nc> c{}, acc{};
+      for (std::size_t j = 0; j < nc; ++j) c[j] = load_cost16(cost + cell * bw + j * lanes);
+      const int b = brow[x];
+      for (std::size_t k = 0; k < nd; ++k) {
+        const int px = x - sdx[k];
+        std::array<V16, nc> v = c;
+        if (row_inside[k] && px >= 0 && px < w) {
+          const auto& rows = sdy[k] == 0 ? cur : prev;  // horizontal: this row, else the previous
+          const auto& mins = sdy[k] == 0 ? cur_min : prev_min;
+          const std::uint16_t* q = rows.data() + k * row_len + static_cast<std::size_t>(px) * bw;
+          const std::uint16_t mq = mins[k * static_cast<std::size_t>(w) + static_cast<std::size_t>(px)];
+          const std::uint16_t p2 = p2_of_step[static_cast<std::size_t>(
+              std::abs(static_cast<int>(grow[x]) - static_cast<int>(gpred[k][px])))];
+          const int delta = b - bpred[k][px];  // entry i here is entry i + delta there
+          std::array<V16, nc> here{}, left{}, right{};
+          if (delta == 0) {
+            for (std::size_t j = 0; j < nc; ++j) here[j] = load16(q + j * lanes);
+            for (std::size_t j = 0; j < nc; ++j) {
+              left[j] = __builtin_shufflevector(j == 0 ? padv : here[j - 1], here[j], 15, 16, 17, 18, 19, 20, 21, 22,
+                                                23, 24, 25, 26, 27, 28, 29, 30);
+              right[j] = __builtin_shufflevector(here[j], j == nc - 1 ? padv : here[j + 1], 1, 2, 3, 4, 5, 6, 7, 8, 9,
+                                                 10, 11, 12, 13, 14, 15, 16);
+            }
+          } else if (delta >= -bwi && delta <= bwi) {
+            std::memcpy(scratch.data() + mid, q, bw * sizeof(std::uint16_t));
+            for (std::size_t j = 0; j < nc; ++j) {
+              const std::uint16_t* r = scratch.data() + mid + j * lanes + delta;
+              here[j] = load16(r);
+              left[j] = load16(r - 1);
+              right[j] = load16(r + 1);
+            }
+          } else {
+            here.fill(padv);
+            left.fill(padv);
+            right.fill(padv);
+          }
+          const V16 jv = splat(static_cast<std::uint16_t>(mq + p2));
+          const V16 mv = splat(mq);
+          for (std::size_t j = 0; j < nc; ++j) {
+            v[j] = vmin(vmin(here[j], left[j] + p1v), vmin(right[j] + p1v, jv)) - mv + c[j];
+          }
+        }
+        std::uint16_t* out = cur.data() + k * row_len + static_cast<std::size_t>(x) * bw;
+        V16 m = v[0];
+        for (std::size_t j = 0; j < nc; ++j) {
+          store16(out + j * lanes, v[j]);
+          m = vmin(m, v[j]);
+          acc[j] += v[j];
+        }
+        cur_min[k * static_cast<std::size_t>(w) + static_cast<std::size_t>(x)] = hmin(m);
+      }
+      for (std::size_t j = 0; j < nc; ++j) store16(s + cell * bw + j * lanes, acc[j]);
+    }
+    std::swap(prev, cur);
+    std::swap(prev_min, cur_min);
+  }
+}
+
 NAV4D_CLONES
 void sweep(const std::uint8_t* cost, std::uint16_t* s, const cv::Mat& gray, int w, int h, int dn, int dp,
-           const std::vector<Dir>& dirs, bool forward, const SgmSettings& st) {
-  if (dirs.size() == 4) {
-    sweep_n<4>(cost, s, gray, w, h, dn, dp, dirs, forward, st);
+           const std::int16_t* band_base, const std::vector<Dir>& dirs, bool forward, const SgmSettings& st) {
+  if (band_base != nullptr && dp == kLanes) {
+    if (dirs.size() == 4) {
+      sweep_band<4, 1>(cost, s, gray, w, h, band_base, dirs, forward, st);
+    } else {
+      sweep_band<2, 1>(cost, s, gray, w, h, band_base, dirs, forward, st);
+    }
+  } else if (band_base != nullptr && dp == 2 * kLanes) {
+    if (dirs.size() == 4) {
+      sweep_band<4, 2>(cost, s, gray, w, h, band_base, dirs, forward, st);
+    } else {
+      sweep_band<2, 2>(cost, s, gray, w, h, band_base, dirs, forward, st);
+    }
+  } else if (band_base != nullptr) {
+    if (dirs.size() == 4) {
+      sweep_n<4, true>(cost, s, gray, w, h, dn, dp, band_base, dirs, forward, st);
+    } else {
+      sweep_n<2, true>(cost, s, gray, w, h, dn, dp, band_base, dirs, forward, st);
+    }
+  } else if (dirs.size() == 4) {
+    sweep_n<4, false>(cost, s, gray, w, h, dn, dp, band_base, dirs, forward, st);
   } else {
-    sweep_n<2>(cost, s, gray, w, h, dn, dp, dirs, forward, st);
+    sweep_n<2, false>(cost, s, gray, w, h, dn, dp, band_base, dirs, forward, st);
   }
 }
 
@@ -419,6 +616,10 @@ void SgmSettings::validate(const cv::Size& size) const {
   if (uniqueness_percent < 0 || uniqueness_percent > 100) {
     throw InvalidArgument("uniqueness_percent must be in [0, 100]");
   }
+  if (levels < 0 || levels > 4) throw InvalidArgument("levels = " + std::to_string(levels) + " must be in [0, 4]");
+  if (band < kLanes || band > 256 || band % kLanes != 0) {
+    throw InvalidArgument("band = " + std::to_string(band) + " must be a multiple of 16 in [16, 256]");
+  }
 }
 
 SgmMatcher::SgmMatcher(SgmSettings settings) : s_(settings) {}
@@ -431,30 +632,19 @@ bool SgmMatcher::uses_avx2() {
 #endif
 }
 
-DisparityResult SgmMatcher::match(const cv::Mat& left, const cv::Mat& right) {
-  if (left.empty() || right.empty()) throw InvalidArgument("stereo images must not be empty");
-  if (left.size() != right.size()) {
-    throw InvalidArgument("left image is " + std::to_string(left.cols) + "x" + std::to_string(left.rows) +
-                          " but right image is " + std::to_string(right.cols) + "x" + std::to_string(right.rows));
-  }
-  if (left.channels() != right.channels()) {
-    throw InvalidArgument("left and right images have different channel counts (" +
-                          std::to_string(left.channels()) + " vs " + std::to_string(right.channels()) + ")");
-  }
-  s_.validate(left.size());
+cv::Mat SgmMatcher::match_level(const cv::Mat& gl, const cv::Mat& gr, int dmin, int dn, bool banded, Stages& t) {
   using Clock = std::chrono::steady_clock;
   const auto ms = [](Clock::time_point a, Clock::time_point b) {
     return std::chrono::duration<double, std::milli>(b - a).count();
   };
   const auto t0 = Clock::now();
-  const cv::Mat gl = to_gray(left);
-  const cv::Mat gr = to_gray(right);
   const int w = gl.cols;
   const int h = gl.rows;
-  const int dn = s_.num_disparities;
-  const int dmin = s_.min_disparity;
   const std::size_t cells = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
-  const int dp = padded_disparities(dn);
+  const int span = padded_disparities(dn);      // the whole range, padded
+  const int dp = banded ? s_.band : span;       // entries per pixel in the volumes
+  const int lanes = banded ? s_.band : dn;      // of which real disparities
+  const std::int16_t* base = banded ? base_.data() : nullptr;
   const std::size_t vol = cells * static_cast<std::size_t>(dp);
   if (capacity_ < vol) {
     // Uninitialised (every entry is written before it is read) and advised as huge pages: the
@@ -472,11 +662,11 @@ DisparityResult SgmMatcher::match(const cv::Mat& left, const cv::Mat& right) {
   census(gr, census_r_, s_.threads);
   // Matching cost: Hamming distance of census codes; left x matches right x - d.
   parallel_chunks(h, s_.threads, [&](int r_start, int r_end) {
-    std::vector<std::uint64_t> rev(static_cast<std::size_t>(w + dmin + dp));
+    std::vector<std::uint64_t> rev(static_cast<std::size_t>(w + dmin + span));
     for (int y = r_start; y < r_end; ++y) {
       const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
-      cost_row(census_l_.data() + row, census_r_.data() + row, w, dp, dmin, rev.data(),
-               cost_.get() + row * static_cast<std::size_t>(dp));
+      cost_row(census_l_.data() + row, census_r_.data() + row, w, dp, dmin, span,
+               base != nullptr ? base + row : nullptr, rev.data(), cost_.get() + row * static_cast<std::size_t>(dp));
     }
   });
   const auto t1 = Clock::now();
@@ -488,28 +678,127 @@ DisparityResult SgmMatcher::match(const cv::Mat& left, const cv::Mat& right) {
   // Backward sweep mirrors the directions.
   const std::vector<Dir>& bwd = fwd;
   if (s_.threads >= 2) {
-    std::thread tb([&] { sweep(cost_.get(), sum_b_.get(), gl, w, h, dn, dp, bwd, false, s_); });
-    sweep(cost_.get(), sum_a_.get(), gl, w, h, dn, dp, fwd, true, s_);
+    std::thread tb([&] { sweep(cost_.get(), sum_b_.get(), gl, w, h, dn, dp, base, bwd, false, s_); });
+    sweep(cost_.get(), sum_a_.get(), gl, w, h, dn, dp, base, fwd, true, s_);
     tb.join();
   } else {
-    sweep(cost_.get(), sum_a_.get(), gl, w, h, dn, dp, fwd, true, s_);
-    sweep(cost_.get(), sum_b_.get(), gl, w, h, dn, dp, bwd, false, s_);
+    sweep(cost_.get(), sum_a_.get(), gl, w, h, dn, dp, base, fwd, true, s_);
+    sweep(cost_.get(), sum_b_.get(), gl, w, h, dn, dp, base, bwd, false, s_);
   }
   const auto t2 = Clock::now();
   // Winner takes all, subpixel parabola, uniqueness, left-right check.
   cv::Mat disp(h, w, CV_32F);
-  const float inf = std::numeric_limits<float>::infinity();
   parallel_chunks(h, s_.threads, [&](int r_start, int r_end) {
     std::vector<int> best(static_cast<std::size_t>(w));
-    std::vector<std::uint16_t> cost_r(static_cast<std::size_t>(w + 2 * dp + dmin));
-    std::vector<std::uint16_t> disp_r(static_cast<std::size_t>(w + 2 * dp + dmin));
+    std::vector<std::uint16_t> cost_r(static_cast<std::size_t>(w + 2 * span + dmin));
+    std::vector<std::uint16_t> disp_r(static_cast<std::size_t>(w + 2 * span + dmin));
     const bool search = s_.right_view == RightView::kSearch;
     for (int y = r_start; y < r_end; ++y) {
-      const std::size_t base = static_cast<std::size_t>(y) * static_cast<std::size_t>(w) * static_cast<std::size_t>(dp);
-      select_row(sum_a_.get() + base, sum_b_.get() + base, w, dn, dp, dmin, s_.uniqueness_percent, s_.lr_max_diff,
-                 search, disp.ptr<float>(y), best.data(), cost_r.data(), disp_r.data());
+      const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
+      select_row(sum_a_.get() + row * static_cast<std::size_t>(dp), sum_b_.get() + row * static_cast<std::size_t>(dp),
+                 w, lanes, dp, span, dmin, s_.paths * (kCensusW * kCensusH - 1 + s_.p2), base != nullptr ? base + row : nullptr, s_.uniqueness_percent,
+                 s_.lr_max_diff, search, disp.ptr<float>(y), best.data(), cost_r.data(), disp_r.data());
     }
   });
+  const auto t3 = Clock::now();
+  t.cost += ms(t0, t1);
+  t.aggregate += ms(t1, t2);
+  t.select += ms(t2, t3);
+  return disp;
+}
+
+void SgmMatcher::check_pair(const cv::Mat& left, const cv::Mat& right) const {
+  if (left.empty() || right.empty()) throw InvalidArgument("stereo images must not be empty");
+  if (left.size() != right.size()) {
+    throw InvalidArgument("left image is " + std::to_string(left.cols) + "x" + std::to_string(left.rows) +
+                          " but right image is " + std::to_string(right.cols) + "x" + std::to_string(right.rows));
+  }
+  if (left.channels() != right.channels()) {
+    throw InvalidArgument("left and right images have different channel counts (" +
+                          std::to_string(left.channels()) + " vs " + std::to_string(right.channels()) + ")");
+  }
+  s_.validate(left.size());
+}
+
+DisparityResult SgmMatcher::match(const cv::Mat& left, const cv::Mat& right) {
+  check_pair(left, right);
+  const auto t0 = std::chrono::steady_clock::now();
+  const int dn = s_.num_disparities;
+  const int dmin = s_.min_disparity;
+  // The pyramid: level i is 1/2^i of the size and searches [dmin >> i, ceil((dmin + dn) / 2^i)).
+  std::vector<cv::Mat> pl{to_gray(left)}, pr{to_gray(right)};
+  const auto range_at = [&](int i) {
+    const int lo = dmin >> i;
+    const int hi = (dmin + dn + (1 << i) - 1) >> i;
+    return std::pair{lo, hi - lo};
+  };
+  // Refine only where the band is narrower than the level's range, on levels the range fits.
+  int top = 0;
+  while (top < s_.levels && range_at(top).second > s_.band) {
+    const cv::Mat& g = pl.back();
+    const cv::Size half((g.cols + 1) / 2, (g.rows + 1) / 2);
+    const auto [lo, n] = range_at(top + 1);
+    if (lo + n >= half.width || half.height < kCensusH) break;
+    cv::Mat a, b;
+    cv::resize(g, a, half, 0, 0, cv::INTER_AREA);
+    cv::resize(pr.back(), b, half, 0, 0, cv::INTER_AREA);
+    pl.push_back(a);
+    pr.push_back(b);
+    ++top;
+  }
+  Stages st;
+  st.cost = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  cv::Mat disp;
+  for (int i = top; i >= 0; --i) {
+    const auto [lo, n] = range_at(i);
+    const auto li = static_cast<std::size_t>(i);
+    const bool banded = i < top;
+    const auto tb = std::chrono::steady_clock::now();
+    if (banded) base_ = band_bases(disp, pl[li].size(), lo, n, s_.band);
+    st.cost += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - tb).count();
+    disp = match_level(pl[li], pr[li], lo, n, banded, st);
+    if (i > 0) {
+      // The coarse map that places the next level's bands: smoothed, holes filled.
+      const auto tf = std::chrono::steady_clock::now();
+      median3_valid(disp, s_.threads);
+      fill_invalid(disp);
+      st.filter += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - tf).count();
+    }
+  }
+  return finish(std::move(disp), st, t0);
+}
+
+DisparityResult SgmMatcher::match_in_bands(const cv::Mat& left, const cv::Mat& right, const cv::Mat& bases) {
+  check_pair(left, right);
+  const int hi = s_.num_disparities - s_.band;
+  if (bases.type() != CV_16S || bases.size() != left.size()) {
+    throw InvalidArgument("band bases must be a CV_16S map of the image size " + std::to_string(left.cols) + "x" +
+                          std::to_string(left.rows));
+  }
+  if (hi < 0) {
+    throw InvalidArgument("band = " + std::to_string(s_.band) + " is wider than the disparity range " +
+                          std::to_string(s_.num_disparities));
+  }
+  double lo_v = 0, hi_v = 0;
+  cv::minMaxLoc(bases, &lo_v, &hi_v);
+  if (lo_v < 0 || hi_v > hi) {
+    throw InvalidArgument("band bases must lie in [0, " + std::to_string(hi) + "]; found " + fmt_num(lo_v) +
+                          ".." + fmt_num(hi_v));
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  base_.resize(bases.total());
+  for (int y = 0; y < bases.rows; ++y) {
+    std::memcpy(base_.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(bases.cols),
+                bases.ptr<std::int16_t>(y), static_cast<std::size_t>(bases.cols) * sizeof(std::int16_t));
+  }
+  Stages st;
+  cv::Mat disp = match_level(to_gray(left), to_gray(right), s_.min_disparity, s_.num_disparities, true, st);
+  return finish(std::move(disp), st, t0);
+}
+
+DisparityResult SgmMatcher::finish(cv::Mat disp, const Stages& st, std::chrono::steady_clock::time_point t0) const {
+  using Clock = std::chrono::steady_clock;
+  const float inf = std::numeric_limits<float>::infinity();
   const auto t3 = Clock::now();
   if (s_.median == 3) {
     median3_valid(disp, s_.threads);
@@ -532,13 +821,63 @@ DisparityResult SgmMatcher::match(const cv::Mat& left, const cv::Mat& right) {
   if (s_.fill) fill_invalid(disp);
   const auto t4 = Clock::now();
   DisparityResult out;
-  out.disparity = disp;
-  out.valid_share = static_cast<double>(cv::countNonZero(disp != inf)) / static_cast<double>(cells);
-  out.cost_ms = ms(t0, t1);
-  out.aggregate_ms = ms(t1, t2);
-  out.select_ms = ms(t2, t3);
-  out.filter_ms = ms(t3, t4);
-  out.compute_ms = ms(t0, t4);
+  out.valid_share = static_cast<double>(cv::countNonZero(disp != inf)) / static_cast<double>(disp.total());
+  out.disparity = std::move(disp);
+  out.cost_ms = st.cost;
+  out.aggregate_ms = st.aggregate;
+  out.select_ms = st.select;
+  out.filter_ms = st.filter + std::chrono::duration<double, std::milli>(t4 - t3).count();
+  out.compute_ms = std::chrono::duration<double, std::milli>(t4 - t0).count();
+  return out;
+}
+
+/// The first disparity index (relative to dmin) of each fine pixel's band of `band`: the fine
+/// disparities 2 d_c of the coarse pixel under it and its 3x3 neighbours (invalid ones left out)
+/// with a margin of 2 px, centred when they fit in the band, else the band centred on the pixel's
+/// own coarse disparity; clamped to the range [0, dn - band). A coarse map without any valid
+/// pixel centres every band on the middle of the range.
+std::vector<std::int16_t> band_bases(const cv::Mat& coarse, cv::Size fine, int dmin, int dn, int band) {
+  const int w = fine.width;
+  const int h = fine.height;
+  const int wc = coarse.cols;
+  const int hc = coarse.rows;
+  // Per coarse pixel: the band's first fine disparity index.
+  std::vector<std::int16_t> per_coarse(static_cast<std::size_t>(wc) * static_cast<std::size_t>(hc));
+  const int hi_base = dn - band;
+  for (int yc = 0; yc < hc; ++yc) {
+    for (int xc = 0; xc < wc; ++xc) {
+      double lo = std::numeric_limits<double>::infinity();
+      double hi = -lo;
+      for (int dy = -1; dy <= 1; ++dy) {
+        const int yy = std::clamp(yc + dy, 0, hc - 1);
+        const float* row = coarse.ptr<float>(yy);
+        for (int dx = -1; dx <= 1; ++dx) {
+          const double v = row[std::clamp(xc + dx, 0, wc - 1)];
+          if (std::isfinite(v)) {
+            lo = std::min(lo, v);
+            hi = std::max(hi, v);
+          }
+        }
+      }
+      const double own = coarse.ptr<float>(yc)[xc];
+      double centre = 0.5 * (dmin + dn);  // fine disparity
+      if (std::isfinite(lo)) {
+        const double flo = 2.0 * lo - 2.0;
+        const double fhi = 2.0 * hi + 2.0;
+        if (fhi - flo + 1.0 <= band) centre = 0.5 * (flo + fhi);
+        else centre = 2.0 * (std::isfinite(own) ? own : 0.5 * (lo + hi));
+      }
+      const int b = static_cast<int>(std::lround(centre - dmin - 0.5 * (band - 1)));
+      per_coarse[static_cast<std::size_t>(yc) * static_cast<std::size_t>(wc) + static_cast<std::size_t>(xc)] =
+          static_cast<std::int16_t>(std::clamp(b, 0, hi_base));
+    }
+  }
+  std::vector<std::int16_t> out(static_cast<std::size_t>(w) * static_cast<std::size_t>(h));
+  for (int y = 0; y < h; ++y) {
+    const std::int16_t* src = per_coarse.data() + static_cast<std::size_t>(std::min(y / 2, hc - 1)) * static_cast<std::size_t>(wc);
+    std::int16_t* dst = out.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
+    for (int x = 0; x < w; ++x) dst[x] = src[std::min(x / 2, wc - 1)];
+  }
   return out;
 }
 

@@ -1,7 +1,9 @@
 /// @file
 /// @brief A plain, unoptimised semi-global matcher written straight from Hirschmüller's
 /// definitions (census 9x7, 8 paths, winner-take-all with parabola, left-right check), the oracle
-/// that the vectorised SgmMatcher must reproduce exactly (median and speckle filters off).
+/// that the vectorised SgmMatcher must reproduce exactly (median and speckle filters off). With
+/// `bases` (CV_16S), pixel p searches only the disparity indices [bases(p), bases(p) + s.band):
+/// the others do not exist for it (no cost, no path value, never a winner).
 #pragma once
 
 #include <algorithm>
@@ -17,8 +19,14 @@
 
 namespace nav4d::test {
 
-inline cv::Mat reference_sgm(const cv::Mat& left, const cv::Mat& right, const stereo::SgmSettings& s) {
+inline cv::Mat reference_sgm(const cv::Mat& left, const cv::Mat& right, const stereo::SgmSettings& s,
+                             const cv::Mat* bases = nullptr) {
   const int w = left.cols, h = left.rows, dn = s.num_disparities, dmin = s.min_disparity;
+  const auto searched = [&](int x, int y, int d) {
+    if (bases == nullptr) return d >= 0 && d < dn;
+    const int b = bases->at<std::int16_t>(y, x);
+    return d >= b && d < b + s.band;
+  };
   const auto px = [](const cv::Mat& g, int x, int y) {
     return static_cast<int>(g.at<std::uint8_t>(std::clamp(y, 0, g.rows - 1), std::clamp(x, 0, g.cols - 1)));
   };
@@ -63,17 +71,20 @@ inline cv::Mat reference_sgm(const cv::Mat& left, const cv::Mat& right, const st
         int min_q = 0;
         if (inside) {
           min_q = std::numeric_limits<int>::max();
-          for (int d = 0; d < dn; ++d) min_q = std::min(min_q, l[at(qx, qy, d)]);
+          for (int d = 0; d < dn; ++d) {
+            if (searched(qx, qy, d)) min_q = std::min(min_q, l[at(qx, qy, d)]);
+          }
         }
         const int p2 = !inside || !s.adaptive_p2
                            ? s.p2
                            : std::max(s.p1 + 1, s.p2 * 8 / (8 + std::abs(px(left, x, y) - px(left, qx, qy))));
         for (int d = 0; d < dn; ++d) {
+          if (!searched(x, y, d)) continue;
           int best = min_q + p2;
           if (inside) {
-            best = std::min(best, l[at(qx, qy, d)]);
-            if (d > 0) best = std::min(best, l[at(qx, qy, d - 1)] + s.p1);
-            if (d + 1 < dn) best = std::min(best, l[at(qx, qy, d + 1)] + s.p1);
+            if (searched(qx, qy, d)) best = std::min(best, l[at(qx, qy, d)]);
+            if (searched(qx, qy, d - 1)) best = std::min(best, l[at(qx, qy, d - 1)] + s.p1);
+            if (searched(qx, qy, d + 1)) best = std::min(best, l[at(qx, qy, d + 1)] + s.p1);
           } else {
             best = 0;
           }
@@ -89,13 +100,13 @@ inline cv::Mat reference_sgm(const cv::Mat& left, const cv::Mat& right, const st
     std::vector<int> best(static_cast<std::size_t>(w), -1), cost_r(static_cast<std::size_t>(w), std::numeric_limits<int>::max()),
         disp_r(static_cast<std::size_t>(w), -1);
     for (int x = 0; x < w; ++x) {
-      int k = 0;
-      for (int d = 1; d < dn; ++d) {
-        if (sum[at(x, y, d)] < sum[at(x, y, k)]) k = d;
+      int k = -1;
+      for (int d = 0; d < dn; ++d) {
+        if (searched(x, y, d) && (k < 0 || sum[at(x, y, d)] < sum[at(x, y, k)])) k = d;
       }
       const int mn = sum[at(x, y, k)];
       float sub = 0.0f;
-      if (k > 0 && k < dn - 1) {
+      if (searched(x, y, k - 1) && searched(x, y, k + 1)) {
         const int lo = sum[at(x, y, k - 1)], hi = sum[at(x, y, k + 1)];
         const int den = lo - 2 * mn + hi;
         if (den > 0) sub = std::clamp(0.5f * static_cast<float>(lo - hi) / static_cast<float>(den), -0.5f, 0.5f);
@@ -111,6 +122,7 @@ inline cv::Mat reference_sgm(const cv::Mat& left, const cv::Mat& right, const st
     if (s.right_view == stereo::RightView::kSearch) {
       for (int xr = 0; xr < w; ++xr) {
         for (int d = 0; d < dn && xr + d + dmin < w; ++d) {
+          if (!searched(xr + d + dmin, y, d)) continue;
           const int v = sum[at(xr + d + dmin, y, d)];
           if (v < cost_r[static_cast<std::size_t>(xr)]) {
             cost_r[static_cast<std::size_t>(xr)] = v;

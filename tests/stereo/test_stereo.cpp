@@ -150,9 +150,8 @@ TEST(Matcher, RenderedPairMatchesExactDepth) {
   }
 }
 
-TEST(Matcher, EqualsThePlainReferenceImplementation) {
-  // Disparity counts that are and are not whole vectors, a minimum disparity, both path counts,
-  // both right views, fixed and adaptive P2: the vectorised matcher must give the very same map.
+/// The simulator's default pair at a quarter of its size, gray: small enough for the reference.
+std::pair<cv::Mat, cv::Mat> quarter_gray_pair() {
   const auto rp = sim::render_stereo(sim::StereoScene::default_scene(), sim::StereoRigModel{},
                                      sim::look_at({-2.0, 0.0, 1.4}, {3.0, 0.0, 1.0}));
   cv::Mat left, right;
@@ -162,6 +161,38 @@ TEST(Matcher, EqualsThePlainReferenceImplementation) {
     cv::cvtColor(left, left, cv::COLOR_BGR2GRAY);
     cv::cvtColor(right, right, cv::COLOR_BGR2GRAY);
   }
+  return {left, right};
+}
+
+/// Settings as the reference has them: no median, the whole range at full resolution.
+SgmSettings unfiltered(int dn, int dmin, int paths, RightView view) {
+  SgmSettings s;
+  s.num_disparities = dn;
+  s.min_disparity = dmin;
+  s.paths = paths;
+  s.right_view = view;
+  s.median = 0;
+  s.levels = 0;
+  return s;
+}
+
+/// Pixels where two disparity maps differ (both invalid counts as equal).
+int count_differing(const cv::Mat& a, const cv::Mat& b) {
+  EXPECT_EQ(a.size(), b.size());
+  int differ = 0;
+  for (int y = 0; y < b.rows; ++y) {
+    for (int x = 0; x < b.cols; ++x) {
+      const float u = a.at<float>(y, x), v = b.at<float>(y, x);
+      if (!(u == v || (std::isinf(u) && std::isinf(v)))) ++differ;
+    }
+  }
+  return differ;
+}
+
+TEST(Matcher, EqualsThePlainReferenceImplementation) {
+  // Disparity counts that are and are not whole vectors, a minimum disparity, both path counts,
+  // both right views, fixed and adaptive P2: the vectorised matcher must give the very same map.
+  const auto [left, right] = quarter_gray_pair();
   struct Case {
     int dn, dmin, paths;
     RightView view;
@@ -169,27 +200,107 @@ TEST(Matcher, EqualsThePlainReferenceImplementation) {
   };
   for (const Case c : {Case{16, 0, 8, RightView::kSearch, true}, Case{21, 3, 8, RightView::kSearch, true},
                        Case{37, 0, 4, RightView::kFromLeft, false}, Case{32, 5, 8, RightView::kFromLeft, true}}) {
-    SgmSettings s;
-    s.num_disparities = c.dn;
-    s.min_disparity = c.dmin;
-    s.paths = c.paths;
-    s.right_view = c.view;
+    SgmSettings s = unfiltered(c.dn, c.dmin, c.paths, c.view);
     s.adaptive_p2 = c.adaptive;
-    s.median = 0;
     SCOPED_TRACE(::testing::Message() << "dn " << c.dn << " dmin " << c.dmin << " paths " << c.paths);
     const cv::Mat ours = SgmMatcher(s).match(left, right).disparity;
     const cv::Mat ref = reference_sgm(left, right, s);
-    ASSERT_EQ(ours.size(), ref.size());
-    int differ = 0;
-    for (int y = 0; y < ref.rows; ++y) {
-      for (int x = 0; x < ref.cols; ++x) {
-        const float a = ours.at<float>(y, x), b = ref.at<float>(y, x);
-        if (!(a == b || (std::isinf(a) && std::isinf(b)))) ++differ;
-      }
-    }
-    EXPECT_EQ(differ, 0);
+    EXPECT_EQ(count_differing(ours, ref), 0);
     EXPECT_GT(cv::countNonZero(ref != kInf), ref.total() / 2);  // the comparison is not vacuous
   }
+}
+
+TEST(Matcher, BandsEqualThePlainReferenceRestrictedToThem) {
+  // Per-pixel bands around a full search's disparities, jittered, with jumps wider than a band:
+  // the one-vector kernel (band 16) and the general one (band 32) must give the reference's map.
+  const auto [left, right] = quarter_gray_pair();
+  struct Case {
+    int dn, dmin, band, paths;
+    RightView view;
+  };
+  for (const Case c : {Case{37, 3, 16, 8, RightView::kSearch}, Case{40, 0, 16, 4, RightView::kFromLeft},
+                       Case{48, 2, 32, 8, RightView::kSearch}}) {
+    SgmSettings s = unfiltered(c.dn, c.dmin, c.paths, c.view);
+    s.band = c.band;
+    SCOPED_TRACE(::testing::Message() << "dn " << c.dn << " band " << c.band << " paths " << c.paths);
+    const cv::Mat full = SgmMatcher(s).match(left, right).disparity;
+    cv::Mat bases(left.size(), CV_16S);
+    for (int y = 0; y < bases.rows; ++y) {
+      for (int x = 0; x < bases.cols; ++x) {
+        const float d = full.at<float>(y, x);
+        int b = std::isfinite(d) ? static_cast<int>(std::lround(d)) - c.dmin - c.band / 2 + (x * 7 + y * 3) % 9 - 4
+                                 : (x + y) % (c.dn - c.band + 1);
+        if (x % 23 == 0) b = 0;  // a jump wider than the band
+        bases.at<std::int16_t>(y, x) = static_cast<std::int16_t>(std::clamp(b, 0, c.dn - c.band));
+      }
+    }
+    const cv::Mat ours = SgmMatcher(s).match_in_bands(left, right, bases).disparity;
+    const cv::Mat ref = reference_sgm(left, right, s, &bases);
+    EXPECT_EQ(count_differing(ours, ref), 0);
+    EXPECT_GT(cv::countNonZero(ref != kInf), ref.total() / 2);  // the comparison is not vacuous
+  }
+}
+
+TEST(Matcher, BandBasesHoldTheCoarseDisparitiesAndRejectBadMaps) {
+  // A coarse step from 10 to 14 px (20 to 28 at full size) fits a band of 16 with its margins:
+  // every fine pixel's band holds both sides near the step and its own disparity everywhere.
+  cv::Mat coarse(20, 30, CV_32F, cv::Scalar(10.0f));
+  coarse(cv::Rect(15, 0, 15, 20)).setTo(14.0f);
+  coarse.at<float>(5, 5) = std::numeric_limits<float>::infinity();  // a hole is left out
+  const auto bases = band_bases(coarse, cv::Size(60, 40), 2, 60, 16);
+  ASSERT_EQ(bases.size(), 60u * 40u);
+  for (int y = 0; y < 40; ++y) {
+    for (int x = 0; x < 60; ++x) {
+      const int b = bases[static_cast<std::size_t>(y * 60 + x)] + 2;  // first disparity of the band
+      const int own = x / 2 < 15 ? 20 : 28;
+      EXPECT_LE(b, own) << x << "," << y;
+      EXPECT_GE(b + 15, own) << x << "," << y;
+      if (x / 2 == 14 || x / 2 == 15) {  // coarse windows across the step
+        EXPECT_LE(b, 20);
+        EXPECT_GE(b + 15, 28);
+      }
+    }
+  }
+  SgmSettings s;
+  s.num_disparities = 32;
+  SgmMatcher m(s);
+  const cv::Mat img(40, 60, CV_8U, cv::Scalar(0));
+  try {
+    (void)m.match_in_bands(img, img, cv::Mat(40, 60, CV_16S, cv::Scalar(17)));  // 17 > 32 - 16
+    FAIL();
+  } catch (const InvalidArgument& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("[0, 16]"));
+  }
+  EXPECT_THROW((void)m.match_in_bands(img, img, cv::Mat(40, 60, CV_32F, cv::Scalar(0))), InvalidArgument);
+}
+
+TEST(Matcher, CoarseToFineAgreesWithTheFullSearch) {
+  // The default (one coarse level, bands of 16) against the whole range at full resolution on a
+  // rendered pair with exact depth: nearly the same map, and no worse against the truth.
+  const auto rp = sim::render_stereo(sim::StereoScene::default_scene(), sim::StereoRigModel{},
+                                     sim::look_at({-2.0, -0.3, 1.4}, {3.0, 0.3, 0.9}));
+  SgmSettings s;
+  s.num_disparities = 64;
+  const auto coarse_to_fine = SgmMatcher(s).match(rp.left, rp.right);
+  s.levels = 0;
+  const auto full = SgmMatcher(s).match(rp.left, rp.right);
+  int both = 0, close = 0;
+  for (int y = 0; y < full.disparity.rows; ++y) {
+    for (int x = 0; x < full.disparity.cols; ++x) {
+      const float a = coarse_to_fine.disparity.at<float>(y, x), b = full.disparity.at<float>(y, x);
+      if (std::isinf(a) || std::isinf(b)) continue;
+      ++both;
+      if (std::abs(a - b) <= 1.0f) ++close;
+    }
+  }
+  EXPECT_GT(both, static_cast<int>(full.disparity.total()) * 8 / 10);
+  EXPECT_GT(static_cast<double>(close) / both, 0.97);
+  const sim::StereoRigModel rig;
+  const StereoCalib cal{rig.f, rig.cx, rig.cy, 0.0, rig.baseline_m, 0};
+  const auto ec = jobs::depth_errors(coarse_to_fine.disparity, rp.depth, cal);
+  const auto ef = jobs::depth_errors(full.disparity, rp.depth, cal);
+  EXPECT_LT(ec.bad2_percent, ef.bad2_percent + 1.0);
+  EXPECT_LT(ec.median_rel, 0.02);
 }
 
 TEST(Matcher, RejectsBadInputWithAClearMessage) {

@@ -105,6 +105,11 @@ class Cloud4D {
 
 /// Streaming perception: push rectified stereo frames in time order with the camera's world pose
 /// (from the 4D trajectory) and the robot's velocity at that time.
+/// The stereo matcher of the perception runs: 64 disparities, one coarse level and bands of 32
+/// (bands of 16 are faster but flag more static pixels as moving on EuRoC MH_01; see
+/// docs/benchmarks.md).
+[[nodiscard]] stereo::SgmSettings perception_matcher_settings();
+
 class Perceiver {
  public:
   Perceiver(const stereo::StereoCalib& calib, const stereo::SgmSettings& matcher, const PerceptionSettings& settings);

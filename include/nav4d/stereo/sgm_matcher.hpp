@@ -1,10 +1,13 @@
 /// @file
 /// @brief nav4d's semi-global matcher: census transform, Hamming matching cost, aggregation
 /// along 4 or 8 paths, winner-take-all with subpixel refinement, uniqueness and left-right
-/// checks, optional speckle and median filtering. Multithreaded; AVX2 or a portable path chosen
-/// at run time. Buffers are kept and reused across frames of the same size.
+/// checks, optional speckle and median filtering. Coarse to fine by default: the whole disparity
+/// range is searched on a downsampled pair, then each finer level searches only a band of
+/// disparities around the coarser result (hierarchical SGM). Multithreaded; AVX2 or a portable
+/// path chosen at run time. Buffers are kept and reused across frames of the same size.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <opencv2/core.hpp>
@@ -33,6 +36,11 @@ struct SgmSettings {
   double speckle_range = 2.0; ///< disparity step that separates speckle regions
   int threads = 2;            ///< worker threads (1..64)
   bool fill = false;          ///< fill invalid pixels from the lower (farther) valid neighbour
+  /// Coarse-to-fine levels: 0 searches the whole range at full resolution; L >= 1 searches it
+  /// whole at 1/2^L of the size, then a band of `band` disparities per pixel at each finer level,
+  /// placed around the coarser level's disparities (upsampled, 3x3 neighbourhood).
+  int levels = 1;
+  int band = 16;              ///< disparities per pixel at the refined levels (multiple of 16, 16..256)
   void validate(const cv::Size& size) const;
 };
 
@@ -41,10 +49,10 @@ struct DisparityResult {
   cv::Mat disparity;
   double valid_share = 0.0;
   double compute_ms = 0.0;  ///< the whole match, the sum of the stages below
-  double cost_ms = 0.0;       ///< census transforms and Hamming cost volume
+  double cost_ms = 0.0;       ///< pyramid, bands, census transforms and Hamming cost volumes
   double aggregate_ms = 0.0;  ///< path aggregation (both sweeps)
   double select_ms = 0.0;     ///< winner-take-all, subpixel, uniqueness, left-right check
-  double filter_ms = 0.0;     ///< median, speckle and fill filters
+  double filter_ms = 0.0;     ///< median, speckle and fill filters (of the coarse levels too)
 };
 
 class SgmMatcher {
@@ -53,19 +61,43 @@ class SgmMatcher {
   /// Matches a rectified pair (8-bit gray or BGR, same size). Throws InvalidArgument on
   /// mismatched sizes, empty images or a disparity range wider than the image.
   DisparityResult match(const cv::Mat& left, const cv::Mat& right);
+  /// Matches at full resolution searching only the band [bases(y, x), bases(y, x) + band) of
+  /// disparity indices (relative to min_disparity) at each pixel, for example placed by
+  /// band_bases() around a coarser or earlier disparity map; checks and filters as match().
+  /// `bases` is CV_16S of the image size with values in [0, num_disparities - band].
+  DisparityResult match_in_bands(const cv::Mat& left, const cv::Mat& right, const cv::Mat& bases);
   [[nodiscard]] const SgmSettings& settings() const { return s_; }
   /// Whether the AVX2 kernels run on this CPU.
   [[nodiscard]] static bool uses_avx2();
 
  private:
+  struct Stages {
+    double cost = 0, aggregate = 0, select = 0, filter = 0;
+  };
+  void check_pair(const cv::Mat& left, const cv::Mat& right) const;
+  /// The final filters and the result's figures.
+  DisparityResult finish(cv::Mat disp, const Stages& st, std::chrono::steady_clock::time_point t0) const;
+  /// One level: costs, aggregation, winner-take-all and left-right check over disparities
+  /// [dmin, dmin + dn), all of them (base empty) or the band of `band` from base_[pixel].
+  cv::Mat match_level(const cv::Mat& gl, const cv::Mat& gr, int dmin, int dn, bool banded, Stages& t);
   SgmSettings s_;
   std::size_t capacity_ = 0;                  // entries of each volume below
   std::unique_ptr<std::uint8_t[]> cost_;      // H x W x D
   std::unique_ptr<std::uint16_t[]> sum_a_;    // H x W x D, forward pass
   std::unique_ptr<std::uint16_t[]> sum_b_;    // H x W x D, backward pass
+  std::vector<std::int16_t> base_;            // first disparity of each pixel's band
   std::vector<std::uint64_t> census_l_;
   std::vector<std::uint64_t> census_r_;
 };
+
+/// The bands of a finer level from a coarse disparity map (CV_32F, inf = invalid, half the size
+/// of `fine` rounded up, in coarse pixels): for each fine pixel the first disparity index
+/// (relative to dmin) of its band of `band` over the fine range [dmin, dmin + dn). The band holds
+/// the fine disparities 2 d of the coarse pixel under it and its 3x3 neighbours (invalid ones left
+/// out) with a margin of 2 px, centred, when they fit; otherwise it is centred on the pixel's own
+/// coarse disparity. Clamped to [0, dn - band]; a map without valid pixels centres every band on
+/// the range. Row-major, fine.width x fine.height.
+[[nodiscard]] std::vector<std::int16_t> band_bases(const cv::Mat& coarse, cv::Size fine, int dmin, int dn, int band);
 
 /// Fills invalid (inf) pixels along each row with the smaller of the nearest valid disparities to
 /// the left and right (the background), as Middlebury's dense evaluation expects.
