@@ -6,7 +6,7 @@
 /// The ego-motion comes from the reference cam0 poses (MH01_GT.txt, read as its SOURCE.md
 /// establishes: (c5, c6, c7, c8) = (w, x, y, z) of R_c_w), because nav4d's IMU-only INS has no
 /// zero-velocity updates on this hand-carried MAV and drifts within seconds.
-/// Usage: perception_mh01 [DATA_DIR] [--flow-preset ultrafast|fast|medium] [--levels L] [--band B]
+/// Usage: perception_mh01 [DATA_DIR] [--flow-preset ultrafast|fast|medium] [--levels L] [--band B] [--keep-band-edges]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -36,6 +36,8 @@ int main(int argc, char** argv) {
       ms.levels = std::atoi(argv[++i]);
     } else if (a == "--band" && i + 1 < argc) {
       ms.band = std::atoi(argv[++i]);
+    } else if (a == "--keep-band-edges") {
+      ms.reject_band_edges = false;
     } else if (a == "--flow-preset" && i + 1 < argc) {
       const std::string v = argv[++i];
       ps.flow_preset = v == "ultrafast" ? 0 : v == "fast" ? 1 : v == "medium" ? 2 : -1;

@@ -2,7 +2,7 @@
 /// @brief Quality and speed of nav4d's SGM against OpenCV StereoSGBM (MODE_SGBM_3WAY, blockSize 5,
 /// P1 = 8*5*5, P2 = 32*5*5, uniquenessRatio 10, disp12MaxDiff 1, preFilterCap 63, same range) on
 /// the MiddEval3 quarter-size training scenes, both in this process with 2 threads.
-/// Usage: stereo_middlebury [DATA_DIR] [--repeat N] [--paths 4|8] [--levels L] [--band B] [--speckle N] [--median 0|3|5] [--p1 N] [--p2 N]
+/// Usage: stereo_middlebury [DATA_DIR] [--repeat N] [--paths 4|8] [--levels L] [--band B] [--keep-band-edges] [--speckle N] [--median 0|3|5] [--p1 N] [--p2 N]
 ///        [--uniq N] [--right-view search|left]
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
@@ -36,6 +36,7 @@ int main(int argc, char** argv) {
     else if (a == "--paths" && i + 1 < argc) base.paths = std::atoi(argv[++i]);
     else if (a == "--levels" && i + 1 < argc) base.levels = std::atoi(argv[++i]);
     else if (a == "--band" && i + 1 < argc) base.band = std::atoi(argv[++i]);
+    else if (a == "--keep-band-edges") base.reject_band_edges = false;
     else if (a == "--speckle" && i + 1 < argc) base.speckle_window = std::atoi(argv[++i]);
     else if (a == "--median" && i + 1 < argc) base.median = std::atoi(argv[++i]);
     else if (a == "--p1" && i + 1 < argc) base.p1 = std::atoi(argv[++i]);

@@ -51,6 +51,9 @@ int padded_disparities(int dn) { return (dn + kLanes - 1) / kLanes * kLanes; }
 #endif
 using V16 = std::uint16_t __attribute__((vector_size(32)));
 using V16b = std::uint8_t __attribute__((vector_size(16)));
+using V32b = std::uint8_t __attribute__((vector_size(32)));
+using V8h = std::uint16_t __attribute__((vector_size(16)));
+using V4w = std::uint32_t __attribute__((vector_size(16)));
 
 NAV4D_INLINE V16 load16(const std::uint16_t* p) {
   V16 v;
@@ -108,12 +111,13 @@ void cost_row(const std::uint64_t* __restrict cl, const std::uint64_t* __restric
 ///    Hirschmüller's paper;
 ///  - from the left: right pixel xr keeps the disparity of the cheapest left pixel whose winner
 ///    lands on it, as OpenCV's StereoSGBM does (cheaper, more permissive).
-/// `max_total` bounds the summed costs. `best` is scratch of w entries, `cost_r` and `disp_r` of
+/// With a band and `reject_edges`, a winner on an edge of its band that is not an end of the
+/// range [0, range) is invalid. `max_total` bounds the summed costs. `best` is scratch of w entries, `cost_r` and `disp_r` of
 /// w + 2 span + dmin, span being the
 /// padded full range (entry xr at xr + span + dmin, so that the blocks of the search stay inside).
 NAV4D_CLONES
 void select_row(const std::uint16_t* __restrict sa, const std::uint16_t* __restrict sb, int w, int lanes, int dp,
-                int span, int dmin, int max_total, const std::int16_t* __restrict band_base, int uniqueness, int lr_max_diff,
+                int span, int range, int dmin, int max_total, bool reject_edges, const std::int16_t* __restrict band_base, int uniqueness, int lr_max_diff,
                 bool right_search, float* __restrict dl, int* __restrict best, std::uint16_t* __restrict cost_r,
                 std::uint16_t* __restrict disp_r) {
   const float inf = std::numeric_limits<float>::infinity();
@@ -168,6 +172,11 @@ void select_row(const std::uint16_t* __restrict sa, const std::uint16_t* __restr
     }
     best[x] = -1;
     dl[x] = inf;
+    // A winner on an edge of its band that is not an end of the range: the minimum may lie
+    // beyond the band.
+    if (band_base != nullptr && reject_edges && ((k == 0 && b0 > 0) || (k == lanes - 1 && b0 + lanes < range))) {
+      continue;
+    }
     if (uniqueness > 0) {
       std::uint16_t second = 0xFFFF;
       for (int i = 0; i < k - 1; ++i) second = std::min(second, total(i));
@@ -256,38 +265,65 @@ void median3_valid(cv::Mat& disp, int threads) {
   });
 }
 
-/// One census comparison over a row: plane[x] |= bit where nb[x] < center[x] (32 pixels per AVX2
-/// compare).
-NAV4D_INLINE void census_compare(const std::uint8_t* __restrict nb, const std::uint8_t* __restrict center, int w,
-                                 std::uint8_t bit, std::uint8_t* __restrict plane) {
-  for (int x = 0; x < w; ++x) plane[x] = static_cast<std::uint8_t>(plane[x] | (nb[x] < center[x] ? bit : 0));
-}
-
-/// Census bits of one row: for each window offset (row-major, centre skipped) one bit, set where
-/// the neighbour is darker than the centre. The 62 comparisons fill eight byte planes (offset i
-/// goes to bit i % 8 of plane i / 8), which are then packed into each pixel's 64-bit code: the
-/// order of the bits is the same for both images, so Hamming distances are those of any other
-/// order. `rows` points at the kCensusH padded rows around y; `planes` is scratch of 8 w bytes.
+/// Census bits of one row: for each window offset i (row-major, centre skipped) one bit, set where
+/// the neighbour is darker than the centre: bit i % 8 of byte i / 8 of the pixel's code. The same
+/// order for both images, so Hamming distances are those of any other order. Blocks of 32 pixels
+/// keep the eight code bytes in registers over the 62 comparisons, then transpose them into
+/// codes; the last pixels of the row take the scalar path. `rows` points at the kCensusH padded
+/// rows around y.
 NAV4D_CLONES
-void census_row(const std::uint8_t* const* rows, int w, std::uint8_t* __restrict planes,
-                std::uint64_t* __restrict out) {
-  std::memset(planes, 0, static_cast<std::size_t>(w) * 8);
+void census_row(const std::uint8_t* const* rows, int w, std::uint64_t* __restrict out) {
   const std::uint8_t* center = rows[kCensusH / 2] + kCensusW / 2;
-  int i = 0;
-  for (int dy = 0; dy < kCensusH; ++dy) {
-    for (int dx = 0; dx < kCensusW; ++dx) {
-      if (dy == kCensusH / 2 && dx == kCensusW / 2) continue;
-      census_compare(rows[dy] + dx, center, w, static_cast<std::uint8_t>(1u << (i & 7)),
-                     planes + static_cast<std::size_t>(i >> 3) * static_cast<std::size_t>(w));
-      ++i;
+  int x0 = 0;
+  for (; x0 + 32 <= w; x0 += 32) {
+    V32b c;
+    std::memcpy(&c, center + x0, sizeof c);
+    std::array<V32b, 8> acc{};
+    int i = 0;
+    for (int dy = 0; dy < kCensusH; ++dy) {
+      for (int dx = 0; dx < kCensusW; ++dx) {
+        if (dy == kCensusH / 2 && dx == kCensusW / 2) continue;
+        V32b n;
+        std::memcpy(&n, rows[dy] + dx + x0, sizeof n);
+        acc[static_cast<std::size_t>(i >> 3)] |= reinterpret_cast<V32b>(n < c) & static_cast<std::uint8_t>(1u << (i & 7));
+        ++i;
+      }
+    }
+    // Transpose: byte j of pixel x's code is acc[j][x] (bytes, then 16-bit and 32-bit pairs
+    // interleaved), 16 pixels at a time.
+    for (int part = 0; part < 2; ++part) {
+      std::array<V8h, 8> b{};  // pairs of planes, bytes interleaved: b[2p] pixels 0-7, b[2p+1] 8-15
+      for (std::size_t pr = 0; pr < 4; ++pr) {
+        V16b lo, hi;
+        std::memcpy(&lo, reinterpret_cast<const std::uint8_t*>(&acc[2 * pr]) + 16 * part, sizeof lo);
+        std::memcpy(&hi, reinterpret_cast<const std::uint8_t*>(&acc[2 * pr + 1]) + 16 * part, sizeof hi);
+        b[2 * pr] = reinterpret_cast<V8h>(
+            __builtin_shufflevector(lo, hi, 0, 16, 1, 17, 2, 18, 3, 19, 4, 20, 5, 21, 6, 22, 7, 23));
+        b[2 * pr + 1] = reinterpret_cast<V8h>(
+            __builtin_shufflevector(lo, hi, 8, 24, 9, 25, 10, 26, 11, 27, 12, 28, 13, 29, 14, 30, 15, 31));
+      }
+      for (std::size_t hs = 0; hs < 2; ++hs) {
+        // Code bytes 0-3 and 4-7 of 8 pixels as 32-bit lanes, then paired into 64-bit codes.
+        const V4w q0 = reinterpret_cast<V4w>(__builtin_shufflevector(b[hs], b[2 + hs], 0, 8, 1, 9, 2, 10, 3, 11));
+        const V4w q1 = reinterpret_cast<V4w>(__builtin_shufflevector(b[hs], b[2 + hs], 4, 12, 5, 13, 6, 14, 7, 15));
+        const V4w r0 = reinterpret_cast<V4w>(__builtin_shufflevector(b[4 + hs], b[6 + hs], 0, 8, 1, 9, 2, 10, 3, 11));
+        const V4w r1 = reinterpret_cast<V4w>(__builtin_shufflevector(b[4 + hs], b[6 + hs], 4, 12, 5, 13, 6, 14, 7, 15));
+        const std::array<V4w, 4> codes = {
+            __builtin_shufflevector(q0, r0, 0, 4, 1, 5), __builtin_shufflevector(q0, r0, 2, 6, 3, 7),
+            __builtin_shufflevector(q1, r1, 0, 4, 1, 5), __builtin_shufflevector(q1, r1, 2, 6, 3, 7)};
+        std::memcpy(out + x0 + 16 * part + 8 * static_cast<int>(hs), codes.data(), sizeof codes);
+      }
     }
   }
-  for (int x = 0; x < w; ++x) {
+  for (int x = x0; x < w; ++x) {
     std::uint64_t code = 0;
-    for (int j = 0; j < 8; ++j) {
-      code |= static_cast<std::uint64_t>(planes[static_cast<std::size_t>(j) * static_cast<std::size_t>(w) +
-                                                static_cast<std::size_t>(x)])
-              << (8 * j);
+    int i = 0;
+    for (int dy = 0; dy < kCensusH; ++dy) {
+      for (int dx = 0; dx < kCensusW; ++dx) {
+        if (dy == kCensusH / 2 && dx == kCensusW / 2) continue;
+        code |= static_cast<std::uint64_t>(rows[dy][x + dx] < center[x]) << i;
+        ++i;
+      }
     }
     out[x] = code;
   }
@@ -303,10 +339,9 @@ void census(const cv::Mat& gray, std::vector<std::uint64_t>& out, int threads) {
   out.resize(static_cast<std::size_t>(w) * static_cast<std::size_t>(h));
   parallel_chunks(h, threads, [&](int r_start, int r_end) {
     std::array<const std::uint8_t*, kCensusH> rows{};
-    std::vector<std::uint8_t> planes(static_cast<std::size_t>(w) * 8);
     for (int y = r_start; y < r_end; ++y) {
       for (int dy = 0; dy < kCensusH; ++dy) rows[static_cast<std::size_t>(dy)] = padded.ptr<std::uint8_t>(y + dy);
-      census_row(rows.data(), w, planes.data(), out.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(w));
+      census_row(rows.data(), w, out.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(w));
     }
   });
 }
@@ -696,7 +731,8 @@ cv::Mat SgmMatcher::match_level(const cv::Mat& gl, const cv::Mat& gr, int dmin, 
     for (int y = r_start; y < r_end; ++y) {
       const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
       select_row(sum_a_.get() + row * static_cast<std::size_t>(dp), sum_b_.get() + row * static_cast<std::size_t>(dp),
-                 w, lanes, dp, span, dmin, s_.paths * (kCensusW * kCensusH - 1 + s_.p2), base != nullptr ? base + row : nullptr, s_.uniqueness_percent,
+                 w, lanes, dp, span, dn, dmin, s_.paths * (kCensusW * kCensusH - 1 + s_.p2), s_.reject_band_edges,
+                 base != nullptr ? base + row : nullptr, s_.uniqueness_percent,
                  s_.lr_max_diff, search, disp.ptr<float>(y), best.data(), cost_r.data(), disp_r.data());
     }
   });

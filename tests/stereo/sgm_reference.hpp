@@ -3,7 +3,8 @@
 /// definitions (census 9x7, 8 paths, winner-take-all with parabola, left-right check), the oracle
 /// that the vectorised SgmMatcher must reproduce exactly (median and speckle filters off). With
 /// `bases` (CV_16S), pixel p searches only the disparity indices [bases(p), bases(p) + s.band):
-/// the others do not exist for it (no cost, no path value, never a winner).
+/// the others do not exist for it (no cost, no path value, never a winner), and with
+/// s.reject_band_edges a winner on an edge of the band that is not an end of the range is invalid.
 #pragma once
 
 #include <algorithm>
@@ -105,6 +106,10 @@ inline cv::Mat reference_sgm(const cv::Mat& left, const cv::Mat& right, const st
         if (searched(x, y, d) && (k < 0 || sum[at(x, y, d)] < sum[at(x, y, k)])) k = d;
       }
       const int mn = sum[at(x, y, k)];
+      if (bases != nullptr && s.reject_band_edges) {
+        const int b = bases->at<std::int16_t>(y, x);
+        if ((k == b && b > 0) || (k == b + s.band - 1 && b + s.band < dn)) continue;  // stays invalid
+      }
       float sub = 0.0f;
       if (searched(x, y, k - 1) && searched(x, y, k + 1)) {
         const int lo = sum[at(x, y, k - 1)], hi = sum[at(x, y, k + 1)];
@@ -134,6 +139,7 @@ inline cv::Mat reference_sgm(const cv::Mat& left, const cv::Mat& right, const st
     if (s.lr_max_diff < 0) continue;
     for (int x = 0; x < w; ++x) {
       const int k = best[static_cast<std::size_t>(x)];
+      if (k < 0) continue;
       const int xr = x - k - dmin;
       if (xr < 0 || disp_r[static_cast<std::size_t>(xr)] < 0 || std::abs(disp_r[static_cast<std::size_t>(xr)] - k) > s.lr_max_diff) {
         disp.at<float>(y, x) = inf;

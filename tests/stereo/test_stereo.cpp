@@ -212,17 +212,21 @@ TEST(Matcher, EqualsThePlainReferenceImplementation) {
 
 TEST(Matcher, BandsEqualThePlainReferenceRestrictedToThem) {
   // Per-pixel bands around a full search's disparities, jittered, with jumps wider than a band:
-  // the one-vector kernel (band 16) and the general one (band 32) must give the reference's map.
+  // the kernels of one and two vectors (bands 16 and 32) must give the reference's map, with and
+  // without the rejection of winners on a band's edge.
   const auto [left, right] = quarter_gray_pair();
   struct Case {
     int dn, dmin, band, paths;
     RightView view;
+    bool reject_edges;
   };
-  for (const Case c : {Case{37, 3, 16, 8, RightView::kSearch}, Case{40, 0, 16, 4, RightView::kFromLeft},
-                       Case{48, 2, 32, 8, RightView::kSearch}}) {
+  for (const Case c : {Case{37, 3, 16, 8, RightView::kSearch, true}, Case{40, 0, 16, 4, RightView::kFromLeft, true},
+                       Case{48, 2, 32, 8, RightView::kSearch, true}, Case{37, 3, 16, 8, RightView::kFromLeft, false}}) {
     SgmSettings s = unfiltered(c.dn, c.dmin, c.paths, c.view);
     s.band = c.band;
-    SCOPED_TRACE(::testing::Message() << "dn " << c.dn << " band " << c.band << " paths " << c.paths);
+    s.reject_band_edges = c.reject_edges;
+    SCOPED_TRACE(::testing::Message() << "dn " << c.dn << " band " << c.band << " paths " << c.paths << " reject "
+                                      << c.reject_edges);
     const cv::Mat full = SgmMatcher(s).match(left, right).disparity;
     cv::Mat bases(left.size(), CV_16S);
     for (int y = 0; y < bases.rows; ++y) {

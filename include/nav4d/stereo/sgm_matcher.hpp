@@ -41,6 +41,9 @@ struct SgmSettings {
   /// placed around the coarser level's disparities (upsampled, 3x3 neighbourhood).
   int levels = 1;
   int band = 16;              ///< disparities per pixel at the refined levels (multiple of 16, 16..256)
+  /// A refined level's winner on an edge of its band (not an end of the range) is invalid: the
+  /// cost minimum may lie beyond the band.
+  bool reject_band_edges = true;
   void validate(const cv::Size& size) const;
 };
 
