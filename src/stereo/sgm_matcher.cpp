@@ -12,6 +12,7 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 #include <thread>
+#include <utility>
 
 #include "nav4d/core/error.hpp"
 #include "nav4d/core/format.hpp"
@@ -33,8 +34,10 @@ constexpr int kCensusH = 7;
 // Kernels inlined into the cloned stage functions, so that each clone vectorises them for its ISA.
 #if defined(__GNUC__)
 #define NAV4D_INLINE inline __attribute__((always_inline))
+#define NAV4D_LAMBDA_INLINE __attribute__((always_inline))
 #else
 #define NAV4D_INLINE inline
+#define NAV4D_LAMBDA_INLINE
 #endif
 
 constexpr int kLanes = 16;  // disparities per vector step (16 x uint16 = one AVX2 register)
@@ -493,14 +496,30 @@ NAV4D_INLINE void sweep_n(const std::uint8_t* cost, std::uint16_t* s, const cv::
   }
 }
 
+/// The minima of two vectors at once: lane 0 and lane 8 of the result (half the shuffles of two
+/// hmin calls).
+NAV4D_INLINE std::pair<std::uint16_t, std::uint16_t> hmin2(V16 a, V16 b) {
+  V16 v = vmin(__builtin_shufflevector(a, b, 0, 1, 2, 3, 4, 5, 6, 7, 16, 17, 18, 19, 20, 21, 22, 23),
+               __builtin_shufflevector(a, b, 8, 9, 10, 11, 12, 13, 14, 15, 24, 25, 26, 27, 28, 29, 30, 31));
+  v = vmin(v, __builtin_shufflevector(v, v, 4, 5, 6, 7, 0, 1, 2, 3, 12, 13, 14, 15, 8, 9, 10, 11));
+  v = vmin(v, __builtin_shufflevector(v, v, 2, 3, 0, 1, 6, 7, 4, 5, 10, 11, 8, 9, 14, 15, 12, 13));
+  v = vmin(v, __builtin_shufflevector(v, v, 1, 0, 3, 2, 5, 4, 7, 6, 9, 8, 11, 10, 13, 12, 15, 14));
+  return {v[0], v[8]};
+}
+
+/// The path directions of the band sweeps, in the order match_level lists them: (dx, dy) of the
+/// forward sweep; the backward sweep takes the opposites.
+constexpr std::array<Dir, 4> kBandDirs = {Dir{1, 0}, Dir{0, 1}, Dir{1, 1}, Dir{-1, 1}};
+
 /// The sweep of sweep_n for bands of one or two vectors (nc x 16 disparities), every pixel's L and
-/// sum in registers: the same recursion and results, without the per-vector loop and with the
-/// directions' sum kept in registers. A predecessor whose base differs by delta is realigned
-/// through a small padded scratch (rows hold no margins).
-template <std::size_t nd, std::size_t nc>
+/// sum in registers: the same recursion and results, without the per-vector loop, with the
+/// directions' sum kept in registers and the directions known at compile time (kBandDirs). A
+/// predecessor whose base differs by delta is realigned through a small padded scratch (rows
+/// hold no margins).
+template <std::size_t nd, std::size_t nc, bool forward>
 NAV4D_INLINE void sweep_band(const std::uint8_t* cost, std::uint16_t* s, const cv::Mat& gray, int w, int h,
-                             const std::int16_t* band_base, const std::vector<Dir>& dirs, bool forward,
-                             const SgmSettings& st) {
+                             const std::int16_t* band_base, const SgmSettings& st) {
+  static_assert(nd == 2 || nd == 4);
   constexpr std::size_t lanes = kLanes;
   constexpr std::size_t bw = nc * lanes;  // entries per pixel
   constexpr std::size_t mid = bw + lanes; // where the predecessor goes in the scratch
@@ -517,11 +536,6 @@ NAV4D_INLINE void sweep_band(const std::uint8_t* cost, std::uint16_t* s, const c
     p2_of_step[static_cast<std::size_t>(step)] = static_cast<std::uint16_t>(
         st.adaptive_p2 ? std::max(st.p1 + 1, st.p2 * 8 / (8 + step)) : st.p2);
   }
-  std::array<int, nd> sdx{}, sdy{};
-  for (std::size_t k = 0; k < nd; ++k) {
-    sdx[k] = forward ? dirs[k].dx : -dirs[k].dx;
-    sdy[k] = forward ? dirs[k].dy : -dirs[k].dy;
-  }
   for (int yi = 0; yi < h; ++yi) {
     const int y = forward ? yi : h - 1 - yi;
     const std::uint8_t* grow = gray.ptr<std::uint8_t>(y);
@@ -530,7 +544,7 @@ NAV4D_INLINE void sweep_band(const std::uint8_t* cost, std::uint16_t* s, const c
     std::array<const std::int16_t*, nd> bpred{};
     std::array<bool, nd> row_inside{};
     for (std::size_t k = 0; k < nd; ++k) {
-      const int py = y - sdy[k];
+      const int py = y - (forward ? kBandDirs[k].dy : -kBandDirs[k].dy);
       row_inside[k] = py >= 0 && py < h;
       const int pyc = std::clamp(py, 0, h - 1);
       gpred[k] = gray.ptr<std::uint8_t>(pyc);
@@ -542,12 +556,17 @@ NAV4D_INLINE void sweep_band(const std::uint8_t* cost, std::uint16_t* s, const c
       std::array<V16, nc> c{}, acc{};
       for (std::size_t j = 0; j < nc; ++j) c[j] = load_cost16(cost + cell * bw + j * lanes);
       const int b = brow[x];
-      for (std::size_t k = 0; k < nd; ++k) {
-        const int px = x - sdx[k];
+      std::array<V16, nd> mins_here{};  // each direction's minimum over the pixel's entries, per lane
+      // One direction's step; k is a constant, so are its offsets and which row it reads.
+      // Always inlined: a lambda does not inherit the target of the clone it is defined in.
+      const auto step = [&]<std::size_t k>() NAV4D_LAMBDA_INLINE {
+        constexpr int dx = forward ? kBandDirs[k].dx : -kBandDirs[k].dx;
+        constexpr int dy = forward ? kBandDirs[k].dy : -kBandDirs[k].dy;
+        const int px = x - dx;
         std::array<V16, nc> v = c;
         if (row_inside[k] && px >= 0 && px < w) {
-          const auto& rows = sdy[k] == 0 ? cur : prev;  // horizontal: this row, else the previous
-          const auto& mins = sdy[k] == 0 ? cur_min : prev_min;
+          const auto& rows = dy == 0 ? cur : prev;  // horizontal: this row, else the previous
+          const auto& mins = dy == 0 ? cur_min : prev_min;
           const std::uint16_t* q = rows.data() + k * row_len + static_cast<std::size_t>(px) * bw;
           const std::uint16_t mq = mins[k * static_cast<std::size_t>(w) + static_cast<std::size_t>(px)];
           const std::uint16_t p2 = p2_of_step[static_cast<std::size_t>(
@@ -588,7 +607,14 @@ NAV4D_INLINE void sweep_band(const std::uint8_t* cost, std::uint16_t* s, const c
           m = vmin(m, v[j]);
           acc[j] += v[j];
         }
-        cur_min[k * static_cast<std::size_t>(w) + static_cast<std::size_t>(x)] = hmin(m);
+        mins_here[k] = m;
+      };
+      [&]<std::size_t... K>(std::index_sequence<K...>) NAV4D_LAMBDA_INLINE { (step.template operator()<K>(), ...); }(
+          std::make_index_sequence<nd>{});
+      for (std::size_t k = 0; k < nd; k += 2) {
+        const auto [m0, m1] = hmin2(mins_here[k], mins_here[k + 1]);
+        cur_min[k * static_cast<std::size_t>(w) + static_cast<std::size_t>(x)] = m0;
+        cur_min[(k + 1) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x)] = m1;
       }
       for (std::size_t j = 0; j < nc; ++j) store16(s + cell * bw + j * lanes, acc[j]);
     }
@@ -597,20 +623,30 @@ NAV4D_INLINE void sweep_band(const std::uint8_t* cost, std::uint16_t* s, const c
   }
 }
 
+/// The band sweep for nd directions and bands of nc vectors, in the given order.
+template <std::size_t nd, std::size_t nc>
+NAV4D_INLINE void sweep_band_dir(const std::uint8_t* cost, std::uint16_t* s, const cv::Mat& gray, int w, int h,
+                                 const std::int16_t* band_base, bool forward, const SgmSettings& st) {
+  if (forward) {
+    sweep_band<nd, nc, true>(cost, s, gray, w, h, band_base, st);
+  } else {
+    sweep_band<nd, nc, false>(cost, s, gray, w, h, band_base, st);
+  }
+}
+
 NAV4D_CLONES
 void sweep(const std::uint8_t* cost, std::uint16_t* s, const cv::Mat& gray, int w, int h, int dn, int dp,
            const std::int16_t* band_base, const std::vector<Dir>& dirs, bool forward, const SgmSettings& st) {
-  if (band_base != nullptr && dp == kLanes) {
-    if (dirs.size() == 4) {
-      sweep_band<4, 1>(cost, s, gray, w, h, band_base, dirs, forward, st);
+  const bool band_dirs = std::equal(dirs.begin(), dirs.end(), kBandDirs.begin(), [](const Dir& a, const Dir& b) {
+    return a.dx == b.dx && a.dy == b.dy;
+  });
+  if (band_base != nullptr && band_dirs && (dp == kLanes || dp == 2 * kLanes)) {
+    if (dp == kLanes) {
+      if (dirs.size() == 4) sweep_band_dir<4, 1>(cost, s, gray, w, h, band_base, forward, st);
+      else sweep_band_dir<2, 1>(cost, s, gray, w, h, band_base, forward, st);
     } else {
-      sweep_band<2, 1>(cost, s, gray, w, h, band_base, dirs, forward, st);
-    }
-  } else if (band_base != nullptr && dp == 2 * kLanes) {
-    if (dirs.size() == 4) {
-      sweep_band<4, 2>(cost, s, gray, w, h, band_base, dirs, forward, st);
-    } else {
-      sweep_band<2, 2>(cost, s, gray, w, h, band_base, dirs, forward, st);
+      if (dirs.size() == 4) sweep_band_dir<4, 2>(cost, s, gray, w, h, band_base, forward, st);
+      else sweep_band_dir<2, 2>(cost, s, gray, w, h, band_base, forward, st);
     }
   } else if (band_base != nullptr) {
     if (dirs.size() == 4) {

@@ -324,6 +324,12 @@ TEST(Matcher, RejectsBadInputWithAClearMessage) {
   s.num_disparities = 16;
   s.paths = 5;
   EXPECT_THROW(s.validate(cv::Size(100, 100)), InvalidArgument);
+  s.paths = 8;
+  s.band = 24;  // not whole vectors
+  EXPECT_THROW(s.validate(cv::Size(100, 100)), InvalidArgument);
+  s.band = 16;
+  s.levels = 5;
+  EXPECT_THROW(s.validate(cv::Size(100, 100)), InvalidArgument);
 }
 
 TEST(Matcher, ReusedAcrossFramesGivesTheSameResult) {
