@@ -170,8 +170,17 @@ void select_row(const std::uint16_t* __restrict sa, const std::uint16_t* __restr
       mn = static_cast<std::uint16_t>(key >> 4);
       k = key & 15;
     } else {
+      // The first entry holding the minimum: the smallest lane index among the equal ones.
       mn = hmin(mv);
-      while (total(k) != mn) ++k;
+      const V16 target = splat(mn);
+      V16 first = splat(0xFFFF);
+      for (int j = 0; j < chunks; ++j) {
+        const std::size_t jo = static_cast<std::size_t>(j * kLanes);
+        V16 t = load16(a + jo) + load16(b + jo);
+        if (j == chunks - 1) t = vmax(t, pad);
+        first = vmin(first, t == target ? lane + splat(static_cast<std::uint16_t>(j * kLanes)) : splat(0xFFFF));
+      }
+      k = hmin(first);
     }
     best[x] = -1;
     dl[x] = inf;
@@ -939,7 +948,8 @@ std::vector<std::int16_t> band_bases(const cv::Mat& coarse, cv::Size fine, int d
         if (fhi - flo + 1.0 <= band) centre = 0.5 * (flo + fhi);
         else centre = 2.0 * (std::isfinite(own) ? own : 0.5 * (lo + hi));
       }
-      const int b = static_cast<int>(std::lround(centre - dmin - 0.5 * (band - 1)));
+      // Rounded half up (as lround for the values that survive the clamp), without a libm call.
+      const int b = static_cast<int>(std::floor(centre - dmin - 0.5 * (band - 1) + 0.5));
       per_coarse[static_cast<std::size_t>(yc) * static_cast<std::size_t>(wc) + static_cast<std::size_t>(xc)] =
           static_cast<std::int16_t>(std::clamp(b, 0, hi_base));
     }
