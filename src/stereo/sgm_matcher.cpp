@@ -520,7 +520,7 @@ NAV4D_INLINE std::pair<std::uint16_t, std::uint16_t> hmin2(V16 a, V16 b) {
 /// forward sweep; the backward sweep takes the opposites.
 constexpr std::array<Dir, 4> kBandDirs = {Dir{1, 0}, Dir{0, 1}, Dir{1, 1}, Dir{-1, 1}};
 
-/// The sweep of sweep_n for bands of one or two vectors (nc x 16 disparities), every pixel's L and
+/// The sweep of sweep_n for bands of one to four vectors (nc x 16 disparities), every pixel's L and
 /// sum in registers: the same recursion and results, without the per-vector loop, with the
 /// directions' sum kept in registers and the directions known at compile time (kBandDirs). A
 /// predecessor whose base differs by delta is realigned through a small padded scratch (rows
@@ -649,13 +649,17 @@ void sweep(const std::uint8_t* cost, std::uint16_t* s, const cv::Mat& gray, int 
   const bool band_dirs = std::equal(dirs.begin(), dirs.end(), kBandDirs.begin(), [](const Dir& a, const Dir& b) {
     return a.dx == b.dx && a.dy == b.dy;
   });
-  if (band_base != nullptr && band_dirs && (dp == kLanes || dp == 2 * kLanes)) {
-    if (dp == kLanes) {
-      if (dirs.size() == 4) sweep_band_dir<4, 1>(cost, s, gray, w, h, band_base, forward, st);
-      else sweep_band_dir<2, 1>(cost, s, gray, w, h, band_base, forward, st);
-    } else {
-      if (dirs.size() == 4) sweep_band_dir<4, 2>(cost, s, gray, w, h, band_base, forward, st);
-      else sweep_band_dir<2, 2>(cost, s, gray, w, h, band_base, forward, st);
+  if (band_base != nullptr && band_dirs && dp <= 4 * kLanes) {
+    const bool four = dirs.size() == 4;
+    switch (dp / kLanes) {
+      case 1: four ? sweep_band_dir<4, 1>(cost, s, gray, w, h, band_base, forward, st)
+                   : sweep_band_dir<2, 1>(cost, s, gray, w, h, band_base, forward, st); break;
+      case 2: four ? sweep_band_dir<4, 2>(cost, s, gray, w, h, band_base, forward, st)
+                   : sweep_band_dir<2, 2>(cost, s, gray, w, h, band_base, forward, st); break;
+      case 3: four ? sweep_band_dir<4, 3>(cost, s, gray, w, h, band_base, forward, st)
+                   : sweep_band_dir<2, 3>(cost, s, gray, w, h, band_base, forward, st); break;
+      default: four ? sweep_band_dir<4, 4>(cost, s, gray, w, h, band_base, forward, st)
+                    : sweep_band_dir<2, 4>(cost, s, gray, w, h, band_base, forward, st); break;
     }
   } else if (band_base != nullptr) {
     if (dirs.size() == 4) {
@@ -712,7 +716,7 @@ bool SgmMatcher::uses_avx2() {
 #endif
 }
 
-cv::Mat SgmMatcher::match_level(const cv::Mat& gl, const cv::Mat& gr, int dmin, int dn, bool banded, Stages& t) {
+cv::Mat SgmMatcher::match_level(const cv::Mat& gl, const cv::Mat& gr, int dmin, int dn, int band, Stages& t) {
   using Clock = std::chrono::steady_clock;
   const auto ms = [](Clock::time_point a, Clock::time_point b) {
     return std::chrono::duration<double, std::milli>(b - a).count();
@@ -721,9 +725,10 @@ cv::Mat SgmMatcher::match_level(const cv::Mat& gl, const cv::Mat& gr, int dmin, 
   const int w = gl.cols;
   const int h = gl.rows;
   const std::size_t cells = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
+  const bool banded = band > 0;
   const int span = padded_disparities(dn);      // the whole range, padded
-  const int dp = banded ? s_.band : span;       // entries per pixel in the volumes
-  const int lanes = banded ? s_.band : dn;      // of which real disparities
+  const int dp = banded ? band : span;          // entries per pixel in the volumes
+  const int lanes = banded ? band : dn;         // of which real disparities
   const std::int16_t* base = banded ? base_.data() : nullptr;
   const std::size_t vol = cells * static_cast<std::size_t>(dp);
   if (capacity_ < vol) {
@@ -831,13 +836,22 @@ DisparityResult SgmMatcher::match(const cv::Mat& left, const cv::Mat& right) {
   st.cost = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   cv::Mat disp;
   for (int i = top; i >= 0; --i) {
-    const auto [lo, n] = range_at(i);
+    auto [lo, n] = range_at(i);
     const auto li = static_cast<std::size_t>(i);
-    const bool banded = i < top;
+    int band = 0;  // the whole range
     const auto tb = std::chrono::steady_clock::now();
-    if (banded) base_ = band_bases(disp, pl[li].size(), lo, n, s_.band);
+    if (i < top) {
+      base_ = band_bases(disp, pl[li].size(), lo, n, s_.band);
+      band = s_.band;
+    } else if (top > 0 && padded_disparities(n) <= 4 * kLanes && lo + padded_disparities(n) < pl[li].cols) {
+      // The coarsest level's whole range, widened to whole vectors, as one band from 0: the
+      // register kernels apply (the finer bands are clamped to the finer ranges).
+      n = padded_disparities(n);
+      band = n;
+      base_.assign(pl[li].total(), 0);
+    }
     st.cost += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - tb).count();
-    disp = match_level(pl[li], pr[li], lo, n, banded, st);
+    disp = match_level(pl[li], pr[li], lo, n, band, st);
     if (i > 0) {
       // The coarse map that places the next level's bands: smoothed, holes filled.
       const auto tf = std::chrono::steady_clock::now();
@@ -873,7 +887,7 @@ DisparityResult SgmMatcher::match_in_bands(const cv::Mat& left, const cv::Mat& r
                 bases.ptr<std::int16_t>(y), static_cast<std::size_t>(bases.cols) * sizeof(std::int16_t));
   }
   Stages st;
-  cv::Mat disp = match_level(to_gray(left), to_gray(right), s_.min_disparity, s_.num_disparities, true, st);
+  cv::Mat disp = match_level(to_gray(left), to_gray(right), s_.min_disparity, s_.num_disparities, s_.band, st);
   return finish(std::move(disp), st, t0);
 }
 

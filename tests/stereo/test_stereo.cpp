@@ -212,8 +212,8 @@ TEST(Matcher, EqualsThePlainReferenceImplementation) {
 
 TEST(Matcher, BandsEqualThePlainReferenceRestrictedToThem) {
   // Per-pixel bands around a full search's disparities, jittered, with jumps wider than a band:
-  // the kernels of one and two vectors (bands 16 and 32) and the general one (48) must give the
-  // reference's map, with and without the rejection of winners on a band's edge.
+  // the register kernels of one to four vectors (bands 16 to 64) and the general one (80) must
+  // give the reference's map, with and without the rejection of winners on a band's edge.
   const auto [left, right] = quarter_gray_pair();
   struct Case {
     int dn, dmin, band, paths;
@@ -222,7 +222,8 @@ TEST(Matcher, BandsEqualThePlainReferenceRestrictedToThem) {
   };
   for (const Case c : {Case{37, 3, 16, 8, RightView::kSearch, true}, Case{40, 0, 16, 4, RightView::kFromLeft, true},
                        Case{48, 2, 32, 8, RightView::kSearch, true}, Case{37, 3, 16, 8, RightView::kFromLeft, false},
-                       Case{64, 0, 48, 8, RightView::kSearch, true}}) {
+                       Case{64, 0, 48, 8, RightView::kSearch, true}, Case{80, 1, 64, 4, RightView::kSearch, true},
+                       Case{96, 0, 80, 8, RightView::kFromLeft, true}}) {
     SgmSettings s = unfiltered(c.dn, c.dmin, c.paths, c.view);
     s.band = c.band;
     s.reject_band_edges = c.reject_edges;

@@ -81,8 +81,8 @@ class SgmMatcher {
   /// The final filters and the result's figures.
   DisparityResult finish(cv::Mat disp, const Stages& st, std::chrono::steady_clock::time_point t0) const;
   /// One level: costs, aggregation, winner-take-all and left-right check over disparities
-  /// [dmin, dmin + dn), all of them (base empty) or the band of `band` from base_[pixel].
-  cv::Mat match_level(const cv::Mat& gl, const cv::Mat& gr, int dmin, int dn, bool banded, Stages& t);
+  /// [dmin, dmin + dn), all of them (band 0) or the band of `band` from base_[pixel].
+  cv::Mat match_level(const cv::Mat& gl, const cv::Mat& gr, int dmin, int dn, int band, Stages& t);
   SgmSettings s_;
   std::size_t capacity_ = 0;                  // entries of each volume below
   std::unique_ptr<std::uint8_t[]> cost_;      // H x W x D
