@@ -255,11 +255,11 @@ void median3_row(const float* __restrict a, const float* __restrict b, const flo
 }
 
 /// The 3x3 median over valid pixels of a disparity map (invalid = inf), in place, rows in parallel.
-void median3_valid(cv::Mat& disp, int threads) {
+void median3_valid(cv::Mat& disp, WorkerPool& pool) {
   const int w = disp.cols;
   const int h = disp.rows;
   cv::Mat pad(h + 2, w + 2, CV_32F);
-  parallel_chunks(h, threads, [&](int r_start, int r_end) {
+  pool.chunks(h, [&](int r_start, int r_end) {
     for (int y = r_start; y < r_end; ++y) {
       const float* src = disp.ptr<float>(y);
       float* dst = pad.ptr<float>(y + 1);
@@ -270,7 +270,7 @@ void median3_valid(cv::Mat& disp, int threads) {
   });
   pad.row(1).copyTo(pad.row(0));
   pad.row(h).copyTo(pad.row(h + 1));
-  parallel_chunks(h, threads, [&](int r_start, int r_end) {
+  pool.chunks(h, [&](int r_start, int r_end) {
     for (int y = r_start; y < r_end; ++y) {
       median3_row(pad.ptr<float>(y), pad.ptr<float>(y + 1), pad.ptr<float>(y + 2), w, disp.ptr<float>(y));
     }
@@ -342,14 +342,14 @@ void census_row(const std::uint8_t* const* rows, int w, std::uint64_t* __restric
 }
 
 /// Census transform with a 9x7 window on a border-replicated gray image.
-void census(const cv::Mat& gray, std::vector<std::uint64_t>& out, int threads) {
+void census(const cv::Mat& gray, std::vector<std::uint64_t>& out, WorkerPool& pool) {
   cv::Mat padded;
   cv::copyMakeBorder(gray, padded, kCensusH / 2, kCensusH / 2, kCensusW / 2, kCensusW / 2,
                      cv::BORDER_REPLICATE);
   const int w = gray.cols;
   const int h = gray.rows;
   out.resize(static_cast<std::size_t>(w) * static_cast<std::size_t>(h));
-  parallel_chunks(h, threads, [&](int r_start, int r_end) {
+  pool.chunks(h, [&](int r_start, int r_end) {
     std::array<const std::uint8_t*, kCensusH> rows{};
     for (int y = r_start; y < r_end; ++y) {
       for (int dy = 0; dy < kCensusH; ++dy) rows[static_cast<std::size_t>(dy)] = padded.ptr<std::uint8_t>(y + dy);
@@ -706,7 +706,12 @@ void SgmSettings::validate(const cv::Size& size) const {
   }
 }
 
-SgmMatcher::SgmMatcher(SgmSettings settings) : s_(settings) {}
+SgmMatcher::SgmMatcher(SgmSettings settings)
+    : s_(settings), pool_(std::make_unique<WorkerPool>(settings.threads)) {}
+
+SgmMatcher::~SgmMatcher() = default;
+SgmMatcher::SgmMatcher(SgmMatcher&&) noexcept = default;
+SgmMatcher& SgmMatcher::operator=(SgmMatcher&&) noexcept = default;
 
 bool SgmMatcher::uses_avx2() {
 #if defined(__x86_64__) && defined(__GNUC__)
@@ -743,10 +748,10 @@ cv::Mat SgmMatcher::match_level(const cv::Mat& gl, const cv::Mat& gr, int dmin, 
     advise_huge_pages(sum_b_.get(), vol * sizeof(std::uint16_t));
     capacity_ = vol;
   }
-  census(gl, census_l_, s_.threads);
-  census(gr, census_r_, s_.threads);
+  census(gl, census_l_, *pool_);
+  census(gr, census_r_, *pool_);
   // Matching cost: Hamming distance of census codes; left x matches right x - d.
-  parallel_chunks(h, s_.threads, [&](int r_start, int r_end) {
+  pool_->chunks(h, [&](int r_start, int r_end) {
     std::vector<std::uint64_t> rev(static_cast<std::size_t>(w + dmin + span));
     for (int y = r_start; y < r_end; ++y) {
       const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
@@ -762,18 +767,16 @@ cv::Mat SgmMatcher::match_level(const cv::Mat& gl, const cv::Mat& gr, int dmin, 
   }
   // Backward sweep mirrors the directions.
   const std::vector<Dir>& bwd = fwd;
-  if (s_.threads >= 2) {
-    std::thread tb([&] { sweep(cost_.get(), sum_b_.get(), gl, w, h, dn, dp, base, bwd, false, s_); });
-    sweep(cost_.get(), sum_a_.get(), gl, w, h, dn, dp, base, fwd, true, s_);
-    tb.join();
-  } else {
-    sweep(cost_.get(), sum_a_.get(), gl, w, h, dn, dp, base, fwd, true, s_);
-    sweep(cost_.get(), sum_b_.get(), gl, w, h, dn, dp, base, bwd, false, s_);
-  }
+  // The forward sweep and the backward one, on two threads when there are two.
+  pool_->chunks(2, [&](int first, int last) {
+    for (int i = first; i < last; ++i) {
+      sweep(cost_.get(), i == 0 ? sum_a_.get() : sum_b_.get(), gl, w, h, dn, dp, base, i == 0 ? fwd : bwd, i == 0, s_);
+    }
+  });
   const auto t2 = Clock::now();
   // Winner takes all, subpixel parabola, uniqueness, left-right check.
   cv::Mat disp(h, w, CV_32F);
-  parallel_chunks(h, s_.threads, [&](int r_start, int r_end) {
+  pool_->chunks(h, [&](int r_start, int r_end) {
     std::vector<int> best(static_cast<std::size_t>(w));
     std::vector<std::uint16_t> cost_r(static_cast<std::size_t>(w + 2 * span + dmin));
     std::vector<std::uint16_t> disp_r(static_cast<std::size_t>(w + 2 * span + dmin));
@@ -841,7 +844,7 @@ DisparityResult SgmMatcher::match(const cv::Mat& left, const cv::Mat& right) {
     int band = 0;  // the whole range
     const auto tb = std::chrono::steady_clock::now();
     if (i < top) {
-      base_ = band_bases(disp, pl[li].size(), lo, n, s_.band);
+      base_ = band_bases(disp, pl[li].size(), lo, n, s_.band, pool_.get());
       band = s_.band;
     } else if (top > 0 && padded_disparities(n) <= 4 * kLanes && lo + padded_disparities(n) < pl[li].cols) {
       // The coarsest level's whole range, widened to whole vectors, as one band from 0: the
@@ -855,7 +858,7 @@ DisparityResult SgmMatcher::match(const cv::Mat& left, const cv::Mat& right) {
     if (i > 0) {
       // The coarse map that places the next level's bands: smoothed, holes filled.
       const auto tf = std::chrono::steady_clock::now();
-      median3_valid(disp, s_.threads);
+      median3_valid(disp, *pool_);
       fill_invalid(disp);
       st.filter += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - tf).count();
     }
@@ -896,7 +899,7 @@ DisparityResult SgmMatcher::finish(cv::Mat disp, const Stages& st, std::chrono::
   const float inf = std::numeric_limits<float>::infinity();
   const auto t3 = Clock::now();
   if (s_.median == 3) {
-    median3_valid(disp, s_.threads);
+    median3_valid(disp, *pool_);
   } else if (s_.median > 0) {
     // Median over valid pixels only: invalid become -1 for the filter, then back to inf.
     const cv::Mat invalid = disp == inf;
@@ -931,7 +934,10 @@ DisparityResult SgmMatcher::finish(cv::Mat disp, const Stages& st, std::chrono::
 /// with a margin of 2 px, centred when they fit in the band, else the band centred on the pixel's
 /// own coarse disparity; clamped to the range [0, dn - band). A coarse map without any valid
 /// pixel centres every band on the middle of the range.
-std::vector<std::int16_t> band_bases(const cv::Mat& coarse, cv::Size fine, int dmin, int dn, int band) {
+std::vector<std::int16_t> band_bases(const cv::Mat& coarse, cv::Size fine, int dmin, int dn, int band,
+                                     WorkerPool* pool) {
+  WorkerPool here(1);  // the calling thread alone, without a pool
+  WorkerPool& workers = pool != nullptr ? *pool : here;
   const int w = fine.width;
   const int h = fine.height;
   const int wc = coarse.cols;
@@ -939,41 +945,46 @@ std::vector<std::int16_t> band_bases(const cv::Mat& coarse, cv::Size fine, int d
   // Per coarse pixel: the band's first fine disparity index.
   std::vector<std::int16_t> per_coarse(static_cast<std::size_t>(wc) * static_cast<std::size_t>(hc));
   const int hi_base = dn - band;
-  for (int yc = 0; yc < hc; ++yc) {
-    for (int xc = 0; xc < wc; ++xc) {
-      double lo = std::numeric_limits<double>::infinity();
-      double hi = -lo;
-      for (int dy = -1; dy <= 1; ++dy) {
-        const int yy = std::clamp(yc + dy, 0, hc - 1);
-        const float* row = coarse.ptr<float>(yy);
-        for (int dx = -1; dx <= 1; ++dx) {
-          const double v = row[std::clamp(xc + dx, 0, wc - 1)];
-          if (std::isfinite(v)) {
-            lo = std::min(lo, v);
-            hi = std::max(hi, v);
+  workers.chunks(hc, [&](int yc0, int yc1) {
+    for (int yc = yc0; yc < yc1; ++yc) {
+      for (int xc = 0; xc < wc; ++xc) {
+        double lo = std::numeric_limits<double>::infinity();
+        double hi = -lo;
+        for (int dy = -1; dy <= 1; ++dy) {
+          const int yy = std::clamp(yc + dy, 0, hc - 1);
+          const float* row = coarse.ptr<float>(yy);
+          for (int dx = -1; dx <= 1; ++dx) {
+            const double v = row[std::clamp(xc + dx, 0, wc - 1)];
+            if (std::isfinite(v)) {
+              lo = std::min(lo, v);
+              hi = std::max(hi, v);
+            }
           }
         }
+        const double own = coarse.ptr<float>(yc)[xc];
+        double centre = 0.5 * (dmin + dn);  // fine disparity
+        if (std::isfinite(lo)) {
+          const double flo = 2.0 * lo - 2.0;
+          const double fhi = 2.0 * hi + 2.0;
+          if (fhi - flo + 1.0 <= band) centre = 0.5 * (flo + fhi);
+          else centre = 2.0 * (std::isfinite(own) ? own : 0.5 * (lo + hi));
+        }
+        // Rounded half up (as lround for the values that survive the clamp), without a libm call.
+        const int b = static_cast<int>(std::floor(centre - dmin - 0.5 * (band - 1) + 0.5));
+        per_coarse[static_cast<std::size_t>(yc) * static_cast<std::size_t>(wc) + static_cast<std::size_t>(xc)] =
+            static_cast<std::int16_t>(std::clamp(b, 0, hi_base));
       }
-      const double own = coarse.ptr<float>(yc)[xc];
-      double centre = 0.5 * (dmin + dn);  // fine disparity
-      if (std::isfinite(lo)) {
-        const double flo = 2.0 * lo - 2.0;
-        const double fhi = 2.0 * hi + 2.0;
-        if (fhi - flo + 1.0 <= band) centre = 0.5 * (flo + fhi);
-        else centre = 2.0 * (std::isfinite(own) ? own : 0.5 * (lo + hi));
-      }
-      // Rounded half up (as lround for the values that survive the clamp), without a libm call.
-      const int b = static_cast<int>(std::floor(centre - dmin - 0.5 * (band - 1) + 0.5));
-      per_coarse[static_cast<std::size_t>(yc) * static_cast<std::size_t>(wc) + static_cast<std::size_t>(xc)] =
-          static_cast<std::int16_t>(std::clamp(b, 0, hi_base));
     }
-  }
+  });
   std::vector<std::int16_t> out(static_cast<std::size_t>(w) * static_cast<std::size_t>(h));
-  for (int y = 0; y < h; ++y) {
-    const std::int16_t* src = per_coarse.data() + static_cast<std::size_t>(std::min(y / 2, hc - 1)) * static_cast<std::size_t>(wc);
-    std::int16_t* dst = out.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
-    for (int x = 0; x < w; ++x) dst[x] = src[std::min(x / 2, wc - 1)];
-  }
+  workers.chunks(h, [&](int y0, int y1) {
+    for (int y = y0; y < y1; ++y) {
+      const std::int16_t* src =
+          per_coarse.data() + static_cast<std::size_t>(std::min(y / 2, hc - 1)) * static_cast<std::size_t>(wc);
+      std::int16_t* dst = out.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
+      for (int x = 0; x < w; ++x) dst[x] = src[std::min(x / 2, wc - 1)];
+    }
+  });
   return out;
 }
 

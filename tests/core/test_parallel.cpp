@@ -1,5 +1,5 @@
 /// @file
-/// @brief parallel_chunks: exact cover, thread counts, exceptions.
+/// @brief parallel_chunks and WorkerPool: exact cover, thread counts, exceptions, reuse.
 #include "nav4d/core/parallel.hpp"
 
 #include <gtest/gtest.h>
@@ -64,6 +64,45 @@ TEST(ParallelChunks, RethrowsAfterEveryThreadStopped) {
                std::runtime_error);
   EXPECT_EQ(running.load(), 0);   // nothing still running when the exception arrives
   EXPECT_LT(calls.load(), 8);     // and the remaining chunks were not started
+}
+
+TEST(WorkerPool, ReusedAcrossManyCallsCoversEachRangeOnceAndKeepsItsThreads) {
+  WorkerPool pool(2);
+  EXPECT_EQ(pool.threads(), 2);
+  std::mutex m;
+  std::set<std::thread::id> ids;
+  for (int call = 0; call < 500; ++call) {
+    const int n = 1 + call % 37;
+    std::vector<std::atomic<int>> hits(static_cast<std::size_t>(n));
+    pool.chunks(n, [&](int b, int e) {
+      {
+        const std::lock_guard<std::mutex> lock(m);
+        ids.insert(std::this_thread::get_id());
+      }
+      for (int i = b; i < e; ++i) ++hits[static_cast<std::size_t>(i)];
+    });
+    for (const auto& h : hits) ASSERT_EQ(h.load(), 1) << "call " << call;
+  }
+  EXPECT_LE(ids.size(), 2u);  // the caller and the one worker, never a new thread per call
+}
+
+TEST(WorkerPool, RethrowsAndStaysUsable) {
+  WorkerPool pool(3);
+  EXPECT_THROW(pool.chunks(30, [&](int b, int) {
+    if (b == 0) throw std::runtime_error("chunk failed");
+  }),
+               std::runtime_error);
+  std::atomic<int> sum{0};
+  pool.chunks(100, [&](int b, int e) { sum += e - b; });
+  EXPECT_EQ(sum.load(), 100);
+  WorkerPool single(1);  // the caller alone: one call over the whole range
+  int calls = 0;
+  single.chunks(10, [&](int b, int e) {
+    ++calls;
+    EXPECT_EQ(b, 0);
+    EXPECT_EQ(e, 10);
+  });
+  EXPECT_EQ(calls, 1);
 }
 
 }  // namespace

@@ -13,6 +13,10 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
+namespace nav4d {
+class WorkerPool;
+}
+
 namespace nav4d::stereo {
 
 /// Where the left-right check takes the right view's disparities from.
@@ -61,6 +65,9 @@ struct DisparityResult {
 class SgmMatcher {
  public:
   explicit SgmMatcher(SgmSettings settings);
+  ~SgmMatcher();
+  SgmMatcher(SgmMatcher&&) noexcept;
+  SgmMatcher& operator=(SgmMatcher&&) noexcept;
   /// Matches a rectified pair (8-bit gray or BGR, same size). Throws InvalidArgument on
   /// mismatched sizes, empty images or a disparity range wider than the image.
   DisparityResult match(const cv::Mat& left, const cv::Mat& right);
@@ -89,6 +96,7 @@ class SgmMatcher {
   std::unique_ptr<std::uint16_t[]> sum_a_;    // H x W x D, forward pass
   std::unique_ptr<std::uint16_t[]> sum_b_;    // H x W x D, backward pass
   std::vector<std::int16_t> base_;            // first disparity of each pixel's band
+  std::unique_ptr<WorkerPool> pool_;          // settings.threads threads, started once
   std::vector<std::uint64_t> census_l_;
   std::vector<std::uint64_t> census_r_;
 };
@@ -99,8 +107,9 @@ class SgmMatcher {
 /// the fine disparities 2 d of the coarse pixel under it and its 3x3 neighbours (invalid ones left
 /// out) with a margin of 2 px, centred, when they fit; otherwise it is centred on the pixel's own
 /// coarse disparity. Clamped to [0, dn - band]; a map without valid pixels centres every band on
-/// the range. Row-major, fine.width x fine.height.
-[[nodiscard]] std::vector<std::int16_t> band_bases(const cv::Mat& coarse, cv::Size fine, int dmin, int dn, int band);
+/// the range. Row-major, fine.width x fine.height; rows on the pool's threads (none: this one).
+[[nodiscard]] std::vector<std::int16_t> band_bases(const cv::Mat& coarse, cv::Size fine, int dmin, int dn, int band,
+                                                   WorkerPool* pool = nullptr);
 
 /// Fills invalid (inf) pixels along each row with the smaller of the nearest valid disparities to
 /// the left and right (the background), as Middlebury's dense evaluation expects.
