@@ -6,7 +6,7 @@
 /// The ego-motion comes from the reference cam0 poses (MH01_GT.txt, read as its SOURCE.md
 /// establishes: (c5, c6, c7, c8) = (w, x, y, z) of R_c_w), because nav4d's IMU-only INS has no
 /// zero-velocity updates on this hand-carried MAV and drifts within seconds.
-/// Usage: perception_mh01 [DATA_DIR] [--flow-preset ultrafast|fast|medium] [--levels L] [--band B] [--keep-band-edges]
+/// Usage: perception_mh01 [DATA_DIR] [--flow-preset ultrafast|fast|medium] [--levels L] [--band B] [--keep-band-edges] [--dump DIR]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -14,6 +14,7 @@
 #include <fstream>
 #include <map>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <sstream>
 #include <string>
 
@@ -30,9 +31,12 @@ int main(int argc, char** argv) {
   fs::path data = "../shared/data";
   perception::PerceptionSettings ps;
   stereo::SgmSettings ms = perception::perception_matcher_settings();
+  fs::path dump;  // frames above 2 % moving: the left image with the moving pixels in red
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--levels" && i + 1 < argc) {
+    if (a == "--dump" && i + 1 < argc) {
+      dump = argv[++i];
+    } else if (a == "--levels" && i + 1 < argc) {
       ms.levels = std::atoi(argv[++i]);
     } else if (a == "--band" && i + 1 < argc) {
       ms.band = std::atoi(argv[++i]);
@@ -106,6 +110,13 @@ int main(int argc, char** argv) {
     ++frames;
     if (res.has_previous) {
       moving.push_back(res.moving_share);
+      if (!dump.empty() && res.moving_share > 0.02) {
+        fs::create_directories(dump);
+        cv::Mat view;
+        cv::cvtColor(pair.left, view, cv::COLOR_GRAY2BGR);
+        view.setTo(cv::Scalar(0, 0, 255), res.moving);
+        cv::imwrite((dump / (std::to_string(f.t_ns) + ".png")).string(), view);
+      }
       residual.push_back(res.median_abs_residual_m);
       // Consistency with the ground-truth motion: for a static scene the change not explained
       // by the (ground-truth) ego-motion is noise; its median size and the share within 3 sigma.

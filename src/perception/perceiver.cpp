@@ -20,6 +20,36 @@
 namespace nav4d::perception {
 namespace {
 
+/// Per pixel, the larger of the depth map's central differences along x and y (m per pixel);
+/// one-sided next to an invalid neighbour, 0 where both neighbours along an axis are invalid.
+cv::Mat depth_gradient(const cv::Mat& depth) {
+  cv::Mat g(depth.size(), CV_32F, cv::Scalar(0.0f));
+  const int w = depth.cols, h = depth.rows;
+  const auto diff = [](float a, float here, float b) {
+    const bool fa = std::isfinite(a), fb = std::isfinite(b);
+    if (fa && fb) return 0.5f * std::abs(b - a);
+    if (fa) return std::abs(here - a);
+    if (fb) return std::abs(b - here);
+    return 0.0f;
+  };
+  cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& rows) {
+    const float inf = std::numeric_limits<float>::infinity();
+    for (int v = rows.start; v < rows.end; ++v) {
+      const float* d = depth.ptr<float>(v);
+      const float* up = v > 0 ? depth.ptr<float>(v - 1) : nullptr;
+      const float* dn = v + 1 < h ? depth.ptr<float>(v + 1) : nullptr;
+      float* out = g.ptr<float>(v);
+      for (int u = 0; u < w; ++u) {
+        if (!std::isfinite(d[u])) continue;
+        const float gx = diff(u > 0 ? d[u - 1] : inf, d[u], u + 1 < w ? d[u + 1] : inf);
+        const float gy = diff(up ? up[u] : inf, d[u], dn ? dn[u] : inf);
+        out[u] = std::max(gx, gy);
+      }
+    }
+  });
+  return g;
+}
+
 constexpr float kInf = std::numeric_limits<float>::infinity();
 
 /// The rectified left camera's 3-D point of pixel (u, v) at depth z.
@@ -204,6 +234,11 @@ FrameResult Perceiver::push(std::int64_t t_ns, const cv::Mat& left, const cv::Ma
     r.unexplained_flow = r.sensor_flow.clone();
     r.significance = cv::Mat(H, W, CV_32F, cv::Scalar(std::numeric_limits<float>::quiet_NaN()));
     const double fb = f * calib_.baseline_m;
+    // The previous depth is read where the flow lands (rounded to a pixel): a correspondence off
+    // by sigma_c pixels reads a depth off by the local depth gradient times sigma_c, which at
+    // depth edges and grazing surfaces far exceeds the stereo noise.
+    const cv::Mat grad = depth_gradient(prev_depth_);
+    const double sigma_c2 = s_.sigma_flow_px * s_.sigma_flow_px + 1.0 / 12.0;
     // Rows in parallel: every pixel writes only its own entries.
     std::atomic<std::size_t> with_change{0};
     cv::parallel_for_(cv::Range(0, H), [&](const cv::Range& rows) {
@@ -226,9 +261,12 @@ FrameResult Perceiver::push(std::int64_t t_ns, const cv::Mat& left, const cv::Ma
           r.unexplained_flow.at<cv::Vec3f>(v, u) = cv::Vec3f(static_cast<float>(world.x()), static_cast<float>(world.y()), static_cast<float>(world.z()));
           ++changed;
           // Uncertainty of the displacement, anisotropic: along the viewing ray two stereo depths
-          // (sigma grows with z^2), across it the optical flow (grows with z).
+          // (sigma grows with z^2) and the previous depth's change over the correspondence's
+          // error, across it the optical flow (grows with z).
           const double zd = static_cast<double>(z);
-          const double s_ray = std::sqrt(2.0) * zd * zd * s_.sigma_disparity_px / fb;
+          const double s_stereo = zd * zd * s_.sigma_disparity_px / fb;
+          const double g = static_cast<double>(grad.at<float>(iv, iu));
+          const double s_ray = std::sqrt(2.0 * s_stereo * s_stereo + g * g * sigma_c2);
           const double s_lat = std::sqrt(2.0) * s_.sigma_flow_px * zd / f;
           const Eigen::Vector3d ray = (t_wc.linear() * pc).normalized();
           const Eigen::Vector3d d = world * dt;

@@ -115,13 +115,15 @@ void cost_row(const std::uint64_t* __restrict cl, const std::uint64_t* __restric
 ///  - from the left: right pixel xr keeps the disparity of the cheapest left pixel whose winner
 ///    lands on it, as OpenCV's StereoSGBM does (cheaper, more permissive).
 /// With a band and `reject_edges`, a winner on an edge of its band that is not an end of the
-/// range [0, range) is invalid. `max_total` bounds the summed costs. `best` is scratch of w entries, `cost_r` and `disp_r` of
+/// range [0, range) is invalid; with `reject_ends`, one on the last index of the range, or on the
+/// first when dmin > 0. `max_total` bounds the summed costs. `best` is scratch of w entries, `cost_r` and `disp_r` of
 /// w + 2 span + dmin, span being the
 /// padded full range (entry xr at xr + span + dmin, so that the blocks of the search stay inside).
 NAV4D_CLONES
 void select_row(const std::uint16_t* __restrict sa, const std::uint16_t* __restrict sb, int w, int lanes, int dp,
-                int span, int range, int dmin, int max_total, bool reject_edges, const std::int16_t* __restrict band_base, int uniqueness, int lr_max_diff,
-                bool right_search, float* __restrict dl, int* __restrict best, std::uint16_t* __restrict cost_r,
+                int span, int range, int dmin, int max_total, bool reject_edges, bool reject_ends,
+                const std::int16_t* __restrict band_base, int uniqueness, int lr_max_diff, bool right_search,
+                float* __restrict dl, int* __restrict best, std::uint16_t* __restrict cost_r,
                 std::uint16_t* __restrict disp_r) {
   const float inf = std::numeric_limits<float>::infinity();
   const int chunks = dp / kLanes;
@@ -189,6 +191,9 @@ void select_row(const std::uint16_t* __restrict sa, const std::uint16_t* __restr
     if (band_base != nullptr && reject_edges && ((k == 0 && b0 > 0) || (k == lanes - 1 && b0 + lanes < range))) {
       continue;
     }
+    // A winner at the largest disparity searched (or the smallest above 0): the point may be
+    // nearer (farther) than the range reaches.
+    if (reject_ends && (b0 + k == range - 1 || (dmin > 0 && b0 + k == 0))) continue;
     if (uniqueness > 0) {
       std::uint16_t second = 0xFFFF;
       for (int i = 0; i < k - 1; ++i) second = std::min(second, total(i));
@@ -785,6 +790,7 @@ cv::Mat SgmMatcher::match_level(const cv::Mat& gl, const cv::Mat& gr, int dmin, 
       const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
       select_row(sum_a_.get() + row * static_cast<std::size_t>(dp), sum_b_.get() + row * static_cast<std::size_t>(dp),
                  w, lanes, dp, span, dn, dmin, s_.paths * (kCensusW * kCensusH - 1 + s_.p2), s_.reject_band_edges,
+                 s_.reject_range_ends,
                  base != nullptr ? base + row : nullptr, s_.uniqueness_percent,
                  s_.lr_max_diff, search, disp.ptr<float>(y), best.data(), cost_r.data(), disp_r.data());
     }

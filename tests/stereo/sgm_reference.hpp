@@ -4,7 +4,8 @@
 /// that the vectorised SgmMatcher must reproduce exactly (median and speckle filters off). With
 /// `bases` (CV_16S), pixel p searches only the disparity indices [bases(p), bases(p) + s.band):
 /// the others do not exist for it (no cost, no path value, never a winner), and with
-/// s.reject_band_edges a winner on an edge of the band that is not an end of the range is invalid.
+/// s.reject_band_edges a winner on an edge of the band that is not an end of the range is invalid;
+/// with s.reject_range_ends, so is one on the range's last disparity (or first, when dmin > 0).
 #pragma once
 
 #include <algorithm>
@@ -106,6 +107,7 @@ inline cv::Mat reference_sgm(const cv::Mat& left, const cv::Mat& right, const st
         if (searched(x, y, d) && (k < 0 || sum[at(x, y, d)] < sum[at(x, y, k)])) k = d;
       }
       const int mn = sum[at(x, y, k)];
+      if (s.reject_range_ends && (k == dn - 1 || (dmin > 0 && k == 0))) continue;  // stays invalid
       if (bases != nullptr && s.reject_band_edges) {
         const int b = bases->at<std::int16_t>(y, x);
         if ((k == b && b > 0) || (k == b + s.band - 1 && b + s.band < dn)) continue;  // stays invalid

@@ -48,6 +48,9 @@ struct SgmSettings {
   /// A refined level's winner on an edge of its band (not an end of the range) is invalid: the
   /// cost minimum may lie beyond the band.
   bool reject_band_edges = true;
+  /// A winner at the largest disparity searched (or at min_disparity when it is above 0) is
+  /// invalid: the scene point may be nearer (farther) than the range reaches.
+  bool reject_range_ends = true;
   void validate(const cv::Size& size) const;
 };
 
