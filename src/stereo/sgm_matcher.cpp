@@ -942,6 +942,13 @@ DisparityResult SgmMatcher::finish(cv::Mat disp, const Stages& st, std::chrono::
 /// pixel centres every band on the middle of the range.
 std::vector<std::int16_t> band_bases(const cv::Mat& coarse, cv::Size fine, int dmin, int dn, int band,
                                      WorkerPool* pool) {
+  if (coarse.empty() || coarse.type() != CV_32F) {
+    throw InvalidArgument("band_bases needs a non-empty CV_32F coarse disparity map");
+  }
+  if (fine.width <= 0 || fine.height <= 0 || band < 1 || band > dn) {
+    throw InvalidArgument("band_bases: band " + std::to_string(band) + " must be in [1, " + std::to_string(dn) +
+                          "] and the fine size positive");
+  }
   WorkerPool here(1);  // the calling thread alone, without a pool
   WorkerPool& workers = pool != nullptr ? *pool : here;
   const int w = fine.width;

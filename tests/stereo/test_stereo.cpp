@@ -267,6 +267,9 @@ TEST(Matcher, BandBasesHoldTheCoarseDisparitiesAndRejectBadMaps) {
       }
     }
   }
+  EXPECT_THROW((void)band_bases(cv::Mat(), cv::Size(60, 40), 2, 60, 16), InvalidArgument);
+  EXPECT_THROW((void)band_bases(cv::Mat(20, 30, CV_8U), cv::Size(60, 40), 2, 60, 16), InvalidArgument);
+  EXPECT_THROW((void)band_bases(coarse, cv::Size(60, 40), 2, 12, 16), InvalidArgument);  // band wider than the range
   SgmSettings s;
   s.num_disparities = 32;
   SgmMatcher m(s);
