@@ -23,6 +23,7 @@ void add_stereo(CLI::App& app, Registry& registry) {
     std::string right_view = "search";
     int threads = 2;
     bool fill = false;
+    bool keep_range_ends = false;
     bool no_cloud = false;
     bool quiet = false;
   };
@@ -49,6 +50,8 @@ void add_stereo(CLI::App& app, Registry& registry) {
       ->capture_default_str();
   sub->add_option("--threads", a->threads, "worker threads")->capture_default_str();
   sub->add_flag("--fill", a->fill, "fill invalid pixels from the background neighbour");
+  sub->add_flag("--keep-range-ends", a->keep_range_ends,
+                "keep winners at the last disparity of the range (by default invalid: the point may be nearer)");
   sub->add_flag("--no-cloud", a->no_cloud, "do not write cloud.ply");
   sub->add_flag("--quiet", a->quiet, "no progress bar");
   registry.add(sub, [a] {
@@ -67,6 +70,7 @@ void add_stereo(CLI::App& app, Registry& registry) {
     o.matcher.right_view = a->right_view == "left" ? stereo::RightView::kFromLeft : stereo::RightView::kSearch;
     o.matcher.threads = a->threads;
     o.matcher.fill = a->fill;
+    o.matcher.reject_range_ends = !a->keep_range_ends;
     o.clouds = !a->no_cloud;
     if (o.dataset) o.progress = make_progress("nav4d stereo", a->quiet);
     const auto r = jobs::stereo(o);

@@ -100,6 +100,13 @@ TEST(Cli, StereoOnAPairThenStereoEval) {
   ASSERT_EQ(l.exit_code, 0) << l.err;
   const auto sl = nlohmann::json::parse(read_all(d / "out-left" / "summary.json"));
   EXPECT_GE(sl["valid_share"].get<double>(), s["valid_share"].get<double>());
+  EXPECT_TRUE(s["settings"]["reject_range_ends"].get<bool>());
+  const auto k = run_cli("stereo --left " + q(st / "left.png") + " --right " + q(st / "right.png") +
+                         " --max-disp 48 --keep-range-ends --levels 0 --out " + q(d / "out-keep"));
+  ASSERT_EQ(k.exit_code, 0) << k.err;
+  const auto sk = nlohmann::json::parse(read_all(d / "out-keep" / "summary.json"));
+  EXPECT_FALSE(sk["settings"]["reject_range_ends"].get<bool>());
+  EXPECT_EQ(sk["settings"]["levels"].get<int>(), 0);
   EXPECT_EQ(run_cli("stereo --left " + q(st / "left.png") + " --right " + q(st / "right.png") +
                     " --right-view sideways --out " + q(d / "out-bad"))
                 .exit_code,
