@@ -648,6 +648,18 @@ NAV4D_INLINE void sweep_band_dir(const std::uint8_t* cost, std::uint16_t* s, con
   }
 }
 
+/// The band sweep of 4 or 2 directions per sweep, for bands of nc vectors.
+template <std::size_t nc>
+NAV4D_INLINE void sweep_band_paths(std::size_t directions, const std::uint8_t* cost, std::uint16_t* s,
+                                   const cv::Mat& gray, int w, int h, const std::int16_t* band_base, bool forward,
+                                   const SgmSettings& st) {
+  if (directions == 4) {
+    sweep_band_dir<4, nc>(cost, s, gray, w, h, band_base, forward, st);
+  } else {
+    sweep_band_dir<2, nc>(cost, s, gray, w, h, band_base, forward, st);
+  }
+}
+
 NAV4D_CLONES
 void sweep(const std::uint8_t* cost, std::uint16_t* s, const cv::Mat& gray, int w, int h, int dn, int dp,
            const std::int16_t* band_base, const std::vector<Dir>& dirs, bool forward, const SgmSettings& st) {
@@ -655,16 +667,11 @@ void sweep(const std::uint8_t* cost, std::uint16_t* s, const cv::Mat& gray, int 
     return a.dx == b.dx && a.dy == b.dy;
   });
   if (band_base != nullptr && band_dirs && dp <= 4 * kLanes) {
-    const bool four = dirs.size() == 4;
     switch (dp / kLanes) {
-      case 1: four ? sweep_band_dir<4, 1>(cost, s, gray, w, h, band_base, forward, st)
-                   : sweep_band_dir<2, 1>(cost, s, gray, w, h, band_base, forward, st); break;
-      case 2: four ? sweep_band_dir<4, 2>(cost, s, gray, w, h, band_base, forward, st)
-                   : sweep_band_dir<2, 2>(cost, s, gray, w, h, band_base, forward, st); break;
-      case 3: four ? sweep_band_dir<4, 3>(cost, s, gray, w, h, band_base, forward, st)
-                   : sweep_band_dir<2, 3>(cost, s, gray, w, h, band_base, forward, st); break;
-      default: four ? sweep_band_dir<4, 4>(cost, s, gray, w, h, band_base, forward, st)
-                    : sweep_band_dir<2, 4>(cost, s, gray, w, h, band_base, forward, st); break;
+      case 1: sweep_band_paths<1>(dirs.size(), cost, s, gray, w, h, band_base, forward, st); break;
+      case 2: sweep_band_paths<2>(dirs.size(), cost, s, gray, w, h, band_base, forward, st); break;
+      case 3: sweep_band_paths<3>(dirs.size(), cost, s, gray, w, h, band_base, forward, st); break;
+      default: sweep_band_paths<4>(dirs.size(), cost, s, gray, w, h, band_base, forward, st); break;
     }
   } else if (band_base != nullptr) {
     if (dirs.size() == 4) {
