@@ -6,7 +6,7 @@
 /// The ego-motion comes from the reference cam0 poses (MH01_GT.txt, read as its SOURCE.md
 /// establishes: (c5, c6, c7, c8) = (w, x, y, z) of R_c_w), because nav4d's IMU-only INS has no
 /// zero-velocity updates on this hand-carried MAV and drifts within seconds.
-/// Usage: perception_mh01 [DATA_DIR] [--flow-preset ultrafast|fast|medium] [--levels L] [--band B] [--keep-band-edges] [--dump DIR]
+/// Usage: perception_mh01 [DATA_DIR] [--flow-preset ultrafast|fast|medium] [--levels L] [--band B] [--disparities N] [--keep-band-edges] [--dump DIR]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -36,6 +36,8 @@ int main(int argc, char** argv) {
     const std::string a = argv[i];
     if (a == "--dump" && i + 1 < argc) {
       dump = argv[++i];
+    } else if (a == "--disparities" && i + 1 < argc) {
+      ms.num_disparities = std::atoi(argv[++i]);
     } else if (a == "--levels" && i + 1 < argc) {
       ms.levels = std::atoi(argv[++i]);
     } else if (a == "--band" && i + 1 < argc) {

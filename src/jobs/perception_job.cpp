@@ -144,7 +144,7 @@ json perceive_simulated(const imu::Recording& walk, const std::vector<imu::Pose4
   Eigen::Isometry3d t_body_cam = Eigen::Isometry3d::Identity();
   t_body_cam.linear() << 0, 0, 1, -1, 0, 0, 0, -1, 0;
   t_body_cam.translation() = Eigen::Vector3d(0.1, 0, 0);
-  const stereo::SgmSettings ms = perception::perception_matcher_settings();  // depth >= f B / 64 = 0.98 m
+  const stereo::SgmSettings ms = perception::perception_matcher_settings();  // depth >= f B / 96 = 0.66 m
   perception::PerceptionSettings ps = o.settings;
   perception::Perceiver perceiver(stereo::StereoCalib{rig.f, rig.cx, rig.cy, 0.0, rig.baseline_m, 0}, ms, ps);
   ensure_directory(dir);

@@ -138,7 +138,7 @@ std::size_t Cloud4D::write_ply(const std::filesystem::path& file) const {
 
 stereo::SgmSettings perception_matcher_settings() {
   stereo::SgmSettings s;
-  s.num_disparities = 64;
+  s.num_disparities = 96;
   s.levels = 1;
   s.band = 32;
   return s;

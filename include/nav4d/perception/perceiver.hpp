@@ -105,9 +105,9 @@ class Cloud4D {
 
 /// Streaming perception: push rectified stereo frames in time order with the camera's world pose
 /// (from the 4D trajectory) and the robot's velocity at that time.
-/// The stereo matcher of the perception runs: 64 disparities, one coarse level and bands of 32
-/// (bands of 16 are faster but flag more static pixels as moving on EuRoC MH_01; see
-/// docs/benchmarks.md).
+/// The stereo matcher of the perception runs: 96 disparities (depth from f B / 96, 0.5 m on
+/// EuRoC: a hand-held camera passes nearer than the 0.75 m of 64), one coarse level and bands of
+/// 32 (bands of 16 flag more static pixels as moving on EuRoC MH_01; see docs/benchmarks.md).
 [[nodiscard]] stereo::SgmSettings perception_matcher_settings();
 
 class Perceiver {
