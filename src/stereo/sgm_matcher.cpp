@@ -291,6 +291,10 @@ void median3_valid(cv::Mat& disp, WorkerPool& pool) {
 NAV4D_CLONES
 void census_row(const std::uint8_t* const* rows, int w, std::uint64_t* __restrict out) {
   const std::uint8_t* center = rows[kCensusH / 2] + kCensusW / 2;
+  std::array<V32b, 8> bits{};  // bit b in every lane
+  for (std::size_t b = 0; b < 8; ++b) {
+    for (int l = 0; l < 32; ++l) bits[b][l] = static_cast<std::uint8_t>(1u << b);
+  }
   int x0 = 0;
   for (; x0 + 32 <= w; x0 += 32) {
     V32b c;
@@ -302,7 +306,7 @@ void census_row(const std::uint8_t* const* rows, int w, std::uint64_t* __restric
         if (dy == kCensusH / 2 && dx == kCensusW / 2) continue;
         V32b n;
         std::memcpy(&n, rows[dy] + dx + x0, sizeof n);
-        acc[static_cast<std::size_t>(i >> 3)] |= reinterpret_cast<V32b>(n < c) & static_cast<std::uint8_t>(1u << (i & 7));
+        acc[static_cast<std::size_t>(i >> 3)] |= reinterpret_cast<V32b>(n < c) & bits[static_cast<std::size_t>(i & 7)];
         ++i;
       }
     }
