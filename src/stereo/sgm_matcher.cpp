@@ -11,7 +11,6 @@
 #include <memory>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
-#include <thread>
 #include <utility>
 
 #include "nav4d/core/error.hpp"
@@ -380,6 +379,17 @@ cv::Mat to_gray(const cv::Mat& img) {
   return g;
 }
 
+/// P2 for every intensity step between a pixel and its predecessor: P2 / (1 + step / 8), at
+/// least P1 + 1 (adaptive), or P2 everywhere.
+std::array<std::uint16_t, 256> p2_table(const SgmSettings& st) {
+  std::array<std::uint16_t, 256> t{};
+  for (int step = 0; step < 256; ++step) {
+    t[static_cast<std::size_t>(step)] =
+        static_cast<std::uint16_t>(st.adaptive_p2 ? std::max(st.p1 + 1, st.p2 * 8 / (8 + step)) : st.p2);
+  }
+  return t;
+}
+
 struct Dir {
   int dx;
   int dy;
@@ -412,13 +422,7 @@ NAV4D_INLINE void sweep_n(const std::uint8_t* cost, std::uint16_t* s, const cv::
     if ((chunks - 1) * kLanes + l >= dn) pad_mask[l] = kPad;
   }
   const V16 p1v = splat(static_cast<std::uint16_t>(st.p1));
-  // P2 for every intensity step between a pixel and its predecessor: P2 / (1 + step / 8), at
-  // least P1 + 1 (adaptive), or P2 everywhere.
-  std::array<std::uint16_t, 256> p2_of_step{};
-  for (int step = 0; step < 256; ++step) {
-    p2_of_step[static_cast<std::size_t>(step)] = static_cast<std::uint16_t>(
-        st.adaptive_p2 ? std::max(st.p1 + 1, st.p2 * 8 / (8 + step)) : st.p2);
-  }
+  const std::array<std::uint16_t, 256> p2_of_step = p2_table(st);
   for (int yi = 0; yi < h; ++yi) {
     const int y = forward ? yi : h - 1 - yi;
     const std::uint8_t* grow = gray.ptr<std::uint8_t>(y);
@@ -549,11 +553,7 @@ NAV4D_INLINE void sweep_band(const std::uint8_t* cost, std::uint16_t* s, const c
   scratch.fill(kPad);
   const V16 p1v = splat(static_cast<std::uint16_t>(st.p1));
   const V16 padv = splat(kPad);
-  std::array<std::uint16_t, 256> p2_of_step{};
-  for (int step = 0; step < 256; ++step) {
-    p2_of_step[static_cast<std::size_t>(step)] = static_cast<std::uint16_t>(
-        st.adaptive_p2 ? std::max(st.p1 + 1, st.p2 * 8 / (8 + step)) : st.p2);
-  }
+  const std::array<std::uint16_t, 256> p2_of_step = p2_table(st);
   for (int yi = 0; yi < h; ++yi) {
     const int y = forward ? yi : h - 1 - yi;
     const std::uint8_t* grow = gray.ptr<std::uint8_t>(y);
