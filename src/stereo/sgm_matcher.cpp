@@ -76,13 +76,14 @@ NAV4D_INLINE V16 splat(std::uint16_t x) {
   v[0] = x;
   return __builtin_shufflevector(v, v, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0);
 }
-NAV4D_INLINE std::uint16_t hmin(V16 v) {
+/// The minimum of the lanes, in every lane (a butterfly: each step pairs lanes i and i ^ 8, 4, 2, 1).
+NAV4D_INLINE V16 hmin_all(V16 v) {
   v = vmin(v, __builtin_shufflevector(v, v, 8, 9, 10, 11, 12, 13, 14, 15, 0, 1, 2, 3, 4, 5, 6, 7));
   v = vmin(v, __builtin_shufflevector(v, v, 4, 5, 6, 7, 0, 1, 2, 3, 12, 13, 14, 15, 8, 9, 10, 11));
   v = vmin(v, __builtin_shufflevector(v, v, 2, 3, 0, 1, 6, 7, 4, 5, 10, 11, 8, 9, 14, 15, 12, 13));
-  v = vmin(v, __builtin_shufflevector(v, v, 1, 0, 3, 2, 5, 4, 7, 6, 9, 8, 11, 10, 13, 12, 15, 14));
-  return v[0];
+  return vmin(v, __builtin_shufflevector(v, v, 1, 0, 3, 2, 5, 4, 7, 6, 9, 8, 11, 10, 13, 12, 15, 14));
 }
+NAV4D_INLINE std::uint16_t hmin(V16 v) { return hmin_all(v)[0]; }
 
 /// Hamming costs of one row: out[x * dp + d] = popcount(cl[x] ^ cr[x - b[x] - d - dmin]) for d < dp
 /// (b = 0 without a band; with the full range dp is the padded range, whose entries d >=
@@ -568,6 +569,11 @@ NAV4D_INLINE void sweep_band(const std::uint8_t* cost, std::uint16_t* s, const c
       gpred[k] = gray.ptr<std::uint8_t>(pyc);
       bpred[k] = band_base + static_cast<std::size_t>(pyc) * static_cast<std::size_t>(w);
     }
+    // The horizontal direction (k = 0) is carried in registers from pixel to pixel: its L and
+    // its minimum in every lane, so that the chain from one pixel to the next holds no store,
+    // load or scalar extraction.
+    std::array<V16, nc> h_l{};
+    V16 h_min{};
     for (int xi = 0; xi < w; ++xi) {
       const int x = forward ? xi : w - 1 - xi;
       const std::size_t cell = static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x);
@@ -575,65 +581,84 @@ NAV4D_INLINE void sweep_band(const std::uint8_t* cost, std::uint16_t* s, const c
       for (std::size_t j = 0; j < nc; ++j) c[j] = load_cost16(cost + cell * bw + j * lanes);
       const int b = brow[x];
       std::array<V16, nd> mins_here{};  // each direction's minimum over the pixel's entries, per lane
+      // The predecessor's L (entry i here is entry i + delta there) as the entries i, i - 1 and
+      // i + 1 of this pixel, out of bounds kPad.
+      const auto realign = [&](const std::array<V16, nc>& q, int delta, std::array<V16, nc>& here,
+                               std::array<V16, nc>& left, std::array<V16, nc>& right) NAV4D_LAMBDA_INLINE {
+        if (delta == 0) {
+          here = q;
+          for (std::size_t j = 0; j < nc; ++j) {
+            left[j] = __builtin_shufflevector(j == 0 ? padv : here[j - 1], here[j], 15, 16, 17, 18, 19, 20, 21, 22,
+                                              23, 24, 25, 26, 27, 28, 29, 30);
+            right[j] = __builtin_shufflevector(here[j], j == nc - 1 ? padv : here[j + 1], 1, 2, 3, 4, 5, 6, 7, 8, 9,
+                                               10, 11, 12, 13, 14, 15, 16);
+          }
+        } else if (delta >= -bwi && delta <= bwi) {
+          for (std::size_t j = 0; j < nc; ++j) store16(scratch.data() + mid + j * lanes, q[j]);
+          for (std::size_t j = 0; j < nc; ++j) {
+            const std::uint16_t* r = scratch.data() + mid + j * lanes + delta;
+            here[j] = load16(r);
+            left[j] = load16(r - 1);
+            right[j] = load16(r + 1);
+          }
+        } else {
+          here.fill(padv);
+          left.fill(padv);
+          right.fill(padv);
+        }
+      };
       // One direction's step; k is a constant, so are its offsets and which row it reads.
       // Always inlined: a lambda does not inherit the target of the clone it is defined in.
       const auto step = [&]<std::size_t k>() NAV4D_LAMBDA_INLINE {
         constexpr int dx = forward ? kBandDirs[k].dx : -kBandDirs[k].dx;
         constexpr int dy = forward ? kBandDirs[k].dy : -kBandDirs[k].dy;
+        static_assert((dy == 0) == (k == 0), "the carried direction is the horizontal one");
         const int px = x - dx;
         std::array<V16, nc> v = c;
         if (row_inside[k] && px >= 0 && px < w) {
-          const auto& rows = dy == 0 ? cur : prev;  // horizontal: this row, else the previous
-          const auto& mins = dy == 0 ? cur_min : prev_min;
-          const std::uint16_t* q = rows.data() + k * row_len + static_cast<std::size_t>(px) * bw;
-          const std::uint16_t mq = mins[k * static_cast<std::size_t>(w) + static_cast<std::size_t>(px)];
           const std::uint16_t p2 = p2_of_step[static_cast<std::size_t>(
               std::abs(static_cast<int>(grow[x]) - static_cast<int>(gpred[k][px])))];
-          const int delta = b - bpred[k][px];  // entry i here is entry i + delta there
           std::array<V16, nc> here{}, left{}, right{};
-          if (delta == 0) {
-            for (std::size_t j = 0; j < nc; ++j) here[j] = load16(q + j * lanes);
-            for (std::size_t j = 0; j < nc; ++j) {
-              left[j] = __builtin_shufflevector(j == 0 ? padv : here[j - 1], here[j], 15, 16, 17, 18, 19, 20, 21, 22,
-                                                23, 24, 25, 26, 27, 28, 29, 30);
-              right[j] = __builtin_shufflevector(here[j], j == nc - 1 ? padv : here[j + 1], 1, 2, 3, 4, 5, 6, 7, 8, 9,
-                                                 10, 11, 12, 13, 14, 15, 16);
-            }
-          } else if (delta >= -bwi && delta <= bwi) {
-            std::memcpy(scratch.data() + mid, q, bw * sizeof(std::uint16_t));
-            for (std::size_t j = 0; j < nc; ++j) {
-              const std::uint16_t* r = scratch.data() + mid + j * lanes + delta;
-              here[j] = load16(r);
-              left[j] = load16(r - 1);
-              right[j] = load16(r + 1);
-            }
+          V16 jv{}, mv{};
+          if constexpr (k == 0) {
+            realign(h_l, b - brow[px], here, left, right);
+            mv = h_min;
+            jv = h_min + splat(p2);
           } else {
-            here.fill(padv);
-            left.fill(padv);
-            right.fill(padv);
+            const std::uint16_t* q = prev.data() + k * row_len + static_cast<std::size_t>(px) * bw;
+            const std::uint16_t mq = prev_min[k * static_cast<std::size_t>(w) + static_cast<std::size_t>(px)];
+            std::array<V16, nc> qv{};
+            for (std::size_t j = 0; j < nc; ++j) qv[j] = load16(q + j * lanes);
+            realign(qv, b - bpred[k][px], here, left, right);
+            mv = splat(mq);
+            jv = splat(static_cast<std::uint16_t>(mq + p2));
           }
-          const V16 jv = splat(static_cast<std::uint16_t>(mq + p2));
-          const V16 mv = splat(mq);
           for (std::size_t j = 0; j < nc; ++j) {
             v[j] = vmin(vmin(here[j], left[j] + p1v), vmin(right[j] + p1v, jv)) - mv + c[j];
           }
         }
-        std::uint16_t* out = cur.data() + k * row_len + static_cast<std::size_t>(x) * bw;
         V16 m = v[0];
         for (std::size_t j = 0; j < nc; ++j) {
-          store16(out + j * lanes, v[j]);
           m = vmin(m, v[j]);
           acc[j] += v[j];
         }
-        mins_here[k] = m;
+        if constexpr (k == 0) {
+          h_l = v;
+          h_min = hmin_all(m);
+        } else {
+          std::uint16_t* out = cur.data() + k * row_len + static_cast<std::size_t>(x) * bw;
+          for (std::size_t j = 0; j < nc; ++j) store16(out + j * lanes, v[j]);
+          mins_here[k] = m;
+        }
       };
       [&]<std::size_t... K>(std::index_sequence<K...>) NAV4D_LAMBDA_INLINE { (step.template operator()<K>(), ...); }(
           std::make_index_sequence<nd>{});
-      for (std::size_t k = 0; k < nd; k += 2) {
-        const auto [m0, m1] = hmin2(mins_here[k], mins_here[k + 1]);
-        cur_min[k * static_cast<std::size_t>(w) + static_cast<std::size_t>(x)] = m0;
-        cur_min[(k + 1) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x)] = m1;
+      if constexpr (nd == 4) {
+        const auto [m2, m3] = hmin2(mins_here[2], mins_here[3]);
+        cur_min[2 * static_cast<std::size_t>(w) + static_cast<std::size_t>(x)] = m2;
+        cur_min[3 * static_cast<std::size_t>(w) + static_cast<std::size_t>(x)] = m3;
       }
+      cur_min[static_cast<std::size_t>(w) + static_cast<std::size_t>(x)] = hmin(mins_here[1]);
       for (std::size_t j = 0; j < nc; ++j) store16(s + cell * bw + j * lanes, acc[j]);
     }
     std::swap(prev, cur);
