@@ -42,6 +42,8 @@ int main(int argc, char** argv) {
       ms.levels = std::atoi(argv[++i]);
     } else if (a == "--band" && i + 1 < argc) {
       ms.band = std::atoi(argv[++i]);
+    } else if (a == "--coarse-paths" && i + 1 < argc) {
+      ms.coarse_paths = std::atoi(argv[++i]);
     } else if (a == "--keep-band-edges") {
       ms.reject_band_edges = false;
     } else if (a == "--flow-preset" && i + 1 < argc) {

@@ -34,6 +34,7 @@ int main(int argc, char** argv) {
     const std::string a = argv[i];
     if (a == "--repeat" && i + 1 < argc) repeat = std::atoi(argv[++i]);
     else if (a == "--paths" && i + 1 < argc) base.paths = std::atoi(argv[++i]);
+    else if (a == "--coarse-paths" && i + 1 < argc) base.coarse_paths = std::atoi(argv[++i]);
     else if (a == "--levels" && i + 1 < argc) base.levels = std::atoi(argv[++i]);
     else if (a == "--band" && i + 1 < argc) base.band = std::atoi(argv[++i]);
     else if (a == "--keep-band-edges") base.reject_band_edges = false;
@@ -151,7 +152,8 @@ int main(int argc, char** argv) {
 
   std::printf("average bad-2.0 nonocc: SGBM %.2f %%, nav4d %.2f %% (ratio %.3f); filled: SGBM %.2f %%, nav4d %.2f %% (ratio %.3f)\n",
               sum_sgbm / n, sum_ours / n, sum_ours / sum_sgbm, sum_sgbm_f / n, sum_ours_f / n, sum_ours_f / sum_sgbm_f);
-  std::printf("total time: SGBM %.1f ms, nav4d %.1f ms, speed-up %.2fx (AVX2 kernels: %s)\n", t_sgbm, t_ours, t_sgbm / t_ours,
-              SgmMatcher::uses_avx2() ? "yes" : "no");
+  std::printf("total time: SGBM %.1f ms, nav4d %.1f ms, speed-up %.2fx (AVX2 kernels: %s, AVX-512 popcount: %s)\n", t_sgbm,
+              t_ours, t_sgbm / t_ours, SgmMatcher::uses_avx2() ? "yes" : "no",
+              SgmMatcher::uses_vector_popcount() ? "yes" : "no");
   return 0;
 }

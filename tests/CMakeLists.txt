@@ -32,6 +32,10 @@ nav4d_test(test_io SOURCES io/test_recording_io.cpp io/test_trajectory_io.cpp DE
 nav4d_test(test_eval SOURCES eval/test_trajectory_metrics.cpp DEPS nav4d::eval)
 nav4d_test(test_real_data SOURCES real/test_real_positioning.cpp DEPS nav4d::jobs)
 nav4d_test(test_stereo SOURCES stereo/test_stereo.cpp DEPS nav4d::jobs)
+# The exactness tests once more on the kernels a CPU without AVX-512 runs (where this one has it).
+add_test(NAME Matcher.ExactWithoutAvx512
+         COMMAND test_stereo --gtest_filter=Matcher.EqualsThePlain*:Matcher.BandsEqualThePlain*:Matcher.PureShift*)
+set_tests_properties(Matcher.ExactWithoutAvx512 PROPERTIES ENVIRONMENT NAV4D_NO_AVX512=1 TIMEOUT 900)
 nav4d_test(test_planning SOURCES planning/test_planner.cpp DEPS nav4d::jobs)
 if(TARGET nav4d)
   nav4d_test(test_viz SOURCES viz/test_viz.cpp DEPS nav4d::viz opencv_imgcodecs)

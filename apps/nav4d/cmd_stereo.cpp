@@ -18,6 +18,7 @@ void add_stereo(CLI::App& app, Registry& registry) {
     int every = 1;
     std::size_t max_frames = 0;
     int paths = 8;
+    int coarse_paths = 0;
     int levels = stereo::SgmSettings{}.levels;
     int band = stereo::SgmSettings{}.band;
     std::string right_view = "search";
@@ -38,6 +39,9 @@ void add_stereo(CLI::App& app, Registry& registry) {
   sub->add_option("--every", a->every, "dataset: match every N-th pair")->capture_default_str();
   sub->add_option("--max-frames", a->max_frames, "dataset: at most this many pairs (0 = all)");
   sub->add_option("--paths", a->paths, "aggregation paths, 4 or 8")->check(CLI::IsMember({4, 8}))->capture_default_str();
+  sub->add_option("--coarse-paths", a->coarse_paths, "aggregation paths at the coarsest level, 4 or 8 (0: as --paths)")
+      ->check(CLI::IsMember({0, 4, 8}))
+      ->capture_default_str();
   sub->add_option("--levels", a->levels,
                   "coarse-to-fine levels: 0 searches every disparity at full size; L searches them at 1/2^L, then a band per pixel")
       ->check(CLI::Range(0, 4))
@@ -65,6 +69,7 @@ void add_stereo(CLI::App& app, Registry& registry) {
     o.out_dir = a->out;
     o.every = a->every;
     o.matcher.paths = a->paths;
+    o.matcher.coarse_paths = a->coarse_paths;
     o.matcher.levels = a->levels;
     o.matcher.band = a->band;
     o.matcher.right_view = a->right_view == "left" ? stereo::RightView::kFromLeft : stereo::RightView::kSearch;

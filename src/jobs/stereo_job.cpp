@@ -27,11 +27,13 @@ json calib_json(const stereo::StereoCalib& c) {
 
 json settings_json(const stereo::SgmSettings& s) {
   return {{"min_disparity", s.min_disparity}, {"num_disparities", s.num_disparities}, {"paths", s.paths},
+          {"coarse_paths", s.coarse_paths},
           {"levels", s.levels}, {"band", s.band}, {"reject_band_edges", s.reject_band_edges},
           {"reject_range_ends", s.reject_range_ends},
           {"p1", s.p1}, {"p2", s.p2}, {"adaptive_p2", s.adaptive_p2}, {"uniqueness_percent", s.uniqueness_percent},
           {"lr_max_diff", s.lr_max_diff}, {"median", s.median}, {"speckle_window", s.speckle_window},
-          {"threads", s.threads}, {"fill", s.fill}, {"avx2", stereo::SgmMatcher::uses_avx2()}};
+          {"threads", s.threads}, {"fill", s.fill}, {"avx2", stereo::SgmMatcher::uses_avx2()},
+          {"avx512_popcount", stereo::SgmMatcher::uses_vector_popcount()}};
 }
 
 cv::Mat read_gray(const fs::path& file) {

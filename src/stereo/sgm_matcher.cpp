@@ -6,10 +6,14 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <limits>
 #include <memory>
 #include <opencv2/calib3d.hpp>
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#endif
 #include <opencv2/imgproc.hpp>
 #include <utility>
 
@@ -90,10 +94,9 @@ NAV4D_INLINE std::uint16_t hmin(V16 v) { return hmin_all(v)[0]; }
 /// num_disparities are never selected). `rev` holds the right row reversed and extended by the
 /// padded range of copies of its first column (the border), so that the codes of one pixel's
 /// disparities are contiguous: cr[x - b - d - dmin] = rev[w - 1 - x + dmin + b + d].
-NAV4D_CLONES
-void cost_row(const std::uint64_t* __restrict cl, const std::uint64_t* __restrict cr, int w, int dp, int dmin,
-              int span, const std::int16_t* __restrict band_base, std::uint64_t* __restrict rev,
-              std::uint8_t* __restrict out) {
+NAV4D_INLINE void cost_row_body(const std::uint64_t* __restrict cl, const std::uint64_t* __restrict cr, int w,
+                                int dp, int dmin, int span, const std::int16_t* __restrict band_base,
+                                std::uint64_t* __restrict rev, std::uint8_t* __restrict out) {
   for (int i = 0; i < w; ++i) rev[i] = cr[w - 1 - i];
   for (int i = w; i < w + dmin + span; ++i) rev[i] = cr[0];
   for (int x = 0; x < w; ++x) {
@@ -103,6 +106,62 @@ void cost_row(const std::uint64_t* __restrict cl, const std::uint64_t* __restric
     const std::uint64_t* r = rev + (w - 1 - x + dmin + b);
     for (int d = 0; d < dp; ++d) c[d] = static_cast<std::uint8_t>(__builtin_popcountll(a ^ r[d]));
   }
+}
+
+NAV4D_CLONES
+void cost_row_portable(const std::uint64_t* __restrict cl, const std::uint64_t* __restrict cr, int w, int dp,
+                       int dmin, int span, const std::int16_t* __restrict band_base, std::uint64_t* __restrict rev,
+                       std::uint8_t* __restrict out) {
+  cost_row_body(cl, cr, w, dp, dmin, span, band_base, rev, out);
+}
+
+#if defined(__x86_64__) && defined(__GNUC__)
+#define NAV4D_HAVE_VPOPCNT 1
+/// cost_row_body with AVX-512's vector popcount (VPOPCNTQ: 8 codes per instruction), run where
+/// the CPU has it (Ice Lake, Zen 4 and later; a target_clones entry cannot name that ISA). dp is
+/// a multiple of 16 (whole vectors of the volumes).
+__attribute__((target("avx2,popcnt,avx512f,avx512vl,avx512bw,avx512vpopcntdq"))) void cost_row_vpopcnt(
+    const std::uint64_t* __restrict cl, const std::uint64_t* __restrict cr, int w, int dp, int dmin, int span,
+    const std::int16_t* __restrict band_base, std::uint64_t* __restrict rev, std::uint8_t* __restrict out) {
+  for (int i = 0; i < w; ++i) rev[i] = cr[w - 1 - i];
+  for (int i = w; i < w + dmin + span; ++i) rev[i] = cr[0];
+  for (int x = 0; x < w; ++x) {
+    std::uint8_t* c = out + static_cast<std::size_t>(x) * static_cast<std::size_t>(dp);
+    const __m512i a = _mm512_set1_epi64(static_cast<long long>(cl[x]));
+    const int b = band_base != nullptr ? band_base[x] : 0;
+    const std::uint64_t* r = rev + (w - 1 - x + dmin + b);
+    for (int d = 0; d < dp; d += 16) {
+      const __m512i p0 = _mm512_popcnt_epi64(_mm512_xor_si512(a, _mm512_loadu_si512(r + d)));
+      const __m512i p1 = _mm512_popcnt_epi64(_mm512_xor_si512(a, _mm512_loadu_si512(r + d + 8)));
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(c + d),
+                       _mm_unpacklo_epi64(_mm512_maskz_cvtepi64_epi8(0xFF, p0), _mm512_maskz_cvtepi64_epi8(0xFF, p1)));
+    }
+  }
+}
+#endif
+
+bool cpu_has_vpopcnt() {
+#if defined(NAV4D_HAVE_VPOPCNT)
+  // NAV4D_NO_AVX512 (set, any value) keeps to the AVX2 / portable kernels: for comparisons and
+  // for testing those on a CPU that has AVX-512.
+  static const bool has = std::getenv("NAV4D_NO_AVX512") == nullptr && __builtin_cpu_supports("avx512vpopcntdq") &&
+                          __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512bw");
+  return has;
+#else
+  return false;
+#endif
+}
+
+void cost_row(const std::uint64_t* __restrict cl, const std::uint64_t* __restrict cr, int w, int dp, int dmin,
+              int span, const std::int16_t* __restrict band_base, std::uint64_t* __restrict rev,
+              std::uint8_t* __restrict out) {
+#if defined(NAV4D_HAVE_VPOPCNT)
+  if (cpu_has_vpopcnt()) {
+    cost_row_vpopcnt(cl, cr, w, dp, dmin, span, band_base, rev, out);
+    return;
+  }
+#endif
+  cost_row_portable(cl, cr, w, dp, dmin, span, band_base, rev, out);
 }
 
 /// Winner takes all on one row: the sum of both sweeps' costs, the left disparities with subpixel
@@ -147,10 +206,12 @@ void select_row(const std::uint16_t* __restrict sa, const std::uint16_t* __restr
     const int b0 = band_base != nullptr ? band_base[x] : 0;
     const auto total = [&](int k) { return static_cast<std::uint16_t>(a[k] + b[k]); };
     V16 mv = splat(0xFFFF);
+    V16 at = splat(0);  // per lane, the first entry holding that lane's minimum so far
     for (int j = 0; j < chunks; ++j) {
       const std::size_t jo = static_cast<std::size_t>(j * kLanes);
       V16 t = load16(a + jo) + load16(b + jo);
       if (j == chunks - 1) t = vmax(t, pad);
+      if (!keyed) at = t < mv ? lane + splat(static_cast<std::uint16_t>(j * kLanes)) : at;  // strict: the first
       mv = vmin(mv, t);
       if (right_search) {
         // Lanes d0 + l go to right pixels x - dmin - d0 - l: a reversed block of 16 entries.
@@ -172,56 +233,51 @@ void select_row(const std::uint16_t* __restrict sa, const std::uint16_t* __restr
       mn = static_cast<std::uint16_t>(key >> 4);
       k = key & 15;
     } else {
-      // The first entry holding the minimum: the smallest lane index among the equal ones.
-      mn = hmin(mv);
-      const V16 target = splat(mn);
-      V16 first = splat(0xFFFF);
-      for (int j = 0; j < chunks; ++j) {
-        const std::size_t jo = static_cast<std::size_t>(j * kLanes);
-        V16 t = load16(a + jo) + load16(b + jo);
-        if (j == chunks - 1) t = vmax(t, pad);
-        first = vmin(first, t == target ? lane + splat(static_cast<std::uint16_t>(j * kLanes)) : splat(0xFFFF));
-      }
-      k = hmin(first);
+      // The first entry holding the minimum: the smallest of the lanes' first entries among the
+      // lanes whose minimum it is.
+      const V16 all = hmin_all(mv);
+      mn = all[0];
+      k = hmin(mv == all ? at : splat(0xFFFF));
     }
-    best[x] = -1;
-    dl[x] = inf;
+    // Branch-free from here (the tests below flip from pixel to pixel, and mispredicted branches
+    // cost more than the work they skip).
     // A winner on an edge of its band that is not an end of the range: the minimum may lie
     // beyond the band.
-    if (band_base != nullptr && reject_edges && ((k == 0 && b0 > 0) || (k == lanes - 1 && b0 + lanes < range))) {
-      continue;
-    }
+    const bool edge = band_base != nullptr && reject_edges && ((k == 0 && b0 > 0) | (k == lanes - 1 && b0 + lanes < range));
     // A winner at the largest disparity searched (or the smallest above 0): the point may be
     // nearer (farther) than the range reaches.
-    if (reject_ends && (b0 + k == range - 1 || (dmin > 0 && b0 + k == 0))) continue;
+    const bool end = reject_ends && ((b0 + k == range - 1) | (dmin > 0 && b0 + k == 0));
+    bool ok = !(edge | end);
     if (uniqueness > 0) {
       std::uint16_t second = 0xFFFF;
       for (int i = 0; i < k - 1; ++i) second = std::min(second, total(i));
       for (int i = k + 2; i < lanes; ++i) second = std::min(second, total(i));
-      if (static_cast<int>(second) * 100 < static_cast<int>(mn) * (100 + uniqueness)) continue;
+      ok = ok && static_cast<int>(second) * 100 >= static_cast<int>(mn) * (100 + uniqueness);
     }
-    float sub = 0.0f;
-    if (k > 0 && k < lanes - 1) {
-      const int lo = total(k - 1);
-      const int hi = total(k + 1);
-      const int den = lo - 2 * static_cast<int>(mn) + hi;
-      if (den > 0) sub = std::clamp(0.5f * static_cast<float>(lo - hi) / static_cast<float>(den), -0.5f, 0.5f);
-    }
+    // Subpixel parabola through the neighbours (none at an end of the band).
+    const bool inner = (k > 0) & (k < lanes - 1);
+    const int lo = total(inner ? k - 1 : k);
+    const int hi = total(inner ? k + 1 : k);
+    const int den = lo - 2 * static_cast<int>(mn) + hi;
+    const float q = std::clamp(0.5f * static_cast<float>(lo - hi) / static_cast<float>(den > 0 ? den : 1), -0.5f, 0.5f);
+    const float sub = (inner & (den > 0)) ? q : 0.0f;
     const int d = b0 + k;
-    dl[x] = static_cast<float>(d + dmin) + sub;
-    best[x] = d;
+    dl[x] = ok ? static_cast<float>(d + dmin) + sub : inf;
+    best[x] = ok ? d : -1;
     const int xr = x - d - dmin;
-    if (!right_search && xr >= 0 && mn < cost_r[off + xr]) {
+    if (!right_search && ok && xr >= 0 && mn < cost_r[off + xr]) {
       cost_r[off + xr] = mn;
       disp_r[off + xr] = static_cast<std::uint16_t>(d);
     }
   }
   if (lr_max_diff < 0) return;
   for (int x = 0; x < w; ++x) {
-    if (best[x] < 0) continue;
-    const int xr = x - best[x] - dmin;
-    const int dr = xr < 0 ? -1 : (disp_r[off + xr] == 0xFFFF ? -1 : static_cast<int>(disp_r[off + xr]));
-    if (dr < 0 || std::abs(dr - best[x]) > lr_max_diff) dl[x] = inf;
+    // Entry off + xr lies inside disp_r for every best[x] in [-1, range) (no branch on it).
+    const int bx = best[x];
+    const int xr = x - bx - dmin;
+    const int dr = disp_r[off + xr];
+    const bool bad = (bx >= 0) & ((xr < 0) | (dr == 0xFFFF) | (std::abs(dr - bx) > lr_max_diff));
+    dl[x] = bad ? inf : dl[x];
   }
 }
 
@@ -730,6 +786,9 @@ void SgmSettings::validate(const cv::Size& size) const {
                           " must be narrower than the image width " + std::to_string(size.width));
   }
   if (paths != 4 && paths != 8) throw InvalidArgument("paths = " + std::to_string(paths) + " must be 4 or 8");
+  if (coarse_paths != 0 && coarse_paths != 4 && coarse_paths != 8) {
+    throw InvalidArgument("coarse_paths = " + std::to_string(coarse_paths) + " must be 0 (as paths), 4 or 8");
+  }
   if (p1 < 0 || p2 <= p1 || p2 > 1000) {
     throw InvalidArgument("penalties must satisfy 0 <= P1 < P2 <= 1000; got P1 = " + std::to_string(p1) +
                           ", P2 = " + std::to_string(p2));
@@ -754,6 +813,8 @@ SgmMatcher::~SgmMatcher() = default;
 SgmMatcher::SgmMatcher(SgmMatcher&&) noexcept = default;
 SgmMatcher& SgmMatcher::operator=(SgmMatcher&&) noexcept = default;
 
+bool SgmMatcher::uses_vector_popcount() { return cpu_has_vpopcnt(); }
+
 bool SgmMatcher::uses_avx2() {
 #if defined(__x86_64__) && defined(__GNUC__)
   return __builtin_cpu_supports("avx2");
@@ -762,7 +823,8 @@ bool SgmMatcher::uses_avx2() {
 #endif
 }
 
-cv::Mat SgmMatcher::match_level(const cv::Mat& gl, const cv::Mat& gr, int dmin, int dn, int band, Stages& t) {
+cv::Mat SgmMatcher::match_level(const cv::Mat& gl, const cv::Mat& gr, int dmin, int dn, int band, int paths,
+                                Stages& t) {
   using Clock = std::chrono::steady_clock;
   const auto ms = [](Clock::time_point a, Clock::time_point b) {
     return std::chrono::duration<double, std::milli>(b - a).count();
@@ -802,7 +864,7 @@ cv::Mat SgmMatcher::match_level(const cv::Mat& gl, const cv::Mat& gr, int dmin, 
   });
   const auto t1 = Clock::now();
   std::vector<Dir> fwd = {{1, 0}, {0, 1}};
-  if (s_.paths == 8) {
+  if (paths == 8) {
     fwd.push_back({1, 1});
     fwd.push_back({-1, 1});
   }
@@ -825,7 +887,7 @@ cv::Mat SgmMatcher::match_level(const cv::Mat& gl, const cv::Mat& gr, int dmin, 
     for (int y = r_start; y < r_end; ++y) {
       const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
       select_row(sum_a_.get() + row * static_cast<std::size_t>(dp), sum_b_.get() + row * static_cast<std::size_t>(dp),
-                 w, lanes, dp, span, dn, dmin, s_.paths * (kCensusW * kCensusH - 1 + s_.p2), s_.reject_band_edges,
+                 w, lanes, dp, span, dn, dmin, paths * (kCensusW * kCensusH - 1 + s_.p2), s_.reject_band_edges,
                  s_.reject_range_ends,
                  base != nullptr ? base + row : nullptr, s_.uniqueness_percent,
                  s_.lr_max_diff, search, disp.ptr<float>(y), best.data(), cost_r.data(), disp_r.data());
@@ -896,7 +958,8 @@ DisparityResult SgmMatcher::match(const cv::Mat& left, const cv::Mat& right) {
       base_.assign(pl[li].total(), 0);
     }
     st.cost += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - tb).count();
-    disp = match_level(pl[li], pr[li], lo, n, band, st);
+    const int paths = i == top && top > 0 && s_.coarse_paths > 0 ? s_.coarse_paths : s_.paths;
+    disp = match_level(pl[li], pr[li], lo, n, band, paths, st);
     if (i > 0) {
       // The coarse map that places the next level's bands: smoothed, holes filled.
       const auto tf = std::chrono::steady_clock::now();
@@ -932,7 +995,8 @@ DisparityResult SgmMatcher::match_in_bands(const cv::Mat& left, const cv::Mat& r
                 bases.ptr<std::int16_t>(y), static_cast<std::size_t>(bases.cols) * sizeof(std::int16_t));
   }
   Stages st;
-  cv::Mat disp = match_level(to_gray(left), to_gray(right), s_.min_disparity, s_.num_disparities, s_.band, st);
+  cv::Mat disp =
+      match_level(to_gray(left), to_gray(right), s_.min_disparity, s_.num_disparities, s_.band, s_.paths, st);
   return finish(std::move(disp), st, t0);
 }
 

@@ -284,32 +284,38 @@ TEST(Matcher, BandBasesHoldTheCoarseDisparitiesAndRejectBadMaps) {
 }
 
 TEST(Matcher, CoarseToFineAgreesWithTheFullSearch) {
-  // The default (one coarse level, bands of 16) against the whole range at full resolution on a
-  // rendered pair with exact depth: nearly the same map, and no worse against the truth.
+  // The default (one coarse level, bands of 16), and the same with 4 paths at the coarse level,
+  // against the whole range at full resolution on a rendered pair with exact depth: nearly the
+  // same map, and no worse against the truth.
   const auto rp = sim::render_stereo(sim::StereoScene::default_scene(), sim::StereoRigModel{},
                                      sim::look_at({-2.0, -0.3, 1.4}, {3.0, 0.3, 0.9}));
   SgmSettings s;
   s.num_disparities = 64;
-  const auto coarse_to_fine = SgmMatcher(s).match(rp.left, rp.right);
   s.levels = 0;
   const auto full = SgmMatcher(s).match(rp.left, rp.right);
-  int both = 0, close = 0;
-  for (int y = 0; y < full.disparity.rows; ++y) {
-    for (int x = 0; x < full.disparity.cols; ++x) {
-      const float a = coarse_to_fine.disparity.at<float>(y, x), b = full.disparity.at<float>(y, x);
-      if (std::isinf(a) || std::isinf(b)) continue;
-      ++both;
-      if (std::abs(a - b) <= 1.0f) ++close;
-    }
-  }
-  EXPECT_GT(both, static_cast<int>(full.disparity.total()) * 8 / 10);
-  EXPECT_GT(static_cast<double>(close) / both, 0.97);
   const sim::StereoRigModel rig;
   const StereoCalib cal{rig.f, rig.cx, rig.cy, 0.0, rig.baseline_m, 0};
-  const auto ec = jobs::depth_errors(coarse_to_fine.disparity, rp.depth, cal);
   const auto ef = jobs::depth_errors(full.disparity, rp.depth, cal);
-  EXPECT_LT(ec.bad2_percent, ef.bad2_percent + 1.0);
-  EXPECT_LT(ec.median_rel, 0.02);
+  for (const int coarse_paths : {0, 4}) {
+    SCOPED_TRACE("coarse_paths " + std::to_string(coarse_paths));
+    s.levels = 1;
+    s.coarse_paths = coarse_paths;
+    const auto coarse_to_fine = SgmMatcher(s).match(rp.left, rp.right);
+    int both = 0, close = 0;
+    for (int y = 0; y < full.disparity.rows; ++y) {
+      for (int x = 0; x < full.disparity.cols; ++x) {
+        const float a = coarse_to_fine.disparity.at<float>(y, x), b = full.disparity.at<float>(y, x);
+        if (std::isinf(a) || std::isinf(b)) continue;
+        ++both;
+        if (std::abs(a - b) <= 1.0f) ++close;
+      }
+    }
+    EXPECT_GT(both, static_cast<int>(full.disparity.total()) * 8 / 10);
+    EXPECT_GT(static_cast<double>(close) / both, 0.97);
+    const auto ec = jobs::depth_errors(coarse_to_fine.disparity, rp.depth, cal);
+    EXPECT_LT(ec.bad2_percent, ef.bad2_percent + 1.0);
+    EXPECT_LT(ec.median_rel, 0.02);
+  }
 }
 
 TEST(Matcher, RejectsBadInputWithAClearMessage) {
@@ -330,6 +336,10 @@ TEST(Matcher, RejectsBadInputWithAClearMessage) {
   s.paths = 5;
   EXPECT_THROW(s.validate(cv::Size(100, 100)), InvalidArgument);
   s.paths = 8;
+  s.coarse_paths = 6;
+  EXPECT_THROW(s.validate(cv::Size(100, 100)), InvalidArgument);
+  s.coarse_paths = 4;
+  EXPECT_NO_THROW(s.validate(cv::Size(100, 100)));
   s.band = 24;  // not whole vectors
   EXPECT_THROW(s.validate(cv::Size(100, 100)), InvalidArgument);
   s.band = 16;

@@ -45,6 +45,8 @@ struct SgmSettings {
   /// placed around the coarser level's disparities (upsampled, 3x3 neighbourhood).
   int levels = 1;
   int band = 16;              ///< disparities per pixel at the refined levels (multiple of 16, 16..256)
+  /// Aggregation directions (4 or 8) at the coarsest level when levels >= 1; 0 = `paths`.
+  int coarse_paths = 0;
   /// A refined level's winner on an edge of its band (not an end of the range) is invalid: the
   /// cost minimum may lie beyond the band.
   bool reject_band_edges = true;
@@ -82,6 +84,9 @@ class SgmMatcher {
   [[nodiscard]] const SgmSettings& settings() const { return s_; }
   /// Whether the AVX2 kernels run on this CPU.
   [[nodiscard]] static bool uses_avx2();
+  /// Whether the Hamming costs use AVX-512's vector popcount (VPOPCNTQ) on this CPU; the
+  /// environment variable NAV4D_NO_AVX512 turns it off.
+  [[nodiscard]] static bool uses_vector_popcount();
 
  private:
   struct Stages {
@@ -92,7 +97,7 @@ class SgmMatcher {
   DisparityResult finish(cv::Mat disp, const Stages& st, std::chrono::steady_clock::time_point t0) const;
   /// One level: costs, aggregation, winner-take-all and left-right check over disparities
   /// [dmin, dmin + dn), all of them (band 0) or the band of `band` from base_[pixel].
-  cv::Mat match_level(const cv::Mat& gl, const cv::Mat& gr, int dmin, int dn, int band, Stages& t);
+  cv::Mat match_level(const cv::Mat& gl, const cv::Mat& gr, int dmin, int dn, int band, int paths, Stages& t);
   SgmSettings s_;
   std::size_t capacity_ = 0;                  // entries of each volume below
   std::unique_ptr<std::uint8_t[]> cost_;      // H x W x D
