@@ -141,6 +141,7 @@ stereo::SgmSettings perception_matcher_settings() {
   s.num_disparities = 96;
   s.levels = 1;
   s.band = 32;
+  s.coarse_paths = 4;  // the coarse level only places the bands: same MH_01 and simulated figures, ~4 % faster
   return s;
 }
 
