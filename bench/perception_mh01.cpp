@@ -6,7 +6,7 @@
 /// The ego-motion comes from the reference cam0 poses (MH01_GT.txt, read as its SOURCE.md
 /// establishes: (c5, c6, c7, c8) = (w, x, y, z) of R_c_w), because nav4d's IMU-only INS has no
 /// zero-velocity updates on this hand-carried MAV and drifts within seconds.
-/// Usage: perception_mh01 [DATA_DIR] [--flow-preset ultrafast|fast|medium] [--levels L] [--band B] [--disparities N] [--keep-band-edges] [--dump DIR]
+/// Usage: perception_mh01 [DATA_DIR] [--flow-preset ultrafast|fast|medium] [--flow-stride N] [--flow-descent N] [--flow-refine N] (negative: the preset's) [--levels L] [--band B] [--disparities N] [--keep-band-edges] [--dump DIR]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -46,6 +46,12 @@ int main(int argc, char** argv) {
       ms.coarse_paths = std::atoi(argv[++i]);
     } else if (a == "--keep-band-edges") {
       ms.reject_band_edges = false;
+    } else if (a == "--flow-stride" && i + 1 < argc) {
+      ps.flow_patch_stride = std::atoi(argv[++i]);
+    } else if (a == "--flow-descent" && i + 1 < argc) {
+      ps.flow_descent_iterations = std::atoi(argv[++i]);
+    } else if (a == "--flow-refine" && i + 1 < argc) {
+      ps.flow_refinement_iterations = std::atoi(argv[++i]);
     } else if (a == "--flow-preset" && i + 1 < argc) {
       const std::string v = argv[++i];
       ps.flow_preset = v == "ultrafast" ? 0 : v == "fast" ? 1 : v == "medium" ? 2 : -1;

@@ -93,6 +93,14 @@ void PerceptionSettings::validate() const {
     throw InvalidArgument("perception: flow_preset " + std::to_string(flow_preset) +
                           " must be a cv::DISOpticalFlow preset (ULTRAFAST 0, FAST 1, MEDIUM 2)");
   }
+  // The presets' patches are 8 px: a stride beyond it would leave pixels without a patch.
+  if (flow_patch_stride == 0 || flow_patch_stride > 8) {
+    throw InvalidArgument("perception: flow_patch_stride " + std::to_string(flow_patch_stride) +
+                          " must be in [1, 8] (or negative: the preset's)");
+  }
+  if (flow_descent_iterations == 0) {
+    throw InvalidArgument("perception: flow_descent_iterations must be >= 1 (or negative: the preset's)");
+  }
 }
 
 void Cloud4D::add(const Eigen::Vector3d& p, double zeta, const cv::Vec3b& bgr, bool moving) {
@@ -152,6 +160,9 @@ Perceiver::Perceiver(const stereo::StereoCalib& calib, const stereo::SgmSettings
       cloud_(settings) {
   s_.validate();
   flow_ = cv::DISOpticalFlow::create(s_.flow_preset);
+  if (s_.flow_patch_stride > 0) flow_->setPatchStride(s_.flow_patch_stride);
+  if (s_.flow_descent_iterations > 0) flow_->setGradientDescentIterations(s_.flow_descent_iterations);
+  if (s_.flow_refinement_iterations >= 0) flow_->setVariationalRefinementIterations(s_.flow_refinement_iterations);
   if (!(calib.f > 0) || !(calib.baseline_m > 0)) throw InvalidArgument("perception needs a calibrated rig (f, baseline > 0)");
 }
 

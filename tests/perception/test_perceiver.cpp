@@ -141,6 +141,11 @@ TEST(Perceiver, FramesOutOfOrderAreRejected) {
   PerceptionSettings bad;
   bad.voxel_m = 0;
   EXPECT_THROW(Perceiver(stereo::StereoCalib{r.f, r.cx, r.cy, 0.0, r.baseline_m, 0}, stereo::SgmSettings{}, bad), InvalidArgument);
+  PerceptionSettings stride;
+  stride.flow_patch_stride = 9;  // wider than the 8 px patches
+  EXPECT_THROW(stride.validate(), InvalidArgument);
+  stride.flow_patch_stride = -1;  // the preset's
+  EXPECT_NO_THROW(stride.validate());
 }
 
 TEST(Cloud4D, StaticAndMovingApartAndMemoryBounded) {
