@@ -12,6 +12,7 @@ packages=(
   libyaml-cpp-dev        # ASL/EuRoC sensor.yaml
   libhdf5-dev            # BROAD .hdf5 trials
   libopencv-dev          # stereo: images, rectification, StereoSGBM baseline
+  libabsl-dev            # perception: the 4D cloud's flat hash map (absl::flat_hash_map)
   libcairo2-dev fonts-dejavu-core  # viz: SVG, PDF and PNG pictures
   chromium               # report test: headless browser (tests/viz)
   libgtest-dev libgmock-dev libbenchmark-dev

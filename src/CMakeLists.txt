@@ -37,7 +37,7 @@ target_include_directories(nav4d_stereo SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 
 nav4d_module(perception
   SOURCES perception/perceiver.cpp
-  PUBLIC_DEPS nav4d::stereo nav4d::spacetime opencv_video)
+  PUBLIC_DEPS nav4d::stereo nav4d::spacetime opencv_video absl::flat_hash_map)
 
 nav4d_module(planning
   SOURCES planning/scenario.cpp planning/planner.cpp

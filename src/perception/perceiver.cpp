@@ -57,6 +57,27 @@ Eigen::Vector3d camera_point(const stereo::StereoCalib& c, double u, double v, d
   return {(u - c.cx0) * z / c.f, (v - c.cy) * z / c.f, z};
 }
 
+/// The dynamic depth map's prediction: the previous depth moved by the ego-motion t_cur_prev
+/// (previous camera in the current one), z-buffer splat to the nearest pixel (CV_32F, inf none).
+cv::Mat predict_depth(const cv::Mat& prev_depth, const Eigen::Isometry3d& t_cur_prev, const stereo::StereoCalib& c) {
+  const int W = prev_depth.cols, H = prev_depth.rows;
+  cv::Mat out(H, W, CV_32F, cv::Scalar(kInf));
+  for (int v = 0; v < H; ++v) {
+    const float* zp = prev_depth.ptr<float>(v);
+    for (int u = 0; u < W; ++u) {
+      if (!std::isfinite(zp[u])) continue;
+      const Eigen::Vector3d q = t_cur_prev * camera_point(c, u, v, zp[u]);
+      if (q.z() <= 0.05) continue;
+      const int uu = static_cast<int>(std::lround(c.f * q.x() / q.z() + c.cx0));
+      const int vv = static_cast<int>(std::lround(c.f * q.y() / q.z() + c.cy));
+      if (uu < 0 || vv < 0 || uu >= W || vv >= H) continue;
+      float& dst = out.at<float>(vv, uu);
+      dst = std::min(dst, static_cast<float>(q.z()));
+    }
+  }
+  return out;
+}
+
 cv::Mat gray_of(const cv::Mat& img) {
   if (img.channels() == 1) return img;
   cv::Mat g;
@@ -106,15 +127,20 @@ void PerceptionSettings::validate() const {
 void Cloud4D::add(const Eigen::Vector3d& p, double zeta, const cv::Vec3b& bgr, bool moving) {
   auto& map = moving ? moving_ : static_;
   const std::uint64_t key = voxel_key(p, s_.voxel_m, moving ? static_cast<std::int64_t>(std::floor(zeta / s_.zeta_bin_m)) : 0);
-  auto it = map.find(key);
-  if (it == map.end()) {
-    if (size() >= s_.max_voxels) {
-      ++dropped_;
-      return;
+  // Neighbouring pixels mostly fall into the voxel of the previous point: no lookup for them.
+  Last& last = last_[moving ? 1 : 0];
+  if (last.voxel == nullptr || last.key != key) {
+    auto it = map.find(key);
+    if (it == map.end()) {
+      if (size() >= s_.max_voxels) {
+        ++dropped_;
+        return;
+      }
+      it = map.emplace(key, Voxel{}).first;
     }
-    it = map.emplace(key, Voxel{}).first;
+    last = {key, &it->second};
   }
-  Voxel& v = it->second;
+  Voxel& v = *last.voxel;
   // Running mean of the position; latest zeta and colour.
   const auto n = static_cast<float>(v.n);
   v.x = (v.x * n + static_cast<float>(p.x())) / (n + 1);
@@ -189,15 +215,20 @@ FrameResult Perceiver::push(std::int64_t t_ns, const cv::Mat& left, const cv::Ma
   r.t_world_cam = t_wc;
   r.robot_velocity_w = v_robot;
   const cv::Mat gray = gray_of(left);
-  // Optical flow (current -> previous) needs only the two gray images: it runs on its own thread
-  // beside the stereo matcher, which keeps its own threads (neither touches global settings).
-  cv::Mat flow;
-  std::future<double> flow_job;
+  // What needs only the previous frame and the poses runs on its own thread beside the stereo
+  // matcher, which keeps its own threads (neither touches global settings): the optical flow
+  // (current -> previous, the two gray images), the predicted depth and the previous depth's
+  // gradient. The matcher's thread writes other members of r.
+  cv::Mat flow, grad;
+  std::future<double> side_job;
   if (have_prev_) {
-    flow_job = std::async(std::launch::async, [&] {
+    side_job = std::async(std::launch::async, [&, t_cur_prev = Eigen::Isometry3d(t_wc.inverse() * prev_pose_)] {
       const auto t_flow = std::chrono::steady_clock::now();
       flow_->calc(gray, prev_gray_, flow);
-      return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_flow).count();
+      const double flow_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_flow).count();
+      r.predicted_depth = predict_depth(prev_depth_, t_cur_prev, calib_);
+      grad = depth_gradient(prev_depth_);
+      return flow_ms;
     });
   }
   const auto st = matcher_.match(left, right);
@@ -205,7 +236,7 @@ FrameResult Perceiver::push(std::int64_t t_ns, const cv::Mat& left, const cv::Ma
   r.depth = stereo::depth_from_disparity(st.disparity, calib_);
   r.depth.setTo(kInf, r.depth > s_.max_depth_m);
   const int W = r.depth.cols, H = r.depth.rows;
-  const double f = calib_.f, cx = calib_.cx0, cy = calib_.cy;
+  const double f = calib_.f;
   auto backproject = [&](double u, double v, double z) { return camera_point(calib_, u, v, z); };
   r.valid_share = static_cast<double>(cv::countNonZero(r.depth != kInf)) / static_cast<double>(W * H);
   if (!have_prev_) t0_ns_ = t_ns;
@@ -214,21 +245,7 @@ FrameResult Perceiver::push(std::int64_t t_ns, const cv::Mat& left, const cv::Ma
   if (have_prev_) {
     r.has_previous = true;
     const double dt = static_cast<double>(t_ns - prev_t_ns_) * 1e-9;
-    const Eigen::Isometry3d t_cur_prev = t_wc.inverse() * prev_pose_;  // previous camera in the current one
-    // Dynamic depth map: the previous depth moved by the ego-motion (z-buffer splat).
-    r.predicted_depth = cv::Mat(H, W, CV_32F, cv::Scalar(kInf));
-    for (int v = 0; v < H; ++v) {
-      const float* zp = prev_depth_.ptr<float>(v);
-      for (int u = 0; u < W; ++u) {
-        if (!std::isfinite(zp[u])) continue;
-        const Eigen::Vector3d q = t_cur_prev * backproject(u, v, zp[u]);
-        if (q.z() <= 0.05) continue;
-        const int uu = static_cast<int>(std::lround(f * q.x() / q.z() + cx)), vv = static_cast<int>(std::lround(f * q.y() / q.z() + cy));
-        if (uu < 0 || vv < 0 || uu >= W || vv >= H) continue;
-        float& dst = r.predicted_depth.at<float>(vv, uu);
-        dst = std::min(dst, static_cast<float>(q.z()));
-      }
-    }
+    r.flow_ms = side_job.get();  // also the predicted depth and grad
     r.residual = cv::Mat(H, W, CV_32F, cv::Scalar(std::numeric_limits<float>::quiet_NaN()));
     cv::subtract(r.depth, r.predicted_depth, r.residual, (r.depth != kInf) & (r.predicted_depth != kInf));
     std::vector<double> abs_res;
@@ -241,7 +258,6 @@ FrameResult Perceiver::push(std::int64_t t_ns, const cv::Mat& left, const cv::Ma
     }
     r.median_abs_residual_m = median_of(abs_res);
     // Correspondences from dense optical flow (current -> previous), then 3-D positional change.
-    r.flow_ms = flow_job.get();
     r.sensor_flow = cv::Mat(H, W, CV_32FC3, cv::Scalar::all(std::numeric_limits<float>::quiet_NaN()));
     r.unexplained_flow = r.sensor_flow.clone();
     r.significance = cv::Mat(H, W, CV_32F, cv::Scalar(std::numeric_limits<float>::quiet_NaN()));
@@ -249,7 +265,7 @@ FrameResult Perceiver::push(std::int64_t t_ns, const cv::Mat& left, const cv::Ma
     // The previous depth is read where the flow lands (rounded to a pixel): a correspondence off
     // by sigma_c pixels reads a depth off by the local depth gradient times sigma_c, which at
     // depth edges and grazing surfaces far exceeds the stereo noise.
-    const cv::Mat grad = depth_gradient(prev_depth_);
+    // (grad: from the side job.)
     const double sigma_c2 = s_.sigma_flow_px * s_.sigma_flow_px + 1.0 / 12.0;
     // Rows in parallel: every pixel writes only its own entries.
     std::atomic<std::size_t> with_change{0};

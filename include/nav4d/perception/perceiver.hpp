@@ -8,11 +8,12 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <absl/container/flat_hash_map.h>
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <opencv2/core.hpp>
 #include <opencv2/video/tracking.hpp>
-#include <unordered_map>
 #include <future>
 #include <vector>
 
@@ -92,6 +93,22 @@ struct Track {
 class Cloud4D {
  public:
   explicit Cloud4D(const PerceptionSettings& s) : s_(s) {}
+  // Not copyable; a move forgets the cache of the latest voxels (it points into the maps).
+  Cloud4D(const Cloud4D&) = delete;
+  Cloud4D& operator=(const Cloud4D&) = delete;
+  Cloud4D(Cloud4D&& o) noexcept
+      : s_(std::move(o.s_)), static_(std::move(o.static_)), moving_(std::move(o.moving_)), dropped_(o.dropped_) {
+    o.last_ = {};
+  }
+  Cloud4D& operator=(Cloud4D&& o) noexcept {
+    s_ = std::move(o.s_);
+    static_ = std::move(o.static_);
+    moving_ = std::move(o.moving_);
+    dropped_ = o.dropped_;
+    last_ = {};
+    o.last_ = {};
+    return *this;
+  }
   void add(const Eigen::Vector3d& p_w, double zeta, const cv::Vec3b& bgr, bool moving);
   [[nodiscard]] std::size_t size() const { return static_.size() + moving_.size(); }
   [[nodiscard]] std::size_t moving_size() const { return moving_.size(); }
@@ -106,8 +123,17 @@ class Cloud4D {
     cv::Vec3b bgr;
   };
   PerceptionSettings s_;
-  std::unordered_map<std::uint64_t, Voxel> static_, moving_;
+  // Open addressing (one cache miss per lookup where std::unordered_map took two or three: the
+  // lookups were 7 % of the perception's CPU time on EuRoC MH_01).
+  absl::flat_hash_map<std::uint64_t, Voxel> static_, moving_;
   std::size_t dropped_ = 0;
+  struct Last {
+    std::uint64_t key = 0;
+    Voxel* voxel = nullptr;
+  };
+  // The voxel of the latest static (0) and moving (1) point. An insertion may move the map's
+  // elements: it sets its own map's entry to the new element, and no other entry points there.
+  std::array<Last, 2> last_{};
 };
 
 /// Streaming perception: push rectified stereo frames in time order with the camera's world pose
