@@ -57,6 +57,15 @@ Eigen::Vector3d camera_point(const stereo::StereoCalib& c, double u, double v, d
   return {(u - c.cx0) * z / c.f, (v - c.cy) * z / c.f, z};
 }
 
+/// std::lround for pixel coordinates, inlined (lround is a library call, and the per-pixel loops
+/// make two per pixel): the same integer for x > -0.5; -1 (off the image, as any negative) at or
+/// below it and for NaN.
+inline int pixel_round(double x) {
+  if (!(x > -0.5)) return -1;
+  if (x >= 2e9) return std::numeric_limits<int>::max();
+  return static_cast<int>(x + 0.5);
+}
+
 /// The dynamic depth map's prediction: the previous depth moved by the ego-motion t_cur_prev
 /// (previous camera in the current one), z-buffer splat to the nearest pixel (CV_32F, inf none).
 cv::Mat predict_depth(const cv::Mat& prev_depth, const Eigen::Isometry3d& t_cur_prev, const stereo::StereoCalib& c) {
@@ -68,8 +77,8 @@ cv::Mat predict_depth(const cv::Mat& prev_depth, const Eigen::Isometry3d& t_cur_
       if (!std::isfinite(zp[u])) continue;
       const Eigen::Vector3d q = t_cur_prev * camera_point(c, u, v, zp[u]);
       if (q.z() <= 0.05) continue;
-      const int uu = static_cast<int>(std::lround(c.f * q.x() / q.z() + c.cx0));
-      const int vv = static_cast<int>(std::lround(c.f * q.y() / q.z() + c.cy));
+      const int uu = pixel_round(c.f * q.x() / q.z() + c.cx0);
+      const int vv = pixel_round(c.f * q.y() / q.z() + c.cy);
       if (uu < 0 || vv < 0 || uu >= W || vv >= H) continue;
       float& dst = out.at<float>(vv, uu);
       dst = std::min(dst, static_cast<float>(q.z()));
@@ -267,6 +276,11 @@ FrameResult Perceiver::push(std::int64_t t_ns, const cv::Mat& left, const cv::Ma
     // depth edges and grazing surfaces far exceeds the stereo noise.
     // (grad: from the side job.)
     const double sigma_c2 = s_.sigma_flow_px * s_.sigma_flow_px + 1.0 / 12.0;
+    const double inv_dt = 1.0 / dt;
+    const double max_speed2 = s_.max_object_speed_mps * s_.max_object_speed_mps;
+    const double lat2 = 2.0 * s_.sigma_flow_px * s_.sigma_flow_px / (f * f);  // s_lat^2 / z^2 (flow of both frames)
+    const double k2 = s_.k_sigma * s_.k_sigma;
+    const double min_motion2 = s_.min_motion_m * s_.min_motion_m;
     // Rows in parallel: every pixel writes only its own entries.
     std::atomic<std::size_t> with_change{0};
     cv::parallel_for_(cv::Range(0, H), [&](const cv::Range& rows) {
@@ -277,31 +291,34 @@ FrameResult Perceiver::push(std::int64_t t_ns, const cv::Mat& left, const cv::Ma
           if (!std::isfinite(z)) continue;
           const cv::Vec2f fl = flow.at<cv::Vec2f>(v, u);
           const double up = u + static_cast<double>(fl[0]), vp = v + static_cast<double>(fl[1]);
-          const int iu = static_cast<int>(std::lround(up)), iv = static_cast<int>(std::lround(vp));
+          const int iu = pixel_round(up), iv = pixel_round(vp);
           if (iu < 0 || iv < 0 || iu >= W || iv >= H) continue;
           const float zp = prev_depth_.at<float>(iv, iu);
           if (!std::isfinite(zp)) continue;
           const Eigen::Vector3d pc = backproject(u, v, z), pp = backproject(up, vp, zp);
-          const Eigen::Vector3d rel = (pc - pp) / dt;                       // relative to the sensor
-          const Eigen::Vector3d world = (t_wc * pc - prev_pose_ * pp) / dt;  // ego-motion removed
-          if (world.norm() > s_.max_object_speed_mps) continue;  // a correspondence failure, not a motion
+          const Eigen::Vector3d rel = (pc - pp) * inv_dt;                       // relative to the sensor
+          const Eigen::Vector3d d = t_wc * pc - prev_pose_ * pp;                // ego-motion removed, per frame
+          const Eigen::Vector3d world = d * inv_dt;
+          if (world.squaredNorm() > max_speed2) continue;  // a correspondence failure, not a motion
           r.sensor_flow.at<cv::Vec3f>(v, u) = cv::Vec3f(static_cast<float>(rel.x()), static_cast<float>(rel.y()), static_cast<float>(rel.z()));
           r.unexplained_flow.at<cv::Vec3f>(v, u) = cv::Vec3f(static_cast<float>(world.x()), static_cast<float>(world.y()), static_cast<float>(world.z()));
           ++changed;
           // Uncertainty of the displacement, anisotropic: along the viewing ray two stereo depths
           // (sigma grows with z^2) and the previous depth's change over the correspondence's
           // error, across it the optical flow (grows with z).
+          // (Squared throughout: one square root per pixel, for the significance.)
           const double zd = static_cast<double>(z);
           const double s_stereo = zd * zd * s_.sigma_disparity_px / fb;
           const double g = static_cast<double>(grad.at<float>(iv, iu));
-          const double s_ray = std::sqrt(2.0 * s_stereo * s_stereo + g * g * sigma_c2);
-          const double s_lat = std::sqrt(2.0) * s_.sigma_flow_px * zd / f;
-          const Eigen::Vector3d ray = (t_wc.linear() * pc).normalized();
-          const Eigen::Vector3d d = world * dt;
-          const double d_ray = d.dot(ray), d_lat = (d - d_ray * ray).norm();
-          const double m2 = (d_ray * d_ray) / (s_ray * s_ray) + (d_lat * d_lat) / (s_lat * s_lat);
+          const double s_ray2 = 2.0 * s_stereo * s_stereo + g * g * sigma_c2;
+          const double s_lat2 = lat2 * zd * zd;
+          const double d2 = d.squaredNorm();
+          // The viewing ray in the world: the rotation keeps |pc|.
+          const double d_ray = d.dot(t_wc.linear() * pc) / pc.norm();
+          const double d_lat2 = std::max(0.0, d2 - d_ray * d_ray);
+          const double m2 = (d_ray * d_ray) / s_ray2 + d_lat2 / s_lat2;
           r.significance.at<float>(v, u) = static_cast<float>(std::sqrt(m2));
-          if (m2 > s_.k_sigma * s_.k_sigma && d.norm() > s_.min_motion_m) {
+          if (m2 > k2 && d2 > min_motion2) {
             r.moving.at<std::uint8_t>(v, u) = 255;
           }
         }
