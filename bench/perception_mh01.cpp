@@ -6,7 +6,7 @@
 /// The ego-motion comes from the reference cam0 poses (MH01_GT.txt, read as its SOURCE.md
 /// establishes: (c5, c6, c7, c8) = (w, x, y, z) of R_c_w), because nav4d's IMU-only INS has no
 /// zero-velocity updates on this hand-carried MAV and drifts within seconds.
-/// Usage: perception_mh01 [DATA_DIR] [--flow-preset ultrafast|fast|medium] [--flow-stride N] [--flow-descent N] [--flow-refine N] (negative: the preset's) [--levels L] [--band B] [--disparities N] [--keep-band-edges] [--dump DIR]
+/// Usage: perception_mh01 [DATA_DIR] [--speed-only] [--flow-preset ultrafast|fast|medium] [--flow-stride N] [--flow-descent N] [--flow-refine N] (negative: the preset's) [--levels L] [--band B] [--disparities N] [--keep-band-edges] [--dump DIR]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -32,9 +32,14 @@ int main(int argc, char** argv) {
   perception::PerceptionSettings ps;
   stereo::SgmSettings ms = perception::perception_matcher_settings();
   fs::path dump;  // frames above 2 % moving: the left image with the moving pixels in red
+  // Without the per-frame evaluation: the frame rate is then the loop's wall time alone (with
+  // it, the 4D-cloud insertion that runs in the background can overlap the untimed evaluation).
+  bool speed_only = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--dump" && i + 1 < argc) {
+    if (a == "--speed-only") {
+      speed_only = true;
+    } else if (a == "--dump" && i + 1 < argc) {
       dump = argv[++i];
     } else if (a == "--disparities" && i + 1 < argc) {
       ms.num_disparities = std::atoi(argv[++i]);
@@ -96,6 +101,7 @@ int main(int argc, char** argv) {
   int frames = 0, skipped = 0;
   Eigen::Isometry3d prev = Eigen::Isometry3d::Identity();
   std::int64_t prev_t = 0;
+  const auto t_loop = std::chrono::steady_clock::now();
   for (const auto& f : cam0.frames) {
     const auto r = right.find(f.t_ns);
     const auto g = gt.find(f.t_ns);
@@ -118,7 +124,7 @@ int main(int argc, char** argv) {
     stereo_ms += res.stereo_ms;
     flow_ms += res.flow_ms;
     ++frames;
-    if (res.has_previous) {
+    if (res.has_previous && !speed_only) {
       moving.push_back(res.moving_share);
       if (!dump.empty() && res.moving_share > 0.02) {
         fs::create_directories(dump);
@@ -157,6 +163,10 @@ int main(int argc, char** argv) {
     (void)p.cloud();
     total_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_wait).count();
   }
+  if (speed_only) {
+    // Everything from the first image read to the last frame's cloud insertion.
+    total_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_loop).count();
+  }
   auto median = [](std::vector<double> v) {
     if (v.empty()) return 0.0;
     std::sort(v.begin(), v.end());
@@ -171,6 +181,7 @@ int main(int argc, char** argv) {
     above += m > 0.02;
   }
   mean_moving = moving.empty() ? 0.0 : mean_moving / static_cast<double>(moving.size());
+  if (speed_only) std::printf("(--speed-only: no evaluation; the figures below are the frame rate's alone)\n");
   std::printf("moving share of valid pixels: median %.2f %%, mean %.2f %%, worst frame %.2f %%, %zu of %zu frames above 2 %% (target < 2 %%)\n",
               100 * median(moving), 100 * mean_moving, 100 * maxv(moving), above, moving.size());
   std::printf("median |dynamic depth residual|: %.3f m (median over frames)\n", median(residual));
