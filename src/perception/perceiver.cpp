@@ -136,15 +136,9 @@ void PerceptionSettings::validate() const {
 void Cloud4D::add(const Eigen::Vector3d& p, double zeta, const cv::Vec3b& bgr, bool moving) {
   auto& map = moving ? moving_ : static_;
   const std::uint64_t key = voxel_key(p, s_.voxel_m, moving ? static_cast<std::int64_t>(std::floor(zeta / s_.zeta_bin_m)) : 0);
-  const std::size_t m = moving ? 1 : 0;
-  auto& recent = recent_[m];
-  if (map.capacity() != recent_capacity_[m]) {
-    recent.fill(Recent{});
-    recent_capacity_[m] = map.capacity();
-  }
-  static_assert(kRecent == std::size_t{1} << 12, "the slot index takes the top 12 bits of a Fibonacci hash");
-  Recent* slot = &recent[(key * 0x9E3779B97F4A7C15ULL) >> 52];
-  if (slot->voxel == nullptr || slot->key != key) {
+  // Neighbouring pixels mostly fall into the voxel of the previous point: no lookup for them.
+  Last& last = last_[moving ? 1 : 0];
+  if (last.voxel == nullptr || last.key != key) {
     auto it = map.find(key);
     if (it == map.end()) {
       if (size() >= s_.max_voxels) {
@@ -152,14 +146,10 @@ void Cloud4D::add(const Eigen::Vector3d& p, double zeta, const cv::Vec3b& bgr, b
         return;
       }
       it = map.emplace(key, Voxel{}).first;
-      if (map.capacity() != recent_capacity_[m]) {  // grown: every cached pointer of this map is stale
-        recent.fill(Recent{});
-        recent_capacity_[m] = map.capacity();
-      }
     }
-    *slot = {key, &it->second};
+    last = {key, &it->second};
   }
-  Voxel& v = *slot->voxel;
+  Voxel& v = *last.voxel;
   // Running mean of the position; latest zeta and colour.
   const auto n = static_cast<float>(v.n);
   v.x = (v.x * n + static_cast<float>(p.x())) / (n + 1);

@@ -11,11 +11,11 @@
 #include <limits>
 #include <memory>
 #include <opencv2/calib3d.hpp>
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#endif
 #include <opencv2/imgproc.hpp>
 #include <utility>
-#if defined(__x86_64__) && defined(__GNUC__)
-#include <immintrin.h>  // AVX-512 VPOPCNTQ in cost_row_vpopcnt
-#endif
 
 #include "nav4d/core/error.hpp"
 #include "nav4d/core/format.hpp"

@@ -93,20 +93,20 @@ struct Track {
 class Cloud4D {
  public:
   explicit Cloud4D(const PerceptionSettings& s) : s_(s) {}
-  // Not copyable; a move forgets the cache of recent voxels (it points into the maps).
+  // Not copyable; a move forgets the cache of the latest voxels (it points into the maps).
   Cloud4D(const Cloud4D&) = delete;
   Cloud4D& operator=(const Cloud4D&) = delete;
   Cloud4D(Cloud4D&& o) noexcept
       : s_(std::move(o.s_)), static_(std::move(o.static_)), moving_(std::move(o.moving_)), dropped_(o.dropped_) {
-    o.forget_recent();
+    o.last_ = {};
   }
   Cloud4D& operator=(Cloud4D&& o) noexcept {
     s_ = std::move(o.s_);
     static_ = std::move(o.static_);
     moving_ = std::move(o.moving_);
     dropped_ = o.dropped_;
-    forget_recent();
-    o.forget_recent();
+    last_ = {};
+    o.last_ = {};
     return *this;
   }
   void add(const Eigen::Vector3d& p_w, double zeta, const cv::Vec3b& bgr, bool moving);
@@ -127,21 +127,13 @@ class Cloud4D {
   // lookups were 7 % of the perception's CPU time on EuRoC MH_01).
   absl::flat_hash_map<std::uint64_t, Voxel> static_, moving_;
   std::size_t dropped_ = 0;
-  // Recently used voxels of the static (0) and moving (1) map, direct-mapped by key: neighbouring
-  // pixels of a frame, along a row and across rows, mostly share voxels, and a hit costs no
-  // lookup in the large table. Pointers into a map stay valid until it grows (rehashes): then
-  // its cache is emptied.
-  struct Recent {
+  struct Last {
     std::uint64_t key = 0;
     Voxel* voxel = nullptr;
   };
-  static constexpr std::size_t kRecent = 4096;
-  std::array<std::array<Recent, kRecent>, 2> recent_{};
-  std::array<std::size_t, 2> recent_capacity_{};  // each map's capacity when its cache was filled
-  void forget_recent() {
-    for (auto& r : recent_) r.fill(Recent{});
-    recent_capacity_ = {};
-  }
+  // The voxel of the latest static (0) and moving (1) point. An insertion may move the map's
+  // elements: it sets its own map's entry to the new element, and no other entry points there.
+  std::array<Last, 2> last_{};
 };
 
 /// Streaming perception: push rectified stereo frames in time order with the camera's world pose
