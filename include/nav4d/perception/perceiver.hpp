@@ -40,9 +40,9 @@ struct PerceptionSettings {
   int flow_preset = cv::DISOpticalFlow::PRESET_MEDIUM;
   /// Overrides of the preset (negative: the preset's own value). The defaults trade the
   /// preset's dense patches and variational refinement (MEDIUM: stride 3, 25 descent steps, 5
-  /// refinement steps) for speed: 2.5-3x less flow time at the same MH_01 and simulated figures
-  /// within their goals (docs/benchmarks.md).
-  int flow_patch_stride = 5;          ///< pixels between patch centres, 1..8
+  /// refinement steps) for speed: 4x less flow time, the MH_01 and simulated figures within their
+  /// goals (simulated IoU 0.870 against 0.907; docs/benchmarks.md).
+  int flow_patch_stride = 6;          ///< pixels between patch centres, 1..8
   int flow_descent_iterations = 16;   ///< gradient-descent steps per patch
   int flow_refinement_iterations = 0; ///< variational refinement steps per scale (0: none)
   void validate() const;
