@@ -94,11 +94,12 @@ cv::Mat gray_of(const cv::Mat& img) {
   return g;
 }
 
-double median_of(std::vector<double>& v) {
+template <class T>
+double median_of(std::vector<T>& v) {
   if (v.empty()) return 0.0;
   const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
   std::nth_element(v.begin(), mid, v.end());
-  return *mid;
+  return static_cast<double>(*mid);
 }
 
 std::uint64_t voxel_key(const Eigen::Vector3d& p, double edge, std::int64_t bin) {
@@ -257,7 +258,7 @@ FrameResult Perceiver::push(std::int64_t t_ns, const cv::Mat& left, const cv::Ma
     r.flow_ms = side_job.get();  // also the predicted depth and grad
     r.residual = cv::Mat(H, W, CV_32F, cv::Scalar(std::numeric_limits<float>::quiet_NaN()));
     cv::subtract(r.depth, r.predicted_depth, r.residual, (r.depth != kInf) & (r.predicted_depth != kInf));
-    std::vector<double> abs_res;
+    std::vector<float> abs_res;  // float: the residuals are float, and the selection is twice as fast
     abs_res.reserve(static_cast<std::size_t>(W) * static_cast<std::size_t>(H));
     for (int v = 0; v < H; ++v) {
       const float* rv = r.residual.ptr<float>(v);
