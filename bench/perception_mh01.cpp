@@ -101,25 +101,33 @@ int main(int argc, char** argv) {
   int frames = 0, skipped = 0;
   Eigen::Isometry3d prev = Eigen::Isometry3d::Identity();
   std::int64_t prev_t = 0;
-  const auto t_loop = std::chrono::steady_clock::now();
+  std::vector<stereo::PairReader::Frame> pairs;
   for (const auto& f : cam0.frames) {
     const auto r = right.find(f.t_ns);
-    const auto g = gt.find(f.t_ns);
-    if (r == right.end() || g == gt.end()) {
+    if (r == right.end() || gt.find(f.t_ns) == gt.end()) {
       ++skipped;
       continue;
     }
+    pairs.push_back({f.t_ns, f.image, r->second});
+  }
+  const auto t_loop = std::chrono::steady_clock::now();
+  // As the perception job reads them: each pair decoded and rectified while the previous one is
+  // perceived.
+  stereo::PairReader reader(rect, std::move(pairs));
+  for (;;) {
     const auto t0 = std::chrono::steady_clock::now();
-    const cv::Mat l = cv::imread(f.image.string(), cv::IMREAD_GRAYSCALE), rr = cv::imread(r->second.string(), cv::IMREAD_GRAYSCALE);
-    if (l.empty() || rr.empty()) {
+    const auto next = reader.next();
+    if (!next) break;
+    if (!next->unreadable.empty()) {
       ++skipped;
       continue;
     }
-    const auto pair = rect.rectify(l, rr);
-    const Eigen::Isometry3d t_wc = g->second * t_cam0_rect;
-    const Eigen::Vector3d v = prev_t ? Eigen::Vector3d((t_wc.translation() - prev.translation()) / (static_cast<double>(f.t_ns - prev_t) * 1e-9))
+    const auto& pair = next->rectified;
+    const std::int64_t t_ns = next->t_ns;
+    const Eigen::Isometry3d t_wc = gt.at(t_ns) * t_cam0_rect;
+    const Eigen::Vector3d v = prev_t ? Eigen::Vector3d((t_wc.translation() - prev.translation()) / (static_cast<double>(t_ns - prev_t) * 1e-9))
                                      : Eigen::Vector3d::Zero();
-    const auto res = p.push(f.t_ns, pair.left, pair.right, t_wc, v);
+    const auto res = p.push(t_ns, pair.left, pair.right, t_wc, v);
     total_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     stereo_ms += res.stereo_ms;
     flow_ms += res.flow_ms;
@@ -131,7 +139,7 @@ int main(int argc, char** argv) {
         cv::Mat view;
         cv::cvtColor(pair.left, view, cv::COLOR_GRAY2BGR);
         view.setTo(cv::Scalar(0, 0, 255), res.moving);
-        cv::imwrite((dump / (std::to_string(f.t_ns) + ".png")).string(), view);
+        cv::imwrite((dump / (std::to_string(t_ns) + ".png")).string(), view);
       }
       residual.push_back(res.median_abs_residual_m);
       // Consistency with the ground-truth motion: for a static scene the change not explained
@@ -155,7 +163,7 @@ int main(int argc, char** argv) {
       }
     }
     prev = t_wc;
-    prev_t = f.t_ns;
+    prev_t = t_ns;
   }
   {
     // The last frame's cloud insertion runs in the background: its time belongs to the frames.

@@ -242,6 +242,7 @@ json perceive_asl(const fs::path& recording, const std::vector<imu::Pose4D>& tra
   std::size_t outside = 0;
   std::vector<std::string> unreadable;
   const auto offset = static_cast<std::int64_t>(std::llround(o.time_offset_s * 1e9));
+  std::vector<stereo::PairReader::Frame> pairs;
   for (const auto& f : cam0.frames) {
     const auto it = right.find(f.t_ns);
     if (it == right.end()) continue;
@@ -250,16 +251,21 @@ json perceive_asl(const fs::path& recording, const std::vector<imu::Pose4D>& tra
       ++outside;
       continue;
     }
-    const cv::Mat l = cv::imread(f.image.string(), cv::IMREAD_GRAYSCALE), r = cv::imread(it->second.string(), cv::IMREAD_GRAYSCALE);
-    if (l.empty() || r.empty()) {
+    pairs.push_back({f.t_ns, f.image, it->second});
+  }
+  // Each pair is decoded and rectified while the previous one is perceived.
+  stereo::PairReader reader(rect, std::move(pairs));
+  while (const auto next = reader.next()) {
+    if (!next->unreadable.empty()) {
       // A corrupt or truncated image: the pair is skipped and named in the summary.
-      unreadable.push_back((l.empty() ? f.image : it->second).string());
+      unreadable.push_back(next->unreadable.string());
       continue;
     }
-    const stereo::StereoPair pr = rect.rectify(l, r);
+    const stereo::StereoPair& pr = next->rectified;
+    const std::int64_t t_imu = next->t_ns + offset;
     const PoseAt pose = camera_pose(trajectory, t_imu, rect.t_body_rectified());
     const auto t0 = std::chrono::steady_clock::now();
-    perception::FrameResult res = perceiver.push(f.t_ns, pr.left, pr.right, pose.t_world_cam, pose.v_world);
+    perception::FrameResult res = perceiver.push(next->t_ns, pr.left, pr.right, pose.t_world_cam, pose.v_world);
     total_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     stereo_ms += res.stereo_ms;
     const std::size_t k = frames.size();

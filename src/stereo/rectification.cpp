@@ -3,8 +3,10 @@
 #include "nav4d/stereo/rectification.hpp"
 
 #include <opencv2/calib3d.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <string>
+#include <utility>
 
 #include "nav4d/core/error.hpp"
 
@@ -72,6 +74,39 @@ StereoPair Rectifier::rectify(const cv::Mat& left_raw, const cv::Mat& right_raw)
   cv::remap(left_raw, p.left, map0x_, map0y_, cv::INTER_LINEAR);
   cv::remap(right_raw, p.right, map1x_, map1y_, cv::INTER_LINEAR);
   p.calib = calib_;
+  return p;
+}
+
+PairReader::PairReader(const Rectifier& rect, std::vector<Frame> frames) : rect_(rect), frames_(std::move(frames)) {}
+
+PairReader::~PairReader() {
+  if (!pending_.valid()) return;
+  try {
+    pending_.wait();
+  } catch (...) {
+    // A destructor does not throw; the pair is not wanted.
+  }
+}
+
+PairReader::Pair PairReader::read(std::size_t i) const {
+  const Frame& f = frames_[i];
+  Pair p;
+  p.t_ns = f.t_ns;
+  const cv::Mat l = cv::imread(f.left.string(), cv::IMREAD_GRAYSCALE);
+  const cv::Mat r = cv::imread(f.right.string(), cv::IMREAD_GRAYSCALE);
+  if (l.empty() || r.empty()) {
+    p.unreadable = l.empty() ? f.left : f.right;
+    return p;
+  }
+  p.rectified = rect_.rectify(l, r);
+  return p;
+}
+
+std::optional<PairReader::Pair> PairReader::next() {
+  if (next_ >= frames_.size()) return std::nullopt;
+  Pair p = pending_.valid() ? pending_.get() : read(next_);
+  ++next_;
+  if (next_ < frames_.size()) pending_ = std::async(std::launch::async, [this, i = next_] { return read(i); });
   return p;
 }
 

@@ -376,6 +376,45 @@ TEST(Rectifier, RecoversBaselineOfAKnownRig) {
   EXPECT_THROW(Rectifier(c0, c1), InvalidArgument);
 }
 
+TEST(PairReader, GivesThePairsInOrderRectifiedAndNamesAnUnreadableImage) {
+  io::CameraSensor c0;
+  c0.width = 320;
+  c0.height = 240;
+  c0.intrinsics = {300.0, 300.0, 160.0, 120.0};
+  io::CameraSensor c1 = c0;
+  c1.t_body_sensor.translation() = Eigen::Vector3d(0.12, 0.0, 0.0);
+  const Rectifier rect(c0, c1);
+  const auto d = test::fresh_dir();
+  std::vector<PairReader::Frame> frames;
+  for (int i = 0; i < 4; ++i) {
+    const cv::Mat img(240, 320, CV_8U, cv::Scalar(40 * (i + 1)));
+    const auto l = d / ("l" + std::to_string(i) + ".png"), r = d / ("r" + std::to_string(i) + ".png");
+    cv::imwrite(l.string(), img);
+    cv::imwrite(r.string(), img);
+    frames.push_back({1000 * (i + 1), l, r});
+  }
+  write_text(frames[2].right, "not a png");  // truncated or corrupt
+  PairReader reader(rect, frames);
+  std::vector<std::int64_t> order;
+  while (const auto p = reader.next()) {
+    order.push_back(p->t_ns);
+    if (p->t_ns == 3000) {
+      EXPECT_EQ(p->unreadable, frames[2].right);
+      EXPECT_TRUE(p->rectified.left.empty());
+      continue;
+    }
+    EXPECT_TRUE(p->unreadable.empty());
+    ASSERT_EQ(p->rectified.left.size(), cv::Size(320, 240));
+    // A uniform image stays uniform inside the rectified view.
+    EXPECT_EQ(p->rectified.left.at<std::uint8_t>(120, 160), 40 * (p->t_ns / 1000));
+  }
+  EXPECT_EQ(order, (std::vector<std::int64_t>{1000, 2000, 3000, 4000}));
+  EXPECT_FALSE(reader.next().has_value());
+  // A reader dropped with a pair still being read waits for it.
+  PairReader early(rect, frames);
+  EXPECT_TRUE(early.next().has_value());
+}
+
 TEST(RealMiddlebury, TeddyQuarterBad2BelowTenPercent) {
   const fs::path root = dataset("middlebury-2014-trainingQ");
   NAV4D_REQUIRE_DATASET(root);

@@ -5,7 +5,12 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <cstdint>
+#include <filesystem>
+#include <future>
 #include <opencv2/core.hpp>
+#include <optional>
+#include <vector>
 
 #include "nav4d/io/camera_io.hpp"
 #include "nav4d/stereo/stereo_io.hpp"
@@ -31,6 +36,38 @@ class Rectifier {
   cv::Mat map0x_, map0y_, map1x_, map1y_;
   StereoCalib calib_;
   Eigen::Isometry3d t_body_rect_ = Eigen::Isometry3d::Identity();
+};
+
+/// The rectified pairs of a list of frames, each decoded and rectified one pair ahead of the
+/// caller on a background thread: pair k + 1 is read while the caller works on pair k (the
+/// decoding of two PNGs and their rectification, about 6 ms at 752x480, then overlap the
+/// caller's serial work). The rectifier must outlive the reader.
+class PairReader {
+ public:
+  struct Frame {
+    std::int64_t t_ns = 0;
+    std::filesystem::path left, right;
+  };
+  struct Pair {
+    std::int64_t t_ns = 0;
+    StereoPair rectified;                ///< empty images when `unreadable` is set
+    std::filesystem::path unreadable;    ///< the image that could not be decoded, if any
+  };
+  PairReader(const Rectifier& rect, std::vector<Frame> frames);
+  /// Waits for the pair being read.
+  ~PairReader();
+  PairReader(const PairReader&) = delete;
+  PairReader& operator=(const PairReader&) = delete;
+  /// The next pair in the order of the frames; nullopt after the last. Rethrows what reading it
+  /// threw (a raw image of the wrong size: InvalidArgument).
+  [[nodiscard]] std::optional<Pair> next();
+
+ private:
+  [[nodiscard]] Pair read(std::size_t i) const;
+  const Rectifier& rect_;
+  std::vector<Frame> frames_;
+  std::size_t next_ = 0;
+  std::future<Pair> pending_;
 };
 
 }  // namespace nav4d::stereo
