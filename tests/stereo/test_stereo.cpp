@@ -358,15 +358,20 @@ TEST(Matcher, ReusedAcrossFramesGivesTheSameResult) {
   EXPECT_EQ(cv::norm(a != b, cv::NORM_L1), 0.0);
 }
 
-TEST(Rectifier, RecoversBaselineOfAKnownRig) {
+/// A 320x240 rig: cam1 0.12 m to the right of cam0, rotated by `yaw` rad about y.
+std::pair<io::CameraSensor, io::CameraSensor> known_rig(double yaw) {
   io::CameraSensor c0;
   c0.width = 320;
   c0.height = 240;
   c0.intrinsics = {300.0, 300.0, 160.0, 120.0};
   io::CameraSensor c1 = c0;
-  // cam1 0.12 m to the right of cam0, slightly rotated about y.
   c1.t_body_sensor.translation() = Eigen::Vector3d(0.12, 0.0, 0.0);
-  c1.t_body_sensor.linear() = Eigen::AngleAxisd(0.02, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  c1.t_body_sensor.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  return {c0, c1};
+}
+
+TEST(Rectifier, RecoversBaselineOfAKnownRig) {
+  auto [c0, c1] = known_rig(0.02);
   const Rectifier r(c0, c1);
   EXPECT_NEAR(r.calib().baseline_m, 0.12, 1e-9);
   EXPECT_NEAR(r.calib().doffs, 0.0, 1e-9);
@@ -377,12 +382,7 @@ TEST(Rectifier, RecoversBaselineOfAKnownRig) {
 }
 
 TEST(PairReader, GivesThePairsInOrderRectifiedAndNamesAnUnreadableImage) {
-  io::CameraSensor c0;
-  c0.width = 320;
-  c0.height = 240;
-  c0.intrinsics = {300.0, 300.0, 160.0, 120.0};
-  io::CameraSensor c1 = c0;
-  c1.t_body_sensor.translation() = Eigen::Vector3d(0.12, 0.0, 0.0);
+  const auto [c0, c1] = known_rig(0.0);
   const Rectifier rect(c0, c1);
   const auto d = test::fresh_dir();
   std::vector<PairReader::Frame> frames;
