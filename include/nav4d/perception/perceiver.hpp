@@ -93,22 +93,10 @@ struct Track {
 class Cloud4D {
  public:
   explicit Cloud4D(const PerceptionSettings& s) : s_(s) {}
-  // Not copyable; a move forgets the cache of the latest voxels (it points into the maps).
+  // Neither copyable nor movable: the cache of the latest voxels points into the maps (and the
+  // Perceiver that holds the cloud is neither).
   Cloud4D(const Cloud4D&) = delete;
   Cloud4D& operator=(const Cloud4D&) = delete;
-  Cloud4D(Cloud4D&& o) noexcept
-      : s_(std::move(o.s_)), static_(std::move(o.static_)), moving_(std::move(o.moving_)), dropped_(o.dropped_) {
-    o.last_ = {};
-  }
-  Cloud4D& operator=(Cloud4D&& o) noexcept {
-    s_ = std::move(o.s_);
-    static_ = std::move(o.static_);
-    moving_ = std::move(o.moving_);
-    dropped_ = o.dropped_;
-    last_ = {};
-    o.last_ = {};
-    return *this;
-  }
   void add(const Eigen::Vector3d& p_w, double zeta, const cv::Vec3b& bgr, bool moving);
   [[nodiscard]] std::size_t size() const { return static_.size() + moving_.size(); }
   [[nodiscard]] std::size_t moving_size() const { return moving_.size(); }
