@@ -25,7 +25,7 @@ void add_plan(CLI::App& app, Registry& registry) {
   sub->add_option("--size", a->size, "random scenario: cells per side")->capture_default_str();
   sub->add_option("--horizon", a->horizon, "random scenario: horizon, s")->capture_default_str();
   sub->add_option("--planner", a->planner, "sipp or astar")->check(CLI::IsMember({"sipp", "astar"}))->capture_default_str();
-  sub->add_option("--heuristic", a->heuristic, "true-distance (Dijkstra on the static map) or octile")
+  sub->add_option("--heuristic", a->heuristic, "true-distance (cost on the static map, found lazily) or octile")
       ->check(CLI::IsMember({"true-distance", "octile"}))
       ->capture_default_str();
   sub->add_option("--out", a->out, "output folder")->capture_default_str();

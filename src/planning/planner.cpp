@@ -341,90 +341,138 @@ void for_each_move(World& w, std::size_t i, F&& f) {
   }
 }
 
-/// True-distance heuristic: the cost to the goal on the static (inflated) map, ignoring moving
-/// obstacles, by Dijkstra from the goal with the lattice's move costs. Admissible and consistent;
-/// +inf where the goal is statically unreachable.
-std::vector<double> static_heuristic(World& w, const Lattice& L, int gx, int gy) {
-  if (L.w_len == 0.0) {
-    // Time objective: every move costs a whole number of lattice steps, so Dial's bucket queue
-    // (buckets of equal step count, cyclic over the largest move) replaces the binary heap.
-    const int cs = L.m_straight, cd = L.m_diag, nb = std::max(cs, cd) + 1;
+/// The search's lower bound of the cost from a cell to the goal. True distance: the cost on the
+/// static (inflated) map with the lattice's move costs, moving obstacles ignored; admissible and
+/// consistent, +inf where the goal is statically unreachable. It is found lazily, by an A* from
+/// the goal towards the start (octile distance to the start as its heuristic) that is resumed
+/// whenever a cell not yet settled is asked for: Silver's reverse resumable A* (Cooperative
+/// Pathfinding, 2005). A plan near the straight line settles the cells around it instead of the
+/// whole map; a settled cell's cost is exact (the octile bound is consistent). Octile: the
+/// textbook distance on an empty grid, computed on the spot.
+class GoalDistance {
+ public:
+  GoalDistance(World& w, const Lattice& L, int sx, int sy, int gx, int gy, Heuristic kind)
+      : w_(w), kind_(kind), sx_(sx), sy_(sy), gx_(gx), gy_(gy) {
+    c_straight_ = L.w_len * L.len_straight + L.w_time * L.m_straight * w.dt();
+    c_diag_ = L.w_len * L.len_diag + L.w_time * L.m_diag * w.dt();
+    if (kind_ == Heuristic::kOctile) return;
     const std::size_t n = static_cast<std::size_t>(w.width()) * static_cast<std::size_t>(w.height());
-    constexpr int kNone = std::numeric_limits<int>::max();
-    std::vector<int> steps(n, kNone);
-    // At most 64 steps per cell (validated): a diagonal move is at most 91 steps.
-    std::array<std::vector<std::size_t>, 128> buckets;
-    if (nb > static_cast<int>(buckets.size())) throw InvalidArgument("steps per move exceed the heuristic's buckets");
-    steps[w.idx(gx, gy)] = 0;
-    buckets[0].push_back(w.idx(gx, gy));
-    std::size_t pending = 1;
-    for (int d = 0; pending > 0; ++d) {
-      auto& b = buckets[static_cast<std::size_t>(d % nb)];
-      while (!b.empty()) {  // moves cost 1..nb-1 steps: nothing lands in this bucket meanwhile
-        const std::size_t i = b.back();
-        b.pop_back();
-        --pending;
-        if (steps[i] != d) continue;  // settled earlier at a smaller count
-        for_each_move(w, i, [&](std::size_t j, int k) {
-          const int nd = d + (k < 4 ? cs : cd);
-          if (nd < steps[j]) {
-            steps[j] = nd;
-            buckets[static_cast<std::size_t>(nd % nb)].push_back(j);
-            ++pending;
-          }
-        });
+    closed_.assign(n, 0);
+    const std::size_t goal = w.idx(gx, gy);
+    if (L.w_len == 0.0) {
+      // Time objective: every move costs a whole number of lattice steps, so a bucket queue
+      // (Dial's, by f = steps + octile steps to the start) replaces the binary heap. Along a
+      // move f grows by at most twice the largest move (consistency: it never falls), so that
+      // many buckets, used cyclically, hold every pending entry.
+      steps_straight_ = L.m_straight;
+      steps_diag_ = L.m_diag;
+      unit_ = L.w_time * w.dt();
+      steps_.assign(n, kNone);
+      buckets_.resize(static_cast<std::size_t>(2 * std::max(steps_straight_, steps_diag_) + 1));
+      steps_[goal] = 0;
+      f_ = octile_steps(gx, gy);
+      buckets_[static_cast<std::size_t>(f_) % buckets_.size()].push_back(goal);
+      pending_ = 1;
+    } else {
+      cost_.assign(n, std::numeric_limits<double>::infinity());
+      cost_[goal] = 0.0;
+      heap_.emplace(octile(gx, gy, sx, sy), goal);
+    }
+  }
+
+  double operator()(int x, int y) {
+    if (kind_ == Heuristic::kOctile) return octile(x, y, gx_, gy_);
+    const std::size_t i = w_.idx(x, y);
+    if (!closed_[i]) {
+      if (!steps_.empty()) {
+        settle_steps(i);
+      } else {
+        settle_costs(i);
       }
     }
-    std::vector<double> h(n, std::numeric_limits<double>::infinity());
-    const double unit = L.w_time * w.dt();
-    for (std::size_t i = 0; i < n; ++i) {
-      if (steps[i] != kNone) h[i] = steps[i] * unit;
-    }
-    return h;
+    if (!steps_.empty()) return closed_[i] ? steps_[i] * unit_ : std::numeric_limits<double>::infinity();
+    return closed_[i] ? cost_[i] : std::numeric_limits<double>::infinity();
   }
-  std::vector<double> h(static_cast<std::size_t>(w.width()) * static_cast<std::size_t>(w.height()), std::numeric_limits<double>::infinity());
+
+ private:
+  static constexpr int kNone = std::numeric_limits<int>::max();
+
+  [[nodiscard]] double octile(int x, int y, int tx, int ty) const {
+    const int dx = std::abs(x - tx), dy = std::abs(y - ty);
+    return std::min(dx, dy) * c_diag_ + (std::max(dx, dy) - std::min(dx, dy)) * c_straight_;
+  }
+  [[nodiscard]] int octile_steps(int x, int y) const {
+    const int dx = std::abs(x - sx_), dy = std::abs(y - sy_);
+    return std::min(dx, dy) * steps_diag_ + (std::max(dx, dy) - std::min(dx, dy)) * steps_straight_;
+  }
+  [[nodiscard]] std::pair<int, int> xy(std::size_t i) const {
+    return {static_cast<int>(i % static_cast<std::size_t>(w_.width())), static_cast<int>(i / static_cast<std::size_t>(w_.width()))};
+  }
+
+  /// Resumes the bucket-queue search until cell `target` is settled or nothing is pending.
+  void settle_steps(std::size_t target) {
+    while (pending_ > 0 && !closed_[target]) {
+      auto& b = buckets_[static_cast<std::size_t>(f_) % buckets_.size()];
+      if (b.empty()) {
+        ++f_;
+        continue;
+      }
+      const std::size_t i = b.back();
+      b.pop_back();
+      --pending_;
+      const auto [x, y] = xy(i);
+      if (closed_[i] || steps_[i] + octile_steps(x, y) != f_) continue;  // settled, or a stale entry
+      closed_[i] = 1;
+      for_each_move(w_, i, [&](std::size_t j, int k) {
+        const int nd = steps_[i] + (k < 4 ? steps_straight_ : steps_diag_);
+        if (closed_[j] || nd >= steps_[j]) return;
+        steps_[j] = nd;
+        const auto [jx, jy] = xy(j);
+        buckets_[static_cast<std::size_t>(nd + octile_steps(jx, jy)) % buckets_.size()].push_back(j);
+        ++pending_;
+      });
+    }
+  }
+
+  /// The same with real costs (energy objective) and a binary heap.
+  void settle_costs(std::size_t target) {
+    while (!heap_.empty() && !closed_[target]) {
+      const auto [f, i] = heap_.top();
+      heap_.pop();
+      if (closed_[i]) continue;
+      const auto [x, y] = xy(i);
+      if (f > cost_[i] + octile(x, y, sx_, sy_)) continue;  // a stale entry
+      closed_[i] = 1;
+      for_each_move(w_, i, [&](std::size_t j, int k) {
+        const double nd = cost_[i] + (k < 4 ? c_straight_ : c_diag_);
+        if (closed_[j] || nd >= cost_[j]) return;
+        cost_[j] = nd;
+        const auto [jx, jy] = xy(j);
+        heap_.emplace(nd + octile(jx, jy, sx_, sy_), j);
+      });
+    }
+  }
+
+  World& w_;
+  Heuristic kind_;
+  int sx_, sy_, gx_, gy_;
+  double c_straight_ = 0, c_diag_ = 0;
+  std::vector<std::uint8_t> closed_;
+  // Time objective: steps per move, the bucket queue and its current f.
+  int steps_straight_ = 0, steps_diag_ = 0;
+  double unit_ = 0;
+  std::vector<int> steps_;
+  std::vector<std::vector<std::size_t>> buckets_;
+  int f_ = 0;
+  std::size_t pending_ = 0;
+  // Energy objective.
+  std::vector<double> cost_;
   using QE = std::pair<double, std::size_t>;
-  std::priority_queue<QE, std::vector<QE>, std::greater<>> q;
-  h[w.idx(gx, gy)] = 0;
-  q.emplace(0.0, w.idx(gx, gy));
-  const double c_straight = L.w_len * L.len_straight + L.w_time * L.m_straight * w.dt();
-  const double c_diag = L.w_len * L.len_diag + L.w_time * L.m_diag * w.dt();
-  while (!q.empty()) {
-    const auto [d, i] = q.top();
-    q.pop();
-    if (d > h[i]) continue;
-    for_each_move(w, i, [&](std::size_t j, int k) {
-      const double nd = d + (k < 4 ? c_straight : c_diag);
-      if (nd < h[j]) {
-        h[j] = nd;
-        q.emplace(nd, j);
-      }
-    });
-  }
-  return h;
-}
-
-/// The octile distance to the goal with the lattice's move costs: exact on an empty grid.
-std::vector<double> octile_heuristic(World& w, const Lattice& L, int gx, int gy) {
-  const double c_straight = L.w_len * L.len_straight + L.w_time * L.m_straight * w.dt();
-  const double c_diag = L.w_len * L.len_diag + L.w_time * L.m_diag * w.dt();
-  std::vector<double> h(static_cast<std::size_t>(w.width()) * static_cast<std::size_t>(w.height()));
-  for (int y = 0; y < w.height(); ++y) {
-    for (int x = 0; x < w.width(); ++x) {
-      const int dx = std::abs(x - gx), dy = std::abs(y - gy);
-      h[w.idx(x, y)] = std::min(dx, dy) * c_diag + (std::max(dx, dy) - std::min(dx, dy)) * c_straight;
-    }
-  }
-  return h;
-}
-
-std::vector<double> heuristic_table(World& w, const Lattice& L, int gx, int gy, Heuristic kind) {
-  return kind == Heuristic::kOctile ? octile_heuristic(w, L, gx, gy) : static_heuristic(w, L, gx, gy);
-}
+  std::priority_queue<QE, std::vector<QE>, std::greater<>> heap_;
+};
 
 SearchResult sipp_search(World& w, const Lattice& L, int sx, int sy, int gx, int gy, std::size_t limit, Heuristic kind) {
-  const std::vector<double> hs = heuristic_table(w, L, gx, gy, kind);
-  auto heuristic = [&](int x, int y) { return hs[w.idx(x, y)]; };
+  GoalDistance heuristic(w, L, sx, sy, gx, gy, kind);
   struct Node {
     int x, y, iv, k;
     double g;
@@ -508,8 +556,7 @@ SearchResult sipp_search(World& w, const Lattice& L, int sx, int sy, int gx, int
 }
 
 SearchResult astar_search(World& w, const Lattice& L, int sx, int sy, int gx, int gy, std::size_t limit, Heuristic kind) {
-  const std::vector<double> hs = heuristic_table(w, L, gx, gy, kind);
-  auto heuristic = [&](int x, int y) { return hs[w.idx(x, y)]; };
+  GoalDistance heuristic(w, L, sx, sy, gx, gy, kind);
   struct Node {
     int x, y, k;
     double g;

@@ -242,9 +242,17 @@ TEST(Sipp, EnergyObjectiveMatchesAStarAndNeverCostsMoreEnergyThanTheFastestPlan)
     const auto e = plan(sc, ps);
     ps.algorithm = Algorithm::kAstar;
     const auto ea = plan(sc, ps);
+    // The lazily found true distance against the textbook octile bound: the same optimum.
+    PlannerSettings weak;
+    weak.heuristic = Heuristic::kOctile;
+    const auto eo = plan(sc, weak);
     sc.objective = Objective::kTime;
     ps.algorithm = Algorithm::kSipp;
     const auto t = plan(sc, ps);
+    ASSERT_EQ(e.plan.has_value(), eo.plan.has_value()) << "seed " << seed;
+    if (e.plan && e.plan->attempts == eo.plan->attempts) {
+      EXPECT_NEAR(lattice_energy(sc, *e.plan), lattice_energy(sc, *eo.plan), 1e-6) << "seed " << seed;
+    }
     if (!e.plan || !t.plan || !ea.plan) continue;
     // On the lattice: the energy plan's energy is at most the fastest plan's, and it is not faster.
     const double e_lat = lattice_energy(sc, *e.plan);

@@ -21,7 +21,7 @@ enum class Algorithm { kSipp, kAstar };
 
 /// The search's lower bound of the cost to the goal.
 enum class Heuristic {
-  kTrueDistance,  ///< Dijkstra from the goal on the static inflated map (moving obstacles ignored)
+  kTrueDistance,  ///< cost to the goal on the static inflated map (moving obstacles ignored), found lazily
   kOctile,        ///< the textbook octile distance on an empty grid with the lattice's move costs
 };
 
