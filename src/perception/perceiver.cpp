@@ -6,6 +6,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <future>
 #include <limits>
 #include <sstream>
@@ -134,9 +135,28 @@ void PerceptionSettings::validate() const {
   }
 }
 
+std::uint64_t Cloud4D::key_of(const Eigen::Vector3d& p, double zeta, bool moving) const {
+  return voxel_key(p, s_.voxel_m, moving ? static_cast<std::int64_t>(std::floor(zeta / s_.zeta_bin_m)) : 0);
+}
+
 void Cloud4D::add(const Eigen::Vector3d& p, double zeta, const cv::Vec3b& bgr, bool moving) {
+  insert(key_of(p, zeta, moving), p, zeta, bgr, moving);
+}
+
+void Cloud4D::add(std::span<const Point> points, double zeta) {
+  keys_.resize(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) keys_[i] = key_of(points[i].p_w, zeta, points[i].moving);
+  // Far enough ahead to hide a memory access behind the insertions between (measured: 16).
+  constexpr std::size_t kAhead = 16;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const std::size_t a = i + kAhead;
+    if (a < points.size() && keys_[a] != keys_[a - 1]) (points[a].moving ? moving_ : static_).prefetch(keys_[a]);
+    insert(keys_[i], points[i].p_w, zeta, points[i].bgr, points[i].moving);
+  }
+}
+
+void Cloud4D::insert(std::uint64_t key, const Eigen::Vector3d& p, double zeta, const cv::Vec3b& bgr, bool moving) {
   auto& map = moving ? moving_ : static_;
-  const std::uint64_t key = voxel_key(p, s_.voxel_m, moving ? static_cast<std::int64_t>(std::floor(zeta / s_.zeta_bin_m)) : 0);
   // Neighbouring pixels mostly fall into the voxel of the previous point: no lookup for them.
   Last& last = last_[moving ? 1 : 0];
   if (last.voxel == nullptr || last.key != key) {
@@ -244,11 +264,26 @@ FrameResult Perceiver::push(std::int64_t t_ns, const cv::Mat& left, const cv::Ma
   const auto st = matcher_.match(left, right);
   r.stereo_ms = st.compute_ms;
   r.depth = stereo::depth_from_disparity(st.disparity, calib_);
-  r.depth.setTo(kInf, r.depth > s_.max_depth_m);
   const int W = r.depth.cols, H = r.depth.rows;
+  {
+    // Beyond the largest depth: invalid; the valid share counted in the same pass.
+    const auto max_depth = static_cast<float>(s_.max_depth_m);
+    std::atomic<std::size_t> valid{0};
+    cv::parallel_for_(cv::Range(0, H), [&](const cv::Range& rows) {
+      std::size_t n = 0;
+      for (int v = rows.start; v < rows.end; ++v) {
+        float* z = r.depth.ptr<float>(v);
+        for (int u = 0; u < W; ++u) {
+          if (z[u] > max_depth) z[u] = kInf;
+          n += z[u] != kInf ? 1U : 0U;
+        }
+      }
+      valid += n;
+    });
+    r.valid_share = static_cast<double>(valid.load()) / static_cast<double>(W * H);
+  }
   const double f = calib_.f;
   auto backproject = [&](double u, double v, double z) { return camera_point(calib_, u, v, z); };
-  r.valid_share = static_cast<double>(cv::countNonZero(r.depth != kInf)) / static_cast<double>(W * H);
   if (!have_prev_) t0_ns_ = t_ns;
   const double zeta = s_.c * static_cast<double>(t_ns - t0_ns_) * 1e-9;
   r.moving = cv::Mat::zeros(H, W, CV_8U);
@@ -256,17 +291,12 @@ FrameResult Perceiver::push(std::int64_t t_ns, const cv::Mat& left, const cv::Ma
     r.has_previous = true;
     const double dt = static_cast<double>(t_ns - prev_t_ns_) * 1e-9;
     r.flow_ms = side_job.get();  // also the predicted depth and grad
+    // The dynamic depth residual (where both depths exist) is computed in the per-pixel pass
+    // below; each row keeps its absolute residuals from entry v * W of abs_res on (float: the
+    // residuals are float, and the selection is twice as fast).
     r.residual = cv::Mat(H, W, CV_32F, cv::Scalar(std::numeric_limits<float>::quiet_NaN()));
-    cv::subtract(r.depth, r.predicted_depth, r.residual, (r.depth != kInf) & (r.predicted_depth != kInf));
-    std::vector<float> abs_res;  // float: the residuals are float, and the selection is twice as fast
-    abs_res.reserve(static_cast<std::size_t>(W) * static_cast<std::size_t>(H));
-    for (int v = 0; v < H; ++v) {
-      const float* rv = r.residual.ptr<float>(v);
-      for (int u = 0; u < W; ++u) {
-        if (!std::isnan(rv[u])) abs_res.push_back(std::abs(rv[u]));
-      }
-    }
-    r.median_abs_residual_m = median_of(abs_res);
+    std::vector<float> abs_res(static_cast<std::size_t>(W) * static_cast<std::size_t>(H));
+    std::vector<std::size_t> abs_res_count(static_cast<std::size_t>(H), 0);
     // Correspondences from dense optical flow (current -> previous), then 3-D positional change.
     r.sensor_flow = cv::Mat(H, W, CV_32FC3, cv::Scalar::all(std::numeric_limits<float>::quiet_NaN()));
     r.unexplained_flow = r.sensor_flow.clone();
@@ -287,6 +317,19 @@ FrameResult Perceiver::push(std::int64_t t_ns, const cv::Mat& left, const cv::Ma
     cv::parallel_for_(cv::Range(0, H), [&](const cv::Range& rows) {
       std::size_t changed = 0;
       for (int v = rows.start; v < rows.end; ++v) {
+        {
+          const float* zc = r.depth.ptr<float>(v);
+          const float* zq = r.predicted_depth.ptr<float>(v);
+          float* res = r.residual.ptr<float>(v);
+          float* ar = abs_res.data() + static_cast<std::size_t>(v) * static_cast<std::size_t>(W);
+          std::size_t n = 0;
+          for (int u = 0; u < W; ++u) {
+            if (zc[u] == kInf || zq[u] == kInf) continue;
+            res[u] = zc[u] - zq[u];
+            ar[n++] = std::abs(res[u]);
+          }
+          abs_res_count[static_cast<std::size_t>(v)] = n;
+        }
         for (int u = 0; u < W; ++u) {
           const float z = r.depth.at<float>(v, u);
           if (!std::isfinite(z)) continue;
@@ -326,6 +369,18 @@ FrameResult Perceiver::push(std::int64_t t_ns, const cv::Mat& left, const cv::Ma
       }
       with_change += changed;
     });
+    {
+      // The rows' residuals side by side (row v's start never precedes the entries kept so far).
+      std::size_t n = 0;
+      for (int v = 0; v < H; ++v) {
+        const std::size_t from = static_cast<std::size_t>(v) * static_cast<std::size_t>(W);
+        const std::size_t k = abs_res_count[static_cast<std::size_t>(v)];
+        if (from != n) std::memmove(abs_res.data() + n, abs_res.data() + from, k * sizeof(float));
+        n += k;
+      }
+      abs_res.resize(n);
+      r.median_abs_residual_m = median_of(abs_res);
+    }
     cv::morphologyEx(r.moving, r.moving, cv::MORPH_OPEN, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3)));
     cv::Mat labels, stats, cents;
     const int n = cv::connectedComponentsWithStats(r.moving, labels, stats, cents, 8, CV_32S);
@@ -413,14 +468,17 @@ FrameResult Perceiver::push(std::int64_t t_ns, const cv::Mat& left, const cv::Ma
   cloud_job_ = std::async(std::launch::async, [this, moving = r.moving.clone(),
                                                color = left.channels() == 3 ? left.clone() : cv::Mat(), t_wc, zeta, W, H] {
     const cv::Mat& depth = prev_depth_;
+    std::vector<Cloud4D::Point> points;
+    points.reserve(static_cast<std::size_t>(W / s_.cloud_stride + 1) * static_cast<std::size_t>(H / s_.cloud_stride + 1));
     for (int v = 0; v < H; v += s_.cloud_stride) {
       for (int u = 0; u < W; u += s_.cloud_stride) {
         const double z = static_cast<double>(depth.at<float>(v, u));
         if (!std::isfinite(z)) continue;
         const cv::Vec3b bgr = color.empty() ? cv::Vec3b::all(prev_gray_.at<std::uint8_t>(v, u)) : color.at<cv::Vec3b>(v, u);
-        cloud_.add(t_wc * camera_point(calib_, u, v, z), zeta, bgr, moving.at<std::uint8_t>(v, u) != 0);
+        points.push_back({t_wc * camera_point(calib_, u, v, z), bgr, moving.at<std::uint8_t>(v, u) != 0});
       }
     }
+    cloud_.add(points, zeta);
   });
   r.total_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_start).count();
   return r;

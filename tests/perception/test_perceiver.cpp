@@ -173,6 +173,43 @@ TEST(Cloud4D, StaticAndMovingApartAndMemoryBounded) {
   EXPECT_EQ(all.size() - header_end - 11, 3u * 20u);  // 4 floats + 4 bytes per point
 }
 
+TEST(Cloud4D, BatchAddEqualsPointByPoint) {
+  // A frame's worth of points (runs in one voxel, jumps between voxels, static and moving), with
+  // the bound reached part way: the batch (which prefetches ahead) gives the same cloud.
+  PerceptionSettings ps;
+  ps.max_voxels = 500;
+  std::vector<Cloud4D::Point> pts;
+  for (int i = 0; i < 2000; ++i) {
+    const double x = 0.013 * i, y = 0.05 * (i % 37), z = 1.0 + 0.2 * std::sin(0.01 * i);
+    pts.push_back({Eigen::Vector3d(x, y, z), cv::Vec3b(static_cast<std::uint8_t>(i % 251), 7, 9), i % 11 == 0});
+  }
+  Cloud4D one(ps), batch(ps);
+  for (const auto& p : pts) one.add(p.p_w, 1.5, p.bgr, p.moving);
+  batch.add(pts, 1.5);
+  EXPECT_EQ(batch.size(), one.size());
+  EXPECT_EQ(batch.moving_size(), one.moving_size());
+  EXPECT_EQ(batch.dropped(), one.dropped());
+  EXPECT_GT(one.dropped(), 0u);
+  const fs::path d = fresh_dir();
+  one.write_ply(d / "one.ply");
+  batch.write_ply(d / "batch.ply");
+  // The same points in a table's own order (each table salts its layout by its address).
+  const auto points_of = [](const fs::path& f) {
+    std::ifstream in(f, std::ios::binary);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    const std::string all = ss.str();
+    const auto body = all.find("end_header\n") + 11;
+    std::vector<std::string> rec;
+    for (std::size_t o = body; o + 20 <= all.size(); o += 20) rec.push_back(all.substr(o, 20));
+    std::sort(rec.begin(), rec.end());
+    return rec;
+  };
+  const auto a = points_of(d / "one.ply");
+  EXPECT_EQ(a.size(), one.size());
+  EXPECT_EQ(points_of(d / "batch.ply"), a);
+}
+
 TEST(CameraPose, InterpolatesBetweenPosesAndRefusesOutside) {
   std::vector<imu::Pose4D> tr(2);
   tr[0].t_ns = 0;

@@ -15,6 +15,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/video/tracking.hpp>
 #include <future>
+#include <span>
 #include <vector>
 
 #include "nav4d/stereo/sgm_matcher.hpp"
@@ -97,7 +98,16 @@ class Cloud4D {
   // Perceiver that holds the cloud is neither).
   Cloud4D(const Cloud4D&) = delete;
   Cloud4D& operator=(const Cloud4D&) = delete;
+  /// One point of a frame: world position, colour, moving flag.
+  struct Point {
+    Eigen::Vector3d p_w;
+    cv::Vec3b bgr;
+    bool moving = false;
+  };
   void add(const Eigen::Vector3d& p_w, double zeta, const cv::Vec3b& bgr, bool moving);
+  /// A frame's points at one zeta: the same as adding them one by one, with the table lookups
+  /// of the points ahead prefetched (they are cache misses in a table of millions of voxels).
+  void add(std::span<const Point> points, double zeta);
   [[nodiscard]] std::size_t size() const { return static_.size() + moving_.size(); }
   [[nodiscard]] std::size_t moving_size() const { return moving_.size(); }
   [[nodiscard]] std::size_t dropped() const { return dropped_; }
@@ -122,6 +132,9 @@ class Cloud4D {
   // The voxel of the latest static (0) and moving (1) point. An insertion may move the map's
   // elements: it sets its own map's entry to the new element, and no other entry points there.
   std::array<Last, 2> last_{};
+  std::vector<std::uint64_t> keys_;  // scratch of the batch add
+  [[nodiscard]] std::uint64_t key_of(const Eigen::Vector3d& p, double zeta, bool moving) const;
+  void insert(std::uint64_t key, const Eigen::Vector3d& p, double zeta, const cv::Vec3b& bgr, bool moving);
 };
 
 /// Streaming perception: push rectified stereo frames in time order with the camera's world pose
