@@ -175,16 +175,53 @@ void cost_row(const std::uint64_t* __restrict cl, const std::uint64_t* __restric
 ///    lands on it, as OpenCV's StereoSGBM does (cheaper, more permissive).
 /// With a band and `reject_edges`, a winner on an edge of its band that is not an end of the
 /// range [0, range) is invalid; with `reject_ends`, one on the last index of the range, or on the
-/// first when dmin > 0. `max_total` bounds the summed costs. `best` is scratch of w entries, `cost_r` and `disp_r` of
-/// w + 2 span + dmin, span being the
-/// padded full range (entry xr at xr + span + dmin, so that the blocks of the search stay inside).
+/// first when dmin > 0. `max_total` bounds the summed costs.
+struct SelectParams {
+  int w = 0;
+  int lanes = 0;  ///< real entries per pixel
+  int dp = 0;     ///< entries per pixel
+  int span = 0;   ///< the padded full range
+  int range = 0;  ///< disparities of the level
+  int dmin = 0;
+  int max_total = 0;
+  bool reject_edges = false;
+  bool reject_ends = false;
+  int uniqueness = 0;
+  int lr_max_diff = 0;
+  bool right_search = false;
+};
+
+/// One thread's scratch for select_row: per pixel of the row the winner's index (-1: invalid),
+/// the subpixel parabola's numerator and denominator (0: none) and the winner's disparity; the
+/// right view's costs and winners with w + 2 span + dmin entries (entry xr at xr + span + dmin,
+/// so that the blocks of the search stay inside).
+struct SelectScratch {
+  std::vector<int> best, num, den, disp;
+  std::vector<std::uint16_t> cost_r, disp_r;
+  explicit SelectScratch(const SelectParams& p) {
+    const auto n = static_cast<std::size_t>(p.w);
+    best.resize(n);
+    num.resize(n);
+    den.resize(n);
+    disp.resize(n);
+    cost_r.resize(static_cast<std::size_t>(p.w + 2 * p.span + p.dmin));
+    disp_r.resize(cost_r.size());
+  }
+};
+
 NAV4D_CLONES
-void select_row(const std::uint16_t* __restrict sa, const std::uint16_t* __restrict sb, int w, int lanes, int dp,
-                int span, int range, int dmin, int max_total, bool reject_edges, bool reject_ends,
-                const std::int16_t* __restrict band_base, int uniqueness, int lr_max_diff, bool right_search,
-                float* __restrict dl, int* __restrict best, std::uint16_t* __restrict cost_r,
-                std::uint16_t* __restrict disp_r) {
+void select_row(const SelectParams& p, const std::uint16_t* __restrict sa, const std::uint16_t* __restrict sb,
+                const std::int16_t* __restrict band_base, float* __restrict dl, SelectScratch& scratch) {
   const float inf = std::numeric_limits<float>::infinity();
+  const int w = p.w, lanes = p.lanes, dp = p.dp, span = p.span, range = p.range, dmin = p.dmin;
+  const int uniqueness = p.uniqueness;
+  const bool right_search = p.right_search;
+  int* __restrict best = scratch.best.data();
+  int* __restrict num = scratch.num.data();
+  int* __restrict den_of = scratch.den.data();
+  int* __restrict disp = scratch.disp.data();
+  std::uint16_t* __restrict cost_r = scratch.cost_r.data();
+  std::uint16_t* __restrict disp_r = scratch.disp_r.data();
   const int chunks = dp / kLanes;
   const int off = span + dmin;
   for (int i = 0; i < w + 2 * span + dmin; ++i) {
@@ -198,7 +235,7 @@ void select_row(const std::uint16_t* __restrict sa, const std::uint16_t* __restr
     if ((chunks - 1) * kLanes + l >= lanes) pad[l] = 0xFFFF;
   }
   const V16 rev_lane = __builtin_shufflevector(lane, lane, 15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
-  const bool keyed = chunks == 1 && max_total < (1 << 12) - 1;  // keys below those of the 0xFFFF pads
+  const bool keyed = chunks == 1 && p.max_total < (1 << 12) - 1;  // keys below those of the 0xFFFF pads
   for (int x = 0; x < w; ++x) {
     const std::size_t o = static_cast<std::size_t>(x) * static_cast<std::size_t>(dp);
     const std::uint16_t* a = sa + o;
@@ -243,10 +280,10 @@ void select_row(const std::uint16_t* __restrict sa, const std::uint16_t* __restr
     // cost more than the work they skip).
     // A winner on an edge of its band that is not an end of the range: the minimum may lie
     // beyond the band.
-    const bool edge = band_base != nullptr && reject_edges && ((k == 0 && b0 > 0) | (k == lanes - 1 && b0 + lanes < range));
+    const bool edge = band_base != nullptr && p.reject_edges && ((k == 0 && b0 > 0) | (k == lanes - 1 && b0 + lanes < range));
     // A winner at the largest disparity searched (or the smallest above 0): the point may be
     // nearer (farther) than the range reaches.
-    const bool end = reject_ends && ((b0 + k == range - 1) | (dmin > 0 && b0 + k == 0));
+    const bool end = p.reject_ends && ((b0 + k == range - 1) | (dmin > 0 && b0 + k == 0));
     bool ok = !(edge | end);
     if (uniqueness > 0) {
       std::uint16_t second = 0xFFFF;
@@ -254,15 +291,15 @@ void select_row(const std::uint16_t* __restrict sa, const std::uint16_t* __restr
       for (int i = k + 2; i < lanes; ++i) second = std::min(second, total(i));
       ok = ok && static_cast<int>(second) * 100 >= static_cast<int>(mn) * (100 + uniqueness);
     }
-    // Subpixel parabola through the neighbours (none at an end of the band).
+    // Subpixel parabola through the neighbours (none at an end of the band), in the pass below.
     const bool inner = (k > 0) & (k < lanes - 1);
     const int lo = total(inner ? k - 1 : k);
     const int hi = total(inner ? k + 1 : k);
     const int den = lo - 2 * static_cast<int>(mn) + hi;
-    const float q = std::clamp(0.5f * static_cast<float>(lo - hi) / static_cast<float>(den > 0 ? den : 1), -0.5f, 0.5f);
-    const float sub = (inner & (den > 0)) ? q : 0.0f;
     const int d = b0 + k;
-    dl[x] = ok ? static_cast<float>(d + dmin) + sub : inf;
+    num[x] = lo - hi;
+    den_of[x] = inner ? den : 0;
+    disp[x] = ok ? d + dmin : -1;
     best[x] = ok ? d : -1;
     const int xr = x - d - dmin;
     if (!right_search && ok && xr >= 0 && mn < cost_r[off + xr]) {
@@ -270,6 +307,15 @@ void select_row(const std::uint16_t* __restrict sa, const std::uint16_t* __restr
       disp_r[off + xr] = static_cast<std::uint16_t>(d);
     }
   }
+  // The subpixel offsets of the whole row at once (vectorised: the division's latency no longer
+  // sits on each pixel's chain).
+  for (int x = 0; x < w; ++x) {
+    const int den = den_of[x];
+    const float q = std::min(std::max(0.5f * static_cast<float>(num[x]) / static_cast<float>(den > 0 ? den : 1), -0.5f), 0.5f);
+    const float sub = den > 0 ? q : 0.0f;
+    dl[x] = disp[x] >= 0 ? static_cast<float>(disp[x]) + sub : inf;
+  }
+  const int lr_max_diff = p.lr_max_diff;
   if (lr_max_diff < 0) return;
   for (int x = 0; x < w; ++x) {
     // Entry off + xr lies inside disp_r for every best[x] in [-1, range) (no branch on it).
@@ -879,18 +925,25 @@ cv::Mat SgmMatcher::match_level(const cv::Mat& gl, const cv::Mat& gr, int dmin, 
   const auto t2 = Clock::now();
   // Winner takes all, subpixel parabola, uniqueness, left-right check.
   cv::Mat disp(h, w, CV_32F);
+  SelectParams sp;
+  sp.w = w;
+  sp.lanes = lanes;
+  sp.dp = dp;
+  sp.span = span;
+  sp.range = dn;
+  sp.dmin = dmin;
+  sp.max_total = paths * (kCensusW * kCensusH - 1 + s_.p2);
+  sp.reject_edges = s_.reject_band_edges;
+  sp.reject_ends = s_.reject_range_ends;
+  sp.uniqueness = s_.uniqueness_percent;
+  sp.lr_max_diff = s_.lr_max_diff;
+  sp.right_search = s_.right_view == RightView::kSearch;
   pool_->chunks(h, [&](int r_start, int r_end) {
-    std::vector<int> best(static_cast<std::size_t>(w));
-    std::vector<std::uint16_t> cost_r(static_cast<std::size_t>(w + 2 * span + dmin));
-    std::vector<std::uint16_t> disp_r(static_cast<std::size_t>(w + 2 * span + dmin));
-    const bool search = s_.right_view == RightView::kSearch;
+    SelectScratch scratch(sp);
     for (int y = r_start; y < r_end; ++y) {
       const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
-      select_row(sum_a_.get() + row * static_cast<std::size_t>(dp), sum_b_.get() + row * static_cast<std::size_t>(dp),
-                 w, lanes, dp, span, dn, dmin, paths * (kCensusW * kCensusH - 1 + s_.p2), s_.reject_band_edges,
-                 s_.reject_range_ends,
-                 base != nullptr ? base + row : nullptr, s_.uniqueness_percent,
-                 s_.lr_max_diff, search, disp.ptr<float>(y), best.data(), cost_r.data(), disp_r.data());
+      select_row(sp, sum_a_.get() + row * static_cast<std::size_t>(dp), sum_b_.get() + row * static_cast<std::size_t>(dp),
+                 base != nullptr ? base + row : nullptr, disp.ptr<float>(y), scratch);
     }
   });
   const auto t3 = Clock::now();
