@@ -650,8 +650,11 @@ NAV4D_INLINE void sweep_band(const std::uint8_t* cost, std::uint16_t* s, const c
   constexpr std::size_t mid = bw + lanes; // where the predecessor goes in the scratch
   constexpr int bwi = static_cast<int>(bw);
   const std::size_t row_len = static_cast<std::size_t>(w) * bw;
-  std::vector<std::uint16_t> prev(nd * row_len, kPad), cur(nd * row_len, kPad);
-  std::vector<std::uint16_t> prev_min(nd * static_cast<std::size_t>(w), 0), cur_min(nd * static_cast<std::size_t>(w), 0);
+  // The L rows and minima of the directions k >= 1 (the horizontal one, k = 0, is carried in
+  // registers), direction k at entry k - 1.
+  std::vector<std::uint16_t> prev((nd - 1) * row_len, kPad), cur((nd - 1) * row_len, kPad);
+  std::vector<std::uint16_t> prev_min((nd - 1) * static_cast<std::size_t>(w), 0),
+      cur_min((nd - 1) * static_cast<std::size_t>(w), 0);
   alignas(32) std::array<std::uint16_t, 2 * mid + bw> scratch{};
   scratch.fill(kPad);
   const V16 p1v = splat(static_cast<std::uint16_t>(st.p1));
@@ -727,8 +730,8 @@ NAV4D_INLINE void sweep_band(const std::uint8_t* cost, std::uint16_t* s, const c
             mv = h_min;
             jv = h_min + splat(p2);
           } else {
-            const std::uint16_t* q = prev.data() + k * row_len + static_cast<std::size_t>(px) * bw;
-            const std::uint16_t mq = prev_min[k * static_cast<std::size_t>(w) + static_cast<std::size_t>(px)];
+            const std::uint16_t* q = prev.data() + (k - 1) * row_len + static_cast<std::size_t>(px) * bw;
+            const std::uint16_t mq = prev_min[(k - 1) * static_cast<std::size_t>(w) + static_cast<std::size_t>(px)];
             std::array<V16, nc> qv{};
             for (std::size_t j = 0; j < nc; ++j) qv[j] = load16(q + j * lanes);
             realign(qv, b - bpred[k][px], here, left, right);
@@ -748,7 +751,7 @@ NAV4D_INLINE void sweep_band(const std::uint8_t* cost, std::uint16_t* s, const c
           h_l = v;
           h_min = hmin_all(m);
         } else {
-          std::uint16_t* out = cur.data() + k * row_len + static_cast<std::size_t>(x) * bw;
+          std::uint16_t* out = cur.data() + (k - 1) * row_len + static_cast<std::size_t>(x) * bw;
           for (std::size_t j = 0; j < nc; ++j) store16(out + j * lanes, v[j]);
           mins_here[k] = m;
         }
@@ -757,10 +760,10 @@ NAV4D_INLINE void sweep_band(const std::uint8_t* cost, std::uint16_t* s, const c
           std::make_index_sequence<nd>{});
       if constexpr (nd == 4) {
         const auto [m2, m3] = hmin2(mins_here[2], mins_here[3]);
-        cur_min[2 * static_cast<std::size_t>(w) + static_cast<std::size_t>(x)] = m2;
-        cur_min[3 * static_cast<std::size_t>(w) + static_cast<std::size_t>(x)] = m3;
+        cur_min[static_cast<std::size_t>(w) + static_cast<std::size_t>(x)] = m2;
+        cur_min[2 * static_cast<std::size_t>(w) + static_cast<std::size_t>(x)] = m3;
       }
-      cur_min[static_cast<std::size_t>(w) + static_cast<std::size_t>(x)] = hmin(mins_here[1]);
+      cur_min[static_cast<std::size_t>(x)] = hmin(mins_here[1]);
       for (std::size_t j = 0; j < nc; ++j) store16(s + cell * bw + j * lanes, acc[j]);
     }
     std::swap(prev, cur);
