@@ -92,6 +92,7 @@ CameraFolder read_camera_folder(const fs::path& dir) {
 }
 
 fs::path find_stereo_root(const fs::path& path) {
+  if (!fs::is_directory(path)) throw IoError("dataset folder '" + path.string() + "' does not exist");
   for (const fs::path& cand : {path / "mav0", path}) {
     if (fs::is_directory(cand / "cam0") && fs::is_directory(cand / "cam1")) return cand;
   }

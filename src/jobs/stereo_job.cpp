@@ -36,13 +36,6 @@ json settings_json(const stereo::SgmSettings& s) {
           {"avx512_popcount", stereo::SgmMatcher::uses_vector_popcount()}};
 }
 
-cv::Mat read_gray(const fs::path& file) {
-  if (!fs::exists(file)) throw IoError("image '" + file.string() + "' does not exist");
-  cv::Mat img = cv::imread(file.string(), cv::IMREAD_GRAYSCALE);
-  if (img.empty()) throw IoError("cannot decode image '" + file.string() + "' (unreadable or truncated)");
-  return img;
-}
-
 /// Finite range of a map, for preview scales: [min, 99th percentile].
 std::pair<double, double> preview_range(const cv::Mat& m) {
   std::vector<float> v;
@@ -151,26 +144,31 @@ StereoResult stereo(const StereoOptions& o) {
     double total_ms = 0.0, valid = 0.0;
     std::size_t done = 0;
     const std::size_t limit = o.max_frames.value_or(pairs.size());
-    for (std::size_t i = 0; i < pairs.size() && done < limit; i += static_cast<std::size_t>(o.every)) {
-      cv::Mat raw_l, raw_r;
-      try {
-        raw_l = read_gray(pairs[i].first.image);
-        raw_r = read_gray(pairs[i].second);
-      } catch (const IoError& e) {
-        unreadable.push_back(e.what());  // a corrupt image: skip the pair, name it in summary.json
+    const auto every = static_cast<std::size_t>(o.every);
+    const std::size_t selected = std::min(limit, (pairs.size() + every - 1) / every);
+    // Every selected pair, each decoded and rectified while the previous one is matched.
+    std::vector<stereo::PairReader::Frame> chosen;
+    for (std::size_t i = 0; i < pairs.size(); i += every) chosen.push_back({pairs[i].first.t_ns, pairs[i].first.image, pairs[i].second});
+    stereo::PairReader reader(rect, std::move(chosen));
+    while (done < limit) {
+      const auto next = reader.next();
+      if (!next) break;
+      if (!next->unreadable.empty()) {
+        // A corrupt or truncated image: skip the pair, name it in summary.json.
+        unreadable.push_back("cannot decode image '" + next->unreadable.string() + "' (unreadable or truncated)");
         continue;
       }
-      const stereo::StereoPair pr = rect.rectify(raw_l, raw_r);
+      const stereo::StereoPair& pr = next->rectified;
       const auto res = matcher.match(pr.left, pr.right);
-      const std::string name = std::to_string(pairs[i].first.t_ns);
+      const std::string name = std::to_string(next->t_ns);
       json fj = write_stereo_outputs(o.out_dir / "frames" / name, pr, res, st, o.clouds);
-      fj["t_ns"] = pairs[i].first.t_ns;
+      fj["t_ns"] = next->t_ns;
       fj["dir"] = "frames/" + name;
       frames.push_back(fj);
       total_ms += res.compute_ms;
       valid += res.valid_share;
       ++done;
-      if (o.progress) o.progress(static_cast<double>(done) / static_cast<double>(std::min(limit, (pairs.size() + static_cast<std::size_t>(o.every) - 1) / static_cast<std::size_t>(o.every))));
+      if (o.progress) o.progress(static_cast<double>(done) / static_cast<double>(selected));
     }
     summary["input"] = {{"dataset", o.dataset->string()}, {"root", root.string()}};
     summary["calibration"] = calib_json(rect.calib());

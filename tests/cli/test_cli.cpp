@@ -126,6 +126,13 @@ TEST(Cli, StereoBadInputExitsWithAMessageAndWritesNothing) {
   r = run_cli("stereo --left " + q(d / "broken.png") + " --right " + q(d / "broken.png") + " --out " + q(d / "o"));
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_THAT(r.err, HasSubstr("cannot decode"));
+  r = run_cli("stereo --dataset " + q(d / "no-recording") + " --out " + q(d / "o"));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.err, HasSubstr("no-recording' does not exist"));
+  fs::create_directories(d / "empty");
+  r = run_cli("stereo --dataset " + q(d / "empty") + " --out " + q(d / "o"));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.err, HasSubstr("has no stereo cameras"));
   ASSERT_EQ(run_cli("run --duration 10 --out " + q(d / "run")).exit_code, 0);
   const fs::path st = d / "run" / "stereo";
   r = run_cli("stereo --left " + q(st / "left.png") + " --right " + q(st / "right.png") + " --max-disp 5000 --out " +
