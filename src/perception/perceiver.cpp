@@ -187,11 +187,18 @@ std::size_t Cloud4D::write_ply(const std::filesystem::path& file) const {
     os << "ply\nformat binary_little_endian 1.0\ncomment nav4d 4D point cloud: world frame, metres; zeta = c t\n"
        << "element vertex " << n << "\nproperty float x\nproperty float y\nproperty float z\nproperty float zeta\n"
        << "property uchar red\nproperty uchar green\nproperty uchar blue\nproperty uchar moving\nend_header\n";
+    // In voxel-key order: the tables' own order depends on their addresses (each salts its
+    // layout), and the same run should give the same file.
+    std::vector<std::pair<std::uint64_t, const Voxel*>> order;
     for (const auto* map : {&static_, &moving_}) {
       const unsigned char flag = map == &moving_ ? 1 : 0;
-      for (const auto& [k, v] : *map) {
-        const float xyz[4] = {v.x, v.y, v.z, v.zeta};
-        const unsigned char c[4] = {v.bgr[2], v.bgr[1], v.bgr[0], flag};
+      order.clear();
+      order.reserve(map->size());
+      for (const auto& [k, v] : *map) order.emplace_back(k, &v);
+      std::sort(order.begin(), order.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+      for (const auto& [k, v] : order) {
+        const float xyz[4] = {v->x, v->y, v->z, v->zeta};
+        const unsigned char c[4] = {v->bgr[2], v->bgr[1], v->bgr[0], flag};
         os.write(reinterpret_cast<const char*>(xyz), sizeof xyz);
         os.write(reinterpret_cast<const char*>(c), sizeof c);
       }

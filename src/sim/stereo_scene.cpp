@@ -181,9 +181,11 @@ RenderedPair render_stereo(const StereoScene& scene, const StereoRigModel& rig,
   const Eigen::Vector3d o_right = o_left + R.col(0) * rig.baseline_m;
   const int ss = rig.supersample;
   cv::parallel_for_(cv::Range(0, rig.height), [&](const cv::Range& range) {
-    std::mt19937_64 rng(seed * std::uint64_t{1000003} + static_cast<std::uint64_t>(range.start));
-    std::normal_distribution<double> noise(0.0, rig.noise_sigma > 0 ? rig.noise_sigma : 1.0);
     for (int v = range.start; v < range.end; ++v) {
+      // One generator per row: the noise does not depend on how the rows are split among
+      // threads (the split varies from run to run), so a rendering is reproducible.
+      std::mt19937_64 rng(seed * std::uint64_t{1000003} + static_cast<std::uint64_t>(v));
+      std::normal_distribution<double> noise(0.0, rig.noise_sigma > 0 ? rig.noise_sigma : 1.0);
       for (int u = 0; u < rig.width; ++u) {
         for (int view = 0; view < 2; ++view) {
           const Eigen::Vector3d& o = view == 0 ? o_left : o_right;

@@ -79,6 +79,27 @@ TEST(MiddleburyCalib, MissingBaselineNamesFileAndKey) {
   }
 }
 
+TEST(SimStereo, RenderingDoesNotDependOnTheThreads) {
+  // The image noise comes from one generator per row: the same pair on one thread as on many
+  // (the rows' split among threads varies from run to run).
+  sim::StereoRigModel rig;
+  rig.width = 160;
+  rig.height = 120;
+  rig.f = 105.0;
+  rig.cx = 79.5;
+  rig.cy = 59.5;
+  const auto pose = sim::look_at({-2.0, -0.3, 1.4}, {3.0, 0.3, 0.9});
+  const auto many = sim::render_stereo(sim::StereoScene::default_scene(), rig, pose, 0.0, 7);
+  const int threads = cv::getNumThreads();
+  cv::setNumThreads(1);
+  const auto one = sim::render_stereo(sim::StereoScene::default_scene(), rig, pose, 0.0, 7);
+  cv::setNumThreads(threads);
+  EXPECT_EQ(cv::norm(many.left, one.left, cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(many.right, one.right, cv::NORM_INF), 0.0);
+  const auto other_seed = sim::render_stereo(sim::StereoScene::default_scene(), rig, pose, 0.0, 8);
+  EXPECT_GT(cv::norm(many.left, other_seed.left, cv::NORM_INF), 0.0);
+}
+
 TEST(Metrics, CountsMatchAHandComputedExample) {
   cv::Mat gt(1, 10, CV_32F, cv::Scalar(10.0f));
   cv::Mat est = gt.clone();
