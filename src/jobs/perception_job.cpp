@@ -132,12 +132,7 @@ json perceive_simulated(const imu::Recording& walk, const std::vector<imu::Pose4
   scene.spheres.push_back({{4.0, -2.4, 1.3}, 0.45, {0.0, 0.8, 0.0}, 41});
   scene.spheres.push_back({{3.2, 1.8, 0.7}, 0.4, {0.15, -0.55, 0.0}, 42});
   const std::vector<std::uint16_t> moving_ids = {3, 4};  // boxes 1, 2; spheres 3, 4
-  sim::StereoRigModel rig;
-  rig.width = 480;
-  rig.height = 360;
-  rig.f = 315;
-  rig.cx = 239.5;
-  rig.cy = 179.5;
+  sim::StereoRigModel rig = sim::StereoRigModel{}.resized(480, 360);  // f = 315 px
   rig.baseline_m = 0.2;
   rig.supersample = 1;
   // Camera forward on the body: z_cam = x_body, x_cam = -y_body, y_cam = -z_body, 10 cm ahead.

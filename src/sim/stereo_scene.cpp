@@ -142,6 +142,17 @@ StereoScene StereoScene::default_scene() {
   return s;
 }
 
+StereoRigModel StereoRigModel::resized(int new_width, int new_height) const {
+  StereoRigModel r = *this;
+  r.f = f * new_width / width;
+  r.width = new_width;
+  r.height = new_height;
+  r.cx = (new_width - 1) / 2.0;
+  r.cy = (new_height - 1) / 2.0;
+  r.validate();
+  return r;
+}
+
 void StereoRigModel::validate() const {
   if (width < 16 || height < 16 || width > 8192 || height > 8192) {
     throw InvalidArgument("stereo rig size " + std::to_string(width) + "x" + std::to_string(height) +

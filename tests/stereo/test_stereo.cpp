@@ -82,12 +82,9 @@ TEST(MiddleburyCalib, MissingBaselineNamesFileAndKey) {
 TEST(SimStereo, RenderingDoesNotDependOnTheThreads) {
   // The image noise comes from one generator per row: the same pair on one thread as on many
   // (the rows' split among threads varies from run to run).
-  sim::StereoRigModel rig;
-  rig.width = 160;
-  rig.height = 120;
-  rig.f = 105.0;
-  rig.cx = 79.5;
-  rig.cy = 59.5;
+  const sim::StereoRigModel rig = sim::StereoRigModel{}.resized(160, 120);
+  EXPECT_DOUBLE_EQ(rig.f, 105.0);
+  EXPECT_DOUBLE_EQ(rig.cx, 79.5);
   const auto pose = sim::look_at({-2.0, -0.3, 1.4}, {3.0, 0.3, 0.9});
   const auto many = sim::render_stereo(sim::StereoScene::default_scene(), rig, pose, 0.0, 7);
   const int threads = cv::getNumThreads();
@@ -149,12 +146,7 @@ TEST(Matcher, PureShiftOfRandomTextureGivesTheShift) {
 
 TEST(Matcher, RenderedPairMatchesExactDepth) {
   const auto scene = sim::StereoScene::default_scene();
-  sim::StereoRigModel rig;
-  rig.width = 320;
-  rig.height = 240;
-  rig.f = 210;
-  rig.cx = 159.5;
-  rig.cy = 119.5;
+  sim::StereoRigModel rig = sim::StereoRigModel{}.resized(320, 240);  // f = 210 px
   rig.baseline_m = 0.2;
   const auto rp = sim::render_stereo(scene, rig, sim::look_at({-2.0, -0.3, 1.4}, {3.0, 0.3, 0.9}));
   SgmSettings s;

@@ -52,6 +52,9 @@ struct StereoRigModel {
   double noise_sigma = 1.0;  ///< image noise, grey levels (0 = none)
   int supersample = 2;       ///< samples per pixel along each axis (anti-aliasing)
   void validate() const;
+  /// The same rig with images of width x height: the same horizontal field of view (f scaled
+  /// with the width), the principal point at the new centre.
+  [[nodiscard]] StereoRigModel resized(int new_width, int new_height) const;
 };
 
 /// One rendered pair with exact truth for the left view.
