@@ -53,10 +53,16 @@ cv::Mat depth_gradient(const cv::Mat& depth) {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
 
-/// The rectified left camera's 3-D point of pixel (u, v) at depth z.
-Eigen::Vector3d camera_point(const stereo::StereoCalib& c, double u, double v, double z) {
-  return {(u - c.cx0) * z / c.f, (v - c.cy) * z / c.f, z};
-}
+/// The rectified left camera's back-projection: the 3-D point of pixel (u, v) at depth z (the
+/// focal length's reciprocal kept: the per-pixel loops make two per pixel).
+struct BackProjector {
+  explicit BackProjector(const stereo::StereoCalib& c) : inv_f(1.0 / c.f), cx(c.cx0), cy(c.cy) {}
+  [[nodiscard]] Eigen::Vector3d operator()(double u, double v, double z) const {
+    const double s = z * inv_f;
+    return {(u - cx) * s, (v - cy) * s, z};
+  }
+  double inv_f, cx, cy;
+};
 
 /// std::lround for pixel coordinates, inlined (lround is a library call, and the per-pixel loops
 /// make two per pixel): the same integer for x > -0.5; -1 (off the image, as any negative) at or
@@ -72,14 +78,16 @@ inline int pixel_round(double x) {
 cv::Mat predict_depth(const cv::Mat& prev_depth, const Eigen::Isometry3d& t_cur_prev, const stereo::StereoCalib& c) {
   const int W = prev_depth.cols, H = prev_depth.rows;
   cv::Mat out(H, W, CV_32F, cv::Scalar(kInf));
+  const BackProjector camera_point(c);
   for (int v = 0; v < H; ++v) {
     const float* zp = prev_depth.ptr<float>(v);
     for (int u = 0; u < W; ++u) {
       if (!std::isfinite(zp[u])) continue;
-      const Eigen::Vector3d q = t_cur_prev * camera_point(c, u, v, zp[u]);
+      const Eigen::Vector3d q = t_cur_prev * camera_point(u, v, zp[u]);
       if (q.z() <= 0.05) continue;
-      const int uu = pixel_round(c.f * q.x() / q.z() + c.cx0);
-      const int vv = pixel_round(c.f * q.y() / q.z() + c.cy);
+      const double fz = c.f / q.z();
+      const int uu = pixel_round(q.x() * fz + c.cx0);
+      const int vv = pixel_round(q.y() * fz + c.cy);
       if (uu < 0 || vv < 0 || uu >= W || vv >= H) continue;
       float& dst = out.at<float>(vv, uu);
       dst = std::min(dst, static_cast<float>(q.z()));
@@ -290,7 +298,7 @@ FrameResult Perceiver::push(std::int64_t t_ns, const cv::Mat& left, const cv::Ma
     r.valid_share = static_cast<double>(valid.load()) / static_cast<double>(W * H);
   }
   const double f = calib_.f;
-  auto backproject = [&](double u, double v, double z) { return camera_point(calib_, u, v, z); };
+  const BackProjector backproject(calib_);
   if (!have_prev_) t0_ns_ = t_ns;
   const double zeta = s_.c * static_cast<double>(t_ns - t0_ns_) * 1e-9;
   r.moving = cv::Mat::zeros(H, W, CV_8U);
@@ -308,7 +316,9 @@ FrameResult Perceiver::push(std::int64_t t_ns, const cv::Mat& left, const cv::Ma
     r.sensor_flow = cv::Mat(H, W, CV_32FC3, cv::Scalar::all(std::numeric_limits<float>::quiet_NaN()));
     r.unexplained_flow = r.sensor_flow.clone();
     r.significance = cv::Mat(H, W, CV_32F, cv::Scalar(std::numeric_limits<float>::quiet_NaN()));
-    const double fb = f * calib_.baseline_m;
+    const double sigma_over_fb = s_.sigma_disparity_px / (f * calib_.baseline_m);
+    const Eigen::Matrix3d r_cur = t_wc.linear(), r_prev = prev_pose_.linear();
+    const Eigen::Vector3d shift_w = t_wc.translation() - prev_pose_.translation();  // camera displacement
     // The previous depth is read where the flow lands (rounded to a pixel): a correspondence off
     // by sigma_c pixels reads a depth off by the local depth gradient times sigma_c, which at
     // depth edges and grazing surfaces far exceeds the stereo noise.
@@ -347,8 +357,9 @@ FrameResult Perceiver::push(std::int64_t t_ns, const cv::Mat& left, const cv::Ma
           const float zp = prev_depth_.at<float>(iv, iu);
           if (!std::isfinite(zp)) continue;
           const Eigen::Vector3d pc = backproject(u, v, z), pp = backproject(up, vp, zp);
-          const Eigen::Vector3d rel = (pc - pp) * inv_dt;                       // relative to the sensor
-          const Eigen::Vector3d d = t_wc * pc - prev_pose_ * pp;                // ego-motion removed, per frame
+          const Eigen::Vector3d rel = (pc - pp) * inv_dt;  // relative to the sensor
+          const Eigen::Vector3d rpc = r_cur * pc;           // the viewing ray in the world, |pc| long
+          const Eigen::Vector3d d = rpc + shift_w - r_prev * pp;  // ego-motion removed, per frame
           const Eigen::Vector3d world = d * inv_dt;
           if (world.squaredNorm() > max_speed2) continue;  // a correspondence failure, not a motion
           r.sensor_flow.at<cv::Vec3f>(v, u) = cv::Vec3f(static_cast<float>(rel.x()), static_cast<float>(rel.y()), static_cast<float>(rel.z()));
@@ -359,15 +370,16 @@ FrameResult Perceiver::push(std::int64_t t_ns, const cv::Mat& left, const cv::Ma
           // error, across it the optical flow (grows with z).
           // (Squared throughout: one square root per pixel, for the significance.)
           const double zd = static_cast<double>(z);
-          const double s_stereo = zd * zd * s_.sigma_disparity_px / fb;
+          const double s_stereo = zd * zd * sigma_over_fb;
           const double g = static_cast<double>(grad.at<float>(iv, iu));
           const double s_ray2 = 2.0 * s_stereo * s_stereo + g * g * sigma_c2;
           const double s_lat2 = lat2 * zd * zd;
           const double d2 = d.squaredNorm();
-          // The viewing ray in the world: the rotation keeps |pc|.
-          const double d_ray = d.dot(t_wc.linear() * pc) / pc.norm();
-          const double d_lat2 = std::max(0.0, d2 - d_ray * d_ray);
-          const double m2 = (d_ray * d_ray) / s_ray2 + d_lat2 / s_lat2;
+          // Along the viewing ray and across it (squared: no root).
+          const double d_dot_ray = d.dot(rpc);
+          const double d_ray2 = d_dot_ray * d_dot_ray / pc.squaredNorm();
+          const double d_lat2 = std::max(0.0, d2 - d_ray2);
+          const double m2 = (d_ray2 * s_lat2 + d_lat2 * s_ray2) / (s_ray2 * s_lat2);
           r.significance.at<float>(v, u) = static_cast<float>(std::sqrt(m2));
           if (m2 > k2 && d2 > min_motion2) {
             r.moving.at<std::uint8_t>(v, u) = 255;
@@ -475,6 +487,7 @@ FrameResult Perceiver::push(std::int64_t t_ns, const cv::Mat& left, const cv::Ma
   cloud_job_ = std::async(std::launch::async, [this, moving = r.moving.clone(),
                                                color = left.channels() == 3 ? left.clone() : cv::Mat(), t_wc, zeta, W, H] {
     const cv::Mat& depth = prev_depth_;
+    const BackProjector camera_point(calib_);
     std::vector<Cloud4D::Point> points;
     points.reserve(static_cast<std::size_t>(W / s_.cloud_stride + 1) * static_cast<std::size_t>(H / s_.cloud_stride + 1));
     for (int v = 0; v < H; v += s_.cloud_stride) {
@@ -482,7 +495,7 @@ FrameResult Perceiver::push(std::int64_t t_ns, const cv::Mat& left, const cv::Ma
         const double z = static_cast<double>(depth.at<float>(v, u));
         if (!std::isfinite(z)) continue;
         const cv::Vec3b bgr = color.empty() ? cv::Vec3b::all(prev_gray_.at<std::uint8_t>(v, u)) : color.at<cv::Vec3b>(v, u);
-        points.push_back({t_wc * camera_point(calib_, u, v, z), bgr, moving.at<std::uint8_t>(v, u) != 0});
+        points.push_back({t_wc * camera_point(u, v, z), bgr, moving.at<std::uint8_t>(v, u) != 0});
       }
     }
     cloud_.add(points, zeta);
