@@ -6,7 +6,7 @@
 /// The ego-motion comes from the reference cam0 poses (MH01_GT.txt, read as its SOURCE.md
 /// establishes: (c5, c6, c7, c8) = (w, x, y, z) of R_c_w), because nav4d's IMU-only INS has no
 /// zero-velocity updates on this hand-carried MAV and drifts within seconds.
-/// Usage: perception_mh01 [DATA_DIR] [--speed-only] [--flow-preset ultrafast|fast|medium] [--flow-stride N] [--flow-descent N] [--flow-refine N] (negative: the preset's) [--levels L] [--band B] [--disparities N] [--keep-band-edges] [--dump DIR]
+/// Usage: perception_mh01 [DATA_DIR] [--speed-only] [--flow-preset ultrafast|fast|medium] [--flow-stride N] [--flow-descent N] [--flow-refine N] (negative: the preset's) [--paths 4|8] [--coarse-paths 4|8] [--levels L] [--band B] [--disparities N] [--keep-band-edges] [--dump DIR]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -47,6 +47,8 @@ int main(int argc, char** argv) {
       ms.levels = std::atoi(argv[++i]);
     } else if (a == "--band" && i + 1 < argc) {
       ms.band = std::atoi(argv[++i]);
+    } else if (a == "--paths" && i + 1 < argc) {
+      ms.paths = std::atoi(argv[++i]);
     } else if (a == "--coarse-paths" && i + 1 < argc) {
       ms.coarse_paths = std::atoi(argv[++i]);
     } else if (a == "--keep-band-edges") {
