@@ -482,15 +482,25 @@ cv::Mat to_gray(const cv::Mat& img) {
   return g;
 }
 
-/// P2 for every intensity step between a pixel and its predecessor: P2 / (1 + step / 8), at
-/// least P1 + 1 (adaptive), or P2 everywhere.
-std::array<std::uint16_t, 256> p2_table(const SgmSettings& st) {
-  std::array<std::uint16_t, 256> t{};
-  for (int step = 0; step < 256; ++step) {
-    t[static_cast<std::size_t>(step)] =
-        static_cast<std::uint16_t>(st.adaptive_p2 ? std::max(st.p1 + 1, st.p2 * 8 / (8 + step)) : st.p2);
+/// P2 of every pixel x of row `g` against its predecessor x - dx of row `gp`, for the x whose
+/// predecessor lies in the row (the others are left alone): adaptive, P2 / (1 + step / 8) in
+/// whole numbers and at least P1 + 1, step being the two pixels' intensity difference; or P2
+/// everywhere. Computed for a whole row before its pixels are swept. Vectorised: the
+/// float quotient of these whole numbers (at most 8000 / 8) truncates to the integer one, as it
+/// lies at least 1/263 from the next integer.
+NAV4D_INLINE void p2_row(const std::uint8_t* __restrict g, const std::uint8_t* __restrict gp, int w, int dx,
+                         const SgmSettings& st, std::uint16_t* __restrict out) {
+  const int x0 = std::max(0, dx), x1 = std::min(w, w + dx);
+  if (!st.adaptive_p2) {
+    for (int x = x0; x < x1; ++x) out[x] = static_cast<std::uint16_t>(st.p2);
+    return;
   }
-  return t;
+  const int lo = st.p1 + 1;
+  const auto num = static_cast<float>(st.p2 * 8);
+  for (int x = x0; x < x1; ++x) {
+    const int step = std::abs(static_cast<int>(g[x]) - static_cast<int>(gp[x - dx]));
+    out[x] = static_cast<std::uint16_t>(std::max(lo, static_cast<int>(num / static_cast<float>(8 + step))));
+  }
 }
 
 struct Dir {
@@ -525,10 +535,16 @@ NAV4D_INLINE void sweep_n(const std::uint8_t* cost, std::uint16_t* s, const cv::
     if ((chunks - 1) * kLanes + l >= dn) pad_mask[l] = kPad;
   }
   const V16 p1v = splat(static_cast<std::uint16_t>(st.p1));
-  const std::array<std::uint16_t, 256> p2_of_step = p2_table(st);
+  std::vector<std::uint16_t> p2_rows(nd * static_cast<std::size_t>(w), static_cast<std::uint16_t>(st.p2));
   for (int yi = 0; yi < h; ++yi) {
     const int y = forward ? yi : h - 1 - yi;
     const std::uint8_t* grow = gray.ptr<std::uint8_t>(y);
+    for (std::size_t k = 0; k < nd; ++k) {
+      const int py = y - (forward ? dirs[k].dy : -dirs[k].dy);
+      if (py < 0 || py >= h) continue;  // no predecessor: its P2 is never used
+      p2_row(grow, gray.ptr<std::uint8_t>(py), w, forward ? dirs[k].dx : -dirs[k].dx, st,
+             p2_rows.data() + k * static_cast<std::size_t>(w));
+    }
     for (int xi = 0; xi < w; ++xi) {
       const int x = forward ? xi : w - 1 - xi;
       const std::size_t cell = static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x);
@@ -562,11 +578,8 @@ NAV4D_INLINE void sweep_n(const std::uint8_t* cost, std::uint16_t* s, const cv::
             }
           }
         }
-        std::uint16_t p2 = p2_of_step[0];
-        if (inside) {
-          p2 = p2_of_step[static_cast<std::size_t>(
-              std::abs(static_cast<int>(grow[x]) - static_cast<int>(gray.ptr<std::uint8_t>(py)[px])))];
-        }
+        // (Outside, the predecessor is the zero row, and P2 does not matter.)
+        const std::uint16_t p2 = p2_rows[k * static_cast<std::size_t>(w) + static_cast<std::size_t>(x)];
         lo[k] = cur.data() + k * row_len + static_cast<std::size_t>(x) * stride + margin;
         min_lp[k] = m;
         jump[k] = static_cast<std::uint16_t>(m + p2);
@@ -659,20 +672,24 @@ NAV4D_INLINE void sweep_band(const std::uint8_t* cost, std::uint16_t* s, const c
   scratch.fill(kPad);
   const V16 p1v = splat(static_cast<std::uint16_t>(st.p1));
   const V16 padv = splat(kPad);
-  const std::array<std::uint16_t, 256> p2_of_step = p2_table(st);
+  // Per direction, the P2 of every pixel of the row against its predecessor, computed before
+  // the row's pixels (the per-pixel lookups were a fifth of the band kernel's instructions).
+  std::vector<std::uint16_t> p2_rows(nd * static_cast<std::size_t>(w), static_cast<std::uint16_t>(st.p2));
   for (int yi = 0; yi < h; ++yi) {
     const int y = forward ? yi : h - 1 - yi;
     const std::uint8_t* grow = gray.ptr<std::uint8_t>(y);
     const std::int16_t* brow = band_base + static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
-    std::array<const std::uint8_t*, nd> gpred{};
     std::array<const std::int16_t*, nd> bpred{};
     std::array<bool, nd> row_inside{};
     for (std::size_t k = 0; k < nd; ++k) {
       const int py = y - (forward ? kBandDirs[k].dy : -kBandDirs[k].dy);
       row_inside[k] = py >= 0 && py < h;
       const int pyc = std::clamp(py, 0, h - 1);
-      gpred[k] = gray.ptr<std::uint8_t>(pyc);
       bpred[k] = band_base + static_cast<std::size_t>(pyc) * static_cast<std::size_t>(w);
+      if (row_inside[k]) {
+        p2_row(grow, gray.ptr<std::uint8_t>(pyc), w, forward ? kBandDirs[k].dx : -kBandDirs[k].dx, st,
+               p2_rows.data() + k * static_cast<std::size_t>(w));
+      }
     }
     // The horizontal direction (k = 0) is carried in registers from pixel to pixel: its L and
     // its minimum in every lane, so that the chain from one pixel to the next holds no store,
@@ -721,8 +738,7 @@ NAV4D_INLINE void sweep_band(const std::uint8_t* cost, std::uint16_t* s, const c
         const int px = x - dx;
         std::array<V16, nc> v = c;
         if (row_inside[k] && px >= 0 && px < w) {
-          const std::uint16_t p2 = p2_of_step[static_cast<std::size_t>(
-              std::abs(static_cast<int>(grow[x]) - static_cast<int>(gpred[k][px])))];
+          const std::uint16_t p2 = p2_rows[k * static_cast<std::size_t>(w) + static_cast<std::size_t>(x)];
           std::array<V16, nc> here{}, left{}, right{};
           V16 jv{}, mv{};
           if constexpr (k == 0) {
