@@ -211,7 +211,7 @@ json perceive_simulated(const imu::Recording& walk, const std::vector<imu::Pose4
   for (const auto& f : frames) {
     for (const auto& reg : f.regions) {
       regions.push_back({{"t_s", static_cast<double>(f.t_ns - frames.front().t_ns) * 1e-9}, {"track", reg.track}, {"pixels", reg.pixels},
-                         {"centroid_w", vec(reg.centroid_w)}, {"velocity_w", vec(reg.velocity_w)},
+                         {"centroid_w", vec(reg.centroid_w)}, {"radius_m", reg.radius_m}, {"velocity_w", vec(reg.velocity_w)},
                          {"relative_plain", vec(reg.relative_plain)},
                          {"relative_lorentz", reg.superluminal ? json(nullptr) : vec(reg.relative_lorentz)},
                          {"superluminal", reg.superluminal}});

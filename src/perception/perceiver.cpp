@@ -128,6 +128,9 @@ void PerceptionSettings::validate() const {
   }
   if (!(min_region_share >= 0 && min_region_share < 1)) throw InvalidArgument("perception: min_region_share must be in [0, 1)");
   if (!(max_object_speed_mps > 0)) throw InvalidArgument("perception: max_object_speed_mps must be > 0");
+  if (!(region_depth_window > 0 && region_depth_window <= 1)) {
+    throw InvalidArgument("perception: region_depth_window " + std::to_string(region_depth_window) + " must be in (0, 1]");
+  }
   if (flow_preset != cv::DISOpticalFlow::PRESET_ULTRAFAST && flow_preset != cv::DISOpticalFlow::PRESET_FAST &&
       flow_preset != cv::DISOpticalFlow::PRESET_MEDIUM) {
     throw InvalidArgument("perception: flow_preset " + std::to_string(flow_preset) +
@@ -412,24 +415,46 @@ FrameResult Perceiver::push(std::int64_t t_ns, const cv::Mat& left, const cv::Ma
       Region reg;
       reg.bbox = cv::Rect(stats.at<int>(l, cv::CC_STAT_LEFT), stats.at<int>(l, cv::CC_STAT_TOP), stats.at<int>(l, cv::CC_STAT_WIDTH),
                           stats.at<int>(l, cv::CC_STAT_HEIGHT));
-      std::vector<double> px, py, pz, vx, vy, vz;
+      struct RegionPoint {
+        Eigen::Vector3d p_w;
+        float z;         // depth in the camera
+        cv::Vec3f flow;  // unexplained change, m/s (NaN: none)
+      };
+      std::vector<RegionPoint> pts;
       for (int v = reg.bbox.y; v < reg.bbox.y + reg.bbox.height; ++v) {
         for (int u = reg.bbox.x; u < reg.bbox.x + reg.bbox.width; ++u) {
           if (labels.at<int>(v, u) != l) continue;
           kept.at<std::uint8_t>(v, u) = 255;
-          const Eigen::Vector3d pw = t_wc * backproject(u, v, r.depth.at<float>(v, u));
-          px.push_back(pw.x());
-          py.push_back(pw.y());
-          pz.push_back(pw.z());
-          const cv::Vec3f w = r.unexplained_flow.at<cv::Vec3f>(v, u);
-          if (std::isfinite(w[0])) {
-            vx.push_back(w[0]);
-            vy.push_back(w[1]);
-            vz.push_back(w[2]);
-          }
+          // The opening's dilation can add pixels without depth: in the mask, not in the
+          // region's points (an infinite point would poison the medians and the radius).
+          const float z = r.depth.at<float>(v, u);
+          if (!std::isfinite(z)) continue;
+          pts.push_back({t_wc * backproject(u, v, z), z, r.unexplained_flow.at<cv::Vec3f>(v, u)});
         }
       }
-      reg.pixels = px.size();
+      reg.pixels = pts.size();
+      if (pts.empty()) continue;  // no pixel of it has a depth: nothing to place
+      // The object is the region's points near its median depth: a moving object's mask also
+      // holds background it has just uncovered (whose depth changed by its passing), metres
+      // behind it, which would inflate the radius (4.5 m for a sphere of 0.45 m in the default
+      // run) and bend the centroid. The velocity stays the median over the whole region.
+      std::vector<float> zs;
+      for (const auto& q : pts) zs.push_back(q.z);
+      const double z_med = median_of(zs);
+      const double window = s_.region_depth_window * z_med;
+      std::vector<double> px, py, pz, vx, vy, vz;
+      for (const auto& q : pts) {
+        if (std::isfinite(q.flow[0])) {
+          vx.push_back(q.flow[0]);
+          vy.push_back(q.flow[1]);
+          vz.push_back(q.flow[2]);
+        }
+        if (std::abs(static_cast<double>(q.z) - z_med) > window) continue;
+        px.push_back(q.p_w.x());
+        py.push_back(q.p_w.y());
+        pz.push_back(q.p_w.z());
+      }
+      reg.object_pixels = px.size();
       std::vector<double> cxs = px, cys = py, czs = pz;
       reg.centroid_w = Eigen::Vector3d(median_of(cxs), median_of(cys), median_of(czs));
       reg.velocity_w = Eigen::Vector3d(median_of(vx), median_of(vy), median_of(vz));

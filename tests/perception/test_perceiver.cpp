@@ -100,6 +100,10 @@ TEST(Perceiver, MovingSphereMaskVelocityAndLorentzRelativeVelocity) {
     const Region& r = f.regions[0];
     errs.push_back((r.velocity_w - v_true).norm());
     EXPECT_LT(errs.back(), 0.3) << "frame " << k;
+    // The object's extent: its visible surface, not the background it uncovers (radius 0.5 m).
+    EXPECT_GT(r.radius_m, 0.25) << "frame " << k;
+    EXPECT_LT(r.radius_m, 0.75) << "frame " << k;
+    EXPECT_GT(r.object_pixels, r.pixels / 2) << "frame " << k;
     EXPECT_TRUE((r.relative_plain - (r.velocity_w - Eigen::Vector3d(0.4, 0, 0))).norm() < 1e-12);
     // At c = 1 m/s the Lorentz relative velocity is below c and differs from the plain difference.
     EXPECT_LT(r.relative_lorentz.norm(), 1.0);

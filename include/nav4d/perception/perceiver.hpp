@@ -36,13 +36,18 @@ struct PerceptionSettings {
   std::size_t max_voxels = 2'000'000;  ///< memory bound of the 4D cloud
   int cloud_stride = 2;            ///< every n-th pixel in each direction enters the cloud
   double track_gate_m = 0.75;      ///< a region joins a track whose prediction is this close
+  /// A region's object: its points within this share of the median depth of it (the rest is
+  /// background the object uncovered); they give the centroid and radius. (The velocity is
+  /// the median over the whole region: over the object's points alone it was worse, 0.114
+  /// against < 0.1 m/s in Perceiver.MovingSphere...)
+  double region_depth_window = 0.25;
   double max_object_speed_mps = 5.0;  ///< faster world changes are correspondence failures: no estimate
   /// OpenCV DIS optical-flow preset: cv::DISOpticalFlow::PRESET_ULTRAFAST, _FAST or _MEDIUM.
   int flow_preset = cv::DISOpticalFlow::PRESET_MEDIUM;
   /// Overrides of the preset (negative: the preset's own value). The defaults trade the
   /// preset's dense patches and variational refinement (MEDIUM: stride 3, 25 descent steps, 5
   /// refinement steps) for speed: 4x less flow time, the MH_01 and simulated figures within their
-  /// goals (simulated IoU 0.870 against 0.907; docs/benchmarks.md).
+  /// goals (simulated IoU 0.87 against 0.91; docs/benchmarks.md).
   int flow_patch_stride = 6;          ///< pixels between patch centres, 1..8
   int flow_descent_iterations = 16;   ///< gradient-descent steps per patch
   int flow_refinement_iterations = 0; ///< variational refinement steps per scale (0: none)
@@ -52,14 +57,15 @@ struct PerceptionSettings {
 /// A moving region of one frame.
 struct Region {
   int track = -1;
-  std::size_t pixels = 0;
+  std::size_t pixels = 0;         ///< pixels with a depth
+  std::size_t object_pixels = 0;  ///< of them, those near the median depth (the object's)
   cv::Rect bbox;
   Eigen::Vector3d centroid_w = Eigen::Vector3d::Zero();  ///< world, m
   Eigen::Vector3d velocity_w = Eigen::Vector3d::Zero();  ///< world, m/s
   Eigen::Vector3d relative_plain = Eigen::Vector3d::Zero();    ///< velocity_w - robot velocity
   Eigen::Vector3d relative_lorentz = Eigen::Vector3d::Zero();  ///< in the robot's frame, Eq. 9 (NaN if |v| >= c)
   bool superluminal = false;  ///< the region's or the robot's speed reached c: no Lorentz result
-  double radius_m = 0.0;  ///< horizontal extent (90th percentile from the centroid)
+  double radius_m = 0.0;  ///< horizontal extent of the object's points (90th percentile from the centroid)
 };
 
 struct FrameResult {
