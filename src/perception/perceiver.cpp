@@ -96,6 +96,31 @@ cv::Mat predict_depth(const cv::Mat& prev_depth, const Eigen::Isometry3d& t_cur_
   return out;
 }
 
+/// The image motion (current -> previous pixel, CV_32FC2) of the rotation alone between the two
+/// camera frames: pixel x of the current view sees the ray K^-1 x, which the previous camera
+/// sees as R_prev_cur K^-1 x. Translation would need the depth; at camera rates it is small.
+cv::Mat rotation_flow(const Eigen::Matrix3d& r_prev_cur, const stereo::StereoCalib& c, int w, int h) {
+  cv::Mat flow(h, w, CV_32FC2);
+  const double inv_f = 1.0 / c.f;
+  cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& rows) {
+    for (int v = rows.start; v < rows.end; ++v) {
+      auto* out = flow.ptr<cv::Vec2f>(v);
+      const Eigen::Vector3d row = r_prev_cur * Eigen::Vector3d(-c.cx0 * inv_f, (v - c.cy) * inv_f, 1.0);
+      const Eigen::Vector3d step = r_prev_cur.col(0) * inv_f;  // one pixel to the right
+      for (int u = 0; u < w; ++u) {
+        const Eigen::Vector3d d = row + step * u;
+        if (d.z() <= 1e-6) {
+          out[u] = cv::Vec2f(0.0f, 0.0f);  // behind the previous camera: no prior
+          continue;
+        }
+        const double fz = c.f / d.z();
+        out[u] = cv::Vec2f(static_cast<float>(d.x() * fz + c.cx0 - u), static_cast<float>(d.y() * fz + c.cy - v));
+      }
+    }
+  });
+  return flow;
+}
+
 cv::Mat gray_of(const cv::Mat& img) {
   if (img.channels() == 1) return img;
   cv::Mat g;
@@ -267,11 +292,16 @@ FrameResult Perceiver::push(std::int64_t t_ns, const cv::Mat& left, const cv::Ma
   // matcher, which keeps its own threads (neither touches global settings): the optical flow
   // (current -> previous, the two gray images), the predicted depth and the previous depth's
   // gradient. The matcher's thread writes other members of r.
-  cv::Mat flow, grad;
+  cv::Mat flow, grad, prior;
   std::future<double> side_job;
   if (have_prev_) {
     side_job = std::async(std::launch::async, [&, t_cur_prev = Eigen::Isometry3d(t_wc.inverse() * prev_pose_)] {
       const auto t_flow = std::chrono::steady_clock::now();
+      // DIS starts from a flow field of the image's size and type when it is given one.
+      if (s_.flow_rotation_prior) {
+        prior = rotation_flow(t_cur_prev.linear().transpose(), calib_, gray.cols, gray.rows);
+        flow = prior.clone();
+      }
       flow_->calc(gray, prev_gray_, flow);
       const double flow_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_flow).count();
       r.predicted_depth = predict_depth(prev_depth_, t_cur_prev, calib_);
@@ -353,6 +383,13 @@ FrameResult Perceiver::push(std::int64_t t_ns, const cv::Mat& left, const cv::Ma
         for (int u = 0; u < W; ++u) {
           const float z = r.depth.at<float>(v, u);
           if (!std::isfinite(z)) continue;
+          if (!prior.empty()) {
+            // Content the turn brought into view has no counterpart in the previous image,
+            // whatever the flow found for it.
+            const cv::Vec2f pr = prior.at<cv::Vec2f>(v, u);
+            const float pu = static_cast<float>(u) + pr[0], pv = static_cast<float>(v) + pr[1];
+            if (!(pu >= 0.0f && pv >= 0.0f && pu <= static_cast<float>(W - 1) && pv <= static_cast<float>(H - 1))) continue;
+          }
           const cv::Vec2f fl = flow.at<cv::Vec2f>(v, u);
           const double up = u + static_cast<double>(fl[0]), vp = v + static_cast<double>(fl[1]);
           const int iu = pixel_round(up), iv = pixel_round(vp);

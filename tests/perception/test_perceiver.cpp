@@ -74,6 +74,37 @@ TEST(Perceiver, StaticSceneUnderKnownEgoMotionHasNoMovingPixels) {
   }
 }
 
+TEST(Perceiver, TurningCameraInAStaticRoomHasNoMovingRegion) {
+  // Turning on the spot at 1 rad/s, 5 Hz: the image moves by about 50 px per frame. The flow
+  // starts from the rotation's image motion (PerceptionSettings::flow_rotation_prior).
+  const auto r = rig();
+  stereo::SgmSettings ms;
+  ms.num_disparities = 64;
+  const auto moving_shares = [&](bool prior) {
+    PerceptionSettings ps;
+    ps.flow_rotation_prior = prior;
+    Perceiver p(stereo::StereoCalib{r.f, r.cx, r.cy, 0.0, r.baseline_m, 0}, ms, ps);
+    std::vector<double> shares;
+    std::size_t regions = 0;
+    for (int k = 0; k < 5; ++k) {
+      const double t = 0.2 * k, a = -0.5 + 1.0 * t;
+      const Eigen::Vector3d eye(-1.0, 0.0, 1.5);
+      const Eigen::Isometry3d pose = sim::look_at(eye, eye + Eigen::Vector3d(10.0 * std::cos(a), 10.0 * std::sin(a), -0.1));
+      const auto pair = sim::render_stereo(room(), r, pose, t, static_cast<std::uint64_t>(k + 1));
+      const auto f = p.push(static_cast<std::int64_t>(std::llround(t * 1e9)), pair.left, pair.right, pose, Eigen::Vector3d::Zero());
+      if (k > 0) shares.push_back(f.moving_share);
+      regions += f.regions.size();
+    }
+    return std::make_pair(*std::max_element(shares.begin(), shares.end()), regions);
+  };
+  const auto [with_prior, regions] = moving_shares(true);
+  EXPECT_LT(with_prior, 0.01);
+  EXPECT_EQ(regions, 0u);
+  const auto [without, regions_without] = moving_shares(false);
+  RecordProperty("worst_moving_share_without_prior", std::to_string(without));
+  RecordProperty("regions_without_prior", std::to_string(regions_without));
+}
+
 TEST(Perceiver, MovingSphereMaskVelocityAndLorentzRelativeVelocity) {
   sim::StereoScene sc = room();
   sc.spheres.push_back({{4.0, -1.6, 1.2}, 0.5, {0.0, 0.7, 0.0}, 41});  // id 2

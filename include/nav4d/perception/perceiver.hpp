@@ -47,10 +47,14 @@ struct PerceptionSettings {
   /// Overrides of the preset (negative: the preset's own value). The defaults trade the
   /// preset's dense patches and variational refinement (MEDIUM: stride 3, 25 descent steps, 5
   /// refinement steps) for speed: 4x less flow time, the MH_01 and simulated figures within their
-  /// goals (simulated IoU 0.87 against 0.91; docs/benchmarks.md).
+  /// goals (docs/benchmarks.md).
   int flow_patch_stride = 6;          ///< pixels between patch centres, 1..8
   int flow_descent_iterations = 16;   ///< gradient-descent steps per patch
   int flow_refinement_iterations = 0; ///< variational refinement steps per scale (0: none)
+  /// Start the flow from the image motion of the camera's rotation between the frames (from the
+  /// poses; depth-free): a turning camera moves the image by tens of pixels per frame, which the
+  /// flow's coarse-to-fine search alone loses in part.
+  bool flow_rotation_prior = true;
   void validate() const;
 };
 
