@@ -182,7 +182,7 @@ void Cloud4D::add(const Eigen::Vector3d& p, double zeta, const cv::Vec3b& bgr, b
 void Cloud4D::add(std::span<const Point> points, double zeta) {
   keys_.resize(points.size());
   for (std::size_t i = 0; i < points.size(); ++i) keys_[i] = key_of(points[i].p_w, zeta, points[i].moving);
-  // Far enough ahead to hide a memory access behind the insertions between (measured: 16).
+  // Some points ahead, to hide a memory access behind the insertions between (16: not tuned).
   constexpr std::size_t kAhead = 16;
   for (std::size_t i = 0; i < points.size(); ++i) {
     const std::size_t a = i + kAhead;
