@@ -100,24 +100,24 @@ cv::Mat predict_depth(const cv::Mat& prev_depth, const Eigen::Isometry3d& t_cur_
 /// camera frames: pixel x of the current view sees the ray K^-1 x, which the previous camera
 /// sees as R_prev_cur K^-1 x. Translation would need the depth; at camera rates it is small.
 cv::Mat rotation_flow(const Eigen::Matrix3d& r_prev_cur, const stereo::StereoCalib& c, int w, int h) {
+  // One thread (it runs on the flow's side thread beside the matcher, about 1 ms per frame): a
+  // parallel loop here woke OpenCV's pool and cost more CPU time than it saved.
   cv::Mat flow(h, w, CV_32FC2);
   const double inv_f = 1.0 / c.f;
-  cv::parallel_for_(cv::Range(0, h), [&](const cv::Range& rows) {
-    for (int v = rows.start; v < rows.end; ++v) {
-      auto* out = flow.ptr<cv::Vec2f>(v);
-      const Eigen::Vector3d row = r_prev_cur * Eigen::Vector3d(-c.cx0 * inv_f, (v - c.cy) * inv_f, 1.0);
-      const Eigen::Vector3d step = r_prev_cur.col(0) * inv_f;  // one pixel to the right
-      for (int u = 0; u < w; ++u) {
-        const Eigen::Vector3d d = row + step * u;
-        if (d.z() <= 1e-6) {
-          out[u] = cv::Vec2f(0.0f, 0.0f);  // behind the previous camera: no prior
-          continue;
-        }
-        const double fz = c.f / d.z();
-        out[u] = cv::Vec2f(static_cast<float>(d.x() * fz + c.cx0 - u), static_cast<float>(d.y() * fz + c.cy - v));
+  const Eigen::Vector3d step = r_prev_cur.col(0) * inv_f;  // one pixel to the right
+  for (int v = 0; v < h; ++v) {
+    auto* out = flow.ptr<cv::Vec2f>(v);
+    const Eigen::Vector3d row = r_prev_cur * Eigen::Vector3d(-c.cx0 * inv_f, (v - c.cy) * inv_f, 1.0);
+    for (int u = 0; u < w; ++u) {
+      const Eigen::Vector3d d = row + step * u;
+      if (d.z() <= 1e-6) {
+        out[u] = cv::Vec2f(0.0f, 0.0f);  // behind the previous camera: no prior
+        continue;
       }
+      const double fz = c.f / d.z();
+      out[u] = cv::Vec2f(static_cast<float>(d.x() * fz + c.cx0 - u), static_cast<float>(d.y() * fz + c.cy - v));
     }
-  });
+  }
   return flow;
 }
 
