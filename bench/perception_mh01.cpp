@@ -100,6 +100,8 @@ int main(int argc, char** argv) {
   perception::Perceiver p(rect.calib(), ms, ps);
   std::vector<double> moving, residual, unexplained, consistent;
   double total_ms = 0, stereo_ms = 0, flow_ms = 0;
+  std::vector<double> shifts;  // the rotation's largest image motion per frame, px
+  std::size_t prior_frames = 0;
   int frames = 0, skipped = 0;
   Eigen::Isometry3d prev = Eigen::Isometry3d::Identity();
   std::int64_t prev_t = 0;
@@ -134,6 +136,8 @@ int main(int argc, char** argv) {
     stereo_ms += res.stereo_ms;
     flow_ms += res.flow_ms;
     ++frames;
+    if (res.has_previous) shifts.push_back(res.rotation_shift_px);
+    prior_frames += res.flow_prior_used ? 1 : 0;
     if (res.has_previous && !speed_only) {
       moving.push_back(res.moving_share);
       if (!dump.empty() && res.moving_share > 0.02) {
@@ -200,6 +204,11 @@ int main(int argc, char** argv) {
   std::printf("speed: %.1f ms per frame (stereo %.1f ms, optical flow %.1f ms), %.1f frames/s at %dx%d, 2 threads (goal 20)\n",
               total_ms / frames, stereo_ms / frames, flow_ms / frames, 1000.0 * frames / total_ms, rect.size().width,
               rect.size().height);
+  std::sort(shifts.begin(), shifts.end());
+  if (!shifts.empty()) {
+    std::printf("rotation's image motion between frames: median %.1f px, largest %.1f px; flow started from it on %zu frames\n",
+                shifts[shifts.size() / 2], shifts.back(), prior_frames);
+  }
   std::printf("4D cloud: %zu voxels (%zu moving), %zu dropped at the bound\n", p.cloud().size(), p.cloud().moving_size(), p.cloud().dropped());
   return 0;
 }

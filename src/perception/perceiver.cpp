@@ -121,6 +121,17 @@ cv::Mat rotation_flow(const Eigen::Matrix3d& r_prev_cur, const stereo::StereoCal
   return flow;
 }
 
+/// The largest image motion of the rotation alone over the image's corners and centre, px.
+double rotation_shift_px(const Eigen::Matrix3d& r_prev_cur, const stereo::StereoCalib& c, int w, int h) {
+  double most = 0.0;
+  for (const auto& [u, v] : {std::pair{0.0, 0.0}, {w - 1.0, 0.0}, {0.0, h - 1.0}, {w - 1.0, h - 1.0}, {c.cx0, c.cy}}) {
+    const Eigen::Vector3d d = r_prev_cur * Eigen::Vector3d((u - c.cx0) / c.f, (v - c.cy) / c.f, 1.0);
+    if (d.z() <= 1e-6) return std::numeric_limits<double>::infinity();  // turned by 90 degrees or more
+    most = std::max(most, std::hypot(d.x() * c.f / d.z() + c.cx0 - u, d.y() * c.f / d.z() + c.cy - v));
+  }
+  return most;
+}
+
 cv::Mat gray_of(const cv::Mat& img) {
   if (img.channels() == 1) return img;
   cv::Mat g;
@@ -153,6 +164,9 @@ void PerceptionSettings::validate() const {
   }
   if (!(min_region_share >= 0 && min_region_share < 1)) throw InvalidArgument("perception: min_region_share must be in [0, 1)");
   if (!(max_object_speed_mps > 0)) throw InvalidArgument("perception: max_object_speed_mps must be > 0");
+  if (!(flow_prior_min_px >= 0)) {
+    throw InvalidArgument("perception: flow_prior_min_px " + std::to_string(flow_prior_min_px) + " must be >= 0");
+  }
   if (!(region_depth_window > 0 && region_depth_window <= 1)) {
     throw InvalidArgument("perception: region_depth_window " + std::to_string(region_depth_window) + " must be in (0, 1]");
   }
@@ -298,9 +312,12 @@ FrameResult Perceiver::push(std::int64_t t_ns, const cv::Mat& left, const cv::Ma
     side_job = std::async(std::launch::async, [&, t_cur_prev = Eigen::Isometry3d(t_wc.inverse() * prev_pose_)] {
       const auto t_flow = std::chrono::steady_clock::now();
       // DIS starts from a flow field of the image's size and type when it is given one.
-      if (s_.flow_rotation_prior) {
-        prior = rotation_flow(t_cur_prev.linear().transpose(), calib_, gray.cols, gray.rows);
+      const Eigen::Matrix3d r_prev_cur = t_cur_prev.linear().transpose();
+      r.rotation_shift_px = rotation_shift_px(r_prev_cur, calib_, gray.cols, gray.rows);
+      if (s_.flow_rotation_prior && r.rotation_shift_px >= s_.flow_prior_min_px) {
+        prior = rotation_flow(r_prev_cur, calib_, gray.cols, gray.rows);
         flow = prior.clone();
+        r.flow_prior_used = true;
       }
       flow_->calc(gray, prev_gray_, flow);
       const double flow_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_flow).count();

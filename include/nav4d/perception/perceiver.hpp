@@ -52,9 +52,11 @@ struct PerceptionSettings {
   int flow_descent_iterations = 16;   ///< gradient-descent steps per patch
   int flow_refinement_iterations = 0; ///< variational refinement steps per scale (0: none)
   /// Start the flow from the image motion of the camera's rotation between the frames (from the
-  /// poses; depth-free): a turning camera moves the image by tens of pixels per frame, which the
-  /// flow's coarse-to-fine search alone loses in part.
+  /// poses; depth-free) where that motion reaches flow_prior_min_px somewhere in the image: a
+  /// turning camera moves the image by tens of pixels per frame, which the flow's coarse-to-fine
+  /// search alone loses in part; below, the flow starts from zero (the prior costs time).
   bool flow_rotation_prior = true;
+  double flow_prior_min_px = 24.0;
   void validate() const;
 };
 
@@ -89,6 +91,8 @@ struct FrameResult {
   double moving_share = 0;          ///< of the pixels with a positional change
   double median_abs_residual_m = 0; ///< dynamic depth residual, static and moving together
   double stereo_ms = 0, flow_ms = 0, total_ms = 0;
+  double rotation_shift_px = 0;  ///< the largest image motion of the camera's rotation since the previous frame
+  bool flow_prior_used = false;  ///< the flow started from that motion
 };
 
 /// A moving region followed over frames: the obstacle of a plan.
