@@ -291,6 +291,105 @@ void Perceiver::wait_cloud() const {
   if (cloud_job_.valid()) cloud_job_.get();  // rethrows what the insertion threw
 }
 
+void Perceiver::find_regions(FrameResult& r, std::int64_t t_ns, const Eigen::Isometry3d& t_wc, const Eigen::Vector3d& v_robot) {
+  const int W = r.depth.cols, H = r.depth.rows;
+  const BackProjector backproject(calib_);
+  cv::morphologyEx(r.moving, r.moving, cv::MORPH_OPEN, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3)));
+  cv::Mat labels, stats, cents;
+  const int n = cv::connectedComponentsWithStats(r.moving, labels, stats, cents, 8, CV_32S);
+  const auto min_px = static_cast<int>(s_.min_region_share * W * H);
+  cv::Mat kept = cv::Mat::zeros(H, W, CV_8U);
+  const double t_rel = static_cast<double>(t_ns - t0_ns_) * 1e-9;
+  std::vector<bool> used(tracks_.size(), false);
+  for (int l = 1; l < n; ++l) {
+    if (stats.at<int>(l, cv::CC_STAT_AREA) < std::max(1, min_px)) continue;
+    Region reg;
+    reg.bbox = cv::Rect(stats.at<int>(l, cv::CC_STAT_LEFT), stats.at<int>(l, cv::CC_STAT_TOP), stats.at<int>(l, cv::CC_STAT_WIDTH),
+                        stats.at<int>(l, cv::CC_STAT_HEIGHT));
+    struct RegionPoint {
+      Eigen::Vector3d p_w;
+      float z;         // depth in the camera
+      cv::Vec3f flow;  // unexplained change, m/s (NaN: none)
+    };
+    std::vector<RegionPoint> pts;
+    for (int v = reg.bbox.y; v < reg.bbox.y + reg.bbox.height; ++v) {
+      for (int u = reg.bbox.x; u < reg.bbox.x + reg.bbox.width; ++u) {
+        if (labels.at<int>(v, u) != l) continue;
+        kept.at<std::uint8_t>(v, u) = 255;
+        // The opening's dilation can add pixels without depth: in the mask, not in the
+        // region's points (an infinite point would poison the medians and the radius).
+        const float z = r.depth.at<float>(v, u);
+        if (!std::isfinite(z)) continue;
+        pts.push_back({t_wc * backproject(u, v, z), z, r.unexplained_flow.at<cv::Vec3f>(v, u)});
+      }
+    }
+    reg.pixels = pts.size();
+    if (pts.empty()) continue;  // no pixel of it has a depth: nothing to place
+    // The object is the region's points near its median depth: a moving object's mask also
+    // holds background it has just uncovered (whose depth changed by its passing), metres
+    // behind it, which would inflate the radius (4.5 m for a sphere of 0.45 m in the default
+    // run) and bend the centroid. The velocity stays the median over the whole region.
+    std::vector<float> zs;
+    for (const auto& q : pts) zs.push_back(q.z);
+    const double z_med = median_of(zs);
+    const double window = s_.region_depth_window * z_med;
+    std::vector<double> px, py, pz, vx, vy, vz;
+    for (const auto& q : pts) {
+      if (std::isfinite(q.flow[0])) {
+        vx.push_back(q.flow[0]);
+        vy.push_back(q.flow[1]);
+        vz.push_back(q.flow[2]);
+      }
+      if (std::abs(static_cast<double>(q.z) - z_med) > window) continue;
+      px.push_back(q.p_w.x());
+      py.push_back(q.p_w.y());
+      pz.push_back(q.p_w.z());
+    }
+    reg.object_pixels = px.size();
+    std::vector<double> cxs = px, cys = py, czs = pz;
+    reg.centroid_w = Eigen::Vector3d(median_of(cxs), median_of(cys), median_of(czs));
+    reg.velocity_w = Eigen::Vector3d(median_of(vx), median_of(vy), median_of(vz));
+    std::vector<double> rad;
+    for (std::size_t i = 0; i < px.size(); ++i) rad.push_back(std::hypot(px[i] - reg.centroid_w.x(), py[i] - reg.centroid_w.y()));
+    std::sort(rad.begin(), rad.end());
+    reg.radius_m = rad.empty() ? 0.0 : rad[static_cast<std::size_t>(0.9 * static_cast<double>(rad.size() - 1))];
+    reg.relative_plain = reg.velocity_w - v_robot;
+    try {
+      reg.relative_lorentz = spacetime::relative_velocity(reg.velocity_w, v_robot, s_.c);
+    } catch (const SuperluminalError&) {
+      // v >= c: the transformation is undefined; say so instead of a number.
+      reg.relative_lorentz = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+      reg.superluminal = true;
+    }
+    // Tracking: the nearest prediction within the gate.
+    int best = -1;
+    double best_d = s_.track_gate_m;
+    for (std::size_t k = 0; k < tracks_.size(); ++k) {
+      if (used[k]) continue;
+      const auto& w = tracks_[k].waypoints.back();
+      const Eigen::Vector3d pred = w.tail<3>() + tracks_[k].last_velocity * (t_rel - w(0));
+      const double d = (pred - reg.centroid_w).norm();
+      if (d < best_d) {
+        best_d = d;
+        best = static_cast<int>(k);
+      }
+    }
+    if (best < 0) {
+      tracks_.push_back(Track{static_cast<int>(tracks_.size()), 0.0, {}, Eigen::Vector3d::Zero()});
+      used.push_back(false);
+      best = static_cast<int>(tracks_.size() - 1);
+    }
+    used[static_cast<std::size_t>(best)] = true;
+    Track& tr = tracks_[static_cast<std::size_t>(best)];
+    tr.waypoints.emplace_back(t_rel, reg.centroid_w.x(), reg.centroid_w.y(), reg.centroid_w.z());
+    tr.last_velocity = reg.velocity_w;
+    tr.radius_m = std::max(tr.radius_m, reg.radius_m);
+    reg.track = tr.id;
+    r.regions.push_back(reg);
+  }
+  r.moving = kept;
+}
+
 FrameResult Perceiver::push(std::int64_t t_ns, const cv::Mat& left, const cv::Mat& right, const Eigen::Isometry3d& t_wc,
                             const Eigen::Vector3d& v_robot) {
   const auto t_start = std::chrono::steady_clock::now();
@@ -457,102 +556,9 @@ FrameResult Perceiver::push(std::int64_t t_ns, const cv::Mat& left, const cv::Ma
       abs_res.resize(n);
       r.median_abs_residual_m = median_of(abs_res);
     }
-    cv::morphologyEx(r.moving, r.moving, cv::MORPH_OPEN, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3)));
-    cv::Mat labels, stats, cents;
-    const int n = cv::connectedComponentsWithStats(r.moving, labels, stats, cents, 8, CV_32S);
-    const auto min_px = static_cast<int>(s_.min_region_share * W * H);
-    cv::Mat kept = cv::Mat::zeros(H, W, CV_8U);
-    const double t_rel = static_cast<double>(t_ns - t0_ns_) * 1e-9;
-    std::vector<bool> used(tracks_.size(), false);
-    for (int l = 1; l < n; ++l) {
-      if (stats.at<int>(l, cv::CC_STAT_AREA) < std::max(1, min_px)) continue;
-      Region reg;
-      reg.bbox = cv::Rect(stats.at<int>(l, cv::CC_STAT_LEFT), stats.at<int>(l, cv::CC_STAT_TOP), stats.at<int>(l, cv::CC_STAT_WIDTH),
-                          stats.at<int>(l, cv::CC_STAT_HEIGHT));
-      struct RegionPoint {
-        Eigen::Vector3d p_w;
-        float z;         // depth in the camera
-        cv::Vec3f flow;  // unexplained change, m/s (NaN: none)
-      };
-      std::vector<RegionPoint> pts;
-      for (int v = reg.bbox.y; v < reg.bbox.y + reg.bbox.height; ++v) {
-        for (int u = reg.bbox.x; u < reg.bbox.x + reg.bbox.width; ++u) {
-          if (labels.at<int>(v, u) != l) continue;
-          kept.at<std::uint8_t>(v, u) = 255;
-          // The opening's dilation can add pixels without depth: in the mask, not in the
-          // region's points (an infinite point would poison the medians and the radius).
-          const float z = r.depth.at<float>(v, u);
-          if (!std::isfinite(z)) continue;
-          pts.push_back({t_wc * backproject(u, v, z), z, r.unexplained_flow.at<cv::Vec3f>(v, u)});
-        }
-      }
-      reg.pixels = pts.size();
-      if (pts.empty()) continue;  // no pixel of it has a depth: nothing to place
-      // The object is the region's points near its median depth: a moving object's mask also
-      // holds background it has just uncovered (whose depth changed by its passing), metres
-      // behind it, which would inflate the radius (4.5 m for a sphere of 0.45 m in the default
-      // run) and bend the centroid. The velocity stays the median over the whole region.
-      std::vector<float> zs;
-      for (const auto& q : pts) zs.push_back(q.z);
-      const double z_med = median_of(zs);
-      const double window = s_.region_depth_window * z_med;
-      std::vector<double> px, py, pz, vx, vy, vz;
-      for (const auto& q : pts) {
-        if (std::isfinite(q.flow[0])) {
-          vx.push_back(q.flow[0]);
-          vy.push_back(q.flow[1]);
-          vz.push_back(q.flow[2]);
-        }
-        if (std::abs(static_cast<double>(q.z) - z_med) > window) continue;
-        px.push_back(q.p_w.x());
-        py.push_back(q.p_w.y());
-        pz.push_back(q.p_w.z());
-      }
-      reg.object_pixels = px.size();
-      std::vector<double> cxs = px, cys = py, czs = pz;
-      reg.centroid_w = Eigen::Vector3d(median_of(cxs), median_of(cys), median_of(czs));
-      reg.velocity_w = Eigen::Vector3d(median_of(vx), median_of(vy), median_of(vz));
-      std::vector<double> rad;
-      for (std::size_t i = 0; i < px.size(); ++i) rad.push_back(std::hypot(px[i] - reg.centroid_w.x(), py[i] - reg.centroid_w.y()));
-      std::sort(rad.begin(), rad.end());
-      reg.radius_m = rad.empty() ? 0.0 : rad[static_cast<std::size_t>(0.9 * static_cast<double>(rad.size() - 1))];
-      reg.relative_plain = reg.velocity_w - v_robot;
-      try {
-        reg.relative_lorentz = spacetime::relative_velocity(reg.velocity_w, v_robot, s_.c);
-      } catch (const SuperluminalError&) {
-        // v >= c: the transformation is undefined; say so instead of a number.
-        reg.relative_lorentz = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
-        reg.superluminal = true;
-      }
-      // Tracking: the nearest prediction within the gate.
-      int best = -1;
-      double best_d = s_.track_gate_m;
-      for (std::size_t k = 0; k < tracks_.size(); ++k) {
-        if (used[k]) continue;
-        const auto& w = tracks_[k].waypoints.back();
-        const Eigen::Vector3d pred = w.tail<3>() + tracks_[k].last_velocity * (t_rel - w(0));
-        const double d = (pred - reg.centroid_w).norm();
-        if (d < best_d) {
-          best_d = d;
-          best = static_cast<int>(k);
-        }
-      }
-      if (best < 0) {
-        tracks_.push_back(Track{static_cast<int>(tracks_.size()), 0.0, {}, Eigen::Vector3d::Zero()});
-        used.push_back(false);
-        best = static_cast<int>(tracks_.size() - 1);
-      }
-      used[static_cast<std::size_t>(best)] = true;
-      Track& tr = tracks_[static_cast<std::size_t>(best)];
-      tr.waypoints.emplace_back(t_rel, reg.centroid_w.x(), reg.centroid_w.y(), reg.centroid_w.z());
-      tr.last_velocity = reg.velocity_w;
-      tr.radius_m = std::max(tr.radius_m, reg.radius_m);
-      reg.track = tr.id;
-      r.regions.push_back(reg);
-    }
-    r.moving = kept;
+    find_regions(r, t_ns, t_wc, v_robot);
     const std::size_t changed_total = with_change.load();
-    r.moving_share = changed_total ? static_cast<double>(cv::countNonZero(kept)) / static_cast<double>(changed_total) : 0.0;
+    r.moving_share = changed_total ? static_cast<double>(cv::countNonZero(r.moving)) / static_cast<double>(changed_total) : 0.0;
   }
   // The previous frame's cloud insertion reads prev_gray_ and prev_depth_: done before they change.
   wait_cloud();

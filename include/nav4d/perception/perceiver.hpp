@@ -189,6 +189,10 @@ class Perceiver {
   cv::Mat prev_gray_, prev_depth_;
   Eigen::Isometry3d prev_pose_ = Eigen::Isometry3d::Identity();
   void wait_cloud() const;
+  /// The moving mask opened, its connected regions placed in the world (centroid, radius,
+  /// velocity, Lorentz relative velocity) and joined to the tracks; the mask keeps the regions'
+  /// pixels.
+  void find_regions(FrameResult& r, std::int64_t t_ns, const Eigen::Isometry3d& t_wc, const Eigen::Vector3d& v_robot);
   mutable std::future<void> cloud_job_;  ///< the last frame's cloud insertion
 };
 
