@@ -95,8 +95,6 @@ int main(int argc, char** argv) {
   const stereo::Rectifier rect(cam0.sensor, cam1.sensor);
   // The rectified left camera relative to cam0: T_cam0_rect = T_BS0^-1 T_B_rect.
   const Eigen::Isometry3d t_cam0_rect = cam0.sensor.t_body_sensor.inverse() * rect.t_body_rectified();
-  std::map<std::int64_t, fs::path> right;
-  for (const auto& f : cam1.frames) right[f.t_ns] = f.image;
   perception::Perceiver p(rect.calib(), ms, ps);
   std::vector<double> moving, residual, unexplained, consistent;
   double total_ms = 0, stereo_ms = 0, flow_ms = 0;
@@ -106,14 +104,15 @@ int main(int argc, char** argv) {
   Eigen::Isometry3d prev = Eigen::Isometry3d::Identity();
   std::int64_t prev_t = 0;
   std::vector<stereo::PairReader::Frame> pairs;
-  for (const auto& f : cam0.frames) {
-    const auto r = right.find(f.t_ns);
-    if (r == right.end() || gt.find(f.t_ns) == gt.end()) {
+  std::size_t unmatched = 0;
+  for (auto& f : stereo::matched_frames(cam0, cam1, &unmatched)) {
+    if (gt.find(f.t_ns) == gt.end()) {
       ++skipped;
       continue;
     }
-    pairs.push_back({f.t_ns, f.image, r->second});
+    pairs.push_back(std::move(f));
   }
+  skipped += static_cast<int>(unmatched);
   const auto t_loop = std::chrono::steady_clock::now();
   // As the perception job reads them: each pair decoded and rectified while the previous one is
   // perceived.

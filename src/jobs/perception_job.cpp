@@ -227,8 +227,6 @@ json perceive_asl(const fs::path& recording, const std::vector<imu::Pose4D>& tra
   const io::CameraFolder cam0 = io::read_camera_folder(root / "cam0");
   const io::CameraFolder cam1 = io::read_camera_folder(root / "cam1");
   const stereo::Rectifier rect(cam0.sensor, cam1.sensor);
-  std::map<std::int64_t, fs::path> right;
-  for (const auto& f : cam1.frames) right[f.t_ns] = f.image;
   perception::Perceiver perceiver(rect.calib(), perception::perception_matcher_settings(), o.settings);
   ensure_directory(dir);
   std::vector<perception::FrameResult> frames;
@@ -238,15 +236,13 @@ json perceive_asl(const fs::path& recording, const std::vector<imu::Pose4D>& tra
   std::vector<std::string> unreadable;
   const auto offset = static_cast<std::int64_t>(std::llround(o.time_offset_s * 1e9));
   std::vector<stereo::PairReader::Frame> pairs;
-  for (const auto& f : cam0.frames) {
-    const auto it = right.find(f.t_ns);
-    if (it == right.end()) continue;
+  for (auto& f : stereo::matched_frames(cam0, cam1)) {
     const std::int64_t t_imu = f.t_ns + offset;
     if (trajectory.empty() || t_imu < trajectory.front().t_ns || t_imu > trajectory.back().t_ns) {
       ++outside;
       continue;
     }
-    pairs.push_back({f.t_ns, f.image, it->second});
+    pairs.push_back(std::move(f));
   }
   // Each pair is decoded and rectified while the previous one is perceived.
   stereo::PairReader reader(rect, std::move(pairs));

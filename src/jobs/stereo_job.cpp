@@ -122,18 +122,8 @@ StereoResult stereo(const StereoOptions& o) {
     const io::CameraFolder cam0 = io::read_camera_folder(root / "cam0");
     const io::CameraFolder cam1 = io::read_camera_folder(root / "cam1");
     const stereo::Rectifier rect(cam0.sensor, cam1.sensor);
-    std::map<std::int64_t, fs::path> right_by_stamp;
-    for (const auto& f : cam1.frames) right_by_stamp[f.t_ns] = f.image;
-    std::vector<std::pair<io::CameraFrame, fs::path>> pairs;
     std::size_t unmatched = 0;
-    for (const auto& f : cam0.frames) {
-      const auto it = right_by_stamp.find(f.t_ns);
-      if (it == right_by_stamp.end()) {
-        ++unmatched;
-        continue;
-      }
-      pairs.emplace_back(f, it->second);
-    }
+    const std::vector<stereo::PairReader::Frame> pairs = stereo::matched_frames(cam0, cam1, &unmatched);
     if (pairs.empty()) throw NoResult("no stereo pair in '" + root.string() + "': cam0 and cam1 share no timestamp with an image");
     st.num_disparities = o.max_disp.value_or(st.num_disparities);
     st.validate(rect.size());
@@ -148,7 +138,7 @@ StereoResult stereo(const StereoOptions& o) {
     const std::size_t selected = std::min(limit, (pairs.size() + every - 1) / every);
     // Every selected pair, each decoded and rectified while the previous one is matched.
     std::vector<stereo::PairReader::Frame> chosen;
-    for (std::size_t i = 0; i < pairs.size(); i += every) chosen.push_back({pairs[i].first.t_ns, pairs[i].first.image, pairs[i].second});
+    for (std::size_t i = 0; i < pairs.size(); i += every) chosen.push_back(pairs[i]);
     stereo::PairReader reader(rect, std::move(chosen));
     while (done < limit) {
       const auto next = reader.next();

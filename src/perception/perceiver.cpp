@@ -9,6 +9,7 @@
 #include <cstring>
 #include <future>
 #include <limits>
+#include <optional>
 #include <sstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -96,6 +97,14 @@ cv::Mat predict_depth(const cv::Mat& prev_depth, const Eigen::Isometry3d& t_cur_
   return out;
 }
 
+/// Where the previous camera sees the ray `d_prev` (its frame) of current pixel (u, v): the
+/// pixel's image motion; nullopt behind that camera.
+std::optional<cv::Vec2f> rotated_motion(const Eigen::Vector3d& d_prev, const stereo::StereoCalib& c, double u, double v) {
+  if (d_prev.z() <= 1e-6) return std::nullopt;
+  const double fz = c.f / d_prev.z();
+  return cv::Vec2f(static_cast<float>(d_prev.x() * fz + c.cx0 - u), static_cast<float>(d_prev.y() * fz + c.cy - v));
+}
+
 /// The image motion (current -> previous pixel, CV_32FC2) of the rotation alone between the two
 /// camera frames: pixel x of the current view sees the ray K^-1 x, which the previous camera
 /// sees as R_prev_cur K^-1 x. Translation would need the depth; at camera rates it is small.
@@ -109,13 +118,8 @@ cv::Mat rotation_flow(const Eigen::Matrix3d& r_prev_cur, const stereo::StereoCal
     auto* out = flow.ptr<cv::Vec2f>(v);
     const Eigen::Vector3d row = r_prev_cur * Eigen::Vector3d(-c.cx0 * inv_f, (v - c.cy) * inv_f, 1.0);
     for (int u = 0; u < w; ++u) {
-      const Eigen::Vector3d d = row + step * u;
-      if (d.z() <= 1e-6) {
-        out[u] = cv::Vec2f(0.0f, 0.0f);  // behind the previous camera: no prior
-        continue;
-      }
-      const double fz = c.f / d.z();
-      out[u] = cv::Vec2f(static_cast<float>(d.x() * fz + c.cx0 - u), static_cast<float>(d.y() * fz + c.cy - v));
+      // Behind the previous camera: no prior.
+      out[u] = rotated_motion(row + step * u, c, u, v).value_or(cv::Vec2f(0.0f, 0.0f));
     }
   }
   return flow;
@@ -125,9 +129,9 @@ cv::Mat rotation_flow(const Eigen::Matrix3d& r_prev_cur, const stereo::StereoCal
 double rotation_shift_px(const Eigen::Matrix3d& r_prev_cur, const stereo::StereoCalib& c, int w, int h) {
   double most = 0.0;
   for (const auto& [u, v] : {std::pair{0.0, 0.0}, {w - 1.0, 0.0}, {0.0, h - 1.0}, {w - 1.0, h - 1.0}, {c.cx0, c.cy}}) {
-    const Eigen::Vector3d d = r_prev_cur * Eigen::Vector3d((u - c.cx0) / c.f, (v - c.cy) / c.f, 1.0);
-    if (d.z() <= 1e-6) return std::numeric_limits<double>::infinity();  // turned by 90 degrees or more
-    most = std::max(most, std::hypot(d.x() * c.f / d.z() + c.cx0 - u, d.y() * c.f / d.z() + c.cy - v));
+    const auto m = rotated_motion(r_prev_cur * Eigen::Vector3d((u - c.cx0) / c.f, (v - c.cy) / c.f, 1.0), c, u, v);
+    if (!m) return std::numeric_limits<double>::infinity();  // turned by 90 degrees or more
+    most = std::max(most, std::hypot(static_cast<double>((*m)[0]), static_cast<double>((*m)[1])));
   }
   return most;
 }

@@ -2,6 +2,7 @@
 /// @brief Stereo rectification with OpenCV.
 #include "nav4d/stereo/rectification.hpp"
 
+#include <map>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -108,6 +109,24 @@ std::optional<PairReader::Pair> PairReader::next() {
   ++next_;
   if (next_ < frames_.size()) pending_ = std::async(std::launch::async, [this, i = next_] { return read(i); });
   return p;
+}
+
+std::vector<PairReader::Frame> matched_frames(const io::CameraFolder& cam0, const io::CameraFolder& cam1,
+                                              std::size_t* unmatched) {
+  std::map<std::int64_t, std::filesystem::path> right;
+  for (const auto& f : cam1.frames) right[f.t_ns] = f.image;
+  std::vector<PairReader::Frame> out;
+  std::size_t missing = 0;
+  for (const auto& f : cam0.frames) {
+    const auto it = right.find(f.t_ns);
+    if (it == right.end()) {
+      ++missing;
+      continue;
+    }
+    out.push_back({f.t_ns, f.image, it->second});
+  }
+  if (unmatched != nullptr) *unmatched = missing;
+  return out;
 }
 
 }  // namespace nav4d::stereo

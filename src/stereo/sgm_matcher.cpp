@@ -191,19 +191,18 @@ struct SelectParams {
   bool right_search = false;
 };
 
-/// One thread's scratch for select_row: per pixel of the row the winner's index (-1: invalid),
-/// the subpixel parabola's numerator and denominator (0: none) and the winner's disparity; the
+/// One thread's scratch for select_row: per pixel of the row the winner's index (-1: invalid)
+/// and the subpixel parabola's numerator and denominator (0: none); the
 /// right view's costs and winners with w + 2 span + dmin entries (entry xr at xr + span + dmin,
 /// so that the blocks of the search stay inside).
 struct SelectScratch {
-  std::vector<int> best, num, den, disp;
+  std::vector<int> best, num, den;
   std::vector<std::uint16_t> cost_r, disp_r;
   explicit SelectScratch(const SelectParams& p) {
     const auto n = static_cast<std::size_t>(p.w);
     best.resize(n);
     num.resize(n);
     den.resize(n);
-    disp.resize(n);
     cost_r.resize(static_cast<std::size_t>(p.w + 2 * p.span + p.dmin));
     disp_r.resize(cost_r.size());
   }
@@ -219,7 +218,6 @@ void select_row(const SelectParams& p, const std::uint16_t* __restrict sa, const
   int* __restrict best = scratch.best.data();
   int* __restrict num = scratch.num.data();
   int* __restrict den_of = scratch.den.data();
-  int* __restrict disp = scratch.disp.data();
   std::uint16_t* __restrict cost_r = scratch.cost_r.data();
   std::uint16_t* __restrict disp_r = scratch.disp_r.data();
   const int chunks = dp / kLanes;
@@ -299,7 +297,6 @@ void select_row(const SelectParams& p, const std::uint16_t* __restrict sa, const
     const int d = b0 + k;
     num[x] = lo - hi;
     den_of[x] = inner ? den : 0;
-    disp[x] = ok ? d + dmin : -1;
     best[x] = ok ? d : -1;
     const int xr = x - d - dmin;
     if (!right_search && ok && xr >= 0 && mn < cost_r[off + xr]) {
@@ -313,7 +310,7 @@ void select_row(const SelectParams& p, const std::uint16_t* __restrict sa, const
     const int den = den_of[x];
     const float q = std::min(std::max(0.5f * static_cast<float>(num[x]) / static_cast<float>(den > 0 ? den : 1), -0.5f), 0.5f);
     const float sub = den > 0 ? q : 0.0f;
-    dl[x] = disp[x] >= 0 ? static_cast<float>(disp[x]) + sub : inf;
+    dl[x] = best[x] >= 0 ? static_cast<float>(best[x] + dmin) + sub : inf;
   }
   const int lr_max_diff = p.lr_max_diff;
   if (lr_max_diff < 0) return;

@@ -70,4 +70,9 @@ class PairReader {
   std::future<Pair> pending_;
 };
 
+/// The stereo frames of an ASL recording, in time order: each cam0 image with the cam1 image of
+/// the same timestamp. `unmatched` (if given) counts the cam0 images without one.
+[[nodiscard]] std::vector<PairReader::Frame> matched_frames(const io::CameraFolder& cam0, const io::CameraFolder& cam1,
+                                                           std::size_t* unmatched = nullptr);
+
 }  // namespace nav4d::stereo
