@@ -466,6 +466,38 @@ void census(const cv::Mat& gray, std::vector<std::uint64_t>& out, WorkerPool& po
   });
 }
 
+/// One row of half_size: out[x] = the rounded mean of a[2x], a[2x + 1], b[2x], b[2x + 1], the
+/// column 2x + 1 clamped to the row.
+NAV4D_CLONES
+void half_row(const std::uint8_t* __restrict a, const std::uint8_t* __restrict b, int w, int hw,
+              std::uint8_t* __restrict out) {
+  const int pairs = w / 2;  // output pixels with both columns inside
+  for (int x = 0; x < pairs; ++x) {
+    const unsigned sum = static_cast<unsigned>(a[2 * x]) + a[2 * x + 1] + b[2 * x] + b[2 * x + 1];
+    out[x] = static_cast<std::uint8_t>((sum + 2) >> 2);
+  }
+  for (int x = pairs; x < hw; ++x) {
+    const unsigned sum = 2u * a[w - 1] + 2u * b[w - 1];
+    out[x] = static_cast<std::uint8_t>((sum + 2) >> 2);
+  }
+}
+
+/// The pyramid's next level of a gray image: (w + 1) / 2 x (h + 1) / 2, each pixel the mean of
+/// a 2 x 2 block (an odd last row or column taken twice). OpenCV's INTER_AREA gives the same on
+/// even sizes, but on odd ones (741 px to 371) weighs fractional areas in every pixel and took a
+/// tenth of a match.
+cv::Mat half_size(const cv::Mat& g, WorkerPool& pool) {
+  const int hw = (g.cols + 1) / 2, hh = (g.rows + 1) / 2;
+  cv::Mat out(hh, hw, CV_8U);
+  pool.chunks(hh, [&](int r_start, int r_end) {
+    for (int y = r_start; y < r_end; ++y) {
+      half_row(g.ptr<std::uint8_t>(2 * y), g.ptr<std::uint8_t>(std::min(2 * y + 1, g.rows - 1)), g.cols, hw,
+               out.ptr<std::uint8_t>(y));
+    }
+  });
+  return out;
+}
+
 cv::Mat to_gray(const cv::Mat& img) {
   cv::Mat g;
   if (img.channels() == 3) {
@@ -1001,11 +1033,8 @@ DisparityResult SgmMatcher::match(const cv::Mat& left, const cv::Mat& right) {
     const cv::Size half((g.cols + 1) / 2, (g.rows + 1) / 2);
     const auto [lo, n] = range_at(top + 1);
     if (lo + n >= half.width || half.height < kCensusH) break;
-    cv::Mat a, b;
-    cv::resize(g, a, half, 0, 0, cv::INTER_AREA);
-    cv::resize(pr.back(), b, half, 0, 0, cv::INTER_AREA);
-    pl.push_back(a);
-    pr.push_back(b);
+    pl.push_back(half_size(g, *pool_));
+    pr.push_back(half_size(pr.back(), *pool_));
     ++top;
   }
   Stages st;
@@ -1124,26 +1153,45 @@ std::vector<std::int16_t> band_bases(const cv::Mat& coarse, cv::Size fine, int d
   const int h = fine.height;
   const int wc = coarse.cols;
   const int hc = coarse.rows;
+  // The 3x3 minimum and maximum of the valid coarse disparities, separably: along each row
+  // first (invalid: +inf for the minimum, -inf for the maximum), then across three rows.
+  const float inf = std::numeric_limits<float>::infinity();
+  const std::size_t nc = static_cast<std::size_t>(wc) * static_cast<std::size_t>(hc);
+  std::vector<float> row_lo(nc), row_hi(nc);
+  workers.chunks(hc, [&](int yc0, int yc1) {
+    for (int yc = yc0; yc < yc1; ++yc) {
+      const float* row = coarse.ptr<float>(yc);
+      float* lo = row_lo.data() + static_cast<std::size_t>(yc) * static_cast<std::size_t>(wc);
+      float* hi = row_hi.data() + static_cast<std::size_t>(yc) * static_cast<std::size_t>(wc);
+      for (int xc = 0; xc < wc; ++xc) {
+        float l = inf, u = -inf;
+        for (int dx = -1; dx <= 1; ++dx) {
+          const float v = row[std::clamp(xc + dx, 0, wc - 1)];
+          const bool ok = std::isfinite(v);
+          l = std::min(l, ok ? v : inf);
+          u = std::max(u, ok ? v : -inf);
+        }
+        lo[xc] = l;
+        hi[xc] = u;
+      }
+    }
+  });
   // Per coarse pixel: the band's first fine disparity index.
-  std::vector<std::int16_t> per_coarse(static_cast<std::size_t>(wc) * static_cast<std::size_t>(hc));
+  std::vector<std::int16_t> per_coarse(nc);
   const int hi_base = dn - band;
   workers.chunks(hc, [&](int yc0, int yc1) {
     for (int yc = yc0; yc < yc1; ++yc) {
+      std::array<const float*, 3> lo_rows{}, hi_rows{};
+      for (int dy = -1; dy <= 1; ++dy) {
+        const auto o = static_cast<std::size_t>(std::clamp(yc + dy, 0, hc - 1)) * static_cast<std::size_t>(wc);
+        lo_rows[static_cast<std::size_t>(dy + 1)] = row_lo.data() + o;
+        hi_rows[static_cast<std::size_t>(dy + 1)] = row_hi.data() + o;
+      }
+      const float* own_row = coarse.ptr<float>(yc);
       for (int xc = 0; xc < wc; ++xc) {
-        double lo = std::numeric_limits<double>::infinity();
-        double hi = -lo;
-        for (int dy = -1; dy <= 1; ++dy) {
-          const int yy = std::clamp(yc + dy, 0, hc - 1);
-          const float* row = coarse.ptr<float>(yy);
-          for (int dx = -1; dx <= 1; ++dx) {
-            const double v = row[std::clamp(xc + dx, 0, wc - 1)];
-            if (std::isfinite(v)) {
-              lo = std::min(lo, v);
-              hi = std::max(hi, v);
-            }
-          }
-        }
-        const double own = coarse.ptr<float>(yc)[xc];
+        const double lo = std::min({lo_rows[0][xc], lo_rows[1][xc], lo_rows[2][xc]});
+        const double hi = std::max({hi_rows[0][xc], hi_rows[1][xc], hi_rows[2][xc]});
+        const double own = own_row[xc];
         double centre = 0.5 * (dmin + dn);  // fine disparity
         if (std::isfinite(lo)) {
           const double flo = 2.0 * lo - 2.0;

@@ -260,6 +260,50 @@ TEST(Matcher, BandsEqualThePlainReferenceRestrictedToThem) {
   }
 }
 
+TEST(Matcher, BandBasesEqualTheirDefinitionPixelByPixel) {
+  // band_bases' separable 3x3 minimum and maximum against the definition written out per pixel,
+  // on random maps with holes (inf and NaN), thin ones included.
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> disparity(0.0f, 30.0f);
+  std::uniform_int_distribution<int> kind(0, 9);
+  const float inf = std::numeric_limits<float>::infinity();
+  for (const cv::Size size : {cv::Size(31, 17), cv::Size(1, 9), cv::Size(12, 1), cv::Size(1, 1)}) {
+    cv::Mat coarse(size, CV_32F);
+    for (int y = 0; y < size.height; ++y) {
+      for (int x = 0; x < size.width; ++x) {
+        const int k = kind(rng);
+        coarse.at<float>(y, x) = k == 0 ? inf : k == 1 ? std::numeric_limits<float>::quiet_NaN() : disparity(rng);
+      }
+    }
+    const int dmin = 3, dn = 64, band = 16;
+    const cv::Size fine(2 * size.width, 2 * size.height - 1);
+    const auto bases = band_bases(coarse, fine, dmin, dn, band);
+    ASSERT_EQ(bases.size(), fine.area());
+    for (int y = 0; y < fine.height; ++y) {
+      for (int x = 0; x < fine.width; ++x) {
+        const int xc = std::min(x / 2, size.width - 1), yc = std::min(y / 2, size.height - 1);
+        double lo = inf, hi = -inf;
+        for (int dy = -1; dy <= 1; ++dy) {
+          for (int dx = -1; dx <= 1; ++dx) {
+            const float v = coarse.at<float>(std::clamp(yc + dy, 0, size.height - 1), std::clamp(xc + dx, 0, size.width - 1));
+            if (!std::isfinite(v)) continue;
+            lo = std::min(lo, static_cast<double>(v));
+            hi = std::max(hi, static_cast<double>(v));
+          }
+        }
+        const double own = coarse.at<float>(yc, xc);
+        double centre = 0.5 * (dmin + dn);
+        if (std::isfinite(lo)) {
+          centre = 2.0 * hi + 2.0 - (2.0 * lo - 2.0) + 1.0 <= band ? (lo + hi)
+                                                                    : 2.0 * (std::isfinite(own) ? own : 0.5 * (lo + hi));
+        }
+        const int expected = std::clamp(static_cast<int>(std::lround(centre - dmin - 0.5 * (band - 1))), 0, dn - band);
+        ASSERT_EQ(bases[static_cast<std::size_t>(y * fine.width + x)], expected) << size << " at " << x << "," << y;
+      }
+    }
+  }
+}
+
 TEST(Matcher, BandBasesHoldTheCoarseDisparitiesAndRejectBadMaps) {
   // A coarse step from 10 to 14 px (20 to 28 at full size) fits a band of 16 with its margins:
   // every fine pixel's band holds both sides near the step and its own disparity everywhere.

@@ -42,7 +42,8 @@ struct SgmSettings {
   bool fill = false;          ///< fill invalid pixels from the lower (farther) valid neighbour
   /// Coarse-to-fine levels: 0 searches the whole range at full resolution; L >= 1 searches it
   /// whole at 1/2^L of the size, then a band of `band` disparities per pixel at each finer level,
-  /// placed around the coarser level's disparities (upsampled, 3x3 neighbourhood).
+  /// placed around the coarser level's disparities (upsampled, 3x3 neighbourhood). Each level's
+  /// images are the rounded 2x2 means of the finer ones (an odd last row or column taken twice).
   int levels = 1;
   int band = 16;              ///< disparities per pixel at the refined levels (multiple of 16, 16..256)
   /// Aggregation directions (4 or 8) at the coarsest level when levels >= 1; 0 = `paths`.
