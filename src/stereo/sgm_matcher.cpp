@@ -10,6 +10,7 @@
 #include <cstring>
 #include <limits>
 #include <memory>
+#include <span>
 #include <opencv2/calib3d.hpp>
 #if defined(__x86_64__) && defined(__GNUC__)
 #include <immintrin.h>
@@ -537,6 +538,19 @@ struct Dir {
   int dy;
 };
 
+/// The P2 rows of image row y, out + k * w for direction k of `dirs` (mirrored for the backward
+/// sweep), where the direction's predecessor row lies in the image (elsewhere P2 is never used).
+NAV4D_INLINE void p2_rows_of(const cv::Mat& gray, int y, std::span<const Dir> dirs, bool forward,
+                             const SgmSettings& st, std::uint16_t* __restrict out) {
+  const int w = gray.cols;
+  for (std::size_t k = 0; k < dirs.size(); ++k) {
+    const int py = y - (forward ? dirs[k].dy : -dirs[k].dy);
+    if (py < 0 || py >= gray.rows) continue;
+    p2_row(gray.ptr<std::uint8_t>(y), gray.ptr<std::uint8_t>(py), w, forward ? dirs[k].dx : -dirs[k].dx, st,
+           out + k * static_cast<std::size_t>(w));
+  }
+}
+
 /// One sweep (forward: top-down, left-right; backward: the reverse) aggregating `dirs` (at most
 /// 4) into `s`. Per pixel and vector of 16 disparities, every direction's step
 ///   L[d] = C[d] + min(Lp[d], Lp[d-1] + P1, Lp[d+1] + P1, min Lp + P2) - min Lp
@@ -567,13 +581,7 @@ NAV4D_INLINE void sweep_n(const std::uint8_t* cost, std::uint16_t* s, const cv::
   std::vector<std::uint16_t> p2_rows(nd * static_cast<std::size_t>(w), static_cast<std::uint16_t>(st.p2));
   for (int yi = 0; yi < h; ++yi) {
     const int y = forward ? yi : h - 1 - yi;
-    const std::uint8_t* grow = gray.ptr<std::uint8_t>(y);
-    for (std::size_t k = 0; k < nd; ++k) {
-      const int py = y - (forward ? dirs[k].dy : -dirs[k].dy);
-      if (py < 0 || py >= h) continue;  // no predecessor: its P2 is never used
-      p2_row(grow, gray.ptr<std::uint8_t>(py), w, forward ? dirs[k].dx : -dirs[k].dx, st,
-             p2_rows.data() + k * static_cast<std::size_t>(w));
-    }
+    p2_rows_of(gray, y, std::span<const Dir>(dirs.data(), nd), forward, st, p2_rows.data());
     for (int xi = 0; xi < w; ++xi) {
       const int x = forward ? xi : w - 1 - xi;
       const std::size_t cell = static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x);
@@ -706,20 +714,15 @@ NAV4D_INLINE void sweep_band(const std::uint8_t* cost, std::uint16_t* s, const c
   std::vector<std::uint16_t> p2_rows(nd * static_cast<std::size_t>(w), static_cast<std::uint16_t>(st.p2));
   for (int yi = 0; yi < h; ++yi) {
     const int y = forward ? yi : h - 1 - yi;
-    const std::uint8_t* grow = gray.ptr<std::uint8_t>(y);
     const std::int16_t* brow = band_base + static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
     std::array<const std::int16_t*, nd> bpred{};
     std::array<bool, nd> row_inside{};
     for (std::size_t k = 0; k < nd; ++k) {
       const int py = y - (forward ? kBandDirs[k].dy : -kBandDirs[k].dy);
       row_inside[k] = py >= 0 && py < h;
-      const int pyc = std::clamp(py, 0, h - 1);
-      bpred[k] = band_base + static_cast<std::size_t>(pyc) * static_cast<std::size_t>(w);
-      if (row_inside[k]) {
-        p2_row(grow, gray.ptr<std::uint8_t>(pyc), w, forward ? kBandDirs[k].dx : -kBandDirs[k].dx, st,
-               p2_rows.data() + k * static_cast<std::size_t>(w));
-      }
+      bpred[k] = band_base + static_cast<std::size_t>(std::clamp(py, 0, h - 1)) * static_cast<std::size_t>(w);
     }
+    p2_rows_of(gray, y, std::span<const Dir>(kBandDirs.data(), nd), forward, st, p2_rows.data());
     // The horizontal direction (k = 0) is carried in registers from pixel to pixel: its L and
     // its minimum in every lane, so that the chain from one pixel to the next holds no store,
     // load or scalar extraction.
