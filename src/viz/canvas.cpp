@@ -7,8 +7,12 @@
 #include <cairo.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
+#include <cstdlib>
+#include <ctime>
 #include <functional>
+#include <optional>
 #include <sstream>
 
 #include "nav4d/core/atomic_file.hpp"
@@ -156,6 +160,31 @@ void Canvas::replay(cairo_t* cr) const {
   for (const auto& op : ops_) op->f(cr);
 }
 
+namespace {
+
+/// The PDF's creation date from SOURCE_DATE_EPOCH (seconds since 1970, UTC; the reproducible-builds
+/// convention) as ISO 8601, or none when the variable is unset (Cairo then writes the current
+/// time). A malformed value is an error, as the convention asks.
+std::optional<std::string> pdf_date_from_environment() {
+  const char* env = std::getenv("SOURCE_DATE_EPOCH");
+  if (env == nullptr) return std::nullopt;
+  const std::string_view text(env);
+  long long seconds = -1;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), seconds);
+  if (ec != std::errc{} || end != text.data() + text.size() || seconds < 0 || seconds > 253402300799LL) {
+    throw InvalidArgument("SOURCE_DATE_EPOCH = '" + std::string(text) +
+                          "': expected whole seconds since 1970-01-01 UTC, up to 253402300799 (year 9999)");
+  }
+  const auto t = static_cast<std::time_t>(seconds);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return std::string(buf);
+}
+
+}  // namespace
+
 void Canvas::save(const std::filesystem::path& file) const {
   const std::string ext = file.extension().string();
   std::string bytes;
@@ -163,7 +192,12 @@ void Canvas::save(const std::filesystem::path& file) const {
   if (ext == ".svg") {
     surface = cairo_svg_surface_create_for_stream(append, &bytes, w_, h_);
   } else if (ext == ".pdf") {
+    const std::optional<std::string> date = pdf_date_from_environment();
     surface = cairo_pdf_surface_create_for_stream(append, &bytes, w_, h_);
+    if (date) {
+      cairo_pdf_surface_set_metadata(surface, CAIRO_PDF_METADATA_CREATE_DATE, date->c_str());
+      cairo_pdf_surface_set_metadata(surface, CAIRO_PDF_METADATA_MOD_DATE, date->c_str());
+    }
   } else if (ext == ".png") {
     surface = cairo_image_surface_create(CAIRO_FORMAT_RGB24, w_, h_);
   } else {

@@ -66,6 +66,32 @@ TEST(Canvas, NiceTicksAndBase64) {
   EXPECT_THROW(c.save("x.bmp"), InvalidArgument);
 }
 
+TEST(Canvas, PdfDateFollowsSourceDateEpochAndRunsAreByteIdentical) {
+  // The reproducible-builds convention: with SOURCE_DATE_EPOCH the PDF carries that date, so two
+  // renderings are the same bytes; a malformed value is an error naming the variable.
+  const fs::path dir = fresh_dir();
+  viz::Canvas c(120, 80);
+  c.segment({10, 10}, {100, 70}, viz::Rgb{0.2, 0.4, 0.8}, 2.0);
+  c.text({20, 40}, "nav4d", 11.0);
+  ASSERT_EQ(setenv("SOURCE_DATE_EPOCH", "1700000000", 1), 0);
+  c.save(dir / "a.pdf");
+  c.save(dir / "b.pdf");
+  const std::string a = slurp(dir / "a.pdf");
+  EXPECT_EQ(a, slurp(dir / "b.pdf"));
+  EXPECT_THAT(a, HasSubstr("/CreationDate (20231114221320Z)"));
+  ASSERT_EQ(setenv("SOURCE_DATE_EPOCH", "17e8", 1), 0);
+  try {
+    c.save(dir / "c.pdf");
+    ADD_FAILURE() << "a malformed SOURCE_DATE_EPOCH was accepted";
+  } catch (const InvalidArgument& e) {
+    EXPECT_THAT(e.what(), HasSubstr("SOURCE_DATE_EPOCH = '17e8'"));
+  }
+  EXPECT_FALSE(fs::exists(dir / "c.pdf"));
+  ASSERT_EQ(unsetenv("SOURCE_DATE_EPOCH"), 0);
+  c.save(dir / "d.pdf");  // Cairo's own date again
+  EXPECT_THAT(slurp(dir / "d.pdf"), HasSubstr("/CreationDate ("));
+}
+
 TEST(Schlingel, DrawsFourAxesArrowsAndHighlightAndNoVelocityArrowAtRest) {
   const fs::path d = fresh_dir();
   const auto poses = synthetic_walk();
