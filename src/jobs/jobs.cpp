@@ -18,6 +18,7 @@
 #include "nav4d/jobs/perception_job.hpp"
 #include "nav4d/jobs/report_job.hpp"
 #include "nav4d/jobs/stereo_job.hpp"
+#include "nav4d/viz/canvas.hpp"
 
 namespace nav4d::jobs {
 namespace fs = std::filesystem;
@@ -60,6 +61,7 @@ void write_json(const fs::path& file, const json& j) {
 RunResult run(const RunOptions& options) {
   const auto t_start = std::chrono::steady_clock::now();
   options.settings.validate();
+  if (options.report) (void)viz::pdf_creation_date();  // a malformed SOURCE_DATE_EPOCH stops here
   imu::Recording rec;
   if (options.recording) {
     rec = io::read_recording(*options.recording, options.read);

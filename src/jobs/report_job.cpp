@@ -10,6 +10,7 @@
 #include "nav4d/core/atomic_file.hpp"
 #include "nav4d/core/error.hpp"
 #include "nav4d/io/trajectory_io.hpp"
+#include "nav4d/viz/canvas.hpp"
 #include "nav4d/viz/pictures.hpp"
 #include "nav4d/viz/report.hpp"
 
@@ -18,6 +19,7 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 fs::path report(const fs::path& dir, double azimuth_deg, double elevation_deg) {
+  (void)viz::pdf_creation_date();  // a malformed SOURCE_DATE_EPOCH stops before anything is drawn
   const fs::path traj = dir / "trajectory4d.csv";
   if (!fs::exists(traj)) throw IoError("'" + dir.string() + "' holds no trajectory4d.csv: is it the --out folder of nav4d run?");
   const std::vector<imu::Pose4D> poses = io::read_trajectory4d(traj);

@@ -160,12 +160,8 @@ void Canvas::replay(cairo_t* cr) const {
   for (const auto& op : ops_) op->f(cr);
 }
 
-namespace {
-
-/// The PDF's creation date from SOURCE_DATE_EPOCH (seconds since 1970, UTC; the reproducible-builds
-/// convention) as ISO 8601, or none when the variable is unset (Cairo then writes the current
-/// time). A malformed value is an error, as the convention asks.
-std::optional<std::string> pdf_date_from_environment() {
+std::optional<std::string> pdf_creation_date() {
+  // A malformed value is an error, as the convention asks.
   const char* env = std::getenv("SOURCE_DATE_EPOCH");
   if (env == nullptr) return std::nullopt;
   const std::string_view text(env);
@@ -183,8 +179,6 @@ std::optional<std::string> pdf_date_from_environment() {
   return std::string(buf);
 }
 
-}  // namespace
-
 void Canvas::save(const std::filesystem::path& file) const {
   const std::string ext = file.extension().string();
   std::string bytes;
@@ -192,7 +186,7 @@ void Canvas::save(const std::filesystem::path& file) const {
   if (ext == ".svg") {
     surface = cairo_svg_surface_create_for_stream(append, &bytes, w_, h_);
   } else if (ext == ".pdf") {
-    const std::optional<std::string> date = pdf_date_from_environment();
+    const std::optional<std::string> date = pdf_creation_date();
     surface = cairo_pdf_surface_create_for_stream(append, &bytes, w_, h_);
     if (date) {
       cairo_pdf_surface_set_metadata(surface, CAIRO_PDF_METADATA_CREATE_DATE, date->c_str());

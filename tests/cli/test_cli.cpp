@@ -3,6 +3,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
@@ -199,6 +201,21 @@ TEST(Cli, SuperluminalRunStopsWithTheTimeSpeedAndAHint) {
   EXPECT_FALSE(fs::exists(d / "trajectory.tum"));
   const auto ok = run_cli("run --c 0.2 --duration 20 --quiet --superluminal clamp --out " + q(d));
   EXPECT_EQ(ok.exit_code, 0) << ok.err;
+}
+
+TEST(Cli, MalformedSourceDateEpochStopsTheRunBeforeItWrites) {
+  const auto d = fresh_dir();
+  const auto ok = run_cli("run --duration 20 --quiet --out " + q(d / "ok"));
+  ASSERT_EQ(ok.exit_code, 0) << ok.err;
+  ASSERT_EQ(setenv("SOURCE_DATE_EPOCH", "yesterday", 1), 0);
+  const auto r = run_cli("run --duration 20 --quiet --out " + q(d / "out"));
+  const auto rep = run_cli("report " + q(d / "ok"));
+  ASSERT_EQ(unsetenv("SOURCE_DATE_EPOCH"), 0);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("SOURCE_DATE_EPOCH = 'yesterday'"));
+  EXPECT_FALSE(fs::exists(d / "out"));
+  EXPECT_EQ(rep.exit_code, 2);
+  EXPECT_THAT(rep.err, HasSubstr("SOURCE_DATE_EPOCH"));
 }
 
 TEST(Cli, BadRecordingNamesFileAndLine) {

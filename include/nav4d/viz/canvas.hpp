@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -96,5 +97,10 @@ class Axes {
 
 /// Base64 of bytes (for self-contained HTML).
 [[nodiscard]] std::string base64(const std::string& bytes);
+
+/// The creation date PDFs carry: SOURCE_DATE_EPOCH (whole seconds since 1970 UTC, the
+/// reproducible-builds convention) as ISO 8601 ("2023-11-14T22:13:20Z"), or none when it is
+/// unset (Cairo then writes the current time). Throws InvalidArgument when it is malformed.
+[[nodiscard]] std::optional<std::string> pdf_creation_date();
 
 }  // namespace nav4d::viz
