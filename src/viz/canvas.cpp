@@ -7,7 +7,6 @@
 #include <cairo.h>
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <cstdlib>
 #include <ctime>
@@ -17,6 +16,7 @@
 
 #include "nav4d/core/atomic_file.hpp"
 #include "nav4d/core/error.hpp"
+#include "nav4d/core/parse.hpp"
 
 namespace nav4d::viz {
 
@@ -164,14 +164,12 @@ std::optional<std::string> pdf_creation_date() {
   // A malformed value is an error, as the convention asks.
   const char* env = std::getenv("SOURCE_DATE_EPOCH");
   if (env == nullptr) return std::nullopt;
-  const std::string_view text(env);
-  long long seconds = -1;
-  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), seconds);
-  if (ec != std::errc{} || end != text.data() + text.size() || seconds < 0 || seconds > 253402300799LL) {
-    throw InvalidArgument("SOURCE_DATE_EPOCH = '" + std::string(text) +
+  const std::optional<std::int64_t> seconds = parse_int64(env);
+  if (!seconds || *seconds < 0 || *seconds > 253402300799LL) {
+    throw InvalidArgument("SOURCE_DATE_EPOCH = '" + std::string(env) +
                           "': expected whole seconds since 1970-01-01 UTC, up to 253402300799 (year 9999)");
   }
-  const auto t = static_cast<std::time_t>(seconds);
+  const auto t = static_cast<std::time_t>(*seconds);
   std::tm tm{};
   gmtime_r(&t, &tm);
   char buf[32];
