@@ -75,12 +75,10 @@ NAV4D_INLINE V16 load_cost16(const std::uint8_t* p) {
 NAV4D_INLINE void store16(std::uint16_t* p, V16 v) { std::memcpy(p, &v, sizeof v); }
 NAV4D_INLINE V16 vmin(V16 a, V16 b) { return a < b ? a : b; }
 NAV4D_INLINE V16 vmax(V16 a, V16 b) { return a > b ? a : b; }
-NAV4D_INLINE V16 splat(std::uint16_t x) {
-  // Lane 0 shuffled to all lanes: one broadcast (a scalar + vector sum became 16 inserts).
-  V16 v{};
-  v[0] = x;
-  return __builtin_shufflevector(v, v, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0);
-}
+// Every lane from one scalar. A macro, not a function: a helper's vector code is lowered for the
+// default ISA before it is inlined into a clone (there a broadcast became 8 to 16 inserts); the
+// expression written in the clone's own body is one broadcast.
+#define NAV4D_SPLAT(x) (V16{} + static_cast<std::uint16_t>(x))
 /// The minimum of the lanes, in every lane (a butterfly: each step pairs lanes i and i ^ 8, 4, 2, 1).
 NAV4D_INLINE V16 hmin_all(V16 v) {
   v = vmin(v, __builtin_shufflevector(v, v, 8, 9, 10, 11, 12, 13, 14, 15, 0, 1, 2, 3, 4, 5, 6, 7));
@@ -241,13 +239,13 @@ void select_row(const SelectParams& p, const std::uint16_t* __restrict sa, const
     const std::uint16_t* b = sb + o;
     const int b0 = band_base != nullptr ? band_base[x] : 0;
     const auto total = [&](int k) { return static_cast<std::uint16_t>(a[k] + b[k]); };
-    V16 mv = splat(0xFFFF);
-    V16 at = splat(0);  // per lane, the first entry holding that lane's minimum so far
+    V16 mv = NAV4D_SPLAT(0xFFFF);
+    V16 at = NAV4D_SPLAT(0);  // per lane, the first entry holding that lane's minimum so far
     for (int j = 0; j < chunks; ++j) {
       const std::size_t jo = static_cast<std::size_t>(j * kLanes);
       V16 t = load16(a + jo) + load16(b + jo);
       if (j == chunks - 1) t = vmax(t, pad);
-      if (!keyed) at = t < mv ? lane + splat(static_cast<std::uint16_t>(j * kLanes)) : at;  // strict: the first
+      if (!keyed) at = t < mv ? lane + NAV4D_SPLAT(static_cast<std::uint16_t>(j * kLanes)) : at;  // strict: the first
       mv = vmin(mv, t);
       if (right_search) {
         // Lanes d0 + l go to right pixels x - dmin - d0 - l: a reversed block of 16 entries.
@@ -258,7 +256,7 @@ void select_row(const SelectParams& p, const std::uint16_t* __restrict sa, const
         const V16 rcv = load16(rc);
         const V16 better = tr < rcv;  // strict: the smallest d wins ties
         store16(rc, vmin(rcv, tr));
-        store16(rd, better ? rev_lane + splat(static_cast<std::uint16_t>(d0)) : load16(rd));
+        store16(rd, better ? rev_lane + NAV4D_SPLAT(static_cast<std::uint16_t>(d0)) : load16(rd));
       }
     }
     std::uint16_t mn = 0;
@@ -273,7 +271,7 @@ void select_row(const SelectParams& p, const std::uint16_t* __restrict sa, const
       // lanes whose minimum it is.
       const V16 all = hmin_all(mv);
       mn = all[0];
-      k = hmin(mv == all ? at : splat(0xFFFF));
+      k = hmin(mv == all ? at : NAV4D_SPLAT(0xFFFF));
     }
     // Branch-free from here (the tests below flip from pixel to pixel, and mispredicted branches
     // cost more than the work they skip).
@@ -512,8 +510,9 @@ cv::Mat to_gray(const cv::Mat& img) {
   return g;
 }
 
-/// P2 of every pixel x of row `g` against its predecessor x - dx of row `gp`, for the x whose
-/// predecessor lies in the row (the others are left alone): adaptive, P2 / (1 + step / 8) in
+/// P2 of every pixel x of row `g` against its predecessor x - dx of row `gp`, 0 for the x whose
+/// predecessor lies outside the row (with P2 = 0 and the predecessor's minimum 0 a step yields
+/// the matching cost alone, the start of a path): adaptive, P2 / (1 + step / 8) in
 /// whole numbers and at least P1 + 1, step being the two pixels' intensity difference; or P2
 /// everywhere. Computed for a whole row before its pixels are swept. Vectorised: the
 /// float quotient of these whole numbers (at most 8000 / 8) truncates to the integer one, as it
@@ -521,6 +520,8 @@ cv::Mat to_gray(const cv::Mat& img) {
 NAV4D_INLINE void p2_row(const std::uint8_t* __restrict g, const std::uint8_t* __restrict gp, int w, int dx,
                          const SgmSettings& st, std::uint16_t* __restrict out) {
   const int x0 = std::max(0, dx), x1 = std::min(w, w + dx);
+  for (int x = 0; x < x0; ++x) out[x] = 0;
+  for (int x = std::max(x0, x1); x < w; ++x) out[x] = 0;
   if (!st.adaptive_p2) {
     for (int x = x0; x < x1; ++x) out[x] = static_cast<std::uint16_t>(st.p2);
     return;
@@ -539,13 +540,16 @@ struct Dir {
 };
 
 /// The P2 rows of image row y, out + k * w for direction k of `dirs` (mirrored for the backward
-/// sweep), where the direction's predecessor row lies in the image (elsewhere P2 is never used).
+/// sweep); 0 where the predecessor lies outside the image (p2_row).
 NAV4D_INLINE void p2_rows_of(const cv::Mat& gray, int y, std::span<const Dir> dirs, bool forward,
                              const SgmSettings& st, std::uint16_t* __restrict out) {
   const int w = gray.cols;
   for (std::size_t k = 0; k < dirs.size(); ++k) {
     const int py = y - (forward ? dirs[k].dy : -dirs[k].dy);
-    if (py < 0 || py >= gray.rows) continue;
+    if (py < 0 || py >= gray.rows) {
+      std::fill_n(out + k * static_cast<std::size_t>(w), w, std::uint16_t{0});
+      continue;
+    }
     p2_row(gray.ptr<std::uint8_t>(y), gray.ptr<std::uint8_t>(py), w, forward ? dirs[k].dx : -dirs[k].dx, st,
            out + k * static_cast<std::size_t>(w));
   }
@@ -577,7 +581,7 @@ NAV4D_INLINE void sweep_n(const std::uint8_t* cost, std::uint16_t* s, const cv::
   for (int l = 0; l < kLanes; ++l) {
     if ((chunks - 1) * kLanes + l >= dn) pad_mask[l] = kPad;
   }
-  const V16 p1v = splat(static_cast<std::uint16_t>(st.p1));
+  const V16 p1v = NAV4D_SPLAT(static_cast<std::uint16_t>(st.p1));
   std::vector<std::uint16_t> p2_rows(nd * static_cast<std::size_t>(w), static_cast<std::uint16_t>(st.p2));
   for (int yi = 0; yi < h; ++yi) {
     const int y = forward ? yi : h - 1 - yi;
@@ -624,9 +628,9 @@ NAV4D_INLINE void sweep_n(const std::uint8_t* cost, std::uint16_t* s, const cv::
       // Direction by direction: each direction's chain (this pixel's L needs the previous one's
       // minimum) overlaps with the next direction's independent work.
       for (std::size_t k = 0; k < nd; ++k) {
-        const V16 jv = splat(jump[k]);
-        const V16 mv = splat(min_lp[k]);
-        V16 m = splat(0xFFFF);
+        const V16 jv = NAV4D_SPLAT(jump[k]);
+        const V16 mv = NAV4D_SPLAT(min_lp[k]);
+        V16 m = NAV4D_SPLAT(0xFFFF);
         if (banded && shifted[k]) {
           // Unaligned loads of the shifted predecessor (rare along a row: bases change slowly).
           for (int j = 0; j < chunks; ++j) {
@@ -671,76 +675,134 @@ NAV4D_INLINE void sweep_n(const std::uint8_t* cost, std::uint16_t* s, const cv::
   }
 }
 
-/// The minima of two vectors at once: lane 0 and lane 8 of the result (half the shuffles of two
-/// hmin calls).
-NAV4D_INLINE std::pair<std::uint16_t, std::uint16_t> hmin2(V16 a, V16 b) {
-  V16 v = vmin(__builtin_shufflevector(a, b, 0, 1, 2, 3, 4, 5, 6, 7, 16, 17, 18, 19, 20, 21, 22, 23),
-               __builtin_shufflevector(a, b, 8, 9, 10, 11, 12, 13, 14, 15, 24, 25, 26, 27, 28, 29, 30, 31));
-  v = vmin(v, __builtin_shufflevector(v, v, 4, 5, 6, 7, 0, 1, 2, 3, 12, 13, 14, 15, 8, 9, 10, 11));
-  v = vmin(v, __builtin_shufflevector(v, v, 2, 3, 0, 1, 6, 7, 4, 5, 10, 11, 8, 9, 14, 15, 12, 13));
-  v = vmin(v, __builtin_shufflevector(v, v, 1, 0, 3, 2, 5, 4, 7, 6, 9, 8, 11, 10, 13, 12, 15, 14));
-  return {v[0], v[8]};
+/// Each pixel's minimum over its nc x 16 entries, for the w pixels of an L row whose pixels are
+/// `stride` entries apart: 16 pixels at a time by a transposed reduction (four stages, each
+/// pairing two vectors and halving the lanes that a pixel occupies: about 3 instructions per
+/// pixel instead of a butterfly's 8 and an extraction), the rest by the butterfly.
+template <std::size_t nc>
+NAV4D_INLINE void row_minima(const std::uint16_t* __restrict l, int w, std::size_t stride,
+                             std::uint16_t* __restrict out) {
+  const auto whole = [&](int x) NAV4D_LAMBDA_INLINE {
+    const std::uint16_t* p = l + static_cast<std::size_t>(x) * stride;
+    V16 m = load16(p);
+    for (std::size_t j = 1; j < nc; ++j) m = vmin(m, load16(p + j * kLanes));
+    return m;
+  };
+  int x = 0;
+  for (; x + 16 <= w; x += 16) {
+    // Slot t holds pixel t / 2 (even t) or 8 + t / 2 (odd t): the stages below then leave pixel
+    // i's minimum in lane i.
+    std::array<V16, 16> v{};
+    for (int t = 0; t < 16; ++t) v[static_cast<std::size_t>(t)] = whole(x + (t % 2 == 0 ? t / 2 : 8 + t / 2));
+    std::array<V16, 8> a{};
+    for (std::size_t i = 0; i < 8; ++i) {  // lanes 0-7: slot 2i, 8-15: slot 2i + 1
+      const V16 p = v[2 * i], q = v[2 * i + 1];
+      a[i] = vmin(__builtin_shufflevector(p, q, 0, 1, 2, 3, 4, 5, 6, 7, 16, 17, 18, 19, 20, 21, 22, 23),
+                  __builtin_shufflevector(p, q, 8, 9, 10, 11, 12, 13, 14, 15, 24, 25, 26, 27, 28, 29, 30, 31));
+    }
+    std::array<V16, 4> b{};
+    for (std::size_t i = 0; i < 4; ++i) {  // groups of 4 lanes
+      const V16 p = a[2 * i], q = a[2 * i + 1];
+      b[i] = vmin(__builtin_shufflevector(p, q, 0, 1, 2, 3, 16, 17, 18, 19, 8, 9, 10, 11, 24, 25, 26, 27),
+                  __builtin_shufflevector(p, q, 4, 5, 6, 7, 20, 21, 22, 23, 12, 13, 14, 15, 28, 29, 30, 31));
+    }
+    std::array<V16, 2> c{};
+    for (std::size_t i = 0; i < 2; ++i) {  // groups of 2 lanes
+      const V16 p = b[2 * i], q = b[2 * i + 1];
+      c[i] = vmin(__builtin_shufflevector(p, q, 0, 1, 4, 5, 16, 17, 20, 21, 8, 9, 12, 13, 24, 25, 28, 29),
+                  __builtin_shufflevector(p, q, 2, 3, 6, 7, 18, 19, 22, 23, 10, 11, 14, 15, 26, 27, 30, 31));
+    }
+    const V16 r = vmin(__builtin_shufflevector(c[0], c[1], 0, 2, 4, 6, 16, 18, 20, 22, 8, 10, 12, 14, 24, 26, 28, 30),
+                       __builtin_shufflevector(c[0], c[1], 1, 3, 5, 7, 17, 19, 21, 23, 9, 11, 13, 15, 25, 27, 29, 31));
+    store16(out + x, r);
+  }
+  for (; x < w; ++x) out[x] = hmin(whole(x));
 }
 
 /// The path directions of the band sweeps, in the order match_level lists them: (dx, dy) of the
-/// forward sweep; the backward sweep takes the opposites.
+/// forward sweep; the backward sweep takes the opposites. All but the first come from the row
+/// before in sweep order.
 constexpr std::array<Dir, 4> kBandDirs = {Dir{1, 0}, Dir{0, 1}, Dir{1, 1}, Dir{-1, 1}};
 
-/// The sweep of sweep_n for bands of one to four vectors (nc x 16 disparities), every pixel's L and
-/// sum in registers: the same recursion and results, without the per-vector loop, with the
-/// directions' sum kept in registers and the directions known at compile time (kBandDirs). A
-/// predecessor whose base differs by delta is realigned through a small padded scratch (rows
-/// hold no margins).
+/// The sweep of sweep_n for bands of one to four vectors (nc x 16 disparities): the same
+/// recursion and results, each pixel's L and sum in registers, the directions known at compile
+/// time (kBandDirs), and no branch per direction but the horizontal one's realignment:
+///  - a path's first pixel is a step with P2 = 0 from a predecessor of minimum 0 (p2_rows_of and
+///    zero minima around and before the rows), which yields the matching cost alone;
+///  - the horizontal direction's L is carried in registers; a predecessor whose base differs by
+///    delta is realigned through a small padded scratch;
+///  - the other directions read the previous row's L (all directions of a pixel side by side,
+///    between margins) at the offset delta, and a mask of kPad per offset covers the entries
+///    outside the predecessor's band; their minima are taken a row at a time (row_minima).
 template <std::size_t nd, std::size_t nc, bool forward>
 NAV4D_INLINE void sweep_band(const std::uint8_t* cost, std::uint16_t* s, const cv::Mat& gray, int w, int h,
                              const std::int16_t* band_base, const SgmSettings& st) {
   static_assert(nd == 2 || nd == 4);
+  static_assert(kBandDirs[1].dy == 1 && kBandDirs[2].dy == 1 && kBandDirs[3].dy == 1);
   constexpr std::size_t lanes = kLanes;
-  constexpr std::size_t bw = nc * lanes;  // entries per pixel
+  constexpr std::size_t nr = nd - 1;      // directions read from the previous row
+  constexpr std::size_t bw = nc * lanes;  // entries per pixel and direction
   constexpr std::size_t mid = bw + lanes; // where the predecessor goes in the scratch
   constexpr int bwi = static_cast<int>(bw);
-  const std::size_t row_len = static_cast<std::size_t>(w) * bw;
-  // The L rows and minima of the directions k >= 1 (the horizontal one, k = 0, is carried in
-  // registers), direction k at entry k - 1.
-  std::vector<std::uint16_t> prev((nd - 1) * row_len, kPad), cur((nd - 1) * row_len, kPad);
-  std::vector<std::uint16_t> prev_min((nd - 1) * static_cast<std::size_t>(w), 0),
-      cur_min((nd - 1) * static_cast<std::size_t>(w), 0);
+  // Offsets read around a predecessor: delta clamped to [-(bw + 1), bw + 1] (beyond, every entry
+  // is outside the band), and one more either side for the neighbouring disparities.
+  constexpr int reach = bwi + 2;
+  // Before the row's first pixel and after its last, room for reads around pixels -1 and w.
+  constexpr std::size_t margin = 2 * nr * bw + lanes;
+  const auto wz = static_cast<std::size_t>(w);
+  const std::size_t pixel = nr * bw;  // entries per pixel in the L rows
+  std::vector<std::uint16_t> prev(wz * pixel + 2 * margin, kPad), cur(wz * pixel + 2 * margin, kPad);
+  // Minima of direction r at r * (w + 2) + 1 + x, zero at x = -1 and x = w (and before row 0).
+  std::vector<std::uint16_t> prev_min(nr * (wz + 2), 0), cur_min(nr * (wz + 2), 0);
+  // The previous row's bases at 1 + x (x = -1 and w: any value, the step from there ignores it).
+  std::vector<std::int16_t> pred_base(wz + 2, 0);
+  // The mask of offset o at masks + (o + reach) * bw: entry e is kPad where e + o lies outside
+  // [0, bw). (Plain entries: a vector of V16 is not given V16's alignment.)
+  std::vector<std::uint16_t> masks(static_cast<std::size_t>(2 * reach + 1) * bw);
+  for (int o = -reach; o <= reach; ++o) {
+    for (int e = 0; e < bwi; ++e) {
+      masks[static_cast<std::size_t>((o + reach) * bwi + e)] = e + o < 0 || e + o >= bwi ? kPad : 0;
+    }
+  }
   alignas(32) std::array<std::uint16_t, 2 * mid + bw> scratch{};
   scratch.fill(kPad);
-  const V16 p1v = splat(static_cast<std::uint16_t>(st.p1));
-  const V16 padv = splat(kPad);
+  const V16 p1v = NAV4D_SPLAT(st.p1);
+  const V16 padv = NAV4D_SPLAT(kPad);
   // Per direction, the P2 of every pixel of the row against its predecessor, computed before
   // the row's pixels (the per-pixel lookups were a fifth of the band kernel's instructions).
-  std::vector<std::uint16_t> p2_rows(nd * static_cast<std::size_t>(w), static_cast<std::uint16_t>(st.p2));
+  std::vector<std::uint16_t> p2_rows(nd * wz, 0);
   for (int yi = 0; yi < h; ++yi) {
     const int y = forward ? yi : h - 1 - yi;
-    const std::int16_t* brow = band_base + static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
-    std::array<const std::int16_t*, nd> bpred{};
-    std::array<bool, nd> row_inside{};
-    for (std::size_t k = 0; k < nd; ++k) {
-      const int py = y - (forward ? kBandDirs[k].dy : -kBandDirs[k].dy);
-      row_inside[k] = py >= 0 && py < h;
-      bpred[k] = band_base + static_cast<std::size_t>(std::clamp(py, 0, h - 1)) * static_cast<std::size_t>(w);
+    const std::int16_t* brow = band_base + static_cast<std::size_t>(y) * wz;
+    if (yi > 0) {
+      const std::int16_t* pb = band_base + static_cast<std::size_t>(forward ? y - 1 : y + 1) * wz;
+      std::copy_n(pb, wz, pred_base.data() + 1);
     }
     p2_rows_of(gray, y, std::span<const Dir>(kBandDirs.data(), nd), forward, st, p2_rows.data());
-    // The horizontal direction (k = 0) is carried in registers from pixel to pixel: its L and
-    // its minimum in every lane, so that the chain from one pixel to the next holds no store,
-    // load or scalar extraction.
+    const std::uint16_t* lp = prev.data() + margin;
+    std::uint16_t* lc = cur.data() + margin;
+    const std::uint16_t* mp = prev_min.data() + 1;
+    const std::int16_t* bp = pred_base.data() + 1;
+    const std::uint16_t* mk0 = masks.data() + static_cast<std::size_t>(reach) * bw;
+    // The horizontal direction (k = 0) is carried in registers from pixel to pixel: its L, its
+    // minimum in every lane and its base, so that the chain from one pixel to the next holds no
+    // store, load or scalar extraction.
     std::array<V16, nc> h_l{};
     V16 h_min{};
+    int h_base = brow[forward ? 0 : w - 1];
     for (int xi = 0; xi < w; ++xi) {
       const int x = forward ? xi : w - 1 - xi;
-      const std::size_t cell = static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x);
+      const auto xz = static_cast<std::size_t>(x);
+      const std::size_t cell = static_cast<std::size_t>(y) * wz + xz;
       std::array<V16, nc> c{}, acc{};
       for (std::size_t j = 0; j < nc; ++j) c[j] = load_cost16(cost + cell * bw + j * lanes);
       const int b = brow[x];
-      std::array<V16, nd> mins_here{};  // each direction's minimum over the pixel's entries, per lane
-      // The predecessor's L (entry i here is entry i + delta there) as the entries i, i - 1 and
-      // i + 1 of this pixel, out of bounds kPad.
-      const auto realign = [&](const std::array<V16, nc>& q, int delta, std::array<V16, nc>& here,
-                               std::array<V16, nc>& left, std::array<V16, nc>& right) NAV4D_LAMBDA_INLINE {
+      {  // the horizontal direction
+        std::array<V16, nc> here{}, left{}, right{};
+        const int delta = b - h_base;
+        h_base = b;
         if (delta == 0) {
-          here = q;
+          here = h_l;
           for (std::size_t j = 0; j < nc; ++j) {
             left[j] = __builtin_shufflevector(j == 0 ? padv : here[j - 1], here[j], 15, 16, 17, 18, 19, 20, 21, 22,
                                               23, 24, 25, 26, 27, 28, 29, 30);
@@ -748,7 +810,7 @@ NAV4D_INLINE void sweep_band(const std::uint8_t* cost, std::uint16_t* s, const c
                                                10, 11, 12, 13, 14, 15, 16);
           }
         } else if (delta >= -bwi && delta <= bwi) {
-          for (std::size_t j = 0; j < nc; ++j) store16(scratch.data() + mid + j * lanes, q[j]);
+          for (std::size_t j = 0; j < nc; ++j) store16(scratch.data() + mid + j * lanes, h_l[j]);
           for (std::size_t j = 0; j < nc; ++j) {
             const std::uint16_t* r = scratch.data() + mid + j * lanes + delta;
             here[j] = load16(r);
@@ -760,60 +822,43 @@ NAV4D_INLINE void sweep_band(const std::uint8_t* cost, std::uint16_t* s, const c
           left.fill(padv);
           right.fill(padv);
         }
-      };
-      // One direction's step; k is a constant, so are its offsets and which row it reads.
+        const V16 jv = h_min + NAV4D_SPLAT(p2_rows[xz]);
+        V16 m{};
+        for (std::size_t j = 0; j < nc; ++j) {
+          acc[j] = vmin(vmin(here[j], vmin(left[j], right[j]) + p1v), jv) - h_min + c[j];
+          m = j == 0 ? acc[j] : vmin(m, acc[j]);
+        }
+        h_l = acc;
+        h_min = hmin_all(m);
+      }
+      // One direction from the previous row; k is a constant, so are its offsets.
       // Always inlined: a lambda does not inherit the target of the clone it is defined in.
       const auto step = [&]<std::size_t k>() NAV4D_LAMBDA_INLINE {
         constexpr int dx = forward ? kBandDirs[k].dx : -kBandDirs[k].dx;
-        constexpr int dy = forward ? kBandDirs[k].dy : -kBandDirs[k].dy;
-        static_assert((dy == 0) == (k == 0), "the carried direction is the horizontal one");
-        const int px = x - dx;
-        std::array<V16, nc> v = c;
-        if (row_inside[k] && px >= 0 && px < w) {
-          const std::uint16_t p2 = p2_rows[k * static_cast<std::size_t>(w) + static_cast<std::size_t>(x)];
-          std::array<V16, nc> here{}, left{}, right{};
-          V16 jv{}, mv{};
-          if constexpr (k == 0) {
-            realign(h_l, b - brow[px], here, left, right);
-            mv = h_min;
-            jv = h_min + splat(p2);
-          } else {
-            const std::uint16_t* q = prev.data() + (k - 1) * row_len + static_cast<std::size_t>(px) * bw;
-            const std::uint16_t mq = prev_min[(k - 1) * static_cast<std::size_t>(w) + static_cast<std::size_t>(px)];
-            std::array<V16, nc> qv{};
-            for (std::size_t j = 0; j < nc; ++j) qv[j] = load16(q + j * lanes);
-            realign(qv, b - bpred[k][px], here, left, right);
-            mv = splat(mq);
-            jv = splat(static_cast<std::uint16_t>(mq + p2));
-          }
-          for (std::size_t j = 0; j < nc; ++j) {
-            v[j] = vmin(vmin(here[j], left[j] + p1v), vmin(right[j] + p1v, jv)) - mv + c[j];
-          }
-        }
-        V16 m = v[0];
+        constexpr std::size_t r = k - 1;
+        const int px = x - dx;  // -1 .. w
+        const int delta = std::clamp(b - bp[px], -(bwi + 1), bwi + 1);
+        const std::uint16_t* q = lp + static_cast<std::ptrdiff_t>(px) * static_cast<std::ptrdiff_t>(pixel) +
+                                 static_cast<std::ptrdiff_t>(r * bw) + delta;
+        const std::uint16_t* mk = mk0 + static_cast<std::ptrdiff_t>(delta) * bwi;
+        const std::uint16_t mq = mp[r * (wz + 2) + static_cast<std::size_t>(px)];
+        const V16 mv = NAV4D_SPLAT(mq);
+        const V16 jv = NAV4D_SPLAT(mq + p2_rows[k * wz + xz]);
+        std::uint16_t* out = lc + xz * pixel + r * bw;
         for (std::size_t j = 0; j < nc; ++j) {
-          m = vmin(m, v[j]);
-          acc[j] += v[j];
-        }
-        if constexpr (k == 0) {
-          h_l = v;
-          h_min = hmin_all(m);
-        } else {
-          std::uint16_t* out = cur.data() + (k - 1) * row_len + static_cast<std::size_t>(x) * bw;
-          for (std::size_t j = 0; j < nc; ++j) store16(out + j * lanes, v[j]);
-          mins_here[k] = m;
+          const V16 here = vmax(load16(q + j * lanes), load16(mk + j * lanes));
+          const V16 left = vmax(load16(q + j * lanes - 1), load16(mk - bw + j * lanes));
+          const V16 right = vmax(load16(q + j * lanes + 1), load16(mk + bw + j * lanes));
+          const V16 v = vmin(vmin(here, vmin(left, right) + p1v), jv) - mv + c[j];
+          store16(out + j * lanes, v);
+          acc[j] += v;
         }
       };
-      [&]<std::size_t... K>(std::index_sequence<K...>) NAV4D_LAMBDA_INLINE { (step.template operator()<K>(), ...); }(
-          std::make_index_sequence<nd>{});
-      if constexpr (nd == 4) {
-        const auto [m2, m3] = hmin2(mins_here[2], mins_here[3]);
-        cur_min[static_cast<std::size_t>(w) + static_cast<std::size_t>(x)] = m2;
-        cur_min[2 * static_cast<std::size_t>(w) + static_cast<std::size_t>(x)] = m3;
-      }
-      cur_min[static_cast<std::size_t>(x)] = hmin(mins_here[1]);
+      [&]<std::size_t... K>(std::index_sequence<K...>) NAV4D_LAMBDA_INLINE { (step.template operator()<K + 1>(), ...); }(
+          std::make_index_sequence<nr>{});
       for (std::size_t j = 0; j < nc; ++j) store16(s + cell * bw + j * lanes, acc[j]);
     }
+    for (std::size_t r = 0; r < nr; ++r) row_minima<nc>(lc + r * bw, w, pixel, cur_min.data() + r * (wz + 2) + 1);
     std::swap(prev, cur);
     std::swap(prev_min, cur_min);
   }
