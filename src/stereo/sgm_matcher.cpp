@@ -61,6 +61,8 @@ using V16b = std::uint8_t __attribute__((vector_size(16)));
 using V32b = std::uint8_t __attribute__((vector_size(32)));
 using V8h = std::uint16_t __attribute__((vector_size(16)));
 using V4w = std::uint32_t __attribute__((vector_size(16)));
+using V8i = std::int32_t __attribute__((vector_size(32)));
+using V8f = float __attribute__((vector_size(32)));
 
 NAV4D_INLINE V16 load16(const std::uint16_t* p) {
   V16 v;
@@ -303,9 +305,23 @@ void select_row(const SelectParams& p, const std::uint16_t* __restrict sa, const
       disp_r[off + xr] = static_cast<std::uint16_t>(d);
     }
   }
-  // The subpixel offsets of the whole row at once (vectorised: the division's latency no longer
-  // sits on each pixel's chain).
-  for (int x = 0; x < w; ++x) {
+  // The subpixel offsets of the whole row at once, 8 pixels per vector (the compiler left the
+  // scalar loop unvectorised), then the rest: the same operations, the same results.
+  int x8 = 0;
+  for (; x8 + 8 <= w; x8 += 8) {
+    V8i den, nm, bx;
+    std::memcpy(&den, den_of + x8, sizeof den);
+    std::memcpy(&nm, num + x8, sizeof nm);
+    std::memcpy(&bx, best + x8, sizeof bx);
+    const V8i has = den > 0;
+    V8f q = 0.5f * __builtin_convertvector(nm, V8f) / __builtin_convertvector(has ? den : V8i{} + 1, V8f);
+    q = q > -0.5f ? q : V8f{} - 0.5f;  // std::max(q, -0.5f)
+    q = 0.5f < q ? V8f{} + 0.5f : q;   // std::min(q, 0.5f)
+    const V8f sub = has ? q : V8f{};
+    const V8f d = bx >= 0 ? __builtin_convertvector(bx + dmin, V8f) + sub : V8f{} + inf;
+    std::memcpy(dl + x8, &d, sizeof d);
+  }
+  for (int x = x8; x < w; ++x) {
     const int den = den_of[x];
     const float q = std::min(std::max(0.5f * static_cast<float>(num[x]) / static_cast<float>(den > 0 ? den : 1), -0.5f), 0.5f);
     const float sub = den > 0 ? q : 0.0f;
