@@ -396,33 +396,47 @@ void median3_valid(cv::Mat& disp, WorkerPool& pool) {
   });
 }
 
-/// Census bits of one row: for each window offset i (row-major, centre skipped) one bit, set where
-/// the neighbour is darker than the centre: bit i % 8 of byte i / 8 of the pixel's code. The same
-/// order for both images, so Hamming distances are those of any other order. Blocks of 32 pixels
-/// keep the eight code bytes in registers over the 62 comparisons, then transpose them into
-/// codes; the last pixels of the row take the scalar path. `rows` points at the kCensusH padded
-/// rows around y.
+/// The census window's offsets (dx, dy) in code order: row-major, centre skipped.
+constexpr std::array<std::pair<int, int>, kCensusW * kCensusH - 1> kCensusOffsets = [] {
+  std::array<std::pair<int, int>, kCensusW * kCensusH - 1> o{};
+  std::size_t i = 0;
+  for (int dy = 0; dy < kCensusH; ++dy) {
+    for (int dx = 0; dx < kCensusW; ++dx) {
+      if (dy != kCensusH / 2 || dx != kCensusW / 2) o[i++] = {dx, dy};
+    }
+  }
+  return o;
+}();
+
+/// Census bits of one row: for each window offset i (kCensusOffsets) one bit, set where the
+/// neighbour is darker than the centre: of byte i / 8 of the pixel's code, the bit n - 1 - i % 8
+/// (n = the byte's comparisons, 8 but in the last). The same order for both images, so Hamming
+/// distances are those of any other order. Blocks of 32 pixels build each code byte in a register
+/// (doubled and added to per comparison: two additions, a maximum and a compare),
+/// then transpose the bytes into codes; the last pixels of the row take the scalar path. `rows`
+/// points at the kCensusH padded rows around y.
 NAV4D_CLONES
 void census_row(const std::uint8_t* const* rows, int w, std::uint64_t* __restrict out) {
+  constexpr std::size_t n = kCensusOffsets.size();
   const std::uint8_t* center = rows[kCensusH / 2] + kCensusW / 2;
-  std::array<V32b, 8> bits{};  // bit b in every lane
-  for (std::size_t b = 0; b < 8; ++b) {
-    for (int l = 0; l < 32; ++l) bits[b][l] = static_cast<std::uint8_t>(1u << b);
-  }
   int x0 = 0;
   for (; x0 + 32 <= w; x0 += 32) {
     V32b c;
     std::memcpy(&c, center + x0, sizeof c);
     std::array<V32b, 8> acc{};
-    int i = 0;
-    for (int dy = 0; dy < kCensusH; ++dy) {
-      for (int dx = 0; dx < kCensusW; ++dx) {
-        if (dy == kCensusH / 2 && dx == kCensusW / 2) continue;
-        V32b n;
-        std::memcpy(&n, rows[dy] + dx + x0, sizeof n);
-        acc[static_cast<std::size_t>(i >> 3)] |= reinterpret_cast<V32b>(n < c) & bits[static_cast<std::size_t>(i & 7)];
-        ++i;
+#pragma GCC unroll 8
+    for (std::size_t j = 0; j < 8; ++j) {
+      // m = 0xFF where the neighbour is not darker (max(c, n) = n), else 0: the byte
+      // accumulates sum m_i 2^(k - 1 - i) = (its bits) - (2^k - 1) modulo 256.
+      V32b a{};
+      const std::size_t first = 8 * j, last = std::min(n, first + 8);
+#pragma GCC unroll 8
+      for (std::size_t i = first; i < last; ++i) {
+        V32b nb;
+        std::memcpy(&nb, rows[kCensusOffsets[i].second] + kCensusOffsets[i].first + x0, sizeof nb);
+        a = a + a + reinterpret_cast<V32b>((c > nb ? c : nb) == nb);
       }
+      acc[j] = a + static_cast<std::uint8_t>((1u << (last - first)) - 1u);
     }
     // Transpose: byte j of pixel x's code is acc[j][x] (bytes, then 16-bit and 32-bit pairs
     // interleaved), 16 pixels at a time.
@@ -452,13 +466,10 @@ void census_row(const std::uint8_t* const* rows, int w, std::uint64_t* __restric
   }
   for (int x = x0; x < w; ++x) {
     std::uint64_t code = 0;
-    int i = 0;
-    for (int dy = 0; dy < kCensusH; ++dy) {
-      for (int dx = 0; dx < kCensusW; ++dx) {
-        if (dy == kCensusH / 2 && dx == kCensusW / 2) continue;
-        code |= static_cast<std::uint64_t>(rows[dy][x + dx] < center[x]) << i;
-        ++i;
-      }
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::size_t bits = std::min<std::size_t>(8, n - i / 8 * 8);  // comparisons of this byte
+      const auto [dx, dy] = kCensusOffsets[i];
+      code |= static_cast<std::uint64_t>(rows[dy][x + dx] < center[x]) << (i / 8 * 8 + bits - 1 - i % 8);
     }
     out[x] = code;
   }
