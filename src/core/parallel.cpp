@@ -19,6 +19,18 @@ WorkerPool::~WorkerPool() {
   for (auto& t : workers_) t.join();
 }
 
+template <class P>
+bool WorkerPool::spin_until(P&& pred) {
+  const auto until = std::chrono::steady_clock::now() + kSpin;
+  for (int i = 0;; ++i) {
+    if (pred()) return true;
+#if defined(__x86_64__) || defined(__i386__)
+    __builtin_ia32_pause();
+#endif
+    if (i % 64 == 63 && std::chrono::steady_clock::now() >= until) return pred();
+  }
+}
+
 void WorkerPool::run(const std::function<void(int)>& job, int k) {
   {
     const std::lock_guard<std::mutex> lock(m_);
@@ -29,26 +41,34 @@ void WorkerPool::run(const std::function<void(int)>& job, int k) {
   }
   wake_.notify_all();
   job(0);
+  const bool soon = spin_until([&] { return active_.load() == 0; });
   std::unique_lock<std::mutex> lock(m_);
-  done_.wait(lock, [&] { return active_ == 0; });
+  if (!soon) done_.wait(lock, [&] { return active_.load() == 0; });
   job_ = nullptr;
 }
 
 void WorkerPool::work(int id) {
   std::uint64_t seen = 0;
   for (;;) {
+    const auto called = [&] { return stop_.load() || generation_.load() != seen; };
+    const bool soon = spin_until(called);
     const std::function<void(int)>* job = nullptr;
     {
+      // The call's job and size read under the lock they were written under: a consistent
+      // snapshot even when this worker sits a call out and the caller has begun the next.
       std::unique_lock<std::mutex> lock(m_);
-      wake_.wait(lock, [&] { return stop_ || generation_ != seen; });
+      if (!soon) wake_.wait(lock, called);
       if (stop_) return;
       seen = generation_;
       if (id >= wanted_) continue;
       job = job_;
     }
     (*job)(id);  // catches everything (WorkerPool::chunks)
-    const std::lock_guard<std::mutex> lock(m_);
-    if (--active_ == 0) done_.notify_one();
+    if (--active_ == 0) {
+      // Under the lock: the caller tests active_ under it before it sleeps.
+      const std::lock_guard<std::mutex> lock(m_);
+      done_.notify_one();
+    }
   }
 }
 

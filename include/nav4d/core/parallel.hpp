@@ -5,12 +5,15 @@
 /// that changed it per call would race with any other thread using OpenCV (nav4d's perception runs
 /// optical flow beside the stereo matcher). A WorkerPool is owned by its user (the stereo matcher
 /// keeps one): its threads start once and wait between calls, so a call costs a wake-up instead of
-/// a thread start (about 60 µs per call on this machine, a millisecond per stereo match).
+/// a thread start. A sleeping thread's wake-up costs about 60 µs on this machine (a millisecond
+/// and more per stereo match of some 25 calls), so the waits spin first (kSpin, with a pause
+/// instruction between looks) and sleep only when no call or completion comes within it.
 /// parallel_chunks is the same on a pool made for one call.
 #pragma once
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <exception>
@@ -70,14 +73,22 @@ class WorkerPool {
   void run(const std::function<void(int)>& job, int k);
   void work(int id);
 
+  /// How long a wait spins before it sleeps: longer than the gaps between the calls of one
+  /// stereo match, short enough that an idle pool costs nothing measurable.
+  static constexpr std::chrono::microseconds kSpin{500};
+  /// Spins until pred() holds or kSpin has passed; whether it holds.
+  template <class P>
+  static bool spin_until(P&& pred);
+
   std::vector<std::thread> workers_;
   std::mutex m_;
   std::condition_variable wake_, done_;
+  // Written with generation_ under m_, read under it.
   const std::function<void(int)>* job_ = nullptr;
-  std::uint64_t generation_ = 0;
   int wanted_ = 0;  // workers with id < wanted_ take part in the current generation
-  int active_ = 0;  // of them, still running
-  bool stop_ = false;
+  std::atomic<std::uint64_t> generation_{0};
+  std::atomic<int> active_{0};  // workers of the current generation still running
+  std::atomic<bool> stop_{false};
 };
 
 /// WorkerPool::chunks on `threads` threads started for this call.
