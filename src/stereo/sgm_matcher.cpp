@@ -781,8 +781,10 @@ NAV4D_INLINE void sweep_band(const std::uint8_t* cost, std::uint16_t* s, const c
   std::vector<std::uint16_t> prev(wz * pixel + 2 * margin, kPad), cur(wz * pixel + 2 * margin, kPad);
   // Minima of direction r at r * (w + 2) + 1 + x, zero at x = -1 and x = w (and before row 0).
   std::vector<std::uint16_t> prev_min(nr * (wz + 2), 0), cur_min(nr * (wz + 2), 0);
-  // The previous row's bases at 1 + x (x = -1 and w: any value, the step from there ignores it).
+  // The previous row's bases at 1 + x (x = -1 and w: any value, the step from there ignores it),
+  // and per direction from it the row's deltas, clamped (a vectorised pass per row).
   std::vector<std::int16_t> pred_base(wz + 2, 0);
+  std::vector<std::int16_t> deltas(nr * wz, 0);
   // The mask of offset o at masks + (o + reach) * bw: entry e is kPad where e + o lies outside
   // [0, bw). (Plain entries: a vector of V16 is not given V16's alignment.)
   std::vector<std::uint16_t> masks(static_cast<std::size_t>(2 * reach + 1) * bw);
@@ -806,10 +808,17 @@ NAV4D_INLINE void sweep_band(const std::uint8_t* cost, std::uint16_t* s, const c
       std::copy_n(pb, wz, pred_base.data() + 1);
     }
     p2_rows_of(gray, y, std::span<const Dir>(kBandDirs.data(), nd), forward, st, p2_rows.data());
+    for (std::size_t r = 0; r < nr; ++r) {
+      const int dx = forward ? kBandDirs[r + 1].dx : -kBandDirs[r + 1].dx;
+      const std::int16_t* bp = pred_base.data() + 1 - dx;
+      std::int16_t* dr = deltas.data() + r * wz;
+      for (std::size_t x = 0; x < wz; ++x) {
+        dr[x] = static_cast<std::int16_t>(std::clamp(brow[x] - bp[x], -(bwi + 1), bwi + 1));
+      }
+    }
     const std::uint16_t* lp = prev.data() + margin;
     std::uint16_t* lc = cur.data() + margin;
     const std::uint16_t* mp = prev_min.data() + 1;
-    const std::int16_t* bp = pred_base.data() + 1;
     const std::uint16_t* mk0 = masks.data() + static_cast<std::size_t>(reach) * bw;
     // The horizontal direction (k = 0) is carried in registers from pixel to pixel: its L, its
     // minimum in every lane and its base, so that the chain from one pixel to the next holds no
@@ -864,13 +873,13 @@ NAV4D_INLINE void sweep_band(const std::uint8_t* cost, std::uint16_t* s, const c
         constexpr int dx = forward ? kBandDirs[k].dx : -kBandDirs[k].dx;
         constexpr std::size_t r = k - 1;
         const int px = x - dx;  // -1 .. w
-        const int delta = std::clamp(b - bp[px], -(bwi + 1), bwi + 1);
+        const int delta = deltas[r * wz + xz];
         const std::uint16_t* q = lp + static_cast<std::ptrdiff_t>(px) * static_cast<std::ptrdiff_t>(pixel) +
                                  static_cast<std::ptrdiff_t>(r * bw) + delta;
         const std::uint16_t* mk = mk0 + static_cast<std::ptrdiff_t>(delta) * bwi;
-        const std::uint16_t mq = mp[r * (wz + 2) + static_cast<std::size_t>(px)];
-        const V16 mv = NAV4D_SPLAT(mq);
-        const V16 jv = NAV4D_SPLAT(mq + p2_rows[k * wz + xz]);
+        // Broadcasts straight from memory (one instruction each); the sum wraps as the scalar one.
+        const V16 mv = NAV4D_SPLAT(mp[r * (wz + 2) + static_cast<std::size_t>(px)]);
+        const V16 jv = mv + NAV4D_SPLAT(p2_rows[k * wz + xz]);
         std::uint16_t* out = lc + xz * pixel + r * bw;
         for (std::size_t j = 0; j < nc; ++j) {
           const V16 here = vmax(load16(q + j * lanes), load16(mk + j * lanes));
