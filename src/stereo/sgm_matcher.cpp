@@ -476,18 +476,17 @@ void census_row(const std::uint8_t* const* rows, int w, std::uint64_t* __restric
 }
 
 /// Census transform with a 9x7 window on a border-replicated gray image.
-void census(const cv::Mat& gray, std::vector<std::uint64_t>& out, WorkerPool& pool) {
+void census(const cv::Mat& gray, std::uint64_t* out, WorkerPool& pool) {
   cv::Mat padded;
   cv::copyMakeBorder(gray, padded, kCensusH / 2, kCensusH / 2, kCensusW / 2, kCensusW / 2,
                      cv::BORDER_REPLICATE);
   const int w = gray.cols;
   const int h = gray.rows;
-  out.resize(static_cast<std::size_t>(w) * static_cast<std::size_t>(h));
   pool.chunks(h, [&](int r_start, int r_end) {
     std::array<const std::uint8_t*, kCensusH> rows{};
     for (int y = r_start; y < r_end; ++y) {
       for (int dy = 0; dy < kCensusH; ++dy) rows[static_cast<std::size_t>(dy)] = padded.ptr<std::uint8_t>(y + dy);
-      census_row(rows.data(), w, out.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(w));
+      census_row(rows.data(), w, out + static_cast<std::size_t>(y) * static_cast<std::size_t>(w));
     }
   });
 }
@@ -1029,14 +1028,19 @@ cv::Mat SgmMatcher::match_level(const cv::Mat& gl, const cv::Mat& gr, int dmin, 
     advise_huge_pages(sum_b_.get(), vol * sizeof(std::uint16_t));
     capacity_ = vol;
   }
-  census(gl, census_l_, *pool_);
-  census(gr, census_r_, *pool_);
+  if (census_capacity_ < cells) {
+    census_l_ = std::make_unique_for_overwrite<std::uint64_t[]>(cells);
+    census_r_ = std::make_unique_for_overwrite<std::uint64_t[]>(cells);
+    census_capacity_ = cells;
+  }
+  census(gl, census_l_.get(), *pool_);
+  census(gr, census_r_.get(), *pool_);
   // Matching cost: Hamming distance of census codes; left x matches right x - d.
   pool_->chunks(h, [&](int r_start, int r_end) {
     std::vector<std::uint64_t> rev(static_cast<std::size_t>(w + dmin + span));
     for (int y = r_start; y < r_end; ++y) {
       const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
-      cost_row(census_l_.data() + row, census_r_.data() + row, w, dp, dmin, span,
+      cost_row(census_l_.get() + row, census_r_.get() + row, w, dp, dmin, span,
                base != nullptr ? base + row : nullptr, rev.data(), cost_.get() + row * static_cast<std::size_t>(dp));
     }
   });
