@@ -75,6 +75,25 @@ NAV4D_INLINE V16 load_cost16(const std::uint8_t* p) {
   return __builtin_convertvector(v, V16);
 }
 NAV4D_INLINE void store16(std::uint16_t* p, V16 v) { std::memcpy(p, &v, sizeof v); }
+/// store16 past the caches (non-temporal, 16-byte aligned p) where SSE2 has it: the sum volumes
+/// are written once and read once, and a cached store first reads the line it fills. Ordered
+/// before other threads' reads by stream_fence().
+NAV4D_INLINE void stream16(std::uint16_t* p, V16 v) {
+#if defined(__SSE2__)
+  __m128i lo, hi;
+  std::memcpy(&lo, &v, sizeof lo);
+  std::memcpy(&hi, reinterpret_cast<const char*>(&v) + sizeof lo, sizeof hi);
+  _mm_stream_si128(reinterpret_cast<__m128i*>(p), lo);
+  _mm_stream_si128(reinterpret_cast<__m128i*>(p + 8), hi);
+#else
+  store16(p, v);
+#endif
+}
+NAV4D_INLINE void stream_fence() {
+#if defined(__SSE2__)
+  _mm_sfence();
+#endif
+}
 NAV4D_INLINE V16 vmin(V16 a, V16 b) { return a < b ? a : b; }
 NAV4D_INLINE V16 vmax(V16 a, V16 b) { return a > b ? a : b; }
 // Every lane from one scalar. A macro, not a function: a helper's vector code is lowered for the
@@ -891,12 +910,13 @@ NAV4D_INLINE void sweep_band(const std::uint8_t* cost, std::uint16_t* s, const c
       };
       [&]<std::size_t... K>(std::index_sequence<K...>) NAV4D_LAMBDA_INLINE { (step.template operator()<K + 1>(), ...); }(
           std::make_index_sequence<nr>{});
-      for (std::size_t j = 0; j < nc; ++j) store16(s + cell * bw + j * lanes, acc[j]);
+      for (std::size_t j = 0; j < nc; ++j) stream16(s + cell * bw + j * lanes, acc[j]);
     }
     for (std::size_t r = 0; r < nr; ++r) row_minima<nc>(lc + r * bw, w, pixel, cur_min.data() + r * (wz + 2) + 1);
     std::swap(prev, cur);
     std::swap(prev_min, cur_min);
   }
+  stream_fence();
 }
 
 /// The band sweep for nd directions and bands of nc vectors, in the given order.
