@@ -494,20 +494,18 @@ void census_row(const std::uint8_t* const* rows, int w, std::uint64_t* __restric
   }
 }
 
-/// Census transform with a 9x7 window on a border-replicated gray image.
-void census(const cv::Mat& gray, std::uint64_t* out, WorkerPool& pool) {
+/// A gray image with the census window's border replicated around it, and the kCensusH rows
+/// around row y of it (census_row's input).
+cv::Mat census_padded(const cv::Mat& gray) {
   cv::Mat padded;
   cv::copyMakeBorder(gray, padded, kCensusH / 2, kCensusH / 2, kCensusW / 2, kCensusW / 2,
                      cv::BORDER_REPLICATE);
-  const int w = gray.cols;
-  const int h = gray.rows;
-  pool.chunks(h, [&](int r_start, int r_end) {
-    std::array<const std::uint8_t*, kCensusH> rows{};
-    for (int y = r_start; y < r_end; ++y) {
-      for (int dy = 0; dy < kCensusH; ++dy) rows[static_cast<std::size_t>(dy)] = padded.ptr<std::uint8_t>(y + dy);
-      census_row(rows.data(), w, out + static_cast<std::size_t>(y) * static_cast<std::size_t>(w));
-    }
-  });
+  return padded;
+}
+std::array<const std::uint8_t*, kCensusH> census_rows(const cv::Mat& padded, int y) {
+  std::array<const std::uint8_t*, kCensusH> rows{};
+  for (int dy = 0; dy < kCensusH; ++dy) rows[static_cast<std::size_t>(dy)] = padded.ptr<std::uint8_t>(y + dy);
+  return rows;
 }
 
 /// One row of half_size: out[x] = the rounded mean of a[2x], a[2x + 1], b[2x], b[2x + 1], the
@@ -1048,20 +1046,19 @@ cv::Mat SgmMatcher::match_level(const cv::Mat& gl, const cv::Mat& gr, int dmin, 
     advise_huge_pages(sum_b_.get(), vol * sizeof(std::uint16_t));
     capacity_ = vol;
   }
-  if (census_capacity_ < cells) {
-    census_l_ = std::make_unique_for_overwrite<std::uint64_t[]>(cells);
-    census_r_ = std::make_unique_for_overwrite<std::uint64_t[]>(cells);
-    census_capacity_ = cells;
-  }
-  census(gl, census_l_.get(), *pool_);
-  census(gr, census_r_.get(), *pool_);
-  // Matching cost: Hamming distance of census codes; left x matches right x - d.
+  // Matching cost: Hamming distance of census codes (9x7 window), left x matches right x - d.
+  // Each row's codes are computed where its costs are, into the thread's row buffers: no code
+  // image is written to memory and read back.
+  const cv::Mat padded_l = census_padded(gl), padded_r = census_padded(gr);
   pool_->chunks(h, [&](int r_start, int r_end) {
     std::vector<std::uint64_t> rev(static_cast<std::size_t>(w + dmin + span));
+    std::vector<std::uint64_t> codes_l(static_cast<std::size_t>(w)), codes_r(static_cast<std::size_t>(w));
     for (int y = r_start; y < r_end; ++y) {
       const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
-      cost_row(census_l_.get() + row, census_r_.get() + row, w, dp, dmin, span,
-               base != nullptr ? base + row : nullptr, rev.data(), cost_.get() + row * static_cast<std::size_t>(dp));
+      census_row(census_rows(padded_l, y).data(), w, codes_l.data());
+      census_row(census_rows(padded_r, y).data(), w, codes_r.data());
+      cost_row(codes_l.data(), codes_r.data(), w, dp, dmin, span, base != nullptr ? base + row : nullptr, rev.data(),
+               cost_.get() + row * static_cast<std::size_t>(dp));
     }
   });
   const auto t1 = Clock::now();

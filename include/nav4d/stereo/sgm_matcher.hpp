@@ -106,9 +106,6 @@ class SgmMatcher {
   std::unique_ptr<std::uint16_t[]> sum_b_;    // H x W x D, backward pass
   std::vector<std::int16_t> base_;            // first disparity of each pixel's band
   std::unique_ptr<WorkerPool> pool_;          // settings.threads threads, started once
-  std::size_t census_capacity_ = 0;           // codes of each census image below
-  std::unique_ptr<std::uint64_t[]> census_l_; // H x W, uninitialised between uses (each level
-  std::unique_ptr<std::uint64_t[]> census_r_; // writes every code it reads)
 };
 
 /// The bands of a finer level from a coarse disparity map (CV_32F, inf = invalid, half the size
