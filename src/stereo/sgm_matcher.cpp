@@ -108,6 +108,32 @@ NAV4D_INLINE V16 hmin_all(V16 v) {
   return vmin(v, __builtin_shufflevector(v, v, 1, 0, 3, 2, 5, 4, 7, 6, 9, 8, 11, 10, 13, 12, 15, 14));
 }
 NAV4D_INLINE std::uint16_t hmin(V16 v) { return hmin_all(v)[0]; }
+/// The minima of 16 vectors at once: lane i of the result is the minimum of in[i]'s lanes (a
+/// transposed reduction: four stages, each pairing two vectors and halving the lanes that one
+/// vector's partial minima occupy; about 3 instructions per vector instead of a butterfly's 8
+/// and an extraction).
+NAV4D_INLINE V16 hmin16(const std::array<V16, 16>& in) {
+  std::array<V16, 8> a{};
+  for (std::size_t i = 0; i < 8; ++i) {  // lanes 0-7: in[i], 8-15: in[8 + i]
+    const V16 p = in[i], q = in[8 + i];
+    a[i] = vmin(__builtin_shufflevector(p, q, 0, 1, 2, 3, 4, 5, 6, 7, 16, 17, 18, 19, 20, 21, 22, 23),
+                __builtin_shufflevector(p, q, 8, 9, 10, 11, 12, 13, 14, 15, 24, 25, 26, 27, 28, 29, 30, 31));
+  }
+  std::array<V16, 4> b{};
+  for (std::size_t i = 0; i < 4; ++i) {  // groups of 4 lanes
+    const V16 p = a[2 * i], q = a[2 * i + 1];
+    b[i] = vmin(__builtin_shufflevector(p, q, 0, 1, 2, 3, 16, 17, 18, 19, 8, 9, 10, 11, 24, 25, 26, 27),
+                __builtin_shufflevector(p, q, 4, 5, 6, 7, 20, 21, 22, 23, 12, 13, 14, 15, 28, 29, 30, 31));
+  }
+  std::array<V16, 2> c{};
+  for (std::size_t i = 0; i < 2; ++i) {  // groups of 2 lanes
+    const V16 p = b[2 * i], q = b[2 * i + 1];
+    c[i] = vmin(__builtin_shufflevector(p, q, 0, 1, 4, 5, 16, 17, 20, 21, 8, 9, 12, 13, 24, 25, 28, 29),
+                __builtin_shufflevector(p, q, 2, 3, 6, 7, 18, 19, 22, 23, 10, 11, 14, 15, 26, 27, 30, 31));
+  }
+  return vmin(__builtin_shufflevector(c[0], c[1], 0, 2, 4, 6, 16, 18, 20, 22, 8, 10, 12, 14, 24, 26, 28, 30),
+              __builtin_shufflevector(c[0], c[1], 1, 3, 5, 7, 17, 19, 21, 23, 9, 11, 13, 15, 25, 27, 29, 31));
+}
 
 /// Hamming costs of one row: out[x * dp + d] = popcount(cl[x] ^ cr[x - b[x] - d - dmin]) for d < dp
 /// (b = 0 without a band; with the full range dp is the padded range, whose entries d >=
@@ -719,9 +745,7 @@ NAV4D_INLINE void sweep_n(const std::uint8_t* cost, std::uint16_t* s, const cv::
 }
 
 /// Each pixel's minimum over its nc x 16 entries, for the w pixels of an L row whose pixels are
-/// `stride` entries apart: 16 pixels at a time by a transposed reduction (four stages, each
-/// pairing two vectors and halving the lanes that a pixel occupies: about 3 instructions per
-/// pixel instead of a butterfly's 8 and an extraction), the rest by the butterfly.
+/// `stride` entries apart: 16 pixels at a time (hmin16), the rest by the butterfly.
 template <std::size_t nc>
 NAV4D_INLINE void row_minima(const std::uint16_t* __restrict l, int w, std::size_t stride,
                              std::uint16_t* __restrict out) {
@@ -733,31 +757,9 @@ NAV4D_INLINE void row_minima(const std::uint16_t* __restrict l, int w, std::size
   };
   int x = 0;
   for (; x + 16 <= w; x += 16) {
-    // Slot t holds pixel t / 2 (even t) or 8 + t / 2 (odd t): the stages below then leave pixel
-    // i's minimum in lane i.
     std::array<V16, 16> v{};
-    for (int t = 0; t < 16; ++t) v[static_cast<std::size_t>(t)] = whole(x + (t % 2 == 0 ? t / 2 : 8 + t / 2));
-    std::array<V16, 8> a{};
-    for (std::size_t i = 0; i < 8; ++i) {  // lanes 0-7: slot 2i, 8-15: slot 2i + 1
-      const V16 p = v[2 * i], q = v[2 * i + 1];
-      a[i] = vmin(__builtin_shufflevector(p, q, 0, 1, 2, 3, 4, 5, 6, 7, 16, 17, 18, 19, 20, 21, 22, 23),
-                  __builtin_shufflevector(p, q, 8, 9, 10, 11, 12, 13, 14, 15, 24, 25, 26, 27, 28, 29, 30, 31));
-    }
-    std::array<V16, 4> b{};
-    for (std::size_t i = 0; i < 4; ++i) {  // groups of 4 lanes
-      const V16 p = a[2 * i], q = a[2 * i + 1];
-      b[i] = vmin(__builtin_shufflevector(p, q, 0, 1, 2, 3, 16, 17, 18, 19, 8, 9, 10, 11, 24, 25, 26, 27),
-                  __builtin_shufflevector(p, q, 4, 5, 6, 7, 20, 21, 22, 23, 12, 13, 14, 15, 28, 29, 30, 31));
-    }
-    std::array<V16, 2> c{};
-    for (std::size_t i = 0; i < 2; ++i) {  // groups of 2 lanes
-      const V16 p = b[2 * i], q = b[2 * i + 1];
-      c[i] = vmin(__builtin_shufflevector(p, q, 0, 1, 4, 5, 16, 17, 20, 21, 8, 9, 12, 13, 24, 25, 28, 29),
-                  __builtin_shufflevector(p, q, 2, 3, 6, 7, 18, 19, 22, 23, 10, 11, 14, 15, 26, 27, 30, 31));
-    }
-    const V16 r = vmin(__builtin_shufflevector(c[0], c[1], 0, 2, 4, 6, 16, 18, 20, 22, 8, 10, 12, 14, 24, 26, 28, 30),
-                       __builtin_shufflevector(c[0], c[1], 1, 3, 5, 7, 17, 19, 21, 23, 9, 11, 13, 15, 25, 27, 29, 31));
-    store16(out + x, r);
+    for (int i = 0; i < 16; ++i) v[static_cast<std::size_t>(i)] = whole(x + i);
+    store16(out + x, hmin16(v));
   }
   for (; x < w; ++x) out[x] = hmin(whole(x));
 }
