@@ -86,6 +86,24 @@ TEST(WorkerPool, ReusedAcrossManyCallsCoversEachRangeOnceAndKeepsItsThreads) {
   EXPECT_LE(ids.size(), 2u);  // the caller and the one worker, never a new thread per call
 }
 
+TEST(WorkerPool, CallsAfterTheWorkersFellAsleepAndPoolsLargerThanTheMachineComplete) {
+  // Calls spaced wider than the spin (the workers then sleep and must be woken), calls in a
+  // burst (they find the workers spinning), and a pool of more threads than cores, whose idle
+  // spinners must leave the cores to the ones with work: every range covered exactly once.
+  for (const int threads : {2, 9}) {
+    WorkerPool pool(threads);
+    for (int call = 0; call < 40; ++call) {
+      if (call % 4 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      const int n = 3 + call % 29;
+      std::vector<std::atomic<int>> hits(static_cast<std::size_t>(n));
+      pool.chunks(n, [&](int b, int e) {
+        for (int i = b; i < e; ++i) ++hits[static_cast<std::size_t>(i)];
+      });
+      for (const auto& h : hits) ASSERT_EQ(h.load(), 1) << threads << " threads, call " << call;
+    }
+  }
+}
+
 TEST(WorkerPool, RethrowsAndStaysUsable) {
   WorkerPool pool(3);
   EXPECT_THROW(pool.chunks(30, [&](int b, int) {

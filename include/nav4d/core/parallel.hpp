@@ -7,7 +7,8 @@
 /// keeps one): its threads start once and wait between calls, so a call costs a wake-up instead of
 /// a thread start. A sleeping thread's wake-up costs about 60 µs on this machine (a millisecond
 /// and more per stereo match of some 25 calls), so the waits spin first (kSpin, with a pause
-/// instruction between looks) and sleep only when no call or completion comes within it.
+/// instruction between looks and a yield of the core every 64, for threads that have work) and
+/// sleep only when no call or completion comes within it.
 /// parallel_chunks is the same on a pool made for one call.
 #pragma once
 
