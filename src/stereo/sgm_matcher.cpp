@@ -453,6 +453,16 @@ constexpr std::array<std::pair<int, int>, kCensusW * kCensusH - 1> kCensusOffset
   return o;
 }();
 
+/// Per code byte, 2^k - 1 for its k comparisons (8 but in the last byte): what census_row adds.
+constexpr std::array<std::uint8_t, 8> kCensusBias = [] {
+  std::array<std::uint8_t, 8> b{};
+  for (std::size_t j = 0; j < 8; ++j) {
+    const std::size_t k = std::min<std::size_t>(8, kCensusOffsets.size() - std::min(kCensusOffsets.size(), 8 * j));
+    b[j] = static_cast<std::uint8_t>((1u << k) - 1u);
+  }
+  return b;
+}();
+
 /// Census bits of one row: for each window offset i (kCensusOffsets) one bit, set where the
 /// neighbour is darker than the centre: of byte i / 8 of the pixel's code, the bit n - 1 - i % 8
 /// (n = the byte's comparisons, 8 but in the last). The same order for both images, so Hamming
@@ -481,7 +491,7 @@ void census_row(const std::uint8_t* const* rows, int w, std::uint64_t* __restric
         std::memcpy(&nb, rows[kCensusOffsets[i].second] + kCensusOffsets[i].first + x0, sizeof nb);
         a = a + a + reinterpret_cast<V32b>((c > nb ? c : nb) == nb);
       }
-      acc[j] = a + static_cast<std::uint8_t>((1u << (last - first)) - 1u);
+      acc[j] = a + kCensusBias[j];
     }
     // Transpose: byte j of pixel x's code is acc[j][x] (bytes, then 16-bit and 32-bit pairs
     // interleaved), 16 pixels at a time.
@@ -520,14 +530,14 @@ void census_row(const std::uint8_t* const* rows, int w, std::uint64_t* __restric
   }
 }
 
-/// A gray image with the census window's border replicated around it, and the kCensusH rows
-/// around row y of it (census_row's input).
+/// A gray image with the census window's border replicated around it.
 cv::Mat census_padded(const cv::Mat& gray) {
   cv::Mat padded;
   cv::copyMakeBorder(gray, padded, kCensusH / 2, kCensusH / 2, kCensusW / 2, kCensusW / 2,
                      cv::BORDER_REPLICATE);
   return padded;
 }
+/// The kCensusH rows of census_padded's image around image row y: census_row's input.
 std::array<const std::uint8_t*, kCensusH> census_rows(const cv::Mat& padded, int y) {
   std::array<const std::uint8_t*, kCensusH> rows{};
   for (int dy = 0; dy < kCensusH; ++dy) rows[static_cast<std::size_t>(dy)] = padded.ptr<std::uint8_t>(y + dy);
