@@ -1280,22 +1280,25 @@ std::vector<std::int16_t> band_bases(const cv::Mat& coarse, cv::Size fine, int d
       const float* row = coarse.ptr<float>(yc);
       float* lo = row_lo.data() + static_cast<std::size_t>(yc) * static_cast<std::size_t>(wc);
       float* hi = row_hi.data() + static_cast<std::size_t>(yc) * static_cast<std::size_t>(wc);
-      for (int xc = 0; xc < wc; ++xc) {
-        float l = inf, u = -inf;
-        for (int dx = -1; dx <= 1; ++dx) {
-          const float v = row[std::clamp(xc + dx, 0, wc - 1)];
-          const bool ok = std::isfinite(v);
-          l = std::min(l, ok ? v : inf);
-          u = std::max(u, ok ? v : -inf);
-        }
-        lo[xc] = l;
-        hi[xc] = u;
+      // A disparity that is not below +inf (inf, NaN) counts as +inf for the minimum and -inf
+      // for the maximum. The interior from three contiguous reads (vectorised), the ends apart.
+      const auto down = [&](float v) { return v < inf ? v : inf; };
+      const auto up = [&](float v) { return v < inf ? v : -inf; };
+      for (int xc = 1; xc + 1 < wc; ++xc) {
+        lo[xc] = std::min(std::min(down(row[xc - 1]), down(row[xc])), down(row[xc + 1]));
+        hi[xc] = std::max(std::max(up(row[xc - 1]), up(row[xc])), up(row[xc + 1]));
+      }
+      for (const int xc : {0, wc - 1}) {
+        const float a = row[std::max(xc - 1, 0)], b = row[xc], c = row[std::min(xc + 1, wc - 1)];
+        lo[xc] = std::min(std::min(down(a), down(b)), down(c));
+        hi[xc] = std::max(std::max(up(a), up(b)), up(c));
       }
     }
   });
   // Per coarse pixel: the band's first fine disparity index.
   std::vector<std::int16_t> per_coarse(nc);
   const int hi_base = dn - band;
+  const double dinf = std::numeric_limits<double>::infinity();
   workers.chunks(hc, [&](int yc0, int yc1) {
     for (int yc = yc0; yc < yc1; ++yc) {
       std::array<const float*, 3> lo_rows{}, hi_rows{};
@@ -1309,13 +1312,13 @@ std::vector<std::int16_t> band_bases(const cv::Mat& coarse, cv::Size fine, int d
         const double lo = std::min({lo_rows[0][xc], lo_rows[1][xc], lo_rows[2][xc]});
         const double hi = std::max({hi_rows[0][xc], hi_rows[1][xc], hi_rows[2][xc]});
         const double own = own_row[xc];
-        double centre = 0.5 * (dmin + dn);  // fine disparity
-        if (std::isfinite(lo)) {
-          const double flo = 2.0 * lo - 2.0;
-          const double fhi = 2.0 * hi + 2.0;
-          if (fhi - flo + 1.0 <= band) centre = 0.5 * (flo + fhi);
-          else centre = 2.0 * (std::isfinite(own) ? own : 0.5 * (lo + hi));
-        }
+        // Fine disparity; selects instead of branches (the discarded arms of an all-invalid
+        // neighbourhood compute with infinities, harmlessly), so the loop vectorises.
+        const double flo = 2.0 * lo - 2.0;
+        const double fhi = 2.0 * hi + 2.0;
+        const double apart = 2.0 * (own < dinf ? own : 0.5 * (lo + hi));
+        const double around = fhi - flo + 1.0 <= band ? 0.5 * (flo + fhi) : apart;
+        const double centre = lo < dinf ? around : 0.5 * (dmin + dn);
         // Rounded half up (as lround for the values that survive the clamp), without a libm call.
         const int b = static_cast<int>(std::floor(centre - dmin - 0.5 * (band - 1) + 0.5));
         per_coarse[static_cast<std::size_t>(yc) * static_cast<std::size_t>(wc) + static_cast<std::size_t>(xc)] =
@@ -1329,7 +1332,11 @@ std::vector<std::int16_t> band_bases(const cv::Mat& coarse, cv::Size fine, int d
       const std::int16_t* src =
           per_coarse.data() + static_cast<std::size_t>(std::min(y / 2, hc - 1)) * static_cast<std::size_t>(wc);
       std::int16_t* dst = out.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
-      for (int x = 0; x < w; ++x) dst[x] = src[std::min(x / 2, wc - 1)];
+      for (int i = 0; i < w / 2; ++i) {  // wc = (w + 1) / 2: every i < w / 2 is a coarse column
+        dst[2 * i] = src[i];
+        dst[2 * i + 1] = src[i];
+      }
+      if (w % 2 != 0) dst[w - 1] = src[wc - 1];
     }
   });
   return out;
