@@ -1332,11 +1332,14 @@ std::vector<std::int16_t> band_bases(const cv::Mat& coarse, cv::Size fine, int d
       const std::int16_t* src =
           per_coarse.data() + static_cast<std::size_t>(std::min(y / 2, hc - 1)) * static_cast<std::size_t>(wc);
       std::int16_t* dst = out.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
-      for (int i = 0; i < w / 2; ++i) {  // wc = (w + 1) / 2: every i < w / 2 is a coarse column
+      // Fine column x takes coarse column min(x / 2, wc - 1): pairs of stores while x / 2 is a
+      // coarse column (all but an odd last one when wc = (w + 1) / 2), then one by one.
+      const int pairs = std::min(w / 2, wc);
+      for (int i = 0; i < pairs; ++i) {
         dst[2 * i] = src[i];
         dst[2 * i + 1] = src[i];
       }
-      if (w % 2 != 0) dst[w - 1] = src[wc - 1];
+      for (int x = 2 * pairs; x < w; ++x) dst[x] = src[std::min(x / 2, wc - 1)];
     }
   });
   return out;

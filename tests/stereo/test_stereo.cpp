@@ -262,7 +262,8 @@ TEST(Matcher, BandsEqualThePlainReferenceRestrictedToThem) {
 
 TEST(Matcher, BandBasesEqualTheirDefinitionPixelByPixel) {
   // band_bases' separable 3x3 minimum and maximum against the definition written out per pixel,
-  // on random maps with holes (inf and NaN), thin ones included.
+  // on random maps with holes (inf and NaN), thin ones included, and fine sizes that are and are
+  // not twice the coarse one (fine pixel x, y takes coarse min(x / 2, wc - 1), min(y / 2, hc - 1)).
   std::mt19937 rng(7);
   std::uniform_real_distribution<float> disparity(0.0f, 30.0f);
   std::uniform_int_distribution<int> kind(0, 9);
@@ -276,29 +277,33 @@ TEST(Matcher, BandBasesEqualTheirDefinitionPixelByPixel) {
       }
     }
     const int dmin = 3, dn = 64, band = 16;
-    const cv::Size fine(2 * size.width, 2 * size.height - 1);
-    const auto bases = band_bases(coarse, fine, dmin, dn, band);
-    ASSERT_EQ(bases.size(), fine.area());
-    for (int y = 0; y < fine.height; ++y) {
-      for (int x = 0; x < fine.width; ++x) {
-        const int xc = std::min(x / 2, size.width - 1), yc = std::min(y / 2, size.height - 1);
-        double lo = inf, hi = -inf;
-        for (int dy = -1; dy <= 1; ++dy) {
-          for (int dx = -1; dx <= 1; ++dx) {
-            const float v = coarse.at<float>(std::clamp(yc + dy, 0, size.height - 1), std::clamp(xc + dx, 0, size.width - 1));
-            if (!std::isfinite(v)) continue;
-            lo = std::min(lo, static_cast<double>(v));
-            hi = std::max(hi, static_cast<double>(v));
+    for (const cv::Size fine : {cv::Size(2 * size.width, 2 * size.height - 1),
+                                cv::Size(2 * size.width + 3, 2 * size.height + 2),
+                                cv::Size(std::max(1, 2 * size.width - 5), size.height)}) {
+      const auto bases = band_bases(coarse, fine, dmin, dn, band);
+      ASSERT_EQ(bases.size(), fine.area());
+      for (int y = 0; y < fine.height; ++y) {
+        for (int x = 0; x < fine.width; ++x) {
+          const int xc = std::min(x / 2, size.width - 1), yc = std::min(y / 2, size.height - 1);
+          double lo = inf, hi = -inf;
+          for (int dy = -1; dy <= 1; ++dy) {
+            for (int dx = -1; dx <= 1; ++dx) {
+              const float v = coarse.at<float>(std::clamp(yc + dy, 0, size.height - 1), std::clamp(xc + dx, 0, size.width - 1));
+              if (!std::isfinite(v)) continue;
+              lo = std::min(lo, static_cast<double>(v));
+              hi = std::max(hi, static_cast<double>(v));
+            }
           }
+          const double own = coarse.at<float>(yc, xc);
+          double centre = 0.5 * (dmin + dn);
+          if (std::isfinite(lo)) {
+            centre = 2.0 * hi + 2.0 - (2.0 * lo - 2.0) + 1.0 <= band ? (lo + hi)
+                                                                      : 2.0 * (std::isfinite(own) ? own : 0.5 * (lo + hi));
+          }
+          const int expected = std::clamp(static_cast<int>(std::lround(centre - dmin - 0.5 * (band - 1))), 0, dn - band);
+          ASSERT_EQ(bases[static_cast<std::size_t>(y * fine.width + x)], expected)
+              << size << " to " << fine << " at " << x << "," << y;
         }
-        const double own = coarse.at<float>(yc, xc);
-        double centre = 0.5 * (dmin + dn);
-        if (std::isfinite(lo)) {
-          centre = 2.0 * hi + 2.0 - (2.0 * lo - 2.0) + 1.0 <= band ? (lo + hi)
-                                                                    : 2.0 * (std::isfinite(own) ? own : 0.5 * (lo + hi));
-        }
-        const int expected = std::clamp(static_cast<int>(std::lround(centre - dmin - 0.5 * (band - 1))), 0, dn - band);
-        ASSERT_EQ(bases[static_cast<std::size_t>(y * fine.width + x)], expected) << size << " at " << x << "," << y;
       }
     }
   }
