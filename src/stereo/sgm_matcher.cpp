@@ -45,6 +45,9 @@ constexpr int kCensusH = 7;
 #endif
 
 constexpr int kLanes = 16;  // disparities per vector step (16 x uint16 = one AVX2 register)
+/// The widest band the register kernels take, in vectors (80 disparities: the coarse level of
+/// a 160-disparity range); wider bands take the general sweep.
+constexpr int kBandVectors = 5;
 
 /// Disparity slots per pixel in the volumes: num_disparities rounded up to whole vectors.
 int padded_disparities(int dn) { return (dn + kLanes - 1) / kLanes * kLanes; }
@@ -779,16 +782,18 @@ NAV4D_INLINE void row_minima(const std::uint16_t* __restrict l, int w, std::size
 /// before in sweep order.
 constexpr std::array<Dir, 4> kBandDirs = {Dir{1, 0}, Dir{0, 1}, Dir{1, 1}, Dir{-1, 1}};
 
-/// The sweep of sweep_n for bands of one to four vectors (nc x 16 disparities): the same
+/// The sweep of sweep_n for bands of one to five vectors (nc x 16 disparities): the same
 /// recursion and results, each pixel's L and sum in registers, the directions known at compile
 /// time (kBandDirs), and no branch per direction but the horizontal one's realignment:
 ///  - a path's first pixel is a step with P2 = 0 from a predecessor of minimum 0 (p2_rows_of and
 ///    zero minima around and before the rows), which yields the matching cost alone;
 ///  - the horizontal direction's L is carried in registers; a predecessor whose base differs by
 ///    delta is realigned through a small padded scratch;
-///  - the other directions read the previous row's L (all directions of a pixel side by side,
-///    between margins) at the offset delta, and a mask of kPad per offset covers the entries
-///    outside the predecessor's band; their minima are taken a row at a time (row_minima).
+///  - the other directions read the previous row's L at the offset delta: each pixel's L of a
+///    direction is followed by more than a band of kPad entries that no store touches, so the
+///    entries read outside the predecessor's band are kPad (a predecessor whose band lies
+///    farther is read from the row's margin, all kPad); their minima are taken a row at a time
+///    (row_minima).
 template <std::size_t nd, std::size_t nc, bool forward>
 NAV4D_INLINE void sweep_band(const std::uint8_t* cost, std::uint16_t* s, const cv::Mat& gray, int w, int h,
                              const std::int16_t* band_base, const SgmSettings& st) {
@@ -799,28 +804,23 @@ NAV4D_INLINE void sweep_band(const std::uint8_t* cost, std::uint16_t* s, const c
   constexpr std::size_t bw = nc * lanes;  // entries per pixel and direction
   constexpr std::size_t mid = bw + lanes; // where the predecessor goes in the scratch
   constexpr int bwi = static_cast<int>(bw);
-  // Offsets read around a predecessor: delta clamped to [-(bw + 1), bw + 1] (beyond, every entry
-  // is outside the band), and one more either side for the neighbouring disparities.
-  constexpr int reach = bwi + 2;
-  // Before the row's first pixel and after its last, room for reads around pixels -1 and w.
-  constexpr std::size_t margin = 2 * nr * bw + lanes;
+  // A direction's L of one pixel and the kPad entries after it: reads at offsets delta in
+  // [-bw, bw] and one entry either side stay within the pads before and after it.
+  constexpr std::size_t block = 2 * bw + lanes;
+  constexpr std::size_t pixel = nr * block;  // entries per pixel in the L rows
+  // Before the row's first pixel and after its last, room for reads around pixels -1 and w, and
+  // the all-kPad entries read for a predecessor whose band lies farther than bw.
+  constexpr std::size_t margin = 2 * pixel;
+  constexpr std::ptrdiff_t far = -static_cast<std::ptrdiff_t>(margin) + static_cast<std::ptrdiff_t>(lanes);
   const auto wz = static_cast<std::size_t>(w);
-  const std::size_t pixel = nr * bw;  // entries per pixel in the L rows
   std::vector<std::uint16_t> prev(wz * pixel + 2 * margin, kPad), cur(wz * pixel + 2 * margin, kPad);
   // Minima of direction r at r * (w + 2) + 1 + x, zero at x = -1 and x = w (and before row 0).
   std::vector<std::uint16_t> prev_min(nr * (wz + 2), 0), cur_min(nr * (wz + 2), 0);
   // The previous row's bases at 1 + x (x = -1 and w: any value, the step from there ignores it),
-  // and per direction from it the row's deltas, clamped (a vectorised pass per row).
+  // and per direction from it where each pixel reads its predecessor's L, relative to the
+  // row's first pixel (a vectorised pass per row).
   std::vector<std::int16_t> pred_base(wz + 2, 0);
-  std::vector<std::int16_t> deltas(nr * wz, 0);
-  // The mask of offset o at masks + (o + reach) * bw: entry e is kPad where e + o lies outside
-  // [0, bw). (Plain entries: a vector of V16 is not given V16's alignment.)
-  std::vector<std::uint16_t> masks(static_cast<std::size_t>(2 * reach + 1) * bw);
-  for (int o = -reach; o <= reach; ++o) {
-    for (int e = 0; e < bwi; ++e) {
-      masks[static_cast<std::size_t>((o + reach) * bwi + e)] = e + o < 0 || e + o >= bwi ? kPad : 0;
-    }
-  }
+  std::vector<std::int32_t> reads(nr * wz, 0);
   alignas(32) std::array<std::uint16_t, 2 * mid + bw> scratch{};
   scratch.fill(kPad);
   const V16 p1v = NAV4D_SPLAT(st.p1);
@@ -839,15 +839,16 @@ NAV4D_INLINE void sweep_band(const std::uint8_t* cost, std::uint16_t* s, const c
     for (std::size_t r = 0; r < nr; ++r) {
       const int dx = forward ? kBandDirs[r + 1].dx : -kBandDirs[r + 1].dx;
       const std::int16_t* bp = pred_base.data() + 1 - dx;
-      std::int16_t* dr = deltas.data() + r * wz;
-      for (std::size_t x = 0; x < wz; ++x) {
-        dr[x] = static_cast<std::int16_t>(std::clamp(brow[x] - bp[x], -(bwi + 1), bwi + 1));
+      std::int32_t* rd = reads.data() + r * wz;
+      const int at = static_cast<int>(r * block) - dx * static_cast<int>(pixel);
+      for (int x = 0; x < w; ++x) {
+        const int delta = brow[x] - bp[x];
+        rd[x] = delta >= -bwi && delta <= bwi ? x * static_cast<int>(pixel) + at + delta : static_cast<int>(far);
       }
     }
     const std::uint16_t* lp = prev.data() + margin;
     std::uint16_t* lc = cur.data() + margin;
     const std::uint16_t* mp = prev_min.data() + 1;
-    const std::uint16_t* mk0 = masks.data() + static_cast<std::size_t>(reach) * bw;
     // The horizontal direction (k = 0) is carried in registers from pixel to pixel: its L, its
     // minimum in every lane and its base, so that the chain from one pixel to the next holds no
     // store, load or scalar extraction.
@@ -901,18 +902,15 @@ NAV4D_INLINE void sweep_band(const std::uint8_t* cost, std::uint16_t* s, const c
         constexpr int dx = forward ? kBandDirs[k].dx : -kBandDirs[k].dx;
         constexpr std::size_t r = k - 1;
         const int px = x - dx;  // -1 .. w
-        const int delta = deltas[r * wz + xz];
-        const std::uint16_t* q = lp + static_cast<std::ptrdiff_t>(px) * static_cast<std::ptrdiff_t>(pixel) +
-                                 static_cast<std::ptrdiff_t>(r * bw) + delta;
-        const std::uint16_t* mk = mk0 + static_cast<std::ptrdiff_t>(delta) * bwi;
+        const std::uint16_t* q = lp + reads[r * wz + xz];
         // Broadcasts straight from memory (one instruction each); the sum wraps as the scalar one.
         const V16 mv = NAV4D_SPLAT(mp[r * (wz + 2) + static_cast<std::size_t>(px)]);
         const V16 jv = mv + NAV4D_SPLAT(p2_rows[k * wz + xz]);
-        std::uint16_t* out = lc + xz * pixel + r * bw;
+        std::uint16_t* out = lc + xz * pixel + r * block;
         for (std::size_t j = 0; j < nc; ++j) {
-          const V16 here = vmax(load16(q + j * lanes), load16(mk + j * lanes));
-          const V16 left = vmax(load16(q + j * lanes - 1), load16(mk - bw + j * lanes));
-          const V16 right = vmax(load16(q + j * lanes + 1), load16(mk + bw + j * lanes));
+          const V16 here = load16(q + j * lanes);
+          const V16 left = load16(q + j * lanes - 1);
+          const V16 right = load16(q + j * lanes + 1);
           const V16 v = vmin(vmin(here, vmin(left, right) + p1v), jv) - mv + c[j];
           store16(out + j * lanes, v);
           acc[j] += v;
@@ -922,7 +920,7 @@ NAV4D_INLINE void sweep_band(const std::uint8_t* cost, std::uint16_t* s, const c
           std::make_index_sequence<nr>{});
       for (std::size_t j = 0; j < nc; ++j) stream16(s + cell * bw + j * lanes, acc[j]);
     }
-    for (std::size_t r = 0; r < nr; ++r) row_minima<nc>(lc + r * bw, w, pixel, cur_min.data() + r * (wz + 2) + 1);
+    for (std::size_t r = 0; r < nr; ++r) row_minima<nc>(lc + r * block, w, pixel, cur_min.data() + r * (wz + 2) + 1);
     std::swap(prev, cur);
     std::swap(prev_min, cur_min);
   }
@@ -958,12 +956,13 @@ void sweep(const std::uint8_t* cost, std::uint16_t* s, const cv::Mat& gray, int 
   const bool band_dirs = std::equal(dirs.begin(), dirs.end(), kBandDirs.begin(), [](const Dir& a, const Dir& b) {
     return a.dx == b.dx && a.dy == b.dy;
   });
-  if (band_base != nullptr && band_dirs && dp <= 4 * kLanes) {
+  if (band_base != nullptr && band_dirs && dp <= kBandVectors * kLanes) {
     switch (dp / kLanes) {
       case 1: sweep_band_paths<1>(dirs.size(), cost, s, gray, w, h, band_base, forward, st); break;
       case 2: sweep_band_paths<2>(dirs.size(), cost, s, gray, w, h, band_base, forward, st); break;
       case 3: sweep_band_paths<3>(dirs.size(), cost, s, gray, w, h, band_base, forward, st); break;
-      default: sweep_band_paths<4>(dirs.size(), cost, s, gray, w, h, band_base, forward, st); break;
+      case 4: sweep_band_paths<4>(dirs.size(), cost, s, gray, w, h, band_base, forward, st); break;
+      default: sweep_band_paths<5>(dirs.size(), cost, s, gray, w, h, band_base, forward, st); break;
     }
   } else if (band_base != nullptr) {
     if (dirs.size() == 4) {
@@ -1165,7 +1164,7 @@ DisparityResult SgmMatcher::match(const cv::Mat& left, const cv::Mat& right) {
     if (i < top) {
       base_ = band_bases(disp, pl[li].size(), lo, n, s_.band, pool_.get());
       band = s_.band;
-    } else if (top > 0 && padded_disparities(n) <= 4 * kLanes && lo + padded_disparities(n) < pl[li].cols) {
+    } else if (top > 0 && padded_disparities(n) <= kBandVectors * kLanes && lo + padded_disparities(n) < pl[li].cols) {
       // The coarsest level's whole range, widened to whole vectors, as one band from 0: the
       // register kernels apply (the finer bands are clamped to the finer ranges).
       n = padded_disparities(n);

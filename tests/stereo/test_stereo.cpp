@@ -225,7 +225,7 @@ TEST(Matcher, EqualsThePlainReferenceImplementation) {
 
 TEST(Matcher, BandsEqualThePlainReferenceRestrictedToThem) {
   // Per-pixel bands around a full search's disparities, jittered, with jumps wider than a band:
-  // the register kernels of one to four vectors (bands 16 to 64) and the general one (80) must
+  // the register kernels of one to five vectors (bands 16 to 80) and the general one (96) must
   // give the reference's map, with and without the rejection of winners on a band's edge.
   const auto [left, right] = quarter_gray_pair();
   struct Case {
@@ -236,7 +236,7 @@ TEST(Matcher, BandsEqualThePlainReferenceRestrictedToThem) {
   for (const Case c : {Case{37, 3, 16, 8, RightView::kSearch, true}, Case{40, 0, 16, 4, RightView::kFromLeft, true},
                        Case{48, 2, 32, 8, RightView::kSearch, true}, Case{37, 3, 16, 8, RightView::kFromLeft, false},
                        Case{64, 0, 48, 8, RightView::kSearch, true}, Case{80, 1, 64, 4, RightView::kSearch, true},
-                       Case{96, 0, 80, 8, RightView::kFromLeft, true}}) {
+                       Case{96, 0, 80, 8, RightView::kFromLeft, true}, Case{112, 2, 96, 8, RightView::kSearch, true}}) {
     SgmSettings s = unfiltered(c.dn, c.dmin, c.paths, c.view);
     s.band = c.band;
     s.reject_band_edges = c.reject_edges;
