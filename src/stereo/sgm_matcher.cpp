@@ -805,67 +805,95 @@ NAV4D_INLINE void sweep_band(const std::uint8_t* cost, std::uint16_t* s, const c
   constexpr std::size_t mid = bw + lanes; // where the predecessor goes in the scratch
   constexpr int bwi = static_cast<int>(bw);
   // A direction's L of one pixel and the kPad entries after it: reads at offsets delta in
-  // [-bw, bw] and one entry either side stay within the pads before and after it.
+  // [-(bw + 1), bw + 1] (beyond, every entry is outside the band: delta is clamped there) and one
+  // entry either side stay within the pads before and after it.
   constexpr std::size_t block = 2 * bw + lanes;
   constexpr std::size_t pixel = nr * block;  // entries per pixel in the L rows
-  // Before the row's first pixel and after its last, room for reads around pixels -1 and w, and
-  // the all-kPad entries read for a predecessor whose band lies farther than bw.
+  // Before the row's first pixel and after its last, room for reads around pixels -1 and w.
   constexpr std::size_t margin = 2 * pixel;
-  constexpr std::ptrdiff_t far = -static_cast<std::ptrdiff_t>(margin) + static_cast<std::ptrdiff_t>(lanes);
   const auto wz = static_cast<std::size_t>(w);
+  const std::size_t wp = (wz + lanes - 1) / lanes * lanes;  // the row in whole blocks of 16 pixels
   std::vector<std::uint16_t> prev(wz * pixel + 2 * margin, kPad), cur(wz * pixel + 2 * margin, kPad);
-  // Minima of direction r at r * (w + 2) + 1 + x, zero at x = -1 and x = w (and before row 0).
-  std::vector<std::uint16_t> prev_min(nr * (wz + 2), 0), cur_min(nr * (wz + 2), 0);
-  // The previous row's bases at 1 + x (x = -1 and w: any value, the step from there ignores it),
-  // and per direction from it where each pixel reads its predecessor's L, relative to the
-  // row's first pixel (a vectorised pass per row).
-  std::vector<std::int16_t> pred_base(wz + 2, 0);
-  std::vector<std::int32_t> reads(nr * wz, 0);
+  // Minima of direction r at r * (wp + 2) + 1 + x, zero at x = -1 and x >= w (and before row 0).
+  const std::size_t mstride = wp + 2;
+  std::vector<std::uint16_t> prev_min(nr * mstride, 0), cur_min(nr * mstride, 0);
+  // This row's bases and the previous row's at 1 + x (x = -1 and x >= w: any value, the step
+  // from there ignores it).
+  std::vector<std::int16_t> row_base(wp + 2, 0), pred_base(wp + 2, 0);
+  // The row's plan, made by a vectorised pass before its pixels: per block of 16 pixels, kFields
+  // vectors of 16 entries, one per pixel: for each direction r from the previous row the clamped
+  // difference of the bases (field r), the predecessor's minimum (nr + r) and that plus P2
+  // (2 nr + r); the horizontal direction's P2 (3 nr) and base difference (3 nr + 1). A pixel's
+  // step reads them at constant offsets from one pointer (the scalar loads, adds and broadcasts
+  // they replace were a third of its instructions).
+  constexpr std::size_t kFields = 3 * nr + 2;
+  std::vector<std::uint16_t> plan(wp * kFields, 0);
   alignas(32) std::array<std::uint16_t, 2 * mid + bw> scratch{};
   scratch.fill(kPad);
   const V16 p1v = NAV4D_SPLAT(st.p1);
   const V16 padv = NAV4D_SPLAT(kPad);
-  // Per direction, the P2 of every pixel of the row against its predecessor, computed before
-  // the row's pixels (the per-pixel lookups were a fifth of the band kernel's instructions).
-  std::vector<std::uint16_t> p2_rows(nd * wz, 0);
+  // Per direction, the P2 of every pixel of the row against its predecessor (w apart, and room
+  // for the last block's reads past w).
+  std::vector<std::uint16_t> p2_rows(nd * wz + lanes, 0);
+  using V16s = std::int16_t __attribute__((vector_size(32)));
+  const V16s hi_delta = V16s{} + static_cast<std::int16_t>(bwi + 1), lo_delta = -hi_delta;
   for (int yi = 0; yi < h; ++yi) {
     const int y = forward ? yi : h - 1 - yi;
     const std::int16_t* brow = band_base + static_cast<std::size_t>(y) * wz;
+    std::copy_n(brow, wz, row_base.data() + 1);
     if (yi > 0) {
       const std::int16_t* pb = band_base + static_cast<std::size_t>(forward ? y - 1 : y + 1) * wz;
       std::copy_n(pb, wz, pred_base.data() + 1);
     }
     p2_rows_of(gray, y, std::span<const Dir>(kBandDirs.data(), nd), forward, st, p2_rows.data());
-    for (std::size_t r = 0; r < nr; ++r) {
-      const int dx = forward ? kBandDirs[r + 1].dx : -kBandDirs[r + 1].dx;
-      const std::int16_t* bp = pred_base.data() + 1 - dx;
-      std::int32_t* rd = reads.data() + r * wz;
-      const int at = static_cast<int>(r * block) - dx * static_cast<int>(pixel);
-      for (int x = 0; x < w; ++x) {
-        const int delta = brow[x] - bp[x];
-        rd[x] = delta >= -bwi && delta <= bwi ? x * static_cast<int>(pixel) + at + delta : static_cast<int>(far);
+    for (std::size_t x0 = 0; x0 < wp; x0 += lanes) {
+      std::uint16_t* pl = plan.data() + x0 * kFields;
+      const auto vload = [](const void* q) NAV4D_LAMBDA_INLINE {
+        V16 v;
+        std::memcpy(&v, q, sizeof v);
+        return v;
+      };
+      const auto sload = [](const void* q) NAV4D_LAMBDA_INLINE {
+        V16s v;
+        std::memcpy(&v, q, sizeof v);
+        return v;
+      };
+      const V16s here_b = sload(row_base.data() + 1 + x0);
+      for (std::size_t r = 0; r < nr; ++r) {
+        const int dx = forward ? kBandDirs[r + 1].dx : -kBandDirs[r + 1].dx;
+        const std::ptrdiff_t px0 = static_cast<std::ptrdiff_t>(x0) - dx;
+        const V16s d = here_b - sload(pred_base.data() + 1 + px0);
+        const V16s dc = d < lo_delta ? lo_delta : (d > hi_delta ? hi_delta : d);
+        const V16 mv = vload(prev_min.data() + r * mstride + static_cast<std::size_t>(1 + px0));
+        store16(pl + r * lanes, __builtin_convertvector(dc, V16));
+        store16(pl + (nr + r) * lanes, mv);
+        store16(pl + (2 * nr + r) * lanes, mv + vload(p2_rows.data() + (r + 1) * wz + x0));
       }
+      store16(pl + 3 * nr * lanes, vload(p2_rows.data() + x0));
+      // The horizontal predecessor is x - 1 forward, x + 1 backward; the first pixel's own base.
+      const V16s hb = sload(row_base.data() + 1 + x0 - (forward ? 1 : -1));
+      store16(pl + (3 * nr + 1) * lanes, __builtin_convertvector(here_b - hb, V16));
     }
+    // The row's first pixel in sweep order starts the horizontal path from its own base.
+    const std::size_t first = forward ? 0 : wz - 1;
+    plan[(first / lanes) * (kFields * lanes) + (3 * nr + 1) * lanes + first % lanes] = 0;
     const std::uint16_t* lp = prev.data() + margin;
     std::uint16_t* lc = cur.data() + margin;
-    const std::uint16_t* mp = prev_min.data() + 1;
-    // The horizontal direction (k = 0) is carried in registers from pixel to pixel: its L, its
-    // minimum in every lane and its base, so that the chain from one pixel to the next holds no
-    // store, load or scalar extraction.
+    // The horizontal direction (k = 0) is carried in registers from pixel to pixel: its L and its
+    // minimum in every lane, so that the chain from one pixel to the next holds no store, load or
+    // scalar extraction.
     std::array<V16, nc> h_l{};
     V16 h_min{};
-    int h_base = brow[forward ? 0 : w - 1];
     for (int xi = 0; xi < w; ++xi) {
       const int x = forward ? xi : w - 1 - xi;
       const auto xz = static_cast<std::size_t>(x);
       const std::size_t cell = static_cast<std::size_t>(y) * wz + xz;
+      const std::uint16_t* pl = plan.data() + (xz / lanes) * (kFields * lanes) + xz % lanes;
       std::array<V16, nc> c{}, acc{};
       for (std::size_t j = 0; j < nc; ++j) c[j] = load_cost16(cost + cell * bw + j * lanes);
-      const int b = brow[x];
       {  // the horizontal direction
         std::array<V16, nc> here{}, left{}, right{};
-        const int delta = b - h_base;
-        h_base = b;
+        const int delta = static_cast<std::int16_t>(pl[(3 * nr + 1) * lanes]);
         if (delta == 0) {
           here = h_l;
           for (std::size_t j = 0; j < nc; ++j) {
@@ -887,7 +915,7 @@ NAV4D_INLINE void sweep_band(const std::uint8_t* cost, std::uint16_t* s, const c
           left.fill(padv);
           right.fill(padv);
         }
-        const V16 jv = h_min + NAV4D_SPLAT(p2_rows[xz]);
+        const V16 jv = h_min + NAV4D_SPLAT(pl[3 * nr * lanes]);
         V16 m{};
         for (std::size_t j = 0; j < nc; ++j) {
           acc[j] = vmin(vmin(here[j], vmin(left[j], right[j]) + p1v), jv) - h_min + c[j];
@@ -901,11 +929,12 @@ NAV4D_INLINE void sweep_band(const std::uint8_t* cost, std::uint16_t* s, const c
       const auto step = [&]<std::size_t k>() NAV4D_LAMBDA_INLINE {
         constexpr int dx = forward ? kBandDirs[k].dx : -kBandDirs[k].dx;
         constexpr std::size_t r = k - 1;
-        const int px = x - dx;  // -1 .. w
-        const std::uint16_t* q = lp + reads[r * wz + xz];
-        // Broadcasts straight from memory (one instruction each); the sum wraps as the scalar one.
-        const V16 mv = NAV4D_SPLAT(mp[r * (wz + 2) + static_cast<std::size_t>(px)]);
-        const V16 jv = mv + NAV4D_SPLAT(p2_rows[k * wz + xz]);
+        constexpr std::ptrdiff_t at = static_cast<std::ptrdiff_t>(r * block) - dx * static_cast<std::ptrdiff_t>(pixel);
+        const std::uint16_t* q = lp + static_cast<std::ptrdiff_t>(xz * pixel) + at +
+                                 static_cast<std::int16_t>(pl[r * lanes]);
+        // Broadcasts straight from memory (one instruction each).
+        const V16 mv = NAV4D_SPLAT(pl[(nr + r) * lanes]);
+        const V16 jv = NAV4D_SPLAT(pl[(2 * nr + r) * lanes]);
         std::uint16_t* out = lc + xz * pixel + r * block;
         for (std::size_t j = 0; j < nc; ++j) {
           const V16 here = load16(q + j * lanes);
@@ -920,7 +949,7 @@ NAV4D_INLINE void sweep_band(const std::uint8_t* cost, std::uint16_t* s, const c
           std::make_index_sequence<nr>{});
       for (std::size_t j = 0; j < nc; ++j) stream16(s + cell * bw + j * lanes, acc[j]);
     }
-    for (std::size_t r = 0; r < nr; ++r) row_minima<nc>(lc + r * block, w, pixel, cur_min.data() + r * (wz + 2) + 1);
+    for (std::size_t r = 0; r < nr; ++r) row_minima<nc>(lc + r * block, w, pixel, cur_min.data() + r * mstride + 1);
     std::swap(prev, cur);
     std::swap(prev_min, cur_min);
   }

@@ -226,37 +226,44 @@ TEST(Matcher, EqualsThePlainReferenceImplementation) {
 TEST(Matcher, BandsEqualThePlainReferenceRestrictedToThem) {
   // Per-pixel bands around a full search's disparities, jittered, with jumps wider than a band:
   // the register kernels of one to five vectors (bands 16 to 80) and the general one (96) must
-  // give the reference's map, with and without the rejection of winners on a band's edge.
-  const auto [left, right] = quarter_gray_pair();
-  struct Case {
-    int dn, dmin, band, paths;
-    RightView view;
-    bool reject_edges;
-  };
-  for (const Case c : {Case{37, 3, 16, 8, RightView::kSearch, true}, Case{40, 0, 16, 4, RightView::kFromLeft, true},
-                       Case{48, 2, 32, 8, RightView::kSearch, true}, Case{37, 3, 16, 8, RightView::kFromLeft, false},
-                       Case{64, 0, 48, 8, RightView::kSearch, true}, Case{80, 1, 64, 4, RightView::kSearch, true},
-                       Case{96, 0, 80, 8, RightView::kFromLeft, true}, Case{112, 2, 96, 8, RightView::kSearch, true}}) {
-    SgmSettings s = unfiltered(c.dn, c.dmin, c.paths, c.view);
-    s.band = c.band;
-    s.reject_band_edges = c.reject_edges;
-    SCOPED_TRACE(::testing::Message() << "dn " << c.dn << " band " << c.band << " paths " << c.paths << " reject "
-                                      << c.reject_edges);
-    const cv::Mat full = SgmMatcher(s).match(left, right).disparity;
-    cv::Mat bases(left.size(), CV_16S);
-    for (int y = 0; y < bases.rows; ++y) {
-      for (int x = 0; x < bases.cols; ++x) {
-        const float d = full.at<float>(y, x);
-        int b = std::isfinite(d) ? static_cast<int>(std::lround(d)) - c.dmin - c.band / 2 + (x * 7 + y * 3) % 9 - 4
-                                 : (x + y) % (c.dn - c.band + 1);
-        if (x % 23 == 0) b = 0;  // a jump wider than the band
-        bases.at<std::int16_t>(y, x) = static_cast<std::int16_t>(std::clamp(b, 0, c.dn - c.band));
+  // give the reference's map, with and without the rejection of winners on a band's edge; on a
+  // width that is a multiple of 16 pixels and on one that is not (the kernels plan rows in
+  // blocks of 16).
+  const auto [full_left, full_right] = quarter_gray_pair();
+  for (const cv::Size size : {full_left.size(), cv::Size(full_left.cols - 9, full_left.rows - 7)}) {
+    const cv::Mat left = full_left(cv::Rect({0, 0}, size)).clone();
+    const cv::Mat right = full_right(cv::Rect({0, 0}, size)).clone();
+    struct Case {
+      int dn, dmin, band, paths;
+      RightView view;
+      bool reject_edges;
+    };
+    for (const Case c : {Case{37, 3, 16, 8, RightView::kSearch, true}, Case{40, 0, 16, 4, RightView::kFromLeft, true},
+                         Case{48, 2, 32, 8, RightView::kSearch, true}, Case{37, 3, 16, 8, RightView::kFromLeft, false},
+                         Case{64, 0, 48, 8, RightView::kSearch, true}, Case{80, 1, 64, 4, RightView::kSearch, true},
+                         Case{96, 0, 80, 8, RightView::kFromLeft, true},
+                         Case{112, 2, 96, 8, RightView::kSearch, true}}) {
+      SgmSettings s = unfiltered(c.dn, c.dmin, c.paths, c.view);
+      s.band = c.band;
+      s.reject_band_edges = c.reject_edges;
+      SCOPED_TRACE(::testing::Message() << size << " dn " << c.dn << " band " << c.band << " paths " << c.paths
+                                        << " reject " << c.reject_edges);
+      const cv::Mat full = SgmMatcher(s).match(left, right).disparity;
+      cv::Mat bases(left.size(), CV_16S);
+      for (int y = 0; y < bases.rows; ++y) {
+        for (int x = 0; x < bases.cols; ++x) {
+          const float d = full.at<float>(y, x);
+          int b = std::isfinite(d) ? static_cast<int>(std::lround(d)) - c.dmin - c.band / 2 + (x * 7 + y * 3) % 9 - 4
+                                   : (x + y) % (c.dn - c.band + 1);
+          if (x % 23 == 0) b = 0;  // a jump wider than the band
+          bases.at<std::int16_t>(y, x) = static_cast<std::int16_t>(std::clamp(b, 0, c.dn - c.band));
+        }
       }
+      const cv::Mat ours = SgmMatcher(s).match_in_bands(left, right, bases).disparity;
+      const cv::Mat ref = reference_sgm(left, right, s, &bases);
+      EXPECT_EQ(count_differing(ours, ref), 0);
+      EXPECT_GT(cv::countNonZero(ref != kInf), ref.total() / 3);  // the comparison is not vacuous
     }
-    const cv::Mat ours = SgmMatcher(s).match_in_bands(left, right, bases).disparity;
-    const cv::Mat ref = reference_sgm(left, right, s, &bases);
-    EXPECT_EQ(count_differing(ours, ref), 0);
-    EXPECT_GT(cv::countNonZero(ref != kInf), ref.total() / 3);  // the comparison is not vacuous
   }
 }
 
