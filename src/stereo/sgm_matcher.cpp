@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -11,6 +12,7 @@
 #include <limits>
 #include <memory>
 #include <span>
+#include <thread>
 #include <opencv2/calib3d.hpp>
 #if defined(__x86_64__) && defined(__GNUC__)
 #include <immintrin.h>
@@ -96,6 +98,15 @@ NAV4D_INLINE void stream_fence() {
 #if defined(__SSE2__)
   _mm_sfence();
 #endif
+}
+/// A sweep's progress for the threads that select the rows it has finished: `rows` rows (in
+/// sweep order) are complete, published every 4 rows and at the last one (its stores made
+/// visible first). `done` may be null.
+NAV4D_INLINE void publish_rows(std::atomic<int>* done, int rows, int h) {
+  if (done != nullptr && (rows % 4 == 0 || rows == h)) {
+    stream_fence();
+    done->store(rows, std::memory_order_release);
+  }
 }
 NAV4D_INLINE V16 vmin(V16 a, V16 b) { return a < b ? a : b; }
 NAV4D_INLINE V16 vmax(V16 a, V16 b) { return a > b ? a : b; }
@@ -649,7 +660,7 @@ NAV4D_INLINE void p2_rows_of(const cv::Mat& gray, int y, std::span<const Dir> di
 template <std::size_t nd, bool banded>
 NAV4D_INLINE void sweep_n(const std::uint8_t* cost, std::uint16_t* s, const cv::Mat& gray, int w, int h, int dn,
                           int dp, const std::int16_t* band_base, const std::vector<Dir>& dirs, bool forward,
-                          const SgmSettings& st) {
+                          const SgmSettings& st, std::atomic<int>* done) {
   const int margin = banded ? dp + kLanes : kLanes;  // kPad entries on either side of a pixel's L
   const std::size_t stride = static_cast<std::size_t>(dp + 2 * margin);
   const std::size_t row_len = static_cast<std::size_t>(w) * stride;
@@ -754,6 +765,7 @@ NAV4D_INLINE void sweep_n(const std::uint8_t* cost, std::uint16_t* s, const cv::
     }
     std::swap(prev, cur);
     std::swap(prev_min, cur_min);
+    publish_rows(done, yi + 1, h);
   }
 }
 
@@ -796,7 +808,7 @@ constexpr std::array<Dir, 4> kBandDirs = {Dir{1, 0}, Dir{0, 1}, Dir{1, 1}, Dir{-
 ///    (row_minima).
 template <std::size_t nd, std::size_t nc, bool forward>
 NAV4D_INLINE void sweep_band(const std::uint8_t* cost, std::uint16_t* s, const cv::Mat& gray, int w, int h,
-                             const std::int16_t* band_base, const SgmSettings& st) {
+                             const std::int16_t* band_base, const SgmSettings& st, std::atomic<int>* done) {
   static_assert(nd == 2 || nd == 4);
   static_assert(kBandDirs[1].dy == 1 && kBandDirs[2].dy == 1 && kBandDirs[3].dy == 1);
   constexpr std::size_t lanes = kLanes;
@@ -952,6 +964,7 @@ NAV4D_INLINE void sweep_band(const std::uint8_t* cost, std::uint16_t* s, const c
     for (std::size_t r = 0; r < nr; ++r) row_minima<nc>(lc + r * block, w, pixel, cur_min.data() + r * mstride + 1);
     std::swap(prev, cur);
     std::swap(prev_min, cur_min);
+    publish_rows(done, yi + 1, h);
   }
   stream_fence();
 }
@@ -959,11 +972,12 @@ NAV4D_INLINE void sweep_band(const std::uint8_t* cost, std::uint16_t* s, const c
 /// The band sweep for nd directions and bands of nc vectors, in the given order.
 template <std::size_t nd, std::size_t nc>
 NAV4D_INLINE void sweep_band_dir(const std::uint8_t* cost, std::uint16_t* s, const cv::Mat& gray, int w, int h,
-                                 const std::int16_t* band_base, bool forward, const SgmSettings& st) {
+                                 const std::int16_t* band_base, bool forward, const SgmSettings& st,
+                                 std::atomic<int>* done) {
   if (forward) {
-    sweep_band<nd, nc, true>(cost, s, gray, w, h, band_base, st);
+    sweep_band<nd, nc, true>(cost, s, gray, w, h, band_base, st, done);
   } else {
-    sweep_band<nd, nc, false>(cost, s, gray, w, h, band_base, st);
+    sweep_band<nd, nc, false>(cost, s, gray, w, h, band_base, st, done);
   }
 }
 
@@ -971,40 +985,101 @@ NAV4D_INLINE void sweep_band_dir(const std::uint8_t* cost, std::uint16_t* s, con
 template <std::size_t nc>
 NAV4D_INLINE void sweep_band_paths(std::size_t directions, const std::uint8_t* cost, std::uint16_t* s,
                                    const cv::Mat& gray, int w, int h, const std::int16_t* band_base, bool forward,
-                                   const SgmSettings& st) {
+                                   const SgmSettings& st, std::atomic<int>* done) {
   if (directions == 4) {
-    sweep_band_dir<4, nc>(cost, s, gray, w, h, band_base, forward, st);
+    sweep_band_dir<4, nc>(cost, s, gray, w, h, band_base, forward, st, done);
   } else {
-    sweep_band_dir<2, nc>(cost, s, gray, w, h, band_base, forward, st);
+    sweep_band_dir<2, nc>(cost, s, gray, w, h, band_base, forward, st, done);
   }
 }
 
 NAV4D_CLONES
 void sweep(const std::uint8_t* cost, std::uint16_t* s, const cv::Mat& gray, int w, int h, int dn, int dp,
-           const std::int16_t* band_base, const std::vector<Dir>& dirs, bool forward, const SgmSettings& st) {
+           const std::int16_t* band_base, const std::vector<Dir>& dirs, bool forward, const SgmSettings& st,
+           std::atomic<int>* done) {
   const bool band_dirs = std::equal(dirs.begin(), dirs.end(), kBandDirs.begin(), [](const Dir& a, const Dir& b) {
     return a.dx == b.dx && a.dy == b.dy;
   });
   if (band_base != nullptr && band_dirs && dp <= kBandVectors * kLanes) {
     switch (dp / kLanes) {
-      case 1: sweep_band_paths<1>(dirs.size(), cost, s, gray, w, h, band_base, forward, st); break;
-      case 2: sweep_band_paths<2>(dirs.size(), cost, s, gray, w, h, band_base, forward, st); break;
-      case 3: sweep_band_paths<3>(dirs.size(), cost, s, gray, w, h, band_base, forward, st); break;
-      case 4: sweep_band_paths<4>(dirs.size(), cost, s, gray, w, h, band_base, forward, st); break;
-      default: sweep_band_paths<5>(dirs.size(), cost, s, gray, w, h, band_base, forward, st); break;
+      case 1: sweep_band_paths<1>(dirs.size(), cost, s, gray, w, h, band_base, forward, st, done); break;
+      case 2: sweep_band_paths<2>(dirs.size(), cost, s, gray, w, h, band_base, forward, st, done); break;
+      case 3: sweep_band_paths<3>(dirs.size(), cost, s, gray, w, h, band_base, forward, st, done); break;
+      case 4: sweep_band_paths<4>(dirs.size(), cost, s, gray, w, h, band_base, forward, st, done); break;
+      default: sweep_band_paths<5>(dirs.size(), cost, s, gray, w, h, band_base, forward, st, done); break;
     }
   } else if (band_base != nullptr) {
     if (dirs.size() == 4) {
-      sweep_n<4, true>(cost, s, gray, w, h, dn, dp, band_base, dirs, forward, st);
+      sweep_n<4, true>(cost, s, gray, w, h, dn, dp, band_base, dirs, forward, st, done);
     } else {
-      sweep_n<2, true>(cost, s, gray, w, h, dn, dp, band_base, dirs, forward, st);
+      sweep_n<2, true>(cost, s, gray, w, h, dn, dp, band_base, dirs, forward, st, done);
     }
   } else if (dirs.size() == 4) {
-    sweep_n<4, false>(cost, s, gray, w, h, dn, dp, band_base, dirs, forward, st);
+    sweep_n<4, false>(cost, s, gray, w, h, dn, dp, band_base, dirs, forward, st, done);
   } else {
-    sweep_n<2, false>(cost, s, gray, w, h, dn, dp, band_base, dirs, forward, st);
+    sweep_n<2, false>(cost, s, gray, w, h, dn, dp, band_base, dirs, forward, st, done);
   }
 }
+
+/// The rows of one level as the two sweeps finish them and the threads claim them for the
+/// selection: sweep 0 (forward) has finished rows [0, done[0]), sweep 1 rows [h - done[1], h);
+/// rows still to select are [top, end), packed in one word so that both ends are claimed by one
+/// compare-and-swap.
+struct SweepOverlap {
+  using Clock = std::chrono::steady_clock;
+  explicit SweepOverlap(int rows) : h(rows), rows_left(pack(0, rows)) {}
+  static std::uint64_t pack(int top, int end) {
+    return static_cast<std::uint64_t>(static_cast<std::uint32_t>(top)) |
+           static_cast<std::uint64_t>(static_cast<std::uint32_t>(end)) << 32;
+  }
+  void finish(int i, Clock::time_point t) {
+    end_ns[i].store(t.time_since_epoch().count(), std::memory_order_relaxed);
+    finished[i].store(true, std::memory_order_release);
+  }
+  /// The end of the later sweep (t0 when neither has run).
+  [[nodiscard]] Clock::time_point sweeps_end(Clock::time_point t0) const {
+    const auto ns = std::max(end_ns[0].load(), end_ns[1].load());
+    return ns == 0 ? t0 : Clock::time_point(Clock::duration(ns));
+  }
+  /// The rows nobody has claimed, [top, end).
+  [[nodiscard]] std::pair<int, int> left() const {
+    const std::uint64_t v = rows_left.load(std::memory_order_acquire);
+    const int top = static_cast<int>(v & 0xFFFFFFFFu), end = static_cast<int>(v >> 32);
+    return {top, std::max(top, end)};
+  }
+  /// For the thread whose sweep i is done: a row both sweeps have finished, from the end where
+  /// the other sweep began, waiting for it while it runs; -1 when no row is left, or the other
+  /// sweep has not started (one thread runs both in turn) or has failed.
+  int claim(int i) {
+    for (int spins = 0;; ++spins) {
+      std::uint64_t v = rows_left.load(std::memory_order_acquire);
+      const int top = static_cast<int>(v & 0xFFFFFFFFu), end = static_cast<int>(v >> 32);
+      if (top >= end) return -1;
+      const int other = 1 - i;
+      const bool other_done = finished[other].load(std::memory_order_acquire);
+      const int ready = done[other].load(std::memory_order_acquire);
+      // Sweep i has finished every row; the other one its first `ready` rows in its order.
+      const int y = i == 0 ? end - 1 : top;
+      const bool is_ready = other_done || (i == 0 ? y >= h - ready : y < ready);
+      if (is_ready) {
+        const std::uint64_t claimed = i == 0 ? pack(top, end - 1) : pack(top + 1, end);
+        if (rows_left.compare_exchange_weak(v, claimed, std::memory_order_acq_rel)) return y;
+        continue;
+      }
+      if (!started[other].load(std::memory_order_acquire) || failed.load(std::memory_order_acquire)) return -1;
+#if defined(__x86_64__) && defined(__GNUC__)
+      __builtin_ia32_pause();
+#endif
+      if (spins % 64 == 63) std::this_thread::yield();
+    }
+  }
+  const int h;
+  std::atomic<int> done[2] = {0, 0};
+  std::atomic<bool> started[2] = {false, false}, finished[2] = {false, false};
+  std::atomic<Clock::rep> end_ns[2] = {0, 0};
+  std::atomic<bool> failed{false};
+  std::atomic<std::uint64_t> rows_left;
+};
 
 }  // namespace
 
@@ -1109,13 +1184,6 @@ cv::Mat SgmMatcher::match_level(const cv::Mat& gl, const cv::Mat& gr, int dmin, 
   }
   // Backward sweep mirrors the directions.
   const std::vector<Dir>& bwd = fwd;
-  // The forward sweep and the backward one, on two threads when there are two.
-  pool_->chunks(2, [&](int first, int last) {
-    for (int i = first; i < last; ++i) {
-      sweep(cost_.get(), i == 0 ? sum_a_.get() : sum_b_.get(), gl, w, h, dn, dp, base, i == 0 ? fwd : bwd, i == 0, s_);
-    }
-  });
-  const auto t2 = Clock::now();
   // Winner takes all, subpixel parabola, uniqueness, left-right check.
   cv::Mat disp(h, w, CV_32F);
   SelectParams sp;
@@ -1131,13 +1199,37 @@ cv::Mat SgmMatcher::match_level(const cv::Mat& gl, const cv::Mat& gr, int dmin, 
   sp.uniqueness = s_.uniqueness_percent;
   sp.lr_max_diff = s_.lr_max_diff;
   sp.right_search = s_.right_view == RightView::kSearch;
-  pool_->chunks(h, [&](int r_start, int r_end) {
-    SelectScratch scratch(sp);
-    for (int y = r_start; y < r_end; ++y) {
-      const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
-      select_row(sp, sum_a_.get() + row * static_cast<std::size_t>(dp), sum_b_.get() + row * static_cast<std::size_t>(dp),
-                 base != nullptr ? base + row : nullptr, disp.ptr<float>(y), scratch);
+  const auto select = [&](int y, SelectScratch& scratch) {
+    const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
+    select_row(sp, sum_a_.get() + row * static_cast<std::size_t>(dp), sum_b_.get() + row * static_cast<std::size_t>(dp),
+               base != nullptr ? base + row : nullptr, disp.ptr<float>(y), scratch);
+  };
+  // The forward sweep and the backward one, on two threads when there are two. A thread whose
+  // sweep is done selects the rows both sweeps have finished while the other sweep goes on (the
+  // forward sweep's thread from the bottom up, where the backward sweep began, the other from the
+  // top down), so that a thread slowed by other work on its core delays the match less; the rows
+  // left then are selected by both threads.
+  SweepOverlap ov(h);
+  pool_->chunks(2, [&](int first, int last) {
+    for (int i = first; i < last; ++i) {
+      ov.started[i].store(true, std::memory_order_release);
+      try {
+        sweep(cost_.get(), i == 0 ? sum_a_.get() : sum_b_.get(), gl, w, h, dn, dp, base, i == 0 ? fwd : bwd, i == 0, s_,
+              &ov.done[i]);
+      } catch (...) {
+        ov.failed.store(true, std::memory_order_release);
+        throw;
+      }
+      ov.finish(i, Clock::now());
+      SelectScratch scratch(sp);
+      for (int y = ov.claim(i); y >= 0; y = ov.claim(i)) select(y, scratch);
     }
+  });
+  const auto t2 = ov.sweeps_end(t1);
+  const auto [top, end] = ov.left();
+  pool_->chunks(end - top, [&](int r_start, int r_end) {
+    SelectScratch scratch(sp);
+    for (int y = top + r_start; y < top + r_end; ++y) select(y, scratch);
   });
   const auto t3 = Clock::now();
   t.cost += ms(t0, t1);

@@ -223,6 +223,24 @@ TEST(Matcher, EqualsThePlainReferenceImplementation) {
   }
 }
 
+TEST(Matcher, SameMapOnOneTwoAndThreeThreads) {
+  // The sweeps' threads select the rows both sweeps have finished while the other sweep runs;
+  // one thread runs both sweeps in turn. Every split gives the same map, call after call.
+  const auto [left, right] = quarter_gray_pair();
+  SgmSettings s;
+  s.num_disparities = 48;
+  s.threads = 1;
+  const cv::Mat one = SgmMatcher(s).match(left, right).disparity;
+  EXPECT_GT(cv::countNonZero(one != kInf), one.total() / 2);
+  for (const int threads : {2, 3}) {
+    s.threads = threads;
+    SgmMatcher m(s);
+    for (int call = 0; call < 3; ++call) {
+      EXPECT_EQ(count_differing(m.match(left, right).disparity, one), 0) << threads << " threads, call " << call;
+    }
+  }
+}
+
 TEST(Matcher, BandsEqualThePlainReferenceRestrictedToThem) {
   // Per-pixel bands around a full search's disparities, jittered, with jumps wider than a band:
   // the register kernels of one to five vectors (bands 16 to 80) and the general one (96) must
