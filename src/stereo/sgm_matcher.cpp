@@ -803,9 +803,9 @@ constexpr std::array<Dir, 4> kBandDirs = {Dir{1, 0}, Dir{0, 1}, Dir{1, 1}, Dir{-
 ///    delta is realigned through a small padded scratch;
 ///  - the other directions read the previous row's L at the offset delta: each pixel's L of a
 ///    direction is followed by more than a band of kPad entries that no store touches, so the
-///    entries read outside the predecessor's band are kPad (a predecessor whose band lies
-///    farther is read from the row's margin, all kPad); their minima are taken a row at a time
-///    (row_minima).
+///    entries read outside the predecessor's band are kPad (the offset is clamped to bw + 1
+///    either way, beyond which every entry read is a pad); their minima are taken a row at a
+///    time (row_minima); the row's offsets, minima and P2 are planned before its pixels.
 template <std::size_t nd, std::size_t nc, bool forward>
 NAV4D_INLINE void sweep_band(const std::uint8_t* cost, std::uint16_t* s, const cv::Mat& gray, int w, int h,
                              const std::int16_t* band_base, const SgmSettings& st, std::atomic<int>* done) {
