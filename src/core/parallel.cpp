@@ -24,14 +24,8 @@ bool WorkerPool::spin_until(P&& pred) {
   const auto until = std::chrono::steady_clock::now() + kSpin;
   for (int i = 0;; ++i) {
     if (pred()) return true;
-#if defined(__x86_64__) || defined(__i386__)
-    __builtin_ia32_pause();
-#endif
-    if (i % 64 == 63) {
-      if (std::chrono::steady_clock::now() >= until) return pred();
-      // Let a thread that has work run here (more threads than cores, or other programs).
-      std::this_thread::yield();
-    }
+    if (i % 64 == 63 && std::chrono::steady_clock::now() >= until) return pred();
+    spin_pause(i);
   }
 }
 

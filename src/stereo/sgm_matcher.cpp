@@ -12,7 +12,6 @@
 #include <limits>
 #include <memory>
 #include <span>
-#include <thread>
 #include <opencv2/calib3d.hpp>
 #if defined(__x86_64__) && defined(__GNUC__)
 #include <immintrin.h>
@@ -853,10 +852,6 @@ NAV4D_INLINE void sweep_band(const std::uint8_t* cost, std::uint16_t* s, const c
     const int y = forward ? yi : h - 1 - yi;
     const std::int16_t* brow = band_base + static_cast<std::size_t>(y) * wz;
     std::copy_n(brow, wz, row_base.data() + 1);
-    if (yi > 0) {
-      const std::int16_t* pb = band_base + static_cast<std::size_t>(forward ? y - 1 : y + 1) * wz;
-      std::copy_n(pb, wz, pred_base.data() + 1);
-    }
     p2_rows_of(gray, y, std::span<const Dir>(kBandDirs.data(), nd), forward, st, p2_rows.data());
     for (std::size_t x0 = 0; x0 < wp; x0 += lanes) {
       std::uint16_t* pl = plan.data() + x0 * kFields;
@@ -964,6 +959,7 @@ NAV4D_INLINE void sweep_band(const std::uint8_t* cost, std::uint16_t* s, const c
     for (std::size_t r = 0; r < nr; ++r) row_minima<nc>(lc + r * block, w, pixel, cur_min.data() + r * mstride + 1);
     std::swap(prev, cur);
     std::swap(prev_min, cur_min);
+    std::swap(row_base, pred_base);  // this row's bases are the next one's predecessors'
     publish_rows(done, yi + 1, h);
   }
   stream_fence();
@@ -1067,10 +1063,7 @@ struct SweepOverlap {
         continue;
       }
       if (!started[other].load(std::memory_order_acquire) || failed.load(std::memory_order_acquire)) return -1;
-#if defined(__x86_64__) && defined(__GNUC__)
-      __builtin_ia32_pause();
-#endif
-      if (spins % 64 == 63) std::this_thread::yield();
+      spin_pause(spins);
     }
   }
   const int h;

@@ -25,6 +25,15 @@
 
 namespace nav4d {
 
+/// One look of a busy wait (`look` counts them from 0): a pause instruction, and every 64 looks a
+/// yield of the core, so that a thread with work runs (more threads than cores, other programs).
+inline void spin_pause(int look) {
+#if defined(__x86_64__) || defined(__i386__)
+  __builtin_ia32_pause();
+#endif
+  if (look % 64 == 63) std::this_thread::yield();
+}
+
 /// A fixed set of threads (the caller counts as one) that run chunks of a range on request. One
 /// caller at a time.
 class WorkerPool {
