@@ -98,15 +98,6 @@ NAV4D_INLINE void stream_fence() {
   _mm_sfence();
 #endif
 }
-/// A sweep's progress for the threads that select the rows it has finished: `rows` rows (in
-/// sweep order) are complete, published every 4 rows and at the last one (its stores made
-/// visible first). `done` may be null.
-NAV4D_INLINE void publish_rows(std::atomic<int>* done, int rows, int h) {
-  if (done != nullptr && (rows % 4 == 0 || rows == h)) {
-    stream_fence();
-    done->store(rows, std::memory_order_release);
-  }
-}
 NAV4D_INLINE V16 vmin(V16 a, V16 b) { return a < b ? a : b; }
 NAV4D_INLINE V16 vmax(V16 a, V16 b) { return a > b ? a : b; }
 // Every lane from one scalar. A macro, not a function: a helper's vector code is lowered for the
@@ -293,7 +284,75 @@ void select_row(const SelectParams& p, const std::uint16_t* __restrict sa, const
   }
   const V16 rev_lane = __builtin_shufflevector(lane, lane, 15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
   const bool keyed = chunks == 1 && p.max_total < (1 << 12) - 1;  // keys below those of the 0xFFFF pads
-  for (int x = 0; x < w; ++x) {
+  // Lanes d0 + l of pixel x go to right pixels x - dmin - d0 - l: a reversed block of 16 entries.
+  const auto search_right = [&](int x, int d0, V16 t) NAV4D_LAMBDA_INLINE {
+    std::uint16_t* rc = cost_r + (off + x - dmin - d0 - (kLanes - 1));
+    std::uint16_t* rd = disp_r + (off + x - dmin - d0 - (kLanes - 1));
+    const V16 tr = __builtin_shufflevector(t, t, 15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
+    const V16 rcv = load16(rc);
+    const V16 better = tr < rcv;  // strict: the smallest d wins ties
+    store16(rc, vmin(rcv, tr));
+    store16(rd, better ? rev_lane + NAV4D_SPLAT(static_cast<std::uint16_t>(d0)) : load16(rd));
+  };
+  // The step of the left-to-right view (RightView::kFromLeft): the cheapest left winner landing
+  // on a right pixel gives it its disparity.
+  const auto from_left = [&](int x, int d, std::uint16_t mn) NAV4D_LAMBDA_INLINE {
+    const int xr = x - d - dmin;
+    if (xr >= 0 && mn < cost_r[off + xr]) {
+      cost_r[off + xr] = mn;
+      disp_r[off + xr] = static_cast<std::uint16_t>(d);
+    }
+  };
+  int x0 = 0;  // the pixels before x0 are done
+  if (keyed && uniqueness == 0) {
+    // 16 pixels at a time: their minima and first winners by one transposed reduction (hmin16)
+    // of their keys, the tests on the winners as vectors of the 16 pixels; the results of the
+    // pixel loop below, with fewer instructions per pixel.
+    alignas(32) std::uint16_t tb[kLanes * kLanes];  // the 16 pixels' totals
+    alignas(32) std::uint16_t mn_of[kLanes], d_of[kLanes], k_of[kLanes], bad_of[kLanes], inner_of[kLanes];
+    const V16 last = NAV4D_SPLAT(lanes - 1), zero = NAV4D_SPLAT(0);
+    const bool edges = band_base != nullptr && p.reject_edges;
+    for (; x0 + kLanes <= w; x0 += kLanes) {
+      const int x = x0;
+      V16 b0v = zero;
+      if (band_base != nullptr) std::memcpy(&b0v, band_base + x, sizeof b0v);  // bases are >= 0
+      std::array<V16, kLanes> keys{};
+      for (int i = 0; i < kLanes; ++i) {
+        const std::size_t o = static_cast<std::size_t>(x + i) * static_cast<std::size_t>(dp);
+        const V16 t = vmax(load16(sa + o) + load16(sb + o), pad);
+        store16(tb + i * kLanes, t);
+        keys[static_cast<std::size_t>(i)] = (t << 4) | lane;
+        if (right_search) search_right(x + i, b0v[i], t);
+      }
+      const V16 key = hmin16(keys);
+      const V16 mn = key >> 4, k = key & NAV4D_SPLAT(15), d = b0v + k;
+      V16 bad = zero;
+      if (edges) {
+        bad |= ((k == zero) & (b0v > zero)) | ((k == last) & (b0v + NAV4D_SPLAT(lanes) < NAV4D_SPLAT(range)));
+      }
+      if (p.reject_ends) {
+        bad |= d == NAV4D_SPLAT(range - 1);
+        if (dmin > 0) bad |= d == zero;
+      }
+      const V16 inner = (k > zero) & (k < last);
+      store16(mn_of, mn);
+      store16(d_of, d);
+      store16(k_of, k);
+      store16(bad_of, bad);
+      store16(inner_of, inner);
+      for (int i = 0; i < kLanes; ++i) {
+        const int ki = k_of[i], m = mn_of[i];
+        const bool in = inner_of[i] != 0, ok = bad_of[i] == 0;
+        const int lo = tb[i * kLanes + (in ? ki - 1 : ki)];
+        const int hi = tb[i * kLanes + (in ? ki + 1 : ki)];
+        num[x + i] = lo - hi;
+        den_of[x + i] = in ? lo - 2 * m + hi : 0;
+        best[x + i] = ok ? d_of[i] : -1;
+        if (!right_search && ok) from_left(x + i, d_of[i], static_cast<std::uint16_t>(m));
+      }
+    }
+  }
+  for (int x = x0; x < w; ++x) {
     const std::size_t o = static_cast<std::size_t>(x) * static_cast<std::size_t>(dp);
     const std::uint16_t* a = sa + o;
     const std::uint16_t* b = sb + o;
@@ -307,17 +366,7 @@ void select_row(const SelectParams& p, const std::uint16_t* __restrict sa, const
       if (j == chunks - 1) t = vmax(t, pad);
       if (!keyed) at = t < mv ? lane + NAV4D_SPLAT(static_cast<std::uint16_t>(j * kLanes)) : at;  // strict: the first
       mv = vmin(mv, t);
-      if (right_search) {
-        // Lanes d0 + l go to right pixels x - dmin - d0 - l: a reversed block of 16 entries.
-        const int d0 = b0 + j * kLanes;
-        std::uint16_t* rc = cost_r + (off + x - dmin - d0 - (kLanes - 1));
-        std::uint16_t* rd = disp_r + (off + x - dmin - d0 - (kLanes - 1));
-        const V16 tr = __builtin_shufflevector(t, t, 15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
-        const V16 rcv = load16(rc);
-        const V16 better = tr < rcv;  // strict: the smallest d wins ties
-        store16(rc, vmin(rcv, tr));
-        store16(rd, better ? rev_lane + NAV4D_SPLAT(static_cast<std::uint16_t>(d0)) : load16(rd));
-      }
+      if (right_search) search_right(x, b0 + j * kLanes, t);
     }
     std::uint16_t mn = 0;
     int k = 0;
@@ -357,11 +406,7 @@ void select_row(const SelectParams& p, const std::uint16_t* __restrict sa, const
     num[x] = lo - hi;
     den_of[x] = inner ? den : 0;
     best[x] = ok ? d : -1;
-    const int xr = x - d - dmin;
-    if (!right_search && ok && xr >= 0 && mn < cost_r[off + xr]) {
-      cost_r[off + xr] = mn;
-      disp_r[off + xr] = static_cast<std::uint16_t>(d);
-    }
+    if (!right_search && ok) from_left(x, d, mn);
   }
   // The subpixel offsets of the whole row at once, 8 pixels per vector (the compiler left the
   // scalar loop unvectorised), then the rest: the same operations, the same results.
@@ -396,6 +441,112 @@ void select_row(const SelectParams& p, const std::uint16_t* __restrict sa, const
     dl[x] = bad ? inf : dl[x];
   }
 }
+
+/// How the two sweeps of a level hand their rows to the selection. A row is selected once both
+/// sweeps have finished it:
+///  - by the sweep that passes it second, when the other sweep is still running: if the other had
+///    finished the row before this one began it, this one keeps its sums of the row in its own row
+///    buffer (cached stores) and selects from there and the other's volume as soon as it is done
+///    (that row's sums are written past the caches and read back once instead of twice); if both
+///    were in the row at once, the one to finish second selects it from both volumes;
+///  - by the thread whose sweep has ended, while the other sweep runs on: that sweep then streams
+///    every row to its volume and the idle thread selects the rows behind it (so that a sweep
+///    slowed by other work on its core delays the match less).
+/// Sweep 0 is the forward one (`volumes[0]`, the selection's first operand), sweep 1 the backward.
+class RowHandoff {
+ public:
+  using Clock = std::chrono::steady_clock;
+  RowHandoff(const SelectParams& sp, int h, std::array<std::uint16_t*, 2> volumes, const std::int16_t* band_base,
+             cv::Mat& disp)
+      : sp_(sp), h_(h), volumes_(volumes), band_base_(band_base), disp_(disp),
+        row_entries_(static_cast<std::size_t>(sp.w) * static_cast<std::size_t>(sp.dp)),
+        state_(std::make_unique<std::atomic<std::uint8_t>[]>(static_cast<std::size_t>(h))) {
+    for (int y = 0; y < h; ++y) state_[static_cast<std::size_t>(y)].store(kNone, std::memory_order_relaxed);
+  }
+  /// Sweep i's state; made by the thread that runs the sweep.
+  struct Sweep {
+    explicit Sweep(const SelectParams& sp)
+        : row(static_cast<std::size_t>(sp.w) * static_cast<std::size_t>(sp.dp)), scratch(sp) {}
+    std::vector<std::uint16_t> row;  ///< the sums of a row the other sweep has finished
+    SelectScratch scratch;
+    bool fused = false;      ///< the row in progress goes to `row`
+    double select_ms = 0.0;  ///< time spent selecting
+  };
+  /// Before sweep i's first row.
+  void start(int i) { started_[i].store(true, std::memory_order_seq_cst); }
+  /// Where sweep i's sums of row y go (w x dp entries), and whether there (`s.fused`) with
+  /// cached stores rather than streamed to the volume.
+  std::uint16_t* begin_row(int i, int y, Sweep& s) const {
+    s.fused = state_[static_cast<std::size_t>(y)].load(std::memory_order_acquire) == kOne &&
+              !helping_[1 - i].load(std::memory_order_seq_cst);
+    return s.fused ? s.row.data() : volumes_[static_cast<std::size_t>(i)] + row_offset(y);
+  }
+  /// Sweep i has written its sums of row y, its rows-th in sweep order, where begin_row said.
+  void end_row(int i, int y, int rows, Sweep& s) {
+    const std::size_t o = row_offset(y);
+    auto& state = state_[static_cast<std::size_t>(y)];
+    if (s.fused) {
+      select(y, i == 0 ? s.row.data() : volumes_[0] + o, i == 0 ? volumes_[1] + o : s.row.data(), s);
+      state.store(kSelected, std::memory_order_release);
+    } else {
+      stream_fence();  // this sweep's streamed sums, before another thread reads them
+      if (state.fetch_add(1, std::memory_order_seq_cst) == kOne && !helping_[1 - i].load(std::memory_order_seq_cst)) {
+        claim_and_select(y, s);
+      }
+    }
+    progress_[i].store(rows, std::memory_order_release);
+  }
+  /// After sweep i's last row (or its failure): selects the rows the other sweep finishes from
+  /// now on, until it ends; returns at once where it has not started (one thread runs both).
+  void finish(int i, Sweep& s) {
+    ended_[i].store(true, std::memory_order_release);
+    const int other = 1 - i;
+    helping_[i].store(true, std::memory_order_seq_cst);
+    if (!started_[other].load(std::memory_order_seq_cst)) {
+      helping_[i].store(false, std::memory_order_seq_cst);
+      // A row the other sweep, starting meanwhile, left to this thread before it saw the above.
+      for (int y = 0; y < h_; ++y) claim_and_select(y, s);
+      return;
+    }
+    for (int k = 0, spins = 0;;) {
+      if (k < progress_[other].load(std::memory_order_acquire)) {
+        claim_and_select(other == 0 ? k : h_ - 1 - k, s);
+        ++k;
+        spins = 0;
+      } else if (ended_[other].load(std::memory_order_acquire)) {
+        if (k >= progress_[other].load(std::memory_order_acquire)) break;
+      } else {
+        spin_pause(spins++);
+      }
+    }
+  }
+
+ private:
+  static constexpr std::uint8_t kNone = 0, kOne = 1, kBoth = 2, kSelected = 3;
+  [[nodiscard]] std::size_t row_offset(int y) const { return static_cast<std::size_t>(y) * row_entries_; }
+  void claim_and_select(int y, Sweep& s) {
+    std::uint8_t both = kBoth;
+    if (state_[static_cast<std::size_t>(y)].compare_exchange_strong(both, kSelected, std::memory_order_seq_cst)) {
+      const std::size_t o = row_offset(y);
+      select(y, volumes_[0] + o, volumes_[1] + o, s);
+    }
+  }
+  void select(int y, const std::uint16_t* a, const std::uint16_t* b, Sweep& s) const {
+    const auto t0 = Clock::now();
+    const std::size_t px = static_cast<std::size_t>(y) * static_cast<std::size_t>(sp_.w);
+    select_row(sp_, a, b, band_base_ != nullptr ? band_base_ + px : nullptr, disp_.ptr<float>(y), s.scratch);
+    s.select_ms += std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  }
+  const SelectParams& sp_;
+  const int h_;
+  std::array<std::uint16_t*, 2> volumes_;
+  const std::int16_t* band_base_;
+  cv::Mat& disp_;
+  std::size_t row_entries_;
+  std::unique_ptr<std::atomic<std::uint8_t>[]> state_;  ///< per row: kNone, kOne, kBoth, kSelected
+  std::atomic<int> progress_[2] = {0, 0};               ///< rows each sweep has finished
+  std::atomic<bool> started_[2] = {false, false}, ended_[2] = {false, false}, helping_[2] = {false, false};
+};
 
 NAV4D_INLINE void sort2(float& a, float& b) {
   const float lo = a < b ? a : b;
@@ -657,9 +808,9 @@ NAV4D_INLINE void p2_rows_of(const cv::Mat& gray, int y, std::span<const Dir> di
 /// the two bases, its rows keeping dp + kLanes entries of kPad on either side (disparities outside a
 /// pixel's band cost kPad, as if their matching cost were infinite).
 template <std::size_t nd, bool banded>
-NAV4D_INLINE void sweep_n(const std::uint8_t* cost, std::uint16_t* s, const cv::Mat& gray, int w, int h, int dn,
-                          int dp, const std::int16_t* band_base, const std::vector<Dir>& dirs, bool forward,
-                          const SgmSettings& st, std::atomic<int>* done) {
+NAV4D_INLINE void sweep_n(const std::uint8_t* cost, RowHandoff& ho, RowHandoff::Sweep& hs, const cv::Mat& gray,
+                          int w, int h, int dn, int dp, const std::int16_t* band_base, const std::vector<Dir>& dirs,
+                          bool forward, const SgmSettings& st) {
   const int margin = banded ? dp + kLanes : kLanes;  // kPad entries on either side of a pixel's L
   const std::size_t stride = static_cast<std::size_t>(dp + 2 * margin);
   const std::size_t row_len = static_cast<std::size_t>(w) * stride;
@@ -678,11 +829,12 @@ NAV4D_INLINE void sweep_n(const std::uint8_t* cost, std::uint16_t* s, const cv::
   for (int yi = 0; yi < h; ++yi) {
     const int y = forward ? yi : h - 1 - yi;
     p2_rows_of(gray, y, std::span<const Dir>(dirs.data(), nd), forward, st, p2_rows.data());
+    std::uint16_t* srow = ho.begin_row(forward ? 0 : 1, y, hs);
     for (int xi = 0; xi < w; ++xi) {
       const int x = forward ? xi : w - 1 - xi;
       const std::size_t cell = static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x);
       const std::uint8_t* c = cost + cell * static_cast<std::size_t>(dp);
-      std::uint16_t* sp = s + cell * static_cast<std::size_t>(dp);
+      std::uint16_t* sp = srow + static_cast<std::size_t>(x) * static_cast<std::size_t>(dp);
       std::array<const std::uint16_t*, nd> lp{};
       std::array<std::uint16_t*, nd> lo{};
       std::array<std::uint16_t, nd> min_lp{};
@@ -764,7 +916,7 @@ NAV4D_INLINE void sweep_n(const std::uint8_t* cost, std::uint16_t* s, const cv::
     }
     std::swap(prev, cur);
     std::swap(prev_min, cur_min);
-    publish_rows(done, yi + 1, h);
+    ho.end_row(forward ? 0 : 1, y, yi + 1, hs);
   }
 }
 
@@ -806,8 +958,8 @@ constexpr std::array<Dir, 4> kBandDirs = {Dir{1, 0}, Dir{0, 1}, Dir{1, 1}, Dir{-
 ///    either way, beyond which every entry read is a pad); their minima are taken a row at a
 ///    time (row_minima); the row's offsets, minima and P2 are planned before its pixels.
 template <std::size_t nd, std::size_t nc, bool forward>
-NAV4D_INLINE void sweep_band(const std::uint8_t* cost, std::uint16_t* s, const cv::Mat& gray, int w, int h,
-                             const std::int16_t* band_base, const SgmSettings& st, std::atomic<int>* done) {
+NAV4D_INLINE void sweep_band(const std::uint8_t* cost, RowHandoff& ho, RowHandoff::Sweep& hs, const cv::Mat& gray,
+                             int w, int h, const std::int16_t* band_base, const SgmSettings& st) {
   static_assert(nd == 2 || nd == 4);
   static_assert(kBandDirs[1].dy == 1 && kBandDirs[2].dy == 1 && kBandDirs[3].dy == 1);
   constexpr std::size_t lanes = kLanes;
@@ -886,6 +1038,8 @@ NAV4D_INLINE void sweep_band(const std::uint8_t* cost, std::uint16_t* s, const c
     plan[(first / lanes) * (kFields * lanes) + (3 * nr + 1) * lanes + first % lanes] = 0;
     const std::uint16_t* lp = prev.data() + margin;
     std::uint16_t* lc = cur.data() + margin;
+    std::uint16_t* srow = ho.begin_row(forward ? 0 : 1, y, hs);
+    const bool fused = hs.fused;
     // The horizontal direction (k = 0) is carried in registers from pixel to pixel: its L and its
     // minimum in every lane, so that the chain from one pixel to the next holds no store, load or
     // scalar extraction.
@@ -954,125 +1108,72 @@ NAV4D_INLINE void sweep_band(const std::uint8_t* cost, std::uint16_t* s, const c
       };
       [&]<std::size_t... K>(std::index_sequence<K...>) NAV4D_LAMBDA_INLINE { (step.template operator()<K + 1>(), ...); }(
           std::make_index_sequence<nr>{});
-      for (std::size_t j = 0; j < nc; ++j) stream16(s + cell * bw + j * lanes, acc[j]);
+      std::uint16_t* out = srow + xz * bw;
+      if (fused) {
+        for (std::size_t j = 0; j < nc; ++j) store16(out + j * lanes, acc[j]);
+      } else {
+        for (std::size_t j = 0; j < nc; ++j) stream16(out + j * lanes, acc[j]);
+      }
     }
     for (std::size_t r = 0; r < nr; ++r) row_minima<nc>(lc + r * block, w, pixel, cur_min.data() + r * mstride + 1);
     std::swap(prev, cur);
     std::swap(prev_min, cur_min);
     std::swap(row_base, pred_base);  // this row's bases are the next one's predecessors'
-    publish_rows(done, yi + 1, h);
+    ho.end_row(forward ? 0 : 1, y, yi + 1, hs);
   }
-  stream_fence();
 }
 
 /// The band sweep for nd directions and bands of nc vectors, in the given order.
 template <std::size_t nd, std::size_t nc>
-NAV4D_INLINE void sweep_band_dir(const std::uint8_t* cost, std::uint16_t* s, const cv::Mat& gray, int w, int h,
-                                 const std::int16_t* band_base, bool forward, const SgmSettings& st,
-                                 std::atomic<int>* done) {
+NAV4D_INLINE void sweep_band_dir(const std::uint8_t* cost, RowHandoff& ho, RowHandoff::Sweep& hs,
+                                 const cv::Mat& gray, int w, int h, const std::int16_t* band_base, bool forward,
+                                 const SgmSettings& st) {
   if (forward) {
-    sweep_band<nd, nc, true>(cost, s, gray, w, h, band_base, st, done);
+    sweep_band<nd, nc, true>(cost, ho, hs, gray, w, h, band_base, st);
   } else {
-    sweep_band<nd, nc, false>(cost, s, gray, w, h, band_base, st, done);
+    sweep_band<nd, nc, false>(cost, ho, hs, gray, w, h, band_base, st);
   }
 }
 
 /// The band sweep of 4 or 2 directions per sweep, for bands of nc vectors.
 template <std::size_t nc>
-NAV4D_INLINE void sweep_band_paths(std::size_t directions, const std::uint8_t* cost, std::uint16_t* s,
-                                   const cv::Mat& gray, int w, int h, const std::int16_t* band_base, bool forward,
-                                   const SgmSettings& st, std::atomic<int>* done) {
+NAV4D_INLINE void sweep_band_paths(std::size_t directions, const std::uint8_t* cost, RowHandoff& ho,
+                                   RowHandoff::Sweep& hs, const cv::Mat& gray, int w, int h,
+                                   const std::int16_t* band_base, bool forward, const SgmSettings& st) {
   if (directions == 4) {
-    sweep_band_dir<4, nc>(cost, s, gray, w, h, band_base, forward, st, done);
+    sweep_band_dir<4, nc>(cost, ho, hs, gray, w, h, band_base, forward, st);
   } else {
-    sweep_band_dir<2, nc>(cost, s, gray, w, h, band_base, forward, st, done);
+    sweep_band_dir<2, nc>(cost, ho, hs, gray, w, h, band_base, forward, st);
   }
 }
 
 NAV4D_CLONES
-void sweep(const std::uint8_t* cost, std::uint16_t* s, const cv::Mat& gray, int w, int h, int dn, int dp,
-           const std::int16_t* band_base, const std::vector<Dir>& dirs, bool forward, const SgmSettings& st,
-           std::atomic<int>* done) {
+void sweep(const std::uint8_t* cost, RowHandoff& ho, RowHandoff::Sweep& hs, const cv::Mat& gray, int w, int h,
+           int dn, int dp, const std::int16_t* band_base, const std::vector<Dir>& dirs, bool forward,
+           const SgmSettings& st) {
   const bool band_dirs = std::equal(dirs.begin(), dirs.end(), kBandDirs.begin(), [](const Dir& a, const Dir& b) {
     return a.dx == b.dx && a.dy == b.dy;
   });
   if (band_base != nullptr && band_dirs && dp <= kBandVectors * kLanes) {
     switch (dp / kLanes) {
-      case 1: sweep_band_paths<1>(dirs.size(), cost, s, gray, w, h, band_base, forward, st, done); break;
-      case 2: sweep_band_paths<2>(dirs.size(), cost, s, gray, w, h, band_base, forward, st, done); break;
-      case 3: sweep_band_paths<3>(dirs.size(), cost, s, gray, w, h, band_base, forward, st, done); break;
-      case 4: sweep_band_paths<4>(dirs.size(), cost, s, gray, w, h, band_base, forward, st, done); break;
-      default: sweep_band_paths<5>(dirs.size(), cost, s, gray, w, h, band_base, forward, st, done); break;
+      case 1: sweep_band_paths<1>(dirs.size(), cost, ho, hs, gray, w, h, band_base, forward, st); break;
+      case 2: sweep_band_paths<2>(dirs.size(), cost, ho, hs, gray, w, h, band_base, forward, st); break;
+      case 3: sweep_band_paths<3>(dirs.size(), cost, ho, hs, gray, w, h, band_base, forward, st); break;
+      case 4: sweep_band_paths<4>(dirs.size(), cost, ho, hs, gray, w, h, band_base, forward, st); break;
+      default: sweep_band_paths<5>(dirs.size(), cost, ho, hs, gray, w, h, band_base, forward, st); break;
     }
   } else if (band_base != nullptr) {
     if (dirs.size() == 4) {
-      sweep_n<4, true>(cost, s, gray, w, h, dn, dp, band_base, dirs, forward, st, done);
+      sweep_n<4, true>(cost, ho, hs, gray, w, h, dn, dp, band_base, dirs, forward, st);
     } else {
-      sweep_n<2, true>(cost, s, gray, w, h, dn, dp, band_base, dirs, forward, st, done);
+      sweep_n<2, true>(cost, ho, hs, gray, w, h, dn, dp, band_base, dirs, forward, st);
     }
   } else if (dirs.size() == 4) {
-    sweep_n<4, false>(cost, s, gray, w, h, dn, dp, band_base, dirs, forward, st, done);
+    sweep_n<4, false>(cost, ho, hs, gray, w, h, dn, dp, band_base, dirs, forward, st);
   } else {
-    sweep_n<2, false>(cost, s, gray, w, h, dn, dp, band_base, dirs, forward, st, done);
+    sweep_n<2, false>(cost, ho, hs, gray, w, h, dn, dp, band_base, dirs, forward, st);
   }
 }
-
-/// The rows of one level as the two sweeps finish them and the threads claim them for the
-/// selection: sweep 0 (forward) has finished rows [0, done[0]), sweep 1 rows [h - done[1], h);
-/// rows still to select are [top, end), packed in one word so that both ends are claimed by one
-/// compare-and-swap.
-struct SweepOverlap {
-  using Clock = std::chrono::steady_clock;
-  explicit SweepOverlap(int rows) : h(rows), rows_left(pack(0, rows)) {}
-  static std::uint64_t pack(int top, int end) {
-    return static_cast<std::uint64_t>(static_cast<std::uint32_t>(top)) |
-           static_cast<std::uint64_t>(static_cast<std::uint32_t>(end)) << 32;
-  }
-  void finish(int i, Clock::time_point t) {
-    end_ns[i].store(t.time_since_epoch().count(), std::memory_order_relaxed);
-    finished[i].store(true, std::memory_order_release);
-  }
-  /// The end of the later sweep (t0 when neither has run).
-  [[nodiscard]] Clock::time_point sweeps_end(Clock::time_point t0) const {
-    const auto ns = std::max(end_ns[0].load(), end_ns[1].load());
-    return ns == 0 ? t0 : Clock::time_point(Clock::duration(ns));
-  }
-  /// The rows nobody has claimed, [top, end).
-  [[nodiscard]] std::pair<int, int> left() const {
-    const std::uint64_t v = rows_left.load(std::memory_order_acquire);
-    const int top = static_cast<int>(v & 0xFFFFFFFFu), end = static_cast<int>(v >> 32);
-    return {top, std::max(top, end)};
-  }
-  /// For the thread whose sweep i is done: a row both sweeps have finished, from the end where
-  /// the other sweep began, waiting for it while it runs; -1 when no row is left, or the other
-  /// sweep has not started (one thread runs both in turn) or has failed.
-  int claim(int i) {
-    for (int spins = 0;; ++spins) {
-      std::uint64_t v = rows_left.load(std::memory_order_acquire);
-      const int top = static_cast<int>(v & 0xFFFFFFFFu), end = static_cast<int>(v >> 32);
-      if (top >= end) return -1;
-      const int other = 1 - i;
-      const bool other_done = finished[other].load(std::memory_order_acquire);
-      const int ready = done[other].load(std::memory_order_acquire);
-      // Sweep i has finished every row; the other one its first `ready` rows in its order.
-      const int y = i == 0 ? end - 1 : top;
-      const bool is_ready = other_done || (i == 0 ? y >= h - ready : y < ready);
-      if (is_ready) {
-        const std::uint64_t claimed = i == 0 ? pack(top, end - 1) : pack(top + 1, end);
-        if (rows_left.compare_exchange_weak(v, claimed, std::memory_order_acq_rel)) return y;
-        continue;
-      }
-      if (!started[other].load(std::memory_order_acquire) || failed.load(std::memory_order_acquire)) return -1;
-      spin_pause(spins);
-    }
-  }
-  const int h;
-  std::atomic<int> done[2] = {0, 0};
-  std::atomic<bool> started[2] = {false, false}, finished[2] = {false, false};
-  std::atomic<Clock::rep> end_ns[2] = {0, 0};
-  std::atomic<bool> failed{false};
-  std::atomic<std::uint64_t> rows_left;
-};
 
 }  // namespace
 
@@ -1192,42 +1293,30 @@ cv::Mat SgmMatcher::match_level(const cv::Mat& gl, const cv::Mat& gr, int dmin, 
   sp.uniqueness = s_.uniqueness_percent;
   sp.lr_max_diff = s_.lr_max_diff;
   sp.right_search = s_.right_view == RightView::kSearch;
-  const auto select = [&](int y, SelectScratch& scratch) {
-    const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
-    select_row(sp, sum_a_.get() + row * static_cast<std::size_t>(dp), sum_b_.get() + row * static_cast<std::size_t>(dp),
-               base != nullptr ? base + row : nullptr, disp.ptr<float>(y), scratch);
-  };
-  // The forward sweep and the backward one, on two threads when there are two. A thread whose
-  // sweep is done selects the rows both sweeps have finished while the other sweep goes on (the
-  // forward sweep's thread from the bottom up, where the backward sweep began, the other from the
-  // top down), so that a thread slowed by other work on its core delays the match less; the rows
-  // left then are selected by both threads.
-  SweepOverlap ov(h);
+  // The forward sweep and the backward one, on two threads when there are two; each row is
+  // selected by the sweep that finishes it second (RowHandoff), so the selection runs within the
+  // sweeps. The stage times split the sweeps' time by the longer of the two threads' selections.
+  RowHandoff handoff(sp, h, {sum_a_.get(), sum_b_.get()}, base, disp);
+  std::array<double, 2> select_ms{};
   pool_->chunks(2, [&](int first, int last) {
     for (int i = first; i < last; ++i) {
-      ov.started[i].store(true, std::memory_order_release);
+      RowHandoff::Sweep hs(sp);
+      handoff.start(i);
       try {
-        sweep(cost_.get(), i == 0 ? sum_a_.get() : sum_b_.get(), gl, w, h, dn, dp, base, i == 0 ? fwd : bwd, i == 0, s_,
-              &ov.done[i]);
+        sweep(cost_.get(), handoff, hs, gl, w, h, dn, dp, base, i == 0 ? fwd : bwd, i == 0, s_);
       } catch (...) {
-        ov.failed.store(true, std::memory_order_release);
+        handoff.finish(i, hs);  // (the other sweep's rows)
         throw;
       }
-      ov.finish(i, Clock::now());
-      SelectScratch scratch(sp);
-      for (int y = ov.claim(i); y >= 0; y = ov.claim(i)) select(y, scratch);
+      handoff.finish(i, hs);
+      select_ms[static_cast<std::size_t>(i)] = hs.select_ms;
     }
   });
-  const auto t2 = ov.sweeps_end(t1);
-  const auto [top, end] = ov.left();
-  pool_->chunks(end - top, [&](int r_start, int r_end) {
-    SelectScratch scratch(sp);
-    for (int y = top + r_start; y < top + r_end; ++y) select(y, scratch);
-  });
-  const auto t3 = Clock::now();
+  const auto t2 = Clock::now();
+  const double sweeps = ms(t1, t2), selecting = std::min(sweeps, std::max(select_ms[0], select_ms[1]));
   t.cost += ms(t0, t1);
-  t.aggregate += ms(t1, t2);
-  t.select += ms(t2, t3);
+  t.aggregate += sweeps - selecting;
+  t.select += selecting;
   return disp;
 }
 

@@ -63,8 +63,11 @@ struct DisparityResult {
   double valid_share = 0.0;
   double compute_ms = 0.0;  ///< the whole match, the sum of the stages below
   double cost_ms = 0.0;       ///< pyramid, bands, census transforms and Hamming cost volumes
-  double aggregate_ms = 0.0;  ///< path aggregation (both sweeps)
-  double select_ms = 0.0;     ///< winner-take-all, subpixel, uniqueness, left-right check
+  double aggregate_ms = 0.0;  ///< path aggregation (both sweeps), less select_ms
+  /// Winner-take-all, subpixel, uniqueness, left-right check: run row by row within the sweeps
+  /// (each row by the sweep's thread that finishes it second), counted here as the longer of the
+  /// two threads' selecting times.
+  double select_ms = 0.0;
   double filter_ms = 0.0;     ///< median, speckle and fill filters (of the coarse levels too)
 };
 
