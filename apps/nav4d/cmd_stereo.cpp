@@ -17,8 +17,8 @@ void add_stereo(CLI::App& app, Registry& registry) {
     int max_disp = 0;
     int every = 1;
     std::size_t max_frames = 0;
-    int paths = 8;
-    int coarse_paths = 0;
+    int paths = stereo::SgmSettings{}.paths;
+    int coarse_paths = stereo::SgmSettings{}.coarse_paths;
     int levels = stereo::SgmSettings{}.levels;
     int band = stereo::SgmSettings{}.band;
     std::string right_view = "search";

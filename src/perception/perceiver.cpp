@@ -267,6 +267,10 @@ stereo::SgmSettings perception_matcher_settings() {
   s.levels = 1;
   s.band = 32;
   s.coarse_paths = 4;  // the coarse level only places the bands: same MH_01 and simulated figures, ~4 % faster
+  // The penalties the perception's figures were measured with (the stereo defaults, 16 and 250,
+  // gave a worse simulated moving-mask IoU and object velocity: 0.890 and 0.043 m/s).
+  s.p1 = 12;
+  s.p2 = 300;
   return s;
 }
 

@@ -29,8 +29,8 @@ struct SgmSettings {
   int min_disparity = 0;
   int num_disparities = 64;   ///< search range [min, min + num), 1..256
   int paths = 8;              ///< 4 or 8 aggregation directions
-  int p1 = 12;                ///< penalty for a disparity change of 1 (census cost units, 0..63)
-  int p2 = 300;               ///< penalty for larger changes
+  int p1 = 16;                ///< penalty for a disparity change of 1 (census cost units, 0..63)
+  int p2 = 250;               ///< penalty for larger changes
   bool adaptive_p2 = true;    ///< P2 / (1 + |intensity step| / 8), at least P1 + 1
   int uniqueness_percent = 0; ///< best must beat the second best (|d - d_best| > 1) by this
   int lr_max_diff = 1;        ///< left-right consistency tolerance in pixels; < 0 disables
@@ -47,7 +47,7 @@ struct SgmSettings {
   int levels = 1;
   int band = 16;              ///< disparities per pixel at the refined levels (multiple of 16, 16..256)
   /// Aggregation directions (4 or 8) at the coarsest level when levels >= 1; 0 = `paths`.
-  int coarse_paths = 0;
+  int coarse_paths = 4;
   /// A refined level's winner on an edge of its band (not an end of the range) is invalid: the
   /// cost minimum may lie beyond the band.
   bool reject_band_edges = true;
