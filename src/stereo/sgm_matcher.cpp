@@ -243,8 +243,9 @@ struct SelectParams {
 
 /// One thread's scratch for select_row: per pixel of the row the winner's index (-1: invalid)
 /// and the subpixel parabola's numerator and denominator (0: none); the
-/// right view's costs and winners with w + 2 span + dmin entries (entry xr at xr + span + dmin,
-/// so that the blocks of the search stay inside).
+/// right view's costs and winners with w + 2 span + dmin + 16 entries (entry xr at
+/// xr + span + dmin + 16, so that the blocks of the search, and the 16 entries below the sliding
+/// window's, stay inside).
 struct SelectScratch {
   std::vector<int> best, num, den;
   std::vector<std::uint16_t> cost_r, disp_r;
@@ -253,7 +254,7 @@ struct SelectScratch {
     best.resize(n);
     num.resize(n);
     den.resize(n);
-    cost_r.resize(static_cast<std::size_t>(p.w + 2 * p.span + p.dmin));
+    cost_r.resize(static_cast<std::size_t>(p.w + 2 * p.span + p.dmin + kLanes));
     disp_r.resize(cost_r.size());
   }
 };
@@ -271,8 +272,8 @@ void select_row(const SelectParams& p, const std::uint16_t* __restrict sa, const
   std::uint16_t* __restrict cost_r = scratch.cost_r.data();
   std::uint16_t* __restrict disp_r = scratch.disp_r.data();
   const int chunks = dp / kLanes;
-  const int off = span + dmin;
-  for (int i = 0; i < w + 2 * span + dmin; ++i) {
+  const int off = span + dmin + kLanes;
+  for (int i = 0; i < w + 2 * span + dmin + kLanes; ++i) {
     cost_r[i] = 0xFFFF;
     disp_r[i] = 0xFFFF;  // none
   }
@@ -310,8 +311,57 @@ void select_row(const SelectParams& p, const std::uint16_t* __restrict sa, const
     // pixel loop below, with fewer instructions per pixel.
     alignas(32) std::uint16_t tb[kLanes * kLanes];  // the 16 pixels' totals
     alignas(32) std::uint16_t mn_of[kLanes], d_of[kLanes], k_of[kLanes], bad_of[kLanes], inner_of[kLanes];
-    const V16 last = NAV4D_SPLAT(lanes - 1), zero = NAV4D_SPLAT(0);
+    const V16 last = NAV4D_SPLAT(lanes - 1), zero = NAV4D_SPLAT(0), none = NAV4D_SPLAT(0xFFFF);
     const bool edges = band_base != nullptr && p.reject_edges;
+    // The right view by a sliding window instead of a read-modify-write of 16 entries per pixel
+    // (each overlapping the previous pixel's by 15, so that its load waited for that store): while
+    // the bases stay equal, pixel x + 1's reversed block is pixel x's moved up by one entry. `win`
+    // (costs) and `win_d` (disparities) hold the entries [ws, ws + 16) of the run of pixels so far,
+    // `low` and `low_d` the 16 below, [ws - 16, ws), filled one entry per pixel as the window
+    // moves and written out when full; where a base changes, both are written out (the entries
+    // before in cost_r, from pixels to the left, keep ties: strict comparisons throughout).
+    V16 win = none, win_d = zero, low = none, low_d = zero;
+    int ws = -1, moved = 0;  // ws < 0: no run yet
+    const auto merge_out = [&](int at, V16 c, V16 dv) NAV4D_LAMBDA_INLINE {
+      std::uint16_t* rc = cost_r + at;
+      std::uint16_t* rd = disp_r + at;
+      const V16 rcv = load16(rc);
+      const V16 better = c < rcv;
+      store16(rc, vmin(rcv, c));
+      store16(rd, better ? dv : load16(rd));
+    };
+    const auto flush = [&]() NAV4D_LAMBDA_INLINE {
+      if (ws < 0) return;
+      merge_out(ws - kLanes, low, low_d);
+      merge_out(ws, win, win_d);
+    };
+    const auto add_right = [&](int x, int d0, V16 t) NAV4D_LAMBDA_INLINE {
+      const int at = off + x - dmin - d0 - (kLanes - 1);
+      const V16 tr = __builtin_shufflevector(t, t, 15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
+      const V16 dv = rev_lane + NAV4D_SPLAT(static_cast<std::uint16_t>(d0));
+      if (at == ws + 1) {
+        low = __builtin_shufflevector(low, win, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16);
+        low_d = __builtin_shufflevector(low_d, win_d, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16);
+        win = __builtin_shufflevector(win, none, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16);
+        win_d = __builtin_shufflevector(win_d, zero, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16);
+        ws = at;
+        if (++moved == kLanes) {
+          merge_out(ws - kLanes, low, low_d);
+          low = none;
+          moved = 0;
+        }
+        const V16 better = tr < win;  // strict: the pixels before (smaller d) keep ties
+        win = vmin(win, tr);
+        win_d = better ? dv : win_d;
+      } else {
+        flush();
+        ws = at;
+        win = tr;
+        win_d = dv;
+        low = none;
+        moved = 0;
+      }
+    };
     for (; x0 + kLanes <= w; x0 += kLanes) {
       const int x = x0;
       V16 b0v = zero;
@@ -322,7 +372,7 @@ void select_row(const SelectParams& p, const std::uint16_t* __restrict sa, const
         const V16 t = vmax(load16(sa + o) + load16(sb + o), pad);
         store16(tb + i * kLanes, t);
         keys[static_cast<std::size_t>(i)] = (t << 4) | lane;
-        if (right_search) search_right(x + i, b0v[i], t);
+        if (right_search) add_right(x + i, b0v[i], t);
       }
       const V16 key = hmin16(keys);
       const V16 mn = key >> 4, k = key & NAV4D_SPLAT(15), d = b0v + k;
@@ -351,6 +401,7 @@ void select_row(const SelectParams& p, const std::uint16_t* __restrict sa, const
         if (!right_search && ok) from_left(x + i, d_of[i], static_cast<std::uint16_t>(m));
       }
     }
+    flush();  // the last run's entries, before the pixels below and the check read them
   }
   for (int x = x0; x < w; ++x) {
     const std::size_t o = static_cast<std::size_t>(x) * static_cast<std::size_t>(dp);
@@ -1076,10 +1127,13 @@ NAV4D_INLINE void sweep_band(const std::uint8_t* cost, RowHandoff& ho, RowHandof
           left.fill(padv);
           right.fill(padv);
         }
-        const V16 jv = h_min + NAV4D_SPLAT(pl[3 * nr * lanes]);
+        // min(X, m + P2) - m as min(X - m, P2): X, a minimum of the predecessor's entries (or
+        // pads), is at least their minimum m, and the chain from one pixel's minimum to the next
+        // pixel's L is one operation shorter.
+        const V16 p2v = NAV4D_SPLAT(pl[3 * nr * lanes]);
         V16 m{};
         for (std::size_t j = 0; j < nc; ++j) {
-          acc[j] = vmin(vmin(here[j], vmin(left[j], right[j]) + p1v), jv) - h_min + c[j];
+          acc[j] = vmin(vmin(here[j], vmin(left[j], right[j]) + p1v) - h_min, p2v) + c[j];
           m = j == 0 ? acc[j] : vmin(m, acc[j]);
         }
         h_l = acc;
