@@ -1127,13 +1127,13 @@ NAV4D_INLINE void sweep_band(const std::uint8_t* cost, RowHandoff& ho, RowHandof
           left.fill(padv);
           right.fill(padv);
         }
-        // min(X, m + P2) - m as min(X - m, P2): X, a minimum of the predecessor's entries (or
-        // pads), is at least their minimum m, and the chain from one pixel's minimum to the next
-        // pixel's L is one operation shorter.
+        // min(X, m + P2) - m + C as min(X + C - m, P2 + C): X, a minimum of the predecessor's
+        // entries (or pads), is at least their minimum m; so written, two operations (not four)
+        // lie between one pixel's minimum and the next pixel's L, the chain along the row.
         const V16 p2v = NAV4D_SPLAT(pl[3 * nr * lanes]);
         V16 m{};
         for (std::size_t j = 0; j < nc; ++j) {
-          acc[j] = vmin(vmin(here[j], vmin(left[j], right[j]) + p1v) - h_min, p2v) + c[j];
+          acc[j] = vmin(vmin(here[j], vmin(left[j], right[j]) + p1v) + c[j] - h_min, p2v + c[j]);
           m = j == 0 ? acc[j] : vmin(m, acc[j]);
         }
         h_l = acc;
