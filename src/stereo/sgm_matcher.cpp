@@ -285,15 +285,23 @@ void select_row(const SelectParams& p, const std::uint16_t* __restrict sa, const
   }
   const V16 rev_lane = __builtin_shufflevector(lane, lane, 15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
   const bool keyed = chunks == 1 && p.max_total < (1 << 12) - 1;  // keys below those of the 0xFFFF pads
-  // Lanes d0 + l of pixel x go to right pixels x - dmin - d0 - l: a reversed block of 16 entries.
-  const auto search_right = [&](int x, int d0, V16 t) NAV4D_LAMBDA_INLINE {
-    std::uint16_t* rc = cost_r + (off + x - dmin - d0 - (kLanes - 1));
-    std::uint16_t* rd = disp_r + (off + x - dmin - d0 - (kLanes - 1));
-    const V16 tr = __builtin_shufflevector(t, t, 15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
+  // The right view's entries [at, at + 16) take the costs c (disparities dv) that are lower than
+  // theirs: strict, so that the entries from pixels to the left (smaller d) keep ties.
+  const auto merge_right = [&](int at, V16 c, V16 dv) NAV4D_LAMBDA_INLINE {
+    std::uint16_t* rc = cost_r + at;
+    std::uint16_t* rd = disp_r + at;
     const V16 rcv = load16(rc);
-    const V16 better = tr < rcv;  // strict: the smallest d wins ties
-    store16(rc, vmin(rcv, tr));
-    store16(rd, better ? rev_lane + NAV4D_SPLAT(static_cast<std::uint16_t>(d0)) : load16(rd));
+    const V16 better = c < rcv;
+    store16(rc, vmin(rcv, c));
+    store16(rd, better ? dv : load16(rd));
+  };
+  // Lanes d0 + l of pixel x go to right pixels x - dmin - d0 - l: a reversed block of 16 entries.
+  const auto reversed = [](V16 t) NAV4D_LAMBDA_INLINE {
+    return __builtin_shufflevector(t, t, 15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
+  };
+  const auto search_right = [&](int x, int d0, V16 t) NAV4D_LAMBDA_INLINE {
+    merge_right(off + x - dmin - d0 - (kLanes - 1), reversed(t),
+                rev_lane + NAV4D_SPLAT(static_cast<std::uint16_t>(d0)));
   };
   // The step of the left-to-right view (RightView::kFromLeft): the cheapest left winner landing
   // on a right pixel gives it its disparity.
@@ -322,22 +330,14 @@ void select_row(const SelectParams& p, const std::uint16_t* __restrict sa, const
     // before in cost_r, from pixels to the left, keep ties: strict comparisons throughout).
     V16 win = none, win_d = zero, low = none, low_d = zero;
     int ws = -1, moved = 0;  // ws < 0: no run yet
-    const auto merge_out = [&](int at, V16 c, V16 dv) NAV4D_LAMBDA_INLINE {
-      std::uint16_t* rc = cost_r + at;
-      std::uint16_t* rd = disp_r + at;
-      const V16 rcv = load16(rc);
-      const V16 better = c < rcv;
-      store16(rc, vmin(rcv, c));
-      store16(rd, better ? dv : load16(rd));
-    };
     const auto flush = [&]() NAV4D_LAMBDA_INLINE {
       if (ws < 0) return;
-      merge_out(ws - kLanes, low, low_d);
-      merge_out(ws, win, win_d);
+      merge_right(ws - kLanes, low, low_d);
+      merge_right(ws, win, win_d);
     };
     const auto add_right = [&](int x, int d0, V16 t) NAV4D_LAMBDA_INLINE {
       const int at = off + x - dmin - d0 - (kLanes - 1);
-      const V16 tr = __builtin_shufflevector(t, t, 15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
+      const V16 tr = reversed(t);
       const V16 dv = rev_lane + NAV4D_SPLAT(static_cast<std::uint16_t>(d0));
       if (at == ws + 1) {
         low = __builtin_shufflevector(low, win, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16);
@@ -346,7 +346,7 @@ void select_row(const SelectParams& p, const std::uint16_t* __restrict sa, const
         win_d = __builtin_shufflevector(win_d, zero, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16);
         ws = at;
         if (++moved == kLanes) {
-          merge_out(ws - kLanes, low, low_d);
+          merge_right(ws - kLanes, low, low_d);
           low = none;
           moved = 0;
         }
