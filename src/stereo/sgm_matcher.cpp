@@ -500,9 +500,10 @@ void select_row(const SelectParams& p, const std::uint16_t* __restrict sa, const
 ///    buffer (cached stores) and selects from there and the other's volume as soon as it is done
 ///    (that row's sums are written past the caches and read back once instead of twice); if both
 ///    were in the row at once, the one to finish second selects it from both volumes;
-///  - by the thread whose sweep has ended, while the other sweep runs on: that sweep then streams
-///    every row to its volume and the idle thread selects the rows behind it (so that a sweep
-///    slowed by other work on its core delays the match less).
+///  - once a sweep has ended, the other streams every row to its volume and leaves it to be
+///    selected by the ended sweep's thread, which selects behind it while it runs (so that a sweep
+///    slowed by other work on its core delays the match less), or, where one thread runs both
+///    sweeps in turn, by the second sweep's thread when that sweep has ended.
 /// Sweep 0 is the forward one (`volumes[0]`, the selection's first operand), sweep 1 the backward.
 class RowHandoff {
  public:
@@ -529,7 +530,7 @@ class RowHandoff {
   /// cached stores rather than streamed to the volume.
   std::uint16_t* begin_row(int i, int y, Sweep& s) const {
     s.fused = state_[static_cast<std::size_t>(y)].load(std::memory_order_acquire) == kOne &&
-              !helping_[1 - i].load(std::memory_order_seq_cst);
+              !ended_[1 - i].load(std::memory_order_seq_cst);
     return s.fused ? s.row.data() : volumes_[static_cast<std::size_t>(i)] + row_offset(y);
   }
   /// Sweep i has written its sums of row y, its rows-th in sweep order, where begin_row said.
@@ -541,24 +542,19 @@ class RowHandoff {
       state.store(kSelected, std::memory_order_release);
     } else {
       stream_fence();  // this sweep's streamed sums, before another thread reads them
-      if (state.fetch_add(1, std::memory_order_seq_cst) == kOne && !helping_[1 - i].load(std::memory_order_seq_cst)) {
+      if (state.fetch_add(1, std::memory_order_seq_cst) == kOne && !ended_[1 - i].load(std::memory_order_seq_cst)) {
         claim_and_select(y, s);
       }
     }
     progress_[i].store(rows, std::memory_order_release);
   }
-  /// After sweep i's last row (or its failure): selects the rows the other sweep finishes from
-  /// now on, until it ends; returns at once where it has not started (one thread runs both).
+  /// After sweep i's last row (or its failure): selects the rows both sweeps have finished and
+  /// nobody has claimed, in the other sweep's order, until the other has ended; returns at once
+  /// where the other has not started (one thread runs both: the other's own finish selects them).
   void finish(int i, Sweep& s) {
-    ended_[i].store(true, std::memory_order_release);
+    ended_[i].store(true, std::memory_order_seq_cst);
     const int other = 1 - i;
-    helping_[i].store(true, std::memory_order_seq_cst);
-    if (!started_[other].load(std::memory_order_seq_cst)) {
-      helping_[i].store(false, std::memory_order_seq_cst);
-      // A row the other sweep, starting meanwhile, left to this thread before it saw the above.
-      for (int y = 0; y < h_; ++y) claim_and_select(y, s);
-      return;
-    }
+    if (!started_[other].load(std::memory_order_seq_cst)) return;
     for (int k = 0, spins = 0;;) {
       if (k < progress_[other].load(std::memory_order_acquire)) {
         claim_and_select(other == 0 ? k : h_ - 1 - k, s);
@@ -596,7 +592,7 @@ class RowHandoff {
   std::size_t row_entries_;
   std::unique_ptr<std::atomic<std::uint8_t>[]> state_;  ///< per row: kNone, kOne, kBoth, kSelected
   std::atomic<int> progress_[2] = {0, 0};               ///< rows each sweep has finished
-  std::atomic<bool> started_[2] = {false, false}, ended_[2] = {false, false}, helping_[2] = {false, false};
+  std::atomic<bool> started_[2] = {false, false}, ended_[2] = {false, false};
 };
 
 NAV4D_INLINE void sort2(float& a, float& b) {
