@@ -685,8 +685,8 @@ NAV4D_CLONES
 void census_row(const std::uint8_t* const* rows, int w, std::uint64_t* __restrict out) {
   constexpr std::size_t n = kCensusOffsets.size();
   const std::uint8_t* center = rows[kCensusH / 2] + kCensusW / 2;
-  int x0 = 0;
-  for (; x0 + 32 <= w; x0 += 32) {
+  // One block of 32 pixels from x0.
+  const auto block = [&](int x0) NAV4D_LAMBDA_INLINE {
     V32b c;
     std::memcpy(&c, center + x0, sizeof c);
     std::array<V32b, 8> acc{};
@@ -729,6 +729,15 @@ void census_row(const std::uint8_t* const* rows, int w, std::uint64_t* __restric
         std::memcpy(out + x0 + 16 * part + 8 * static_cast<int>(hs), codes.data(), sizeof codes);
       }
     }
+  };
+  int x0 = 0;
+  for (; x0 + 32 <= w; x0 += 32) block(x0);
+  // The row's last pixels: a block ending at the row's end (overlapping the one before, whose
+  // codes it writes again), or the scalar path on rows narrower than a block. (The scalar path
+  // on up to 31 pixels per row took two thirds of the census's time.)
+  if (x0 < w && w >= 32) {
+    block(w - 32);
+    x0 = w;
   }
   for (int x = x0; x < w; ++x) {
     std::uint64_t code = 0;
