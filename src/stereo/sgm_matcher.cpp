@@ -273,9 +273,15 @@ void select_row(const SelectParams& p, const std::uint16_t* __restrict sa, const
   std::uint16_t* __restrict disp_r = scratch.disp_r.data();
   const int chunks = dp / kLanes;
   const int off = span + dmin + kLanes;
-  for (int i = 0; i < w + 2 * span + dmin + kLanes; ++i) {
-    cost_r[i] = 0xFFFF;
-    disp_r[i] = 0xFFFF;  // none
+  {  // none (whole vectors: a loop of scalar stores became a slow `rep stos`)
+    const int n = w + 2 * span + dmin + kLanes;
+    const V16 none = NAV4D_SPLAT(0xFFFF);
+    int i = 0;
+    for (; i + kLanes <= n; i += kLanes) {
+      store16(cost_r + i, none);
+      store16(disp_r + i, none);
+    }
+    for (; i < n; ++i) cost_r[i] = disp_r[i] = 0xFFFF;
   }
   V16 lane{};  // 0, 1, ..., 15
   V16 pad{};   // 0xFFFF in the lanes of the last vector beyond the disparity range
@@ -459,8 +465,13 @@ void select_row(const SelectParams& p, const std::uint16_t* __restrict sa, const
     best[x] = ok ? d : -1;
     if (!right_search && ok) from_left(x, d, mn);
   }
-  // The subpixel offsets of the whole row at once, 8 pixels per vector (the compiler left the
-  // scalar loop unvectorised), then the rest: the same operations, the same results.
+  // The subpixel offsets and the left-right check of the whole row at once, 8 pixels per vector
+  // (the compiler left the scalar loops unvectorised, and branched on the check's outcome), then
+  // the rest: the same operations, the same results. The check reads the right view's disparity
+  // at xr = x - best - dmin; entry off + xr lies inside disp_r for every best in [-1, range).
+  const int lr_max_diff = p.lr_max_diff;
+  const bool lr = lr_max_diff >= 0;
+  const V8i iota8 = {0, 1, 2, 3, 4, 5, 6, 7};
   int x8 = 0;
   for (; x8 + 8 <= w; x8 += 8) {
     V8i den, nm, bx;
@@ -472,24 +483,26 @@ void select_row(const SelectParams& p, const std::uint16_t* __restrict sa, const
     q = q > -0.5f ? q : V8f{} - 0.5f;  // std::max(q, -0.5f)
     q = 0.5f < q ? V8f{} + 0.5f : q;   // std::min(q, 0.5f)
     const V8f sub = has ? q : V8f{};
-    const V8f d = bx >= 0 ? __builtin_convertvector(bx + dmin, V8f) + sub : V8f{} + inf;
+    V8i ok = bx >= 0;
+    if (lr) {
+      const V8i xr = (iota8 + (x8 - dmin)) - bx;
+      V8i dr;
+      for (int l = 0; l < 8; ++l) dr[l] = disp_r[off + xr[l]];
+      const V8i diff = dr - bx;
+      ok &= (xr >= 0) & (dr != 0xFFFF) & ((diff < 0 ? -diff : diff) <= lr_max_diff);
+    }
+    const V8f d = ok != 0 ? __builtin_convertvector(bx + dmin, V8f) + sub : V8f{} + inf;
     std::memcpy(dl + x8, &d, sizeof d);
   }
   for (int x = x8; x < w; ++x) {
     const int den = den_of[x];
     const float q = std::min(std::max(0.5f * static_cast<float>(num[x]) / static_cast<float>(den > 0 ? den : 1), -0.5f), 0.5f);
     const float sub = den > 0 ? q : 0.0f;
-    dl[x] = best[x] >= 0 ? static_cast<float>(best[x] + dmin) + sub : inf;
-  }
-  const int lr_max_diff = p.lr_max_diff;
-  if (lr_max_diff < 0) return;
-  for (int x = 0; x < w; ++x) {
-    // Entry off + xr lies inside disp_r for every best[x] in [-1, range) (no branch on it).
     const int bx = best[x];
     const int xr = x - bx - dmin;
     const int dr = disp_r[off + xr];
-    const bool bad = (bx >= 0) & ((xr < 0) | (dr == 0xFFFF) | (std::abs(dr - bx) > lr_max_diff));
-    dl[x] = bad ? inf : dl[x];
+    const bool bad = lr && ((xr < 0) | (dr == 0xFFFF) | (std::abs(dr - bx) > lr_max_diff));
+    dl[x] = bx >= 0 && !bad ? static_cast<float>(bx + dmin) + sub : inf;
   }
 }
 
