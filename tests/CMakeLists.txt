@@ -36,6 +36,10 @@ nav4d_test(test_stereo SOURCES stereo/test_stereo.cpp DEPS nav4d::jobs)
 add_test(NAME Matcher.ExactWithoutAvx512
          COMMAND test_stereo --gtest_filter=Matcher.EqualsThePlain*:Matcher.BandsEqualThePlain*:Matcher.PureShift*)
 set_tests_properties(Matcher.ExactWithoutAvx512 PROPERTIES ENVIRONMENT NAV4D_NO_AVX512=1 TIMEOUT 900)
+# And with the portable Hamming costs (where the CPU has AVX2).
+add_test(NAME Matcher.ExactPortableCosts
+         COMMAND test_stereo --gtest_filter=Matcher.EqualsThePlain*:Matcher.BandsEqualThePlain*:Matcher.PureShift*)
+set_tests_properties(Matcher.ExactPortableCosts PROPERTIES ENVIRONMENT NAV4D_NO_AVX2=1 TIMEOUT 900)
 nav4d_test(test_planning SOURCES planning/test_planner.cpp DEPS nav4d::jobs)
 if(TARGET nav4d)
   nav4d_test(test_viz SOURCES viz/test_viz.cpp DEPS nav4d::viz opencv_imgcodecs)
