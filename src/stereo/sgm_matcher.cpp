@@ -426,8 +426,8 @@ void select_row(const SelectParams& p, const std::uint16_t* __restrict sa, const
         moved = 0;
       }
     };
-    for (; x0 + kLanes <= w; x0 += kLanes) {
-      const int x = x0;
+    // The 16 pixels from x.
+    const auto block = [&](int x) NAV4D_LAMBDA_INLINE {
       V16 b0v = zero;
       if (band_base != nullptr) std::memcpy(&b0v, band_base + x, sizeof b0v);  // bases are >= 0
       std::array<V16, kLanes> keys{};
@@ -464,6 +464,14 @@ void select_row(const SelectParams& p, const std::uint16_t* __restrict sa, const
         best[x + i] = ok ? d_of[i] : -1;
         if (!right_search && ok) from_left(x + i, d_of[i], static_cast<std::uint16_t>(m));
       }
+    };
+    for (; x0 + kLanes <= w; x0 += kLanes) block(x0);
+    // The row's last pixels: a block ending at the row's end, overlapping the one before. Its
+    // pixels done twice give the same results again, and their right-view entries, merged
+    // again with strict comparisons, change nothing.
+    if (x0 < w && w >= kLanes) {
+      block(w - kLanes);
+      x0 = w;
     }
     flush();  // the last run's entries, before the pixels below and the check read them
   }
