@@ -239,37 +239,39 @@ __attribute__((target("avx2"))) void cost_row_avx2(
 }
 #endif
 
-bool cpu_has_vpopcnt() {
+/// The Hamming kernel of this CPU, chosen once: VPOPCNTQ where it has AVX-512's vector popcount,
+/// else AVX2, else the portable one. NAV4D_NO_AVX512 (set, any value) keeps to the AVX2 and
+/// portable kernels, NAV4D_NO_AVX2 to the portable one: for comparisons, and for testing those
+/// on a CPU that has the wider ones.
+enum class HammingKernel { kPortable, kAvx2, kVpopcnt };
+HammingKernel hamming_kernel() {
 #if defined(NAV4D_HAVE_VPOPCNT)
-  // NAV4D_NO_AVX512 (set, any value) keeps to the AVX2 / portable kernels, NAV4D_NO_AVX2 the
-  // Hamming costs to the portable one: for comparisons and for testing those on a CPU that has
-  // the wider ones.
-  static const bool has = std::getenv("NAV4D_NO_AVX512") == nullptr && std::getenv("NAV4D_NO_AVX2") == nullptr &&
-                          __builtin_cpu_supports("avx512vpopcntdq") &&
-                          __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512bw");
-  return has;
+  static const HammingKernel k = [] {
+    if (std::getenv("NAV4D_NO_AVX2") != nullptr || !__builtin_cpu_supports("avx2")) return HammingKernel::kPortable;
+    if (std::getenv("NAV4D_NO_AVX512") == nullptr && __builtin_cpu_supports("avx512vpopcntdq") &&
+        __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512bw")) {
+      return HammingKernel::kVpopcnt;
+    }
+    return HammingKernel::kAvx2;
+  }();
+  return k;
 #else
-  return false;
+  return HammingKernel::kPortable;
 #endif
 }
 
+/// cost_row_body by the CPU's kernel. dp is a multiple of 16 (whole vectors of the volumes), as
+/// the vector kernels need.
 void cost_row(const std::uint64_t* __restrict cl, const std::uint64_t* __restrict cr, int w, int dp, int dmin,
               int span, const std::int16_t* __restrict band_base, std::uint64_t* __restrict rev,
               std::uint8_t* __restrict out) {
+  switch (hamming_kernel()) {
 #if defined(NAV4D_HAVE_VPOPCNT)
-  if (cpu_has_vpopcnt()) {
-    cost_row_vpopcnt(cl, cr, w, dp, dmin, span, band_base, rev, out);
-    return;
-  }
+    case HammingKernel::kVpopcnt: cost_row_vpopcnt(cl, cr, w, dp, dmin, span, band_base, rev, out); return;
+    case HammingKernel::kAvx2: cost_row_avx2(cl, cr, w, dp, dmin, span, band_base, rev, out); return;
 #endif
-#if defined(NAV4D_HAVE_VPOPCNT)
-  static const bool avx2 = std::getenv("NAV4D_NO_AVX2") == nullptr && __builtin_cpu_supports("avx2");
-  if (avx2 && dp % kLanes == 0) {
-    cost_row_avx2(cl, cr, w, dp, dmin, span, band_base, rev, out);
-    return;
+    default: cost_row_portable(cl, cr, w, dp, dmin, span, band_base, rev, out); return;
   }
-#endif
-  cost_row_portable(cl, cr, w, dp, dmin, span, band_base, rev, out);
 }
 
 /// Winner takes all on one row: the sum of both sweeps' costs, the left disparities with subpixel
@@ -1355,7 +1357,7 @@ SgmMatcher::~SgmMatcher() = default;
 SgmMatcher::SgmMatcher(SgmMatcher&&) noexcept = default;
 SgmMatcher& SgmMatcher::operator=(SgmMatcher&&) noexcept = default;
 
-bool SgmMatcher::uses_vector_popcount() { return cpu_has_vpopcnt(); }
+bool SgmMatcher::uses_vector_popcount() { return hamming_kernel() == HammingKernel::kVpopcnt; }
 
 bool SgmMatcher::uses_avx2() {
 #if defined(__x86_64__) && defined(__GNUC__)

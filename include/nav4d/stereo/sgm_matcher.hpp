@@ -89,7 +89,7 @@ class SgmMatcher {
   /// Whether the AVX2 kernels run on this CPU.
   [[nodiscard]] static bool uses_avx2();
   /// Whether the Hamming costs use AVX-512's vector popcount (VPOPCNTQ) on this CPU; the
-  /// environment variable NAV4D_NO_AVX512 turns it off.
+  /// environment variable NAV4D_NO_AVX512 (or NAV4D_NO_AVX2) turns it off.
   [[nodiscard]] static bool uses_vector_popcount();
 
  private:
