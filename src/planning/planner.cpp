@@ -890,14 +890,27 @@ PlanOutcome plan(const Scenario& sc, const PlannerSettings& st) {
   // (a straight segment between free cell centres stays that close to them).
   double margin = st.margin_m >= 0 ? st.margin_m : std::max(0.75 * m.resolution, v_lat * v_lat / (2.0 * sc.robot.max_accel));
   PlanOutcome out;
+  // A repair only grows the margin, which shrinks the safe space-time (blocked cells, safe
+  // intervals and edges of a larger margin are subsets of a smaller one's): once an attempt has
+  // no lattice path, no later one has, so the repairs stop there; a search stopped by its
+  // expansion limit ends them too (that limit, not the check, is then the reason). After a failed
+  // check the check stays the reason, with why the repair found nothing.
+  auto give_up = [&](int attempt, NoPathReason reason, const std::string& message) {
+    if (attempt == 0) {
+      out.reason = reason;
+      out.message = message;
+    } else {
+      out.reason = NoPathReason::kSafetyCheck;
+      out.message += "; the repair with margin " + std::to_string(margin) + " m found no path: " + message;
+    }
+  };
   for (int attempt = 0; attempt <= st.repairs; ++attempt, margin *= 2.0) {
     World w(sc, margin, dt);
     if (w.blocked(s_cell.x(), s_cell.y()) || w.blocked(g_cell.x(), g_cell.y())) {
-      out.reason = NoPathReason::kBlocked;
-      out.message = std::string(w.blocked(s_cell.x(), s_cell.y()) ? "start" : "goal") +
-                    " is within robot radius + safety distance + margin (" + std::to_string(margin) +
-                    " m) of the static map";
-      continue;
+      give_up(attempt, NoPathReason::kBlocked,
+              std::string(w.blocked(s_cell.x(), s_cell.y()) ? "start" : "goal") +
+                  " is within robot radius + safety distance + margin (" + std::to_string(margin) + " m) of the static map");
+      break;
     }
     const auto t_search = std::chrono::steady_clock::now();
     const SearchResult r = st.algorithm == Algorithm::kSipp
@@ -906,18 +919,16 @@ PlanOutcome plan(const Scenario& sc, const PlannerSettings& st) {
     out.expansions += r.expansions;
     if (!r.found) {
       if (r.hit_limit) {
-        out.reason = NoPathReason::kExpansionLimit;
-        out.message = "stopped after " + std::to_string(st.max_expansions) + " expansions";
+        give_up(attempt, NoPathReason::kExpansionLimit, "stopped after " + std::to_string(st.max_expansions) + " expansions");
       } else if (!statically_reachable(w, s_cell.x(), s_cell.y(), g_cell.x(), g_cell.y())) {
-        out.reason = NoPathReason::kBlocked;
-        out.message = "the static map separates start and goal (with robot radius + safety distance + margin = " +
-                      std::to_string(sc.robot.radius + sc.safety_m + margin) + " m)";
+        give_up(attempt, NoPathReason::kBlocked,
+                "the static map separates start and goal (with robot radius + safety distance + margin = " +
+                    std::to_string(sc.robot.radius + sc.safety_m + margin) + " m)");
       } else {
-        out.reason = NoPathReason::kHorizon;
-        out.message = "moving obstacles block every way to the goal within the horizon of " +
-                      std::to_string(sc.horizon_s) + " s";
+        give_up(attempt, NoPathReason::kHorizon,
+                "moving obstacles block every way to the goal within the horizon of " + std::to_string(sc.horizon_s) + " s");
       }
-      continue;
+      break;
     }
     Plan p;
     p.search_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_search).count();

@@ -278,6 +278,13 @@ TEST(Sipp, NoPathReasons) {
   out = plan(s);
   EXPECT_FALSE(out.plan);
   EXPECT_EQ(out.reason, NoPathReason::kHorizon);
+  // A repair only grows the margin, so a failed search is not repeated: the repairs cost nothing.
+  PlannerSettings no_repairs;
+  no_repairs.repairs = 0;
+  const auto once = plan(s, no_repairs);
+  EXPECT_EQ(once.reason, NoPathReason::kHorizon);
+  EXPECT_GT(out.expansions, 0U);
+  EXPECT_EQ(out.expansions, once.expansions);
 }
 
 TEST(Replanner, PlansAroundAnObstacleThatAppearsOnTheWay) {
