@@ -48,10 +48,11 @@ int main(int argc, char** argv) {
     }
     else if (a == "--resolution" && i + 1 < argc) resolution = std::atof(argv[++i]);
   }
-  std::printf("%5s %9s %10s %10s %12s %10s %8s %10s %10s %9s\n", "seed", "sipp_ms", "sipp_exp", "astar_ms", "astar_exp",
-              "ratio", "arr_s", "arr_astar", "clear_m", "safety");
-  std::vector<double> t_sipp, t_astar, e_ratio, e_sipp, e_astar, s_sipp, s_astar;
+  std::printf("%5s %9s %10s %10s %12s %10s %8s %10s %8s %10s %9s\n", "seed", "sipp_ms", "sipp_exp", "astar_ms", "astar_exp",
+              "ratio", "arr_s", "arr_astar", "delay_s", "clear_m", "safety");
+  std::vector<double> t_sipp, t_astar, e_ratio, e_sipp, e_astar, s_sipp, s_astar, delays;
   int mismatches = 0, unsafe = 0, repaired_differently = 0;
+  double steps_per_s = 0;  // of the lattice (the same for every seed)
   for (int seed = 1; seed <= seeds; ++seed) {
     planning::RandomScenarioSettings rs;
     rs.size = size;
@@ -62,6 +63,7 @@ int main(int argc, char** argv) {
     planning::PlannerSettings ps;
     ps.steps_per_cell = spc;
     ps.heuristic = heuristic;
+    steps_per_s = spc * ps.lattice_speed_fraction * sc.robot.max_speed / sc.map.resolution;
     // Best of `repeat` runs (the planner is deterministic; only the time varies).
     auto best_of = [&](const planning::PlannerSettings& settings) {
       auto best = planning::plan(sc, settings);
@@ -73,6 +75,14 @@ int main(int argc, char** argv) {
     };
     const auto s = best_of(ps);
     if (!s.plan) continue;
+    // The delay the moving obstacles force: arrival against the same lattice without them. A*
+    // expands a cell at every step of its slack (up to this delay), SIPP once per safe interval,
+    // so the expansion ratio follows this delay in steps.
+    planning::Scenario free_sc = sc;
+    free_sc.obstacles.clear();
+    const auto free_plan = planning::plan(free_sc, ps);
+    const double delay = free_plan.plan ? s.plan->lattice_arrival_time - free_plan.plan->lattice_arrival_time : 0.0;
+    delays.push_back(delay);
     const double clear = std::min(s.plan->min_clearance_static_m, s.plan->min_clearance_dynamic());
     if (clear < sc.safety_m) ++unsafe;
     t_sipp.push_back(s.planning_ms);
@@ -96,8 +106,8 @@ int main(int argc, char** argv) {
       e_astar.push_back(static_cast<double>(a_exp));
       e_ratio.push_back(static_cast<double>(a_exp) / static_cast<double>(std::max<std::size_t>(1, s.expansions)));
     }
-    std::printf("%5d %9.2f %10zu %10.1f %12zu %10.1f %8.2f %10.2f %10.3f %9.2f\n", seed, s.planning_ms, s.expansions, a_ms,
-                a_exp, e_ratio.empty() ? 0.0 : e_ratio.back(), s.plan->lattice_arrival_time, a_arr, clear, sc.safety_m);
+    std::printf("%5d %9.2f %10zu %10.1f %12zu %10.1f %8.2f %10.2f %8.2f %10.3f %9.2f\n", seed, s.planning_ms, s.expansions, a_ms,
+                a_exp, e_ratio.empty() ? 0.0 : e_ratio.back(), s.plan->lattice_arrival_time, a_arr, delay, clear, sc.safety_m);
     std::fflush(stdout);
   }
   std::printf("\nscenarios %zu (%d cells of %.2f m, %d obstacles, %d steps per cell): SIPP median %.2f ms (search alone %.2f ms), median %.0f expansions",
@@ -106,6 +116,7 @@ int main(int argc, char** argv) {
     std::printf("; A* median %.1f ms (search alone %.1f ms), median %.0f expansions; median expansion ratio %.1fx (min %.1fx); arrival mismatches on the same lattice %d (plans accepted after different repairs: %d)",
                 median(t_astar), median(s_astar), median(e_astar), median(e_ratio), *std::min_element(e_ratio.begin(), e_ratio.end()), mismatches, repaired_differently);
   }
-  std::printf("; plans below the safety distance: %d\n", unsafe);
+  std::printf("; median delay by the moving obstacles %.1f s (%.0f lattice steps); plans below the safety distance: %d\n",
+              median(delays), median(delays) * steps_per_s, unsafe);
   return 0;
 }
