@@ -17,4 +17,17 @@ std::string fmt_num(double value) {
   return {buf.data(), res.ptr};
 }
 
+std::string fmt_num(double value, int decimals) {
+  if (!std::isfinite(value)) return fmt_num(value);
+  std::array<char, 400> buf{};  // DBL_MAX in fixed notation has 309 digits
+  const auto res = std::to_chars(buf.data(), buf.data() + buf.size(), value, std::chars_format::fixed, decimals);
+  std::string out(buf.data(), res.ptr);
+  if (out.find('.') != std::string::npos) {
+    while (out.back() == '0') out.pop_back();
+    if (out.back() == '.') out.pop_back();
+  }
+  if (out == "-0") out = "0";
+  return out;
+}
+
 }  // namespace nav4d

@@ -13,6 +13,7 @@
 #include <unordered_map>
 
 #include "nav4d/core/error.hpp"
+#include "nav4d/core/format.hpp"
 
 namespace nav4d::planning {
 namespace {
@@ -864,7 +865,7 @@ PlanOutcome plan(const Scenario& sc, const PlannerSettings& st) {
   const auto t_begin = std::chrono::steady_clock::now();
   sc.validate();
   if (!(st.lattice_speed_fraction > 0 && st.lattice_speed_fraction <= 1)) {
-    throw InvalidArgument("lattice_speed_fraction = " + std::to_string(st.lattice_speed_fraction) + " must be in (0, 1]");
+    throw InvalidArgument("lattice_speed_fraction = " + fmt_num(st.lattice_speed_fraction) + " must be in (0, 1]");
   }
   const auto& m = sc.map;
   const double v_lat = sc.robot.max_speed * st.lattice_speed_fraction;
@@ -901,7 +902,7 @@ PlanOutcome plan(const Scenario& sc, const PlannerSettings& st) {
       out.message = message;
     } else {
       out.reason = NoPathReason::kSafetyCheck;
-      out.message += "; the repair with margin " + std::to_string(margin) + " m found no path: " + message;
+      out.message += "; the repair with margin " + fmt_num(margin, 3) + " m found no path: " + message;
     }
   };
   for (int attempt = 0; attempt <= st.repairs; ++attempt, margin *= 2.0) {
@@ -909,7 +910,7 @@ PlanOutcome plan(const Scenario& sc, const PlannerSettings& st) {
     if (w.blocked(s_cell.x(), s_cell.y()) || w.blocked(g_cell.x(), g_cell.y())) {
       give_up(attempt, NoPathReason::kBlocked,
               std::string(w.blocked(s_cell.x(), s_cell.y()) ? "start" : "goal") +
-                  " is within robot radius + safety distance + margin (" + std::to_string(margin) + " m) of the static map");
+                  " is within robot radius + safety distance + margin (" + fmt_num(margin, 3) + " m) of the static map");
       break;
     }
     const auto t_search = std::chrono::steady_clock::now();
@@ -923,10 +924,10 @@ PlanOutcome plan(const Scenario& sc, const PlannerSettings& st) {
       } else if (!statically_reachable(w, s_cell.x(), s_cell.y(), g_cell.x(), g_cell.y())) {
         give_up(attempt, NoPathReason::kBlocked,
                 "the static map separates start and goal (with robot radius + safety distance + margin = " +
-                    std::to_string(sc.robot.radius + sc.safety_m + margin) + " m)");
+                    fmt_num(sc.robot.radius + sc.safety_m + margin, 3) + " m)");
       } else {
         give_up(attempt, NoPathReason::kHorizon,
-                "moving obstacles block every way to the goal within the horizon of " + std::to_string(sc.horizon_s) + " s");
+                "moving obstacles block every way to the goal within the horizon of " + fmt_num(sc.horizon_s) + " s");
       }
       break;
     }
@@ -966,9 +967,9 @@ PlanOutcome plan(const Scenario& sc, const PlannerSettings& st) {
     if (!safe) {
       out.reason = NoPathReason::kSafetyCheck;
       out.message = "the acceleration-limited trajectory came within " +
-                    std::to_string(std::min(p.min_clearance_dynamic(), p.min_clearance_static_m)) +
-                    " m of an obstacle (safety distance " + std::to_string(sc.safety_m) + " m) with margin " +
-                    std::to_string(margin) + " m";
+                    fmt_num(std::min(p.min_clearance_dynamic(), p.min_clearance_static_m), 3) +
+                    " m of an obstacle (safety distance " + fmt_num(sc.safety_m) + " m) with margin " +
+                    fmt_num(margin, 3) + " m";
       continue;
     }
     p.planning_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_begin).count();

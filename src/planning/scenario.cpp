@@ -13,6 +13,7 @@
 
 #include "nav4d/core/atomic_file.hpp"
 #include "nav4d/core/error.hpp"
+#include "nav4d/core/format.hpp"
 
 namespace nav4d::planning {
 namespace fs = std::filesystem;
@@ -206,35 +207,35 @@ void Scenario::validate() const {
   if (map.width <= 0 || map.height <= 0 || map.occupied.size() != static_cast<std::size_t>(map.width) * static_cast<std::size_t>(map.height)) {
     throw InvalidArgument(where(*this, "map") + ": the map is empty");
   }
-  if (!(robot.radius >= 0)) throw InvalidArgument(where(*this, "robot.radius") + " = " + std::to_string(robot.radius) + " must be >= 0");
-  if (!(robot.max_speed > 0)) throw InvalidArgument(where(*this, "robot.max_speed") + " = " + std::to_string(robot.max_speed) + " must be > 0");
-  if (!(robot.max_accel > 0)) throw InvalidArgument(where(*this, "robot.max_accel") + " = " + std::to_string(robot.max_accel) + " must be > 0");
-  if (!(safety_m >= 0)) throw InvalidArgument(where(*this, "safety_distance") + " = " + std::to_string(safety_m) + " must be >= 0");
+  if (!(robot.radius >= 0)) throw InvalidArgument(where(*this, "robot.radius") + " = " + fmt_num(robot.radius) + " must be >= 0");
+  if (!(robot.max_speed > 0)) throw InvalidArgument(where(*this, "robot.max_speed") + " = " + fmt_num(robot.max_speed) + " must be > 0");
+  if (!(robot.max_accel > 0)) throw InvalidArgument(where(*this, "robot.max_accel") + " = " + fmt_num(robot.max_accel) + " must be > 0");
+  if (!(safety_m >= 0)) throw InvalidArgument(where(*this, "safety_distance") + " = " + fmt_num(safety_m) + " must be >= 0");
   if (!(horizon_s > 0)) throw InvalidArgument(where(*this, "horizon_s") + " must be > 0");
   if (!(idle_weight >= 0)) throw InvalidArgument(where(*this, "idle_weight") + " must be >= 0");
   if (!(c > 0)) throw InvalidArgument(where(*this, "c") + " must be > 0");
   if (robot.max_speed >= c) {
-    throw SuperluminalError(where(*this, "robot.max_speed") + " = " + std::to_string(robot.max_speed) +
-                                " m/s reaches c = " + std::to_string(c) + " m/s: zeta = c t needs v < c (set a larger \"c\")",
+    throw SuperluminalError(where(*this, "robot.max_speed") + " = " + fmt_num(robot.max_speed) +
+                                " m/s reaches c = " + fmt_num(c) + " m/s: zeta = c t needs v < c (set a larger \"c\")",
                             robot.max_speed, c);
   }
   const double clear = robot.radius + safety_m;
   for (const auto& [name, p] : {std::pair{"start", start}, std::pair{"goal", goal}}) {
     if (!map.cell_of(p)) throw InvalidArgument(where(*this, name) + " " + fmt_point(p) + " is off the map");
     if (static_distance(map, p, clear + 1.0) < clear) {
-      throw InvalidArgument(where(*this, name) + " " + fmt_point(p) + " is in collision with the static map (closer than robot radius + safety distance = " + std::to_string(clear) + " m)");
+      throw InvalidArgument(where(*this, name) + " " + fmt_point(p) + " is in collision with the static map (closer than robot radius + safety distance = " + fmt_num(clear, 3) + " m)");
     }
   }
   for (std::size_t i = 0; i < obstacles.size(); ++i) {
     const auto& o = obstacles[i];
     const std::string f = "obstacles[" + std::to_string(i) + "]";
-    if (!(o.radius >= 0)) throw InvalidArgument(where(*this, f + ".radius") + " = " + std::to_string(o.radius) + " must be >= 0");
+    if (!(o.radius >= 0)) throw InvalidArgument(where(*this, f + ".radius") + " = " + fmt_num(o.radius) + " must be >= 0");
     if (o.waypoints.empty()) throw InvalidArgument(where(*this, f + ".waypoints") + " is empty");
     for (std::size_t k = 1; k < o.waypoints.size(); ++k) {
       if (!(o.waypoints[k](0) > o.waypoints[k - 1](0))) {
         throw InvalidArgument(where(*this, f + ".waypoints[" + std::to_string(k) + "]") + ": t = " +
-                              std::to_string(o.waypoints[k](0)) + " is not after the previous waypoint's t = " +
-                              std::to_string(o.waypoints[k - 1](0)));
+                              fmt_num(o.waypoints[k](0)) + " is not after the previous waypoint's t = " +
+                              fmt_num(o.waypoints[k - 1](0)));
       }
     }
     for (const auto& w : o.waypoints) {
@@ -242,7 +243,7 @@ void Scenario::validate() const {
     }
     const double d = (o.position(start_time) - start).norm();
     if (d < o.radius + robot.radius) {
-      throw InvalidArgument(where(*this, f) + " ('" + o.id + "') covers the start at start_time " + std::to_string(start_time) + " s");
+      throw InvalidArgument(where(*this, f) + " ('" + o.id + "') covers the start at start_time " + fmt_num(start_time) + " s");
     }
   }
 }
