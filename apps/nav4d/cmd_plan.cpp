@@ -47,6 +47,7 @@ void add_plan(CLI::App& app, Registry& registry) {
               << (s["min_clearance_dynamic_m"].is_null() ? s["min_clearance_static_m"].get<double>()
                                                          : std::min(s["min_clearance_static_m"].get<double>(), s["min_clearance_dynamic_m"].get<double>()))
               << " m\nwrote " << (o.out_dir / "plan.csv").string() << "\nwrote " << r.plan_json.string() << '\n';
+    if (r.run_report) std::cout << "the plan joined the run's report: " << r.run_report->string() << '\n';
     return 0;
   });
 }

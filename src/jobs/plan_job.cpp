@@ -8,6 +8,7 @@
 #include "nav4d/core/error.hpp"
 #include "nav4d/core/version.hpp"
 #include "nav4d/jobs/jobs.hpp"
+#include "nav4d/jobs/report_job.hpp"
 #include "nav4d/viz/pictures.hpp"
 #include "nav4d/viz/report.hpp"
 
@@ -30,8 +31,17 @@ PlanJobResult plan(const PlanOptions& o) {
   if (o.scenario.has_value() == o.random_obstacles.has_value()) {
     throw InvalidArgument("give either a SCENARIO file or --random N (not both)");
   }
+  if (is_run_folder(o.out_dir)) {
+    throw InvalidArgument("--out '" + o.out_dir.string() + "' is the output folder of nav4d run (its report.html would be replaced): " +
+                          "write the plan to '" + (o.out_dir / kRunPlanFolder).string() + "' to join the run's report");
+  }
   PlanJobResult r;
   ensure_directory(o.out_dir);
+  // Inside a run's folder (RUN/plan) the plan joins the run's report, found or not.
+  fs::path out = fs::absolute(o.out_dir).lexically_normal();
+  if (!out.has_filename()) out = out.parent_path();  // "RUN/plan/"
+  const fs::path run_dir = out.parent_path();
+  const bool joins_run = out.filename() == kRunPlanFolder && is_run_folder(run_dir);
   if (o.scenario) {
     r.scenario = planning::read_scenario(*o.scenario);
   } else {
@@ -62,6 +72,7 @@ PlanJobResult plan(const PlanOptions& o) {
     j["message"] = r.outcome.message;
     write_json(r.plan_json, j);
     r.summary = j;
+    if (joins_run) r.run_report = report(run_dir);
     throw NoResult("no path: " + planning::to_string(r.outcome.reason) + ": " + r.outcome.message);
   }
   const auto& p = *r.outcome.plan;
@@ -105,6 +116,7 @@ PlanJobResult plan(const PlanOptions& o) {
   j["files"] = {"plan.csv", "plan.json", "plan_xy.svg", "plan_xt.svg", "report.html"};
   write_json(r.plan_json, j);
   r.summary = j;
+  if (joins_run) r.run_report = report(run_dir);
   return r;
 }
 

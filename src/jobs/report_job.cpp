@@ -18,10 +18,12 @@ namespace nav4d::jobs {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
+bool is_run_folder(const fs::path& dir) { return fs::exists(dir / "trajectory4d.csv"); }
+
 fs::path report(const fs::path& dir, double azimuth_deg, double elevation_deg) {
   (void)viz::pdf_creation_date();  // a malformed SOURCE_DATE_EPOCH stops before anything is drawn
   const fs::path traj = dir / "trajectory4d.csv";
-  if (!fs::exists(traj)) throw IoError("'" + dir.string() + "' holds no trajectory4d.csv: is it the --out folder of nav4d run?");
+  if (!is_run_folder(dir)) throw IoError("'" + dir.string() + "' holds no trajectory4d.csv: is it the --out folder of nav4d run?");
   const std::vector<imu::Pose4D> poses = io::read_trajectory4d(traj);
   if (poses.size() < 2) throw InvalidArgument(traj.string() + " has fewer than 2 poses: nothing to draw");
   json summary = json::object();
@@ -62,10 +64,37 @@ fs::path report(const fs::path& dir, const std::vector<imu::Pose4D>& poses, cons
     in.times.push_back(static_cast<double>(poses[i].t_ns - poses.front().t_ns) * 1e-9);
     in.positions.push_back(poses[i].p);
   }
+  viz::ImageSection depth{"Depth", {}};
   for (const auto& [name, title] : {std::pair{"left.png", "left image (rectified)"},
                                     std::pair{"disparity.png", "disparity [px]"},
                                     std::pair{"depth_preview.png", "depth [m]"}}) {
-    if (fs::exists(dir / "stereo" / name)) in.images.emplace_back(title, dir / "stereo" / name);
+    if (fs::exists(dir / "stereo" / name)) depth.images.emplace_back(title, dir / "stereo" / name);
+  }
+  in.image_sections.push_back(std::move(depth));
+  // A plan written into the run's folder (nav4d plan ... --out RUN/plan) joins the report.
+  const fs::path plan_dir = dir / kRunPlanFolder;
+  if (fs::exists(plan_dir / "plan.json")) {
+    std::ifstream pin(plan_dir / "plan.json");
+    json plan;
+    try {
+      plan = json::parse(pin);
+    } catch (const json::parse_error& e) {
+      throw ParseError((plan_dir / "plan.json").string(), 0, "", std::string("invalid JSON: ") + e.what());
+    }
+    if (!plan.is_object() || !plan.contains("found") || !plan["found"].is_boolean()) {
+      throw ParseError((plan_dir / "plan.json").string(), 0, "found", "expected true or false (a plan.json of nav4d plan)");
+    }
+    json figures = {{"found", plan["found"]}};
+    for (const char* k : {"travel_time_s", "length_m", "expansions", "planning_ms", "min_clearance_static_m",
+                          "min_clearance_dynamic_m", "reason"}) {
+      if (plan.contains(k)) figures[k] = plan[k];
+    }
+    in.summary["plan"] = figures;
+    if (figures["found"].get<bool>()) {
+      in.image_sections.push_back({"Space-time plan",
+                                   {{"the plan among the moving obstacles (x-y, time as colour)", plan_dir / "plan_xy.svg"},
+                                    {"world lines: x-t and y-t with the obstacles' tubes", plan_dir / "plan_xt.svg"}}});
+    }
   }
   // Perception: the written frames follow the timeline.
   if (fs::exists(dir / "perception" / "frames.json")) {

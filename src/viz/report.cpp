@@ -75,6 +75,17 @@ std::vector<std::pair<std::string, std::string>> key_figures(const json& s) {
   add("stereo: median relative depth error", at({"stereo", "depth_error", "median_rel"}), 3);
   add("stereo: matcher time", at({"stereo", "compute_ms"}), 4, " ms");
   add("run time", at({"timing_ms", "total"}), 5, " ms");
+  if (const json* found = at({"plan", "found"}); found && found->is_boolean()) {
+    if (found->get<bool>()) {
+      add("plan: travel time", at({"plan", "travel_time_s"}), 4, " s");
+      add("plan: length", at({"plan", "length_m"}), 4, " m");
+      add("plan: expansions", at({"plan", "expansions"}), 10);
+      add("plan: planning time", at({"plan", "planning_ms"}), 3, " ms");
+      add("plan: min clearance to obstacles", at({"plan", "min_clearance_dynamic_m"}), 3, " m");
+    } else if (const json* reason = at({"plan", "reason"})) {
+      rows.emplace_back("plan", "no path: " + (reason->is_string() ? reason->get<std::string>() : reason->dump()));
+    }
+  }
   return rows;
 }
 
@@ -206,9 +217,10 @@ void write_report(const fs::path& file, const ReportInput& in) {
       data["timed"].push_back({{"t", t}, {"img", imgs}});
     }
   }
-  if (!in.images.empty()) {
-    body << "<section><h2>Depth and perception</h2><div class=\"grid\">";
-    for (const auto& [title, f] : in.images) {
+  for (const auto& section : in.image_sections) {
+    if (section.images.empty()) continue;
+    body << "<section><h2>" << escape(section.heading) << "</h2><div class=\"grid\">";
+    for (const auto& [title, f] : section.images) {
       body << "<figure><img alt=\"" << escape(title) << "\" src=\"" << data_uri(f) << "\"><figcaption>" << escape(title) << "</figcaption></figure>";
     }
     body << "</div></section>\n";

@@ -15,6 +15,7 @@ namespace nav4d::test {
 namespace {
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 namespace fs = std::filesystem;
 
 /// Shell-quotes a path.
@@ -281,6 +282,40 @@ TEST(Cli, PlanNoPathExitsWithThreeAndBadScenarioWithAMessage) {
   r = run_cli("plan " + q(d / "broken.json") + " --out " + q(d / "p"));
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_THAT(r.err, HasSubstr("broken.json"));
+}
+
+TEST(Cli, PlanInsideARunFolderJoinsItsReportAndNeverReplacesIt) {
+  const auto d = fresh_dir();
+  ASSERT_EQ(run_cli("run --duration 10 --quiet --out " + q(d / "run")).exit_code, 0);
+  write_text(d / "open.json", R"({"map": {"resolution": 0.5, "grid": ["..........", "..........", ".........."]},
+    "start": [0.75, 0.75], "goal": [4.25, 0.75], "robot": {"radius": 0.1, "max_speed": 0.5, "max_accel": 1.0},
+    "safety_distance": 0.05, "obstacles": [{"id": "cart", "radius": 0.2, "waypoints": [[0, 2.5, 1.25], [20, 2.6, 1.25]]}]})");
+  const std::string before = read_all(d / "run" / "report.html");
+  EXPECT_THAT(before, Not(HasSubstr("Space-time plan")));
+  // The run's folder itself: refused before anything is written.
+  auto r = run_cli("plan " + q(d / "open.json") + " --out " + q(d / "run"));
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_THAT(r.err, HasSubstr((d / "run" / "plan").string()));
+  EXPECT_FALSE(fs::exists(d / "run" / "plan.json"));
+  EXPECT_EQ(read_all(d / "run" / "report.html"), before);
+  // RUN/plan: the plan's own files, and the run's report shows it.
+  r = run_cli("plan " + q(d / "open.json") + " --out " + q(d / "run" / "plan"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("joined the run's report"));
+  EXPECT_TRUE(fs::exists(d / "run" / "plan" / "report.html"));
+  std::string joined = read_all(d / "run" / "report.html");
+  EXPECT_THAT(joined, HasSubstr("Space-time plan"));
+  EXPECT_THAT(joined, HasSubstr("plan: travel time"));
+  EXPECT_THAT(joined, HasSubstr("Schlingel"));  // still the run's report
+  // A plan without a path replaces the earlier one there: the report gives the reason.
+  write_text(d / "walled.json", R"({"map": {"resolution": 0.5, "grid": ["....#....", "....#....", "....#...."]},
+    "start": [0.75, 0.75], "goal": [4.25, 0.75], "robot": {"radius": 0.1, "max_speed": 0.5, "max_accel": 1.0},
+    "safety_distance": 0.05})");
+  r = run_cli("plan " + q(d / "walled.json") + " --out " + q(d / "run" / "plan"));
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  joined = read_all(d / "run" / "report.html");
+  EXPECT_THAT(joined, HasSubstr("no path: blocked"));
+  EXPECT_THAT(joined, Not(HasSubstr("Space-time plan")));
 }
 
 }  // namespace

@@ -27,10 +27,14 @@ struct PlanJobResult {
   planning::PlanOutcome outcome;
   nlohmann::json summary;
   std::filesystem::path plan_json;
+  std::optional<std::filesystem::path> run_report;  ///< the run's report.html the plan joined (out = RUN/plan)
 };
 
-/// Plans; writes DIR/plan.csv, DIR/plan.json (and DIR/scenario.json for a random scenario).
-/// A scenario without a path writes plan.json with the reason and throws NoResult.
+/// Plans; writes DIR/plan.csv, DIR/plan.json, the pictures, DIR/report.html (and
+/// DIR/scenario.json for a random scenario). A scenario without a path writes plan.json with the
+/// reason and throws NoResult. DIR = RUN/plan inside the output folder of `nav4d run`: the run's
+/// report is written again with the plan (or its reason); DIR = RUN itself is refused
+/// (InvalidArgument), as the plan's report would replace the run's.
 [[nodiscard]] PlanJobResult plan(const PlanOptions& options);
 
 /// A random scenario that SIPP can solve: tries seeds derived from `seed` until one is solvable.

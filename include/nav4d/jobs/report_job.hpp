@@ -10,7 +10,15 @@
 
 namespace nav4d::jobs {
 
-/// Reads DIR/trajectory4d.csv and DIR/summary.json (and DIR/stereo/ previews when present),
+/// The sub-folder of a run's output where a plan joins the run's report (`nav4d plan ... --out
+/// RUN/plan`).
+inline constexpr const char* kRunPlanFolder = "plan";
+
+/// Is DIR the output folder of `nav4d run` (it holds trajectory4d.csv)?
+[[nodiscard]] bool is_run_folder(const std::filesystem::path& dir);
+
+/// Reads DIR/trajectory4d.csv and DIR/summary.json (and DIR/stereo/ previews, DIR/perception/
+/// frames and a plan in DIR/plan/ when present),
 /// draws DIR/pictures/*.svg (the Schlingel diagram also as .pdf and .png) and writes
 /// DIR/report.html. Returns the report's path.
 /// The Euclidean view's viewpoint: azimuth and elevation in degrees.
