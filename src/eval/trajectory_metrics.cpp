@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "nav4d/core/error.hpp"
+#include "nav4d/core/format.hpp"
 #include "nav4d/core/parse.hpp"
 
 namespace nav4d::eval {
@@ -106,7 +107,7 @@ TrajectoryErrors evaluate(const StampedTrajectory& gt, const StampedTrajectory& 
   if (a.gt.size() < 3) {
     throw InvalidArgument("only " + std::to_string(a.gt.size()) +
                           " timestamps of the estimate match the ground truth within " +
-                          std::to_string(max_dt_s) + " s; at least 3 are needed (same clock?)");
+                          fmt_num(max_dt_s) + " s; at least 3 are needed (same clock?)");
   }
   const auto n = static_cast<Eigen::Index>(a.gt.size());
   Eigen::Matrix3Xd pe(3, n);

@@ -9,6 +9,7 @@
 
 #include "nav4d/core/atomic_file.hpp"
 #include "nav4d/core/error.hpp"
+#include "nav4d/core/format.hpp"
 #include "nav4d/io/camera_io.hpp"
 #include "nav4d/jobs/jobs.hpp"
 #include "nav4d/sim/stereo_scene.hpp"
@@ -267,7 +268,7 @@ json perceive_asl(const fs::path& recording, const std::vector<imu::Pose4D>& tra
     frames.push_back(std::move(res));
     if (o.max_frames && frames.size() >= o.max_frames) break;
   }
-  if (frames.empty()) throw NoResult("no stereo frame of '" + recording.string() + "' lies within the trajectory (time offset " + std::to_string(o.time_offset_s) + " s)");
+  if (frames.empty()) throw NoResult("no stereo frame of '" + recording.string() + "' lies within the trajectory (time offset " + fmt_num(o.time_offset_s) + " s)");
   write_json(dir / "frames.json", written);
   json j = finish(perceiver, frames, dir, o.settings.c, stereo_ms, total_ms);
   j["source"] = recording.string();

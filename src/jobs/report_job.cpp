@@ -9,6 +9,7 @@
 
 #include "nav4d/core/atomic_file.hpp"
 #include "nav4d/core/error.hpp"
+#include "nav4d/core/format.hpp"
 #include "nav4d/io/trajectory_io.hpp"
 #include "nav4d/viz/canvas.hpp"
 #include "nav4d/viz/pictures.hpp"
@@ -41,7 +42,7 @@ fs::path report(const fs::path& dir, double azimuth_deg, double elevation_deg) {
 fs::path report(const fs::path& dir, const std::vector<imu::Pose4D>& poses, const json& summary, double azimuth_deg,
                 double elevation_deg) {
   if (!std::isfinite(azimuth_deg) || !(elevation_deg >= -90.0 && elevation_deg <= 90.0)) {
-    throw InvalidArgument("viewpoint: elevation = " + std::to_string(elevation_deg) + " must be in [-90, 90] degrees");
+    throw InvalidArgument("viewpoint: elevation = " + fmt_num(elevation_deg) + " must be in [-90, 90] degrees");
   }
   if (poses.size() < 2) throw InvalidArgument("the run has fewer than 2 poses: nothing to draw");
   const fs::path pics = dir / "pictures";

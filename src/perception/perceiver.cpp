@@ -17,6 +17,7 @@
 
 #include "nav4d/core/atomic_file.hpp"
 #include "nav4d/core/error.hpp"
+#include "nav4d/core/format.hpp"
 #include "nav4d/spacetime/lorentz.hpp"
 
 namespace nav4d::perception {
@@ -169,10 +170,10 @@ void PerceptionSettings::validate() const {
   if (!(min_region_share >= 0 && min_region_share < 1)) throw InvalidArgument("perception: min_region_share must be in [0, 1)");
   if (!(max_object_speed_mps > 0)) throw InvalidArgument("perception: max_object_speed_mps must be > 0");
   if (!(flow_prior_min_px >= 0)) {
-    throw InvalidArgument("perception: flow_prior_min_px " + std::to_string(flow_prior_min_px) + " must be >= 0");
+    throw InvalidArgument("perception: flow_prior_min_px " + fmt_num(flow_prior_min_px) + " must be >= 0");
   }
   if (!(region_depth_window > 0 && region_depth_window <= 1)) {
-    throw InvalidArgument("perception: region_depth_window " + std::to_string(region_depth_window) + " must be in (0, 1]");
+    throw InvalidArgument("perception: region_depth_window " + fmt_num(region_depth_window) + " must be in (0, 1]");
   }
   if (flow_preset != cv::DISOpticalFlow::PRESET_ULTRAFAST && flow_preset != cv::DISOpticalFlow::PRESET_FAST &&
       flow_preset != cv::DISOpticalFlow::PRESET_MEDIUM) {
@@ -632,7 +633,7 @@ void write_flow_picture(const std::filesystem::path& file, const cv::Mat& flow, 
   os.precision(3);
   os << title << "   hue: direction (x right, y down), saturation: |change| up to " << vmax << " m/s, black: no estimate";
   cv::putText(canvas, os.str(), cv::Point(95, H + 40), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  cv::putText(canvas, "wheel edge = " + std::to_string(vmax).substr(0, 5) + " m/s", cv::Point(95, H + 62), cv::FONT_HERSHEY_SIMPLEX, 0.4,
+  cv::putText(canvas, "wheel edge = " + fmt_num(vmax, 2) + " m/s", cv::Point(95, H + 62), cv::FONT_HERSHEY_SIMPLEX, 0.4,
               cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   stereo::write_png(file, canvas);
 }

@@ -10,6 +10,7 @@
 #include "nav4d/core/check.hpp"
 #include "nav4d/core/memory.hpp"
 #include "nav4d/core/error.hpp"
+#include "nav4d/core/format.hpp"
 
 namespace nav4d::sim {
 namespace {
@@ -134,7 +135,7 @@ imu::Recording simulate_walk(const WalkSettings& cfg) {
   imu::Recording rec;
   rec.format = "simulated";
   rec.source = "simulated walk (seed " + std::to_string(cfg.seed) + ", " +
-               std::to_string(cfg.duration_s) + " s)";
+               fmt_num(cfg.duration_s) + " s)";
   rec.noise = cfg.noise;
   reserve_large(rec.imu, n_imu);
   reserve_large(rec.truth, n_imu);

@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "nav4d/core/error.hpp"
+#include "nav4d/core/format.hpp"
 
 namespace nav4d::stereo {
 namespace {
@@ -54,7 +55,7 @@ Rectifier::Rectifier(const io::CameraSensor& left, const io::CameraSensor& right
   calib_.baseline_m = -p1.at<double>(0, 3) / p1.at<double>(0, 0);
   if (!(calib_.baseline_m > 0)) {
     throw InvalidArgument("cam1 is not to the right of cam0 after rectification (baseline " +
-                          std::to_string(calib_.baseline_m) + " m): swap the cameras");
+                          fmt_num(calib_.baseline_m, 4) + " m): swap the cameras");
   }
   Eigen::Matrix3d r0e;
   for (int i = 0; i < 3; ++i) {

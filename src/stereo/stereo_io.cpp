@@ -11,6 +11,7 @@
 
 #include "nav4d/core/atomic_file.hpp"
 #include "nav4d/core/error.hpp"
+#include "nav4d/core/format.hpp"
 #include "nav4d/core/parse.hpp"
 
 namespace nav4d::stereo {
@@ -138,7 +139,7 @@ cv::Mat read_disparity(const fs::path& file, double scale) {
   if (file.extension() == ".pfm") return read_pfm(file);
   const cv::Mat raw = cv::imread(file.string(), cv::IMREAD_ANYDEPTH | cv::IMREAD_GRAYSCALE);
   if (raw.empty()) throw IoError("cannot decode disparity image '" + file.string() + "'");
-  if (!(scale > 0)) throw InvalidArgument("ground-truth scale = " + std::to_string(scale) + " must be > 0");
+  if (!(scale > 0)) throw InvalidArgument("ground-truth scale = " + fmt_num(scale) + " must be > 0");
   cv::Mat d;
   raw.convertTo(d, CV_32F, 1.0 / scale);
   d.setTo(std::numeric_limits<float>::infinity(), raw == 0);  // 0 = unknown in Middlebury PNGs
