@@ -223,6 +223,27 @@ TEST(Matcher, EqualsThePlainReferenceImplementation) {
   }
 }
 
+TEST(Matcher, TiesBreakAsThePlainReferenceOnFlatRegions) {
+  // A flat band in both images: census codes of zero there, so every disparity costs the same and
+  // both the left selection and the right view of the left-right check decide by their tie rules
+  // (the smaller disparity keeps a tie). The vectorised matcher must decide as the reference.
+  auto [left, right] = quarter_gray_pair();
+  const cv::Rect band(0, left.rows / 3, left.cols, left.rows / 4);
+  left(band).setTo(128);
+  right(band).setTo(128);
+  for (const RightView view : {RightView::kSearch, RightView::kFromLeft}) {
+    for (const int dn : {16, 21}) {
+      SCOPED_TRACE(::testing::Message() << "dn " << dn << " view " << static_cast<int>(view));
+      const SgmSettings s = unfiltered(dn, 0, 8, view);
+      const cv::Mat ours = SgmMatcher(s).match(left, right).disparity;
+      const cv::Mat ref = reference_sgm(left, right, s);
+      EXPECT_EQ(count_differing(ours, ref), 0);
+      // Not vacuous: the tied band keeps valid pixels, chosen by the tie rules.
+      EXPECT_GT(cv::countNonZero(ref(band) != kInf), static_cast<int>(band.area() / 4));
+    }
+  }
+}
+
 TEST(Matcher, SameMapOnOneTwoAndThreeThreads) {
   // The sweeps' threads select the rows both sweeps have finished while the other sweep runs;
   // one thread runs both sweeps in turn. Every split gives the same map, call after call.
