@@ -649,8 +649,8 @@ bool statically_reachable(World& w, int sx, int sy, int gx, int gy) {
 
 /// Executes the lattice schedule with bounded speed and acceleration: a tracker with velocity
 /// feed-forward; ends at rest at the goal.
-std::vector<TrajectorySample> track(const std::vector<Eigen::Vector3d>& ref, const Robot& robot, double sample_dt,
-                                    double& arrival) {
+std::vector<TrajectorySample> track(const std::vector<Eigen::Vector3d>& ref, const Robot& robot, const Eigen::Vector2d& v0,
+                                    double sample_dt, double& arrival) {
   const double h = 0.005;
   const double kp = 2.5;
   // Arc length of the reference at each point, and for each point the arc length of the next
@@ -680,7 +680,7 @@ std::vector<TrajectorySample> track(const std::vector<Eigen::Vector3d>& ref, con
     s_next_stop = s_stop[ib - 1] > s_at[ib - 1] + 1e-12 ? s_stop[ib - 1] : s_stop[ib];
   };
   std::vector<TrajectorySample> out;
-  Eigen::Vector2d p = ref.front().tail<2>(), v = Eigen::Vector2d::Zero();
+  Eigen::Vector2d p = ref.front().tail<2>(), v = v0;
   double t = ref.front()(0);
   const double t_limit = ref.back()(0) + 60.0;
   double next_sample = t;
@@ -958,7 +958,7 @@ PlanOutcome plan(const Scenario& sc, const PlannerSettings& st) {
     }
     p.lattice_arrival_time = ref.back()(0);
     double arrival = -1;
-    p.trajectory = track(ref, sc.robot, st.sample_dt, arrival);
+    p.trajectory = track(ref, sc.robot, sc.start_velocity, st.sample_dt, arrival);
     p.arrival_time = arrival;
     check_trajectory(sc, p);
     p.energy = p.length_m + sc.idle_weight * (p.arrival_time - sc.start_time);
@@ -985,11 +985,12 @@ Replanner::Replanner(Scenario scenario, PlannerSettings settings) : scenario_(st
 
 void Replanner::update_obstacles(std::vector<MovingObstacle> obstacles) { scenario_.obstacles = std::move(obstacles); }
 
-PlanOutcome Replanner::replan(const Eigen::Vector2d& position, double t) {
+PlanOutcome Replanner::replan(const Eigen::Vector2d& position, double t, const Eigen::Vector2d& velocity) {
   Scenario s = scenario_;
   s.horizon_s = std::max(1.0, scenario_.start_time + scenario_.horizon_s - t);
   s.start = position;
   s.start_time = t;
+  s.start_velocity = velocity;
   return plan(s, settings_);
 }
 

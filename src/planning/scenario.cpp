@@ -219,6 +219,10 @@ void Scenario::validate() const {
                                 " m/s reaches c = " + fmt_num(c) + " m/s: zeta = c t needs v < c (set a larger \"c\")",
                             robot.max_speed, c);
   }
+  if (!start_velocity.allFinite() || start_velocity.norm() > robot.max_speed) {
+    throw InvalidArgument(where(*this, "start_velocity") + " " + fmt_point(start_velocity) + " m/s must be finite and no faster than robot.max_speed = " +
+                          fmt_num(robot.max_speed) + " m/s");
+  }
   const double clear = robot.radius + safety_m;
   for (const auto& [name, p] : {std::pair{"start", start}, std::pair{"goal", goal}}) {
     if (!map.cell_of(p)) throw InvalidArgument(where(*this, name) + " " + fmt_point(p) + " is off the map");
@@ -278,6 +282,9 @@ Scenario read_scenario(const fs::path& file) {
     s.start = {j.at("start").at(0).get<double>(), j.at("start").at(1).get<double>()};
     s.goal = {j.at("goal").at(0).get<double>(), j.at("goal").at(1).get<double>()};
     s.start_time = j.value("start_time", 0.0);
+    if (j.contains("start_velocity")) {
+      s.start_velocity = {j["start_velocity"].at(0).get<double>(), j["start_velocity"].at(1).get<double>()};
+    }
     s.horizon_s = j.value("horizon_s", s.horizon_s);
     s.safety_m = j.value("safety_distance", s.safety_m);
     s.idle_weight = j.value("idle_weight", s.idle_weight);
@@ -330,6 +337,7 @@ void write_scenario(const fs::path& file, const Scenario& s) {
                   {"start", {s.start.x(), s.start.y()}},
                   {"goal", {s.goal.x(), s.goal.y()}},
                   {"start_time", s.start_time},
+                  {"start_velocity", {s.start_velocity.x(), s.start_velocity.y()}},
                   {"horizon_s", s.horizon_s},
                   {"safety_distance", s.safety_m},
                   {"objective", s.objective == Objective::kTime ? "time" : "energy"},

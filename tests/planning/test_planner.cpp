@@ -46,6 +46,14 @@ void expect_valid_plan(const Scenario& s, const Plan& p) {
   EXPECT_GT(p.arrival_time, s.start_time);
 }
 
+/// The first trajectory sample at or after time t (the last one if none).
+TrajectorySample sample_at(const Plan& p, double t) {
+  for (const auto& smp : p.trajectory) {
+    if (smp.t >= t) return smp;
+  }
+  return p.trajectory.back();
+}
+
 /// The energy measure of a plan on its lattice: path length + idle_weight * travel time.
 double lattice_energy(const Scenario& s, const Plan& p) {
   double len = 0;
@@ -68,9 +76,11 @@ TEST(Scenario, InlineGridRoundTripsThroughTheFile) {
   RandomScenarioSettings rs;
   rs.size = 40;
   rs.obstacles = 5;
-  const Scenario s = random_scenario(rs);
+  Scenario s = random_scenario(rs);
+  s.start_velocity = {0.3, -0.2};
   write_scenario(d / "s.json", s);
   const Scenario r = read_scenario(d / "s.json");
+  EXPECT_EQ(r.start_velocity, s.start_velocity);
   EXPECT_EQ(r.map.width, 40);
   EXPECT_EQ(r.map.occupied, s.map.occupied);
   ASSERT_EQ(r.obstacles.size(), 5u);
@@ -287,31 +297,43 @@ TEST(Sipp, NoPathReasons) {
   EXPECT_EQ(out.expansions, once.expansions);
 }
 
-TEST(Replanner, PlansAroundAnObstacleThatAppearsOnTheWay) {
+TEST(Replanner, PlansAroundAnObstacleThatAppearsOnTheWayContinuingTheMotion) {
   Scenario s = open_field(40, 21);
   s.start = s.map.center(2, 10);
   s.goal = s.map.center(37, 10);
   Replanner rp(s, PlannerSettings{});
   const auto first = rp.replan(s.start, 0.0);
   ASSERT_TRUE(first.plan);
-  // Halfway, a new prediction: an obstacle parked on the straight line ahead.
-  const double t_now = 4.0;
-  Eigen::Vector2d here = first.plan->trajectory.back().p;
-  for (const auto& smp : first.plan->trajectory) {
-    if (smp.t >= t_now) {
-      here = smp.p;
-      break;
-    }
-  }
+  // On the way, cruising, a new prediction: an obstacle parked on the straight line ahead.
+  const TrajectorySample now = sample_at(*first.plan, 4.0);
+  ASSERT_GT(now.v.norm(), 0.3);
   rp.update_obstacles({{"parked", 0.5, {{0.0, 7.0, 2.6}}}});
-  const auto second = rp.replan(here, t_now);
-  ASSERT_TRUE(second.plan) << second.message;
-  expect_valid_plan(rp.scenario(), *second.plan);
+  const auto moving = rp.replan(now.p, now.t, now.v);
+  ASSERT_TRUE(moving.plan) << moving.message;
+  const auto& tr = moving.plan->trajectory;
+  EXPECT_TRUE(tr.front().p.isApprox(now.p));
+  EXPECT_TRUE(tr.front().v.isApprox(now.v));  // the motion continues: no jump in velocity
   Scenario from_here = rp.scenario();
-  from_here.start = here;
-  from_here.start_time = t_now;
-  expect_valid_plan(from_here, *second.plan);
-  EXPECT_GT(second.plan->min_clearance_dynamic(), s.safety_m);
+  from_here.start = now.p;
+  from_here.start_time = now.t;
+  from_here.start_velocity = now.v;
+  expect_valid_plan(from_here, *moving.plan);  // max_accel holds from the first sample on
+  EXPECT_GT(moving.plan->min_clearance_dynamic(), s.safety_m);
+  // From rest instead (a robot that stopped), valid too; for the moving robot it would begin with
+  // a velocity jump it cannot make.
+  const auto at_rest = rp.replan(now.p, now.t);
+  ASSERT_TRUE(at_rest.plan) << at_rest.message;
+  from_here.start_velocity.setZero();
+  expect_valid_plan(from_here, *at_rest.plan);
+  EXPECT_EQ(at_rest.plan->trajectory.front().v, Eigen::Vector2d::Zero());
+  EXPECT_GT(now.v.norm() / 0.05, s.robot.max_accel);
+  // Faster than the robot can go: an error naming the field.
+  try {
+    (void)rp.replan(now.p, now.t, {2.0, 0.0});
+    ADD_FAILURE() << "no error";
+  } catch (const InvalidArgument& e) {
+    EXPECT_THAT(e.what(), HasSubstr("start_velocity"));
+  }
 }
 
 TEST(PlanJob, RandomScenarioIsSolvableAndWritten) {

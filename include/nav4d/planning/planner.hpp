@@ -82,14 +82,16 @@ struct PlanOutcome {
 void check_trajectory(const Scenario& scenario, Plan& plan);
 
 /// Replanning hook: keeps the scenario, takes new obstacle predictions and plans again from the
-/// robot's current state (position, time; the new plan starts at rest there).
+/// robot's current state (position, time and velocity: the new trajectory continues the motion
+/// within max_accel).
 class Replanner {
  public:
   Replanner(Scenario scenario, PlannerSettings settings);
   /// Replaces the moving obstacles (their predicted waypoints).
   void update_obstacles(std::vector<MovingObstacle> obstacles);
-  /// Plans from `position` at time `t` to the scenario's goal.
-  [[nodiscard]] PlanOutcome replan(const Eigen::Vector2d& position, double t);
+  /// Plans from `position` at time `t`, moving at `velocity`, to the scenario's goal.
+  [[nodiscard]] PlanOutcome replan(const Eigen::Vector2d& position, double t,
+                                   const Eigen::Vector2d& velocity = Eigen::Vector2d::Zero());
   [[nodiscard]] const Scenario& scenario() const { return scenario_; }
 
  private:

@@ -63,6 +63,9 @@ struct Scenario {
   Eigen::Vector2d start = Eigen::Vector2d::Zero();
   Eigen::Vector2d goal = Eigen::Vector2d::Zero();
   double start_time = 0.0;   ///< s
+  /// Velocity at start_time, m/s (a robot already moving: a replan); |v| <= max_speed. The
+  /// trajectory starts with it and brakes or turns within max_accel.
+  Eigen::Vector2d start_velocity = Eigen::Vector2d::Zero();
   double horizon_s = 300.0;  ///< plans must arrive (and stay) before start_time + horizon
   double safety_m = 0.1;     ///< required clearance between robot and obstacle surfaces
   Objective objective = Objective::kTime;
