@@ -55,11 +55,9 @@ int main(int argc, char** argv) {
     poses = traj.poses.size();
   }
   std::printf("recording: %.0f s at 200 Hz, %zu samples (%zu poses)\n", duration, rec.imu.size(), poses);
-  std::printf("nav4d 4D pipeline (ESKF + ZUPT + mag + 4D quantities): %.2f million samples/s\n",
-              n / best_pipe / 1e6);
-  std::printf("plain strapdown integration baseline:                 %.2f million samples/s\n",
-              n / best_plain / 1e6);
-  std::printf("ratio pipeline / baseline: %.3f  (end position of baseline %.1f m from start)\n",
-              best_plain / best_pipe, sink.norm());
+  std::printf("nav4d 4D pipeline (ESKF + ZUPT + mag + 4D quantities): %.2f million samples/s\n", n / best_pipe / 1e6);
+  std::printf("plain strapdown integration baseline:                 %.2f million samples/s\n", n / best_plain / 1e6);
+  std::printf("ratio pipeline / baseline: %.3f  (end position of baseline %.1f m from start)\n", best_plain / best_pipe,
+              sink.norm());
   return 0;
 }

@@ -6,7 +6,9 @@
 /// The ego-motion comes from the reference cam0 poses (MH01_GT.txt, read as its SOURCE.md
 /// establishes: (c5, c6, c7, c8) = (w, x, y, z) of R_c_w), because nav4d's IMU-only INS has no
 /// zero-velocity updates on this hand-carried MAV and drifts within seconds.
-/// Usage: perception_mh01 [DATA_DIR] [--speed-only] [--flow-preset ultrafast|fast|medium] [--flow-stride N] [--flow-descent N] [--flow-refine N] (negative: the preset's) [--paths 4|8] [--coarse-paths 4|8] [--levels L] [--band B] [--disparities N] [--keep-band-edges] [--dump DIR]
+/// Usage: perception_mh01 [DATA_DIR] [--speed-only] [--flow-preset ultrafast|fast|medium] [--flow-stride N]
+/// [--flow-descent N] [--flow-refine N] (negative: the preset's) [--paths 4|8] [--coarse-paths 4|8] [--levels L]
+/// [--band B] [--disparities N] [--keep-band-edges] [--dump DIR]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -128,8 +130,10 @@ int main(int argc, char** argv) {
     const auto& pair = next->rectified;
     const std::int64_t t_ns = next->t_ns;
     const Eigen::Isometry3d t_wc = gt.at(t_ns) * t_cam0_rect;
-    const Eigen::Vector3d v = prev_t ? Eigen::Vector3d((t_wc.translation() - prev.translation()) / (static_cast<double>(t_ns - prev_t) * 1e-9))
-                                     : Eigen::Vector3d::Zero();
+    const Eigen::Vector3d v =
+        prev_t
+            ? Eigen::Vector3d((t_wc.translation() - prev.translation()) / (static_cast<double>(t_ns - prev_t) * 1e-9))
+            : Eigen::Vector3d::Zero();
     const auto res = p.push(t_ns, pair.left, pair.right, t_wc, v);
     total_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     stereo_ms += res.stereo_ms;
@@ -195,19 +199,25 @@ int main(int argc, char** argv) {
   }
   mean_moving = moving.empty() ? 0.0 : mean_moving / static_cast<double>(moving.size());
   if (speed_only) std::printf("(--speed-only: no evaluation; the figures below are the frame rate's alone)\n");
-  std::printf("moving share of valid pixels: median %.2f %%, mean %.2f %%, worst frame %.2f %%, %zu of %zu frames above 2 %% (target < 2 %%)\n",
-              100 * median(moving), 100 * mean_moving, 100 * maxv(moving), above, moving.size());
+  std::printf(
+      "moving share of valid pixels: median %.2f %%, mean %.2f %%, worst frame %.2f %%, %zu of %zu frames above 2 %% "
+      "(target < 2 %%)\n",
+      100 * median(moving), 100 * mean_moving, 100 * maxv(moving), above, moving.size());
   std::printf("median |dynamic depth residual|: %.3f m (median over frames)\n", median(residual));
-  std::printf("sensor map vs ground-truth motion: median unexplained change %.3f m/s; %.1f %% of pixels within 3 sigma\n",
-              median(unexplained), 100 * median(consistent));
-  std::printf("speed: %.1f ms per frame (stereo %.1f ms, optical flow %.1f ms), %.1f frames/s at %dx%d, 2 threads (goal 20)\n",
-              total_ms / frames, stereo_ms / frames, flow_ms / frames, 1000.0 * frames / total_ms, rect.size().width,
-              rect.size().height);
+  std::printf(
+      "sensor map vs ground-truth motion: median unexplained change %.3f m/s; %.1f %% of pixels within 3 sigma\n",
+      median(unexplained), 100 * median(consistent));
+  std::printf(
+      "speed: %.1f ms per frame (stereo %.1f ms, optical flow %.1f ms), %.1f frames/s at %dx%d, 2 threads (goal 20)\n",
+      total_ms / frames, stereo_ms / frames, flow_ms / frames, 1000.0 * frames / total_ms, rect.size().width,
+      rect.size().height);
   std::sort(shifts.begin(), shifts.end());
   if (!shifts.empty()) {
-    std::printf("rotation's image motion between frames: median %.1f px, largest %.1f px; flow started from it on %zu frames\n",
-                shifts[shifts.size() / 2], shifts.back(), prior_frames);
+    std::printf(
+        "rotation's image motion between frames: median %.1f px, largest %.1f px; flow started from it on %zu frames\n",
+        shifts[shifts.size() / 2], shifts.back(), prior_frames);
   }
-  std::printf("4D cloud: %zu voxels (%zu moving), %zu dropped at the bound\n", p.cloud().size(), p.cloud().moving_size(), p.cloud().dropped());
+  std::printf("4D cloud: %zu voxels (%zu moving), %zu dropped at the bound\n", p.cloud().size(),
+              p.cloud().moving_size(), p.cloud().dropped());
   return 0;
 }

@@ -2,7 +2,8 @@
 /// @brief SIPP against plain space-time A* on random scenarios (256x256 cells, 100 moving
 /// obstacles, 300 s horizon by default): planning time, expansions, their ratio, arrival times
 /// (must agree: same lattice) and the minimum clearance of every plan.
-/// Usage: plan_random [--seeds N] [--repeat N] [--obstacles N] [--size N] [--resolution M] [--steps-per-cell N] [--no-astar]
+/// Usage: plan_random [--seeds N] [--repeat N] [--obstacles N] [--size N] [--resolution M] [--steps-per-cell N]
+/// [--no-astar]
 ///        [--heuristic true-distance|octile]  (the same heuristic for both planners)
 #include <algorithm>
 #include <cstdio>
@@ -32,12 +33,18 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&] { return i + 1 < argc ? std::atoi(argv[++i]) : 0; };
-    if (a == "--seeds") seeds = next();
-    else if (a == "--repeat") repeat = std::max(1, next());
-    else if (a == "--obstacles") obstacles = next();
-    else if (a == "--size") size = next();
-    else if (a == "--steps-per-cell") spc = next();
-    else if (a == "--no-astar") astar = false;
+    if (a == "--seeds")
+      seeds = next();
+    else if (a == "--repeat")
+      repeat = std::max(1, next());
+    else if (a == "--obstacles")
+      obstacles = next();
+    else if (a == "--size")
+      size = next();
+    else if (a == "--steps-per-cell")
+      spc = next();
+    else if (a == "--no-astar")
+      astar = false;
     else if (a == "--heuristic" && i + 1 < argc) {
       const std::string v = argv[++i];
       if (v != "true-distance" && v != "octile") {
@@ -45,11 +52,11 @@ int main(int argc, char** argv) {
         return 2;
       }
       heuristic = v == "octile" ? planning::Heuristic::kOctile : planning::Heuristic::kTrueDistance;
-    }
-    else if (a == "--resolution" && i + 1 < argc) resolution = std::atof(argv[++i]);
+    } else if (a == "--resolution" && i + 1 < argc)
+      resolution = std::atof(argv[++i]);
   }
-  std::printf("%5s %9s %10s %10s %12s %10s %8s %10s %8s %10s %9s\n", "seed", "sipp_ms", "sipp_exp", "astar_ms", "astar_exp",
-              "ratio", "arr_s", "arr_astar", "delay_s", "clear_m", "safety");
+  std::printf("%5s %9s %10s %10s %12s %10s %8s %10s %8s %10s %9s\n", "seed", "sipp_ms", "sipp_exp", "astar_ms",
+              "astar_exp", "ratio", "arr_s", "arr_astar", "delay_s", "clear_m", "safety");
   std::vector<double> t_sipp, t_astar, e_ratio, e_sipp, e_astar, s_sipp, s_astar, delays;
   int mismatches = 0, unsafe = 0, repaired_differently = 0;
   double steps_per_s = 0;  // of the lattice (the same for every seed)
@@ -98,25 +105,34 @@ int main(int argc, char** argv) {
       if (a.plan) {
         a_arr = a.plan->lattice_arrival_time;
         // The oracle comparison holds on one lattice: the same inflation margin (attempt).
-        if (a.plan->attempts != s.plan->attempts) ++repaired_differently;
-        else if (std::abs(a_arr - s.plan->lattice_arrival_time) > 1e-6) ++mismatches;
+        if (a.plan->attempts != s.plan->attempts)
+          ++repaired_differently;
+        else if (std::abs(a_arr - s.plan->lattice_arrival_time) > 1e-6)
+          ++mismatches;
       }
       t_astar.push_back(a_ms);
       if (a.plan) s_astar.push_back(a.plan->search_ms);
       e_astar.push_back(static_cast<double>(a_exp));
       e_ratio.push_back(static_cast<double>(a_exp) / static_cast<double>(std::max<std::size_t>(1, s.expansions)));
     }
-    std::printf("%5d %9.2f %10zu %10.1f %12zu %10.1f %8.2f %10.2f %8.2f %10.3f %9.2f\n", seed, s.planning_ms, s.expansions, a_ms,
-                a_exp, e_ratio.empty() ? 0.0 : e_ratio.back(), s.plan->lattice_arrival_time, a_arr, delay, clear, sc.safety_m);
+    std::printf("%5d %9.2f %10zu %10.1f %12zu %10.1f %8.2f %10.2f %8.2f %10.3f %9.2f\n", seed, s.planning_ms,
+                s.expansions, a_ms, a_exp, e_ratio.empty() ? 0.0 : e_ratio.back(), s.plan->lattice_arrival_time, a_arr,
+                delay, clear, sc.safety_m);
     std::fflush(stdout);
   }
-  std::printf("\nscenarios %zu (%d cells of %.2f m, %d obstacles, %d steps per cell): SIPP median %.2f ms (search alone %.2f ms), median %.0f expansions",
-              t_sipp.size(), size, resolution, obstacles, spc, median(t_sipp), median(s_sipp), median(e_sipp));
+  std::printf(
+      "\nscenarios %zu (%d cells of %.2f m, %d obstacles, %d steps per cell): SIPP median %.2f ms (search alone %.2f "
+      "ms), median %.0f expansions",
+      t_sipp.size(), size, resolution, obstacles, spc, median(t_sipp), median(s_sipp), median(e_sipp));
   if (astar) {
-    std::printf("; A* median %.1f ms (search alone %.1f ms), median %.0f expansions; median expansion ratio %.1fx (min %.1fx); arrival mismatches on the same lattice %d (plans accepted after different repairs: %d)",
-                median(t_astar), median(s_astar), median(e_astar), median(e_ratio), *std::min_element(e_ratio.begin(), e_ratio.end()), mismatches, repaired_differently);
+    std::printf(
+        "; A* median %.1f ms (search alone %.1f ms), median %.0f expansions; median expansion ratio %.1fx (min %.1fx); "
+        "arrival mismatches on the same lattice %d (plans accepted after different repairs: %d)",
+        median(t_astar), median(s_astar), median(e_astar), median(e_ratio),
+        *std::min_element(e_ratio.begin(), e_ratio.end()), mismatches, repaired_differently);
   }
-  std::printf("; median delay by the moving obstacles %.1f s (%.0f lattice steps); plans below the safety distance: %d\n",
-              median(delays), median(delays) * steps_per_s, unsafe);
+  std::printf(
+      "; median delay by the moving obstacles %.1f s (%.0f lattice steps); plans below the safety distance: %d\n",
+      median(delays), median(delays) * steps_per_s, unsafe);
   return 0;
 }

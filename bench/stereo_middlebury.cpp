@@ -2,7 +2,8 @@
 /// @brief Quality and speed of nav4d's SGM against OpenCV StereoSGBM (MODE_SGBM_3WAY, blockSize 5,
 /// P1 = 8*5*5, P2 = 32*5*5, uniquenessRatio 10, disp12MaxDiff 1, preFilterCap 63, same range) on
 /// the MiddEval3 quarter-size training scenes, both in this process with 2 threads.
-/// Usage: stereo_middlebury [DATA_DIR] [--repeat N] [--paths 4|8] [--levels L] [--band B] [--keep-band-edges] [--speckle N] [--median 0|3|5] [--p1 N] [--p2 N]
+/// Usage: stereo_middlebury [DATA_DIR] [--repeat N] [--paths 4|8] [--levels L] [--band B] [--keep-band-edges]
+/// [--speckle N] [--median 0|3|5] [--p1 N] [--p2 N]
 ///        [--uniq N] [--right-view search|left]
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
@@ -32,17 +33,28 @@ int main(int argc, char** argv) {
   SgmSettings base;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--repeat" && i + 1 < argc) repeat = std::atoi(argv[++i]);
-    else if (a == "--paths" && i + 1 < argc) base.paths = std::atoi(argv[++i]);
-    else if (a == "--coarse-paths" && i + 1 < argc) base.coarse_paths = std::atoi(argv[++i]);
-    else if (a == "--levels" && i + 1 < argc) base.levels = std::atoi(argv[++i]);
-    else if (a == "--band" && i + 1 < argc) base.band = std::atoi(argv[++i]);
-    else if (a == "--keep-band-edges") base.reject_band_edges = false;
-    else if (a == "--speckle" && i + 1 < argc) base.speckle_window = std::atoi(argv[++i]);
-    else if (a == "--median" && i + 1 < argc) base.median = std::atoi(argv[++i]);
-    else if (a == "--p1" && i + 1 < argc) base.p1 = std::atoi(argv[++i]);
-    else if (a == "--p2" && i + 1 < argc) base.p2 = std::atoi(argv[++i]);
-    else if (a == "--uniq" && i + 1 < argc) base.uniqueness_percent = std::atoi(argv[++i]);
+    if (a == "--repeat" && i + 1 < argc)
+      repeat = std::atoi(argv[++i]);
+    else if (a == "--paths" && i + 1 < argc)
+      base.paths = std::atoi(argv[++i]);
+    else if (a == "--coarse-paths" && i + 1 < argc)
+      base.coarse_paths = std::atoi(argv[++i]);
+    else if (a == "--levels" && i + 1 < argc)
+      base.levels = std::atoi(argv[++i]);
+    else if (a == "--band" && i + 1 < argc)
+      base.band = std::atoi(argv[++i]);
+    else if (a == "--keep-band-edges")
+      base.reject_band_edges = false;
+    else if (a == "--speckle" && i + 1 < argc)
+      base.speckle_window = std::atoi(argv[++i]);
+    else if (a == "--median" && i + 1 < argc)
+      base.median = std::atoi(argv[++i]);
+    else if (a == "--p1" && i + 1 < argc)
+      base.p1 = std::atoi(argv[++i]);
+    else if (a == "--p2" && i + 1 < argc)
+      base.p2 = std::atoi(argv[++i]);
+    else if (a == "--uniq" && i + 1 < argc)
+      base.uniqueness_percent = std::atoi(argv[++i]);
     else if (a == "--right-view" && i + 1 < argc) {
       const std::string v = argv[++i];
       if (v != "search" && v != "left") {
@@ -50,8 +62,8 @@ int main(int argc, char** argv) {
         return 2;
       }
       base.right_view = v == "left" ? RightView::kFromLeft : RightView::kSearch;
-    }
-    else data = a;
+    } else
+      data = a;
   }
   const fs::path root = data / "middlebury-2014-trainingQ";
   if (!fs::exists(root)) {
@@ -59,17 +71,20 @@ int main(int argc, char** argv) {
     return 0;
   }
   cv::setNumThreads(2);
-  const std::vector<std::string> scenes = {"Adirondack", "ArtL", "Jadeplant", "Motorcycle", "Piano", "Pipes", "Playtable", "Teddy"};
-  std::printf("%-11s %6s | %8s %8s %8s | %8s %8s %8s | %8s %8s %7s\n", "scene", "ndisp", "sgbm_b2", "sgbm_fb2", "sgbm_ms",
-              "ours_b2", "ours_fb2", "ours_ms", "ratio_b2", "ratio_fb2", "speedup");
+  const std::vector<std::string> scenes = {"Adirondack", "ArtL",  "Jadeplant", "Motorcycle",
+                                           "Piano",      "Pipes", "Playtable", "Teddy"};
+  std::printf("%-11s %6s | %8s %8s %8s | %8s %8s %8s | %8s %8s %7s\n", "scene", "ndisp", "sgbm_b2", "sgbm_fb2",
+              "sgbm_ms", "ours_b2", "ours_fb2", "ours_ms", "ratio_b2", "ratio_fb2", "speedup");
   double sum_sgbm = 0, sum_ours = 0, sum_sgbm_f = 0, sum_ours_f = 0, t_sgbm = 0, t_ours = 0;
   for (const auto& s : scenes) {
     const fs::path d = root / "MiddEval3/trainingQ" / s;
     const StereoPair p = read_pair(d / "im0.png", d / "im1.png", d / "calib.txt");
     const cv::Mat gt = read_pfm(root / "MiddEval3GT/trainingQ" / s / "disp0GT.pfm");
-    const cv::Mat mask = cv::imread((root / "MiddEval3GT/trainingQ" / s / "mask0nocc.png").string(), cv::IMREAD_GRAYSCALE);
+    const cv::Mat mask =
+        cv::imread((root / "MiddEval3GT/trainingQ" / s / "mask0nocc.png").string(), cv::IMREAD_GRAYSCALE);
     const int nd = ((p.calib->ndisp + 15) / 16) * 16;  // SGBM needs a multiple of 16; both use it
-    auto sgbm = cv::StereoSGBM::create(0, nd, 5, 8 * 5 * 5, 32 * 5 * 5, 1, 63, 10, 0, 0, cv::StereoSGBM::MODE_SGBM_3WAY);
+    auto sgbm =
+        cv::StereoSGBM::create(0, nd, 5, 8 * 5 * 5, 32 * 5 * 5, 1, 63, 10, 0, 0, cv::StereoSGBM::MODE_SGBM_3WAY);
     cv::Mat raw;
     double best_sgbm = 1e9;
     SgmSettings st = base;
@@ -82,7 +97,8 @@ int main(int argc, char** argv) {
     for (int r = 0; r < repeat; ++r) {
       const auto t0 = std::chrono::steady_clock::now();
       sgbm->compute(p.left, p.right, raw);
-      best_sgbm = std::min(best_sgbm, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+      best_sgbm =
+          std::min(best_sgbm, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
       res = m.match(p.left, p.right);
       if (res.compute_ms < best_ours) fastest = res;
       best_ours = std::min(best_ours, res.compute_ms);
@@ -97,8 +113,9 @@ int main(int argc, char** argv) {
     fill_invalid(dof);
     const auto esf = evaluate_disparity(dsf, gt, mask);
     const auto eof = evaluate_disparity(dof, gt, mask);
-    std::printf("%-11s %6d | %8.2f %8.2f %8.1f | %8.2f %8.2f %8.1f | %8.3f %8.3f %7.2f\n", s.c_str(), nd, es.bad2, esf.bad2, best_sgbm,
-                eo.bad2, eof.bad2, best_ours, eo.bad2 / es.bad2, eof.bad2 / esf.bad2, best_sgbm / best_ours);
+    std::printf("%-11s %6d | %8.2f %8.2f %8.1f | %8.2f %8.2f %8.1f | %8.3f %8.3f %7.2f\n", s.c_str(), nd, es.bad2,
+                esf.bad2, best_sgbm, eo.bad2, eof.bad2, best_ours, eo.bad2 / es.bad2, eof.bad2 / esf.bad2,
+                best_sgbm / best_ours);
     std::printf("%-11s stages ms: cost %.1f, aggregate %.1f, select %.1f, filter %.1f\n", "", fastest.cost_ms,
                 fastest.aggregate_ms, fastest.select_ms, fastest.filter_ms);
     sum_sgbm += es.bad2;
@@ -122,7 +139,8 @@ int main(int argc, char** argv) {
     std::ifstream info(v2 / s / "info.txt");
     double scale = 0;
     int ndisp = 0;
-    if (info >> scale >> ndisp) old.push_back({s, v2 / s, "imL.png", "imR.png", "groundtruth.png", "nonocc.png", scale, ndisp});
+    if (info >> scale >> ndisp)
+      old.push_back({s, v2 / s, "imL.png", "imR.png", "groundtruth.png", "nonocc.png", scale, ndisp});
   }
   const fs::path m6 = data / "middlebury-2005-2006-third/MiddEval2";
   for (const std::string s : {"Aloe", "Baby1", "Books", "Reindeer"}) {
@@ -135,7 +153,8 @@ int main(int argc, char** argv) {
     cv::Mat mask;
     if (!o.mask.empty()) mask = cv::imread((o.dir / o.mask).string(), cv::IMREAD_GRAYSCALE);
     const int nd = ((o.ndisp + 1 + 15) / 16) * 16;
-    auto sgbm = cv::StereoSGBM::create(0, nd, 5, 8 * 5 * 5, 32 * 5 * 5, 1, 63, 10, 0, 0, cv::StereoSGBM::MODE_SGBM_3WAY);
+    auto sgbm =
+        cv::StereoSGBM::create(0, nd, 5, 8 * 5 * 5, 32 * 5 * 5, 1, 63, 10, 0, 0, cv::StereoSGBM::MODE_SGBM_3WAY);
     cv::Mat raw, ds;
     sgbm->compute(p.left, p.right, raw);
     raw.convertTo(ds, CV_32F, 1.0 / 16.0);
@@ -150,10 +169,12 @@ int main(int argc, char** argv) {
                 eo.bad2 / es.bad2);
   }
 
-  std::printf("average bad-2.0 nonocc: SGBM %.2f %%, nav4d %.2f %% (ratio %.3f); filled: SGBM %.2f %%, nav4d %.2f %% (ratio %.3f)\n",
-              sum_sgbm / n, sum_ours / n, sum_ours / sum_sgbm, sum_sgbm_f / n, sum_ours_f / n, sum_ours_f / sum_sgbm_f);
-  std::printf("total time: SGBM %.1f ms, nav4d %.1f ms, speed-up %.2fx (AVX2 kernels: %s, AVX-512 popcount: %s)\n", t_sgbm,
-              t_ours, t_sgbm / t_ours, SgmMatcher::uses_avx2() ? "yes" : "no",
+  std::printf(
+      "average bad-2.0 nonocc: SGBM %.2f %%, nav4d %.2f %% (ratio %.3f); filled: SGBM %.2f %%, nav4d %.2f %% (ratio "
+      "%.3f)\n",
+      sum_sgbm / n, sum_ours / n, sum_ours / sum_sgbm, sum_sgbm_f / n, sum_ours_f / n, sum_ours_f / sum_sgbm_f);
+  std::printf("total time: SGBM %.1f ms, nav4d %.1f ms, speed-up %.2fx (AVX2 kernels: %s, AVX-512 popcount: %s)\n",
+              t_sgbm, t_ours, t_sgbm / t_ours, SgmMatcher::uses_avx2() ? "yes" : "no",
               SgmMatcher::uses_vector_popcount() ? "yes" : "no");
   return 0;
 }

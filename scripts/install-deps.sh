@@ -16,6 +16,7 @@ packages=(
   libcairo2-dev fonts-dejavu-core  # viz: SVG, PDF and PNG pictures
   chromium               # report test: headless browser (tests/viz)
   libgtest-dev libgmock-dev libbenchmark-dev
+  clang-format           # scripts/format.sh, checked by CI
 )
 
 sudo_cmd=()

@@ -24,7 +24,9 @@ void add_plan(CLI::App& app, Registry& registry) {
   sub->add_option("--seed", a->seed, "random scenario seed")->capture_default_str();
   sub->add_option("--size", a->size, "random scenario: cells per side")->capture_default_str();
   sub->add_option("--horizon", a->horizon, "random scenario: horizon, s")->capture_default_str();
-  sub->add_option("--planner", a->planner, "sipp or astar")->check(CLI::IsMember({"sipp", "astar"}))->capture_default_str();
+  sub->add_option("--planner", a->planner, "sipp or astar")
+      ->check(CLI::IsMember({"sipp", "astar"}))
+      ->capture_default_str();
   sub->add_option("--heuristic", a->heuristic, "true-distance (cost on the static map, found lazily) or octile")
       ->check(CLI::IsMember({"true-distance", "octile"}))
       ->capture_default_str();
@@ -41,11 +43,13 @@ void add_plan(CLI::App& app, Registry& registry) {
     o.planner.heuristic = a->heuristic == "octile" ? planning::Heuristic::kOctile : planning::Heuristic::kTrueDistance;
     const auto r = jobs::plan(o);
     const auto& s = r.summary;
-    std::cout << std::fixed << std::setprecision(2) << "arrival " << s["travel_time_s"].get<double>() << " s after start, length "
-              << s["length_m"].get<double>() << " m, " << s["expansions"].get<std::size_t>() << " expansions, "
-              << s["planning_ms"].get<double>() << " ms, min clearance "
-              << (s["min_clearance_dynamic_m"].is_null() ? s["min_clearance_static_m"].get<double>()
-                                                         : std::min(s["min_clearance_static_m"].get<double>(), s["min_clearance_dynamic_m"].get<double>()))
+    std::cout << std::fixed << std::setprecision(2) << "arrival " << s["travel_time_s"].get<double>()
+              << " s after start, length " << s["length_m"].get<double>() << " m, "
+              << s["expansions"].get<std::size_t>() << " expansions, " << s["planning_ms"].get<double>()
+              << " ms, min clearance "
+              << (s["min_clearance_dynamic_m"].is_null()
+                      ? s["min_clearance_static_m"].get<double>()
+                      : std::min(s["min_clearance_static_m"].get<double>(), s["min_clearance_dynamic_m"].get<double>()))
               << " m\nwrote " << (o.out_dir / "plan.csv").string() << "\nwrote " << r.plan_json.string() << '\n';
     if (r.run_report) std::cout << "the plan joined the run's report: " << r.run_report->string() << '\n';
     return 0;

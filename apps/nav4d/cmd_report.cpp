@@ -14,7 +14,8 @@ void add_report(CLI::App& app, Registry& registry) {
     double azimuth = -60.0, elevation = 25.0;
   };
   auto a = std::make_shared<Args>();
-  CLI::App* sub = app.add_subcommand("report", "Re-render the pictures and report.html of a run folder without recomputing");
+  CLI::App* sub =
+      app.add_subcommand("report", "Re-render the pictures and report.html of a run folder without recomputing");
   sub->add_option("dir", a->dir, "the --out folder of nav4d run")->required();
   sub->add_option("--azimuth", a->azimuth, "Euclidean view: azimuth, degrees")->capture_default_str();
   sub->add_option("--elevation", a->elevation, "Euclidean view: elevation, degrees")->capture_default_str();

@@ -34,8 +34,8 @@ void add_run(CLI::App& app, Registry& registry) {
     double zupt_threshold = 0.0;
   };
   auto a = std::make_shared<Args>();
-  CLI::App* sub = app.add_subcommand(
-      "run", "4D positioning of an IMU recording: trajectory.tum, trajectory4d.csv, summary.json");
+  CLI::App* sub =
+      app.add_subcommand("run", "4D positioning of an IMU recording: trajectory.tum, trajectory4d.csv, summary.json");
   sub->add_option("recording", a->recording,
                   "ASL/EuRoC folder, CSV log or BROAD .hdf5 (default: the built-in simulated walk)");
   sub->add_option("--out", a->out, "output folder")->capture_default_str();
@@ -67,10 +67,10 @@ void add_run(CLI::App& app, Registry& registry) {
   sub->add_flag("--quiet", a->quiet, "no progress bar");
   sub->add_flag("--no-report", a->no_report, "do not draw pictures/ and report.html");
   sub->add_flag("--no-perception", a->no_perception, "skip stereo perception (default input or ASL cameras)");
-  sub->add_option("--camera-offset", a->camera_offset, "camera time offset: t_imu = t_camera + S, seconds")->capture_default_str();
-  sub->add_option("--seed", a->seed, "seed of the built-in simulated walk")->capture_default_str();
-  sub->add_option("--duration", a->duration, "duration of the built-in simulated walk, s")
+  sub->add_option("--camera-offset", a->camera_offset, "camera time offset: t_imu = t_camera + S, seconds")
       ->capture_default_str();
+  sub->add_option("--seed", a->seed, "seed of the built-in simulated walk")->capture_default_str();
+  sub->add_option("--duration", a->duration, "duration of the built-in simulated walk, s")->capture_default_str();
   registry.add(sub, [a] {
     jobs::RunOptions o;
     if (a->preset == "foot") o.settings = imu::foot_mounted_settings();
@@ -80,8 +80,8 @@ void add_run(CLI::App& app, Registry& registry) {
     o.out_dir = a->out;
     o.settings.c = a->c;
     o.settings.tau = a->tau == "gamma" ? spacetime::TauReading::kGamma : spacetime::TauReading::kGammaMinusOne;
-    o.settings.superluminal = a->superluminal == "error" ? imu::SuperluminalPolicy::kError
-                                                         : imu::SuperluminalPolicy::kClamp;
+    o.settings.superluminal =
+        a->superluminal == "error" ? imu::SuperluminalPolicy::kError : imu::SuperluminalPolicy::kClamp;
     o.settings.frame = parse_world_frame(a->frame);
     o.settings.mode = a->mode == "ins" ? imu::EstimatorMode::kIns : imu::EstimatorMode::kAhrs;
     o.settings.use_mag = !a->no_mag;
@@ -99,14 +99,12 @@ void add_run(CLI::App& app, Registry& registry) {
     const auto& s = r.summary;
     if (!a->quiet) {
       std::cout << "recording: " << s["recording"]["source"].get<std::string>() << "\n"
-                << "samples: " << s["samples"] << ", duration " << s["duration_s"].get<double>()
-                << " s, distance " << s["distance_m"].get<double>() << " m, top speed "
-                << s["top_speed_mps"].get<double>() << " m/s, Gamma " << s["gamma_min"].get<double>()
-                << " .. " << s["gamma_max"].get<double>() << "\n";
+                << "samples: " << s["samples"] << ", duration " << s["duration_s"].get<double>() << " s, distance "
+                << s["distance_m"].get<double>() << " m, top speed " << s["top_speed_mps"].get<double>()
+                << " m/s, Gamma " << s["gamma_min"].get<double>() << " .. " << s["gamma_max"].get<double>() << "\n";
       if (s.contains("accuracy") && s["accuracy"].contains("ate_m")) {
         std::cout << "ATE (SE3) against ground truth: " << s["accuracy"]["ate_m"]["rmse"].get<double>()
-                  << " m = " << s["accuracy"]["ate_percent_of_distance"].get<double>()
-                  << " % of the distance\n";
+                  << " m = " << s["accuracy"]["ate_percent_of_distance"].get<double>() << " % of the distance\n";
       }
     }
     std::cout << "wrote " << r.trajectory_tum.string() << "\n"

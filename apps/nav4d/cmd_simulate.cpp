@@ -16,8 +16,8 @@ void add_simulate(CLI::App& app, Registry& registry) {
     bool no_mag = false;
   };
   auto a = std::make_shared<Args>();
-  CLI::App* sub = app.add_subcommand(
-      "simulate", "write a simulated IMU + magnetometer walk with ground truth (ASL layout)");
+  CLI::App* sub =
+      app.add_subcommand("simulate", "write a simulated IMU + magnetometer walk with ground truth (ASL layout)");
   sub->add_option("--out", a->out, "output folder")->required();
   sub->add_option("--seed", a->seed, "random seed (same seed, same recording)")->capture_default_str();
   sub->add_option("--duration", a->duration, "length in seconds")->capture_default_str();

@@ -29,7 +29,8 @@ void add_stereo(CLI::App& app, Registry& registry) {
     bool quiet = false;
   };
   auto a = std::make_shared<Args>();
-  CLI::App* sub = app.add_subcommand("stereo", "Disparity, depth and point cloud from a rectified stereo pair or an ASL recording");
+  CLI::App* sub =
+      app.add_subcommand("stereo", "Disparity, depth and point cloud from a rectified stereo pair or an ASL recording");
   sub->add_option("--left", a->left, "left image (rectified)");
   sub->add_option("--right", a->right, "right image (rectified)");
   sub->add_option("--calib", a->calib, "Middlebury calib.txt (gives depth and cloud)");
@@ -38,18 +39,22 @@ void add_stereo(CLI::App& app, Registry& registry) {
   sub->add_option("--out", a->out, "output folder")->capture_default_str();
   sub->add_option("--every", a->every, "dataset: match every N-th pair")->capture_default_str();
   sub->add_option("--max-frames", a->max_frames, "dataset: at most this many pairs (0 = all)");
-  sub->add_option("--paths", a->paths, "aggregation paths, 4 or 8")->check(CLI::IsMember({4, 8}))->capture_default_str();
+  sub->add_option("--paths", a->paths, "aggregation paths, 4 or 8")
+      ->check(CLI::IsMember({4, 8}))
+      ->capture_default_str();
   sub->add_option("--coarse-paths", a->coarse_paths, "aggregation paths at the coarsest level, 4 or 8 (0: as --paths)")
       ->check(CLI::IsMember({0, 4, 8}))
       ->capture_default_str();
   sub->add_option("--levels", a->levels,
-                  "coarse-to-fine levels: 0 searches every disparity at full size; L searches them at 1/2^L, then a band per pixel")
+                  "coarse-to-fine levels: 0 searches every disparity at full size; L searches them at 1/2^L, then a "
+                  "band per pixel")
       ->check(CLI::Range(0, 4))
       ->capture_default_str();
   sub->add_option("--band", a->band, "disparities searched per pixel at the refined levels (multiple of 16)")
       ->capture_default_str();
-  sub->add_option("--right-view", a->right_view,
-                  "left-right check against each right pixel's own minimum (search) or the left winners (left, as StereoSGBM)")
+  sub->add_option(
+         "--right-view", a->right_view,
+         "left-right check against each right pixel's own minimum (search) or the left winners (left, as StereoSGBM)")
       ->check(CLI::IsMember({"search", "left"}))
       ->capture_default_str();
   sub->add_option("--threads", a->threads, "worker threads")->capture_default_str();
@@ -81,13 +86,13 @@ void add_stereo(CLI::App& app, Registry& registry) {
     const auto r = jobs::stereo(o);
     const auto& s = r.summary;
     if (o.dataset) {
-      std::cout << "matched " << s["frames_matched"].get<std::size_t>() << " pairs, "
-                << std::fixed << std::setprecision(1) << s["compute_ms_per_frame"].get<double>() << " ms per pair, valid "
+      std::cout << "matched " << s["frames_matched"].get<std::size_t>() << " pairs, " << std::fixed
+                << std::setprecision(1) << s["compute_ms_per_frame"].get<double>() << " ms per pair, valid "
                 << 100.0 * s["valid_share"].get<double>() << " %\n";
     } else {
       std::cout << s["width"].get<int>() << "x" << s["height"].get<int>() << ", valid " << std::fixed
-                << std::setprecision(1) << 100.0 * s["valid_share"].get<double>() << " %, " << s["compute_ms"].get<double>()
-                << " ms\n";
+                << std::setprecision(1) << 100.0 * s["valid_share"].get<double>() << " %, "
+                << s["compute_ms"].get<double>() << " ms\n";
     }
     std::cout << "wrote " << r.summary_json.parent_path().string() << "/\n";
     return 0;
@@ -100,11 +105,13 @@ void add_stereo_eval(CLI::App& app, Registry& registry) {
     double gt_scale = 1.0;
   };
   auto a = std::make_shared<Args>();
-  CLI::App* sub = app.add_subcommand("stereo-eval", "Middlebury metrics (bad-0.5/1/2/4, density, errors) of a disparity map");
+  CLI::App* sub =
+      app.add_subcommand("stereo-eval", "Middlebury metrics (bad-0.5/1/2/4, density, errors) of a disparity map");
   sub->add_option("est", a->est, "estimated disparity (PFM)")->required();
   sub->add_option("gt", a->gt, "ground-truth disparity (PFM or PNG)")->required();
   sub->add_option("--mask", a->mask, "evaluate where this mask is 255 (e.g. mask0nocc.png)");
-  sub->add_option("--gt-scale", a->gt_scale, "PNG ground truth: stored value per pixel of disparity")->capture_default_str();
+  sub->add_option("--gt-scale", a->gt_scale, "PNG ground truth: stored value per pixel of disparity")
+      ->capture_default_str();
   sub->add_option("--json", a->json, "also write the figures to this JSON file");
   registry.add(sub, [a] {
     jobs::StereoEvalOptions o;
@@ -114,10 +121,10 @@ void add_stereo_eval(CLI::App& app, Registry& registry) {
     o.gt_scale = a->gt_scale;
     if (!a->json.empty()) o.json_out = a->json;
     const auto m = jobs::stereo_evaluate(o);
-    std::cout << std::fixed << std::setprecision(2) << "bad-0.5 " << m.bad05 << " %\nbad-1.0 " << m.bad1 << " %\nbad-2.0 "
-              << m.bad2 << " %\nbad-4.0 " << m.bad4 << " %\ninvalid " << m.invalid << " %\ndensity " << m.density
-              << " %\navg error " << m.avg_err << " px\nrms error " << m.rms_err << " px\nevaluated " << m.evaluated
-              << " px\n";
+    std::cout << std::fixed << std::setprecision(2) << "bad-0.5 " << m.bad05 << " %\nbad-1.0 " << m.bad1
+              << " %\nbad-2.0 " << m.bad2 << " %\nbad-4.0 " << m.bad4 << " %\ninvalid " << m.invalid << " %\ndensity "
+              << m.density << " %\navg error " << m.avg_err << " px\nrms error " << m.rms_err << " px\nevaluated "
+              << m.evaluated << " px\n";
     return 0;
   });
 }

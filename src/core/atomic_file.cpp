@@ -18,8 +18,8 @@ void ensure_directory(const std::filesystem::path& dir) {
   }
 }
 
-void write_file_atomically(const std::filesystem::path& path,
-                           const std::function<void(std::ostream&)>& write, bool binary) {
+void write_file_atomically(const std::filesystem::path& path, const std::function<void(std::ostream&)>& write,
+                           bool binary) {
   std::filesystem::path tmp = path;
   tmp += ".tmp-nav4d";
   {
@@ -41,8 +41,7 @@ void write_file_atomically(const std::filesystem::path& path,
   if (ec) {
     std::error_code ignored;
     std::filesystem::remove(tmp, ignored);
-    throw IoError("cannot rename '" + tmp.string() + "' to '" + path.string() + "': " +
-                  ec.message());
+    throw IoError("cannot rename '" + tmp.string() + "' to '" + path.string() + "': " + ec.message());
   }
 }
 

@@ -18,12 +18,8 @@ std::string parse_message(const std::string& file, std::size_t line, const std::
 }
 }  // namespace
 
-ParseError::ParseError(std::string file, std::size_t line, std::string field,
-                       const std::string& message)
-    : Error(parse_message(file, line, field, message)),
-      file_(std::move(file)),
-      line_(line),
-      field_(std::move(field)) {}
+ParseError::ParseError(std::string file, std::size_t line, std::string field, const std::string& message)
+    : Error(parse_message(file, line, field, message)), file_(std::move(file)), line_(line), field_(std::move(field)) {}
 
 namespace detail {
 void assert_failed(const char* expr, const char* file, int line, const std::string& msg) {

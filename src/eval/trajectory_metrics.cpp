@@ -101,13 +101,13 @@ ErrorStats stats_of(std::vector<double> e) {
   return s;
 }
 
-TrajectoryErrors evaluate(const StampedTrajectory& gt, const StampedTrajectory& est,
-                          Alignment alignment, double rpe_delta_s, double max_dt_s) {
+TrajectoryErrors evaluate(const StampedTrajectory& gt, const StampedTrajectory& est, Alignment alignment,
+                          double rpe_delta_s, double max_dt_s) {
   const Association a = associate(gt, est, max_dt_s);
   if (a.gt.size() < 3) {
     throw InvalidArgument("only " + std::to_string(a.gt.size()) +
-                          " timestamps of the estimate match the ground truth within " +
-                          fmt_num(max_dt_s) + " s; at least 3 are needed (same clock?)");
+                          " timestamps of the estimate match the ground truth within " + fmt_num(max_dt_s) +
+                          " s; at least 3 are needed (same clock?)");
   }
   const auto n = static_cast<Eigen::Index>(a.gt.size());
   Eigen::Matrix3Xd pe(3, n);

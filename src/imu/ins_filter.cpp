@@ -15,7 +15,7 @@ namespace nav4d::imu {
 namespace {
 constexpr int kP = 0;
 constexpr int kV = 3;
-constexpr int kT = 6;   // attitude error
+constexpr int kT = 6;  // attitude error
 constexpr int kBg = 9;
 constexpr int kBa = 12;
 
@@ -48,8 +48,7 @@ Eigen::Quaterniond exp_so3(const Eigen::Vector3d& w) {
   const double theta = std::sqrt(theta2);
   const double half = 0.5 * theta;
   const Eigen::Vector3d axis = w / theta;
-  return {std::cos(half), std::sin(half) * axis.x(), std::sin(half) * axis.y(),
-          std::sin(half) * axis.z()};
+  return {std::cos(half), std::sin(half) * axis.x(), std::sin(half) * axis.y(), std::sin(half) * axis.z()};
 }
 
 Eigen::Vector3d log_so3(const Eigen::Quaterniond& q_in) {
@@ -109,8 +108,7 @@ InsFilter::InsFilter(const InsSettings& settings) : s_(settings) {
 void InsFilter::initialize(const NavState& x0) {
   const double qn = x0.q.norm();
   if (!(qn > 0.0) || !std::isfinite(qn)) {
-    throw InvalidArgument("initial attitude quaternion has norm " + fmt_num(qn) +
-                          "; a unit quaternion is expected");
+    throw InvalidArgument("initial attitude quaternion has norm " + fmt_num(qn) + "; a unit quaternion is expected");
   }
   x_ = x0;
   x_.q.coeffs() /= qn;
@@ -121,10 +119,8 @@ void InsFilter::initialize(const NavState& x0) {
   p_.block<3, 3>(kV, kV).diagonal().setConstant(v2);
   p_(kT, kT) = p_(kT + 1, kT + 1) = s_.init_sigma_tilt_rad * s_.init_sigma_tilt_rad;
   p_(kT + 2, kT + 2) = s_.init_sigma_yaw_rad * s_.init_sigma_yaw_rad;
-  p_.block<3, 3>(kBg, kBg).diagonal().setConstant(s_.init_sigma_gyro_bias *
-                                                   s_.init_sigma_gyro_bias);
-  p_.block<3, 3>(kBa, kBa).diagonal().setConstant(s_.init_sigma_accel_bias *
-                                                   s_.init_sigma_accel_bias);
+  p_.block<3, 3>(kBg, kBg).diagonal().setConstant(s_.init_sigma_gyro_bias * s_.init_sigma_gyro_bias);
+  p_.block<3, 3>(kBa, kBa).diagonal().setConstant(s_.init_sigma_accel_bias * s_.init_sigma_accel_bias);
   if (!s_.integrate_translation) {
     // Orientation only: no position/velocity states, and without them the accelerometer bias
     // cannot be told apart from tilt, so it stays at its alignment value.
@@ -226,7 +222,7 @@ void InsFilter::propagate_covariance() {
     return m[static_cast<std::size_t>(i)][static_cast<std::size_t>(k)];
   };
   const auto set = [&]<int I, int J>(std::integral_constant<int, I>, std::integral_constant<int, J>,
-                                      const Eigen::Matrix3d& v) {
+                                     const Eigen::Matrix3d& v) {
     // Element by element: a 3x3 block of the 15x15 matrix is unaligned, and Eigen's block
     // assignment ends up as an out-of-line loop per block.
     for (int col = 0; col < 3; ++col) {
@@ -319,8 +315,7 @@ bool InsFilter::update_direct3(int index, const Eigen::Vector3d& y, double r_var
   // Fixed-size coefficient products (Eigen would take its general matrix product path for
   // 15x3x15 and pack both operands every time).
   const Eigen::Matrix<double, kStateDim, 3> pcol = p_.middleCols<3>(index);
-  const Eigen::Matrix3d s_inv =
-      (pcol.middleRows<3>(index) + Eigen::Matrix3d::Identity() * r_var).inverse();
+  const Eigen::Matrix3d s_inv = (pcol.middleRows<3>(index) + Eigen::Matrix3d::Identity() * r_var).inverse();
   if (gate && y.dot(s_inv * y) > s_.zupt_gate_chi2) return false;
   const Eigen::Matrix<double, kStateDim, 3> k = pcol.lazyProduct(s_inv);
   apply_correction(k * y);
@@ -349,8 +344,7 @@ bool InsFilter::update_gravity(const Eigen::Vector3d& accel_raw, double sigma_li
   hm.block<3, 3>(0, kT) = -rt * skew(g_world_);
   hm.block<3, 3>(0, kBa) = Eigen::Matrix3d::Identity();
   const Eigen::Matrix<double, kStateDim, 3> pht = p_ * hm.transpose();
-  const Eigen::Matrix3d s =
-      hm * pht + Eigen::Matrix3d::Identity() * (sigma_lin_mps2 * sigma_lin_mps2);
+  const Eigen::Matrix3d s = hm * pht + Eigen::Matrix3d::Identity() * (sigma_lin_mps2 * sigma_lin_mps2);
   const Eigen::LLT<Eigen::Matrix3d> llt(s);
   if (y.dot(llt.solve(y)) > s_.gravity_gate_chi2) return false;
   const Eigen::Matrix<double, kStateDim, 3> k = llt.solve(pht.transpose()).transpose();
@@ -393,8 +387,7 @@ void InsFilter::update_gravity_lowpass(double tau_s, double sigma_mps2, bool use
   p_ = 0.5 * (p_ + p_.transpose()).eval();
 }
 
-MagDecision InsFilter::update_mag_heading(const Eigen::Vector3d& m_body_ut,
-                                          const Eigen::Quaterniond* q_at_sample,
+MagDecision InsFilter::update_mag_heading(const Eigen::Vector3d& m_body_ut, const Eigen::Quaterniond* q_at_sample,
                                           double span_s) {
   if (!mag_ref_) return MagDecision::kNone;
   const double n = m_body_ut.norm();
@@ -411,12 +404,10 @@ MagDecision InsFilter::update_mag_heading(const Eigen::Vector3d& m_body_ut,
   const Eigen::Vector3d& b = *mag_ref_;
   const double bh2 = b.x() * b.x() + b.y() * b.y();
   const Eigen::Vector3d grad(-b.y() / bh2, b.x() / bh2, 0.0);
-  const Eigen::Vector3d h_theta = s_.mag_full_jacobian ? Eigen::Vector3d(-grad.cross(b))
-                                                       : Eigen::Vector3d(0, 0, 1);
+  const Eigen::Vector3d h_theta = s_.mag_full_jacobian ? Eigen::Vector3d(-grad.cross(b)) : Eigen::Vector3d(0, 0, 1);
   const ErrorState pht = p_.middleCols<3>(kT) * h_theta;
   const double span = span_s > 0.0 ? span_s : s_.mag_sigma_interval_s;
-  const double r = s_.mag_heading_sigma_rad * s_.mag_heading_sigma_rad *
-                   (s_.mag_sigma_interval_s / span);
+  const double r = s_.mag_heading_sigma_rad * s_.mag_heading_sigma_rad * (s_.mag_sigma_interval_s / span);
   const double s = h_theta.dot(pht.segment<3>(kT)) + r;
   if (y * y / s > s_.mag_gate_chi2) return MagDecision::kRejectedInnovation;
   apply_correction(pht * (y / s));

@@ -9,9 +9,9 @@
 #include <sstream>
 
 #include "nav4d/core/check.hpp"
-#include "nav4d/core/memory.hpp"
 #include "nav4d/core/error.hpp"
 #include "nav4d/core/format.hpp"
+#include "nav4d/core/memory.hpp"
 #include "nav4d/spacetime/lorentz.hpp"
 
 namespace nav4d::imu {
@@ -62,8 +62,7 @@ Pose4D Pose4DBuilder::next(const NavState& x, std::uint32_t flags, double rest_s
   return out;
 }
 
-void Pose4DBuilder::next(const NavState& x, std::uint32_t flags, double rest_statistic,
-                         Pose4D& out) {
+void Pose4DBuilder::next(const NavState& x, std::uint32_t flags, double rest_statistic, Pose4D& out) {
   out.t_ns = x.t_ns;
   out.flags = flags;
   out.rest_statistic = rest_statistic;
@@ -86,26 +85,23 @@ void Pose4DBuilder::next(const NavState& x, std::uint32_t flags, double rest_sta
   // Gamma of the previous step's velocity (the paper's design section, tau_{n-1}).
   double prev_speed = prev_speed_;
   if (!std::isfinite(prev_speed)) {
-    throw InvalidArgument("estimated velocity is not finite at t = " +
-                          fmt_num(static_cast<double>(x.t_ns - t0_ns_) * 1e-9) + " s");
+    throw InvalidArgument(
+        "estimated velocity is not finite at t = " + fmt_num(static_cast<double>(x.t_ns - t0_ns_) * 1e-9) + " s");
   }
   if (prev_speed >= s_.c) {
     if (s_.superluminal == SuperluminalPolicy::kError) {
       const double t_s = static_cast<double>(x.t_ns - t0_ns_) * 1e-9;
-      throw SuperluminalError(
-          "at t = " + fmt_num(std::round(t_s * 1e4) / 1e4) + " s the estimated speed |v| = " +
-              fmt_num(prev_speed) + " m/s reached c = " + fmt_num(s_.c) +
-              " m/s, where the Lorentz factor is undefined; choose a larger c (--c, e.g. --c " +
-              fmt_num(spacetime::kSpeedOfLightSI) + ") or --superluminal clamp",
-          prev_speed, s_.c);
+      throw SuperluminalError("at t = " + fmt_num(std::round(t_s * 1e4) / 1e4) + " s the estimated speed |v| = " +
+                                  fmt_num(prev_speed) + " m/s reached c = " + fmt_num(s_.c) +
+                                  " m/s, where the Lorentz factor is undefined; choose a larger c (--c, e.g. --c " +
+                                  fmt_num(spacetime::kSpeedOfLightSI) + ") or --superluminal clamp",
+                              prev_speed, s_.c);
     }
     out.flags |= kFlagSuperluminal;
     prev_speed = kClampBeta * s_.c;
   }
   out.gamma = spacetime::lorentz_factor(prev_speed, s_.c);
-  out.tau = s_.tau == spacetime::TauReading::kGamma
-                ? out.gamma
-                : spacetime::lorentz_factor_minus_one(prev_speed, s_.c);
+  out.tau = s_.tau == spacetime::TauReading::kGamma ? out.gamma : spacetime::lorentz_factor_minus_one(prev_speed, s_.c);
   // Eq. (8): T_zeta = tau * |Delta T| with Delta T this step's 3D translation.
   out.t_zeta = spacetime::temporal_translation(out.tau, out.p - prev_p_);
   zeta_temporal_ += out.t_zeta;
@@ -120,8 +116,7 @@ void Pose4DBuilder::next(const NavState& x, std::uint32_t flags, double rest_sta
 }
 
 // ---------------------------------------------------------------------------------------------
-Positioner4D::Positioner4D(const PositionerSettings& settings, double rate_hz,
-                           std::optional<ImuNoise> noise)
+Positioner4D::Positioner4D(const PositionerSettings& settings, double rate_hz, std::optional<ImuNoise> noise)
     : s_(settings), rate_hz_(rate_hz), noise_(std::move(noise)), builder_(settings) {
   s_.validate();
   require_positive("IMU rate_hz", rate_hz);
@@ -131,12 +126,11 @@ Positioner4D::Positioner4D(const PositionerSettings& settings, double rate_hz,
 
 void Positioner4D::push_imu(const ImuSample& s) {
   if (!s.gyro_radps.allFinite() || !s.accel_mps2.allFinite()) {
-    throw InvalidArgument("IMU sample at t_ns = " + std::to_string(s.t_ns) +
-                          " has a non-finite component");
+    throw InvalidArgument("IMU sample at t_ns = " + std::to_string(s.t_ns) + " has a non-finite component");
   }
   if (have_last_ && s.t_ns <= last_t_ns_) {
-    throw InvalidArgument("IMU timestamps must increase strictly: t_ns = " +
-                          std::to_string(s.t_ns) + " after " + std::to_string(last_t_ns_));
+    throw InvalidArgument("IMU timestamps must increase strictly: t_ns = " + std::to_string(s.t_ns) + " after " +
+                          std::to_string(last_t_ns_));
   }
   last_t_ns_ = s.t_ns;
   have_last_ = true;
@@ -151,8 +145,7 @@ void Positioner4D::push_imu(const ImuSample& s) {
 
 void Positioner4D::push_mag(const MagSample& m) {
   if (!m.field_ut.allFinite()) {
-    throw InvalidArgument("magnetometer sample at t_ns = " + std::to_string(m.t_ns) +
-                          " has a non-finite component");
+    throw InvalidArgument("magnetometer sample at t_ns = " + std::to_string(m.t_ns) + " has a non-finite component");
   }
   ++stats_.mag_samples;
   stats_.mag_available = true;
@@ -194,8 +187,8 @@ void Positioner4D::align() {
   stats_.align_accel_std = mean_norm_dev(align_buf_, false, a0);
   stats_.align_gyro_std = mean_norm_dev(align_buf_, true, w0);
   // A start that moves more than this is not a usable stationary alignment.
-  stats_.align_stationary = stats_.align_accel_std < 0.3 && stats_.align_gyro_std < 0.05 &&
-                            std::abs(a0.norm() - s_.ins.gravity) < 1.5;
+  stats_.align_stationary =
+      stats_.align_accel_std < 0.3 && stats_.align_gyro_std < 0.05 && std::abs(a0.norm() - s_.ins.gravity) < 1.5;
 
   InsSettings ins = s_.ins;
   if (noise_) {
@@ -218,9 +211,9 @@ void Positioner4D::align() {
   const double roll = std::atan2(up.y(), up.z());
   const double pitch = std::atan2(-up.x(), std::hypot(up.y(), up.z()));
   double yaw = 0.0;
-  const Eigen::Matrix3d tilt = (Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
-                                Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
-                                   .toRotationMatrix();
+  const Eigen::Matrix3d tilt =
+      (Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) * Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
+          .toRotationMatrix();
   std::optional<Eigen::Vector3d> m0;
   if (s_.use_mag && !align_mag_.empty()) {
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
@@ -244,14 +237,11 @@ void Positioner4D::align() {
   for (const auto& m : align_mag_) mag_queue_.push_back(m);
   align_mag_.clear();
 
-  const double sig_a = s_.stationary.sigma_accel > 0
-                           ? s_.stationary.sigma_accel
-                           : ins.noise.accel_noise_density * std::sqrt(rate_hz_);
-  const double sig_g = s_.stationary.sigma_gyro > 0
-                           ? s_.stationary.sigma_gyro
-                           : ins.noise.gyro_noise_density * std::sqrt(rate_hz_);
-  detector_ = std::make_unique<StationaryDetector>(s_.stationary, rate_hz_, sig_a, sig_g,
-                                                   ins.gravity);
+  const double sig_a =
+      s_.stationary.sigma_accel > 0 ? s_.stationary.sigma_accel : ins.noise.accel_noise_density * std::sqrt(rate_hz_);
+  const double sig_g =
+      s_.stationary.sigma_gyro > 0 ? s_.stationary.sigma_gyro : ins.noise.gyro_noise_density * std::sqrt(rate_hz_);
+  detector_ = std::make_unique<StationaryDetector>(s_.stationary, rate_hz_, sig_a, sig_g, ins.gravity);
   align_samples_left_ = align_buf_.size();
   for (const auto& s : align_buf_) process(s);
   align_buf_.clear();
@@ -259,8 +249,7 @@ void Positioner4D::align() {
 }
 
 void Positioner4D::process(const ImuSample& s) {
-  const double dt =
-      have_prev_processed_ ? static_cast<double>(s.t_ns - prev_processed_t_ns_) * 1e-9 : 0.0;
+  const double dt = have_prev_processed_ ? static_cast<double>(s.t_ns - prev_processed_t_ns_) * 1e-9 : 0.0;
   prev_processed_t_ns_ = s.t_ns;
   const bool first = !have_prev_processed_;
   have_prev_processed_ = true;
@@ -328,21 +317,17 @@ void Positioner4D::process(const ImuSample& s) {
     if (s_.use_mag && pending_mag_) {
       const PendingMag& pm = *pending_mag_;
       // It stands for the magnetometer data since the previous heading update.
-      const double span = have_mag_update_t_
-                              ? static_cast<double>(pm.m.t_ns - last_mag_update_t_ns_) * 1e-9
-                              : s_.ins.mag_sigma_interval_s;
+      const double span = have_mag_update_t_ ? static_cast<double>(pm.m.t_ns - last_mag_update_t_ns_) * 1e-9
+                                             : s_.ins.mag_sigma_interval_s;
       last_mag_update_t_ns_ = pm.m.t_ns;
       have_mag_update_t_ = true;
-      switch (filter_->update_mag_heading(pm.m.field_ut, &pm.q_world_body,
-                                          std::clamp(span, 1e-4, 1.0))) {
+      switch (filter_->update_mag_heading(pm.m.field_ut, &pm.q_world_body, std::clamp(span, 1e-4, 1.0))) {
         case MagDecision::kUsed:
           flags |= kFlagMagUsed;
           ++stats_.mag_used;
           break;
         case MagDecision::kNone: break;
-        default:
-          flags |= kFlagMagRejected;
-          ++stats_.mag_rejected;
+        default: flags |= kFlagMagRejected; ++stats_.mag_rejected;
       }
     }
     pending_mag_.reset();
@@ -380,8 +365,7 @@ void Positioner4D::process(const ImuSample& s) {
 namespace {
 
 /// Rauch-Tung-Striebel pass over the error state; returns smoothed per-sample states.
-std::vector<NavState> smooth_states(const std::vector<NavState>& fwd,
-                                    const std::vector<SmootherLogEntry>& log) {
+std::vector<NavState> smooth_states(const std::vector<NavState>& fwd, const std::vector<SmootherLogEntry>& log) {
   std::vector<NavState> out = fwd;
   if (log.size() < 2) return out;
   const std::size_t k_n = log.size();

@@ -16,8 +16,8 @@ void StationarySettings::validate() const {
   require_positive("stationary threshold", threshold);
 }
 
-StationaryDetector::StationaryDetector(const StationarySettings& settings, double rate_hz,
-                                       double sigma_accel, double sigma_gyro, double gravity) {
+StationaryDetector::StationaryDetector(const StationarySettings& settings, double rate_hz, double sigma_accel,
+                                       double sigma_gyro, double gravity) {
   settings.validate();
   require_positive("IMU rate", rate_hz);
   require_positive("detector sigma_accel", sigma_accel);

@@ -26,8 +26,7 @@ fs::path find_sensor_root(const fs::path& path) {
   for (const fs::path& cand : {path / "mav0", path}) {
     if (fs::is_directory(cand / "imu0")) return cand;
   }
-  throw IoError("'" + path.string() +
-                "' is not an ASL/EuRoC recording: expected mav0/imu0/data.csv or imu0/data.csv");
+  throw IoError("'" + path.string() + "' is not an ASL/EuRoC recording: expected mav0/imu0/data.csv or imu0/data.csv");
 }
 
 void read_imu_yaml(const fs::path& file, imu::Recording& rec) {
@@ -57,8 +56,7 @@ std::vector<imu::TruthSample> read_euroc_groundtruth(const fs::path& file) {
     imu::TruthSample s;
     s.t_ns = row.stamp_ns(0, "timestamp");
     s.p_world = {row.number(1, "p_x"), row.number(2, "p_y"), row.number(3, "p_z")};
-    Eigen::Quaterniond q(row.number(4, "q_w"), row.number(5, "q_x"), row.number(6, "q_y"),
-                         row.number(7, "q_z"));
+    Eigen::Quaterniond q(row.number(4, "q_w"), row.number(5, "q_x"), row.number(6, "q_y"), row.number(7, "q_z"));
     if (std::abs(q.norm() - 1.0) > 1e-3) {
       throw ParseError(reader.name(), reader.line_number(), "q",
                        "quaternion norm " + std::to_string(q.norm()) + " is not 1");
@@ -70,8 +68,7 @@ std::vector<imu::TruthSample> read_euroc_groundtruth(const fs::path& file) {
       s.accel_bias = Eigen::Vector3d(row.number(14, "ba_x"), row.number(15, "ba_y"), row.number(16, "ba_z"));
     }
     if (!out.empty() && s.t_ns <= out.back().t_ns) {
-      throw ParseError(reader.name(), reader.line_number(), "timestamp",
-                       "timestamps must increase strictly");
+      throw ParseError(reader.name(), reader.line_number(), "timestamp", "timestamps must increase strictly");
     }
     out.push_back(s);
   }
@@ -150,8 +147,8 @@ void write_asl(const imu::Recording& rec, const fs::path& dir) {
           "a_RS_S_x [m s^-2],a_RS_S_y [m s^-2],a_RS_S_z [m s^-2]\n";
     os << std::setprecision(12);
     for (const auto& s : rec.imu) {
-      os << s.t_ns << ',' << s.gyro_radps.x() << ',' << s.gyro_radps.y() << ',' << s.gyro_radps.z()
-         << ',' << s.accel_mps2.x() << ',' << s.accel_mps2.y() << ',' << s.accel_mps2.z() << '\n';
+      os << s.t_ns << ',' << s.gyro_radps.x() << ',' << s.gyro_radps.y() << ',' << s.gyro_radps.z() << ','
+         << s.accel_mps2.x() << ',' << s.accel_mps2.y() << ',' << s.accel_mps2.z() << '\n';
     }
   });
   const imu::ImuNoise n = rec.noise.value_or(imu::ImuNoise{});
@@ -187,9 +184,9 @@ void write_asl(const imu::Recording& rec, const fs::path& dir) {
         const Eigen::Vector3d bw = g.gyro_bias.value_or(Eigen::Vector3d::Zero());
         const Eigen::Vector3d ba = g.accel_bias.value_or(Eigen::Vector3d::Zero());
         os << g.t_ns << ',' << g.p_world.x() << ',' << g.p_world.y() << ',' << g.p_world.z() << ','
-           << g.q_world_body.w() << ',' << g.q_world_body.x() << ',' << g.q_world_body.y() << ','
-           << g.q_world_body.z() << ',' << v.x() << ',' << v.y() << ',' << v.z() << ',' << bw.x()
-           << ',' << bw.y() << ',' << bw.z() << ',' << ba.x() << ',' << ba.y() << ',' << ba.z() << '\n';
+           << g.q_world_body.w() << ',' << g.q_world_body.x() << ',' << g.q_world_body.y() << ',' << g.q_world_body.z()
+           << ',' << v.x() << ',' << v.y() << ',' << v.z() << ',' << bw.x() << ',' << bw.y() << ',' << bw.z() << ','
+           << ba.x() << ',' << ba.y() << ',' << ba.z() << '\n';
       }
     });
   }

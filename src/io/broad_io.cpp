@@ -24,8 +24,8 @@ struct H5Handle {
   }
 };
 
-std::vector<double> read_matrix(hid_t file, const std::string& fname, const char* name,
-                                std::size_t cols, std::size_t& rows) {
+std::vector<double> read_matrix(hid_t file, const std::string& fname, const char* name, std::size_t cols,
+                                std::size_t& rows) {
   if (H5Lexists(file, name, H5P_DEFAULT) <= 0) {
     throw ParseError(fname, 0, name, std::string("dataset '") + name + "' is missing");
   }
@@ -38,8 +38,8 @@ std::vector<double> read_matrix(hid_t file, const std::string& fname, const char
   const std::size_t c = rank == 1 ? 1 : static_cast<std::size_t>(dims[1]);
   if ((rank != 1 && rank != 2) || c != cols) {
     throw ParseError(fname, 0, name,
-                     "expected shape N x " + std::to_string(cols) + ", got rank " +
-                         std::to_string(rank) + " with " + std::to_string(c) + " columns");
+                     "expected shape N x " + std::to_string(cols) + ", got rank " + std::to_string(rank) + " with " +
+                         std::to_string(c) + " columns");
   }
   rows = static_cast<std::size_t>(dims[0]);
   std::vector<double> data(rows * cols);
@@ -71,10 +71,30 @@ std::vector<double> read_mask(hid_t file, const std::string& fname, const char* 
   for (std::size_t i = 0; i < rows; ++i) {
     long long v = 0;
     switch (size) {
-      case 1: { std::int8_t x; std::memcpy(&x, &raw[i], 1); v = x; break; }
-      case 2: { std::int16_t x; std::memcpy(&x, &raw[2 * i], 2); v = x; break; }
-      case 4: { std::int32_t x; std::memcpy(&x, &raw[4 * i], 4); v = x; break; }
-      default: { std::int64_t x; std::memcpy(&x, &raw[8 * i], 8); v = x; break; }
+      case 1: {
+        std::int8_t x;
+        std::memcpy(&x, &raw[i], 1);
+        v = x;
+        break;
+      }
+      case 2: {
+        std::int16_t x;
+        std::memcpy(&x, &raw[2 * i], 2);
+        v = x;
+        break;
+      }
+      case 4: {
+        std::int32_t x;
+        std::memcpy(&x, &raw[4 * i], 4);
+        v = x;
+        break;
+      }
+      default: {
+        std::int64_t x;
+        std::memcpy(&x, &raw[8 * i], 8);
+        v = x;
+        break;
+      }
     }
     out[i] = static_cast<double>(v);
   }
@@ -133,8 +153,7 @@ imu::Recording read_broad(const std::filesystem::path& path, const ReadOptions& 
     s.gyro_radps = {gyr[3 * i], gyr[3 * i + 1], gyr[3 * i + 2]};
     s.accel_mps2 = {acc[3 * i], acc[3 * i + 1], acc[3 * i + 2]};
     if (!s.gyro_radps.allFinite() || !s.accel_mps2.allFinite()) {
-      throw ParseError(fname, i + 1, "imu_gyr/imu_acc",
-                       "row " + std::to_string(i) + " is not finite (NaN or inf)");
+      throw ParseError(fname, i + 1, "imu_gyr/imu_acc", "row " + std::to_string(i) + " is not finite (NaN or inf)");
     }
     detail::append_imu(rec, s, fname, i + 1, options.drop_exact_duplicates);
     if (!mag.empty()) {

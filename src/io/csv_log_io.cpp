@@ -17,7 +17,7 @@ constexpr double kStandardGravity = 9.80665;
 
 struct Column {
   int index = -1;
-  double scale = 1.0;   // to SI (rad/s, m/s^2, uT, ns)
+  double scale = 1.0;  // to SI (rad/s, m/s^2, uT, ns)
   std::string name;
 };
 
@@ -32,7 +32,8 @@ void name_and_unit(std::string_view header, std::string& name, std::string& unit
   }
   const auto close = h.find_first_of(")]", open);
   name = to_lower(trim(std::string_view(h).substr(0, open)));
-  unit = to_lower(trim(std::string_view(h).substr(open + 1, close == std::string::npos ? std::string::npos : close - open - 1)));
+  unit = to_lower(
+      trim(std::string_view(h).substr(open + 1, close == std::string::npos ? std::string::npos : close - open - 1)));
 }
 
 std::optional<double> gyro_scale(const std::string& u) {
@@ -118,8 +119,7 @@ imu::Recording read_csv_log(const std::filesystem::path& path, const ReadOptions
   }
   const bool has_mag = mag[0].index >= 0 && mag[1].index >= 0 && mag[2].index >= 0;
   if (time.index < 0 && !options.rate_hz) {
-    throw ParseError(reader.name(), 1, "",
-                     "no time column ('Time (s)'); give the sample rate (--rate HZ)");
+    throw ParseError(reader.name(), 1, "", "no time column ('Time (s)'); give the sample rate (--rate HZ)");
   }
   if (options.rate_hz && !(*options.rate_hz > 0 && std::isfinite(*options.rate_hz))) {
     throw InvalidArgument("rate = " + fmt_num(*options.rate_hz) + " Hz must be finite and > 0");
@@ -129,9 +129,9 @@ imu::Recording read_csv_log(const std::filesystem::path& path, const ReadOptions
   rec.format = "csv";
   std::size_t needed = 0;
   for (int a = 0; a < 3; ++a) {
-    needed = std::max({needed, static_cast<std::size_t>(gyro[a].index + 1),
-                       static_cast<std::size_t>(accel[a].index + 1),
-                       has_mag ? static_cast<std::size_t>(mag[a].index + 1) : 0});
+    needed =
+        std::max({needed, static_cast<std::size_t>(gyro[a].index + 1), static_cast<std::size_t>(accel[a].index + 1),
+                  has_mag ? static_cast<std::size_t>(mag[a].index + 1) : 0});
   }
   needed = std::max(needed, static_cast<std::size_t>(time.index + 1));
   std::size_t i = 0;

@@ -13,8 +13,7 @@ namespace {
 constexpr std::size_t kBlock = std::size_t{1} << 20;
 }  // namespace
 
-LineReader::LineReader(const std::filesystem::path& path)
-    : in_(path, std::ios::binary), name_(path.string()) {
+LineReader::LineReader(const std::filesystem::path& path) : in_(path, std::ios::binary), name_(path.string()) {
   if (!in_) throw IoError("cannot open '" + name_ + "' for reading");
   std::error_code ec;
   size_ = std::filesystem::file_size(path, ec);
@@ -62,8 +61,8 @@ void CsvRow::fail(std::string_view field_name, const std::string& msg) const {
 
 void CsvRow::require_fields(std::size_t n, std::string_view what) const {
   if (fields_.size() < n) {
-    fail("", "expected " + std::to_string(n) + " comma-separated fields (" + std::string(what) +
-                 "), got " + std::to_string(fields_.size()));
+    fail("", "expected " + std::to_string(n) + " comma-separated fields (" + std::string(what) + "), got " +
+                 std::to_string(fields_.size()));
   }
 }
 
@@ -86,8 +85,8 @@ std::int64_t CsvRow::stamp_ns(std::size_t i, std::string_view field_name, bool* 
   }
   const auto d = parse_double(fields_[i]);
   if (!d || *d < 0 || *d > 9.2e18) {
-    fail(field_name, "value '" + std::string(trim(fields_[i])) +
-                         "' is not a timestamp in nanoseconds (non-negative integer)");
+    fail(field_name,
+         "value '" + std::string(trim(fields_[i])) + "' is not a timestamp in nanoseconds (non-negative integer)");
   }
   if (was_float) *was_float = true;
   return static_cast<std::int64_t>(std::llround(*d));

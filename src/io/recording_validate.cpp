@@ -8,8 +8,8 @@
 
 namespace nav4d::io::detail {
 
-void append_imu(imu::Recording& rec, const imu::ImuSample& s, const std::string& file,
-                std::size_t line, bool drop_exact_duplicates) {
+void append_imu(imu::Recording& rec, const imu::ImuSample& s, const std::string& file, std::size_t line,
+                bool drop_exact_duplicates) {
   if (!rec.imu.empty()) {
     const auto& last = rec.imu.back();
     if (s.t_ns == last.t_ns && drop_exact_duplicates && s.gyro_radps == last.gyro_radps &&
@@ -26,8 +26,7 @@ void append_imu(imu::Recording& rec, const imu::ImuSample& s, const std::string&
   rec.imu.push_back(s);
 }
 
-void append_mag(imu::Recording& rec, const imu::MagSample& m, const std::string& file,
-                std::size_t line) {
+void append_mag(imu::Recording& rec, const imu::MagSample& m, const std::string& file, std::size_t line) {
   if (!rec.mag.empty()) {
     const auto& last = rec.mag.back();
     if (m.t_ns == last.t_ns && m.field_ut == last.field_ut) {
@@ -36,8 +35,8 @@ void append_mag(imu::Recording& rec, const imu::MagSample& m, const std::string&
     }
     if (m.t_ns <= last.t_ns) {
       throw ParseError(file, line, "timestamp",
-                       "magnetometer timestamp " + std::to_string(m.t_ns) +
-                           " ns is not after the previous " + std::to_string(last.t_ns) + " ns");
+                       "magnetometer timestamp " + std::to_string(m.t_ns) + " ns is not after the previous " +
+                           std::to_string(last.t_ns) + " ns");
     }
   }
   rec.mag.push_back(m);
@@ -45,8 +44,7 @@ void append_mag(imu::Recording& rec, const imu::MagSample& m, const std::string&
 
 void finish_recording(imu::Recording& rec, const std::string& file) {
   if (rec.imu.size() < 2) {
-    throw ParseError(file, 0, "",
-                     "expected at least 2 IMU samples, got " + std::to_string(rec.imu.size()));
+    throw ParseError(file, 0, "", "expected at least 2 IMU samples, got " + std::to_string(rec.imu.size()));
   }
   std::vector<std::int64_t> steps;
   steps.reserve(rec.imu.size() - 1);

@@ -38,8 +38,7 @@ double yaml_positive(const YAML::Node& n, const char* key, const fs::path& file)
     }
     return v;
   } catch (const YAML::Exception&) {
-    throw ParseError(file.string(), static_cast<std::size_t>(n[key].Mark().line + 1), key,
-                     "is not a number");
+    throw ParseError(file.string(), static_cast<std::size_t>(n[key].Mark().line + 1), key, "is not a number");
   }
 }
 

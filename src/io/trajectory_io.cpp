@@ -110,14 +110,13 @@ StampedTrajectory read_trajectory(const std::filesystem::path& file) {
       row.require_fields(8, "EuRoC ground truth: timestamp [ns], p_x, p_y, p_z, q_w, q_x, q_y, q_z");
       p.t_ns = row.stamp_ns(0, "timestamp [ns]");
       p.p = {row.number(1, "p_x"), row.number(2, "p_y"), row.number(3, "p_z")};
-      p.q = Eigen::Quaterniond(row.number(4, "q_w"), row.number(5, "q_x"), row.number(6, "q_y"),
-                               row.number(7, "q_z"));
+      p.q = Eigen::Quaterniond(row.number(4, "q_w"), row.number(5, "q_x"), row.number(6, "q_y"), row.number(7, "q_z"));
     } else {
       const auto f = split_whitespace(t);
       if (f.size() != 8) {
-        throw ParseError(reader.name(), reader.line_number(), "",
-                         "expected 8 space-separated fields (TUM: timestamp x y z qx qy qz qw), got " +
-                             std::to_string(f.size()));
+        throw ParseError(
+            reader.name(), reader.line_number(), "",
+            "expected 8 space-separated fields (TUM: timestamp x y z qx qy qz qw), got " + std::to_string(f.size()));
       }
       static const char* names[] = {"timestamp", "x", "y", "z", "qx", "qy", "qz", "qw"};
       double v[8];
@@ -139,8 +138,7 @@ StampedTrajectory read_trajectory(const std::filesystem::path& file) {
     }
     p.q.normalize();
     if (!out.empty() && p.t_ns <= out.back().t_ns) {
-      throw ParseError(reader.name(), reader.line_number(), "timestamp",
-                       "timestamps must increase strictly");
+      throw ParseError(reader.name(), reader.line_number(), "timestamp", "timestamps must increase strictly");
     }
     out.push_back(p);
   }
@@ -195,10 +193,29 @@ void write_trajectory4d(const std::filesystem::path& file, const std::vector<imu
     for (const auto& p : poses) {
       put_seconds(buf, p.t_ns);
       const auto& a = p.angles;
-      for (double v : {p.zeta, p.p.x(), p.p.y(), p.p.z(), a.psi, a.theta, a.phi, a.psi_p, a.theta_p,
-                       a.phi_p, p.speed, p.gamma, p.tau, p.t_zeta, p.zeta_temporal,
-                       p.q_world_body.w(), p.q_world_body.x(), p.q_world_body.y(),
-                       p.q_world_body.z(), p.v.x(), p.v.y(), p.v.z(), p.rest_statistic}) {
+      for (double v : {p.zeta,
+                       p.p.x(),
+                       p.p.y(),
+                       p.p.z(),
+                       a.psi,
+                       a.theta,
+                       a.phi,
+                       a.psi_p,
+                       a.theta_p,
+                       a.phi_p,
+                       p.speed,
+                       p.gamma,
+                       p.tau,
+                       p.t_zeta,
+                       p.zeta_temporal,
+                       p.q_world_body.w(),
+                       p.q_world_body.x(),
+                       p.q_world_body.y(),
+                       p.q_world_body.z(),
+                       p.v.x(),
+                       p.v.y(),
+                       p.v.z(),
+                       p.rest_statistic}) {
         buf += ',';
         put(buf, v, 6);
       }
@@ -229,15 +246,16 @@ std::vector<imu::Pose4D> read_trajectory4d(const std::filesystem::path& file) {
     p.t_ns = *text_seconds_to_ns(row.field(0));
     p.zeta = row.number(1, "zeta_m");
     p.p = {row.number(2, "x_m"), row.number(3, "y_m"), row.number(4, "z_m")};
-    p.angles = {row.number(5, "psi_rad"), row.number(6, "theta_rad"), row.number(7, "phi_rad"),
+    p.angles = {row.number(5, "psi_rad"),   row.number(6, "theta_rad"),   row.number(7, "phi_rad"),
                 row.number(8, "psi_p_rad"), row.number(9, "theta_p_rad"), row.number(10, "phi_p_rad")};
     p.speed = row.number(11, "speed_mps");
     p.gamma = row.number(12, "gamma");
     p.tau = row.number(13, "tau");
     p.t_zeta = row.number(14, "t_zeta_m");
     p.zeta_temporal = row.number(15, "zeta_temporal_m");
-    p.q_world_body = Eigen::Quaterniond(row.number(16, "qw"), row.number(17, "qx"),
-                                        row.number(18, "qy"), row.number(19, "qz")).normalized();
+    p.q_world_body =
+        Eigen::Quaterniond(row.number(16, "qw"), row.number(17, "qx"), row.number(18, "qy"), row.number(19, "qz"))
+            .normalized();
     p.v = {row.number(20, "vx_mps"), row.number(21, "vy_mps"), row.number(22, "vz_mps")};
     p.rest_statistic = row.number(23, "rest_statistic");
     const auto f = parse_int64(row.field(24));

@@ -13,8 +13,8 @@
 #include "nav4d/core/error.hpp"
 #include "nav4d/core/memory.hpp"
 #include "nav4d/core/version.hpp"
-#include "nav4d/io/trajectory_io.hpp"
 #include "nav4d/io/camera_io.hpp"
+#include "nav4d/io/trajectory_io.hpp"
 #include "nav4d/jobs/perception_job.hpp"
 #include "nav4d/jobs/report_job.hpp"
 #include "nav4d/jobs/stereo_job.hpp"
@@ -31,25 +31,23 @@ json stats_json(const eval::ErrorStats& s) {
           {"min", s.min},   {"max", s.max},   {"count", s.count}};
 }
 
-std::string tau_name(spacetime::TauReading t) {
-  return t == spacetime::TauReading::kGamma ? "gamma" : "gamma-1";
-}
+std::string tau_name(spacetime::TauReading t) { return t == spacetime::TauReading::kGamma ? "gamma" : "gamma-1"; }
 
 json settings_json(const imu::PositionerSettings& s, bool smooth) {
-  return {{"c_mps", s.c},
-          {"tau_reading", tau_name(s.tau)},
-          {"superluminal", s.superluminal == imu::SuperluminalPolicy::kError ? "error" : "clamp"},
-          {"world_frame", to_string(s.frame)},
-          {"mode", s.mode == imu::EstimatorMode::kIns ? "ins" : "ahrs"},
-          {"align_s", s.align_s},
-          {"use_mag", s.use_mag},
-          {"cov_block", s.cov_block},
-          {"smooth", smooth},
-          {"stationary", {{"window_s", s.stationary.window_s},
-                          {"hold_in", s.stationary.hold_in},
-                          {"threshold", s.stationary.threshold}}},
-          {"zupt_sigma_mps", s.ins.zupt_sigma_mps},
-          {"mag_heading_sigma_rad", s.ins.mag_heading_sigma_rad}};
+  return {
+      {"c_mps", s.c},
+      {"tau_reading", tau_name(s.tau)},
+      {"superluminal", s.superluminal == imu::SuperluminalPolicy::kError ? "error" : "clamp"},
+      {"world_frame", to_string(s.frame)},
+      {"mode", s.mode == imu::EstimatorMode::kIns ? "ins" : "ahrs"},
+      {"align_s", s.align_s},
+      {"use_mag", s.use_mag},
+      {"cov_block", s.cov_block},
+      {"smooth", smooth},
+      {"stationary",
+       {{"window_s", s.stationary.window_s}, {"hold_in", s.stationary.hold_in}, {"threshold", s.stationary.threshold}}},
+      {"zupt_sigma_mps", s.ins.zupt_sigma_mps},
+      {"mag_heading_sigma_rad", s.ins.mag_heading_sigma_rad}};
 }
 
 }  // namespace
@@ -70,8 +68,7 @@ RunResult run(const RunOptions& options) {
   }
   const auto t_read = std::chrono::steady_clock::now();
   ensure_directory(options.out_dir);
-  const imu::Trajectory4D traj =
-      imu::run_positioning(rec, options.settings, options.smooth, options.progress);
+  const imu::Trajectory4D traj = imu::run_positioning(rec, options.settings, options.smooth, options.progress);
   const auto t_est = std::chrono::steady_clock::now();
 
   RunResult r;
@@ -87,8 +84,7 @@ RunResult run(const RunOptions& options) {
   StampedTrajectory gt;  // ground truth with position and orientation
   std::vector<std::future<void>> writes;
   writes.push_back(std::async(std::launch::async, [&] { io::write_tum(r.trajectory_tum, est); }));
-  writes.push_back(
-      std::async(std::launch::async, [&] { io::write_trajectory4d(r.trajectory4d_csv, traj.poses); }));
+  writes.push_back(std::async(std::launch::async, [&] { io::write_trajectory4d(r.trajectory4d_csv, traj.poses); }));
 
   const auto& p = traj.poses;
   double distance = 0.0;
@@ -109,9 +105,13 @@ RunResult run(const RunOptions& options) {
   const double duration = p.size() > 1 ? static_cast<double>(p.back().t_ns - p.front().t_ns) * 1e-9 : 0.0;
   json summary = {
       {"nav4d_version", version()},
-      {"recording", {{"source", rec.source}, {"format", rec.format}, {"imu_rate_hz", traj.stats.imu_rate_hz},
-                     {"imu_samples", rec.imu.size()}, {"mag_samples", rec.mag.size()},
-                     {"truth_samples", rec.truth.size()}}},
+      {"recording",
+       {{"source", rec.source},
+        {"format", rec.format},
+        {"imu_rate_hz", traj.stats.imu_rate_hz},
+        {"imu_samples", rec.imu.size()},
+        {"mag_samples", rec.mag.size()},
+        {"truth_samples", rec.truth.size()}}},
       {"duration_s", duration},
       {"samples", p.size()},
       {"distance_m", distance},
@@ -120,17 +120,25 @@ RunResult run(const RunOptions& options) {
       {"gamma_min", gmin},
       {"gamma_max", gmax},
       {"share_at_rest", p.empty() ? 0.0 : static_cast<double>(st.rest_samples) / static_cast<double>(p.size())},
-      {"repairs", {{"exact_duplicates_dropped", rec.repairs.exact_duplicates_dropped},
-                   {"gaps", rec.repairs.gaps},
-                   {"longest_gap_s", rec.repairs.longest_gap_s},
-                   {"mag_samples_dropped", rec.repairs.mag_samples_dropped},
-                   {"junk_rows_skipped", rec.repairs.junk_rows_skipped}}},
-      {"rejected", {{"zupt_rejected", st.zupt_rejected}, {"zupt_forced", st.zupt_forced}, {"accel_rejected", st.accel_rejected},
-                    {"mag_rejected", st.mag_rejected}, {"superluminal_clamped", st.superluminal_clamped}}},
+      {"repairs",
+       {{"exact_duplicates_dropped", rec.repairs.exact_duplicates_dropped},
+        {"gaps", rec.repairs.gaps},
+        {"longest_gap_s", rec.repairs.longest_gap_s},
+        {"mag_samples_dropped", rec.repairs.mag_samples_dropped},
+        {"junk_rows_skipped", rec.repairs.junk_rows_skipped}}},
+      {"rejected",
+       {{"zupt_rejected", st.zupt_rejected},
+        {"zupt_forced", st.zupt_forced},
+        {"accel_rejected", st.accel_rejected},
+        {"mag_rejected", st.mag_rejected},
+        {"superluminal_clamped", st.superluminal_clamped}}},
       {"updates", {{"zupt", st.zupt_updates}, {"gravity", st.gravity_updates}, {"mag_used", st.mag_used}}},
-      {"alignment", {{"accel_std_mps2", st.align_accel_std}, {"gyro_std_radps", st.align_gyro_std},
-                     {"stationary", st.align_stationary}, {"noise_source", st.noise_source},
-                     {"magnetometer", st.mag_available && options.settings.use_mag}}},
+      {"alignment",
+       {{"accel_std_mps2", st.align_accel_std},
+        {"gyro_std_radps", st.align_gyro_std},
+        {"stationary", st.align_stationary},
+        {"noise_source", st.noise_source},
+        {"magnetometer", st.mag_available && options.settings.use_mag}}},
       {"settings", settings_json(options.settings, options.smooth)},
       {"smoothed", traj.smoothed},
   };
@@ -201,8 +209,10 @@ RunResult run(const RunOptions& options) {
   }
   const auto t_end = std::chrono::steady_clock::now();
   const auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
-  summary["timing_ms"] = {{"read", ms(t_start, t_read)}, {"estimate", ms(t_read, t_est)},
-                          {"write", ms(t_est, t_end)}, {"total", ms(t_start, t_end)}};
+  summary["timing_ms"] = {{"read", ms(t_start, t_read)},
+                          {"estimate", ms(t_read, t_est)},
+                          {"write", ms(t_est, t_end)},
+                          {"total", ms(t_start, t_end)}};
   write_json(r.summary_json, summary);
   r.summary = std::move(summary);
   if (options.report) r.report_html = report(options.out_dir, traj.poses, r.summary);
@@ -243,11 +253,12 @@ std::string to_table(const eval::TrajectoryErrors& e) {
      << "ground-truth length " << e.gt_length_m << " m";
   if (e.alignment == eval::Alignment::kSim3) os << ", scale " << e.transform.s;
   os << "\n";
-  os << std::left << std::setw(22) << "metric" << std::right << std::setw(10) << "rmse"
-     << std::setw(10) << "mean" << std::setw(10) << "median" << std::setw(10) << "max" << "\n";
+  os << std::left << std::setw(22) << "metric" << std::right << std::setw(10) << "rmse" << std::setw(10) << "mean"
+     << std::setw(10) << "median" << std::setw(10) << "max"
+     << "\n";
   const auto row = [&](const char* name, const eval::ErrorStats& s) {
-    os << std::left << std::setw(22) << name << std::right << std::setw(10) << s.rmse << std::setw(10)
-       << s.mean << std::setw(10) << s.median << std::setw(10) << s.max << "\n";
+    os << std::left << std::setw(22) << name << std::right << std::setw(10) << s.rmse << std::setw(10) << s.mean
+       << std::setw(10) << s.median << std::setw(10) << s.max << "\n";
   };
   row("ATE trans [m]", e.ate_m);
   row("ATE rot [deg]", e.ate_rot_deg);

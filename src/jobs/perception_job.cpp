@@ -61,9 +61,12 @@ json finish(const perception::Perceiver& p, const std::vector<perception::FrameR
     if (t.waypoints.size() < 2) continue;
     json w = json::array();
     for (const auto& q : t.waypoints) w.push_back({q(0), q(1), q(2)});
-    obstacles.push_back({{"id", "seen" + std::to_string(t.id)}, {"radius", std::max(0.1, t.radius_m)}, {"waypoints", w}});
+    obstacles.push_back(
+        {{"id", "seen" + std::to_string(t.id)}, {"radius", std::max(0.1, t.radius_m)}, {"waypoints", w}});
   }
-  write_json(dir / "obstacles.json", {{"comment", "moving regions seen by nav4d, world frame; waypoints [t s since the first frame, x, y]; merge into a nav4d plan scenario"},
+  write_json(dir / "obstacles.json", {{"comment",
+                                       "moving regions seen by nav4d, world frame; waypoints [t s since the first "
+                                       "frame, x, y]; merge into a nav4d plan scenario"},
                                       {"c", c},
                                       {"obstacles", obstacles}});
   const std::size_t points = p.cloud().write_ply(dir / "map4d.ply");
@@ -96,7 +99,8 @@ PoseAt camera_pose(const std::vector<imu::Pose4D>& tr, std::int64_t t_ns, const 
   if (tr.empty() || t_ns < tr.front().t_ns || t_ns > tr.back().t_ns) {
     throw InvalidArgument("camera time " + std::to_string(t_ns) + " ns is outside the trajectory");
   }
-  const auto it = std::lower_bound(tr.begin(), tr.end(), t_ns, [](const imu::Pose4D& p, std::int64_t t) { return p.t_ns < t; });
+  const auto it =
+      std::lower_bound(tr.begin(), tr.end(), t_ns, [](const imu::Pose4D& p, std::int64_t t) { return p.t_ns < t; });
   const imu::Pose4D& b = *it;
   const imu::Pose4D& a = it == tr.begin() ? b : *(it - 1);
   const double u = b.t_ns == a.t_ns ? 0.0 : static_cast<double>(t_ns - a.t_ns) / static_cast<double>(b.t_ns - a.t_ns);
@@ -132,7 +136,7 @@ json perceive_simulated(const imu::Recording& walk, const std::vector<imu::Pose4
   scene.boxes.push_back({{4.5, -3.2, 0.0}, {5.3, -2.4, 1.6}, Eigen::Vector3d::Zero(), 32});
   scene.spheres.push_back({{4.0, -2.4, 1.3}, 0.45, {0.0, 0.8, 0.0}, 41});
   scene.spheres.push_back({{3.2, 1.8, 0.7}, 0.4, {0.15, -0.55, 0.0}, 42});
-  const std::vector<std::uint16_t> moving_ids = {3, 4};  // boxes 1, 2; spheres 3, 4
+  const std::vector<std::uint16_t> moving_ids = {3, 4};               // boxes 1, 2; spheres 3, 4
   sim::StereoRigModel rig = sim::StereoRigModel{}.resized(480, 360);  // f = 315 px
   rig.baseline_m = 0.2;
   rig.supersample = 1;
@@ -188,9 +192,12 @@ json perceive_simulated(const imu::Recording& walk, const std::vector<imu::Pose4
             if (r.moving.at<std::uint8_t>(v, u)) ++votes[rp.object_id.at<std::uint16_t>(v, u)];
           }
         }
-        const auto best = std::max_element(votes.begin(), votes.end(), [](auto& a, auto& b) { return a.second < b.second; });
-        if (best == votes.end() || std::find(moving_ids.begin(), moving_ids.end(), best->first) == moving_ids.end()) continue;
-        const Eigen::Vector3d v_true = t_world_scene.linear() * scene.spheres[static_cast<std::size_t>(best->first - 3)].velocity;
+        const auto best =
+            std::max_element(votes.begin(), votes.end(), [](auto& a, auto& b) { return a.second < b.second; });
+        if (best == votes.end() || std::find(moving_ids.begin(), moving_ids.end(), best->first) == moving_ids.end())
+          continue;
+        const Eigen::Vector3d v_true =
+            t_world_scene.linear() * scene.spheres[static_cast<std::size_t>(best->first - 3)].velocity;
         speed_err.push_back((reg.velocity_w - v_true).norm());
       }
     }
@@ -211,8 +218,12 @@ json perceive_simulated(const imu::Recording& walk, const std::vector<imu::Pose4
   json regions = json::array();
   for (const auto& f : frames) {
     for (const auto& reg : f.regions) {
-      regions.push_back({{"t_s", static_cast<double>(f.t_ns - frames.front().t_ns) * 1e-9}, {"track", reg.track}, {"pixels", reg.pixels},
-                         {"centroid_w", vec(reg.centroid_w)}, {"radius_m", reg.radius_m}, {"velocity_w", vec(reg.velocity_w)},
+      regions.push_back({{"t_s", static_cast<double>(f.t_ns - frames.front().t_ns) * 1e-9},
+                         {"track", reg.track},
+                         {"pixels", reg.pixels},
+                         {"centroid_w", vec(reg.centroid_w)},
+                         {"radius_m", reg.radius_m},
+                         {"velocity_w", vec(reg.velocity_w)},
                          {"relative_plain", vec(reg.relative_plain)},
                          {"relative_lorentz", reg.superluminal ? json(nullptr) : vec(reg.relative_lorentz)},
                          {"superluminal", reg.superluminal}});
@@ -268,7 +279,9 @@ json perceive_asl(const fs::path& recording, const std::vector<imu::Pose4D>& tra
     frames.push_back(std::move(res));
     if (o.max_frames && frames.size() >= o.max_frames) break;
   }
-  if (frames.empty()) throw NoResult("no stereo frame of '" + recording.string() + "' lies within the trajectory (time offset " + fmt_num(o.time_offset_s) + " s)");
+  if (frames.empty())
+    throw NoResult("no stereo frame of '" + recording.string() + "' lies within the trajectory (time offset " +
+                   fmt_num(o.time_offset_s) + " s)");
   write_json(dir / "frames.json", written);
   json j = finish(perceiver, frames, dir, o.settings.c, stereo_ms, total_ms);
   j["source"] = recording.string();

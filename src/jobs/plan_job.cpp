@@ -32,7 +32,8 @@ PlanJobResult plan(const PlanOptions& o) {
     throw InvalidArgument("give either a SCENARIO file or --random N (not both)");
   }
   if (is_run_folder(o.out_dir)) {
-    throw InvalidArgument("--out '" + o.out_dir.string() + "' is the output folder of nav4d run (its report.html would be replaced): " +
+    throw InvalidArgument("--out '" + o.out_dir.string() +
+                          "' is the output folder of nav4d run (its report.html would be replaced): " +
                           "write the plan to '" + (o.out_dir / kRunPlanFolder).string() + "' to join the run's report");
   }
   PlanJobResult r;
@@ -45,7 +46,8 @@ PlanJobResult plan(const PlanOptions& o) {
   if (o.scenario) {
     r.scenario = planning::read_scenario(*o.scenario);
   } else {
-    if (*o.random_obstacles < 0) throw InvalidArgument("--random = " + std::to_string(*o.random_obstacles) + " must be >= 0");
+    if (*o.random_obstacles < 0)
+      throw InvalidArgument("--random = " + std::to_string(*o.random_obstacles) + " must be >= 0");
     planning::RandomScenarioSettings rs;
     rs.obstacles = *o.random_obstacles;
     rs.seed = o.seed;
@@ -98,12 +100,14 @@ PlanJobResult plan(const PlanOptions& o) {
   write_file_atomically(o.out_dir / "plan.csv", [&](std::ostream& os) {
     os << "# nav4d plan: t [s], zeta = c t [m] (c = " << sc.c << " m/s), x [m], y [m], speed [m/s]\n";
     os << "t,zeta,x,y,speed\n" << std::setprecision(10);
-    for (const auto& s : p.trajectory) os << s.t << ',' << sc.c * s.t << ',' << s.p.x() << ',' << s.p.y() << ',' << s.v.norm() << '\n';
+    for (const auto& s : p.trajectory)
+      os << s.t << ',' << sc.c * s.t << ',' << s.p.x() << ',' << s.p.y() << ',' << s.v.norm() << '\n';
   });
   // Pictures and a report of the plan (timeline marker on the robot).
   std::vector<std::size_t> samples;
   const std::size_t n = p.trajectory.size();
-  for (std::size_t k = 0; k < std::min<std::size_t>(n, 300); ++k) samples.push_back(k * (n - 1) / std::max<std::size_t>(1, std::min<std::size_t>(n, 300) - 1));
+  for (std::size_t k = 0; k < std::min<std::size_t>(n, 300); ++k)
+    samples.push_back(k * (n - 1) / std::max<std::size_t>(1, std::min<std::size_t>(n, 300) - 1));
   viz::ReportInput rep;
   rep.title = "nav4d plan: " + sc.source;
   rep.pictures = viz::draw_plan(sc, p, samples, o.out_dir / "plan_xy.svg", o.out_dir / "plan_xt.svg");
@@ -111,7 +115,8 @@ PlanJobResult plan(const PlanOptions& o) {
     rep.times.push_back(p.trajectory[i].t - sc.start_time);
     rep.positions.emplace_back(p.trajectory[i].p.x(), p.trajectory[i].p.y(), p.trajectory[i].t - sc.start_time);
   }
-  rep.summary = {{"duration_s", p.arrival_time - sc.start_time}, {"distance_m", p.length_m}, {"top_speed_mps", p.max_speed}};
+  rep.summary = {
+      {"duration_s", p.arrival_time - sc.start_time}, {"distance_m", p.length_m}, {"top_speed_mps", p.max_speed}};
   viz::write_report(o.out_dir / "report.html", rep);
   j["files"] = {"plan.csv", "plan.json", "plan_xy.svg", "plan_xt.svg", "report.html"};
   write_json(r.plan_json, j);

@@ -24,7 +24,8 @@ bool is_run_folder(const fs::path& dir) { return fs::exists(dir / "trajectory4d.
 fs::path report(const fs::path& dir, double azimuth_deg, double elevation_deg) {
   (void)viz::pdf_creation_date();  // a malformed SOURCE_DATE_EPOCH stops before anything is drawn
   const fs::path traj = dir / "trajectory4d.csv";
-  if (!is_run_folder(dir)) throw IoError("'" + dir.string() + "' holds no trajectory4d.csv: is it the --out folder of nav4d run?");
+  if (!is_run_folder(dir))
+    throw IoError("'" + dir.string() + "' holds no trajectory4d.csv: is it the --out folder of nav4d run?");
   const std::vector<imu::Pose4D> poses = io::read_trajectory4d(traj);
   if (poses.size() < 2) throw InvalidArgument(traj.string() + " has fewer than 2 poses: nothing to draw");
   json summary = json::object();
@@ -49,15 +50,19 @@ fs::path report(const fs::path& dir, const std::vector<imu::Pose4D>& poses, cons
   ensure_directory(pics);
   const auto samples = viz::report_samples(poses, 400);
   viz::SchlingelOptions so;
-  if (summary.contains("settings") && summary["settings"].contains("c_mps")) so.c = summary["settings"]["c_mps"].get<double>();
+  if (summary.contains("settings") && summary["settings"].contains("c_mps"))
+    so.c = summary["settings"]["c_mps"].get<double>();
   viz::ReportInput in;
-  in.title = "nav4d run: " + (summary.contains("recording") ? summary["recording"].value("source", std::string("built-in walk")) : std::string("run"));
+  in.title = "nav4d run: " + (summary.contains("recording")
+                                  ? summary["recording"].value("source", std::string("built-in walk"))
+                                  : std::string("run"));
   if (in.title == "nav4d run: ") in.title = "nav4d run: built-in simulated walk";
   in.summary = summary;
   in.pictures.push_back(viz::draw_schlingel(poses, samples, pics / "schlingel.svg", so));
   (void)viz::draw_schlingel(poses, samples, pics / "schlingel.pdf", so);
   (void)viz::draw_schlingel(poses, samples, pics / "schlingel.png", so);
-  in.pictures.push_back(viz::draw_euclidean(poses, samples, pics / "euclidean.svg", viz::EuclideanView::kOblique, azimuth_deg, elevation_deg));
+  in.pictures.push_back(viz::draw_euclidean(poses, samples, pics / "euclidean.svg", viz::EuclideanView::kOblique,
+                                            azimuth_deg, elevation_deg));
   in.pictures.push_back(viz::draw_euclidean(poses, samples, pics / "top.svg", viz::EuclideanView::kTop));
   in.pictures.push_back(viz::draw_euclidean(poses, samples, pics / "side.svg", viz::EuclideanView::kSide));
   in.pictures.push_back(viz::draw_time_series(poses, samples, pics / "timeseries.svg"));
@@ -66,9 +71,9 @@ fs::path report(const fs::path& dir, const std::vector<imu::Pose4D>& poses, cons
     in.positions.push_back(poses[i].p);
   }
   viz::ImageSection depth{"Depth", {}};
-  for (const auto& [name, title] : {std::pair{"left.png", "left image (rectified)"},
-                                    std::pair{"disparity.png", "disparity [px]"},
-                                    std::pair{"depth_preview.png", "depth [m]"}}) {
+  for (const auto& [name, title] :
+       {std::pair{"left.png", "left image (rectified)"}, std::pair{"disparity.png", "disparity [px]"},
+        std::pair{"depth_preview.png", "depth [m]"}}) {
     if (fs::exists(dir / "stereo" / name)) depth.images.emplace_back(title, dir / "stereo" / name);
   }
   in.image_sections.push_back(std::move(depth));
@@ -83,7 +88,8 @@ fs::path report(const fs::path& dir, const std::vector<imu::Pose4D>& poses, cons
       throw ParseError((plan_dir / "plan.json").string(), 0, "", std::string("invalid JSON: ") + e.what());
     }
     if (!plan.is_object() || !plan.contains("found") || !plan["found"].is_boolean()) {
-      throw ParseError((plan_dir / "plan.json").string(), 0, "found", "expected true or false (a plan.json of nav4d plan)");
+      throw ParseError((plan_dir / "plan.json").string(), 0, "found",
+                       "expected true or false (a plan.json of nav4d plan)");
     }
     json figures = {{"found", plan["found"]}};
     for (const char* k : {"travel_time_s", "length_m", "expansions", "planning_ms", "min_clearance_static_m",
@@ -92,9 +98,10 @@ fs::path report(const fs::path& dir, const std::vector<imu::Pose4D>& poses, cons
     }
     in.summary["plan"] = figures;
     if (figures["found"].get<bool>()) {
-      in.image_sections.push_back({"Space-time plan",
-                                   {{"the plan among the moving obstacles (x-y, time as colour)", plan_dir / "plan_xy.svg"},
-                                    {"world lines: x-t and y-t with the obstacles' tubes", plan_dir / "plan_xt.svg"}}});
+      in.image_sections.push_back(
+          {"Space-time plan",
+           {{"the plan among the moving obstacles (x-y, time as colour)", plan_dir / "plan_xy.svg"},
+            {"world lines: x-t and y-t with the obstacles' tubes", plan_dir / "plan_xt.svg"}}});
     }
   }
   // Perception: the written frames follow the timeline.

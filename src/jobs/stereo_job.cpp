@@ -26,13 +26,24 @@ json calib_json(const stereo::StereoCalib& c) {
 }
 
 json settings_json(const stereo::SgmSettings& s) {
-  return {{"min_disparity", s.min_disparity}, {"num_disparities", s.num_disparities}, {"paths", s.paths},
+  return {{"min_disparity", s.min_disparity},
+          {"num_disparities", s.num_disparities},
+          {"paths", s.paths},
           {"coarse_paths", s.coarse_paths},
-          {"levels", s.levels}, {"band", s.band}, {"reject_band_edges", s.reject_band_edges},
+          {"levels", s.levels},
+          {"band", s.band},
+          {"reject_band_edges", s.reject_band_edges},
           {"reject_range_ends", s.reject_range_ends},
-          {"p1", s.p1}, {"p2", s.p2}, {"adaptive_p2", s.adaptive_p2}, {"uniqueness_percent", s.uniqueness_percent},
-          {"lr_max_diff", s.lr_max_diff}, {"median", s.median}, {"speckle_window", s.speckle_window},
-          {"threads", s.threads}, {"fill", s.fill}, {"avx2", stereo::SgmMatcher::uses_avx2()},
+          {"p1", s.p1},
+          {"p2", s.p2},
+          {"adaptive_p2", s.adaptive_p2},
+          {"uniqueness_percent", s.uniqueness_percent},
+          {"lr_max_diff", s.lr_max_diff},
+          {"median", s.median},
+          {"speckle_window", s.speckle_window},
+          {"threads", s.threads},
+          {"fill", s.fill},
+          {"avx2", stereo::SgmMatcher::uses_avx2()},
           {"avx512_popcount", stereo::SgmMatcher::uses_vector_popcount()}};
 }
 
@@ -68,10 +79,17 @@ json write_stereo_outputs(const fs::path& dir, const stereo::StereoPair& pair, c
     cv::Mat valid = d != std::numeric_limits<float>::infinity();
     if (cv::countNonZero(valid) > 0) cv::minMaxLoc(d, &dmin, &dmax, nullptr, nullptr, valid);
   }
-  json j = {{"width", d.cols}, {"height", d.rows}, {"valid_share", result.valid_share},
-            {"disparity_min_px", dmin}, {"disparity_max_px", dmax}, {"compute_ms", result.compute_ms},
-            {"stage_ms", {{"cost", result.cost_ms}, {"aggregate", result.aggregate_ms}, {"select", result.select_ms},
-                          {"filter", result.filter_ms}}},
+  json j = {{"width", d.cols},
+            {"height", d.rows},
+            {"valid_share", result.valid_share},
+            {"disparity_min_px", dmin},
+            {"disparity_max_px", dmax},
+            {"compute_ms", result.compute_ms},
+            {"stage_ms",
+             {{"cost", result.cost_ms},
+              {"aggregate", result.aggregate_ms},
+              {"select", result.select_ms},
+              {"filter", result.filter_ms}}},
             {"files", {"disparity.pfm", "disparity.png"}}};
   if (pair.calib) {
     const cv::Mat depth = stereo::depth_from_disparity(d, *pair.calib);
@@ -105,14 +123,16 @@ StereoResult stereo(const StereoOptions& o) {
   r.summary_json = o.out_dir / "summary.json";
   if (!o.dataset) {
     const stereo::StereoPair pair = stereo::read_pair(*o.left, *o.right, o.calib);
-    if (o.max_disp) st.num_disparities = *o.max_disp;
-    else if (pair.calib && pair.calib->ndisp > 0) st.num_disparities = pair.calib->ndisp;
+    if (o.max_disp)
+      st.num_disparities = *o.max_disp;
+    else if (pair.calib && pair.calib->ndisp > 0)
+      st.num_disparities = pair.calib->ndisp;
     st.validate(pair.left.size());
     stereo::SgmMatcher matcher(st);
     const auto res = matcher.match(pair.left, pair.right);
     ensure_directory(o.out_dir);
-    summary["input"] = {{"left", o.left->string()}, {"right", o.right->string()},
-                        {"calib", o.calib ? o.calib->string() : ""}};
+    summary["input"] = {
+        {"left", o.left->string()}, {"right", o.right->string()}, {"calib", o.calib ? o.calib->string() : ""}};
     if (pair.calib) summary["calibration"] = calib_json(*pair.calib);
     summary["settings"] = settings_json(st);
     summary.update(write_stereo_outputs(o.out_dir, pair, res, st, o.clouds));
@@ -124,7 +144,8 @@ StereoResult stereo(const StereoOptions& o) {
     const stereo::Rectifier rect(cam0.sensor, cam1.sensor);
     std::size_t unmatched = 0;
     const std::vector<stereo::PairReader::Frame> pairs = stereo::matched_frames(cam0, cam1, &unmatched);
-    if (pairs.empty()) throw NoResult("no stereo pair in '" + root.string() + "': cam0 and cam1 share no timestamp with an image");
+    if (pairs.empty())
+      throw NoResult("no stereo pair in '" + root.string() + "': cam0 and cam1 share no timestamp with an image");
     st.num_disparities = o.max_disp.value_or(st.num_disparities);
     st.validate(rect.size());
     stereo::SgmMatcher matcher(st);
@@ -167,8 +188,10 @@ StereoResult stereo(const StereoOptions& o) {
     summary["height"] = rect.size().height;
     summary["pairs_available"] = pairs.size();
     summary["frames_matched"] = done;
-    summary["skipped"] = {{"cam0_missing_images", cam0.missing_images}, {"cam1_missing_images", cam1.missing_images},
-                          {"cam0_without_cam1", unmatched}, {"unreadable", unreadable}};
+    summary["skipped"] = {{"cam0_missing_images", cam0.missing_images},
+                          {"cam1_missing_images", cam1.missing_images},
+                          {"cam0_without_cam1", unmatched},
+                          {"unreadable", unreadable}};
     summary["compute_ms"] = total_ms;
     if (done == 0) throw NoResult("every selected pair of '" + root.string() + "' was unreadable");
     summary["compute_ms_per_frame"] = total_ms / static_cast<double>(done);
@@ -213,8 +236,9 @@ DepthErrors depth_errors(const cv::Mat& disparity, const cv::Mat& true_depth, co
   for (int y = 0; y < z.rows; ++y) {
     for (int x = 0; x < z.cols; ++x) {
       const float zt = true_depth.at<float>(y, x);
-      true_disp.at<float>(y, x) = std::isfinite(zt) ? static_cast<float>(calib.f * calib.baseline_m / static_cast<double>(zt) - calib.doffs)
-                                                    : std::numeric_limits<float>::infinity();
+      true_disp.at<float>(y, x) =
+          std::isfinite(zt) ? static_cast<float>(calib.f * calib.baseline_m / static_cast<double>(zt) - calib.doffs)
+                            : std::numeric_limits<float>::infinity();
     }
   }
   e.bad2_percent = stereo::evaluate_disparity(disparity, true_disp).bad2;
@@ -242,8 +266,10 @@ json simulated_stereo(const fs::path& dir) {
   const DepthErrors e = depth_errors(res.disparity, rp.depth, *pair.calib);
   j["source"] = "simulated textured room (sim::StereoScene::default_scene)";
   j["calibration"] = calib_json(*pair.calib);
-  j["depth_error"] = {{"median_abs_m", e.median_abs_m}, {"median_rel", e.median_rel},
-                      {"share_within_5pc", e.share_within_5pc}, {"bad2_percent", e.bad2_percent}};
+  j["depth_error"] = {{"median_abs_m", e.median_abs_m},
+                      {"median_rel", e.median_rel},
+                      {"share_within_5pc", e.share_within_5pc},
+                      {"bad2_percent", e.bad2_percent}};
   return j;
 }
 
@@ -267,9 +293,9 @@ stereo::StereoMetrics stereo_evaluate(const StereoEvalOptions& o) {
 }
 
 json to_json(const stereo::StereoMetrics& m) {
-  return {{"bad0.5_percent", m.bad05}, {"bad1_percent", m.bad1}, {"bad2_percent", m.bad2}, {"bad4_percent", m.bad4},
-          {"invalid_percent", m.invalid}, {"density_percent", m.density}, {"avg_error_px", m.avg_err},
-          {"rms_error_px", m.rms_err}, {"evaluated_pixels", m.evaluated}};
+  return {{"bad0.5_percent", m.bad05}, {"bad1_percent", m.bad1},       {"bad2_percent", m.bad2},
+          {"bad4_percent", m.bad4},    {"invalid_percent", m.invalid}, {"density_percent", m.density},
+          {"avg_error_px", m.avg_err}, {"rms_error_px", m.rms_err},    {"evaluated_pixels", m.evaluated}};
 }
 
 }  // namespace nav4d::jobs

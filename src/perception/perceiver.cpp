@@ -9,11 +9,11 @@
 #include <cstring>
 #include <future>
 #include <limits>
-#include <optional>
-#include <sstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
+#include <optional>
+#include <sstream>
 
 #include "nav4d/core/atomic_file.hpp"
 #include "nav4d/core/error.hpp"
@@ -100,7 +100,8 @@ cv::Mat predict_depth(const cv::Mat& prev_depth, const Eigen::Isometry3d& t_cur_
 
 /// Where the previous camera sees the ray `d_prev` (its frame) of current pixel (u, v): the
 /// pixel's image motion; nullopt behind that camera.
-std::optional<cv::Vec2f> rotated_motion(const Eigen::Vector3d& d_prev, const stereo::StereoCalib& c, double u, double v) {
+std::optional<cv::Vec2f> rotated_motion(const Eigen::Vector3d& d_prev, const stereo::StereoCalib& c, double u,
+                                        double v) {
   if (d_prev.z() <= 1e-6) return std::nullopt;
   const double fz = c.f / d_prev.z();
   return cv::Vec2f(static_cast<float>(d_prev.x() * fz + c.cx0 - u), static_cast<float>(d_prev.y() * fz + c.cy - v));
@@ -153,7 +154,9 @@ double median_of(std::vector<T>& v) {
 }
 
 std::uint64_t voxel_key(const Eigen::Vector3d& p, double edge, std::int64_t bin) {
-  const auto q = [&](double v) { return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v / edge)) & 0xFFFF); };
+  const auto q = [&](double v) {
+    return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v / edge)) & 0xFFFF);
+  };
   return q(p.x()) | (q(p.y()) << 16) | (q(p.z()) << 32) | (static_cast<std::uint64_t>(bin & 0xFFFF) << 48);
 }
 
@@ -167,7 +170,8 @@ void PerceptionSettings::validate() const {
   if (!(voxel_m > 0) || !(zeta_bin_m > 0) || max_voxels == 0 || cloud_stride < 1) {
     throw InvalidArgument("perception: voxel_m, zeta_bin_m must be > 0, max_voxels and cloud_stride >= 1");
   }
-  if (!(min_region_share >= 0 && min_region_share < 1)) throw InvalidArgument("perception: min_region_share must be in [0, 1)");
+  if (!(min_region_share >= 0 && min_region_share < 1))
+    throw InvalidArgument("perception: min_region_share must be in [0, 1)");
   if (!(max_object_speed_mps > 0)) throw InvalidArgument("perception: max_object_speed_mps must be > 0");
   if (!(flow_prior_min_px >= 0)) {
     throw InvalidArgument("perception: flow_prior_min_px " + fmt_num(flow_prior_min_px) + " must be >= 0");
@@ -238,27 +242,30 @@ void Cloud4D::insert(std::uint64_t key, const Eigen::Vector3d& p, double zeta, c
 
 std::size_t Cloud4D::write_ply(const std::filesystem::path& file) const {
   const std::size_t n = size();
-  write_file_atomically(file, [&](std::ostream& os) {
-    os << "ply\nformat binary_little_endian 1.0\ncomment nav4d 4D point cloud: world frame, metres; zeta = c t\n"
-       << "element vertex " << n << "\nproperty float x\nproperty float y\nproperty float z\nproperty float zeta\n"
-       << "property uchar red\nproperty uchar green\nproperty uchar blue\nproperty uchar moving\nend_header\n";
-    // In voxel-key order: the tables' own order depends on their addresses (each salts its
-    // layout), and the same run should give the same file.
-    std::vector<std::pair<std::uint64_t, const Voxel*>> order;
-    for (const auto* map : {&static_, &moving_}) {
-      const unsigned char flag = map == &moving_ ? 1 : 0;
-      order.clear();
-      order.reserve(map->size());
-      for (const auto& [k, v] : *map) order.emplace_back(k, &v);
-      std::sort(order.begin(), order.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-      for (const auto& [k, v] : order) {
-        const float xyz[4] = {v->x, v->y, v->z, v->zeta};
-        const unsigned char c[4] = {v->bgr[2], v->bgr[1], v->bgr[0], flag};
-        os.write(reinterpret_cast<const char*>(xyz), sizeof xyz);
-        os.write(reinterpret_cast<const char*>(c), sizeof c);
-      }
-    }
-  }, true);
+  write_file_atomically(
+      file,
+      [&](std::ostream& os) {
+        os << "ply\nformat binary_little_endian 1.0\ncomment nav4d 4D point cloud: world frame, metres; zeta = c t\n"
+           << "element vertex " << n << "\nproperty float x\nproperty float y\nproperty float z\nproperty float zeta\n"
+           << "property uchar red\nproperty uchar green\nproperty uchar blue\nproperty uchar moving\nend_header\n";
+        // In voxel-key order: the tables' own order depends on their addresses (each salts its
+        // layout), and the same run should give the same file.
+        std::vector<std::pair<std::uint64_t, const Voxel*>> order;
+        for (const auto* map : {&static_, &moving_}) {
+          const unsigned char flag = map == &moving_ ? 1 : 0;
+          order.clear();
+          order.reserve(map->size());
+          for (const auto& [k, v] : *map) order.emplace_back(k, &v);
+          std::sort(order.begin(), order.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+          for (const auto& [k, v] : order) {
+            const float xyz[4] = {v->x, v->y, v->z, v->zeta};
+            const unsigned char c[4] = {v->bgr[2], v->bgr[1], v->bgr[0], flag};
+            os.write(reinterpret_cast<const char*>(xyz), sizeof xyz);
+            os.write(reinterpret_cast<const char*>(c), sizeof c);
+          }
+        }
+      },
+      true);
   return n;
 }
 
@@ -275,17 +282,16 @@ stereo::SgmSettings perception_matcher_settings() {
   return s;
 }
 
-Perceiver::Perceiver(const stereo::StereoCalib& calib, const stereo::SgmSettings& matcher, const PerceptionSettings& settings)
-    : calib_(calib),
-      matcher_(matcher),
-      s_(settings),
-      cloud_(settings) {
+Perceiver::Perceiver(const stereo::StereoCalib& calib, const stereo::SgmSettings& matcher,
+                     const PerceptionSettings& settings)
+    : calib_(calib), matcher_(matcher), s_(settings), cloud_(settings) {
   s_.validate();
   flow_ = cv::DISOpticalFlow::create(s_.flow_preset);
   if (s_.flow_patch_stride > 0) flow_->setPatchStride(s_.flow_patch_stride);
   if (s_.flow_descent_iterations > 0) flow_->setGradientDescentIterations(s_.flow_descent_iterations);
   if (s_.flow_refinement_iterations >= 0) flow_->setVariationalRefinementIterations(s_.flow_refinement_iterations);
-  if (!(calib.f > 0) || !(calib.baseline_m > 0)) throw InvalidArgument("perception needs a calibrated rig (f, baseline > 0)");
+  if (!(calib.f > 0) || !(calib.baseline_m > 0))
+    throw InvalidArgument("perception needs a calibrated rig (f, baseline > 0)");
 }
 
 Perceiver::~Perceiver() {
@@ -300,7 +306,8 @@ void Perceiver::wait_cloud() const {
   if (cloud_job_.valid()) cloud_job_.get();  // rethrows what the insertion threw
 }
 
-void Perceiver::find_regions(FrameResult& r, std::int64_t t_ns, const Eigen::Isometry3d& t_wc, const Eigen::Vector3d& v_robot) {
+void Perceiver::find_regions(FrameResult& r, std::int64_t t_ns, const Eigen::Isometry3d& t_wc,
+                             const Eigen::Vector3d& v_robot) {
   const int W = r.depth.cols, H = r.depth.rows;
   const BackProjector backproject(calib_);
   cv::morphologyEx(r.moving, r.moving, cv::MORPH_OPEN, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3)));
@@ -313,8 +320,8 @@ void Perceiver::find_regions(FrameResult& r, std::int64_t t_ns, const Eigen::Iso
   for (int l = 1; l < n; ++l) {
     if (stats.at<int>(l, cv::CC_STAT_AREA) < std::max(1, min_px)) continue;
     Region reg;
-    reg.bbox = cv::Rect(stats.at<int>(l, cv::CC_STAT_LEFT), stats.at<int>(l, cv::CC_STAT_TOP), stats.at<int>(l, cv::CC_STAT_WIDTH),
-                        stats.at<int>(l, cv::CC_STAT_HEIGHT));
+    reg.bbox = cv::Rect(stats.at<int>(l, cv::CC_STAT_LEFT), stats.at<int>(l, cv::CC_STAT_TOP),
+                        stats.at<int>(l, cv::CC_STAT_WIDTH), stats.at<int>(l, cv::CC_STAT_HEIGHT));
     struct RegionPoint {
       Eigen::Vector3d p_w;
       float z;         // depth in the camera
@@ -359,7 +366,8 @@ void Perceiver::find_regions(FrameResult& r, std::int64_t t_ns, const Eigen::Iso
     reg.centroid_w = Eigen::Vector3d(median_of(cxs), median_of(cys), median_of(czs));
     reg.velocity_w = Eigen::Vector3d(median_of(vx), median_of(vy), median_of(vz));
     std::vector<double> rad;
-    for (std::size_t i = 0; i < px.size(); ++i) rad.push_back(std::hypot(px[i] - reg.centroid_w.x(), py[i] - reg.centroid_w.y()));
+    for (std::size_t i = 0; i < px.size(); ++i)
+      rad.push_back(std::hypot(px[i] - reg.centroid_w.x(), py[i] - reg.centroid_w.y()));
     std::sort(rad.begin(), rad.end());
     reg.radius_m = rad.empty() ? 0.0 : rad[static_cast<std::size_t>(0.9 * static_cast<double>(rad.size() - 1))];
     reg.relative_plain = reg.velocity_w - v_robot;
@@ -403,7 +411,8 @@ FrameResult Perceiver::push(std::int64_t t_ns, const cv::Mat& left, const cv::Ma
                             const Eigen::Vector3d& v_robot) {
   const auto t_start = std::chrono::steady_clock::now();
   if (have_prev_ && t_ns <= prev_t_ns_) {
-    throw InvalidArgument("perception frames must come in time order: " + std::to_string(t_ns) + " ns after " + std::to_string(prev_t_ns_) + " ns");
+    throw InvalidArgument("perception frames must come in time order: " + std::to_string(t_ns) + " ns after " +
+                          std::to_string(prev_t_ns_) + " ns");
   }
   FrameResult r;
   r.t_ns = t_ns;
@@ -428,7 +437,8 @@ FrameResult Perceiver::push(std::int64_t t_ns, const cv::Mat& left, const cv::Ma
         r.flow_prior_used = true;
       }
       flow_->calc(gray, prev_gray_, flow);
-      const double flow_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_flow).count();
+      const double flow_ms =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_flow).count();
       r.predicted_depth = predict_depth(prev_depth_, t_cur_prev, calib_);
       grad = depth_gradient(prev_depth_);
       return flow_ms;
@@ -513,7 +523,8 @@ FrameResult Perceiver::push(std::int64_t t_ns, const cv::Mat& left, const cv::Ma
             // whatever the flow found for it.
             const cv::Vec2f pr = prior.at<cv::Vec2f>(v, u);
             const float pu = static_cast<float>(u) + pr[0], pv = static_cast<float>(v) + pr[1];
-            if (!(pu >= 0.0f && pv >= 0.0f && pu <= static_cast<float>(W - 1) && pv <= static_cast<float>(H - 1))) continue;
+            if (!(pu >= 0.0f && pv >= 0.0f && pu <= static_cast<float>(W - 1) && pv <= static_cast<float>(H - 1)))
+              continue;
           }
           const cv::Vec2f fl = flow.at<cv::Vec2f>(v, u);
           const double up = u + static_cast<double>(fl[0]), vp = v + static_cast<double>(fl[1]);
@@ -522,13 +533,15 @@ FrameResult Perceiver::push(std::int64_t t_ns, const cv::Mat& left, const cv::Ma
           const float zp = prev_depth_.at<float>(iv, iu);
           if (!std::isfinite(zp)) continue;
           const Eigen::Vector3d pc = backproject(u, v, z), pp = backproject(up, vp, zp);
-          const Eigen::Vector3d rel = (pc - pp) * inv_dt;  // relative to the sensor
-          const Eigen::Vector3d rpc = r_cur * pc;           // the viewing ray in the world, |pc| long
+          const Eigen::Vector3d rel = (pc - pp) * inv_dt;         // relative to the sensor
+          const Eigen::Vector3d rpc = r_cur * pc;                 // the viewing ray in the world, |pc| long
           const Eigen::Vector3d d = rpc + shift_w - r_prev * pp;  // ego-motion removed, per frame
           const Eigen::Vector3d world = d * inv_dt;
           if (world.squaredNorm() > max_speed2) continue;  // a correspondence failure, not a motion
-          r.sensor_flow.at<cv::Vec3f>(v, u) = cv::Vec3f(static_cast<float>(rel.x()), static_cast<float>(rel.y()), static_cast<float>(rel.z()));
-          r.unexplained_flow.at<cv::Vec3f>(v, u) = cv::Vec3f(static_cast<float>(world.x()), static_cast<float>(world.y()), static_cast<float>(world.z()));
+          r.sensor_flow.at<cv::Vec3f>(v, u) =
+              cv::Vec3f(static_cast<float>(rel.x()), static_cast<float>(rel.y()), static_cast<float>(rel.z()));
+          r.unexplained_flow.at<cv::Vec3f>(v, u) =
+              cv::Vec3f(static_cast<float>(world.x()), static_cast<float>(world.y()), static_cast<float>(world.z()));
           ++changed;
           // Uncertainty of the displacement, anisotropic: along the viewing ray two stereo depths
           // (sigma grows with z^2) and the previous depth's change over the correspondence's
@@ -567,7 +580,8 @@ FrameResult Perceiver::push(std::int64_t t_ns, const cv::Mat& left, const cv::Ma
     }
     find_regions(r, t_ns, t_wc, v_robot);
     const std::size_t changed_total = with_change.load();
-    r.moving_share = changed_total ? static_cast<double>(cv::countNonZero(r.moving)) / static_cast<double>(changed_total) : 0.0;
+    r.moving_share =
+        changed_total ? static_cast<double>(cv::countNonZero(r.moving)) / static_cast<double>(changed_total) : 0.0;
   }
   // The previous frame's cloud insertion reads prev_gray_ and prev_depth_: done before they change.
   wait_cloud();
@@ -578,27 +592,31 @@ FrameResult Perceiver::push(std::int64_t t_ns, const cv::Mat& left, const cv::Ma
   have_prev_ = true;
   // The 4D cloud: valid points in the world, stamped with zeta, static and moving apart. Inserted
   // in the background (it overlaps the next frame's matching) from the Perceiver's own copies.
-  cloud_job_ = std::async(std::launch::async, [this, moving = r.moving.clone(),
-                                               color = left.channels() == 3 ? left.clone() : cv::Mat(), t_wc, zeta, W, H] {
-    const cv::Mat& depth = prev_depth_;
-    const BackProjector camera_point(calib_);
-    std::vector<Cloud4D::Point> points;
-    points.reserve(static_cast<std::size_t>(W / s_.cloud_stride + 1) * static_cast<std::size_t>(H / s_.cloud_stride + 1));
-    for (int v = 0; v < H; v += s_.cloud_stride) {
-      for (int u = 0; u < W; u += s_.cloud_stride) {
-        const double z = static_cast<double>(depth.at<float>(v, u));
-        if (!std::isfinite(z)) continue;
-        const cv::Vec3b bgr = color.empty() ? cv::Vec3b::all(prev_gray_.at<std::uint8_t>(v, u)) : color.at<cv::Vec3b>(v, u);
-        points.push_back({t_wc * camera_point(u, v, z), bgr, moving.at<std::uint8_t>(v, u) != 0});
-      }
-    }
-    cloud_.add(points, zeta);
-  });
+  cloud_job_ = std::async(
+      std::launch::async,
+      [this, moving = r.moving.clone(), color = left.channels() == 3 ? left.clone() : cv::Mat(), t_wc, zeta, W, H] {
+        const cv::Mat& depth = prev_depth_;
+        const BackProjector camera_point(calib_);
+        std::vector<Cloud4D::Point> points;
+        points.reserve(static_cast<std::size_t>(W / s_.cloud_stride + 1) *
+                       static_cast<std::size_t>(H / s_.cloud_stride + 1));
+        for (int v = 0; v < H; v += s_.cloud_stride) {
+          for (int u = 0; u < W; u += s_.cloud_stride) {
+            const double z = static_cast<double>(depth.at<float>(v, u));
+            if (!std::isfinite(z)) continue;
+            const cv::Vec3b bgr =
+                color.empty() ? cv::Vec3b::all(prev_gray_.at<std::uint8_t>(v, u)) : color.at<cv::Vec3b>(v, u);
+            points.push_back({t_wc * camera_point(u, v, z), bgr, moving.at<std::uint8_t>(v, u) != 0});
+          }
+        }
+        cloud_.add(points, zeta);
+      });
   r.total_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_start).count();
   return r;
 }
 
-void write_flow_picture(const std::filesystem::path& file, const cv::Mat& flow, double max_mps, const std::string& title) {
+void write_flow_picture(const std::filesystem::path& file, const cv::Mat& flow, double max_mps,
+                        const std::string& title) {
   const int W = flow.cols, H = flow.rows;
   const double vmax = max_mps > 0 ? max_mps : 1.0;
   cv::Mat hsv(H, W, CV_8UC3, cv::Scalar(0, 0, 0));
@@ -606,10 +624,12 @@ void write_flow_picture(const std::filesystem::path& file, const cv::Mat& flow, 
     for (int u = 0; u < W; ++u) {
       const cv::Vec3f f = flow.at<cv::Vec3f>(v, u);
       if (!std::isfinite(f[0])) continue;
-      const double ang = std::atan2(static_cast<double>(f[1]), static_cast<double>(f[0]));  // image plane: x right, y down
+      const double ang =
+          std::atan2(static_cast<double>(f[1]), static_cast<double>(f[0]));  // image plane: x right, y down
       const double mag = std::sqrt(static_cast<double>(f.dot(f)));
-      hsv.at<cv::Vec3b>(v, u) = cv::Vec3b(static_cast<std::uint8_t>(std::lround((ang + M_PI) / (2 * M_PI) * 179.0)),
-                                          static_cast<std::uint8_t>(std::lround(255.0 * std::min(1.0, mag / vmax))), 255);
+      hsv.at<cv::Vec3b>(v, u) =
+          cv::Vec3b(static_cast<std::uint8_t>(std::lround((ang + M_PI) / (2 * M_PI) * 179.0)),
+                    static_cast<std::uint8_t>(std::lround(255.0 * std::min(1.0, mag / vmax))), 255);
     }
   }
   cv::Mat bgr;
@@ -624,15 +644,18 @@ void write_flow_picture(const std::filesystem::path& file, const cv::Mat& flow, 
       const double rr = std::hypot(x, y);
       if (rr > R) continue;
       const double ang = std::atan2(static_cast<double>(y), static_cast<double>(x));
-      cv::Mat px(1, 1, CV_8UC3, cv::Scalar(std::round((ang + M_PI) / (2 * M_PI) * 179.0), std::round(255.0 * rr / R), 255));
+      cv::Mat px(1, 1, CV_8UC3,
+                 cv::Scalar(std::round((ang + M_PI) / (2 * M_PI) * 179.0), std::round(255.0 * rr / R), 255));
       cv::cvtColor(px, px, cv::COLOR_HSV2BGR);
       canvas.at<cv::Vec3b>(cyw + y, cxw + x) = px.at<cv::Vec3b>(0, 0);
     }
   }
   std::ostringstream os;
   os.precision(3);
-  os << title << "   hue: direction (x right, y down), saturation: |change| up to " << vmax << " m/s, black: no estimate";
-  cv::putText(canvas, os.str(), cv::Point(95, H + 40), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  os << title << "   hue: direction (x right, y down), saturation: |change| up to " << vmax
+     << " m/s, black: no estimate";
+  cv::putText(canvas, os.str(), cv::Point(95, H + 40), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1,
+              cv::LINE_AA);
   cv::putText(canvas, "wheel edge = " + fmt_num(vmax, 2) + " m/s", cv::Point(95, H + 62), cv::FONT_HERSHEY_SIMPLEX, 0.4,
               cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   stereo::write_png(file, canvas);

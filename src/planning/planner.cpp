@@ -34,7 +34,8 @@ std::vector<Piece> pieces_of(const MovingObstacle& o, int index) {
   const auto& w = o.waypoints;
   out.push_back({-kBig, w.front()(0), w.front().tail<2>(), Eigen::Vector2d::Zero(), index});
   for (std::size_t i = 1; i < w.size(); ++i) {
-    out.push_back({w[i - 1](0), w[i](0), w[i - 1].tail<2>(), (w[i].tail<2>() - w[i - 1].tail<2>()) / (w[i](0) - w[i - 1](0)), index});
+    out.push_back({w[i - 1](0), w[i](0), w[i - 1].tail<2>(),
+                   (w[i].tail<2>() - w[i - 1].tail<2>()) / (w[i](0) - w[i - 1](0)), index});
   }
   out.push_back({w.back()(0), kBig, w.back().tail<2>(), Eigen::Vector2d::Zero(), index});
   return out;
@@ -145,8 +146,8 @@ class World {
         const int c0 = std::max(0, static_cast<int>(std::floor(std::min(xa, xb) - g)));
         const int c1 = std::min(bw_ - 1, static_cast<int>(std::floor(std::max(xa, xb) + g)));
         for (int col = c0; col <= c1; ++col) {
-          buckets_[static_cast<std::size_t>(row) * static_cast<std::size_t>(bw_) + static_cast<std::size_t>(col)].push_back(
-              static_cast<int>(pi));
+          buckets_[static_cast<std::size_t>(row) * static_cast<std::size_t>(bw_) + static_cast<std::size_t>(col)]
+              .push_back(static_cast<int>(pi));
         }
       }
     }
@@ -156,7 +157,9 @@ class World {
     cached_.assign(cache_.size(), 0);
   }
 
-  [[nodiscard]] std::size_t idx(int x, int y) const { return static_cast<std::size_t>(y) * static_cast<std::size_t>(w_) + static_cast<std::size_t>(x); }
+  [[nodiscard]] std::size_t idx(int x, int y) const {
+    return static_cast<std::size_t>(y) * static_cast<std::size_t>(w_) + static_cast<std::size_t>(x);
+  }
   [[nodiscard]] bool blocked(int x, int y) const { return !sc_.map.inside(x, y) || blocked_[idx(x, y)] != 0; }
   [[nodiscard]] double time_of(int k) const { return sc_.start_time + k * dt_; }
   [[nodiscard]] int k_max() const { return k_max_; }
@@ -180,7 +183,8 @@ class World {
       const Piece& p = pieces_[static_cast<std::size_t>(pi)];
       const double ts = p.t0 > -kBig / 2 ? p.t0 : 0.0;
       double a = 0, b = 0;
-      if (close_interval(p.p0 - c, p.v, ts, p.t0, p.t1, radius_[static_cast<std::size_t>(p.obstacle)], a, b)) unsafe.emplace_back(a, b);
+      if (close_interval(p.p0 - c, p.v, ts, p.t0, p.t1, radius_[static_cast<std::size_t>(p.obstacle)], a, b))
+        unsafe.emplace_back(a, b);
     }
     std::sort(unsafe.begin(), unsafe.end());
     int start = 0;
@@ -224,7 +228,8 @@ class World {
         const Eigen::Vector2d rl = pa + vr * (lo - t0);
         const Eigen::Vector2d ol = p.at(lo);
         double a = 0, b = 0;
-        if (close_interval(rl - ol, vr - p.v, lo, lo, hi, radius_[static_cast<std::size_t>(p.obstacle)], a, b)) return false;
+        if (close_interval(rl - ol, vr - p.v, lo, lo, hi, radius_[static_cast<std::size_t>(p.obstacle)], a, b))
+          return false;
       }
       return true;
     };
@@ -259,8 +264,9 @@ class World {
     const auto& m = sc_.map;
     const double ts = sc_.start_time + slab * slab_s_, te = ts + slab_s_;
     const double bs = kBlock * m.resolution;
-    const Eigen::Vector2d lo = m.origin + bs * Eigen::Vector2d(static_cast<double>(block % static_cast<std::size_t>(bw_)),
-                                                              static_cast<double>(block / static_cast<std::size_t>(bw_)));
+    const Eigen::Vector2d lo =
+        m.origin + bs * Eigen::Vector2d(static_cast<double>(block % static_cast<std::size_t>(bw_)),
+                                        static_cast<double>(block / static_cast<std::size_t>(bw_)));
     const Eigen::Vector2d hi = lo + Eigen::Vector2d(bs, bs);
     std::vector<int> out;
     for (int pi : buckets_[block]) {
@@ -302,7 +308,7 @@ constexpr int kDy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
 struct Lattice {
   int m_straight = 2, m_diag = 3;  // steps per move
   double len_straight = 0, len_diag = 0;
-  double w_len = 0, w_time = 0;    // cost = w_len * length + w_time * time
+  double w_len = 0, w_time = 0;  // cost = w_len * length + w_time * time
 };
 
 struct SearchResult {
@@ -334,7 +340,8 @@ std::vector<std::array<int, 3>> backtrack(const std::vector<Node>& nodes, int ni
 /// are symmetric, so the same serves searches from the goal.
 template <class F>
 void for_each_move(World& w, std::size_t i, F&& f) {
-  const int x = static_cast<int>(i % static_cast<std::size_t>(w.width())), y = static_cast<int>(i / static_cast<std::size_t>(w.width()));
+  const int x = static_cast<int>(i % static_cast<std::size_t>(w.width())),
+            y = static_cast<int>(i / static_cast<std::size_t>(w.width()));
   for (int k = 0; k < 8; ++k) {
     const int bx = x + kDx[k], by = y + kDy[k];
     if (w.blocked(bx, by) || !diagonal_ok(w, x, y, k)) continue;
@@ -407,7 +414,8 @@ class GoalDistance {
     return std::min(dx, dy) * steps_diag_ + (std::max(dx, dy) - std::min(dx, dy)) * steps_straight_;
   }
   [[nodiscard]] std::pair<int, int> xy(std::size_t i) const {
-    return {static_cast<int>(i % static_cast<std::size_t>(w_.width())), static_cast<int>(i / static_cast<std::size_t>(w_.width()))};
+    return {static_cast<int>(i % static_cast<std::size_t>(w_.width())),
+            static_cast<int>(i / static_cast<std::size_t>(w_.width()))};
   }
 
   /// Resumes the bucket-queue search until cell `target` is settled or nothing is pending.
@@ -472,7 +480,8 @@ class GoalDistance {
   std::priority_queue<QE, std::vector<QE>, std::greater<>> heap_;
 };
 
-SearchResult sipp_search(World& w, const Lattice& L, int sx, int sy, int gx, int gy, std::size_t limit, Heuristic kind) {
+SearchResult sipp_search(World& w, const Lattice& L, int sx, int sy, int gx, int gy, std::size_t limit,
+                         Heuristic kind) {
   GoalDistance heuristic(w, L, sx, sy, gx, gy, kind);
   struct Node {
     int x, y, iv, k;
@@ -556,7 +565,8 @@ SearchResult sipp_search(World& w, const Lattice& L, int sx, int sy, int gx, int
   return r;
 }
 
-SearchResult astar_search(World& w, const Lattice& L, int sx, int sy, int gx, int gy, std::size_t limit, Heuristic kind) {
+SearchResult astar_search(World& w, const Lattice& L, int sx, int sy, int gx, int gy, std::size_t limit,
+                          Heuristic kind) {
   GoalDistance heuristic(w, L, sx, sy, gx, gy, kind);
   struct Node {
     int x, y, k;
@@ -568,7 +578,9 @@ SearchResult astar_search(World& w, const Lattice& L, int sx, int sy, int gx, in
   std::priority_queue<QE, std::vector<QE>, std::greater<>> open;
   std::unordered_map<std::uint64_t, double> best;
   const auto kk = static_cast<std::uint64_t>(w.k_max() + 1);
-  auto key = [&](int x, int y, int k) { return static_cast<std::uint64_t>(w.idx(x, y)) * kk + static_cast<std::uint64_t>(k); };
+  auto key = [&](int x, int y, int k) {
+    return static_cast<std::uint64_t>(w.idx(x, y)) * kk + static_cast<std::uint64_t>(k);
+  };
   auto interval_at = [&](int x, int y, int k) -> const Interval* {
     for (const auto& iv : w.intervals(x, y)) {
       if (iv.s <= k && k <= iv.e) return &iv;
@@ -604,7 +616,8 @@ SearchResult astar_search(World& w, const Lattice& L, int sx, int sy, int gx, in
       // Drop the explicit wait states: keep the state before each move.
       std::vector<std::array<int, 3>> compact;
       for (std::size_t i = 0; i < r.states.size(); ++i) {
-        const bool wait_next = i + 1 < r.states.size() && r.states[i + 1][0] == r.states[i][0] && r.states[i + 1][1] == r.states[i][1];
+        const bool wait_next =
+            i + 1 < r.states.size() && r.states[i + 1][0] == r.states[i][0] && r.states[i + 1][1] == r.states[i][1];
         if (!wait_next || i == 0) compact.push_back(r.states[i]);
       }
       r.states = compact;
@@ -649,8 +662,8 @@ bool statically_reachable(World& w, int sx, int sy, int gx, int gy) {
 
 /// Executes the lattice schedule with bounded speed and acceleration: a tracker with velocity
 /// feed-forward; ends at rest at the goal.
-std::vector<TrajectorySample> track(const std::vector<Eigen::Vector3d>& ref, const Robot& robot, const Eigen::Vector2d& v0,
-                                    double sample_dt, double& arrival) {
+std::vector<TrajectorySample> track(const std::vector<Eigen::Vector3d>& ref, const Robot& robot,
+                                    const Eigen::Vector2d& v0, double sample_dt, double& arrival) {
   const double h = 0.005;
   const double kp = 2.5;
   // Arc length of the reference at each point, and for each point the arc length of the next
@@ -669,7 +682,8 @@ std::vector<TrajectorySample> track(const std::vector<Eigen::Vector3d>& ref, con
       s_ref = s_next_stop = s_at.back();
       return;
     }
-    const auto it = std::upper_bound(ref.begin(), ref.end(), t, [](double a, const Eigen::Vector3d& b) { return a < b(0); });
+    const auto it =
+        std::upper_bound(ref.begin(), ref.end(), t, [](double a, const Eigen::Vector3d& b) { return a < b(0); });
     const auto ib = static_cast<std::size_t>(it - ref.begin());
     const Eigen::Vector3d& b = ref[ib];
     const Eigen::Vector3d& a = ref[ib - 1];
@@ -798,9 +812,9 @@ void check_trajectory(const Scenario& sc, Plan& plan) {
     const auto& w = o.waypoints;
     // The first waypoint later than t (obstacles rest before the first and after the last).
     const auto next_waypoint = [&](double t) {
-      return static_cast<std::size_t>(std::upper_bound(w.begin(), w.end(), t,
-                                                       [](double v, const Eigen::Vector3d& q) { return v < q(0); }) -
-                                      w.begin());
+      return static_cast<std::size_t>(
+          std::upper_bound(w.begin(), w.end(), t, [](double v, const Eigen::Vector3d& q) { return v < q(0); }) -
+          w.begin());
     };
     const auto pos_at = [&](double t, std::size_t j) -> Eigen::Vector2d {  // j = next_waypoint(t)
       if (j == 0) return w.front().tail<2>();
@@ -889,7 +903,8 @@ PlanOutcome plan(const Scenario& sc, const PlannerSettings& st) {
   const auto g_cell = *m.cell_of(sc.goal);
   // Default margin: the tracker's stopping distance at lattice speed, at least 3/4 of a cell
   // (a straight segment between free cell centres stays that close to them).
-  double margin = st.margin_m >= 0 ? st.margin_m : std::max(0.75 * m.resolution, v_lat * v_lat / (2.0 * sc.robot.max_accel));
+  double margin =
+      st.margin_m >= 0 ? st.margin_m : std::max(0.75 * m.resolution, v_lat * v_lat / (2.0 * sc.robot.max_accel));
   PlanOutcome out;
   // A repair only grows the margin, which shrinks the safe space-time (blocked cells, safe
   // intervals and edges of a larger margin are subsets of a smaller one's): once an attempt has
@@ -910,17 +925,20 @@ PlanOutcome plan(const Scenario& sc, const PlannerSettings& st) {
     if (w.blocked(s_cell.x(), s_cell.y()) || w.blocked(g_cell.x(), g_cell.y())) {
       give_up(attempt, NoPathReason::kBlocked,
               std::string(w.blocked(s_cell.x(), s_cell.y()) ? "start" : "goal") +
-                  " is within robot radius + safety distance + margin (" + fmt_num(margin, 3) + " m) of the static map");
+                  " is within robot radius + safety distance + margin (" + fmt_num(margin, 3) +
+                  " m) of the static map");
       break;
     }
     const auto t_search = std::chrono::steady_clock::now();
-    const SearchResult r = st.algorithm == Algorithm::kSipp
-                               ? sipp_search(w, L, s_cell.x(), s_cell.y(), g_cell.x(), g_cell.y(), st.max_expansions, st.heuristic)
-                               : astar_search(w, L, s_cell.x(), s_cell.y(), g_cell.x(), g_cell.y(), st.max_expansions, st.heuristic);
+    const SearchResult r =
+        st.algorithm == Algorithm::kSipp
+            ? sipp_search(w, L, s_cell.x(), s_cell.y(), g_cell.x(), g_cell.y(), st.max_expansions, st.heuristic)
+            : astar_search(w, L, s_cell.x(), s_cell.y(), g_cell.x(), g_cell.y(), st.max_expansions, st.heuristic);
     out.expansions += r.expansions;
     if (!r.found) {
       if (r.hit_limit) {
-        give_up(attempt, NoPathReason::kExpansionLimit, "stopped after " + std::to_string(st.max_expansions) + " expansions");
+        give_up(attempt, NoPathReason::kExpansionLimit,
+                "stopped after " + std::to_string(st.max_expansions) + " expansions");
       } else if (!statically_reachable(w, s_cell.x(), s_cell.y(), g_cell.x(), g_cell.y())) {
         give_up(attempt, NoPathReason::kBlocked,
                 "the static map separates start and goal (with robot radius + safety distance + margin = " +
@@ -962,8 +980,8 @@ PlanOutcome plan(const Scenario& sc, const PlannerSettings& st) {
     p.arrival_time = arrival;
     check_trajectory(sc, p);
     p.energy = p.length_m + sc.idle_weight * (p.arrival_time - sc.start_time);
-    const bool safe = p.min_clearance_dynamic() >= sc.safety_m && p.min_clearance_static_m >= sc.safety_m && arrival > 0 &&
-                      p.arrival_time <= sc.start_time + sc.horizon_s;
+    const bool safe = p.min_clearance_dynamic() >= sc.safety_m && p.min_clearance_static_m >= sc.safety_m &&
+                      arrival > 0 && p.arrival_time <= sc.start_time + sc.horizon_s;
     if (!safe) {
       out.reason = NoPathReason::kSafetyCheck;
       out.message = "the acceleration-limited trajectory came within " +
@@ -981,7 +999,8 @@ PlanOutcome plan(const Scenario& sc, const PlannerSettings& st) {
   return out;
 }
 
-Replanner::Replanner(Scenario scenario, PlannerSettings settings) : scenario_(std::move(scenario)), settings_(settings) {}
+Replanner::Replanner(Scenario scenario, PlannerSettings settings)
+    : scenario_(std::move(scenario)), settings_(settings) {}
 
 void Replanner::update_obstacles(std::vector<MovingObstacle> obstacles) { scenario_.obstacles = std::move(obstacles); }
 

@@ -98,7 +98,8 @@ GridMap parse_inline_grid(const json& j, const std::string& file) {
         throw ParseError(file, 0, "map.grid[" + std::to_string(r) + "]",
                          std::string("cell '") + c + "' is neither '.' (free) nor '#' (occupied)");
       }
-      m.occupied[static_cast<std::size_t>(iy) * static_cast<std::size_t>(m.width) + static_cast<std::size_t>(ix)] = c == '#';
+      m.occupied[static_cast<std::size_t>(iy) * static_cast<std::size_t>(m.width) + static_cast<std::size_t>(ix)] =
+          c == '#';
     }
   }
   return m;
@@ -121,7 +122,8 @@ std::vector<int> read_pgm(const fs::path& file, int& w, int& h, int& maxval) {
     throw ParseError(file.string(), 0, "header", "truncated PGM header");
   };
   const std::string magic = token();
-  if (magic != "P5" && magic != "P2") throw ParseError(file.string(), 1, "magic", "'" + magic + "' is not a PGM (expected P5 or P2)");
+  if (magic != "P5" && magic != "P2")
+    throw ParseError(file.string(), 1, "magic", "'" + magic + "' is not a PGM (expected P5 or P2)");
   try {
     w = std::stoi(token());
     h = std::stoi(token());
@@ -139,7 +141,8 @@ std::vector<int> read_pgm(const fs::path& file, int& w, int& h, int& maxval) {
     std::vector<unsigned char> buf(px.size() * static_cast<std::size_t>(bytes));
     in.read(reinterpret_cast<char*>(buf.data()), static_cast<std::streamsize>(buf.size()));
     if (in.gcount() != static_cast<std::streamsize>(buf.size())) {
-      throw ParseError(file.string(), 0, "pixels", "truncated: expected " + std::to_string(buf.size()) + " bytes of pixels");
+      throw ParseError(file.string(), 0, "pixels",
+                       "truncated: expected " + std::to_string(buf.size()) + " bytes of pixels");
     }
     for (std::size_t i = 0; i < px.size(); ++i) px[i] = bytes == 2 ? (buf[2 * i] << 8) | buf[2 * i + 1] : buf[i];
   } else {
@@ -182,7 +185,8 @@ GridMap read_ros_map(const fs::path& yaml_file) {
   }
   if (!(m.resolution > 0)) throw ParseError(yaml_file.string(), 0, "resolution", "must be > 0");
   if (!(free_th >= 0 && free_th < occ_th && occ_th <= 1)) {
-    throw ParseError(yaml_file.string(), 0, "occupied_thresh", "thresholds must satisfy 0 <= free_thresh < occupied_thresh <= 1");
+    throw ParseError(yaml_file.string(), 0, "occupied_thresh",
+                     "thresholds must satisfy 0 <= free_thresh < occupied_thresh <= 1");
   }
   fs::path img = image;
   if (img.is_relative()) img = yaml_file.parent_path() / img;
@@ -193,24 +197,33 @@ GridMap read_ros_map(const fs::path& yaml_file) {
   m.occupied.assign(px.size(), 0);
   for (int r = 0; r < h; ++r) {
     for (int x = 0; x < w; ++x) {
-      const double v = static_cast<double>(px[static_cast<std::size_t>(r) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x)]) / maxval;
+      const double v =
+          static_cast<double>(
+              px[static_cast<std::size_t>(r) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x)]) /
+          maxval;
       const double p = negate ? v : 1.0 - v;  // map_server: occupancy probability
       const bool free = p < free_th;
       const int iy = h - 1 - r;  // image row 0 is the top
-      m.occupied[static_cast<std::size_t>(iy) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x)] = free ? 0 : 1;
+      m.occupied[static_cast<std::size_t>(iy) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x)] =
+          free ? 0 : 1;
     }
   }
   return m;
 }
 
 void Scenario::validate() const {
-  if (map.width <= 0 || map.height <= 0 || map.occupied.size() != static_cast<std::size_t>(map.width) * static_cast<std::size_t>(map.height)) {
+  if (map.width <= 0 || map.height <= 0 ||
+      map.occupied.size() != static_cast<std::size_t>(map.width) * static_cast<std::size_t>(map.height)) {
     throw InvalidArgument(where(*this, "map") + ": the map is empty");
   }
-  if (!(robot.radius >= 0)) throw InvalidArgument(where(*this, "robot.radius") + " = " + fmt_num(robot.radius) + " must be >= 0");
-  if (!(robot.max_speed > 0)) throw InvalidArgument(where(*this, "robot.max_speed") + " = " + fmt_num(robot.max_speed) + " must be > 0");
-  if (!(robot.max_accel > 0)) throw InvalidArgument(where(*this, "robot.max_accel") + " = " + fmt_num(robot.max_accel) + " must be > 0");
-  if (!(safety_m >= 0)) throw InvalidArgument(where(*this, "safety_distance") + " = " + fmt_num(safety_m) + " must be >= 0");
+  if (!(robot.radius >= 0))
+    throw InvalidArgument(where(*this, "robot.radius") + " = " + fmt_num(robot.radius) + " must be >= 0");
+  if (!(robot.max_speed > 0))
+    throw InvalidArgument(where(*this, "robot.max_speed") + " = " + fmt_num(robot.max_speed) + " must be > 0");
+  if (!(robot.max_accel > 0))
+    throw InvalidArgument(where(*this, "robot.max_accel") + " = " + fmt_num(robot.max_accel) + " must be > 0");
+  if (!(safety_m >= 0))
+    throw InvalidArgument(where(*this, "safety_distance") + " = " + fmt_num(safety_m) + " must be >= 0");
   if (!(horizon_s > 0)) throw InvalidArgument(where(*this, "horizon_s") + " must be > 0");
   if (!(idle_weight >= 0)) throw InvalidArgument(where(*this, "idle_weight") + " must be >= 0");
   if (!(c > 0)) throw InvalidArgument(where(*this, "c") + " must be > 0");
@@ -220,26 +233,30 @@ void Scenario::validate() const {
                             robot.max_speed, c);
   }
   if (!start_velocity.allFinite() || start_velocity.norm() > robot.max_speed) {
-    throw InvalidArgument(where(*this, "start_velocity") + " " + fmt_point(start_velocity) + " m/s must be finite and no faster than robot.max_speed = " +
-                          fmt_num(robot.max_speed) + " m/s");
+    throw InvalidArgument(where(*this, "start_velocity") + " " + fmt_point(start_velocity) +
+                          " m/s must be finite and no faster than robot.max_speed = " + fmt_num(robot.max_speed) +
+                          " m/s");
   }
   const double clear = robot.radius + safety_m;
   for (const auto& [name, p] : {std::pair{"start", start}, std::pair{"goal", goal}}) {
     if (!map.cell_of(p)) throw InvalidArgument(where(*this, name) + " " + fmt_point(p) + " is off the map");
     if (static_distance(map, p, clear + 1.0) < clear) {
-      throw InvalidArgument(where(*this, name) + " " + fmt_point(p) + " is in collision with the static map (closer than robot radius + safety distance = " + fmt_num(clear, 3) + " m)");
+      throw InvalidArgument(where(*this, name) + " " + fmt_point(p) +
+                            " is in collision with the static map (closer than robot radius + safety distance = " +
+                            fmt_num(clear, 3) + " m)");
     }
   }
   for (std::size_t i = 0; i < obstacles.size(); ++i) {
     const auto& o = obstacles[i];
     const std::string f = "obstacles[" + std::to_string(i) + "]";
-    if (!(o.radius >= 0)) throw InvalidArgument(where(*this, f + ".radius") + " = " + fmt_num(o.radius) + " must be >= 0");
+    if (!(o.radius >= 0))
+      throw InvalidArgument(where(*this, f + ".radius") + " = " + fmt_num(o.radius) + " must be >= 0");
     if (o.waypoints.empty()) throw InvalidArgument(where(*this, f + ".waypoints") + " is empty");
     for (std::size_t k = 1; k < o.waypoints.size(); ++k) {
       if (!(o.waypoints[k](0) > o.waypoints[k - 1](0))) {
-        throw InvalidArgument(where(*this, f + ".waypoints[" + std::to_string(k) + "]") + ": t = " +
-                              fmt_num(o.waypoints[k](0)) + " is not after the previous waypoint's t = " +
-                              fmt_num(o.waypoints[k - 1](0)));
+        throw InvalidArgument(where(*this, f + ".waypoints[" + std::to_string(k) + "]") +
+                              ": t = " + fmt_num(o.waypoints[k](0)) +
+                              " is not after the previous waypoint's t = " + fmt_num(o.waypoints[k - 1](0)));
       }
     }
     for (const auto& w : o.waypoints) {
@@ -247,7 +264,8 @@ void Scenario::validate() const {
     }
     const double d = (o.position(start_time) - start).norm();
     if (d < o.radius + robot.radius) {
-      throw InvalidArgument(where(*this, f) + " ('" + o.id + "') covers the start at start_time " + fmt_num(start_time) + " s");
+      throw InvalidArgument(where(*this, f) + " ('" + o.id + "') covers the start at start_time " +
+                            fmt_num(start_time) + " s");
     }
   }
 }
@@ -290,9 +308,12 @@ Scenario read_scenario(const fs::path& file) {
     s.idle_weight = j.value("idle_weight", s.idle_weight);
     s.c = j.value("c", s.c);
     const std::string obj = j.value("objective", std::string("time"));
-    if (obj == "time") s.objective = Objective::kTime;
-    else if (obj == "energy") s.objective = Objective::kEnergy;
-    else throw ParseError(f, 0, "objective", "'" + obj + "' is neither \"time\" nor \"energy\"");
+    if (obj == "time")
+      s.objective = Objective::kTime;
+    else if (obj == "energy")
+      s.objective = Objective::kEnergy;
+    else
+      throw ParseError(f, 0, "objective", "'" + obj + "' is neither \"time\" nor \"energy\"");
     if (j.contains("obstacles")) {
       std::size_t i = 0;
       for (const auto& o : j["obstacles"]) {
@@ -332,18 +353,19 @@ void write_scenario(const fs::path& file, const Scenario& s) {
     for (const auto& p : o.waypoints) w.push_back({p(0), p(1), p(2)});
     obs.push_back({{"id", o.id}, {"radius", o.radius}, {"waypoints", w}});
   }
-  const json j = {{"map", {{"resolution", s.map.resolution}, {"origin", {s.map.origin.x(), s.map.origin.y()}}, {"grid", rows}}},
-                  {"robot", {{"radius", s.robot.radius}, {"max_speed", s.robot.max_speed}, {"max_accel", s.robot.max_accel}}},
-                  {"start", {s.start.x(), s.start.y()}},
-                  {"goal", {s.goal.x(), s.goal.y()}},
-                  {"start_time", s.start_time},
-                  {"start_velocity", {s.start_velocity.x(), s.start_velocity.y()}},
-                  {"horizon_s", s.horizon_s},
-                  {"safety_distance", s.safety_m},
-                  {"objective", s.objective == Objective::kTime ? "time" : "energy"},
-                  {"idle_weight", s.idle_weight},
-                  {"c", s.c},
-                  {"obstacles", obs}};
+  const json j = {
+      {"map", {{"resolution", s.map.resolution}, {"origin", {s.map.origin.x(), s.map.origin.y()}}, {"grid", rows}}},
+      {"robot", {{"radius", s.robot.radius}, {"max_speed", s.robot.max_speed}, {"max_accel", s.robot.max_accel}}},
+      {"start", {s.start.x(), s.start.y()}},
+      {"goal", {s.goal.x(), s.goal.y()}},
+      {"start_time", s.start_time},
+      {"start_velocity", {s.start_velocity.x(), s.start_velocity.y()}},
+      {"horizon_s", s.horizon_s},
+      {"safety_distance", s.safety_m},
+      {"objective", s.objective == Objective::kTime ? "time" : "energy"},
+      {"idle_weight", s.idle_weight},
+      {"c", s.c},
+      {"obstacles", obs}};
   write_file_atomically(file, [&](std::ostream& os) { os << j.dump(1) << '\n'; });
 }
 
@@ -372,7 +394,8 @@ Scenario random_scenario(const RandomScenarioSettings& rs) {
     if ((c - s.start).norm() < 0.12 * side || (c - s.goal).norm() < 0.12 * side) continue;
     for (int iy = y0; iy < y0 + h; ++iy) {
       for (int ix = x0; ix < x0 + w; ++ix) {
-        auto& cell = s.map.occupied[static_cast<std::size_t>(iy) * static_cast<std::size_t>(rs.size) + static_cast<std::size_t>(ix)];
+        auto& cell = s.map.occupied[static_cast<std::size_t>(iy) * static_cast<std::size_t>(rs.size) +
+                                    static_cast<std::size_t>(ix)];
         if (!cell) filled += 1;
         cell = 1;
       }

@@ -17,7 +17,8 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 std::uint32_t hash3(std::int64_t x, std::int64_t y, std::int64_t z, std::uint32_t seed) {
-  auto h = static_cast<std::uint64_t>(x) * 0x9E3779B97F4A7C15ULL ^ static_cast<std::uint64_t>(y) * 0xC2B2AE3D27D4EB4FULL ^
+  auto h = static_cast<std::uint64_t>(x) * 0x9E3779B97F4A7C15ULL ^
+           static_cast<std::uint64_t>(y) * 0xC2B2AE3D27D4EB4FULL ^
            static_cast<std::uint64_t>(z) * 0x165667B19E3779F9ULL ^ (static_cast<std::uint64_t>(seed) << 32);
   h ^= h >> 33;
   h *= 0xFF51AFD7ED558CCDULL;
@@ -45,8 +46,8 @@ double value_noise(const Eigen::Vector3d& p, std::uint32_t seed) {
 /// Grey level of a surface point: three octaves of noise, shaded by the surface normal.
 double shade(const Eigen::Vector3d& p, const Eigen::Vector3d& n, std::uint32_t seed, double scale) {
   const Eigen::Vector3d q = p / scale;
-  const double tex = 0.5 * value_noise(q, seed) + 0.3 * value_noise(q * 0.37, seed + 17) +
-                     0.2 * value_noise(q * 0.11, seed + 91);
+  const double tex =
+      0.5 * value_noise(q, seed) + 0.3 * value_noise(q * 0.37, seed + 17) + 0.2 * value_noise(q * 0.11, seed + 91);
   const Eigen::Vector3d light = Eigen::Vector3d(0.3, 0.5, 0.81).normalized();
   const double lambert = 0.55 + 0.45 * std::abs(n.dot(light));
   return std::clamp(255.0 * (0.1 + 0.9 * tex) * lambert, 0.0, 255.0);
@@ -178,8 +179,8 @@ Eigen::Isometry3d look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& tar
   return T;
 }
 
-RenderedPair render_stereo(const StereoScene& scene, const StereoRigModel& rig,
-                           const Eigen::Isometry3d& T_world_camera, double t, std::uint64_t seed) {
+RenderedPair render_stereo(const StereoScene& scene, const StereoRigModel& rig, const Eigen::Isometry3d& T_world_camera,
+                           double t, std::uint64_t seed) {
   rig.validate();
   RenderedPair out;
   out.left.create(rig.height, rig.width, CV_8U);
@@ -204,7 +205,8 @@ RenderedPair render_stereo(const StereoScene& scene, const StereoRigModel& rig,
           for (int sy = 0; sy < ss; ++sy) {
             for (int sx = 0; sx < ss; ++sx) {
               const double pu = u + (sx + 0.5) / ss - 0.5, pv = v + (sy + 0.5) / ss - 0.5;
-              const Eigen::Vector3d d = (R * Eigen::Vector3d((pu - rig.cx) / rig.f, (pv - rig.cy) / rig.f, 1.0)).normalized();
+              const Eigen::Vector3d d =
+                  (R * Eigen::Vector3d((pu - rig.cx) / rig.f, (pv - rig.cy) / rig.f, 1.0)).normalized();
               const Hit h = cast(scene, t, o, d);
               if (std::isfinite(h.t)) sum += shade(o + h.t * d - h.shift, h.normal, h.seed, scene.texture_scale_m);
             }

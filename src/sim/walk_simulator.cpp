@@ -8,9 +8,9 @@
 #include <vector>
 
 #include "nav4d/core/check.hpp"
-#include "nav4d/core/memory.hpp"
 #include "nav4d/core/error.hpp"
 #include "nav4d/core/format.hpp"
+#include "nav4d/core/memory.hpp"
 
 namespace nav4d::sim {
 namespace {
@@ -20,7 +20,7 @@ struct Segment {
   double t0;
   double t1;
   double cruise;
-  double slope;   // stairs rise over run (0 on flat ground)
+  double slope;  // stairs rise over run (0 on flat ground)
   struct Turn {
     double start;
     double length;
@@ -49,8 +49,7 @@ Env envelope(const Segment& s, double t, double ramp) {
   } else if (u >= r) {
     return {1, 0, 0};
   }
-  return {0.5 * (1 - std::cos(w * u)), sign * 0.5 * w * std::sin(w * u),
-          0.5 * w * w * std::cos(w * u)};
+  return {0.5 * (1 - std::cos(w * u)), sign * 0.5 * w * std::sin(w * u), 0.5 * w * w * std::cos(w * u)};
 }
 
 /// Heading rate of a segment's turns (sin^2 bumps integrating to each turn's angle).
@@ -134,8 +133,7 @@ imu::Recording simulate_walk(const WalkSettings& cfg) {
 
   imu::Recording rec;
   rec.format = "simulated";
-  rec.source = "simulated walk (seed " + std::to_string(cfg.seed) + ", " +
-               fmt_num(cfg.duration_s) + " s)";
+  rec.source = "simulated walk (seed " + std::to_string(cfg.seed) + ", " + fmt_num(cfg.duration_s) + " s)";
   rec.noise = cfg.noise;
   reserve_large(rec.imu, n_imu);
   reserve_large(rec.truth, n_imu);
@@ -186,8 +184,7 @@ imu::Recording simulate_walk(const WalkSettings& cfg) {
     const double cs = std::cos(w_step * tk);
     k.bob = a * e.e * sn;
     k.vz = m.slope * m.speed + a * (e.de * sn + e.e * w_step * cs);
-    k.az = m.slope * m.dspeed +
-           a * (e.dde * sn + 2 * e.de * w_step * cs - e.e * w_step * w_step * sn);
+    k.az = m.slope * m.dspeed + a * (e.dde * sn + 2 * e.de * w_step * cs - e.e * w_step * w_step * sn);
     // Sway: roll at half the step frequency, pitch at the step frequency.
     const double r = cfg.sway_amplitude_rad;
     const double s_sw = std::sin(w_sway * tk);
@@ -209,10 +206,10 @@ imu::Recording simulate_walk(const WalkSettings& cfg) {
     const bool mag_tick = cfg.with_mag && i % static_cast<std::size_t>(mag_every) == 3;
     if (imu_tick || mag_tick) {
       const Kin k = kin(tk, m);
-      const Eigen::Matrix3d r = (Eigen::AngleAxisd(heading, Eigen::Vector3d::UnitZ()) *
-                                 Eigen::AngleAxisd(k.pitch, Eigen::Vector3d::UnitY()) *
-                                 Eigen::AngleAxisd(k.roll, Eigen::Vector3d::UnitX()))
-                                    .toRotationMatrix();
+      const Eigen::Matrix3d r =
+          (Eigen::AngleAxisd(heading, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(k.pitch, Eigen::Vector3d::UnitY()) *
+           Eigen::AngleAxisd(k.roll, Eigen::Vector3d::UnitX()))
+              .toRotationMatrix();
       const std::int64_t t_ns = t0_ns + static_cast<std::int64_t>(std::llround(tk * 1e9));
       if (imu_tick) {
         const Eigen::Vector2d dir(std::cos(heading), std::sin(heading));
@@ -243,8 +240,7 @@ imu::Recording simulate_walk(const WalkSettings& cfg) {
         ba += sba * randn3();
       }
       if (mag_tick) {
-        rec.mag.push_back({t_ns, r.transpose() * cfg.mag_field_enu_ut +
-                                     cfg.noise.mag_noise_ut * randn3()});
+        rec.mag.push_back({t_ns, r.transpose() * cfg.mag_field_enu_ut + cfg.noise.mag_noise_ut * randn3()});
       }
     }
     if (i == n_fine) break;

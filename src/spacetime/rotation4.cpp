@@ -45,9 +45,7 @@ Eigen::Matrix4d rot_xy(double psi) { return plane(kX, kY, psi, -1.0, "angle psi"
 Eigen::Matrix4d rot_xz(double theta) { return plane(kX, kZ, theta, +1.0, "angle theta"); }
 Eigen::Matrix4d rot_yz(double phi) { return plane(kY, kZ, phi, -1.0, "angle phi"); }
 Eigen::Matrix4d rot_zeta_z(double psi_p) { return plane(kZ, kZeta, psi_p, +1.0, "angle psi'"); }
-Eigen::Matrix4d rot_zeta_y(double theta_p) {
-  return plane(kY, kZeta, theta_p, +1.0, "angle theta'");
-}
+Eigen::Matrix4d rot_zeta_y(double theta_p) { return plane(kY, kZeta, theta_p, +1.0, "angle theta'"); }
 Eigen::Matrix4d rot_zeta_x(double phi_p) { return plane(kX, kZeta, phi_p, -1.0, "angle phi'"); }
 
 Eigen::Matrix3d spatial_rotation(double psi, double theta, double phi) {
@@ -79,8 +77,8 @@ Eigen::Vector3d yaw_pitch_roll(const Eigen::Quaterniond& q_in) {
 }
 
 Eigen::Matrix4d rotation6(const Angles6& a) {
-  return rot_zeta_z(a.psi_p) * rot_zeta_y(a.theta_p) * rot_zeta_x(a.phi_p) * rot_xy(a.psi) *
-         rot_xz(a.theta) * rot_yz(a.phi);
+  return rot_zeta_z(a.psi_p) * rot_zeta_y(a.theta_p) * rot_zeta_x(a.phi_p) * rot_xy(a.psi) * rot_xz(a.theta) *
+         rot_yz(a.phi);
 }
 
 Angles6 angles6(const Eigen::Matrix4d& r) {

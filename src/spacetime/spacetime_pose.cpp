@@ -21,8 +21,7 @@ SpacetimePose SpacetimePose::from_matrix(const Matrix5d& m) {
   require_finite("5x5 pose matrix", m);
   const double bottom = (m.row(4) - Eigen::Matrix<double, 1, 5>(0, 0, 0, 0, 1)).norm();
   if (bottom > 1e-12) {
-    throw InvalidArgument("5x5 pose matrix: last row must be (0, 0, 0, 0, 1); deviation " +
-                          fmt_num(bottom));
+    throw InvalidArgument("5x5 pose matrix: last row must be (0, 0, 0, 0, 1); deviation " + fmt_num(bottom));
   }
   const Eigen::Matrix4d r = m.topLeftCorner<4, 4>();
   (void)angles6(r);  // validates the rotation block
@@ -38,9 +37,7 @@ Matrix5d SpacetimePose::matrix() const {
 
 Angles6 SpacetimePose::angles() const { return angles6(r_); }
 
-SpacetimePose SpacetimePose::operator*(const SpacetimePose& other) const {
-  return {r_ * other.r_, r_ * other.t_ + t_};
-}
+SpacetimePose SpacetimePose::operator*(const SpacetimePose& other) const { return {r_ * other.r_, r_ * other.t_ + t_}; }
 
 SpacetimePose SpacetimePose::inverse() const {
   const Eigen::Matrix4d rt = r_.transpose();

@@ -33,8 +33,7 @@ FourVector apply_homogeneous(const Matrix5d& m, const FourVector& p) {
 
 double tau_gamma(const Eigen::Vector3d& v, double c, TauReading reading) {
   require_finite("velocity v", v);
-  return reading == TauReading::kGamma ? lorentz_factor(v.norm(), c)
-                                       : lorentz_factor_minus_one(v.norm(), c);
+  return reading == TauReading::kGamma ? lorentz_factor(v.norm(), c) : lorentz_factor_minus_one(v.norm(), c);
 }
 
 }  // namespace nav4d::spacetime

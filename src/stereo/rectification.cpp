@@ -37,7 +37,8 @@ Rectifier::Rectifier(const io::CameraSensor& left, const io::CameraSensor& right
   size_ = cv::Size(left.width, left.height);
   // x_cam1 = R x_cam0 + T.
   const Eigen::Isometry3d t_c1_c0 = right.t_body_sensor.inverse() * left.t_body_sensor;
-  if (t_c1_c0.translation().norm() < 1e-4) throw InvalidArgument("stereo baseline is below 0.1 mm: check T_BS of both cameras");
+  if (t_c1_c0.translation().norm() < 1e-4)
+    throw InvalidArgument("stereo baseline is below 0.1 mm: check T_BS of both cameras");
   cv::Mat R(3, 3, CV_64F), T(3, 1, CV_64F);
   for (int i = 0; i < 3; ++i) {
     for (int j = 0; j < 3; ++j) R.at<double>(i, j) = t_c1_c0.linear()(i, j);

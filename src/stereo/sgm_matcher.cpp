@@ -11,8 +11,8 @@
 #include <cstring>
 #include <limits>
 #include <memory>
-#include <span>
 #include <opencv2/calib3d.hpp>
+#include <span>
 #if defined(__x86_64__) && defined(__GNUC__)
 #include <immintrin.h>
 #endif
@@ -151,8 +151,8 @@ NAV4D_INLINE void reverse_row(const std::uint64_t* __restrict cr, int w, int ext
 /// num_disparities are never selected). `rev` holds the right row reversed and extended by the
 /// padded range of copies of its first column (the border), so that the codes of one pixel's
 /// disparities are contiguous: cr[x - b - d - dmin] = rev[w - 1 - x + dmin + b + d].
-NAV4D_INLINE void cost_row_body(const std::uint64_t* __restrict cl, const std::uint64_t* __restrict cr, int w,
-                                int dp, int dmin, int span, const std::int16_t* __restrict band_base,
+NAV4D_INLINE void cost_row_body(const std::uint64_t* __restrict cl, const std::uint64_t* __restrict cr, int w, int dp,
+                                int dmin, int span, const std::int16_t* __restrict band_base,
                                 std::uint64_t* __restrict rev, std::uint8_t* __restrict out) {
   reverse_row(cr, w, dmin + span, rev);
   for (int x = 0; x < w; ++x) {
@@ -165,8 +165,8 @@ NAV4D_INLINE void cost_row_body(const std::uint64_t* __restrict cl, const std::u
 }
 
 NAV4D_CLONES
-void cost_row_portable(const std::uint64_t* __restrict cl, const std::uint64_t* __restrict cr, int w, int dp,
-                       int dmin, int span, const std::int16_t* __restrict band_base, std::uint64_t* __restrict rev,
+void cost_row_portable(const std::uint64_t* __restrict cl, const std::uint64_t* __restrict cr, int w, int dp, int dmin,
+                       int span, const std::int16_t* __restrict band_base, std::uint64_t* __restrict rev,
                        std::uint8_t* __restrict out) {
   cost_row_body(cl, cr, w, dp, dmin, span, band_base, rev, out);
 }
@@ -206,12 +206,13 @@ __attribute__((target("avx2"), always_inline)) inline __m256i bit_counts64(__m25
 /// cost_row_body with AVX2 (no vector popcount): the codes' bits counted by nibbles through a
 /// 16-entry table (VPSHUFB), the 8 byte counts of a code summed by VPSADBW; 16 entries per step,
 /// reordered into one 16-byte store. dp is a multiple of 16.
-__attribute__((target("avx2"))) void cost_row_avx2(
-    const std::uint64_t* __restrict cl, const std::uint64_t* __restrict cr, int w, int dp, int dmin, int span,
-    const std::int16_t* __restrict band_base, std::uint64_t* __restrict rev, std::uint8_t* __restrict out) {
+__attribute__((target("avx2"))) void cost_row_avx2(const std::uint64_t* __restrict cl,
+                                                   const std::uint64_t* __restrict cr, int w, int dp, int dmin,
+                                                   int span, const std::int16_t* __restrict band_base,
+                                                   std::uint64_t* __restrict rev, std::uint8_t* __restrict out) {
   reverse_row(cr, w, dmin + span, rev);
-  const __m256i table = _mm256_setr_epi8(0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4, 0, 1, 1, 2, 1, 2, 2, 3, 1, 2,
-                                         2, 3, 2, 3, 3, 4);
+  const __m256i table =
+      _mm256_setr_epi8(0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4, 0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4);
   const __m256i nibble = _mm256_set1_epi8(0x0F);
   const __m256i zero = _mm256_setzero_si256();
   // After the sums, 64-bit lane i of the combined vector holds in its low word the counts of
@@ -262,9 +263,8 @@ HammingKernel hamming_kernel() {
 
 /// cost_row_body by the CPU's kernel. dp is a multiple of 16 (whole vectors of the volumes), as
 /// the vector kernels need.
-void cost_row(const std::uint64_t* __restrict cl, const std::uint64_t* __restrict cr, int w, int dp, int dmin,
-              int span, const std::int16_t* __restrict band_base, std::uint64_t* __restrict rev,
-              std::uint8_t* __restrict out) {
+void cost_row(const std::uint64_t* __restrict cl, const std::uint64_t* __restrict cr, int w, int dp, int dmin, int span,
+              const std::int16_t* __restrict band_base, std::uint64_t* __restrict rev, std::uint8_t* __restrict out) {
   switch (hamming_kernel()) {
 #if defined(NAV4D_HAVE_VPOPCNT)
     case HammingKernel::kVpopcnt: cost_row_vpopcnt(cl, cr, w, dp, dmin, span, band_base, rev, out); return;
@@ -511,7 +511,8 @@ void select_row(const SelectParams& p, const std::uint16_t* __restrict sa, const
     // cost more than the work they skip).
     // A winner on an edge of its band that is not an end of the range: the minimum may lie
     // beyond the band.
-    const bool edge = band_base != nullptr && p.reject_edges && ((k == 0 && b0 > 0) | (k == lanes - 1 && b0 + lanes < range));
+    const bool edge =
+        band_base != nullptr && p.reject_edges && ((k == 0 && b0 > 0) | (k == lanes - 1 && b0 + lanes < range));
     // A winner at the largest disparity searched (or the smallest above 0): the point may be
     // nearer (farther) than the range reaches.
     const bool end = p.reject_ends && ((b0 + k == range - 1) | (dmin > 0 && b0 + k == 0));
@@ -564,7 +565,8 @@ void select_row(const SelectParams& p, const std::uint16_t* __restrict sa, const
   }
   for (int x = x8; x < w; ++x) {
     const int den = den_of[x];
-    const float q = std::min(std::max(0.5f * static_cast<float>(num[x]) / static_cast<float>(den > 0 ? den : 1), -0.5f), 0.5f);
+    const float q =
+        std::min(std::max(0.5f * static_cast<float>(num[x]) / static_cast<float>(den > 0 ? den : 1), -0.5f), 0.5f);
     const float sub = den > 0 ? q : 0.0f;
     const int bx = best[x];
     const int xr = x - bx - dmin;
@@ -591,7 +593,11 @@ class RowHandoff {
   using Clock = std::chrono::steady_clock;
   RowHandoff(const SelectParams& sp, int h, std::array<std::uint16_t*, 2> volumes, const std::int16_t* band_base,
              cv::Mat& disp)
-      : sp_(sp), h_(h), volumes_(volumes), band_base_(band_base), disp_(disp),
+      : sp_(sp),
+        h_(h),
+        volumes_(volumes),
+        band_base_(band_base),
+        disp_(disp),
         row_entries_(static_cast<std::size_t>(sp.w) * static_cast<std::size_t>(sp.dp)),
         state_(std::make_unique<std::atomic<std::uint8_t>[]>(static_cast<std::size_t>(h))) {
     for (int y = 0; y < h; ++y) state_[static_cast<std::size_t>(y)].store(kNone, std::memory_order_relaxed);
@@ -684,14 +690,25 @@ NAV4D_INLINE void sort2(float& a, float& b) {
 }
 
 /// Median of nine by a 19-exchange network (Paeth's median-of-9); the values end partly sorted.
-NAV4D_INLINE float median9(float p0, float p1, float p2, float p3, float p4, float p5, float p6, float p7,
-                           float p8) {
-  sort2(p1, p2); sort2(p4, p5); sort2(p7, p8);
-  sort2(p0, p1); sort2(p3, p4); sort2(p6, p7);
-  sort2(p1, p2); sort2(p4, p5); sort2(p7, p8);
-  sort2(p0, p3); sort2(p5, p8); sort2(p4, p7);
-  sort2(p3, p6); sort2(p1, p4); sort2(p2, p5);
-  sort2(p4, p7); sort2(p4, p2); sort2(p6, p4);
+NAV4D_INLINE float median9(float p0, float p1, float p2, float p3, float p4, float p5, float p6, float p7, float p8) {
+  sort2(p1, p2);
+  sort2(p4, p5);
+  sort2(p7, p8);
+  sort2(p0, p1);
+  sort2(p3, p4);
+  sort2(p6, p7);
+  sort2(p1, p2);
+  sort2(p4, p5);
+  sort2(p7, p8);
+  sort2(p0, p3);
+  sort2(p5, p8);
+  sort2(p4, p7);
+  sort2(p3, p6);
+  sort2(p1, p4);
+  sort2(p2, p5);
+  sort2(p4, p7);
+  sort2(p4, p2);
+  sort2(p6, p4);
   sort2(p4, p2);
   return p4;
 }
@@ -734,7 +751,7 @@ void median3_valid(cv::Mat& disp, WorkerPool& pool) {
 }
 
 /// The census window's offsets (dx, dy) in code order: row-major, centre skipped.
-constexpr std::array<std::pair<int, int>, kCensusW * kCensusH - 1> kCensusOffsets = [] {
+constexpr std::array<std::pair<int, int>, kCensusW* kCensusH - 1> kCensusOffsets = [] {
   std::array<std::pair<int, int>, kCensusW * kCensusH - 1> o{};
   std::size_t i = 0;
   for (int dy = 0; dy < kCensusH; ++dy) {
@@ -834,8 +851,7 @@ void census_row(const std::uint8_t* const* rows, int w, std::uint64_t* __restric
 /// A gray image with the census window's border replicated around it.
 cv::Mat census_padded(const cv::Mat& gray) {
   cv::Mat padded;
-  cv::copyMakeBorder(gray, padded, kCensusH / 2, kCensusH / 2, kCensusW / 2, kCensusW / 2,
-                     cv::BORDER_REPLICATE);
+  cv::copyMakeBorder(gray, padded, kCensusH / 2, kCensusH / 2, kCensusW / 2, kCensusW / 2, cv::BORDER_REPLICATE);
   return padded;
 }
 /// The kCensusH rows of census_padded's image around image row y: census_row's input.
@@ -921,8 +937,8 @@ struct Dir {
 
 /// The P2 rows of image row y, out + k * w for direction k of `dirs` (mirrored for the backward
 /// sweep); 0 where the predecessor lies outside the image (p2_row).
-NAV4D_INLINE void p2_rows_of(const cv::Mat& gray, int y, std::span<const Dir> dirs, bool forward,
-                             const SgmSettings& st, std::uint16_t* __restrict out) {
+NAV4D_INLINE void p2_rows_of(const cv::Mat& gray, int y, std::span<const Dir> dirs, bool forward, const SgmSettings& st,
+                             std::uint16_t* __restrict out) {
   const int w = gray.cols;
   for (std::size_t k = 0; k < dirs.size(); ++k) {
     const int py = y - (forward ? dirs[k].dy : -dirs[k].dy);
@@ -945,14 +961,15 @@ NAV4D_INLINE void p2_rows_of(const cv::Mat& gray, int y, std::span<const Dir> di
 /// the two bases, its rows keeping dp + kLanes entries of kPad on either side (disparities outside a
 /// pixel's band cost kPad, as if their matching cost were infinite).
 template <std::size_t nd, bool banded>
-NAV4D_INLINE void sweep_n(const std::uint8_t* cost, RowHandoff& ho, RowHandoff::Sweep& hs, const cv::Mat& gray,
-                          int w, int h, int dn, int dp, const std::int16_t* band_base, const std::vector<Dir>& dirs,
+NAV4D_INLINE void sweep_n(const std::uint8_t* cost, RowHandoff& ho, RowHandoff::Sweep& hs, const cv::Mat& gray, int w,
+                          int h, int dn, int dp, const std::int16_t* band_base, const std::vector<Dir>& dirs,
                           bool forward, const SgmSettings& st) {
   const int margin = banded ? dp + kLanes : kLanes;  // kPad entries on either side of a pixel's L
   const std::size_t stride = static_cast<std::size_t>(dp + 2 * margin);
   const std::size_t row_len = static_cast<std::size_t>(w) * stride;
   std::vector<std::uint16_t> prev(nd * row_len, kPad), cur(nd * row_len, kPad);
-  std::vector<std::uint16_t> prev_min(nd * static_cast<std::size_t>(w), 0), cur_min(nd * static_cast<std::size_t>(w), 0);
+  std::vector<std::uint16_t> prev_min(nd * static_cast<std::size_t>(w), 0),
+      cur_min(nd * static_cast<std::size_t>(w), 0);
   std::vector<std::uint16_t> zero_row(stride, kPad);
   std::fill(zero_row.begin() + margin, zero_row.begin() + margin + std::min(dn, dp), std::uint16_t{0});
   const std::vector<std::uint16_t> pad_row(stride, kPad);  // a predecessor whose band does not overlap
@@ -992,8 +1009,9 @@ NAV4D_INLINE void sweep_n(const std::uint8_t* cost, RowHandoff& ho, RowHandoff::
           m = mins[k * static_cast<std::size_t>(w) + static_cast<std::size_t>(px)];
           if constexpr (banded) {
             // Entry k here is entry k + delta of the predecessor.
-            const int delta = band_base[cell] - band_base[static_cast<std::size_t>(py) * static_cast<std::size_t>(w) +
-                                                          static_cast<std::size_t>(px)];
+            const int delta =
+                band_base[cell] -
+                band_base[static_cast<std::size_t>(py) * static_cast<std::size_t>(w) + static_cast<std::size_t>(px)];
             if (delta != 0) {
               shifted[k] = true;
               lp[k] = std::abs(delta) > dp ? pad_row.data() + margin : lp[k] + delta;
@@ -1034,10 +1052,10 @@ NAV4D_INLINE void sweep_n(const std::uint8_t* cost, RowHandoff& ho, RowHandoff::
           for (int j = 0; j < chunks; ++j) {
             const std::size_t o = static_cast<std::size_t>(j * kLanes);
             const V16 after = load16(lp[k] + o + kLanes);
-            const V16 left = __builtin_shufflevector(before, here, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27,
-                                                     28, 29, 30);
-            const V16 right = __builtin_shufflevector(here, after, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15,
-                                                      16);
+            const V16 left =
+                __builtin_shufflevector(before, here, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30);
+            const V16 right =
+                __builtin_shufflevector(here, after, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16);
             V16 v = vmin(vmin(here, left + p1v), vmin(right + p1v, jv));
             before = here;
             here = after;
@@ -1100,9 +1118,9 @@ NAV4D_INLINE void sweep_band(const std::uint8_t* cost, RowHandoff& ho, RowHandof
   static_assert(nd == 2 || nd == 4);
   static_assert(kBandDirs[1].dy == 1 && kBandDirs[2].dy == 1 && kBandDirs[3].dy == 1);
   constexpr std::size_t lanes = kLanes;
-  constexpr std::size_t nr = nd - 1;      // directions read from the previous row
-  constexpr std::size_t bw = nc * lanes;  // entries per pixel and direction
-  constexpr std::size_t mid = bw + lanes; // where the predecessor goes in the scratch
+  constexpr std::size_t nr = nd - 1;       // directions read from the previous row
+  constexpr std::size_t bw = nc * lanes;   // entries per pixel and direction
+  constexpr std::size_t mid = bw + lanes;  // where the predecessor goes in the scratch
   constexpr int bwi = static_cast<int>(bw);
   // A direction's L of one pixel and the kPad entries after it: reads at offsets delta in
   // [-(bw + 1), bw + 1] (beyond, every entry is outside the band: delta is clamped there) and one
@@ -1195,10 +1213,10 @@ NAV4D_INLINE void sweep_band(const std::uint8_t* cost, RowHandoff& ho, RowHandof
         if (delta == 0) {
           here = h_l;
           for (std::size_t j = 0; j < nc; ++j) {
-            left[j] = __builtin_shufflevector(j == 0 ? padv : here[j - 1], here[j], 15, 16, 17, 18, 19, 20, 21, 22,
-                                              23, 24, 25, 26, 27, 28, 29, 30);
-            right[j] = __builtin_shufflevector(here[j], j == nc - 1 ? padv : here[j + 1], 1, 2, 3, 4, 5, 6, 7, 8, 9,
-                                               10, 11, 12, 13, 14, 15, 16);
+            left[j] = __builtin_shufflevector(j == 0 ? padv : here[j - 1], here[j], 15, 16, 17, 18, 19, 20, 21, 22, 23,
+                                              24, 25, 26, 27, 28, 29, 30);
+            right[j] = __builtin_shufflevector(here[j], j == nc - 1 ? padv : here[j + 1], 1, 2, 3, 4, 5, 6, 7, 8, 9, 10,
+                                               11, 12, 13, 14, 15, 16);
           }
         } else if (delta >= -bwi && delta <= bwi) {
           for (std::size_t j = 0; j < nc; ++j) store16(scratch.data() + mid + j * lanes, h_l[j]);
@@ -1231,8 +1249,8 @@ NAV4D_INLINE void sweep_band(const std::uint8_t* cost, RowHandoff& ho, RowHandof
         constexpr int dx = forward ? kBandDirs[k].dx : -kBandDirs[k].dx;
         constexpr std::size_t r = k - 1;
         constexpr std::ptrdiff_t at = static_cast<std::ptrdiff_t>(r * block) - dx * static_cast<std::ptrdiff_t>(pixel);
-        const std::uint16_t* q = lp + static_cast<std::ptrdiff_t>(xz * pixel) + at +
-                                 static_cast<std::int16_t>(pl[r * lanes]);
+        const std::uint16_t* q =
+            lp + static_cast<std::ptrdiff_t>(xz * pixel) + at + static_cast<std::int16_t>(pl[r * lanes]);
         // Broadcasts straight from memory (one instruction each).
         const V16 mv = NAV4D_SPLAT(pl[(nr + r) * lanes]);
         const V16 jv = NAV4D_SPLAT(pl[(2 * nr + r) * lanes]);
@@ -1246,8 +1264,8 @@ NAV4D_INLINE void sweep_band(const std::uint8_t* cost, RowHandoff& ho, RowHandof
           acc[j] += v;
         }
       };
-      [&]<std::size_t... K>(std::index_sequence<K...>) NAV4D_LAMBDA_INLINE { (step.template operator()<K + 1>(), ...); }(
-          std::make_index_sequence<nr>{});
+      [&]<std::size_t... K>(std::index_sequence<K...>) NAV4D_LAMBDA_INLINE { (step.template operator()<K + 1>(), ...); }
+      (std::make_index_sequence<nr>{});
       std::uint16_t* out = srow + xz * bw;
       if (fused) {
         for (std::size_t j = 0; j < nc; ++j) store16(out + j * lanes, acc[j]);
@@ -1265,9 +1283,8 @@ NAV4D_INLINE void sweep_band(const std::uint8_t* cost, RowHandoff& ho, RowHandof
 
 /// The band sweep for nd directions and bands of nc vectors, in the given order.
 template <std::size_t nd, std::size_t nc>
-NAV4D_INLINE void sweep_band_dir(const std::uint8_t* cost, RowHandoff& ho, RowHandoff::Sweep& hs,
-                                 const cv::Mat& gray, int w, int h, const std::int16_t* band_base, bool forward,
-                                 const SgmSettings& st) {
+NAV4D_INLINE void sweep_band_dir(const std::uint8_t* cost, RowHandoff& ho, RowHandoff::Sweep& hs, const cv::Mat& gray,
+                                 int w, int h, const std::int16_t* band_base, bool forward, const SgmSettings& st) {
   if (forward) {
     sweep_band<nd, nc, true>(cost, ho, hs, gray, w, h, band_base, st);
   } else {
@@ -1288,12 +1305,10 @@ NAV4D_INLINE void sweep_band_paths(std::size_t directions, const std::uint8_t* c
 }
 
 NAV4D_CLONES
-void sweep(const std::uint8_t* cost, RowHandoff& ho, RowHandoff::Sweep& hs, const cv::Mat& gray, int w, int h,
-           int dn, int dp, const std::int16_t* band_base, const std::vector<Dir>& dirs, bool forward,
-           const SgmSettings& st) {
-  const bool band_dirs = std::equal(dirs.begin(), dirs.end(), kBandDirs.begin(), [](const Dir& a, const Dir& b) {
-    return a.dx == b.dx && a.dy == b.dy;
-  });
+void sweep(const std::uint8_t* cost, RowHandoff& ho, RowHandoff::Sweep& hs, const cv::Mat& gray, int w, int h, int dn,
+           int dp, const std::int16_t* band_base, const std::vector<Dir>& dirs, bool forward, const SgmSettings& st) {
+  const bool band_dirs = std::equal(dirs.begin(), dirs.end(), kBandDirs.begin(),
+                                    [](const Dir& a, const Dir& b) { return a.dx == b.dx && a.dy == b.dy; });
   if (band_base != nullptr && band_dirs && dp <= kBandVectors * kLanes) {
     switch (dp / kLanes) {
       case 1: sweep_band_paths<1>(dirs.size(), cost, ho, hs, gray, w, h, band_base, forward, st); break;
@@ -1326,8 +1341,8 @@ void SgmSettings::validate(const cv::Size& size) const {
   }
   if (min_disparity + num_disparities >= size.width) {
     throw InvalidArgument("disparity range " + std::to_string(min_disparity) + ".." +
-                          std::to_string(min_disparity + num_disparities) +
-                          " must be narrower than the image width " + std::to_string(size.width));
+                          std::to_string(min_disparity + num_disparities) + " must be narrower than the image width " +
+                          std::to_string(size.width));
   }
   if (paths != 4 && paths != 8) throw InvalidArgument("paths = " + std::to_string(paths) + " must be 4 or 8");
   if (coarse_paths != 0 && coarse_paths != 4 && coarse_paths != 8) {
@@ -1340,7 +1355,8 @@ void SgmSettings::validate(const cv::Size& size) const {
   if (median != 0 && median != 3 && median != 5) {
     throw InvalidArgument("median = " + std::to_string(median) + " must be 0, 3 or 5");
   }
-  if (threads < 1 || threads > 64) throw InvalidArgument("threads = " + std::to_string(threads) + " must be in [1, 64]");
+  if (threads < 1 || threads > 64)
+    throw InvalidArgument("threads = " + std::to_string(threads) + " must be in [1, 64]");
   if (uniqueness_percent < 0 || uniqueness_percent > 100) {
     throw InvalidArgument("uniqueness_percent must be in [0, 100]");
   }
@@ -1350,8 +1366,7 @@ void SgmSettings::validate(const cv::Size& size) const {
   }
 }
 
-SgmMatcher::SgmMatcher(SgmSettings settings)
-    : s_(settings), pool_(std::make_unique<WorkerPool>(settings.threads)) {}
+SgmMatcher::SgmMatcher(SgmSettings settings) : s_(settings), pool_(std::make_unique<WorkerPool>(settings.threads)) {}
 
 SgmMatcher::~SgmMatcher() = default;
 SgmMatcher::SgmMatcher(SgmMatcher&&) noexcept = default;
@@ -1378,9 +1393,9 @@ cv::Mat SgmMatcher::match_level(const cv::Mat& gl, const cv::Mat& gr, int dmin, 
   const int h = gl.rows;
   const std::size_t cells = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
   const bool banded = band > 0;
-  const int span = padded_disparities(dn);      // the whole range, padded
-  const int dp = banded ? band : span;          // entries per pixel in the volumes
-  const int lanes = banded ? band : dn;         // of which real disparities
+  const int span = padded_disparities(dn);  // the whole range, padded
+  const int dp = banded ? band : span;      // entries per pixel in the volumes
+  const int lanes = banded ? band : dn;     // of which real disparities
   const std::int16_t* base = banded ? base_.data() : nullptr;
   const std::size_t vol = cells * static_cast<std::size_t>(dp);
   if (capacity_ < vol) {
@@ -1467,8 +1482,8 @@ void SgmMatcher::check_pair(const cv::Mat& left, const cv::Mat& right) const {
                           " but right image is " + std::to_string(right.cols) + "x" + std::to_string(right.rows));
   }
   if (left.channels() != right.channels()) {
-    throw InvalidArgument("left and right images have different channel counts (" +
-                          std::to_string(left.channels()) + " vs " + std::to_string(right.channels()) + ")");
+    throw InvalidArgument("left and right images have different channel counts (" + std::to_string(left.channels()) +
+                          " vs " + std::to_string(right.channels()) + ")");
   }
   s_.validate(left.size());
 }
@@ -1542,8 +1557,8 @@ DisparityResult SgmMatcher::match_in_bands(const cv::Mat& left, const cv::Mat& r
   double lo_v = 0, hi_v = 0;
   cv::minMaxLoc(bases, &lo_v, &hi_v);
   if (lo_v < 0 || hi_v > hi) {
-    throw InvalidArgument("band bases must lie in [0, " + std::to_string(hi) + "]; found " + fmt_num(lo_v) +
-                          ".." + fmt_num(hi_v));
+    throw InvalidArgument("band bases must lie in [0, " + std::to_string(hi) + "]; found " + fmt_num(lo_v) + ".." +
+                          fmt_num(hi_v));
   }
   const auto t0 = std::chrono::steady_clock::now();
   base_.resize(bases.total());

@@ -27,7 +27,8 @@ cv::Matx33d parse_cam(const std::string& text, const std::string& file, std::siz
   }
   const auto f = split_whitespace(t);
   if (f.size() != 9) {
-    throw ParseError(file, line, key, "expected a 3x3 matrix [f 0 cx; 0 f cy; 0 0 1], got " + std::to_string(f.size()) + " numbers");
+    throw ParseError(file, line, key,
+                     "expected a 3x3 matrix [f 0 cx; 0 f cy; 0 0 1], got " + std::to_string(f.size()) + " numbers");
   }
   cv::Matx33d m;
   for (int i = 0; i < 9; ++i) {
@@ -101,13 +102,16 @@ StereoPair read_pair(const fs::path& left, const fs::path& right, const std::opt
 
 void write_pfm(const fs::path& file, const cv::Mat& disparity) {
   CV_Assert(disparity.type() == CV_32F);
-  write_file_atomically(file, [&](std::ostream& os) {
-    os << "Pf\n" << disparity.cols << ' ' << disparity.rows << "\n-1.0\n";
-    for (int y = disparity.rows - 1; y >= 0; --y) {
-      os.write(reinterpret_cast<const char*>(disparity.ptr<float>(y)),
-               static_cast<std::streamsize>(disparity.cols * 4));
-    }
-  }, true);
+  write_file_atomically(
+      file,
+      [&](std::ostream& os) {
+        os << "Pf\n" << disparity.cols << ' ' << disparity.rows << "\n-1.0\n";
+        for (int y = disparity.rows - 1; y >= 0; --y) {
+          os.write(reinterpret_cast<const char*>(disparity.ptr<float>(y)),
+                   static_cast<std::streamsize>(disparity.cols * 4));
+        }
+      },
+      true);
 }
 
 cv::Mat read_pfm(const fs::path& file) {
@@ -117,14 +121,17 @@ cv::Mat read_pfm(const fs::path& file) {
   int w = 0, h = 0;
   double scale = 0;
   in >> magic >> w >> h >> scale;
-  if (!in || (magic != "Pf" && magic != "PF")) throw ParseError(file.string(), 1, "header", "not a PFM file (expected 'Pf')");
+  if (!in || (magic != "Pf" && magic != "PF"))
+    throw ParseError(file.string(), 1, "header", "not a PFM file (expected 'Pf')");
   if (magic == "PF") throw ParseError(file.string(), 1, "header", "colour PFM ('PF') is not a disparity map");
   if (w <= 0 || h <= 0 || w > 100000 || h > 100000) throw ParseError(file.string(), 2, "size", "invalid size");
   in.get();  // the single whitespace after the scale
   cv::Mat m(h, w, CV_32F);
   for (int y = h - 1; y >= 0; --y) {
     in.read(reinterpret_cast<char*>(m.ptr<float>(y)), static_cast<std::streamsize>(w) * 4);
-    if (!in) throw ParseError(file.string(), 0, "data", "truncated: expected " + std::to_string(w * h * 4) + " bytes of floats");
+    if (!in)
+      throw ParseError(file.string(), 0, "data",
+                       "truncated: expected " + std::to_string(w * h * 4) + " bytes of floats");
   }
   if (scale > 0) {  // big-endian
     for (int y = 0; y < h; ++y) {
@@ -164,9 +171,12 @@ cv::Mat depth_from_disparity(const cv::Mat& disparity, const StereoCalib& calib)
 void write_png(const fs::path& file, const cv::Mat& image) {
   std::vector<uchar> buf;
   if (!cv::imencode(".png", image, buf)) throw IoError("cannot encode '" + file.string() + "' as PNG");
-  write_file_atomically(file, [&](std::ostream& os) {
-    os.write(reinterpret_cast<const char*>(buf.data()), static_cast<std::streamsize>(buf.size()));
-  }, true);
+  write_file_atomically(
+      file,
+      [&](std::ostream& os) {
+        os.write(reinterpret_cast<const char*>(buf.data()), static_cast<std::streamsize>(buf.size()));
+      },
+      true);
 }
 
 void write_depth_png(const fs::path& file, const cv::Mat& depth_m) {
@@ -175,7 +185,8 @@ void write_depth_png(const fs::path& file, const cv::Mat& depth_m) {
     const float* d = depth_m.ptr<float>(y);
     auto* o = mm.ptr<std::uint16_t>(y);
     for (int x = 0; x < depth_m.cols; ++x) {
-      if (std::isfinite(d[x]) && d[x] > 0.0f && d[x] * 1000.0f < 65535.0f) o[x] = static_cast<std::uint16_t>(std::lround(d[x] * 1000.0f));
+      if (std::isfinite(d[x]) && d[x] > 0.0f && d[x] * 1000.0f < 65535.0f)
+        o[x] = static_cast<std::uint16_t>(std::lround(d[x] * 1000.0f));
     }
   }
   write_png(file, mm);
@@ -216,9 +227,11 @@ void write_preview(const fs::path& file, const cv::Mat& values, double vmin, dou
     os << v << ' ' << unit;
     return os.str();
   };
-  cv::putText(canvas, label(vmin), cv::Point(2, color.rows + 34), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  cv::putText(canvas, label(vmin), cv::Point(2, color.rows + 34), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1,
+              cv::LINE_AA);
   const std::string hi = label(vmax);
-  cv::putText(canvas, hi, cv::Point(std::max(0, color.cols - 8 * static_cast<int>(hi.size())), color.rows + 34), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  cv::putText(canvas, hi, cv::Point(std::max(0, color.cols - 8 * static_cast<int>(hi.size())), color.rows + 34),
+              cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   write_png(file, canvas);
 }
 
@@ -230,7 +243,8 @@ std::size_t write_ply(const fs::path& file, const cv::Mat& depth_m, const cv::Ma
     for (int x = 0; x < depth_m.cols; ++x) {
       if (!std::isfinite(d[x]) || d[x] <= 0.0f) continue;
       const double z = static_cast<double>(d[x]);
-      const float pt[3] = {static_cast<float>((x - calib.cx0) * z / calib.f), static_cast<float>((y - calib.cy) * z / calib.f), d[x]};
+      const float pt[3] = {static_cast<float>((x - calib.cx0) * z / calib.f),
+                           static_cast<float>((y - calib.cy) * z / calib.f), d[x]};
       cv::Vec3b c(128, 128, 128);
       if (!color.empty()) c = color.channels() == 3 ? color.at<cv::Vec3b>(y, x) : cv::Vec3b::all(color.at<uchar>(y, x));
       const unsigned char rgb[3] = {c[2], c[1], c[0]};
@@ -241,12 +255,15 @@ std::size_t write_ply(const fs::path& file, const cv::Mat& depth_m, const cv::Ma
       ++n;
     }
   }
-  write_file_atomically(file, [&](std::ostream& os) {
-    os << "ply\nformat binary_little_endian 1.0\ncomment nav4d stereo point cloud, camera frame, metres\n"
-       << "element vertex " << n << "\nproperty float x\nproperty float y\nproperty float z\n"
-       << "property uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n";
-    os.write(body.data(), static_cast<std::streamsize>(body.size()));
-  }, true);
+  write_file_atomically(
+      file,
+      [&](std::ostream& os) {
+        os << "ply\nformat binary_little_endian 1.0\ncomment nav4d stereo point cloud, camera frame, metres\n"
+           << "element vertex " << n << "\nproperty float x\nproperty float y\nproperty float z\n"
+           << "property uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n";
+        os.write(body.data(), static_cast<std::streamsize>(body.size()));
+      },
+      true);
   return n;
 }
 

@@ -46,7 +46,8 @@ Rgb colormap(double u) {
 
 Canvas::Canvas(int width, int height) : w_(width), h_(height) {
   if (width < 16 || height < 16 || width > 20000 || height > 20000) {
-    throw InvalidArgument("canvas size " + std::to_string(width) + "x" + std::to_string(height) + " is outside 16..20000 px");
+    throw InvalidArgument("canvas size " + std::to_string(width) + "x" + std::to_string(height) +
+                          " is outside 16..20000 px");
   }
   ops_.push_back(std::make_shared<Op>(Op{[](cairo_t* cr) {
     cairo_set_source_rgb(cr, 1, 1, 1);
@@ -103,7 +104,8 @@ void Canvas::circle(const Eigen::Vector2d& p, double radius, Rgb c, double width
 void Canvas::rect(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi, Rgb c, double fill_alpha) {
   ops_.push_back(std::make_shared<Op>(Op{[lo, hi, c, fill_alpha](cairo_t* cr) {
     cairo_new_path(cr);
-    cairo_rectangle(cr, std::min(lo.x(), hi.x()), std::min(lo.y(), hi.y()), std::abs(hi.x() - lo.x()), std::abs(hi.y() - lo.y()));
+    cairo_rectangle(cr, std::min(lo.x(), hi.x()), std::min(lo.y(), hi.y()), std::abs(hi.x() - lo.x()),
+                    std::abs(hi.y() - lo.y()));
     set(cr, c, fill_alpha);
     cairo_fill(cr);
   }}));
@@ -131,7 +133,8 @@ void Canvas::arrow(const Eigen::Vector2d& a, const Eigen::Vector2d& b, Rgb c, do
 
 void Canvas::text(const Eigen::Vector2d& p, const std::string& s, double size, double align, Rgb c, bool bold) {
   ops_.push_back(std::make_shared<Op>(Op{[p, s, size, align, c, bold](cairo_t* cr) {
-    cairo_select_font_face(cr, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL, bold ? CAIRO_FONT_WEIGHT_BOLD : CAIRO_FONT_WEIGHT_NORMAL);
+    cairo_select_font_face(cr, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL,
+                           bold ? CAIRO_FONT_WEIGHT_BOLD : CAIRO_FONT_WEIGHT_NORMAL);
     cairo_set_font_size(cr, size);
     cairo_text_extents_t ext;
     cairo_text_extents(cr, s.c_str(), &ext);
@@ -149,9 +152,12 @@ void Canvas::legend(const Eigen::Vector2d& p, const std::vector<LegendEntry>& en
     const double y = p.y() + 12 + row * static_cast<double>(i);
     const auto& e = entries[i];
     const Eigen::Vector2d a(p.x() + 6, y - 4), b(p.x() + 30, y - 4);
-    if (e.kind == 'd') dot((a + b) / 2, 3.0, e.color);
-    else if (e.kind == 'a') arrow(a, b, e.color, 1.5, 6);
-    else segment(a, b, e.color, 2.0);
+    if (e.kind == 'd')
+      dot((a + b) / 2, 3.0, e.color);
+    else if (e.kind == 'a')
+      arrow(a, b, e.color, 1.5, 6);
+    else
+      segment(a, b, e.color, 2.0);
     text({p.x() + 36, y}, e.label, 10.5);
   }
 }
@@ -206,10 +212,12 @@ void Canvas::save(const std::filesystem::path& file) const {
   if (status != CAIRO_STATUS_SUCCESS || bytes.empty()) {
     throw IoError("cannot render '" + file.string() + "': " + cairo_status_to_string(status));
   }
-  write_file_atomically(file, [&](std::ostream& os) { os.write(bytes.data(), static_cast<std::streamsize>(bytes.size())); }, true);
+  write_file_atomically(
+      file, [&](std::ostream& os) { os.write(bytes.data(), static_cast<std::streamsize>(bytes.size())); }, true);
 }
 
-Axes::Axes(Eigen::Vector4d box_px, Eigen::Vector2d x_range, Eigen::Vector2d y_range) : box_(box_px), xr_(x_range), yr_(y_range) {
+Axes::Axes(Eigen::Vector4d box_px, Eigen::Vector2d x_range, Eigen::Vector2d y_range)
+    : box_(box_px), xr_(x_range), yr_(y_range) {
   if (!(xr_.y() > xr_.x())) xr_ = Eigen::Vector2d(xr_.x() - 0.5, xr_.x() + 0.5);
   if (!(yr_.y() > yr_.x())) yr_ = Eigen::Vector2d(yr_.x() - 0.5, yr_.x() + 0.5);
   sx_ = (box_(2) - box_(0)) / (xr_.y() - xr_.x());
@@ -261,7 +269,8 @@ std::vector<double> nice_ticks(double lo, double hi, int n) {
       break;
     }
   }
-  for (double v = std::ceil(lo / step) * step; v <= hi + 1e-9 * step; v += step) out.push_back(std::abs(v) < 1e-12 * step ? 0.0 : v);
+  for (double v = std::ceil(lo / step) * step; v <= hi + 1e-9 * step; v += step)
+    out.push_back(std::abs(v) < 1e-12 * step ? 0.0 : v);
   return out;
 }
 

@@ -3,8 +3,8 @@
 #include "nav4d/viz/pictures.hpp"
 
 #include <algorithm>
-#include <cmath>
 #include <array>
+#include <cmath>
 #include <functional>
 #include <limits>
 #include <optional>
@@ -38,14 +38,18 @@ struct Fit {
     const Eigen::Vector2d used = span * s;
     off = Eigen::Vector2d(box(0) + 0.5 * ((box(2) - box(0)) - used.x()), box(3) - 0.5 * ((box(3) - box(1)) - used.y()));
   }
-  [[nodiscard]] Eigen::Vector2d px(const Eigen::Vector2d& p) const { return {off.x() + (p.x() - lo.x()) * s, off.y() - (p.y() - lo.y()) * s}; }
+  [[nodiscard]] Eigen::Vector2d px(const Eigen::Vector2d& p) const {
+    return {off.x() + (p.x() - lo.x()) * s, off.y() - (p.y() - lo.y()) * s};
+  }
 };
 
 std::vector<std::size_t> arrow_samples(std::size_t n_poses, int arrows) {
   std::vector<std::size_t> out;
   if (n_poses == 0) return out;
   const int k = std::max(2, arrows);
-  for (int i = 0; i < k; ++i) out.push_back(static_cast<std::size_t>(std::llround(static_cast<double>(i) * static_cast<double>(n_poses - 1) / (k - 1))));
+  for (int i = 0; i < k; ++i)
+    out.push_back(
+        static_cast<std::size_t>(std::llround(static_cast<double>(i) * static_cast<double>(n_poses - 1) / (k - 1))));
   out.erase(std::unique(out.begin(), out.end()), out.end());
   return out;
 }
@@ -139,8 +143,8 @@ Picture draw_schlingel(const std::vector<imu::Pose4D>& poses, const std::vector<
     const Eigen::Vector2d end = fit.px(e * axis_len);
     cv.arrow(origin, end, colors::kSchlingel, 1.4, 9);
     cv.segment(origin, fit.px(-0.15 * e * axis_len), colors::kSchlingel, 0.8, true);
-    cv.text(end + (end - origin).normalized() * 14 + Eigen::Vector2d(0, 4), label, 11.5, end.x() < origin.x() ? 1.0 : 0.0,
-            colors::kSchlingel);
+    cv.text(end + (end - origin).normalized() * 14 + Eigen::Vector2d(0, 4), label, 11.5,
+            end.x() < origin.x() ? 1.0 : 0.0, colors::kSchlingel);
     ++pic.stats.axes;
   }
   // The world line.
@@ -186,14 +190,17 @@ Picture draw_schlingel(const std::vector<imu::Pose4D>& poses, const std::vector<
   }
   cv.dot(line.front(), 4, colors::kGreen);
   cv.dot(line.back(), 4, colors::kBlack);
-  const std::vector<Canvas::LegendEntry> legend = {{colors::kRed, "4D trajectory (world line)", 'l'},
-                                                   {colors::kBlack, "sensor orientation (x_b)", 'a'},
-                                                   {colors::kBlue, "velocity (length ~ speed)", 'a'},
-                                                   {colors::kYellow, "velocity at top speed " + fmt(vmax) + " m/s", 'a'},
-                                                   {colors::kGreen, "start", 'd'}};
+  const std::vector<Canvas::LegendEntry> legend = {
+      {colors::kRed, "4D trajectory (world line)", 'l'},
+      {colors::kBlack, "sensor orientation (x_b)", 'a'},
+      {colors::kBlue, "velocity (length ~ speed)", 'a'},
+      {colors::kYellow, "velocity at top speed " + fmt(vmax) + " m/s", 'a'},
+      {colors::kGreen, "start", 'd'}};
   cv.legend({W - 215.0, 50}, legend);
   pic.stats.legend_entries = static_cast<int>(legend.size());
-  cv.text({20, H - 14.0}, "spatial axes share one scale; ζ is scaled by " + fmt(k_zeta) + " to fit; no velocity arrow at rest (v = 0)", 10, 0.0, colors::kGrey);
+  cv.text({20, H - 14.0},
+          "spatial axes share one scale; ζ is scaled by " + fmt(k_zeta) + " to fit; no velocity arrow at rest (v = 0)",
+          10, 0.0, colors::kGrey);
   for (std::size_t i : samples) pic.marker_px.push_back(fit.px(pts[i]));
   cv.save(file);
   return pic;
@@ -208,8 +215,9 @@ Picture draw_euclidean(const std::vector<imu::Pose4D>& poses, const std::vector<
   const double az = az_deg * M_PI / 180.0, el = el_deg * M_PI / 180.0;
   // Oblique: a camera at azimuth az, elevation el looking at the trajectory.
   auto oblique = [&](const Eigen::Vector3d& p) {
-    return Eigen::Vector2d(-std::sin(az) * p.x() + std::cos(az) * p.y(),
-                           -std::sin(el) * std::cos(az) * p.x() - std::sin(el) * std::sin(az) * p.y() + std::cos(el) * p.z());
+    return Eigen::Vector2d(
+        -std::sin(az) * p.x() + std::cos(az) * p.y(),
+        -std::sin(el) * std::cos(az) * p.x() - std::sin(el) * std::sin(az) * p.y() + std::cos(el) * p.z());
   };
   auto plane = [&](const Eigen::Vector3d& p) {
     if (view == EuclideanView::kTop) return Eigen::Vector2d(p.x(), p.y());
@@ -230,7 +238,8 @@ Picture draw_euclidean(const std::vector<imu::Pose4D>& poses, const std::vector<
   std::optional<Fit> fit;
   if (view == EuclideanView::kOblique) {
     pic.title = "Euclidean view (Figure 1)";
-    cv.text({W / 2.0, 30}, "Euclidean trajectory: positions (red) and sensor orientation (black)", 14, 0.5, colors::kBlack, true);
+    cv.text({W / 2.0, 30}, "Euclidean trajectory: positions (red) and sensor orientation (black)", 14, 0.5,
+            colors::kBlack, true);
     std::vector<Eigen::Vector2d> corners = {lo, hi};
     fit.emplace(corners, box);
     px = [&](const Eigen::Vector3d& p) { return fit->px(oblique(p)); };
@@ -240,14 +249,17 @@ Picture draw_euclidean(const std::vector<imu::Pose4D>& poses, const std::vector<
     const double L = ticks.size() > 1 ? ticks[1] : span / 4.0;
     Eigen::Vector3d base = Eigen::Vector3d::Constant(1e300);
     for (const auto& p : poses) base = base.cwiseMin(p.p);
-    const std::array<std::pair<Eigen::Vector3d, const char*>, 3> ax = {{{Eigen::Vector3d::UnitX(), "x"}, {Eigen::Vector3d::UnitY(), "y"}, {Eigen::Vector3d::UnitZ(), "z"}}};
+    const std::array<std::pair<Eigen::Vector3d, const char*>, 3> ax = {
+        {{Eigen::Vector3d::UnitX(), "x"}, {Eigen::Vector3d::UnitY(), "y"}, {Eigen::Vector3d::UnitZ(), "z"}}};
     for (const auto& [e, name] : ax) {
       const Eigen::Vector2d a = px(base), b = px(base + e * L);
       cv.arrow(a, b, colors::kSchlingel, 1.4, 8);
-      cv.text(b + (b - a).normalized() * 12 + Eigen::Vector2d(0, 4), std::string(name) + " [m] (" + fmt(L) + " m)", 11, 0.5, colors::kSchlingel);
+      cv.text(b + (b - a).normalized() * 12 + Eigen::Vector2d(0, 4), std::string(name) + " [m] (" + fmt(L) + " m)", 11,
+              0.5, colors::kSchlingel);
       ++pic.stats.axes;
     }
-    cv.text({20, H - 14.0}, "view azimuth " + fmt(az_deg) + "°, elevation " + fmt(el_deg) + "°", 10, 0.0, colors::kGrey);
+    cv.text({20, H - 14.0}, "view azimuth " + fmt(az_deg) + "°, elevation " + fmt(el_deg) + "°", 10, 0.0,
+            colors::kGrey);
   } else {
     const bool top = view == EuclideanView::kTop;
     pic.title = top ? "Top view (x-y)" : "Side view (x-z)";
@@ -271,7 +283,8 @@ Picture draw_euclidean(const std::vector<imu::Pose4D>& poses, const std::vector<
     cv.arrow(line[i], line[i] + d.normalized() * arrow_len, colors::kBlack, 1.1, 6);
     ++pic.stats.orientation_arrows;
   }
-  const std::vector<Canvas::LegendEntry> legend = {{colors::kRed, "position", 'd'}, {colors::kBlack, "sensor orientation (x_b)", 'a'}};
+  const std::vector<Canvas::LegendEntry> legend = {{colors::kRed, "position", 'd'},
+                                                   {colors::kBlack, "sensor orientation (x_b)", 'a'}};
   cv.legend({W - 215.0, 50}, legend);
   pic.stats.legend_entries = 2;
   for (std::size_t i : samples) pic.marker_px.push_back(px(poses[i].p));
@@ -293,12 +306,14 @@ Picture draw_time_series(const std::vector<imu::Pose4D>& poses, const std::vecto
     std::string title, unit;
     std::vector<std::pair<std::string, std::function<double(const imu::Pose4D&)>>> series;
   };
-  const std::vector<Rgb> palette = {colors::kBlue, colors::kRed, colors::kGreen, Rgb{0.6, 0.2, 0.7}, Rgb{0.9, 0.5, 0.0}, Rgb{0.3, 0.3, 0.3}};
+  const std::vector<Rgb> palette = {colors::kBlue,      colors::kRed,       colors::kGreen,
+                                    Rgb{0.6, 0.2, 0.7}, Rgb{0.9, 0.5, 0.0}, Rgb{0.3, 0.3, 0.3}};
   const std::vector<Panel> panels = {
       {"speed", "m/s", {{"|v|", [](const imu::Pose4D& p) { return p.speed; }}}},
       {"Lorentz factor Γ", "", {{"Γ", [](const imu::Pose4D& p) { return p.gamma; }}}},
       {"temporal translation T_ζ (Eq. 8)", "m", {{"T_ζ", [](const imu::Pose4D& p) { return p.t_zeta; }}}},
-      {"rotation angles", "rad",
+      {"rotation angles",
+       "rad",
        {{"ψ", [](const imu::Pose4D& p) { return p.angles.psi; }},
         {"θ", [](const imu::Pose4D& p) { return p.angles.theta; }},
         {"φ", [](const imu::Pose4D& p) { return p.angles.phi; }},
@@ -331,10 +346,12 @@ Picture draw_time_series(const std::vector<imu::Pose4D>& poses, const std::vecto
     ++pic.stats.axes;
     for (std::size_t s = 0; s < pn.series.size(); ++s) {
       std::vector<Eigen::Vector2d> line;
-      for (std::size_t i = 0; i < poses.size(); i += step) line.push_back(ax.px(seconds(poses[i], p0), pn.series[s].second(poses[i])));
+      for (std::size_t i = 0; i < poses.size(); i += step)
+        line.push_back(ax.px(seconds(poses[i], p0), pn.series[s].second(poses[i])));
       cv.line(line, palette[s % palette.size()], 1.2);
       if (pn.series.size() > 1) {
-        cv.segment({W - 140.0, top + 12 + 16.0 * static_cast<double>(s)}, {W - 118.0, top + 12 + 16.0 * static_cast<double>(s)}, palette[s % palette.size()], 2);
+        cv.segment({W - 140.0, top + 12 + 16.0 * static_cast<double>(s)},
+                   {W - 118.0, top + 12 + 16.0 * static_cast<double>(s)}, palette[s % palette.size()], 2);
         cv.text({W - 112.0, top + 16 + 16.0 * static_cast<double>(s)}, pn.series[s].first, 10.5);
         ++pic.stats.legend_entries;
       }
@@ -376,8 +393,9 @@ Picture draw_time_series(const std::vector<imu::Pose4D>& poses, const std::vecto
   return pic;
 }
 
-std::vector<Picture> draw_plan(const planning::Scenario& sc, const planning::Plan& plan, const std::vector<std::size_t>& samples,
-                               const std::filesystem::path& file_xy, const std::filesystem::path& file_xt) {
+std::vector<Picture> draw_plan(const planning::Scenario& sc, const planning::Plan& plan,
+                               const std::vector<std::size_t>& samples, const std::filesystem::path& file_xy,
+                               const std::filesystem::path& file_xt) {
   std::vector<Picture> out;
   const auto& m = sc.map;
   const double t0 = sc.start_time, t1 = std::max(t0 + 1e-6, plan.arrival_time);
@@ -390,7 +408,8 @@ std::vector<Picture> draw_plan(const planning::Scenario& sc, const planning::Pla
     for (int iy = 0; iy < m.height; ++iy) {
       for (int ix = 0; ix < m.width; ++ix) {
         if (m.occ(ix, iy)) {
-          cv.rect(ax.px(m.origin + m.resolution * Eigen::Vector2d(ix, iy)), ax.px(m.origin + m.resolution * Eigen::Vector2d(ix + 1, iy + 1)), colors::kGrey, 1.0);
+          cv.rect(ax.px(m.origin + m.resolution * Eigen::Vector2d(ix, iy)),
+                  ax.px(m.origin + m.resolution * Eigen::Vector2d(ix + 1, iy + 1)), colors::kGrey, 1.0);
         }
       }
     }
@@ -408,7 +427,8 @@ std::vector<Picture> draw_plan(const planning::Scenario& sc, const planning::Pla
       }
     }
     const auto& tr = plan.trajectory;
-    for (std::size_t i = 1; i < tr.size(); ++i) cv.segment(ax.px(tr[i - 1].p), ax.px(tr[i].p), colormap((tr[i].t - t0) / (t1 - t0)), 3.0);
+    for (std::size_t i = 1; i < tr.size(); ++i)
+      cv.segment(ax.px(tr[i - 1].p), ax.px(tr[i].p), colormap((tr[i].t - t0) / (t1 - t0)), 3.0);
     cv.dot(ax.px(sc.start), 5, colors::kGreen);
     cv.dot(ax.px(sc.goal), 5, colors::kBlack);
     // Colour bar for time.
@@ -418,7 +438,9 @@ std::vector<Picture> draw_plan(const planning::Scenario& sc, const planning::Pla
     cv.text({W - 65.0, 88}, fmt(t1, 4) + " s", 10);
     cv.text({W - 65.0, 580}, fmt(t0, 4) + " s", 10);
     cv.text({W - 95.0, 70}, "time", 10.5);
-    cv.legend({80, 70}, {{colors::kGreen, "start", 'd'}, {colors::kBlack, "goal", 'd'}, {colormap(0.5), "robot (thick), obstacles (thin)", 'l'}});
+    cv.legend({80, 70}, {{colors::kGreen, "start", 'd'},
+                         {colors::kBlack, "goal", 'd'},
+                         {colormap(0.5), "robot (thick), obstacles (thin)", 'l'}});
     pic.stats.legend_entries = 3;
     pic.stats.axes = 2;
     for (std::size_t i : samples) pic.marker_px.push_back(ax.px(tr[i].p));
@@ -431,8 +453,10 @@ std::vector<Picture> draw_plan(const planning::Scenario& sc, const planning::Pla
     Picture pic = picture(file_xt, "Plan in space-time (x-t, y-t)", W, H);
     for (int k = 0; k < 2; ++k) {
       const double top = 60 + k * 280.0;
-      const Axes ax(Eigen::Vector4d(80, top, W - 40, top + 210), {t0, t1}, {k == 0 ? lo.x() : lo.y(), k == 0 ? hi.x() : hi.y()});
-      ax.draw(cv, k == 1 ? "t [s]" : "", k == 0 ? "x [m]" : "y [m]", k == 0 ? "World lines: x over t (obstacle tubes shaded)" : "y over t");
+      const Axes ax(Eigen::Vector4d(80, top, W - 40, top + 210), {t0, t1},
+                    {k == 0 ? lo.x() : lo.y(), k == 0 ? hi.x() : hi.y()});
+      ax.draw(cv, k == 1 ? "t [s]" : "", k == 0 ? "x [m]" : "y [m]",
+              k == 0 ? "World lines: x over t (obstacle tubes shaded)" : "y over t");
       for (const auto& o : sc.obstacles) {
         std::vector<Eigen::Vector2d> up, dn;
         for (int j = 0; j <= 60; ++j) {
@@ -452,7 +476,8 @@ std::vector<Picture> draw_plan(const planning::Scenario& sc, const planning::Pla
         for (std::size_t i : samples) pic.marker_px.push_back(ax.px(plan.trajectory[i].t, plan.trajectory[i].p.x()));
       }
     }
-    cv.legend({W - 250.0, 70}, {{colors::kRed, "robot", 'l'}, {Rgb{0.75, 0.75, 0.85}, "obstacle tubes (±radius)", 'l'}});
+    cv.legend({W - 250.0, 70},
+              {{colors::kRed, "robot", 'l'}, {Rgb{0.75, 0.75, 0.85}, "obstacle tubes (±radius)", 'l'}});
     pic.stats.legend_entries = 2;
     out.push_back(pic);
     cv.save(file_xt);

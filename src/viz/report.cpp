@@ -31,11 +31,16 @@ std::string data_uri(const fs::path& file) {
 std::string escape(const std::string& s) {
   std::string o;
   for (char c : s) {
-    if (c == '<') o += "&lt;";
-    else if (c == '>') o += "&gt;";
-    else if (c == '&') o += "&amp;";
-    else if (c == '"') o += "&quot;";
-    else o += c;
+    if (c == '<')
+      o += "&lt;";
+    else if (c == '>')
+      o += "&gt;";
+    else if (c == '&')
+      o += "&amp;";
+    else if (c == '"')
+      o += "&quot;";
+    else
+      o += c;
   }
   return o;
 }
@@ -46,8 +51,10 @@ std::vector<std::pair<std::string, std::string>> key_figures(const json& s) {
   auto num = [&](const json& j, int prec) {
     std::ostringstream os;
     os.precision(prec);
-    if (j.is_number()) os << j.get<double>();
-    else os << j.dump();
+    if (j.is_number())
+      os << j.get<double>();
+    else
+      os << j.dump();
     return os.str();
   };
   auto add = [&](const std::string& label, const json* j, int prec = 4, const std::string& unit = "") {
@@ -61,7 +68,9 @@ std::vector<std::pair<std::string, std::string>> key_figures(const json& s) {
     }
     return j;
   };
-  if (const json* src = at({"recording", "source"})) rows.emplace_back("recording", src->get<std::string>().empty() ? "built-in simulated walk" : src->get<std::string>());
+  if (const json* src = at({"recording", "source"}))
+    rows.emplace_back("recording",
+                      src->get<std::string>().empty() ? "built-in simulated walk" : src->get<std::string>());
   add("duration", at({"duration_s"}), 5, " s");
   add("samples", at({"samples"}), 8);
   add("distance", at({"distance_m"}), 4, " m");
@@ -188,7 +197,8 @@ void write_report(const fs::path& file, const ReportInput& in) {
   for (const auto& p : in.positions) data["p"].push_back({p.x(), p.y(), p.z()});
   std::ostringstream body;
   body << "<section><h2>Summary</h2><table>";
-  for (const auto& [k, v] : key_figures(in.summary)) body << "<tr><td>" << escape(k) << "</td><td>" << escape(v) << "</td></tr>";
+  for (const auto& [k, v] : key_figures(in.summary))
+    body << "<tr><td>" << escape(k) << "</td><td>" << escape(v) << "</td></tr>";
   body << "</table></section>\n";
   body << "<section><h2>3-D trajectory</h2><canvas id=\"view3d\" width=\"820\" height=\"520\"></canvas></section>\n";
   int k = 0;
@@ -198,8 +208,8 @@ void write_report(const fs::path& file, const ReportInput& in) {
     json m = json::array();
     for (const auto& q : pic.marker_px) m.push_back({q.x(), q.y()});
     data["views"].push_back({{"id", id}, {"w", pic.width}, {"h", pic.height}, {"m", m}});
-    body << "<section><h2>" << escape(pic.title) << "</h2><div class=\"pic\"><img alt=\"" << escape(pic.title) << "\" src=\""
-         << data_uri(pic.file) << "\" width=\"" << pic.width << "\" height=\"" << pic.height << "\">";
+    body << "<section><h2>" << escape(pic.title) << "</h2><div class=\"pic\"><img alt=\"" << escape(pic.title)
+         << "\" src=\"" << data_uri(pic.file) << "\" width=\"" << pic.width << "\" height=\"" << pic.height << "\">";
     if (!pic.marker_px.empty()) body << "<div class=\"marker\" id=\"" << id << "-marker\"></div>";
     body << "</div></section>\n";
   }
@@ -221,16 +231,18 @@ void write_report(const fs::path& file, const ReportInput& in) {
     if (section.images.empty()) continue;
     body << "<section><h2>" << escape(section.heading) << "</h2><div class=\"grid\">";
     for (const auto& [title, f] : section.images) {
-      body << "<figure><img alt=\"" << escape(title) << "\" src=\"" << data_uri(f) << "\"><figcaption>" << escape(title) << "</figcaption></figure>";
+      body << "<figure><img alt=\"" << escape(title) << "\" src=\"" << data_uri(f) << "\"><figcaption>" << escape(title)
+           << "</figcaption></figure>";
     }
     body << "</div></section>\n";
   }
   std::ostringstream html;
-  html << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" << escape(in.title) << "</title><style>" << kStyle
-       << "</style></head><body>\n<header><h1>" << escape(in.title)
-       << "</h1><label>timeline <input type=\"range\" id=\"timeline\" min=\"0\" max=\"0\" value=\"0\" step=\"1\"></label><span id=\"tlabel\"></span></header>\n<main>\n"
-       << body.str() << "</main>\n<script type=\"application/json\" id=\"nav4d-data\">" << data.dump() << "</script>\n<script>" << kScript
-       << "</script>\n</body></html>\n";
+  html << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" << escape(in.title)
+       << "</title><style>" << kStyle << "</style></head><body>\n<header><h1>" << escape(in.title)
+       << "</h1><label>timeline <input type=\"range\" id=\"timeline\" min=\"0\" max=\"0\" value=\"0\" "
+          "step=\"1\"></label><span id=\"tlabel\"></span></header>\n<main>\n"
+       << body.str() << "</main>\n<script type=\"application/json\" id=\"nav4d-data\">" << data.dump()
+       << "</script>\n<script>" << kScript << "</script>\n</body></html>\n";
   const std::string text = html.str();
   write_file_atomically(file, [&](std::ostream& os) { os << text; });
 }

@@ -87,8 +87,8 @@ TEST(Cli, StereoOnAPairThenStereoEval) {
   EXPECT_EQ(s["width"].get<int>(), 640);
   EXPECT_GT(s["valid_share"].get<double>(), 0.9);
   EXPECT_GT(s["compute_ms"].get<double>(), 0.0);
-  const auto e = run_cli("stereo-eval " + q(d / "out" / "disparity.pfm") + " " + q(st / "disparity.pfm") +
-                         " --json " + q(d / "eval.json"));
+  const auto e = run_cli("stereo-eval " + q(d / "out" / "disparity.pfm") + " " + q(st / "disparity.pfm") + " --json " +
+                         q(d / "eval.json"));
   ASSERT_EQ(e.exit_code, 0) << e.err;
   EXPECT_THAT(e.out, HasSubstr("bad-2.0"));
   const auto j = nlohmann::json::parse(read_all(d / "eval.json"));
@@ -220,7 +220,8 @@ TEST(Cli, MalformedSourceDateEpochStopsTheRunBeforeItWrites) {
 
 TEST(Cli, BadRecordingNamesFileAndLine) {
   const auto d = fresh_dir();
-  write_text(d / "rec/mav0/imu0/data.csv", "#timestamp [ns],wx,wy,wz,ax,ay,az\n1000,0,0,0,0,0,9.8\n2000,0,0,x,0,0,9.8\n");
+  write_text(d / "rec/mav0/imu0/data.csv",
+             "#timestamp [ns],wx,wy,wz,ax,ay,az\n1000,0,0,0,0,0,9.8\n2000,0,0,x,0,0,9.8\n");
   const auto r = run_cli("run " + q(d / "rec") + " --quiet --out " + q(d / "out"));
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_THAT(r.err, HasSubstr("imu0/data.csv:3"));

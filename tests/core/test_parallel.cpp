@@ -62,8 +62,8 @@ TEST(ParallelChunks, RethrowsAfterEveryThreadStopped) {
                                  if (b == 0) throw std::runtime_error("chunk failed");
                                }),
                std::runtime_error);
-  EXPECT_EQ(running.load(), 0);   // nothing still running when the exception arrives
-  EXPECT_LT(calls.load(), 8);     // and the remaining chunks were not started
+  EXPECT_EQ(running.load(), 0);  // nothing still running when the exception arrives
+  EXPECT_LT(calls.load(), 8);    // and the remaining chunks were not started
 }
 
 TEST(WorkerPool, ReusedAcrossManyCallsCoversEachRangeOnceAndKeepsItsThreads) {
@@ -106,9 +106,10 @@ TEST(WorkerPool, CallsAfterTheWorkersFellAsleepAndPoolsLargerThanTheMachineCompl
 
 TEST(WorkerPool, RethrowsAndStaysUsable) {
   WorkerPool pool(3);
-  EXPECT_THROW(pool.chunks(30, [&](int b, int) {
-    if (b == 0) throw std::runtime_error("chunk failed");
-  }),
+  EXPECT_THROW(pool.chunks(30,
+                           [&](int b, int) {
+                             if (b == 0) throw std::runtime_error("chunk failed");
+                           }),
                std::runtime_error);
   std::atomic<int> sum{0};
   pool.chunks(100, [&](int b, int e) { sum += e - b; });

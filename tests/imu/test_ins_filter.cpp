@@ -14,9 +14,9 @@ namespace {
 constexpr double kG = 9.80665;
 
 TEST(So3, ExpLogRoundTripIncludingSmallAndNearPi) {
-  for (const Eigen::Vector3d& w : {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1e-9, -2e-9, 0),
-                                   Eigen::Vector3d(0.3, -0.2, 0.1), Eigen::Vector3d(0, 0, 3.1),
-                                   Eigen::Vector3d(1.5, 1.5, -1.0)}) {
+  for (const Eigen::Vector3d& w :
+       {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1e-9, -2e-9, 0), Eigen::Vector3d(0.3, -0.2, 0.1),
+        Eigen::Vector3d(0, 0, 3.1), Eigen::Vector3d(1.5, 1.5, -1.0)}) {
     SCOPED_TRACE(w.transpose());
     EXPECT_LT((log_so3(exp_so3(w)) - w).norm(), 1e-12);
     EXPECT_NEAR(exp_so3(w).norm(), 1.0, 1e-15);
@@ -154,8 +154,7 @@ TEST(InsFilter, AttitudeStaysUnitOverAnHourOfSteps) {
   for (int i = 0; i <= 720'000; ++i) {
     const double t = i * dt;
     const Eigen::Vector3d w(0.7 * std::sin(0.3 * t), 0.5 * std::cos(1.1 * t), 1.3 * std::sin(0.05 * t));
-    f.integrate(ImuSample{static_cast<std::int64_t>(i) * 5'000'000, w, Eigen::Vector3d(0, 0, kG)},
-                i == 0 ? 0.0 : dt);
+    f.integrate(ImuSample{static_cast<std::int64_t>(i) * 5'000'000, w, Eigen::Vector3d(0, 0, kG)}, i == 0 ? 0.0 : dt);
   }
   EXPECT_NEAR(f.state().q.norm(), 1.0, 1e-14);
 }

@@ -114,10 +114,12 @@ TEST(Positioner4D, RejectsBadStreams) {
   PositionerSettings s;
   Positioner4D pos(s, 200.0);
   pos.push_imu({1000, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, 9.8)});
-  EXPECT_THAT([&] { pos.push_imu({1000, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, 9.8)}); },
-              ::testing::ThrowsMessage<InvalidArgument>(HasSubstr("increase strictly")));
-  EXPECT_THROW(pos.push_imu({2000, Eigen::Vector3d(std::nan(""), 0, 0), Eigen::Vector3d::Zero()}),
-               InvalidArgument);
+  EXPECT_THAT(
+      [&] {
+        pos.push_imu({1000, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, 9.8)});
+      },
+      ::testing::ThrowsMessage<InvalidArgument>(HasSubstr("increase strictly")));
+  EXPECT_THROW(pos.push_imu({2000, Eigen::Vector3d(std::nan(""), 0, 0), Eigen::Vector3d::Zero()}), InvalidArgument);
   PositionerSettings bad;
   bad.c = 0;
   EXPECT_THROW(Positioner4D(bad, 200.0), InvalidArgument);
@@ -179,10 +181,10 @@ TEST(Positioner4D, WalkAccuracyCausalAndSmoothed) {
   PositionerSettings s;
   s.c = spacetime::kSpeedOfLightSI;
   const auto gt = truth_of(rec);
-  const auto causal = eval::evaluate(gt, io::to_stamped(run_positioning(rec, s).poses),
-                                     eval::Alignment::kSe3, 1.0, 0.001);
-  const auto smooth = eval::evaluate(gt, io::to_stamped(run_positioning(rec, s, true).poses),
-                                     eval::Alignment::kSe3, 1.0, 0.001);
+  const auto causal =
+      eval::evaluate(gt, io::to_stamped(run_positioning(rec, s).poses), eval::Alignment::kSe3, 1.0, 0.001);
+  const auto smooth =
+      eval::evaluate(gt, io::to_stamped(run_positioning(rec, s, true).poses), eval::Alignment::kSe3, 1.0, 0.001);
   // docs/benchmarks.md: 30 seeds average 0.34 % causal, 0.12 % smoothed.
   EXPECT_LT(causal.ate_percent_of_distance(), 0.6);
   EXPECT_LT(smooth.ate_percent_of_distance(), 0.3);

@@ -13,9 +13,9 @@
 namespace nav4d::io {
 namespace {
 
-using ::testing::HasSubstr;
 using test::fresh_dir;
 using test::write_text;
+using ::testing::HasSubstr;
 
 const char* kImuHeader =
     "#timestamp [ns],w_RS_S_x [rad s^-1],w_RS_S_y [rad s^-1],w_RS_S_z [rad s^-1],a_RS_S_x [m s^-2],"
@@ -55,9 +55,9 @@ TEST(AslReader, ErrorsNameFileLineAndField) {
                   ::testing::AllOf(HasSubstr(":3"), HasSubstr("w_RS_S_y"), HasSubstr("'abc'"))));
   EXPECT_THAT([] { (void)read_asl(asl_with_imu("1000,0,0,0,0,0,9.8\n2000,0,nan,0,0,0,9.8\n")); },
               ::testing::ThrowsMessage<ParseError>(HasSubstr("not a finite number")));
-  EXPECT_THAT([] { (void)read_asl(asl_with_imu("1000,0,0,0,0,0,9.8\n900,0,0,0,0,0,9.8\n")); },
-              ::testing::ThrowsMessage<ParseError>(
-                  ::testing::AllOf(HasSubstr(":3"), HasSubstr("not after the previous"))));
+  EXPECT_THAT(
+      [] { (void)read_asl(asl_with_imu("1000,0,0,0,0,0,9.8\n900,0,0,0,0,0,9.8\n")); },
+      ::testing::ThrowsMessage<ParseError>(::testing::AllOf(HasSubstr(":3"), HasSubstr("not after the previous"))));
   EXPECT_THAT([] { (void)read_asl(asl_with_imu("1000,0,0,0,0,0,9.8\n1000,0,0,0,0,0,9.7\n")); },
               ::testing::ThrowsMessage<ParseError>(HasSubstr("must increase strictly")));
   EXPECT_THAT([] { (void)read_asl(asl_with_imu("")); },
@@ -67,8 +67,8 @@ TEST(AslReader, ErrorsNameFileLineAndField) {
 }
 
 TEST(AslReader, ExactDuplicateRowsAreDroppedAndCounted) {
-  const auto rec = read_asl(asl_with_imu(
-      "1000,0,0,0,0,0,9.8\n1000,0,0,0,0,0,9.8\n2000,0,0,0,0,0,9.8\n3000,0,0,0,0,0,9.8\n"));
+  const auto rec =
+      read_asl(asl_with_imu("1000,0,0,0,0,0,9.8\n1000,0,0,0,0,0,9.8\n2000,0,0,0,0,0,9.8\n3000,0,0,0,0,0,9.8\n"));
   EXPECT_EQ(rec.imu.size(), 3u);
   EXPECT_EQ(rec.repairs.exact_duplicates_dropped, 1u);
   ReadOptions strict;
@@ -77,16 +77,17 @@ TEST(AslReader, ExactDuplicateRowsAreDroppedAndCounted) {
 }
 
 TEST(AslReader, GapsAreCounted) {
-  const auto rec = read_asl(asl_with_imu(
-      "1000,0,0,0,0,0,9.8\n2000,0,0,0,0,0,9.8\n3000,0,0,0,0,0,9.8\n4000,0,0,0,0,0,9.8\n"
-      "20000,0,0,0,0,0,9.8\n21000,0,0,0,0,0,9.8\n"));
+  const auto rec =
+      read_asl(asl_with_imu("1000,0,0,0,0,0,9.8\n2000,0,0,0,0,0,9.8\n3000,0,0,0,0,0,9.8\n4000,0,0,0,0,0,9.8\n"
+                            "20000,0,0,0,0,0,9.8\n21000,0,0,0,0,0,9.8\n"));
   EXPECT_EQ(rec.repairs.gaps, 1u);
   EXPECT_NEAR(rec.repairs.longest_gap_s, 16e-6, 1e-12);
 }
 
 TEST(AslReader, MagnetometerStreamHasItsOwnStamps) {
   const auto d = asl_with_imu("1000,0,0,0,0,0,9.8\n2000,0,0,0,0,0,9.8\n3000,0,0,0,0,0,9.8\n");
-  write_text(d / "mav0/mag0/data.csv", "#timestamp [ns],m_x [uT],m_y [uT],m_z [uT]\n1500,1,2,3\n2500,1,2,4\n9000,1,1,1\n");
+  write_text(d / "mav0/mag0/data.csv",
+             "#timestamp [ns],m_x [uT],m_y [uT],m_z [uT]\n1500,1,2,3\n2500,1,2,4\n9000,1,1,1\n");
   const auto rec = read_asl(d);
   EXPECT_EQ(rec.mag.size(), 2u);
   EXPECT_EQ(rec.repairs.mag_samples_dropped, 1u);  // after the last IMU sample
@@ -114,8 +115,7 @@ TEST(CsvLogReader, GaussAndRateForLogsWithoutTime) {
              "Packet number,Gyroscope X (deg/s),Gyroscope Y (deg/s),Gyroscope Z (deg/s),Accelerometer X (g),"
              "Accelerometer Y (g),Accelerometer Z (g),Magnetometer X (G),Magnetometer Y (G),Magnetometer Z (G)\n"
              "3,0,0,0,0,0,1,0.1,0.2,0.3\n5,0,0,0,0,0,1,0.1,0.2,0.4\n");
-  EXPECT_THAT([&] { (void)read_csv_log(d / "g.csv"); },
-              ::testing::ThrowsMessage<ParseError>(HasSubstr("--rate")));
+  EXPECT_THAT([&] { (void)read_csv_log(d / "g.csv"); }, ::testing::ThrowsMessage<ParseError>(HasSubstr("--rate")));
   ReadOptions o;
   o.rate_hz = 256.0;
   const auto rec = read_csv_log(d / "g.csv", o);
@@ -126,8 +126,8 @@ TEST(CsvLogReader, GaussAndRateForLogsWithoutTime) {
 TEST(CsvLogReader, BadHeadersAndRows) {
   const auto d = fresh_dir();
   write_text(d / "u.csv", "Time (s),Gyroscope X (rpm),Gyroscope Y (deg/s)\n");
-  EXPECT_THAT([&] { (void)read_csv_log(d / "u.csv"); },
-              ::testing::ThrowsMessage<ParseError>(::testing::AllOf(HasSubstr("u.csv:1"), HasSubstr("unknown unit 'rpm'"))));
+  EXPECT_THAT([&] { (void)read_csv_log(d / "u.csv"); }, ::testing::ThrowsMessage<ParseError>(::testing::AllOf(
+                                                            HasSubstr("u.csv:1"), HasSubstr("unknown unit 'rpm'"))));
   write_text(d / "m.csv", "Time (s),Gyroscope X (deg/s),Gyroscope Y (deg/s),Gyroscope Z (deg/s)\n");
   EXPECT_THAT([&] { (void)read_csv_log(d / "m.csv"); },
               ::testing::ThrowsMessage<ParseError>(HasSubstr("missing column 'Accelerometer X")));
@@ -146,7 +146,7 @@ TEST(RealData, XioFusionLogReads) {
   const auto rec = read_recording(p);
   EXPECT_EQ(rec.imu.size(), 13514u);
   EXPECT_NEAR(rec.imu_rate_hz(), 100.0, 2.0);
-  EXPECT_GT(rec.mag.size(), 2000u);   // held values removed: about 20 Hz
+  EXPECT_GT(rec.mag.size(), 2000u);  // held values removed: about 20 Hz
   EXPECT_LT(rec.mag.size(), 3500u);
   EXPECT_NEAR(rec.imu[0].accel_mps2.norm(), 9.78, 0.1);
 }

@@ -36,8 +36,8 @@ TEST(Tum, BadRowsNameFileAndLine) {
   const auto d = test::fresh_dir();
   test::write_text(d / "a.tum", "# c\n1.0 0 0 0 0 0 0 1\n2.0 0 0 0 0 0 1\n");
   EXPECT_THAT([&] { (void)read_trajectory(d / "a.tum"); },
-              ::testing::ThrowsMessage<ParseError>(::testing::AllOf(::testing::HasSubstr("a.tum:3"),
-                                                                    ::testing::HasSubstr("expected 8"))));
+              ::testing::ThrowsMessage<ParseError>(
+                  ::testing::AllOf(::testing::HasSubstr("a.tum:3"), ::testing::HasSubstr("expected 8"))));
   test::write_text(d / "b.tum", "1.0 0 0 0 0 0 0 2\n");
   EXPECT_THAT([&] { (void)read_trajectory(d / "b.tum"); },
               ::testing::ThrowsMessage<ParseError>(::testing::HasSubstr("quaternion norm")));

@@ -51,8 +51,8 @@ Sequence run(const sim::StereoScene& scene, PerceptionSettings ps, int n = 6, do
     const Eigen::Isometry3d pose = sim::look_at({-1.0 + robot_speed * t, 0.0, 1.5}, {10.0 + robot_speed * t, 0.0, 1.4});
     s.truth.push_back(sim::render_stereo(scene, r, pose, t, static_cast<std::uint64_t>(k + 1)));
     s.poses.push_back(pose);
-    s.frames.push_back(p.push(static_cast<std::int64_t>(std::llround(t * 1e9)), s.truth.back().left, s.truth.back().right, pose,
-                              Eigen::Vector3d(robot_speed, 0, 0)));
+    s.frames.push_back(p.push(static_cast<std::int64_t>(std::llround(t * 1e9)), s.truth.back().left,
+                              s.truth.back().right, pose, Eigen::Vector3d(robot_speed, 0, 0)));
   }
   return s;
 }
@@ -89,9 +89,11 @@ TEST(Perceiver, TurningCameraInAStaticRoomHasNoMovingRegion) {
     for (int k = 0; k < 5; ++k) {
       const double t = 0.2 * k, a = -0.5 + 1.0 * t;
       const Eigen::Vector3d eye(-1.0, 0.0, 1.5);
-      const Eigen::Isometry3d pose = sim::look_at(eye, eye + Eigen::Vector3d(10.0 * std::cos(a), 10.0 * std::sin(a), -0.1));
+      const Eigen::Isometry3d pose =
+          sim::look_at(eye, eye + Eigen::Vector3d(10.0 * std::cos(a), 10.0 * std::sin(a), -0.1));
       const auto pair = sim::render_stereo(room(), r, pose, t, static_cast<std::uint64_t>(k + 1));
-      const auto f = p.push(static_cast<std::int64_t>(std::llround(t * 1e9)), pair.left, pair.right, pose, Eigen::Vector3d::Zero());
+      const auto f = p.push(static_cast<std::int64_t>(std::llround(t * 1e9)), pair.left, pair.right, pose,
+                            Eigen::Vector3d::Zero());
       if (k > 0) shares.push_back(f.moving_share);
       regions += f.regions.size();
     }
@@ -144,8 +146,8 @@ TEST(Perceiver, MovingSphereMaskVelocityAndLorentzRelativeVelocity) {
   EXPECT_EQ(checked, 5);
   std::sort(ious.begin(), ious.end());
   std::sort(errs.begin(), errs.end());
-  EXPECT_GE(ious[ious.size() / 2], 0.8);   // the goal, median over the frames
-  EXPECT_LT(errs[errs.size() / 2], 0.1);   // m/s
+  EXPECT_GE(ious[ious.size() / 2], 0.8);  // the goal, median over the frames
+  EXPECT_LT(errs[errs.size() / 2], 0.1);  // m/s
   // At the SI c both agree.
   PerceptionSettings si;
   si.c = 299792458.0;
@@ -175,7 +177,8 @@ TEST(Perceiver, FramesOutOfOrderAreRejected) {
   EXPECT_THROW((void)p.push(1000, rp.left, rp.right, pose, Eigen::Vector3d::Zero()), InvalidArgument);
   PerceptionSettings bad;
   bad.voxel_m = 0;
-  EXPECT_THROW(Perceiver(stereo::StereoCalib{r.f, r.cx, r.cy, 0.0, r.baseline_m, 0}, stereo::SgmSettings{}, bad), InvalidArgument);
+  EXPECT_THROW(Perceiver(stereo::StereoCalib{r.f, r.cx, r.cy, 0.0, r.baseline_m, 0}, stereo::SgmSettings{}, bad),
+               InvalidArgument);
   PerceptionSettings stride;
   stride.flow_patch_stride = 9;  // wider than the 8 px patches
   EXPECT_THROW(stride.validate(), InvalidArgument);

@@ -57,7 +57,8 @@ TrajectorySample sample_at(const Plan& p, double t) {
 /// The energy measure of a plan on its lattice: path length + idle_weight * travel time.
 double lattice_energy(const Scenario& s, const Plan& p) {
   double len = 0;
-  for (std::size_t i = 1; i < p.lattice.size(); ++i) len += (p.lattice[i].tail<2>() - p.lattice[i - 1].tail<2>()).norm();
+  for (std::size_t i = 1; i < p.lattice.size(); ++i)
+    len += (p.lattice[i].tail<2>() - p.lattice[i - 1].tail<2>()).norm();
   return len + s.idle_weight * (p.lattice_arrival_time - s.start_time);
 }
 
@@ -97,7 +98,9 @@ TEST(Scenario, RosMapServerPgmAndYaml) {
     const unsigned char px[8] = {254, 254, 0, 205, 0, 254, 254, 254};
     pgm.write(reinterpret_cast<const char*>(px), 8);
   }
-  write_text(d / "map.yaml", "image: map.pgm\nresolution: 0.5\norigin: [-1.0, 2.0, 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n");
+  write_text(d / "map.yaml",
+             "image: map.pgm\nresolution: 0.5\norigin: [-1.0, 2.0, 0.0]\nnegate: 0\noccupied_thresh: "
+             "0.65\nfree_thresh: 0.196\n");
   const GridMap m = read_ros_map(d / "map.yaml");
   EXPECT_EQ(m.width, 4);
   EXPECT_EQ(m.height, 2);
@@ -109,7 +112,8 @@ TEST(Scenario, RosMapServerPgmAndYaml) {
   EXPECT_TRUE(m.occ(3, 1));  // grey 205 = unknown: occupied for planning
   EXPECT_TRUE(m.occ(0, 0));
   EXPECT_FALSE(m.occ(1, 0));
-  write_text(d / "bad.yaml", "image: missing.pgm\nresolution: 0.5\norigin: [0, 0, 0]\noccupied_thresh: 0.65\nfree_thresh: 0.196\n");
+  write_text(d / "bad.yaml",
+             "image: missing.pgm\nresolution: 0.5\norigin: [0, 0, 0]\noccupied_thresh: 0.65\nfree_thresh: 0.196\n");
   EXPECT_THROW((void)read_ros_map(d / "bad.yaml"), IoError);
   write_text(d / "nores.yaml", "image: map.pgm\norigin: [0, 0, 0]\noccupied_thresh: 0.65\nfree_thresh: 0.196\n");
   try {
@@ -124,7 +128,8 @@ TEST(Scenario, BadInputNamesTheField) {
   Scenario s = open_field(20, 20);
   s.start = {1, 1};
   s.goal = {40, 1};
-  EXPECT_THAT([&] { s.validate(); }, ::testing::ThrowsMessage<InvalidArgument>(HasSubstr("'goal' (40, 1) is off the map")));
+  EXPECT_THAT([&] { s.validate(); },
+              ::testing::ThrowsMessage<InvalidArgument>(HasSubstr("'goal' (40, 1) is off the map")));
   s.goal = {4, 4};
   s.map.occupied[static_cast<std::size_t>(16 * 20 + 16)] = 1;
   s.goal = s.map.center(16, 16);
@@ -184,7 +189,8 @@ TEST(Sipp, SameArrivalAsSpaceTimeAStarOnRandomScenarios) {
       const auto sipp = plan(sc, ps);
       ps.algorithm = Algorithm::kAstar;
       const auto astar = plan(sc, ps);
-      SCOPED_TRACE(::testing::Message() << "seed " << seed << (hk == Heuristic::kOctile ? " octile" : " true distance"));
+      SCOPED_TRACE(::testing::Message() << "seed " << seed
+                                        << (hk == Heuristic::kOctile ? " octile" : " true distance"));
       ASSERT_EQ(sipp.plan.has_value(), astar.plan.has_value());
       if (!sipp.plan) continue;
       EXPECT_NEAR(sipp.plan->lattice_arrival_time, astar.plan->lattice_arrival_time, 1e-9);

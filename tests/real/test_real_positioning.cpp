@@ -26,9 +26,8 @@ eval::OrientationErrors broad_errors(const std::string& trial) {
     scored.push_back(g.scored && g.orientation_valid);
   }
   const auto e = eval::orientation_errors(gt, scored, io::to_stamped(t.poses), 0.002);
-  std::printf("BROAD %s: total %.2f deg, heading %.2f deg, inclination %.2f deg (%zu samples)\n",
-              trial.c_str(), e.total_deg.rmse, e.heading_deg.rmse, e.inclination_deg.rmse,
-              e.total_deg.count);
+  std::printf("BROAD %s: total %.2f deg, heading %.2f deg, inclination %.2f deg (%zu samples)\n", trial.c_str(),
+              e.total_deg.rmse, e.heading_deg.rmse, e.inclination_deg.rmse, e.total_deg.count);
   return e;
 }
 
@@ -80,7 +79,8 @@ TEST(RealEuroc, V102PureInertialFromGroundTruthState) {
 }
 
 TEST(RealXio, StairsClimbIsPlausible) {
-  const auto p = test::dataset("xio-gait-tracking/Gait Tracking With x-IMU/Datasets/stairsAndCorridor_CalInertialAndMag.csv");
+  const auto p =
+      test::dataset("xio-gait-tracking/Gait Tracking With x-IMU/Datasets/stairsAndCorridor_CalInertialAndMag.csv");
   NAV4D_REQUIRE_DATASET(p);
   io::ReadOptions o;
   o.rate_hz = 256.0;
@@ -95,8 +95,8 @@ TEST(RealXio, StairsClimbIsPlausible) {
     zmin = std::min(zmin, q.p.z());
   }
   const double climb = t.poses.back().p.z() - t.poses.front().p.z();
-  std::printf("x-io stairs and corridor: net climb %.2f m, z range %.2f m, rest share %.2f\n", climb,
-              zmax - zmin, static_cast<double>(t.stats.rest_samples) / static_cast<double>(t.poses.size()));
+  std::printf("x-io stairs and corridor: net climb %.2f m, z range %.2f m, rest share %.2f\n", climb, zmax - zmin,
+              static_cast<double>(t.stats.rest_samples) / static_cast<double>(t.poses.size()));
   EXPECT_GT(t.stats.zupt_updates, 100u);  // foot stances are detected
   // One storey of stairs, then a level corridor: about 3 m up, ending near the top.
   EXPECT_GT(climb, 2.0);

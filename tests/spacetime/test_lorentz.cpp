@@ -60,10 +60,8 @@ TEST(LorentzFactor, RejectsUndefinedSpeeds) {
               ThrowsMessage<SuperluminalError>(HasSubstr("must be < c = 1 m/s")));
   EXPECT_THAT([] { (void)lorentz_factor(3.1e8, kSpeedOfLightSI); },
               ThrowsMessage<SuperluminalError>(HasSubstr("|v| = 3.1e+08 m/s")));
-  EXPECT_THROW((void)lorentz_factor(std::numeric_limits<double>::quiet_NaN(), 1.0),
-               InvalidArgument);
-  EXPECT_THROW((void)lorentz_factor(std::numeric_limits<double>::infinity(), 1.0),
-               InvalidArgument);
+  EXPECT_THROW((void)lorentz_factor(std::numeric_limits<double>::quiet_NaN(), 1.0), InvalidArgument);
+  EXPECT_THROW((void)lorentz_factor(std::numeric_limits<double>::infinity(), 1.0), InvalidArgument);
   EXPECT_THROW((void)lorentz_factor(-0.1, 1.0), InvalidArgument);
   EXPECT_THAT([] { (void)lorentz_factor(0.1, 0.0); },
               ThrowsMessage<InvalidArgument>(HasSubstr("speed of light c = 0")));
@@ -96,9 +94,7 @@ TEST(Boost, IsALorentzTransformation) {
   }
 }
 
-TEST(Boost, AtRestIsIdentity) {
-  EXPECT_EQ(boost(Eigen::Vector3d::Zero(), 1.0), Eigen::Matrix4d::Identity());
-}
+TEST(Boost, AtRestIsIdentity) { EXPECT_EQ(boost(Eigen::Vector3d::Zero(), 1.0), Eigen::Matrix4d::Identity()); }
 
 TEST(Boost, AlongXIsTextbookMatrix) {
   for (double b : test::beta_samples()) {
@@ -106,8 +102,7 @@ TEST(Boost, AlongXIsTextbookMatrix) {
     Eigen::Matrix4d expected;
     expected << g, -g * b, 0, 0, -g * b, g, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1;
     SCOPED_TRACE(b);
-    EXPECT_LT((boost(Eigen::Vector3d(b, 0, 0), 1.0) - expected).cwiseAbs().maxCoeff(),
-              1e-9 * g);
+    EXPECT_LT((boost(Eigen::Vector3d(b, 0, 0), 1.0) - expected).cwiseAbs().maxCoeff(), 1e-9 * g);
   }
 }
 
@@ -152,8 +147,7 @@ TEST(RelativeVelocity, CollinearIsEinsteinSubtraction) {
   const Eigen::Vector3d v(0.5, 0, 0);
   const double expected = (0.8 - 0.5) / (1 - 0.8 * 0.5);
   EXPECT_NEAR(relative_velocity(u, v, 1.0).x(), expected, 1e-14);
-  EXPECT_LT(relative_velocity(Eigen::Vector3d(0, 0.99, 0), Eigen::Vector3d(-0.99, 0, 0), 1.0).norm(),
-            1.0);
+  EXPECT_LT(relative_velocity(Eigen::Vector3d(0, 0.99, 0), Eigen::Vector3d(-0.99, 0, 0), 1.0).norm(), 1.0);
 }
 
 }  // namespace

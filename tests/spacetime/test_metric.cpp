@@ -39,8 +39,7 @@ TEST(Interval, InvariantUnderBoosts) {
 TEST(FourVector, ZetaIsCTimesT) {
   const FourVector chi = four_vector(2.0, Eigen::Vector3d(1, 2, 3), 1.0);
   EXPECT_EQ(chi, FourVector(2, 1, 2, 3));
-  EXPECT_DOUBLE_EQ(four_vector(1.0, Eigen::Vector3d::Zero(), kSpeedOfLightSI)(kZeta),
-                   kSpeedOfLightSI);
+  EXPECT_DOUBLE_EQ(four_vector(1.0, Eigen::Vector3d::Zero(), kSpeedOfLightSI)(kZeta), kSpeedOfLightSI);
   EXPECT_THROW((void)four_vector(1.0, Eigen::Vector3d::Zero(), -1.0), InvalidArgument);
   EXPECT_THROW((void)four_vector(std::nan(""), Eigen::Vector3d::Zero(), 1.0), InvalidArgument);
   EXPECT_THROW((void)interval(FourVector(1, std::nan(""), 0, 0)), InvalidArgument);

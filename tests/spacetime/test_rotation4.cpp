@@ -5,8 +5,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include <Eigen/Geometry>
 #include <Eigen/Dense>
+#include <Eigen/Geometry>
 #include <cmath>
 
 #include "nav4d/core/error.hpp"
@@ -33,24 +33,19 @@ TEST(RotationTable, PrintedMapsOnNamedCoordinates) {
   // R_xz(theta): x' = c x + s z, z' = -s x + c z.
   EXPECT_TRUE(apply(rot_xz(a), 0.5, 1, 2, 3).isApprox(FourVector(0.5, c + 3 * s, 2, -s + 3 * c)));
   // R_yz(phi): y' = c y - s z, z' = s y + c z.
-  EXPECT_TRUE(
-      apply(rot_yz(a), 0.5, 1, 2, 3).isApprox(FourVector(0.5, 1, 2 * c - 3 * s, 2 * s + 3 * c)));
+  EXPECT_TRUE(apply(rot_yz(a), 0.5, 1, 2, 3).isApprox(FourVector(0.5, 1, 2 * c - 3 * s, 2 * s + 3 * c)));
   // R_zeta,z(psi'): rows z, zeta of the printed matrix: z' = c z + s zeta, zeta' = -s z + c zeta.
-  EXPECT_TRUE(apply(rot_zeta_z(a), 0.5, 1, 2, 3)
-                  .isApprox(FourVector(-3 * s + 0.5 * c, 1, 2, 3 * c + 0.5 * s)));
+  EXPECT_TRUE(apply(rot_zeta_z(a), 0.5, 1, 2, 3).isApprox(FourVector(-3 * s + 0.5 * c, 1, 2, 3 * c + 0.5 * s)));
   // R_zeta,y(theta'): y' = c y + s zeta, zeta' = -s y + c zeta.
-  EXPECT_TRUE(apply(rot_zeta_y(a), 0.5, 1, 2, 3)
-                  .isApprox(FourVector(-2 * s + 0.5 * c, 1, 2 * c + 0.5 * s, 3)));
+  EXPECT_TRUE(apply(rot_zeta_y(a), 0.5, 1, 2, 3).isApprox(FourVector(-2 * s + 0.5 * c, 1, 2 * c + 0.5 * s, 3)));
   // R_zeta,x(phi'): x' = c x - s zeta, zeta' = s x + c zeta.
-  EXPECT_TRUE(
-      apply(rot_zeta_x(a), 0.5, 1, 2, 3).isApprox(FourVector(s + 0.5 * c, c - 0.5 * s, 2, 3)));
+  EXPECT_TRUE(apply(rot_zeta_x(a), 0.5, 1, 2, 3).isApprox(FourVector(s + 0.5 * c, c - 0.5 * s, 2, 3)));
   (void)p;
 }
 
 TEST(RotationTable, AllSixAreOrthogonalWithUnitDeterminant) {
   for (double a : test::angle_samples()) {
-    for (const Eigen::Matrix4d& r : {rot_xy(a), rot_xz(a), rot_yz(a), rot_zeta_z(a),
-                                     rot_zeta_y(a), rot_zeta_x(a)}) {
+    for (const Eigen::Matrix4d& r : {rot_xy(a), rot_xz(a), rot_yz(a), rot_zeta_z(a), rot_zeta_y(a), rot_zeta_x(a)}) {
       SCOPED_TRACE(a);
       EXPECT_LT((r.transpose() * r - Eigen::Matrix4d::Identity()).norm(), 1e-14);
       EXPECT_NEAR(r.determinant(), 1.0, 1e-14);
@@ -63,14 +58,12 @@ TEST(RotationTable, SpatialThreeAreYawPitchRoll) {
     for (double theta : {0.0, 1e-8, 0.4, -1.1}) {
       for (double phi : {0.0, -0.5, 2.0}) {
         const Eigen::Matrix3d expected =
-            (Eigen::AngleAxisd(psi, Eigen::Vector3d::UnitZ()) *
-             Eigen::AngleAxisd(theta, Eigen::Vector3d::UnitY()) *
+            (Eigen::AngleAxisd(psi, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(theta, Eigen::Vector3d::UnitY()) *
              Eigen::AngleAxisd(phi, Eigen::Vector3d::UnitX()))
                 .toRotationMatrix();
         EXPECT_LT((spatial_rotation(psi, theta, phi) - expected).norm(), 1e-14);
         // The spatial rotations leave zeta alone.
-        EXPECT_EQ((rot_xy(psi) * rot_xz(theta) * rot_yz(phi)).row(kZeta),
-                  Eigen::RowVector4d(1, 0, 0, 0));
+        EXPECT_EQ((rot_xy(psi) * rot_xz(theta) * rot_yz(phi)).row(kZeta), Eigen::RowVector4d(1, 0, 0, 0));
         const Eigen::Vector3d ypr = yaw_pitch_roll(expected);
         EXPECT_LT((spatial_rotation(ypr(0), ypr(1), ypr(2)) - expected).norm(), 1e-12);
         // The quaternion form gives the same angles, for q and -q and unnormalised q.
@@ -84,9 +77,8 @@ TEST(RotationTable, SpatialThreeAreYawPitchRoll) {
 
 TEST(Rotation6, OrderIsZetaPlanesAfterSpatial) {
   const Angles6 a{0.3, -0.2, 0.1, 0.05, -0.04, 0.02};
-  const Eigen::Matrix4d expected = rot_zeta_z(a.psi_p) * rot_zeta_y(a.theta_p) *
-                                   rot_zeta_x(a.phi_p) * rot_xy(a.psi) * rot_xz(a.theta) *
-                                   rot_yz(a.phi);
+  const Eigen::Matrix4d expected = rot_zeta_z(a.psi_p) * rot_zeta_y(a.theta_p) * rot_zeta_x(a.phi_p) * rot_xy(a.psi) *
+                                   rot_xz(a.theta) * rot_yz(a.phi);
   EXPECT_EQ(rotation6(a), expected);
 }
 

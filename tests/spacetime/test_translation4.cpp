@@ -50,8 +50,7 @@ TEST(TauReadings, GammaAndGammaMinusOne) {
   EXPECT_EQ(tau_gamma(Eigen::Vector3d::Zero(), 1.0, TauReading::kGammaMinusOne), 0.0);
   // tau = Gamma is the time-time component of the boost of Eq. (9).
   EXPECT_EQ(tau_gamma(v, 1.0, TauReading::kGamma), boost(v, 1.0)(0, 0));
-  EXPECT_THROW((void)tau_gamma(Eigen::Vector3d(1, 0, 0), 1.0, TauReading::kGamma),
-               SuperluminalError);
+  EXPECT_THROW((void)tau_gamma(Eigen::Vector3d(1, 0, 0), 1.0, TauReading::kGamma), SuperluminalError);
 }
 
 TEST(TemporalShiftedAngles, Eq11) {

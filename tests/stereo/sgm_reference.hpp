@@ -56,7 +56,8 @@ inline cv::Mat reference_sgm(const cv::Mat& left, const cv::Mat& right, const st
     for (int x = 0; x < w; ++x) {
       for (int d = 0; d < dn; ++d) {
         const int xr = std::max(x - d - dmin, 0);
-        cost[at(x, y, d)] = std::popcount(cl[static_cast<std::size_t>(y * w + x)] ^ cr[static_cast<std::size_t>(y * w + xr)]);
+        cost[at(x, y, d)] =
+            std::popcount(cl[static_cast<std::size_t>(y * w + x)] ^ cr[static_cast<std::size_t>(y * w + xr)]);
       }
     }
   }
@@ -99,8 +100,8 @@ inline cv::Mat reference_sgm(const cv::Mat& left, const cv::Mat& right, const st
   const float inf = std::numeric_limits<float>::infinity();
   cv::Mat disp(h, w, CV_32F, cv::Scalar(inf));
   for (int y = 0; y < h; ++y) {
-    std::vector<int> best(static_cast<std::size_t>(w), -1), cost_r(static_cast<std::size_t>(w), std::numeric_limits<int>::max()),
-        disp_r(static_cast<std::size_t>(w), -1);
+    std::vector<int> best(static_cast<std::size_t>(w), -1),
+        cost_r(static_cast<std::size_t>(w), std::numeric_limits<int>::max()), disp_r(static_cast<std::size_t>(w), -1);
     for (int x = 0; x < w; ++x) {
       int k = -1;
       for (int d = 0; d < dn; ++d) {
@@ -143,7 +144,8 @@ inline cv::Mat reference_sgm(const cv::Mat& left, const cv::Mat& right, const st
       const int k = best[static_cast<std::size_t>(x)];
       if (k < 0) continue;
       const int xr = x - k - dmin;
-      if (xr < 0 || disp_r[static_cast<std::size_t>(xr)] < 0 || std::abs(disp_r[static_cast<std::size_t>(xr)] - k) > s.lr_max_diff) {
+      if (xr < 0 || disp_r[static_cast<std::size_t>(xr)] < 0 ||
+          std::abs(disp_r[static_cast<std::size_t>(xr)] - k) > s.lr_max_diff) {
         disp.at<float>(y, x) = inf;
       }
     }

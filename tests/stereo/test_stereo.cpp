@@ -155,7 +155,8 @@ TEST(Matcher, RenderedPairMatchesExactDepth) {
     s.paths = paths;
     SgmMatcher m(s);
     const auto r = m.match(rp.left, rp.right);
-    const auto e = jobs::depth_errors(r.disparity, rp.depth, StereoCalib{rig.f, rig.cx, rig.cy, 0.0, rig.baseline_m, 0});
+    const auto e =
+        jobs::depth_errors(r.disparity, rp.depth, StereoCalib{rig.f, rig.cx, rig.cy, 0.0, rig.baseline_m, 0});
     EXPECT_LT(e.median_rel, 0.02) << paths << " paths";
     EXPECT_GT(e.share_within_5pc, 0.9) << paths << " paths";
     EXPECT_LT(e.bad2_percent, 6.0) << paths << " paths";
@@ -277,11 +278,11 @@ TEST(Matcher, BandsEqualThePlainReferenceRestrictedToThem) {
       RightView view;
       bool reject_edges;
     };
-    for (const Case c : {Case{37, 3, 16, 8, RightView::kSearch, true}, Case{40, 0, 16, 4, RightView::kFromLeft, true},
-                         Case{48, 2, 32, 8, RightView::kSearch, true}, Case{37, 3, 16, 8, RightView::kFromLeft, false},
-                         Case{64, 0, 48, 8, RightView::kSearch, true}, Case{80, 1, 64, 4, RightView::kSearch, true},
-                         Case{96, 0, 80, 8, RightView::kFromLeft, true},
-                         Case{112, 2, 96, 8, RightView::kSearch, true}}) {
+    for (const Case c :
+         {Case{37, 3, 16, 8, RightView::kSearch, true}, Case{40, 0, 16, 4, RightView::kFromLeft, true},
+          Case{48, 2, 32, 8, RightView::kSearch, true}, Case{37, 3, 16, 8, RightView::kFromLeft, false},
+          Case{64, 0, 48, 8, RightView::kSearch, true}, Case{80, 1, 64, 4, RightView::kSearch, true},
+          Case{96, 0, 80, 8, RightView::kFromLeft, true}, Case{112, 2, 96, 8, RightView::kSearch, true}}) {
       SgmSettings s = unfiltered(c.dn, c.dmin, c.paths, c.view);
       s.band = c.band;
       s.reject_band_edges = c.reject_edges;
@@ -323,9 +324,9 @@ TEST(Matcher, BandBasesEqualTheirDefinitionPixelByPixel) {
       }
     }
     const int dmin = 3, dn = 64, band = 16;
-    for (const cv::Size fine : {cv::Size(2 * size.width, 2 * size.height - 1),
-                                cv::Size(2 * size.width + 3, 2 * size.height + 2),
-                                cv::Size(std::max(1, 2 * size.width - 5), size.height)}) {
+    for (const cv::Size fine :
+         {cv::Size(2 * size.width, 2 * size.height - 1), cv::Size(2 * size.width + 3, 2 * size.height + 2),
+          cv::Size(std::max(1, 2 * size.width - 5), size.height)}) {
       const auto bases = band_bases(coarse, fine, dmin, dn, band);
       ASSERT_EQ(bases.size(), fine.area());
       for (int y = 0; y < fine.height; ++y) {
@@ -334,7 +335,8 @@ TEST(Matcher, BandBasesEqualTheirDefinitionPixelByPixel) {
           double lo = inf, hi = -inf;
           for (int dy = -1; dy <= 1; ++dy) {
             for (int dx = -1; dx <= 1; ++dx) {
-              const float v = coarse.at<float>(std::clamp(yc + dy, 0, size.height - 1), std::clamp(xc + dx, 0, size.width - 1));
+              const float v =
+                  coarse.at<float>(std::clamp(yc + dy, 0, size.height - 1), std::clamp(xc + dx, 0, size.width - 1));
               if (!std::isfinite(v)) continue;
               lo = std::min(lo, static_cast<double>(v));
               hi = std::max(hi, static_cast<double>(v));
@@ -343,10 +345,12 @@ TEST(Matcher, BandBasesEqualTheirDefinitionPixelByPixel) {
           const double own = coarse.at<float>(yc, xc);
           double centre = 0.5 * (dmin + dn);
           if (std::isfinite(lo)) {
-            centre = 2.0 * hi + 2.0 - (2.0 * lo - 2.0) + 1.0 <= band ? (lo + hi)
-                                                                      : 2.0 * (std::isfinite(own) ? own : 0.5 * (lo + hi));
+            centre = 2.0 * hi + 2.0 - (2.0 * lo - 2.0) + 1.0 <= band
+                         ? (lo + hi)
+                         : 2.0 * (std::isfinite(own) ? own : 0.5 * (lo + hi));
           }
-          const int expected = std::clamp(static_cast<int>(std::lround(centre - dmin - 0.5 * (band - 1))), 0, dn - band);
+          const int expected =
+              std::clamp(static_cast<int>(std::lround(centre - dmin - 0.5 * (band - 1))), 0, dn - band);
           ASSERT_EQ(bases[static_cast<std::size_t>(y * fine.width + x)], expected)
               << size << " to " << fine << " at " << x << "," << y;
         }

@@ -19,9 +19,9 @@ inline std::filesystem::path dataset(const std::string& rel) { return data_dir()
 
 }  // namespace nav4d::test
 
-#define NAV4D_REQUIRE_DATASET(path)                                                      \
-  do {                                                                                   \
-    if (!std::filesystem::exists(path))                                                  \
-      GTEST_SKIP() << "dataset not found at " << (path).string()                         \
-                   << " (set NAV4D_DATA_DIR to the folder of the public datasets)";       \
+#define NAV4D_REQUIRE_DATASET(path)                                                 \
+  do {                                                                              \
+    if (!std::filesystem::exists(path))                                             \
+      GTEST_SKIP() << "dataset not found at " << (path).string()                    \
+                   << " (set NAV4D_DATA_DIR to the folder of the public datasets)"; \
   } while (false)

@@ -9,14 +9,11 @@
 namespace nav4d::test {
 
 /// Speeds as fractions of c that every Lorentz test covers: 0, 1e-12, 1e-4, ... 0.999999.
-inline std::vector<double> beta_samples() {
-  return {0.0, 1e-12, 1e-8, 1e-4, 0.01, 0.3, 0.5, 0.9, 0.99, 0.999999};
-}
+inline std::vector<double> beta_samples() { return {0.0, 1e-12, 1e-8, 1e-4, 0.01, 0.3, 0.5, 0.9, 0.99, 0.999999}; }
 
 /// Unit directions: the axes, a diagonal and a few fixed-seed random ones.
 inline std::vector<Eigen::Vector3d> direction_samples() {
-  std::vector<Eigen::Vector3d> out = {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(),
-                                      Eigen::Vector3d::UnitZ(),
+  std::vector<Eigen::Vector3d> out = {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitZ(),
                                       Eigen::Vector3d(1, 1, 1).normalized(),
                                       Eigen::Vector3d(-0.3, 0.9, -0.2).normalized()};
   std::mt19937 rng{1234};

@@ -13,8 +13,8 @@ namespace nav4d::test {
 /// A new empty folder named after the running test.
 inline std::filesystem::path fresh_dir() {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  auto d = std::filesystem::temp_directory_path() /
-           ("nav4d_" + std::string(info->test_suite_name()) + "_" + info->name());
+  auto d =
+      std::filesystem::temp_directory_path() / ("nav4d_" + std::string(info->test_suite_name()) + "_" + info->name());
   std::filesystem::remove_all(d);
   std::filesystem::create_directories(d);
   return d;

@@ -112,7 +112,8 @@ TEST(Schlingel, DrawsFourAxesArrowsAndHighlightAndNoVelocityArrowAtRest) {
   EXPECT_THAT(svg, HasSubstr("</svg>"));
   // Arrow heads in the file: one per drawn arrow plus one in the legend.
   EXPECT_EQ(count(svg, "fill:rgb(100%,80%,0%)"), static_cast<std::size_t>(pic.stats.highlighted_arrows + 1));
-  EXPECT_EQ(count(svg, "fill:rgb(10%,30%,70%)"), static_cast<std::size_t>(pic.stats.velocity_arrows - pic.stats.highlighted_arrows + 1));
+  EXPECT_EQ(count(svg, "fill:rgb(10%,30%,70%)"),
+            static_cast<std::size_t>(pic.stats.velocity_arrows - pic.stats.highlighted_arrows + 1));
   // PNG and PDF of the same drawing.
   (void)viz::draw_schlingel(poses, samples, d / "s.png", o);
   (void)viz::draw_schlingel(poses, samples, d / "s.pdf", o);
@@ -126,8 +127,9 @@ TEST(Pictures, EuclideanTopSideAndTimeSeriesParse) {
   const fs::path d = fresh_dir();
   const auto poses = synthetic_walk();
   const auto samples = viz::report_samples(poses, 50);
-  for (auto [view, name] : {std::pair{viz::EuclideanView::kOblique, "e.png"}, std::pair{viz::EuclideanView::kTop, "t.png"},
-                            std::pair{viz::EuclideanView::kSide, "s.png"}}) {
+  for (auto [view, name] :
+       {std::pair{viz::EuclideanView::kOblique, "e.png"}, std::pair{viz::EuclideanView::kTop, "t.png"},
+        std::pair{viz::EuclideanView::kSide, "s.png"}}) {
     const auto pic = viz::draw_euclidean(poses, samples, d / name, view);
     EXPECT_GE(pic.stats.axes, 2);
     EXPECT_GT(pic.stats.dots, 100);
@@ -158,9 +160,10 @@ struct Browser {
 Browser open_report(const fs::path& html, const std::string& hash, const fs::path& screenshot = {}) {
   const fs::path out = html.parent_path() / ("dom" + std::to_string(std::hash<std::string>{}(hash)) + ".html");
   const fs::path err = out.string() + ".log";
-  std::string cmd = "timeout 120 '" + chromium() +
-                    "' --headless=new --no-sandbox --disable-gpu --hide-scrollbars --no-first-run --enable-logging=stderr --v=0 "
-                    "--virtual-time-budget=3000 --window-size=1000,3000 ";
+  std::string cmd =
+      "timeout 120 '" + chromium() +
+      "' --headless=new --no-sandbox --disable-gpu --hide-scrollbars --no-first-run --enable-logging=stderr --v=0 "
+      "--virtual-time-budget=3000 --window-size=1000,3000 ";
   cmd += screenshot.empty() ? std::string("--dump-dom ") : "--screenshot='" + screenshot.string() + "' ";
   cmd += "'file://" + fs::absolute(html).string() + hash + "' >'" + out.string() + "' 2>'" + err.string() + "'";
   EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd << "\n" << slurp(err);
@@ -178,14 +181,15 @@ std::pair<double, double> marker(const std::string& dom, const std::string& id) 
 }
 
 TEST(Report, OpensInHeadlessChromiumWithoutErrorsAndTheTimelineMovesTheMarker) {
-  if (chromium().empty()) GTEST_SKIP() << "no chromium found (scripts/install-deps.sh installs it; or set NAV4D_CHROMIUM)";
+  if (chromium().empty())
+    GTEST_SKIP() << "no chromium found (scripts/install-deps.sh installs it; or set NAV4D_CHROMIUM)";
   const fs::path d = fresh_dir();
   const auto run = run_cli("run --duration 30 --quiet --out '" + d.string() + "'");
   ASSERT_EQ(run.exit_code, 0) << run.err;
   // The README's first command ends by printing where the report is.
   EXPECT_THAT(run.out, ::testing::EndsWith("report: " + (d / "report.html").string() + "\n"));
   const std::string html = slurp(d / "report.html");
-  EXPECT_EQ(html.find("http://"), std::string::npos);   // self-contained: no network
+  EXPECT_EQ(html.find("http://"), std::string::npos);  // self-contained: no network
   EXPECT_EQ(html.find("https://"), std::string::npos);
   EXPECT_EQ(html.find(" src=\"pictures/"), std::string::npos);  // no external files
   const Browser start = open_report(d / "report.html", "#t=0");

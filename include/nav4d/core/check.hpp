@@ -20,12 +20,14 @@ namespace detail {
 
 /// Throws InvalidArgument unless value is finite.
 inline void require_finite(std::string_view name, double value) {
-  if (!std::isfinite(value)) [[unlikely]] detail::throw_not_finite(name, value);
+  if (!std::isfinite(value)) [[unlikely]]
+    detail::throw_not_finite(name, value);
 }
 /// Throws InvalidArgument unless every component is finite (names the first that is not).
 template <class Derived>
 void require_finite(std::string_view name, const Eigen::DenseBase<Derived>& value) {
-  if (value.allFinite()) [[likely]] return;
+  if (value.allFinite()) [[likely]]
+    return;
   for (Eigen::Index i = 0; i < value.size(); ++i) {
     const double v = value(i % value.rows(), i / value.rows());
     if (!std::isfinite(v)) detail::throw_component_not_finite(name, i, v);
@@ -33,15 +35,18 @@ void require_finite(std::string_view name, const Eigen::DenseBase<Derived>& valu
 }
 /// Throws InvalidArgument unless value is finite and > 0.
 inline void require_positive(std::string_view name, double value) {
-  if (!std::isfinite(value) || !(value > 0.0)) [[unlikely]] detail::throw_not_positive(name, value);
+  if (!std::isfinite(value) || !(value > 0.0)) [[unlikely]]
+    detail::throw_not_positive(name, value);
 }
 /// Throws InvalidArgument unless value is finite and >= 0.
 inline void require_non_negative(std::string_view name, double value) {
-  if (!std::isfinite(value) || value < 0.0) [[unlikely]] detail::throw_negative(name, value);
+  if (!std::isfinite(value) || value < 0.0) [[unlikely]]
+    detail::throw_negative(name, value);
 }
 /// Throws InvalidArgument unless lo <= value <= hi.
 inline void require_in_range(std::string_view name, double value, double lo, double hi) {
-  if (!(value >= lo && value <= hi)) [[unlikely]] detail::throw_out_of_range(name, value, lo, hi);
+  if (!(value >= lo && value <= hi)) [[unlikely]]
+    detail::throw_out_of_range(name, value, lo, hi);
 }
 
 }  // namespace nav4d

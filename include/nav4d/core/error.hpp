@@ -64,8 +64,8 @@ class NoResult : public Error {
 }  // namespace nav4d
 
 /// Internal invariant check, active in every build: a violated invariant is a nav4d bug.
-#define NAV4D_ASSERT(expr, msg)                                                   \
-  do {                                                                            \
+#define NAV4D_ASSERT(expr, msg)                                                    \
+  do {                                                                             \
     if (!(expr)) ::nav4d::detail::assert_failed(#expr, __FILE__, __LINE__, (msg)); \
   } while (false)
 

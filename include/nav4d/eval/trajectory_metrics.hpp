@@ -24,8 +24,7 @@ struct Association {
   std::vector<std::size_t> gt;
   std::vector<std::size_t> est;
 };
-[[nodiscard]] Association associate(const StampedTrajectory& gt, const StampedTrajectory& est,
-                                    double max_dt_s = 0.01);
+[[nodiscard]] Association associate(const StampedTrajectory& gt, const StampedTrajectory& est, double max_dt_s = 0.01);
 
 /// Similarity transform mapping est points onto gt points: gt ~ s R est + t (Umeyama 1991).
 struct Similarity {
@@ -35,8 +34,7 @@ struct Similarity {
 };
 /// Least-squares alignment of corresponding points (columns). Throws InvalidArgument with fewer
 /// than 3 points or degenerate (collinear) data for SE3/Sim3.
-[[nodiscard]] Similarity umeyama(const Eigen::Matrix3Xd& est, const Eigen::Matrix3Xd& gt,
-                                 bool with_scale);
+[[nodiscard]] Similarity umeyama(const Eigen::Matrix3Xd& est, const Eigen::Matrix3Xd& gt, bool with_scale);
 
 struct ErrorStats {
   double rmse = 0.0;
@@ -53,11 +51,11 @@ struct TrajectoryErrors {
   Alignment alignment = Alignment::kSe3;
   Similarity transform;
   std::size_t matched = 0;
-  double gt_length_m = 0.0;            ///< path length of the matched ground truth
-  ErrorStats ate_m;                    ///< translation ATE, m
-  ErrorStats ate_rot_deg;              ///< rotation part of the absolute error, deg
+  double gt_length_m = 0.0;  ///< path length of the matched ground truth
+  ErrorStats ate_m;          ///< translation ATE, m
+  ErrorStats ate_rot_deg;    ///< rotation part of the absolute error, deg
   double rpe_delta_s = 1.0;
-  ErrorStats rpe_trans_m;              ///< translation RPE over rpe_delta_s
+  ErrorStats rpe_trans_m;  ///< translation RPE over rpe_delta_s
   ErrorStats rpe_rot_deg;
   /// ATE RMSE as a share of the travelled distance, %.
   [[nodiscard]] double ate_percent_of_distance() const {
@@ -66,9 +64,8 @@ struct TrajectoryErrors {
 };
 
 /// ATE and RPE of `est` against `gt`. Throws InvalidArgument if fewer than 3 stamps match.
-[[nodiscard]] TrajectoryErrors evaluate(const StampedTrajectory& gt, const StampedTrajectory& est,
-                                        Alignment alignment, double rpe_delta_s = 1.0,
-                                        double max_dt_s = 0.01);
+[[nodiscard]] TrajectoryErrors evaluate(const StampedTrajectory& gt, const StampedTrajectory& est, Alignment alignment,
+                                        double rpe_delta_s = 1.0, double max_dt_s = 0.01);
 
 /// Orientation error of q_est * q_ref^-1 (BROAD protocol), split into heading (about world z)
 /// and inclination. `scored[i]` selects gt samples (movement = 1 and a valid reference).
@@ -77,9 +74,7 @@ struct OrientationErrors {
   ErrorStats heading_deg;
   ErrorStats inclination_deg;
 };
-[[nodiscard]] OrientationErrors orientation_errors(const StampedTrajectory& gt,
-                                                   const std::vector<bool>& scored,
-                                                   const StampedTrajectory& est,
-                                                   double max_dt_s = 0.002);
+[[nodiscard]] OrientationErrors orientation_errors(const StampedTrajectory& gt, const std::vector<bool>& scored,
+                                                   const StampedTrajectory& est, double max_dt_s = 0.002);
 
 }  // namespace nav4d::eval

@@ -14,8 +14,8 @@ namespace nav4d::imu {
 /// One IMU sample in the body (sensor) frame. t_ns: nanoseconds on the recording's clock.
 struct ImuSample {
   std::int64_t t_ns = 0;
-  Eigen::Vector3d gyro_radps = Eigen::Vector3d::Zero();   ///< angular rate, rad/s
-  Eigen::Vector3d accel_mps2 = Eigen::Vector3d::Zero();   ///< specific force, m/s^2
+  Eigen::Vector3d gyro_radps = Eigen::Vector3d::Zero();  ///< angular rate, rad/s
+  Eigen::Vector3d accel_mps2 = Eigen::Vector3d::Zero();  ///< specific force, m/s^2
 };
 
 /// One magnetometer sample in the body frame, microtesla. May run at its own rate.
@@ -26,11 +26,11 @@ struct MagSample {
 
 /// Continuous-time noise model (Kalibr / EuRoC sensor.yaml convention).
 struct ImuNoise {
-  double gyro_noise_density = 1.6968e-4;   ///< rad/s/sqrt(Hz) (EuRoC ADIS16448 default)
-  double gyro_random_walk = 1.9393e-5;     ///< rad/s^2/sqrt(Hz)
-  double accel_noise_density = 2.0e-3;     ///< m/s^2/sqrt(Hz)
-  double accel_random_walk = 3.0e-3;       ///< m/s^3/sqrt(Hz)
-  double mag_noise_ut = 0.5;               ///< white noise per sample, uT
+  double gyro_noise_density = 1.6968e-4;  ///< rad/s/sqrt(Hz) (EuRoC ADIS16448 default)
+  double gyro_random_walk = 1.9393e-5;    ///< rad/s^2/sqrt(Hz)
+  double accel_noise_density = 2.0e-3;    ///< m/s^2/sqrt(Hz)
+  double accel_random_walk = 3.0e-3;      ///< m/s^3/sqrt(Hz)
+  double mag_noise_ut = 0.5;              ///< white noise per sample, uT
   /// Throws InvalidArgument naming the first field that is not finite and > 0.
   void validate() const;
 };
@@ -40,18 +40,18 @@ struct TruthSample {
   std::int64_t t_ns = 0;
   Eigen::Vector3d p_world = Eigen::Vector3d::Zero();
   Eigen::Quaterniond q_world_body = Eigen::Quaterniond::Identity();
-  std::optional<Eigen::Vector3d> v_world;   ///< when the source has it
+  std::optional<Eigen::Vector3d> v_world;  ///< when the source has it
   std::optional<Eigen::Vector3d> gyro_bias;
   std::optional<Eigen::Vector3d> accel_bias;
-  bool orientation_valid = true;   ///< false where the reference lost tracking
+  bool orientation_valid = true;  ///< false where the reference lost tracking
   bool position_valid = true;
-  bool scored = true;              ///< protocol mask (BROAD "movement")
+  bool scored = true;  ///< protocol mask (BROAD "movement")
 };
 
 /// Counts of samples a reader repaired or dropped, reported in summary.json.
 struct RepairCounts {
   std::size_t exact_duplicates_dropped = 0;
-  std::size_t gaps = 0;                 ///< steps longer than 5x the median step
+  std::size_t gaps = 0;  ///< steps longer than 5x the median step
   double longest_gap_s = 0.0;
   std::size_t mag_samples_dropped = 0;  ///< before the first or after the last IMU sample
   std::size_t junk_rows_skipped = 0;    ///< rows without any sample value (spreadsheet trailers)
@@ -59,12 +59,12 @@ struct RepairCounts {
 
 /// A whole recording: IMU (sorted, strictly increasing stamps), optional magnetometer and truth.
 struct Recording {
-  std::string source;   ///< path or "simulated (seed N)"
-  std::string format;   ///< "asl", "csv", "broad", "simulated"
+  std::string source;  ///< path or "simulated (seed N)"
+  std::string format;  ///< "asl", "csv", "broad", "simulated"
   std::vector<ImuSample> imu;
   std::vector<MagSample> mag;
   std::vector<TruthSample> truth;
-  std::optional<ImuNoise> noise;   ///< from sensor.yaml where present
+  std::optional<ImuNoise> noise;  ///< from sensor.yaml where present
   /// Rotation of the IMU in the body frame (T_BS of sensor.yaml), identity if absent.
   Eigen::Isometry3d t_body_sensor = Eigen::Isometry3d::Identity();
   RepairCounts repairs;

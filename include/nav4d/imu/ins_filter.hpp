@@ -23,11 +23,11 @@ using ErrorState = Eigen::Matrix<double, kStateDim, 1>;
 /// Nominal navigation state, ENU world frame.
 struct NavState {
   std::int64_t t_ns = 0;
-  Eigen::Vector3d p = Eigen::Vector3d::Zero();       ///< position, m
-  Eigen::Vector3d v = Eigen::Vector3d::Zero();       ///< velocity, m/s
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();            ///< position, m
+  Eigen::Vector3d v = Eigen::Vector3d::Zero();            ///< velocity, m/s
   Eigen::Quaterniond q = Eigen::Quaterniond::Identity();  ///< body -> world
-  Eigen::Vector3d bg = Eigen::Vector3d::Zero();      ///< gyro bias, rad/s
-  Eigen::Vector3d ba = Eigen::Vector3d::Zero();      ///< accel bias, m/s^2
+  Eigen::Vector3d bg = Eigen::Vector3d::Zero();           ///< gyro bias, rad/s
+  Eigen::Vector3d ba = Eigen::Vector3d::Zero();           ///< accel bias, m/s^2
 };
 
 /// x (+) dx: applies an error state to a nominal state.
@@ -37,10 +37,10 @@ struct NavState {
 
 struct InsSettings {
   ImuNoise noise;
-  double gravity = 9.80665;           ///< m/s^2
-  double zupt_sigma_mps = 0.01;       ///< zero-velocity pseudo-measurement noise, m/s
-  double zupt_gate_chi2 = 50.0;       ///< reject ZUPT innovations above this (3 dof)
-  double zaru_scale = 1.0;            ///< zero-rate update noise = scale * per-sample gyro noise
+  double gravity = 9.80665;      ///< m/s^2
+  double zupt_sigma_mps = 0.01;  ///< zero-velocity pseudo-measurement noise, m/s
+  double zupt_gate_chi2 = 50.0;  ///< reject ZUPT innovations above this (3 dof)
+  double zaru_scale = 1.0;       ///< zero-rate update noise = scale * per-sample gyro noise
   /// Heading noise per magnetometer update, rad. Large on purpose: indoor fields bend by degrees
   /// from place to place, so heading leans on the gyro and follows the magnetometer slowly.
   double mag_heading_sigma_rad = 3.0;
@@ -48,9 +48,9 @@ struct InsSettings {
   /// magnetometer data gets the variance sigma^2 * mag_sigma_interval_s / dt, so the heading
   /// information per second does not depend on the IMU, magnetometer or update rates.
   double mag_sigma_interval_s = 0.02;
-  double mag_gate_chi2 = 9.0;         ///< innovation gate of the heading update (1 dof)
-  double mag_norm_tol = 0.10;         ///< reject |B| outside (1 +- tol) |B_ref|
-  double mag_dip_tol_rad = 0.0873;    ///< reject dip angles farther than this from the reference
+  double mag_gate_chi2 = 9.0;       ///< innovation gate of the heading update (1 dof)
+  double mag_norm_tol = 0.10;       ///< reject |B| outside (1 +- tol) |B_ref|
+  double mag_dip_tol_rad = 0.0873;  ///< reject dip angles farther than this from the reference
   /// Heading update Jacobian on all three attitude-error axes (evaluated at the reference field);
   /// false: yaw only.
   bool mag_full_jacobian = false;
@@ -61,7 +61,7 @@ struct InsSettings {
   double init_sigma_velocity = 0.01;
   /// false: orientation only (AHRS mode); position and velocity stay zero.
   bool integrate_translation = true;
-  double gravity_gate_chi2 = 16.0;    ///< innovation gate of the gravity update (3 dof)
+  double gravity_gate_chi2 = 16.0;  ///< innovation gate of the gravity update (3 dof)
   /// Unmodelled gyro errors (scale factor, misalignment) as attitude process noise proportional
   /// to the rotation rate: q = (gyro_scale_sigma |w|)^2 per second (relative, 0.01 = 1 %).
   double gyro_scale_sigma = 0.003;
@@ -108,8 +108,7 @@ class InsFilter {
   /// or, given `q_at_sample`, at that attitude (a sample a few IMU steps old: its innovation is
   /// formed with the attitude of its own time, the correction applies to the current state).
   /// `span_s` is the span of magnetometer data the update stands for (0: mag_sigma_interval_s).
-  MagDecision update_mag_heading(const Eigen::Vector3d& m_body_ut,
-                                 const Eigen::Quaterniond* q_at_sample = nullptr,
+  MagDecision update_mag_heading(const Eigen::Vector3d& m_body_ut, const Eigen::Quaterniond* q_at_sample = nullptr,
                                  double span_s = 0.0);
 
   [[nodiscard]] const NavState& state() const { return x_; }
@@ -137,9 +136,9 @@ class InsFilter {
   Eigen::Vector3d g_world_;
   // Accumulators over the current covariance block.
   double acc_dt_ = 0.0;
-  Eigen::Vector3d acc_f_world_ = Eigen::Vector3d::Zero();   // sum of R f dt
-  Eigen::Matrix3d acc_r_ = Eigen::Matrix3d::Zero();          // sum of R dt
-  double acc_w2_ = 0.0;                                      // sum of |w|^2 dt
+  Eigen::Vector3d acc_f_world_ = Eigen::Vector3d::Zero();  // sum of R f dt
+  Eigen::Matrix3d acc_r_ = Eigen::Matrix3d::Zero();        // sum of R dt
+  double acc_w2_ = 0.0;                                    // sum of |w|^2 dt
   Eigen::Vector3d last_gyro_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d last_accel_ = Eigen::Vector3d::Zero();
   bool have_last_ = false;

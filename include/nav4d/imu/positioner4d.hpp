@@ -42,20 +42,20 @@ enum class EstimatorMode {
 struct PositionerSettings {
   InsSettings ins;
   StationarySettings stationary;
-  double c = spacetime::kPaperSpeedOfLight;   ///< speed of light, m/s
+  double c = spacetime::kPaperSpeedOfLight;  ///< speed of light, m/s
   spacetime::TauReading tau = spacetime::TauReading::kGamma;
   SuperluminalPolicy superluminal = SuperluminalPolicy::kError;
   WorldFrame frame = WorldFrame::kEnu;
   EstimatorMode mode = EstimatorMode::kIns;
-  double align_s = 1.0;        ///< stationary start used for the initial alignment, s
-  bool use_mag = true;         ///< use the magnetometer when the recording has one
-  int cov_block = 8;           ///< IMU samples per covariance step and update
-  double gravity_sigma_mps2 = 0.1;   ///< residual linear acceleration after low-pass, m/s^2
-  double gravity_tau_s = 3.0;        ///< time constant of the accelerometer low-pass, s
-  double accel_reject_mps2 = 30.0;   ///< keep blocks with ||a| - g| above this (impacts) out of the low-pass
+  double align_s = 1.0;                 ///< stationary start used for the initial alignment, s
+  bool use_mag = true;                  ///< use the magnetometer when the recording has one
+  int cov_block = 8;                    ///< IMU samples per covariance step and update
+  double gravity_sigma_mps2 = 0.1;      ///< residual linear acceleration after low-pass, m/s^2
+  double gravity_tau_s = 3.0;           ///< time constant of the accelerometer low-pass, s
+  double accel_reject_mps2 = 30.0;      ///< keep blocks with ||a| - g| above this (impacts) out of the low-pass
   bool gravity_updates_in_ins = false;  ///< also use gravity updates while moving in INS mode
-  double zupt_force_s = 0.3;   ///< accept gated-out zero-velocity updates after this long at rest
-  bool zupt = true;            ///< zero-velocity and zero-rate updates at detected rest
+  double zupt_force_s = 0.3;            ///< accept gated-out zero-velocity updates after this long at rest
+  bool zupt = true;                     ///< zero-velocity and zero-rate updates at detected rest
   /// Start from this state (ENU) instead of the stationary alignment, e.g. a ground-truth state
   /// for pure inertial integration. Its t_ns is ignored (the first sample's stamp is used).
   std::optional<NavState> initial_state;
@@ -68,13 +68,13 @@ struct PositionerSettings {
 
 /// Per-sample flags (bit set), written to trajectory4d.csv.
 enum PoseFlag : std::uint32_t {
-  kFlagAtRest = 1u << 0,          ///< the stationary detector says at rest
-  kFlagZupt = 1u << 1,            ///< a zero-velocity update was applied at this sample
-  kFlagAccelRejected = 1u << 2,   ///< gravity update skipped (linear acceleration detected)
-  kFlagMagUsed = 1u << 3,         ///< a magnetometer heading update was applied
-  kFlagMagRejected = 1u << 4,     ///< a magnetometer sample was rejected (disturbance)
-  kFlagSuperluminal = 1u << 5,    ///< speed >= c, clamped (--superluminal clamp)
-  kFlagAlignment = 1u << 6,       ///< sample inside the initial alignment window
+  kFlagAtRest = 1u << 0,         ///< the stationary detector says at rest
+  kFlagZupt = 1u << 1,           ///< a zero-velocity update was applied at this sample
+  kFlagAccelRejected = 1u << 2,  ///< gravity update skipped (linear acceleration detected)
+  kFlagMagUsed = 1u << 3,        ///< a magnetometer heading update was applied
+  kFlagMagRejected = 1u << 4,    ///< a magnetometer sample was rejected (disturbance)
+  kFlagSuperluminal = 1u << 5,   ///< speed >= c, clamped (--superluminal clamp)
+  kFlagAlignment = 1u << 6,      ///< sample inside the initial alignment window
 };
 
 /// One output sample: navigation state plus its 4D quantities, world frame of the settings.
@@ -83,11 +83,11 @@ struct Pose4D {
   Eigen::Vector3d p = Eigen::Vector3d::Zero();
   Eigen::Vector3d v = Eigen::Vector3d::Zero();
   Eigen::Quaterniond q_world_body = Eigen::Quaterniond::Identity();
-  double speed = 0.0;       ///< |v|, m/s
-  double gamma = 1.0;       ///< Lorentz factor of the previous step's velocity (Eq. 4)
-  double tau = 1.0;         ///< tau_Gamma under the chosen reading
-  double t_zeta = 0.0;      ///< temporal translation of this step, Eq. (8), m
-  double zeta = 0.0;        ///< c (t - t0), m
+  double speed = 0.0;          ///< |v|, m/s
+  double gamma = 1.0;          ///< Lorentz factor of the previous step's velocity (Eq. 4)
+  double tau = 1.0;            ///< tau_Gamma under the chosen reading
+  double t_zeta = 0.0;         ///< temporal translation of this step, Eq. (8), m
+  double zeta = 0.0;           ///< c (t - t0), m
   double zeta_temporal = 0.0;  ///< running sum of t_zeta, m
   spacetime::Angles6 angles;   ///< psi, theta, phi and the shifted angles (Eq. 11)
   std::uint32_t flags = 0;
@@ -122,41 +122,40 @@ class Pose4DBuilder {
 
 /// Diagnostics of one run, for summary.json.
 struct PositionerStats {
-  double imu_rate_hz = 0.0;       ///< nominal IMU rate the positioner was set up with
+  double imu_rate_hz = 0.0;  ///< nominal IMU rate the positioner was set up with
   std::size_t imu_samples = 0;
   std::size_t mag_samples = 0;
   std::size_t rest_samples = 0;
   std::size_t zupt_updates = 0;
   std::size_t zupt_rejected = 0;
-  std::size_t zupt_forced = 0;       ///< accepted past the gate after zupt_force_s at rest
+  std::size_t zupt_forced = 0;  ///< accepted past the gate after zupt_force_s at rest
   std::size_t gravity_updates = 0;
   std::size_t accel_rejected = 0;
   std::size_t mag_used = 0;
   std::size_t mag_rejected = 0;
   std::size_t superluminal_clamped = 0;
-  double align_accel_std = 0.0;   ///< per-sample accel std in the alignment window, m/s^2
-  double align_gyro_std = 0.0;    ///< rad/s
-  bool align_stationary = true;   ///< false if the start did not look stationary
+  double align_accel_std = 0.0;  ///< per-sample accel std in the alignment window, m/s^2
+  double align_gyro_std = 0.0;   ///< rad/s
+  bool align_stationary = true;  ///< false if the start did not look stationary
   bool mag_available = false;
-  std::string noise_source;       ///< "sensor.yaml", "default", "alignment window"
+  std::string noise_source;  ///< "sensor.yaml", "default", "alignment window"
 };
 
 /// Everything the backward smoother needs from one covariance step.
 struct SmootherLogEntry {
-  std::size_t last_sample = 0;   ///< index of the sample the step ends at
-  NavState prior;                ///< nominal state before this step's updates
-  NavState posterior;            ///< after them
+  std::size_t last_sample = 0;  ///< index of the sample the step ends at
+  NavState prior;               ///< nominal state before this step's updates
+  NavState posterior;           ///< after them
   StateCov p_prior;
   StateCov p_posterior;
-  StateCov phi;                  ///< transition from the previous step to this one
+  StateCov phi;  ///< transition from the previous step to this one
 };
 
 /// Streaming 4D positioner.
 class Positioner4D {
  public:
   /// `rate_hz`: nominal IMU rate; `noise`: the sensor's noise model if known.
-  Positioner4D(const PositionerSettings& settings, double rate_hz,
-               std::optional<ImuNoise> noise = std::nullopt);
+  Positioner4D(const PositionerSettings& settings, double rate_hz, std::optional<ImuNoise> noise = std::nullopt);
   /// Adds an IMU sample; stamps must increase strictly. Throws InvalidArgument otherwise.
   void push_imu(const ImuSample& s);
   /// Adds a magnetometer sample (any rate); pushed in timestamp order with the IMU samples.

@@ -10,10 +10,10 @@
 namespace nav4d::imu {
 
 struct StationarySettings {
-  double window_s = 0.2;      ///< trailing window length, s
-  std::size_t hold_in = 10;   ///< consecutive below-threshold samples before "at rest"
-  double sigma_accel = 0.0;   ///< per-sample accel noise, m/s^2 (0: from the noise model)
-  double sigma_gyro = 0.0;    ///< per-sample gyro noise, rad/s (0: from the noise model)
+  double window_s = 0.2;     ///< trailing window length, s
+  std::size_t hold_in = 10;  ///< consecutive below-threshold samples before "at rest"
+  double sigma_accel = 0.0;  ///< per-sample accel noise, m/s^2 (0: from the noise model)
+  double sigma_gyro = 0.0;   ///< per-sample gyro noise, rad/s (0: from the noise model)
   /// Threshold on the test statistic in units of its value at rest for pure white noise (6):
   /// rest when T < threshold * 6.
   double threshold = 2.5;
@@ -23,8 +23,8 @@ struct StationarySettings {
 /// Feeds one sample at a time; reports the statistic and the decision for the newest sample.
 class StationaryDetector {
  public:
-  StationaryDetector(const StationarySettings& settings, double rate_hz, double sigma_accel,
-                     double sigma_gyro, double gravity);
+  StationaryDetector(const StationarySettings& settings, double rate_hz, double sigma_accel, double sigma_gyro,
+                     double gravity);
   /// Adds a sample (gyro already bias-corrected); returns true when at rest.
   bool push(const Eigen::Vector3d& accel, const Eigen::Vector3d& gyro_unbiased);
   [[nodiscard]] double statistic() const { return statistic_; }
@@ -33,11 +33,11 @@ class StationaryDetector {
  private:
   struct Entry {
     Eigen::Vector3d a;
-    double a2;   // |a|^2
-    double w2;   // |w|^2
+    double a2;  // |a|^2
+    double w2;  // |w|^2
   };
-  std::vector<Entry> window_;   // ring buffer of the last size_ samples
-  std::size_t head_ = 0;        // index of the oldest entry once the ring is full
+  std::vector<Entry> window_;  // ring buffer of the last size_ samples
+  std::size_t head_ = 0;       // index of the oldest entry once the ring is full
   std::size_t size_;
   std::size_t hold_in_;
   double inv_var_a_;
@@ -45,8 +45,8 @@ class StationaryDetector {
   double gravity_;
   double threshold_;
   Eigen::Vector3d sum_a_ = Eigen::Vector3d::Zero();
-  double sum_a2_ = 0.0;   // sum of |a|^2
-  double sum_w2_ = 0.0;   // sum of |w|^2
+  double sum_a2_ = 0.0;  // sum of |a|^2
+  double sum_w2_ = 0.0;  // sum of |w|^2
   std::size_t below_ = 0;
   std::size_t pushes_since_rebuild_ = 0;
   double statistic_ = 0.0;

@@ -16,8 +16,8 @@ namespace nav4d::io {
 struct CameraSensor {
   int width = 0;
   int height = 0;
-  std::array<double, 4> intrinsics{};    ///< fu, fv, cu, cv (px)
-  std::vector<double> distortion;        ///< radtan: k1, k2, p1, p2 (empty: none)
+  std::array<double, 4> intrinsics{};                               ///< fu, fv, cu, cv (px)
+  std::vector<double> distortion;                                   ///< radtan: k1, k2, p1, p2 (empty: none)
   Eigen::Isometry3d t_body_sensor = Eigen::Isometry3d::Identity();  ///< T_BS
 };
 

@@ -46,8 +46,7 @@ class CsvRow {
   /// Finite double of field i; ParseError naming `field_name` otherwise.
   [[nodiscard]] double number(std::size_t i, std::string_view field_name) const;
   /// Integer nanoseconds of field i (integer text, or a float in scientific notation).
-  [[nodiscard]] std::int64_t stamp_ns(std::size_t i, std::string_view field_name,
-                                      bool* was_float = nullptr) const;
+  [[nodiscard]] std::int64_t stamp_ns(std::size_t i, std::string_view field_name, bool* was_float = nullptr) const;
   [[nodiscard]] std::string_view field(std::size_t i) const { return fields_[i]; }
 
  private:

@@ -23,13 +23,13 @@ struct RunOptions {
   std::filesystem::path out_dir = "nav4d-out";
   imu::PositionerSettings settings;
   io::ReadOptions read;
-  sim::WalkSettings default_walk;   ///< the built-in input when no recording is given
+  sim::WalkSettings default_walk;  ///< the built-in input when no recording is given
   bool smooth = false;
-  bool default_stereo = true;       ///< built-in input only: also render and match a stereo pair
-  bool report = true;               ///< draw pictures/ and report.html at the end
-  bool perception = true;           ///< ASL recordings with cam0/cam1: perception over time
-  double camera_time_offset_s = 0;  ///< t_imu = t_camera + offset
-  std::function<void(double)> progress;   ///< fraction done, optional
+  bool default_stereo = true;            ///< built-in input only: also render and match a stereo pair
+  bool report = true;                    ///< draw pictures/ and report.html at the end
+  bool perception = true;                ///< ASL recordings with cam0/cam1: perception over time
+  double camera_time_offset_s = 0;       ///< t_imu = t_camera + offset
+  std::function<void(double)> progress;  ///< fraction done, optional
 };
 
 struct RunResult {

@@ -16,9 +16,9 @@ namespace nav4d::jobs {
 
 struct PerceptionOptions {
   perception::PerceptionSettings settings;
-  int every = 5;                 ///< write the per-frame pictures of every N-th frame
-  double time_offset_s = 0.0;    ///< t_imu = t_camera + offset
-  std::size_t max_frames = 0;    ///< 0: all
+  int every = 5;               ///< write the per-frame pictures of every N-th frame
+  double time_offset_s = 0.0;  ///< t_imu = t_camera + offset
+  std::size_t max_frames = 0;  ///< 0: all
 };
 
 /// The camera's world pose at time t from a trajectory (linear in position, slerp in rotation)

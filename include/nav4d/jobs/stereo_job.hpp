@@ -23,9 +23,9 @@ struct StereoOptions {
   stereo::SgmSettings matcher;
   /// Disparity levels; default: calib.txt's ndisp, else matcher.num_disparities.
   std::optional<int> max_disp;
-  int every = 1;                        ///< dataset: match every N-th frame pair
-  std::optional<std::size_t> max_frames; ///< dataset: stop after this many pairs
-  bool clouds = true;                   ///< write cloud.ply where depth is known
+  int every = 1;                          ///< dataset: match every N-th frame pair
+  std::optional<std::size_t> max_frames;  ///< dataset: stop after this many pairs
+  bool clouds = true;                     ///< write cloud.ply where depth is known
   std::function<void(double)> progress;
 };
 
@@ -46,11 +46,11 @@ nlohmann::json write_stereo_outputs(const std::filesystem::path& dir, const ster
 
 /// Depth errors of a disparity map against exact truth (simulated pairs).
 struct DepthErrors {
-  double median_abs_m = 0.0;       ///< median |z - z_true| over pixels valid in both
-  double median_rel = 0.0;         ///< median |z - z_true| / z_true
-  double share_within_5pc = 0.0;   ///< share of valid pixels within 5 % of the true depth
-  double valid_share = 0.0;        ///< share of pixels with an estimate
-  double bad2_percent = 0.0;       ///< Middlebury bad-2.0 on the disparity (invalid = bad)
+  double median_abs_m = 0.0;      ///< median |z - z_true| over pixels valid in both
+  double median_rel = 0.0;        ///< median |z - z_true| / z_true
+  double share_within_5pc = 0.0;  ///< share of valid pixels within 5 % of the true depth
+  double valid_share = 0.0;       ///< share of pixels with an estimate
+  double bad2_percent = 0.0;      ///< Middlebury bad-2.0 on the disparity (invalid = bad)
 };
 [[nodiscard]] DepthErrors depth_errors(const cv::Mat& disparity, const cv::Mat& true_depth,
                                        const stereo::StereoCalib& calib);
@@ -61,10 +61,10 @@ struct DepthErrors {
 nlohmann::json simulated_stereo(const std::filesystem::path& dir);
 
 struct StereoEvalOptions {
-  std::filesystem::path estimate;      ///< PFM (or PNG / gt_scale)
-  std::filesystem::path ground_truth;  ///< PFM or PNG
+  std::filesystem::path estimate;             ///< PFM (or PNG / gt_scale)
+  std::filesystem::path ground_truth;         ///< PFM or PNG
   std::optional<std::filesystem::path> mask;  ///< evaluated where 255
-  double gt_scale = 1.0;               ///< PNG value per pixel of disparity
+  double gt_scale = 1.0;                      ///< PNG value per pixel of disparity
   std::optional<std::filesystem::path> json_out;
 };
 /// `nav4d stereo-eval`: Middlebury metrics of an estimate against ground truth.

@@ -7,14 +7,14 @@
 /// by the Lorentz transformation of Eq. 9), and a voxel-filtered world-frame 4D point cloud.
 #pragma once
 
-#include <Eigen/Geometry>
 #include <absl/container/flat_hash_map.h>
+#include <Eigen/Geometry>
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <future>
 #include <opencv2/core.hpp>
 #include <opencv2/video/tracking.hpp>
-#include <future>
 #include <span>
 #include <vector>
 
@@ -24,18 +24,18 @@
 namespace nav4d::perception {
 
 struct PerceptionSettings {
-  double c = 1.0;                  ///< speed of light (zeta = c t, Lorentz transformation)
-  double sigma_disparity_px = 0.3; ///< stereo disparity noise: depth sigma = z^2 sigma_d / (f B)
-  double sigma_flow_px = 0.5;      ///< optical-flow noise
-  double k_sigma = 3.0;            ///< moving if the unexplained displacement's Mahalanobis distance exceeds k
-  double min_motion_m = 0.02;      ///< and at least this per frame
-  double min_region_share = 0.002; ///< regions smaller than this share of the image are dropped
-  double max_depth_m = 20.0;       ///< points farther are ignored
-  double voxel_m = 0.05;           ///< 4D cloud voxel edge (x, y, z)
-  double zeta_bin_m = 0.5;         ///< moving points: one voxel per zeta bin (in metres of zeta)
+  double c = 1.0;                      ///< speed of light (zeta = c t, Lorentz transformation)
+  double sigma_disparity_px = 0.3;     ///< stereo disparity noise: depth sigma = z^2 sigma_d / (f B)
+  double sigma_flow_px = 0.5;          ///< optical-flow noise
+  double k_sigma = 3.0;                ///< moving if the unexplained displacement's Mahalanobis distance exceeds k
+  double min_motion_m = 0.02;          ///< and at least this per frame
+  double min_region_share = 0.002;     ///< regions smaller than this share of the image are dropped
+  double max_depth_m = 20.0;           ///< points farther are ignored
+  double voxel_m = 0.05;               ///< 4D cloud voxel edge (x, y, z)
+  double zeta_bin_m = 0.5;             ///< moving points: one voxel per zeta bin (in metres of zeta)
   std::size_t max_voxels = 2'000'000;  ///< memory bound of the 4D cloud
-  int cloud_stride = 2;            ///< every n-th pixel in each direction enters the cloud
-  double track_gate_m = 0.75;      ///< a region joins a track whose prediction is this close
+  int cloud_stride = 2;                ///< every n-th pixel in each direction enters the cloud
+  double track_gate_m = 0.75;          ///< a region joins a track whose prediction is this close
   /// A region's object: its points within this share of the median depth of it (the rest is
   /// background the object uncovered); they give the centroid and radius. (The velocity is
   /// the median over the whole region: over the object's points alone it was worse, 0.114
@@ -48,9 +48,9 @@ struct PerceptionSettings {
   /// preset's dense patches and variational refinement (MEDIUM: stride 3, 25 descent steps, 5
   /// refinement steps) for speed: 4x less flow time, the MH_01 and simulated figures within their
   /// goals (docs/benchmarks.md).
-  int flow_patch_stride = 6;          ///< pixels between patch centres, 1..8
-  int flow_descent_iterations = 16;   ///< gradient-descent steps per patch
-  int flow_refinement_iterations = 0; ///< variational refinement steps per scale (0: none)
+  int flow_patch_stride = 6;           ///< pixels between patch centres, 1..8
+  int flow_descent_iterations = 16;    ///< gradient-descent steps per patch
+  int flow_refinement_iterations = 0;  ///< variational refinement steps per scale (0: none)
   /// Start the flow from the image motion of the camera's rotation between the frames (from the
   /// poses; depth-free) where that motion reaches flow_prior_min_px somewhere in the image: a
   /// turning camera moves the image by tens of pixels per frame, which the flow's coarse-to-fine
@@ -66,30 +66,30 @@ struct Region {
   std::size_t pixels = 0;         ///< pixels with a depth
   std::size_t object_pixels = 0;  ///< of them, those near the median depth (the object's)
   cv::Rect bbox;
-  Eigen::Vector3d centroid_w = Eigen::Vector3d::Zero();  ///< world, m
-  Eigen::Vector3d velocity_w = Eigen::Vector3d::Zero();  ///< world, m/s
+  Eigen::Vector3d centroid_w = Eigen::Vector3d::Zero();        ///< world, m
+  Eigen::Vector3d velocity_w = Eigen::Vector3d::Zero();        ///< world, m/s
   Eigen::Vector3d relative_plain = Eigen::Vector3d::Zero();    ///< velocity_w - robot velocity
   Eigen::Vector3d relative_lorentz = Eigen::Vector3d::Zero();  ///< in the robot's frame, Eq. 9 (NaN if |v| >= c)
   bool superluminal = false;  ///< the region's or the robot's speed reached c: no Lorentz result
-  double radius_m = 0.0;  ///< horizontal extent of the object's points (90th percentile from the centroid)
+  double radius_m = 0.0;      ///< horizontal extent of the object's points (90th percentile from the centroid)
 };
 
 struct FrameResult {
   std::int64_t t_ns = 0;
   bool has_previous = false;
-  cv::Mat depth;            ///< CV_32F m, inf invalid
-  cv::Mat predicted_depth;  ///< previous depth moved by the ego-motion (CV_32F, inf none)
-  cv::Mat residual;         ///< depth - predicted (CV_32F, NaN where either is missing)
-  cv::Mat moving;           ///< CV_8U 255 where the scene point moved
-  cv::Mat sensor_flow;      ///< CV_32FC3 m/s: positional change relative to the sensor (camera frame)
-  cv::Mat unexplained_flow; ///< CV_32FC3 m/s: world positional change (ego-motion removed)
-  cv::Mat significance;     ///< CV_32F: Mahalanobis distance of that change under the stereo/flow noise
+  cv::Mat depth;             ///< CV_32F m, inf invalid
+  cv::Mat predicted_depth;   ///< previous depth moved by the ego-motion (CV_32F, inf none)
+  cv::Mat residual;          ///< depth - predicted (CV_32F, NaN where either is missing)
+  cv::Mat moving;            ///< CV_8U 255 where the scene point moved
+  cv::Mat sensor_flow;       ///< CV_32FC3 m/s: positional change relative to the sensor (camera frame)
+  cv::Mat unexplained_flow;  ///< CV_32FC3 m/s: world positional change (ego-motion removed)
+  cv::Mat significance;      ///< CV_32F: Mahalanobis distance of that change under the stereo/flow noise
   std::vector<Region> regions;
   Eigen::Isometry3d t_world_cam = Eigen::Isometry3d::Identity();
   Eigen::Vector3d robot_velocity_w = Eigen::Vector3d::Zero();
-  double valid_share = 0;           ///< pixels with depth
-  double moving_share = 0;          ///< of the pixels with a positional change
-  double median_abs_residual_m = 0; ///< dynamic depth residual, static and moving together
+  double valid_share = 0;            ///< pixels with depth
+  double moving_share = 0;           ///< of the pixels with a positional change
+  double median_abs_residual_m = 0;  ///< dynamic depth residual, static and moving together
   double stereo_ms = 0, flow_ms = 0, total_ms = 0;
   double rotation_shift_px = 0;  ///< the largest image motion of the camera's rotation since the previous frame
   bool flow_prior_used = false;  ///< the flow started from that motion
@@ -198,6 +198,7 @@ class Perceiver {
 
 /// Colour-wheel picture of a 3-D flow field (hue = direction in the image plane, saturation =
 /// magnitude up to `max_mps`), invalid black, with a wheel legend and the scale in m/s. PNG, atomic.
-void write_flow_picture(const std::filesystem::path& file, const cv::Mat& flow, double max_mps, const std::string& title);
+void write_flow_picture(const std::filesystem::path& file, const cv::Mat& flow, double max_mps,
+                        const std::string& title);
 
 }  // namespace nav4d::perception

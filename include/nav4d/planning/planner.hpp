@@ -33,7 +33,7 @@ struct PlannerSettings {
   double margin_m = -1.0;               ///< extra inflation for tracking; < 0: half a cell
   int repairs = 3;                      ///< retries with doubled margin when the check fails
   std::size_t max_expansions = 20'000'000;
-  double sample_dt = 0.05;              ///< output trajectory sampling, s
+  double sample_dt = 0.05;  ///< output trajectory sampling, s
 };
 
 /// One sample of the executed trajectory.
@@ -44,20 +44,20 @@ struct TrajectorySample {
 };
 
 struct Plan {
-  std::vector<TrajectorySample> trajectory;    ///< accel-limited, ends at rest at the goal
-  std::vector<Eigen::Vector3d> lattice;        ///< (t, x, y) of the lattice path's states
-  double arrival_time = 0;       ///< trajectory reaches the goal (within 1 cm, at rest), s
+  std::vector<TrajectorySample> trajectory;  ///< accel-limited, ends at rest at the goal
+  std::vector<Eigen::Vector3d> lattice;      ///< (t, x, y) of the lattice path's states
+  double arrival_time = 0;                   ///< trajectory reaches the goal (within 1 cm, at rest), s
   double lattice_arrival_time = 0;
   double length_m = 0;
-  double energy = 0;             ///< length + idle_weight * time, the energy measure
+  double energy = 0;  ///< length + idle_weight * time, the energy measure
   std::size_t expansions = 0;
-  double planning_ms = 0;        ///< all of plan(): lattice setup, search, tracking, check
-  double search_ms = 0;          ///< the search alone (SIPP or A*), accepted attempt
-  double margin_m = 0;           ///< inflation margin of the accepted attempt
+  double planning_ms = 0;  ///< all of plan(): lattice setup, search, tracking, check
+  double search_ms = 0;    ///< the search alone (SIPP or A*), accepted attempt
+  double margin_m = 0;     ///< inflation margin of the accepted attempt
   int attempts = 0;
-  double max_speed = 0, max_accel = 0;           ///< of the trajectory
-  double min_clearance_static_m = 0;             ///< robot surface to nearest occupied cell
-  std::vector<double> min_clearance_m;           ///< per obstacle, surface to surface
+  double max_speed = 0, max_accel = 0;  ///< of the trajectory
+  double min_clearance_static_m = 0;    ///< robot surface to nearest occupied cell
+  std::vector<double> min_clearance_m;  ///< per obstacle, surface to surface
   [[nodiscard]] double min_clearance_dynamic() const;
 };
 

@@ -19,9 +19,9 @@ namespace nav4d::planning {
 struct GridMap {
   int width = 0;
   int height = 0;
-  double resolution = 0.1;                       ///< m per cell
+  double resolution = 0.1;                           ///< m per cell
   Eigen::Vector2d origin = Eigen::Vector2d::Zero();  ///< world position of cell (0, 0)'s corner
-  std::vector<std::uint8_t> occupied;            ///< width * height, 1 = occupied or unknown
+  std::vector<std::uint8_t> occupied;                ///< width * height, 1 = occupied or unknown
   [[nodiscard]] bool inside(int ix, int iy) const { return ix >= 0 && iy >= 0 && ix < width && iy < height; }
   [[nodiscard]] bool occ(int ix, int iy) const {
     return occupied[static_cast<std::size_t>(iy) * static_cast<std::size_t>(width) + static_cast<std::size_t>(ix)] != 0;
@@ -50,9 +50,9 @@ struct MovingObstacle {
 };
 
 struct Robot {
-  double radius = 0.2;      ///< m
-  double max_speed = 0.8;   ///< m/s (below the default c = 1 m/s)
-  double max_accel = 1.0;   ///< m/s^2
+  double radius = 0.2;     ///< m
+  double max_speed = 0.8;  ///< m/s (below the default c = 1 m/s)
+  double max_accel = 1.0;  ///< m/s^2
 };
 
 enum class Objective { kTime, kEnergy };
@@ -62,7 +62,7 @@ struct Scenario {
   Robot robot;
   Eigen::Vector2d start = Eigen::Vector2d::Zero();
   Eigen::Vector2d goal = Eigen::Vector2d::Zero();
-  double start_time = 0.0;   ///< s
+  double start_time = 0.0;  ///< s
   /// Velocity at start_time, m/s (a robot already moving: a replan); |v| <= max_speed. The
   /// trajectory starts with it and brakes or turns within max_accel.
   Eigen::Vector2d start_velocity = Eigen::Vector2d::Zero();
@@ -72,7 +72,7 @@ struct Scenario {
   double idle_weight = 0.2;  ///< energy objective: cost of 1 s in metres of travel
   double c = 1.0;            ///< speed of light for zeta = c t (the run's c)
   std::vector<MovingObstacle> obstacles;
-  std::string source;        ///< file it came from (for messages)
+  std::string source;  ///< file it came from (for messages)
   /// Throws InvalidArgument naming the field: start or goal off the map or in collision, an
   /// obstacle on the start at start_time, waypoints out of time order, negative radii or speeds.
   void validate() const;
@@ -89,12 +89,12 @@ void write_scenario(const std::filesystem::path& file, const Scenario& s);
 [[nodiscard]] GridMap read_ros_map(const std::filesystem::path& yaml_file);
 
 struct RandomScenarioSettings {
-  int size = 256;              ///< cells per side
-  double resolution = 0.25;    ///< m (256 cells: a 64 m square)
+  int size = 256;            ///< cells per side
+  double resolution = 0.25;  ///< m (256 cells: a 64 m square)
   int obstacles = 100;
   double horizon_s = 300.0;
   std::uint64_t seed = 1;
-  double static_fill = 0.08;   ///< share of the map covered by static rectangles
+  double static_fill = 0.08;  ///< share of the map covered by static rectangles
 };
 /// A random scenario (static rectangles, obstacles crossing the map at 0.2..0.8 m/s, start and
 /// goal near opposite corners). Solvability is checked by the caller (jobs::plan retries).

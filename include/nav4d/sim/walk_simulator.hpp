@@ -16,22 +16,22 @@ struct WalkSettings {
   double imu_rate_hz = 200.0;
   double mag_rate_hz = 50.0;
   double initial_rest_s = 3.0;
-  double cruise_min_mps = 0.35;     ///< horizontal walking speed range
+  double cruise_min_mps = 0.35;  ///< horizontal walking speed range
   double cruise_max_mps = 0.55;
-  double move_min_s = 8.0;          ///< time between stops
+  double move_min_s = 8.0;  ///< time between stops
   double move_max_s = 15.0;
-  double stop_min_s = 1.0;          ///< stop length
+  double stop_min_s = 1.0;  ///< stop length
   double stop_max_s = 2.0;
-  double ramp_s = 1.0;              ///< speed-up / slow-down time
-  double stairs_probability = 0.3;  ///< share of walking segments on stairs
-  double stairs_slope = 0.35;       ///< rise over run on stairs
-  double bob_amplitude_m = 0.006;   ///< vertical gait bob at walking speed
-  double step_hz = 1.8;             ///< step frequency
-  double sway_amplitude_rad = 0.035;  ///< roll and pitch sway at walking speed
-  double max_turn_rad = 1.6;        ///< largest single turn
-  imu::ImuNoise noise;              ///< EuRoC ADIS16448 by default
-  double gyro_bias_sigma = 0.002;   ///< initial gyro bias spread, rad/s (turn-on, after calibration)
-  double accel_bias_sigma = 0.01;   ///< initial accel bias spread, m/s^2 (about 1 mg)
+  double ramp_s = 1.0;                                 ///< speed-up / slow-down time
+  double stairs_probability = 0.3;                     ///< share of walking segments on stairs
+  double stairs_slope = 0.35;                          ///< rise over run on stairs
+  double bob_amplitude_m = 0.006;                      ///< vertical gait bob at walking speed
+  double step_hz = 1.8;                                ///< step frequency
+  double sway_amplitude_rad = 0.035;                   ///< roll and pitch sway at walking speed
+  double max_turn_rad = 1.6;                           ///< largest single turn
+  imu::ImuNoise noise;                                 ///< EuRoC ADIS16448 by default
+  double gyro_bias_sigma = 0.002;                      ///< initial gyro bias spread, rad/s (turn-on, after calibration)
+  double accel_bias_sigma = 0.01;                      ///< initial accel bias spread, m/s^2 (about 1 mg)
   Eigen::Vector3d mag_field_enu_ut{0.0, 20.0, -43.0};  ///< Earth field, ENU, uT
   bool with_mag = true;
   void validate() const;

@@ -20,8 +20,7 @@ namespace detail {
 /// beta = |v| / c. Throws unless 0 <= speed < c (c finite and > 0, speed finite).
 [[nodiscard]] inline double beta(double speed, double c) {
   // One comparison chain; NaN fails every comparison, so it takes the throwing branch too.
-  if (!(c > 0.0 && c <= std::numeric_limits<double>::max() && speed >= 0.0 && speed < c))
-      [[unlikely]] {
+  if (!(c > 0.0 && c <= std::numeric_limits<double>::max() && speed >= 0.0 && speed < c)) [[unlikely]] {
     detail::throw_beta_domain(speed, c);
   }
   return speed / c;
@@ -56,7 +55,6 @@ namespace detail {
 
 /// Velocity of an object moving at u (frame S) as seen from a frame S' moving at v relative to S
 /// (relativistic velocity subtraction, from Lambda(v) applied to the four-velocity of u).
-[[nodiscard]] Eigen::Vector3d relative_velocity(const Eigen::Vector3d& u,
-                                                const Eigen::Vector3d& v, double c);
+[[nodiscard]] Eigen::Vector3d relative_velocity(const Eigen::Vector3d& u, const Eigen::Vector3d& v, double c);
 
 }  // namespace nav4d::spacetime

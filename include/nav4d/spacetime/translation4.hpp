@@ -44,8 +44,7 @@ enum class TauReading {
 
 /// Temporal-shifted angles [psi', theta', phi'] = [psi, theta, phi] (1 + tau_Gamma), Eq. (11)
 /// [eq:WinkelTransformation]. Returns (psi', theta', phi').
-[[nodiscard]] inline Eigen::Vector3d temporal_shifted_angles(const Eigen::Vector3d& psi_theta_phi,
-                                                             double tau) {
+[[nodiscard]] inline Eigen::Vector3d temporal_shifted_angles(const Eigen::Vector3d& psi_theta_phi, double tau) {
   require_non_negative("tau_Gamma", tau);
   require_finite("angles [psi, theta, phi]", psi_theta_phi);
   return psi_theta_phi * (1.0 + tau);

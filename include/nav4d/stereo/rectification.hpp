@@ -50,8 +50,8 @@ class PairReader {
   };
   struct Pair {
     std::int64_t t_ns = 0;
-    StereoPair rectified;                ///< empty images when `unreadable` is set
-    std::filesystem::path unreadable;    ///< the image that could not be decoded, if any
+    StereoPair rectified;              ///< empty images when `unreadable` is set
+    std::filesystem::path unreadable;  ///< the image that could not be decoded, if any
   };
   PairReader(const Rectifier& rect, std::vector<Frame> frames);
   /// Waits for the pair being read.
@@ -73,6 +73,6 @@ class PairReader {
 /// The stereo frames of an ASL recording, in time order: each cam0 image with the cam1 image of
 /// the same timestamp. `unmatched` (if given) counts the cam0 images without one.
 [[nodiscard]] std::vector<PairReader::Frame> matched_frames(const io::CameraFolder& cam0, const io::CameraFolder& cam1,
-                                                           std::size_t* unmatched = nullptr);
+                                                            std::size_t* unmatched = nullptr);
 
 }  // namespace nav4d::stereo

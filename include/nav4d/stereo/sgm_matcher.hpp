@@ -21,31 +21,31 @@ namespace nav4d::stereo {
 
 /// Where the left-right check takes the right view's disparities from.
 enum class RightView {
-  kSearch,     ///< each right pixel's own minimum over all disparities (Hirschmüller; strict)
-  kFromLeft,   ///< the cheapest left winner landing on each right pixel (OpenCV's StereoSGBM)
+  kSearch,    ///< each right pixel's own minimum over all disparities (Hirschmüller; strict)
+  kFromLeft,  ///< the cheapest left winner landing on each right pixel (OpenCV's StereoSGBM)
 };
 
 struct SgmSettings {
   int min_disparity = 0;
-  int num_disparities = 64;   ///< search range [min, min + num), 1..256
-  int paths = 8;              ///< 4 or 8 aggregation directions
-  int p1 = 16;                ///< penalty for a disparity change of 1 (census cost units, 0..63)
-  int p2 = 250;               ///< penalty for larger changes
-  bool adaptive_p2 = true;    ///< P2 / (1 + |intensity step| / 8), at least P1 + 1
-  int uniqueness_percent = 0; ///< best must beat the second best (|d - d_best| > 1) by this
-  int lr_max_diff = 1;        ///< left-right consistency tolerance in pixels; < 0 disables
+  int num_disparities = 64;                   ///< search range [min, min + num), 1..256
+  int paths = 8;                              ///< 4 or 8 aggregation directions
+  int p1 = 16;                                ///< penalty for a disparity change of 1 (census cost units, 0..63)
+  int p2 = 250;                               ///< penalty for larger changes
+  bool adaptive_p2 = true;                    ///< P2 / (1 + |intensity step| / 8), at least P1 + 1
+  int uniqueness_percent = 0;                 ///< best must beat the second best (|d - d_best| > 1) by this
+  int lr_max_diff = 1;                        ///< left-right consistency tolerance in pixels; < 0 disables
   RightView right_view = RightView::kSearch;  ///< the right view of the left-right check
-  int median = 3;             ///< median filter size (0, 3 or 5)
-  int speckle_window = 0;     ///< remove connected regions smaller than this (0 disables)
-  double speckle_range = 2.0; ///< disparity step that separates speckle regions
-  int threads = 2;            ///< worker threads (1..64)
-  bool fill = false;          ///< fill invalid pixels from the lower (farther) valid neighbour
+  int median = 3;                             ///< median filter size (0, 3 or 5)
+  int speckle_window = 0;                     ///< remove connected regions smaller than this (0 disables)
+  double speckle_range = 2.0;                 ///< disparity step that separates speckle regions
+  int threads = 2;                            ///< worker threads (1..64)
+  bool fill = false;                          ///< fill invalid pixels from the lower (farther) valid neighbour
   /// Coarse-to-fine levels: 0 searches the whole range at full resolution; L >= 1 searches it
   /// whole at 1/2^L of the size, then a band of `band` disparities per pixel at each finer level,
   /// placed around the coarser level's disparities (upsampled, 3x3 neighbourhood). Each level's
   /// images are the rounded 2x2 means of the finer ones (an odd last row or column taken twice).
   int levels = 1;
-  int band = 16;              ///< disparities per pixel at the refined levels (multiple of 16, 16..256)
+  int band = 16;  ///< disparities per pixel at the refined levels (multiple of 16, 16..256)
   /// Aggregation directions (4 or 8) at the coarsest level when levels >= 1; 0 = `paths`.
   int coarse_paths = 4;
   /// A refined level's winner on an edge of its band (not an end of the range) is invalid: the
@@ -61,14 +61,14 @@ struct SgmSettings {
 struct DisparityResult {
   cv::Mat disparity;
   double valid_share = 0.0;
-  double compute_ms = 0.0;  ///< the whole match, the sum of the stages below
+  double compute_ms = 0.0;    ///< the whole match, the sum of the stages below
   double cost_ms = 0.0;       ///< pyramid, bands, census transforms and Hamming cost volumes
   double aggregate_ms = 0.0;  ///< path aggregation (both sweeps), less select_ms
   /// Winner-take-all, subpixel, uniqueness, left-right check: run row by row within the sweeps
   /// (each row by the sweep's thread that finishes it second), counted here as the longer of the
   /// two threads' selecting times.
   double select_ms = 0.0;
-  double filter_ms = 0.0;     ///< median, speckle and fill filters (of the coarse levels too)
+  double filter_ms = 0.0;  ///< median, speckle and fill filters (of the coarse levels too)
 };
 
 class SgmMatcher {
@@ -103,12 +103,12 @@ class SgmMatcher {
   /// [dmin, dmin + dn), all of them (band 0) or the band of `band` from base_[pixel].
   cv::Mat match_level(const cv::Mat& gl, const cv::Mat& gr, int dmin, int dn, int band, int paths, Stages& t);
   SgmSettings s_;
-  std::size_t capacity_ = 0;                  // entries of each volume below
-  std::unique_ptr<std::uint8_t[]> cost_;      // H x W x D
-  std::unique_ptr<std::uint16_t[]> sum_a_;    // H x W x D, forward pass
-  std::unique_ptr<std::uint16_t[]> sum_b_;    // H x W x D, backward pass
-  std::vector<std::int16_t> base_;            // first disparity of each pixel's band
-  std::unique_ptr<WorkerPool> pool_;          // settings.threads threads, started once
+  std::size_t capacity_ = 0;                // entries of each volume below
+  std::unique_ptr<std::uint8_t[]> cost_;    // H x W x D
+  std::unique_ptr<std::uint16_t[]> sum_a_;  // H x W x D, forward pass
+  std::unique_ptr<std::uint16_t[]> sum_b_;  // H x W x D, backward pass
+  std::vector<std::int16_t> base_;          // first disparity of each pixel's band
+  std::unique_ptr<WorkerPool> pool_;        // settings.threads threads, started once
 };
 
 /// The bands of a finer level from a coarse disparity map (CV_32F, inf = invalid, half the size

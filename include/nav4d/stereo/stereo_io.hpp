@@ -12,12 +12,12 @@ namespace nav4d::stereo {
 
 /// Pinhole stereo calibration of a rectified pair (Middlebury convention).
 struct StereoCalib {
-  double f = 0.0;         ///< focal length, px
-  double cx0 = 0.0;       ///< principal point x of the left camera, px
-  double cy = 0.0;        ///< principal point y, px
-  double doffs = 0.0;     ///< cx1 - cx0, px
+  double f = 0.0;      ///< focal length, px
+  double cx0 = 0.0;    ///< principal point x of the left camera, px
+  double cy = 0.0;     ///< principal point y, px
+  double doffs = 0.0;  ///< cx1 - cx0, px
   double baseline_m = 0.0;
-  int ndisp = 0;          ///< search range suggested by the dataset (0: unknown)
+  int ndisp = 0;  ///< search range suggested by the dataset (0: unknown)
   /// Depth in metres of a disparity d (px): baseline f / (d + doffs).
   [[nodiscard]] double depth_of(double d) const { return baseline_m * f / (d + doffs); }
 };

@@ -18,7 +18,6 @@ struct StereoMetrics {
 
 /// Compares `est` with `gt` (both CV_32F, inf = unknown) on pixels where gt is finite and
 /// `mask` (CV_8U, optional) is 255. Throws InvalidArgument on size mismatch.
-[[nodiscard]] StereoMetrics evaluate_disparity(const cv::Mat& est, const cv::Mat& gt,
-                                               const cv::Mat& mask = cv::Mat());
+[[nodiscard]] StereoMetrics evaluate_disparity(const cv::Mat& est, const cv::Mat& gt, const cv::Mat& mask = cv::Mat());
 
 }  // namespace nav4d::stereo

@@ -22,8 +22,8 @@ struct Rgb {
 namespace colors {
 inline constexpr Rgb kBlack{0, 0, 0};
 inline constexpr Rgb kRed{0.85, 0.1, 0.1};
-inline constexpr Rgb kBlue{0.1, 0.3, 0.7};      ///< velocity arrows
-inline constexpr Rgb kYellow{1.0, 0.8, 0.0};    ///< highlight: top speed (as in the paper)
+inline constexpr Rgb kBlue{0.1, 0.3, 0.7};    ///< velocity arrows
+inline constexpr Rgb kYellow{1.0, 0.8, 0.0};  ///< highlight: top speed (as in the paper)
 inline constexpr Rgb kGrey{0.6, 0.6, 0.6};
 inline constexpr Rgb kGreen{0.1, 0.55, 0.2};
 inline constexpr Rgb kSchlingel{9 / 255.0, 60 / 255.0, 134 / 255.0};  ///< the paper's axis blue
@@ -50,8 +50,8 @@ class Canvas {
   /// An arrow from a to b with a filled head (head length in px).
   void arrow(const Eigen::Vector2d& a, const Eigen::Vector2d& b, Rgb c, double width = 1.2, double head = 7.0);
   /// Text with its anchor at p: align 0 left, 0.5 centre, 1 right (horizontal); baseline at p.
-  void text(const Eigen::Vector2d& p, const std::string& s, double size = 11.0, double align = 0.0, Rgb c = colors::kBlack,
-            bool bold = false);
+  void text(const Eigen::Vector2d& p, const std::string& s, double size = 11.0, double align = 0.0,
+            Rgb c = colors::kBlack, bool bold = false);
   /// A legend box at the top-left corner `p`: one line per (colour, label, kind) with kind
   /// 'l' line, 'd' dot, 'a' arrow.
   struct LegendEntry {

@@ -22,10 +22,10 @@ struct ImageSection {
 
 struct ReportInput {
   std::string title = "nav4d run";
-  nlohmann::json summary;                      ///< shown as a table of key figures
-  std::vector<double> times;                   ///< report times, s since start
-  std::vector<Eigen::Vector3d> positions;      ///< pose at each report time (3-D view)
-  std::vector<Picture> pictures;               ///< with marker_px per report time (or none)
+  nlohmann::json summary;                    ///< shown as a table of key figures
+  std::vector<double> times;                 ///< report times, s since start
+  std::vector<Eigen::Vector3d> positions;    ///< pose at each report time (3-D view)
+  std::vector<Picture> pictures;             ///< with marker_px per report time (or none)
   std::vector<ImageSection> image_sections;  ///< more pictures without marker, a section each
   /// Pictures that change with the timeline: per time (s since start, as `times`) one picture
   /// for each of `timed_titles`; the report shows the set at or before the slider's time.
