@@ -270,6 +270,18 @@ void Scenario::validate() const {
   }
 }
 
+namespace {
+/// A point or vector field [x, y] of two numbers, or a ParseError naming it.
+Eigen::Vector2d read_xy(const json& j, const char* field, const std::string& file, const char* unit) {
+  if (!j.contains(field)) throw ParseError(file, 0, field, "missing: expected [x, y] in " + std::string(unit));
+  const json& v = j[field];
+  if (!v.is_array() || v.size() != 2 || !v[0].is_number() || !v[1].is_number()) {
+    throw ParseError(file, 0, field, "is " + v.dump() + ": expected [x, y] in " + std::string(unit));
+  }
+  return {v[0].get<double>(), v[1].get<double>()};
+}
+}  // namespace
+
 Scenario read_scenario(const fs::path& file) {
   std::ifstream in(file);
   if (!in) throw IoError("cannot open scenario '" + file.string() + "'");
@@ -297,12 +309,10 @@ Scenario read_scenario(const fs::path& file) {
       s.robot.max_speed = r.value("max_speed", s.robot.max_speed);
       s.robot.max_accel = r.value("max_accel", s.robot.max_accel);
     }
-    s.start = {j.at("start").at(0).get<double>(), j.at("start").at(1).get<double>()};
-    s.goal = {j.at("goal").at(0).get<double>(), j.at("goal").at(1).get<double>()};
+    s.start = read_xy(j, "start", f, "m");
+    s.goal = read_xy(j, "goal", f, "m");
     s.start_time = j.value("start_time", 0.0);
-    if (j.contains("start_velocity")) {
-      s.start_velocity = {j["start_velocity"].at(0).get<double>(), j["start_velocity"].at(1).get<double>()};
-    }
+    if (j.contains("start_velocity")) s.start_velocity = read_xy(j, "start_velocity", f, "m/s");
     s.horizon_s = j.value("horizon_s", s.horizon_s);
     s.safety_m = j.value("safety_distance", s.safety_m);
     s.idle_weight = j.value("idle_weight", s.idle_weight);

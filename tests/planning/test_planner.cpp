@@ -143,8 +143,21 @@ TEST(Scenario, BadInputNamesTheField) {
   s.obstacles[0].radius = -1;
   EXPECT_THAT([&] { s.validate(); }, ::testing::ThrowsMessage<InvalidArgument>(HasSubstr("radius")));
   s.obstacles.clear();
+  s.start_velocity = {0.0, 0.9};  // faster than max_speed 0.8
+  EXPECT_THAT([&] { s.validate(); }, ::testing::ThrowsMessage<InvalidArgument>(HasSubstr("'start_velocity' (0, 0.9)")));
+  s.start_velocity.setZero();
   s.robot.max_speed = 1.0;  // = c
   EXPECT_THROW(s.validate(), SuperluminalError);
+  // In the file: points and vectors as [x, y], named when they are not.
+  const fs::path d = fresh_dir();
+  write_text(d / "v.json", R"({"map": {"resolution": 0.5, "grid": ["....", "...."]}, "start": [0.75, 0.75],
+    "goal": [1.75, 0.75], "start_velocity": "fast"})");
+  EXPECT_THAT(
+      [&] { (void)read_scenario(d / "v.json"); },
+      ::testing::ThrowsMessage<ParseError>(HasSubstr("field 'start_velocity': is \"fast\": expected [x, y] in m/s")));
+  write_text(d / "g.json", R"({"map": {"resolution": 0.5, "grid": ["....", "...."]}, "start": [0.75, 0.75]})");
+  EXPECT_THAT([&] { (void)read_scenario(d / "g.json"); },
+              ::testing::ThrowsMessage<ParseError>(HasSubstr("field 'goal': missing")));
 }
 
 TEST(Sipp, OpenFieldStraightLineTakesDistanceOverLatticeSpeed) {
