@@ -16,6 +16,7 @@ void add_plan(CLI::App& app, Registry& registry) {
     std::uint64_t seed = 1;
     int size = 256;
     double horizon = 300.0;
+    double resolution = 0.25;
   };
   auto a = std::make_shared<Args>();
   CLI::App* sub = app.add_subcommand("plan", "Space-time path among moving obstacles (SIPP or space-time A*)");
@@ -24,6 +25,8 @@ void add_plan(CLI::App& app, Registry& registry) {
   sub->add_option("--seed", a->seed, "random scenario seed")->capture_default_str();
   sub->add_option("--size", a->size, "random scenario: cells per side")->capture_default_str();
   sub->add_option("--horizon", a->horizon, "random scenario: horizon, s")->capture_default_str();
+  sub->add_option("--resolution", a->resolution, "random scenario: cell size, m (0.1: the same crowd 6.25x denser)")
+      ->capture_default_str();
   sub->add_option("--planner", a->planner, "sipp or astar")
       ->check(CLI::IsMember({"sipp", "astar"}))
       ->capture_default_str();
@@ -38,6 +41,7 @@ void add_plan(CLI::App& app, Registry& registry) {
     o.seed = a->seed;
     o.random_size = a->size;
     o.random_horizon_s = a->horizon;
+    o.random_resolution_m = a->resolution;
     o.out_dir = a->out;
     o.planner.algorithm = a->planner == "astar" ? planning::Algorithm::kAstar : planning::Algorithm::kSipp;
     o.planner.heuristic = a->heuristic == "octile" ? planning::Heuristic::kOctile : planning::Heuristic::kTrueDistance;

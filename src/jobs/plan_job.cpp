@@ -37,7 +37,6 @@ PlanJobResult plan(const PlanOptions& o) {
                           "write the plan to '" + (o.out_dir / kRunPlanFolder).string() + "' to join the run's report");
   }
   PlanJobResult r;
-  ensure_directory(o.out_dir);
   // Inside a run's folder (RUN/plan) the plan joins the run's report, found or not.
   fs::path out = fs::absolute(o.out_dir).lexically_normal();
   if (!out.has_filename()) out = out.parent_path();  // "RUN/plan/"
@@ -53,9 +52,11 @@ PlanJobResult plan(const PlanOptions& o) {
     rs.seed = o.seed;
     rs.size = o.random_size;
     rs.horizon_s = o.random_horizon_s;
+    rs.resolution = o.random_resolution_m;
     r.scenario = solvable_random_scenario(rs);
-    planning::write_scenario(o.out_dir / "scenario.json", r.scenario);
   }
+  ensure_directory(o.out_dir);  // once the scenario is read or made: bad input leaves no folder
+  if (!o.scenario) planning::write_scenario(o.out_dir / "scenario.json", r.scenario);
   r.outcome = planning::plan(r.scenario, o.planner);
   const auto& sc = r.scenario;
   json j = {{"nav4d_version", version()},

@@ -279,6 +279,11 @@ TEST(Cli, PlanNoPathExitsWithThreeAndBadScenarioWithAMessage) {
   r = run_cli("plan " + q(d / "bad.json") + " --out " + q(d / "p"));
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_THAT(r.err, HasSubstr("obstacles[0].waypoints[1]"));
+  EXPECT_FALSE(fs::exists(d / "p"));  // bad input leaves no output folder
+  r = run_cli("plan --random 5 --size 32 --resolution -1 --out " + q(d / "p"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("resolution"));
+  EXPECT_FALSE(fs::exists(d / "p"));
   write_text(d / "broken.json", "{\"map\": ");
   r = run_cli("plan " + q(d / "broken.json") + " --out " + q(d / "p"));
   EXPECT_EQ(r.exit_code, 1);

@@ -18,6 +18,7 @@ struct PlanOptions {
   std::uint64_t seed = 1;
   int random_size = 256;
   double random_horizon_s = 300.0;
+  double random_resolution_m = 0.25;  ///< cell size of the random map
   std::filesystem::path out_dir = "nav4d-plan";
   planning::PlannerSettings planner;
 };
