@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <fstream>
 #include <future>
 #include <iomanip>
 #include <sstream>
@@ -54,6 +55,16 @@ json settings_json(const imu::PositionerSettings& s, bool smooth) {
 
 void write_json(const fs::path& file, const json& j) {
   write_file_atomically(file, [&](std::ostream& os) { os << j.dump(2) << '\n'; });
+}
+
+json read_json(const fs::path& file) {
+  std::ifstream in(file);
+  if (!in) throw IoError("cannot open '" + file.string() + "'");
+  try {
+    return json::parse(in);
+  } catch (const json::parse_error& e) {
+    throw ParseError(file.string(), 0, "", std::string("invalid JSON: ") + e.what());
+  }
 }
 
 RunResult run(const RunOptions& options) {

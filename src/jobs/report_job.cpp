@@ -4,13 +4,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "nav4d/core/atomic_file.hpp"
 #include "nav4d/core/error.hpp"
 #include "nav4d/core/format.hpp"
 #include "nav4d/io/trajectory_io.hpp"
+#include "nav4d/jobs/jobs.hpp"
 #include "nav4d/viz/canvas.hpp"
 #include "nav4d/viz/pictures.hpp"
 #include "nav4d/viz/report.hpp"
@@ -28,15 +28,7 @@ fs::path report(const fs::path& dir, double azimuth_deg, double elevation_deg) {
     throw IoError("'" + dir.string() + "' holds no trajectory4d.csv: is it the --out folder of nav4d run?");
   const std::vector<imu::Pose4D> poses = io::read_trajectory4d(traj);
   if (poses.size() < 2) throw InvalidArgument(traj.string() + " has fewer than 2 poses: nothing to draw");
-  json summary = json::object();
-  if (fs::exists(dir / "summary.json")) {
-    std::ifstream in(dir / "summary.json");
-    try {
-      summary = json::parse(in);
-    } catch (const json::parse_error& e) {
-      throw ParseError((dir / "summary.json").string(), 0, "", std::string("invalid JSON: ") + e.what());
-    }
-  }
+  const json summary = fs::exists(dir / "summary.json") ? read_json(dir / "summary.json") : json::object();
   return report(dir, poses, summary, azimuth_deg, elevation_deg);
 }
 
@@ -80,21 +72,15 @@ fs::path report(const fs::path& dir, const std::vector<imu::Pose4D>& poses, cons
   // A plan written into the run's folder (nav4d plan ... --out RUN/plan) joins the report.
   const fs::path plan_dir = dir / kRunPlanFolder;
   if (fs::exists(plan_dir / "plan.json")) {
-    std::ifstream pin(plan_dir / "plan.json");
-    json plan;
-    try {
-      plan = json::parse(pin);
-    } catch (const json::parse_error& e) {
-      throw ParseError((plan_dir / "plan.json").string(), 0, "", std::string("invalid JSON: ") + e.what());
-    }
-    if (!plan.is_object() || !plan.contains("found") || !plan["found"].is_boolean()) {
+    const json plan = read_json(plan_dir / "plan.json");
+    if (!plan.is_object() || !plan.contains("found") || !plan.at("found").is_boolean()) {
       throw ParseError((plan_dir / "plan.json").string(), 0, "found",
                        "expected true or false (a plan.json of nav4d plan)");
     }
-    json figures = {{"found", plan["found"]}};
+    json figures = {{"found", plan.at("found")}};
     for (const char* k : {"travel_time_s", "length_m", "expansions", "planning_ms", "min_clearance_static_m",
                           "min_clearance_dynamic_m", "reason"}) {
-      if (plan.contains(k)) figures[k] = plan[k];
+      if (plan.contains(k)) figures[k] = plan.at(k);
     }
     in.summary["plan"] = figures;
     if (figures["found"].get<bool>()) {
@@ -106,13 +92,7 @@ fs::path report(const fs::path& dir, const std::vector<imu::Pose4D>& poses, cons
   }
   // Perception: the written frames follow the timeline.
   if (fs::exists(dir / "perception" / "frames.json")) {
-    std::ifstream fin(dir / "perception" / "frames.json");
-    json frames;
-    try {
-      frames = json::parse(fin);
-    } catch (const json::parse_error& e) {
-      throw ParseError((dir / "perception" / "frames.json").string(), 0, "", std::string("invalid JSON: ") + e.what());
-    }
+    const json frames = read_json(dir / "perception" / "frames.json");
     const std::vector<std::pair<const char*, const char*>> kinds = {
         {"left.png", "left image"},
         {"residual.png", "dynamic depth map: measured - predicted depth"},

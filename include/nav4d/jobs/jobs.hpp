@@ -70,4 +70,8 @@ struct EvalOptions {
 /// Writes JSON to a file atomically (2-space indent).
 void write_json(const std::filesystem::path& file, const nlohmann::json& j);
 
+/// Reads a JSON file (summary.json, plan.json, ...). Throws IoError if it cannot be opened,
+/// ParseError naming the file if it is not JSON.
+[[nodiscard]] nlohmann::json read_json(const std::filesystem::path& file);
+
 }  // namespace nav4d::jobs
