@@ -9,6 +9,7 @@ function(nav4d_test name)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE
     NAV4D_DATA_DIR_DEFAULT="${NAV4D_DATA_DIR}"
+    NAV4D_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/docs/examples"
     NAV4D_CLI_PATH="$<$<TARGET_EXISTS:nav4d>:$<TARGET_FILE:nav4d>>")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 endfunction()

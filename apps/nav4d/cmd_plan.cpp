@@ -12,6 +12,7 @@ namespace nav4d::cli {
 void add_plan(CLI::App& app, Registry& registry) {
   struct Args {
     std::string scenario, out = "nav4d-plan", planner = "sipp", heuristic = "true-distance";
+    std::vector<std::string> obstacles;
     int random = -1;
     std::uint64_t seed = 1;
     int size = 256;
@@ -33,6 +34,9 @@ void add_plan(CLI::App& app, Registry& registry) {
   sub->add_option("--heuristic", a->heuristic, "true-distance (cost on the static map, found lazily) or octile")
       ->check(CLI::IsMember({"true-distance", "octile"}))
       ->capture_default_str();
+  sub->add_option("--obstacles", a->obstacles,
+                  "a file whose \"obstacles\" join the scenario's, e.g. RUN/perception/obstacles.json (repeatable)")
+      ->allow_extra_args(false);
   sub->add_option("--out", a->out, "output folder")->capture_default_str();
   registry.add(sub, [a] {
     jobs::PlanOptions o;
@@ -43,6 +47,7 @@ void add_plan(CLI::App& app, Registry& registry) {
     o.random_horizon_s = a->horizon;
     o.random_resolution_m = a->resolution;
     o.out_dir = a->out;
+    o.obstacle_files.assign(a->obstacles.begin(), a->obstacles.end());
     o.planner.algorithm = a->planner == "astar" ? planning::Algorithm::kAstar : planning::Algorithm::kSipp;
     o.planner.heuristic = a->heuristic == "octile" ? planning::Heuristic::kOctile : planning::Heuristic::kTrueDistance;
     const auto r = jobs::plan(o);

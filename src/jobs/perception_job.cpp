@@ -66,7 +66,7 @@ json finish(const perception::Perceiver& p, const std::vector<perception::FrameR
   }
   write_json(dir / "obstacles.json", {{"comment",
                                        "moving regions seen by nav4d, world frame; waypoints [t s since the first "
-                                       "frame, x, y]; merge into a nav4d plan scenario"},
+                                       "frame, x, y]; nav4d plan SCENARIO --obstacles FILE adds them to a scenario"},
                                       {"c", c},
                                       {"obstacles", obstacles}});
   const std::size_t points = p.cloud().write_ply(dir / "map4d.ply");

@@ -55,16 +55,26 @@ PlanJobResult plan(const PlanOptions& o) {
     rs.resolution = o.random_resolution_m;
     r.scenario = solvable_random_scenario(rs);
   }
+  // Obstacles of other files (perception's obstacles.json: what the robot saw) join the scenario's.
+  for (const auto& f : o.obstacle_files) {
+    auto more = planning::read_obstacles(f, r.scenario.obstacles.size());
+    r.scenario.obstacles.insert(r.scenario.obstacles.end(), std::make_move_iterator(more.begin()),
+                                std::make_move_iterator(more.end()));
+  }
+  if (!o.obstacle_files.empty()) r.scenario.validate();  // on the start, ids given twice
   ensure_directory(o.out_dir);  // once the scenario is read or made: bad input leaves no folder
   if (!o.scenario) planning::write_scenario(o.out_dir / "scenario.json", r.scenario);
   r.outcome = planning::plan(r.scenario, o.planner);
   const auto& sc = r.scenario;
+  json obstacle_files = json::array();
+  for (const auto& f : o.obstacle_files) obstacle_files.push_back(f.string());
   json j = {{"nav4d_version", version()},
             {"scenario", sc.source},
             {"planner", o.planner.algorithm == planning::Algorithm::kSipp ? "sipp" : "astar"},
             {"heuristic", o.planner.heuristic == planning::Heuristic::kOctile ? "octile" : "true-distance"},
             {"objective", sc.objective == planning::Objective::kTime ? "time" : "energy"},
             {"obstacles", sc.obstacles.size()},
+            {"obstacle_files", obstacle_files},
             {"map", {{"width", sc.map.width}, {"height", sc.map.height}, {"resolution_m", sc.map.resolution}}},
             {"found", r.outcome.plan.has_value()},
             {"expansions", r.outcome.expansions},

@@ -95,6 +95,20 @@ class World {
         }
       }
     }
+    // The map border is a wall, as for the continuous-time check.
+    for (int iy = 0; iy < h_; ++iy) {
+      for (int ix = 0; ix < w_; ++ix) {
+        const double to_border = m.resolution * (std::min(std::min(ix, w_ - 1 - ix), std::min(iy, h_ - 1 - iy)) + 0.5);
+        if (to_border < infl) blocked_[idx(ix, iy)] = 1;
+      }
+    }
+    // The start's and the goal's cells stay open: their points are clear of the static map by
+    // robot radius + safety distance (Scenario::validate), and there the robot is at its start or
+    // slows to rest, where the tracking margin is not needed; the check decides.
+    for (const Eigen::Vector2d& p : {sc.start, sc.goal}) {
+      const auto c = m.cell_of(p);
+      if (c && !m.occ(c->x(), c->y())) blocked_[idx(c->x(), c->y())] = 0;
+    }
     // Dynamic obstacles, bucketed by blocks of cells for fast candidate lookup.
     for (std::size_t i = 0; i < sc.obstacles.size(); ++i) {
       for (const auto& p : pieces_of(sc.obstacles[i], static_cast<int>(i))) pieces_.push_back(p);
@@ -922,13 +936,6 @@ PlanOutcome plan(const Scenario& sc, const PlannerSettings& st) {
   };
   for (int attempt = 0; attempt <= st.repairs; ++attempt, margin *= 2.0) {
     World w(sc, margin, dt);
-    if (w.blocked(s_cell.x(), s_cell.y()) || w.blocked(g_cell.x(), g_cell.y())) {
-      give_up(attempt, NoPathReason::kBlocked,
-              std::string(w.blocked(s_cell.x(), s_cell.y()) ? "start" : "goal") +
-                  " is within robot radius + safety distance + margin (" + fmt_num(margin, 3) +
-                  " m) of the static map");
-      break;
-    }
     const auto t_search = std::chrono::steady_clock::now();
     const SearchResult r =
         st.algorithm == Algorithm::kSipp
@@ -954,12 +961,13 @@ PlanOutcome plan(const Scenario& sc, const PlannerSettings& st) {
     p.expansions = out.expansions;
     p.margin_m = margin;
     p.attempts = attempt + 1;
-    // Reference: start point, the lattice states (with waits), the goal point.
+    // Reference: the lattice states (with waits) through their cells' centres, but the start and
+    // the goal points in place of their cells' centres (no detour to a centre and back).
     std::vector<Eigen::Vector3d> ref;
     ref.emplace_back(sc.start_time, sc.start.x(), sc.start.y());
     for (std::size_t i = 0; i < r.states.size(); ++i) {
       const auto& s = r.states[i];
-      const Eigen::Vector2d c = m.center(s[0], s[1]);
+      const Eigen::Vector2d c = i == 0 ? sc.start : i + 1 == r.states.size() ? sc.goal : m.center(s[0], s[1]);
       // Arrival time of state i; departure is the next state's time minus its move steps.
       const double t_arr = w.time_of(s[2]);
       if (i > 0 || t_arr > ref.back()(0)) ref.emplace_back(std::max(t_arr, ref.back()(0) + 1e-6), c.x(), c.y());
@@ -969,7 +977,7 @@ PlanOutcome plan(const Scenario& sc, const PlannerSettings& st) {
         const double t_dep = w.time_of(nx[2] - mv);
         if (t_dep > ref.back()(0) + 1e-9) ref.emplace_back(t_dep, c.x(), c.y());
       }
-      p.lattice.emplace_back(t_arr, c.x(), c.y());
+      p.lattice.emplace_back(t_arr, m.center(s[0], s[1]).x(), m.center(s[0], s[1]).y());
     }
     if ((sc.goal - ref.back().tail<2>()).norm() > 1e-9) {
       ref.emplace_back(ref.back()(0) + (sc.goal - ref.back().tail<2>()).norm() / v_lat, sc.goal.x(), sc.goal.y());

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <sstream>
@@ -73,36 +74,6 @@ double static_distance(const GridMap& m, const Eigen::Vector2d& p, double cap) {
     }
   }
   return best;
-}
-
-GridMap parse_inline_grid(const json& j, const std::string& file) {
-  GridMap m;
-  const auto& rows = j.at("grid");
-  if (!rows.is_array() || rows.empty()) throw ParseError(file, 0, "map.grid", "expected a non-empty array of strings");
-  m.height = static_cast<int>(rows.size());
-  m.width = static_cast<int>(rows[0].get<std::string>().size());
-  m.resolution = j.value("resolution", 0.1);
-  if (j.contains("origin")) m.origin = {j["origin"].at(0).get<double>(), j["origin"].at(1).get<double>()};
-  if (!(m.resolution > 0)) throw ParseError(file, 0, "map.resolution", "must be > 0");
-  m.occupied.assign(static_cast<std::size_t>(m.width) * static_cast<std::size_t>(m.height), 0);
-  for (int r = 0; r < m.height; ++r) {
-    const std::string row = rows[static_cast<std::size_t>(r)].get<std::string>();
-    if (static_cast<int>(row.size()) != m.width) {
-      throw ParseError(file, 0, "map.grid[" + std::to_string(r) + "]",
-                       "has " + std::to_string(row.size()) + " cells, expected " + std::to_string(m.width));
-    }
-    const int iy = m.height - 1 - r;  // first string is the top row, as in an image
-    for (int ix = 0; ix < m.width; ++ix) {
-      const char c = row[static_cast<std::size_t>(ix)];
-      if (c != '.' && c != '#') {
-        throw ParseError(file, 0, "map.grid[" + std::to_string(r) + "]",
-                         std::string("cell '") + c + "' is neither '.' (free) nor '#' (occupied)");
-      }
-      m.occupied[static_cast<std::size_t>(iy) * static_cast<std::size_t>(m.width) + static_cast<std::size_t>(ix)] =
-          c == '#';
-    }
-  }
-  return m;
 }
 
 /// Reads a binary (P5) or ASCII (P2) PGM, 8 or 16 bit.
@@ -211,6 +182,24 @@ GridMap read_ros_map(const fs::path& yaml_file) {
   return m;
 }
 
+namespace {
+/// What an obstacle must be on its own; errors name `file` and the obstacle's field `f` there.
+void check_obstacle(const MovingObstacle& o, const std::string& file, const std::string& f) {
+  const auto field = [&](const std::string& sub) { return file + ": field '" + f + sub + "'"; };
+  if (!(o.radius >= 0)) throw InvalidArgument(field(".radius") + " = " + fmt_num(o.radius) + " must be >= 0");
+  if (o.waypoints.empty()) throw InvalidArgument(field(".waypoints") + " is empty");
+  for (const auto& w : o.waypoints) {
+    if (!w.allFinite()) throw InvalidArgument(field(".waypoints") + " holds a non-finite number");
+  }
+  for (std::size_t k = 1; k < o.waypoints.size(); ++k) {
+    if (!(o.waypoints[k](0) > o.waypoints[k - 1](0))) {
+      throw InvalidArgument(field(".waypoints[" + std::to_string(k) + "]") + ": t = " + fmt_num(o.waypoints[k](0)) +
+                            " is not after the previous waypoint's t = " + fmt_num(o.waypoints[k - 1](0)));
+    }
+  }
+}
+}  // namespace
+
 void Scenario::validate() const {
   if (map.width <= 0 || map.height <= 0 ||
       map.occupied.size() != static_cast<std::size_t>(map.width) * static_cast<std::size_t>(map.height)) {
@@ -246,105 +235,226 @@ void Scenario::validate() const {
                             fmt_num(clear, 3) + " m)");
     }
   }
+  std::map<std::string, std::size_t> ids;  // id -> index of the obstacle that has it
   for (std::size_t i = 0; i < obstacles.size(); ++i) {
     const auto& o = obstacles[i];
     const std::string f = "obstacles[" + std::to_string(i) + "]";
-    if (!(o.radius >= 0))
-      throw InvalidArgument(where(*this, f + ".radius") + " = " + fmt_num(o.radius) + " must be >= 0");
-    if (o.waypoints.empty()) throw InvalidArgument(where(*this, f + ".waypoints") + " is empty");
-    for (std::size_t k = 1; k < o.waypoints.size(); ++k) {
-      if (!(o.waypoints[k](0) > o.waypoints[k - 1](0))) {
-        throw InvalidArgument(where(*this, f + ".waypoints[" + std::to_string(k) + "]") +
-                              ": t = " + fmt_num(o.waypoints[k](0)) +
-                              " is not after the previous waypoint's t = " + fmt_num(o.waypoints[k - 1](0)));
-      }
-    }
-    for (const auto& w : o.waypoints) {
-      if (!w.allFinite()) throw InvalidArgument(where(*this, f + ".waypoints") + " holds a non-finite number");
-    }
+    check_obstacle(o, source.empty() ? std::string("scenario") : source, f);
     const double d = (o.position(start_time) - start).norm();
     if (d < o.radius + robot.radius) {
       throw InvalidArgument(where(*this, f) + " ('" + o.id + "') covers the start at start_time " +
                             fmt_num(start_time) + " s");
     }
+    const auto [first, fresh] = ids.emplace(o.id, i);
+    if (!fresh) {
+      throw InvalidArgument(where(*this, f) + ": id '" + o.id + "' is already the id of obstacles[" +
+                            std::to_string(first->second) +
+                            "] (ids name the obstacles in plan.json: give each its own)");
+    }
   }
 }
 
 namespace {
-/// A point or vector field [x, y] of two numbers, or a ParseError naming it.
-Eigen::Vector2d read_xy(const json& j, const char* field, const std::string& file, const char* unit) {
-  if (!j.contains(field)) throw ParseError(file, 0, field, "missing: expected [x, y] in " + std::string(unit));
-  const json& v = j[field];
-  if (!v.is_array() || v.size() != 2 || !v[0].is_number() || !v[1].is_number()) {
-    throw ParseError(file, 0, field, "is " + v.dump() + ": expected [x, y] in " + std::string(unit));
-  }
-  return {v[0].get<double>(), v[1].get<double>()};
-}
-}  // namespace
 
-Scenario read_scenario(const fs::path& file) {
+/// One JSON object of a scenario file, read field by field: every error names the file, the
+/// field's path (`obstacles[2].radius`), the value found and what was expected; a field the
+/// format does not know is an error (a misspelt key would otherwise leave its default in force).
+class Fields {
+ public:
+  Fields(const json& j, std::string file, std::string path, std::initializer_list<const char*> known,
+         bool strict = true)
+      : j_(j), file_(std::move(file)), path_(std::move(path)) {
+    if (!j.is_object()) fail("", "is " + shown(j) + ": expected an object {...}");
+    if (!strict) return;
+    for (const auto& [key, value] : j.items()) {
+      if (key == "comment") continue;
+      if (std::none_of(known.begin(), known.end(), [&](const char* k) { return key == k; })) {
+        std::string list;
+        for (const char* k : known) list += std::string(list.empty() ? "" : ", ") + k;
+        fail(key, "unknown field (known here: " + list + ", comment)");
+      }
+    }
+  }
+  [[nodiscard]] bool has(const char* key) const { return j_.contains(key); }
+  [[nodiscard]] std::string path(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+  [[noreturn]] void fail(const std::string& key, const std::string& message) const {
+    throw ParseError(file_, 0, key.empty() ? path_ : path(key), message);
+  }
+  /// The raw value of a required field.
+  [[nodiscard]] const json& at(const char* key, const char* expected) const {
+    if (!j_.contains(key)) fail(key, std::string("missing: expected ") + expected);
+    return j_.at(key);
+  }
+  [[nodiscard]] double number(const char* key, const char* unit) const {
+    const json& v = at(key, (std::string("a number in ") + unit).c_str());
+    if (!v.is_number() || !std::isfinite(v.get<double>())) {
+      fail(key, "is " + shown(v) + ": expected a number in " + unit);
+    }
+    return v.get<double>();
+  }
+  [[nodiscard]] double number(const char* key, double fallback, const char* unit) const {
+    return has(key) ? number(key, unit) : fallback;
+  }
+  [[nodiscard]] std::string text(const char* key, const std::string& fallback) const {
+    if (!has(key)) return fallback;
+    const json& v = j_.at(key);
+    if (!v.is_string()) fail(key, "is " + shown(v) + ": expected a string");
+    return v.get<std::string>();
+  }
+  /// A point or vector [x, y] of two numbers.
+  [[nodiscard]] Eigen::Vector2d xy(const char* key, const char* unit) const {
+    const std::string expected = std::string("[x, y] in ") + unit;
+    const json& v = at(key, expected.c_str());
+    if (!v.is_array() || v.size() != 2 || !finite_number(v[0]) || !finite_number(v[1])) {
+      fail(key, "is " + shown(v) + ": expected " + expected);
+    }
+    return {v[0].get<double>(), v[1].get<double>()};
+  }
+  /// An array (of anything: the caller reads its entries).
+  [[nodiscard]] const json& array(const char* key, const char* of) const {
+    const json& v = at(key, (std::string("an array of ") + of).c_str());
+    if (!v.is_array()) fail(key, "is " + shown(v) + ": expected an array of " + of);
+    return v;
+  }
+  [[nodiscard]] const std::string& file() const { return file_; }
+
+  static bool finite_number(const json& v) { return v.is_number() && std::isfinite(v.get<double>()); }
+  /// A value as the error shows it: its JSON text, shortened.
+  static std::string shown(const json& v) {
+    std::string t = v.dump();
+    if (t.size() > 60) t = t.substr(0, 57) + "...";
+    return t;
+  }
+
+ private:
+  const json& j_;
+  std::string file_;
+  std::string path_;
+};
+
+GridMap parse_inline_grid(const Fields& m) {
+  GridMap g;
+  const json& rows = m.array("grid", "strings, one per row, the first the top row");
+  if (rows.empty()) m.fail("grid", "is empty: expected at least one row");
+  g.resolution = m.number("resolution", 0.1, "m per cell");
+  if (!(g.resolution > 0)) m.fail("resolution", "is " + fmt_num(g.resolution) + ": expected a number > 0 (m per cell)");
+  if (m.has("origin")) g.origin = m.xy("origin", "m (the lower-left corner of the grid)");
+  g.height = static_cast<int>(rows.size());
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    const std::string field = "grid[" + std::to_string(r) + "]";
+    if (!rows[r].is_string()) m.fail(field, "is " + Fields::shown(rows[r]) + ": expected a string of '.' and '#'");
+    const std::string& row = rows[r].get_ref<const std::string&>();
+    if (r == 0) {
+      g.width = static_cast<int>(row.size());
+      if (g.width == 0) m.fail(field, "is empty: expected at least one cell");
+      g.occupied.assign(static_cast<std::size_t>(g.width) * rows.size(), 0);
+    }
+    if (static_cast<int>(row.size()) != g.width) {
+      m.fail(field, "has " + std::to_string(row.size()) + " cells, expected " + std::to_string(g.width) +
+                        " (as the first row)");
+    }
+    const int iy = g.height - 1 - static_cast<int>(r);  // first string is the top row, as in an image
+    for (int ix = 0; ix < g.width; ++ix) {
+      const char c = row[static_cast<std::size_t>(ix)];
+      if (c != '.' && c != '#') {
+        m.fail(field,
+               std::string("cell ") + std::to_string(ix) + " is '" + c + "': expected '.' (free) or '#' (occupied)");
+      }
+      g.occupied[static_cast<std::size_t>(iy) * static_cast<std::size_t>(g.width) + static_cast<std::size_t>(ix)] =
+          c == '#';
+    }
+  }
+  return g;
+}
+
+/// The entries of an "obstacles" array.
+std::vector<MovingObstacle> parse_obstacles(const json& list, const std::string& file, std::size_t first_id) {
+  std::vector<MovingObstacle> out;
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const std::string path = "obstacles[" + std::to_string(i) + "]";
+    const Fields o(list[i], file, path, {"id", "radius", "waypoints"});
+    MovingObstacle mo;
+    mo.id = o.text("id", "obstacle" + std::to_string(first_id + i));
+    mo.radius = o.number("radius", "m");
+    const json& ws = o.array("waypoints", "[t, x, y] in s, m, m");
+    for (std::size_t k = 0; k < ws.size(); ++k) {
+      const json& w = ws[k];
+      if (!w.is_array() || w.size() != 3 || !Fields::finite_number(w[0]) || !Fields::finite_number(w[1]) ||
+          !Fields::finite_number(w[2])) {
+        o.fail("waypoints[" + std::to_string(k) + "]", "is " + Fields::shown(w) + ": expected [t, x, y] in s, m, m");
+      }
+      mo.waypoints.emplace_back(w[0].get<double>(), w[1].get<double>(), w[2].get<double>());
+    }
+    check_obstacle(mo, file, path);
+    out.push_back(std::move(mo));
+  }
+  return out;
+}
+
+json parse_file(const fs::path& file, const char* what) {
   std::ifstream in(file);
-  if (!in) throw IoError("cannot open scenario '" + file.string() + "'");
-  json j;
+  if (!in) throw IoError("cannot open " + std::string(what) + " '" + file.string() + "'");
   try {
-    j = json::parse(in);
+    return json::parse(in);
   } catch (const json::parse_error& e) {
     throw ParseError(file.string(), 0, "", std::string("invalid JSON: ") + e.what());
   }
+}
+
+}  // namespace
+
+Scenario read_scenario(const fs::path& file) {
+  const json j = parse_file(file, "scenario");
   Scenario s;
   s.source = file.string();
   const std::string f = file.string();
-  try {
-    const auto& m = j.at("map");
-    if (m.contains("yaml")) {
-      fs::path y = m["yaml"].get<std::string>();
-      if (y.is_relative()) y = file.parent_path() / y;
-      s.map = read_ros_map(y);
-    } else {
-      s.map = parse_inline_grid(m, f);
-    }
-    if (j.contains("robot")) {
-      const auto& r = j["robot"];
-      s.robot.radius = r.value("radius", s.robot.radius);
-      s.robot.max_speed = r.value("max_speed", s.robot.max_speed);
-      s.robot.max_accel = r.value("max_accel", s.robot.max_accel);
-    }
-    s.start = read_xy(j, "start", f, "m");
-    s.goal = read_xy(j, "goal", f, "m");
-    s.start_time = j.value("start_time", 0.0);
-    if (j.contains("start_velocity")) s.start_velocity = read_xy(j, "start_velocity", f, "m/s");
-    s.horizon_s = j.value("horizon_s", s.horizon_s);
-    s.safety_m = j.value("safety_distance", s.safety_m);
-    s.idle_weight = j.value("idle_weight", s.idle_weight);
-    s.c = j.value("c", s.c);
-    const std::string obj = j.value("objective", std::string("time"));
-    if (obj == "time")
-      s.objective = Objective::kTime;
-    else if (obj == "energy")
-      s.objective = Objective::kEnergy;
-    else
-      throw ParseError(f, 0, "objective", "'" + obj + "' is neither \"time\" nor \"energy\"");
-    if (j.contains("obstacles")) {
-      std::size_t i = 0;
-      for (const auto& o : j["obstacles"]) {
-        MovingObstacle mo;
-        mo.id = o.value("id", "obstacle" + std::to_string(i));
-        mo.radius = o.at("radius").get<double>();
-        for (const auto& w : o.at("waypoints")) {
-          if (!w.is_array() || w.size() != 3) {
-            throw ParseError(f, 0, "obstacles[" + std::to_string(i) + "].waypoints", "each waypoint must be [t, x, y]");
-          }
-          mo.waypoints.emplace_back(w[0].get<double>(), w[1].get<double>(), w[2].get<double>());
-        }
-        s.obstacles.push_back(std::move(mo));
-        ++i;
-      }
-    }
-  } catch (const json::exception& e) {
-    throw ParseError(f, 0, "", std::string("missing or mistyped field: ") + e.what());
+  const Fields top(j, f, "",
+                   {"map", "robot", "start", "goal", "start_time", "start_velocity", "horizon_s", "safety_distance",
+                    "objective", "idle_weight", "c", "obstacles"});
+  const Fields m(top.at("map", "an object: {\"yaml\": file} or an inline grid"), f, "map",
+                 {"yaml", "resolution", "origin", "grid"});
+  if (m.has("yaml")) {
+    if (m.has("grid")) m.fail("", "has both \"yaml\" and \"grid\": expected one of them");
+    fs::path y = m.text("yaml", "");
+    if (y.is_relative()) y = file.parent_path() / y;
+    s.map = read_ros_map(y);
+  } else {
+    s.map = parse_inline_grid(m);
+  }
+  if (top.has("robot")) {
+    const Fields r(j.at("robot"), f, "robot", {"radius", "max_speed", "max_accel"});
+    s.robot.radius = r.number("radius", s.robot.radius, "m");
+    s.robot.max_speed = r.number("max_speed", s.robot.max_speed, "m/s");
+    s.robot.max_accel = r.number("max_accel", s.robot.max_accel, "m/s^2");
+  }
+  s.start = top.xy("start", "m");
+  s.goal = top.xy("goal", "m");
+  s.start_time = top.number("start_time", 0.0, "s");
+  if (top.has("start_velocity")) s.start_velocity = top.xy("start_velocity", "m/s");
+  s.horizon_s = top.number("horizon_s", s.horizon_s, "s");
+  s.safety_m = top.number("safety_distance", s.safety_m, "m");
+  s.idle_weight = top.number("idle_weight", s.idle_weight, "m per s");
+  s.c = top.number("c", s.c, "m/s");
+  const std::string obj = top.text("objective", "time");
+  if (obj == "time")
+    s.objective = Objective::kTime;
+  else if (obj == "energy")
+    s.objective = Objective::kEnergy;
+  else
+    top.fail("objective", "is \"" + obj + "\": expected \"time\" or \"energy\"");
+  if (top.has("obstacles")) {
+    s.obstacles = parse_obstacles(top.array("obstacles", "obstacles {\"id\", \"radius\", \"waypoints\"}"), f, 0);
   }
   s.validate();
   return s;
+}
+
+std::vector<MovingObstacle> read_obstacles(const fs::path& file, std::size_t first_id) {
+  const json j = parse_file(file, "obstacles file");
+  // Any object with an "obstacles" array: perception's obstacles.json, another scenario file.
+  const Fields top(j, file.string(), "", {}, /*strict=*/false);
+  return parse_obstacles(top.array("obstacles", "obstacles {\"id\", \"radius\", \"waypoints\"}"), file.string(),
+                         first_id);
 }
 
 void write_scenario(const fs::path& file, const Scenario& s) {

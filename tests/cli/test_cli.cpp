@@ -293,9 +293,10 @@ TEST(Cli, PlanNoPathExitsWithThreeAndBadScenarioWithAMessage) {
 TEST(Cli, PlanInsideARunFolderJoinsItsReportAndNeverReplacesIt) {
   const auto d = fresh_dir();
   ASSERT_EQ(run_cli("run --duration 10 --quiet --out " + q(d / "run")).exit_code, 0);
-  write_text(d / "open.json", R"({"map": {"resolution": 0.5, "grid": ["..........", "..........", ".........."]},
-    "start": [0.75, 0.75], "goal": [4.25, 0.75], "robot": {"radius": 0.1, "max_speed": 0.5, "max_accel": 1.0},
-    "safety_distance": 0.05, "obstacles": [{"id": "cart", "radius": 0.2, "waypoints": [[0, 2.5, 1.25], [20, 2.6, 1.25]]}]})");
+  write_text(d / "open.json", R"({"map": {"resolution": 0.5, "grid": ["..........", "..........", "..........",
+    "..........", ".........."]}, "start": [0.75, 0.75], "goal": [4.25, 0.75],
+    "robot": {"radius": 0.1, "max_speed": 0.5, "max_accel": 1.0},
+    "safety_distance": 0.05, "obstacles": [{"id": "cart", "radius": 0.2, "waypoints": [[0, 2.5, 2.25], [20, 2.6, 2.25]]}]})");
   const std::string before = read_all(d / "run" / "report.html");
   EXPECT_THAT(before, Not(HasSubstr("Space-time plan")));
   // The run's folder itself: refused before anything is written.
@@ -322,6 +323,39 @@ TEST(Cli, PlanInsideARunFolderJoinsItsReportAndNeverReplacesIt) {
   joined = read_all(d / "run" / "report.html");
   EXPECT_THAT(joined, HasSubstr("no path: blocked"));
   EXPECT_THAT(joined, Not(HasSubstr("Space-time plan")));
+}
+
+TEST(Cli, PlanTheDocumentedExamplesAmongTheObstaclesTheRunSaw) {
+  // README: nav4d run's perception writes the moving regions it saw as obstacles of the plan's
+  // format; --obstacles adds them to docs/examples/room.json, the floor of the built-in room.
+  const auto d = fresh_dir();
+  const fs::path examples = NAV4D_EXAMPLES_DIR;
+  auto r = run_cli("plan " + q(examples / "crossing.json") + " --out " + q(d / "crossing"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  ASSERT_EQ(run_cli("run --quiet --out " + q(d / "run")).exit_code, 0);
+  const fs::path seen = d / "run" / "perception" / "obstacles.json";
+  const auto file = nlohmann::json::parse(read_all(seen));
+  ASSERT_GE(file["obstacles"].size(), 1u) << "the built-in room's spheres are seen moving";
+  r = run_cli("plan " + q(examples / "room.json") + " --obstacles " + q(seen) + " --out " + q(d / "run" / "plan"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(read_all(d / "run" / "plan" / "plan.json"));
+  EXPECT_EQ(j["obstacles"].get<std::size_t>(), file["obstacles"].size());
+  EXPECT_EQ(j["obstacle_files"][0], seen.string());
+  for (const auto& o : file["obstacles"]) {
+    const std::string id = o["id"].get<std::string>();
+    ASSERT_TRUE(j["min_clearance_m"].contains(id)) << id;
+    EXPECT_GE(j["min_clearance_m"][id].get<double>(), j["safety_distance_m"].get<double>()) << id;
+  }
+  EXPECT_THAT(read_all(d / "run" / "report.html"), HasSubstr("Space-time plan"));
+  // The same file twice gives every id twice; a file that is not there is named.
+  r = run_cli("plan " + q(examples / "room.json") + " --obstacles " + q(seen) + " --obstacles " + q(seen) + " --out " +
+              q(d / "p"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("is already the id of obstacles[0]"));
+  r = run_cli("plan " + q(examples / "room.json") + " --obstacles " + q(d / "nope.json") + " --out " + q(d / "p"));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.err, HasSubstr("nope.json"));
+  EXPECT_FALSE(fs::exists(d / "p"));
 }
 
 }  // namespace

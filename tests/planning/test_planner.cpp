@@ -160,6 +160,75 @@ TEST(Scenario, BadInputNamesTheField) {
               ::testing::ThrowsMessage<ParseError>(HasSubstr("field 'goal': missing")));
 }
 
+TEST(Scenario, FieldsAreCheckedByNameTypeAndSpelling) {
+  const fs::path d = fresh_dir();
+  const std::string map = R"("map": {"resolution": 0.5, "origin": [0, 0], "grid": ["....", "...."]})";
+  const auto fails_with = [&](const std::string& body, const std::string& message) {
+    write_text(d / "s.json", "{" + map + R"(, "start": [0.75, 0.75], "goal": [1.75, 0.75])" + body + "}");
+    EXPECT_THAT([&] { (void)read_scenario(d / "s.json"); },
+                ::testing::ThrowsMessage<ParseError>(HasSubstr((d / "s.json").string() + ": " + message)))
+        << body;
+  };
+  fails_with(R"(, "robot": {"radius": "big"})", "field 'robot.radius': is \"big\": expected a number in m");
+  fails_with(R"(, "horizon": 30)", "field 'horizon': unknown field (known here: map, robot,");
+  fails_with(R"(, "robot": {"max_sped": 0.5})", "field 'robot.max_sped': unknown field");
+  fails_with(R"(, "horizon_s": null)", "field 'horizon_s': is null: expected a number in s");
+  fails_with(R"(, "objective": "fast")", "field 'objective': is \"fast\": expected \"time\" or \"energy\"");
+  fails_with(R"(, "obstacles": {"a": 1})", "field 'obstacles': is {\"a\":1}: expected an array of obstacles");
+  fails_with(R"(, "obstacles": [{"waypoints": [[0, 1, 1]]}])", "field 'obstacles[0].radius': missing");
+  fails_with(R"(, "obstacles": [{"radius": 0.2, "waypoints": [[0, 1, 1], [1, "x", 1]]}])",
+             "field 'obstacles[0].waypoints[1]': is [1,\"x\",1]: expected [t, x, y] in s, m, m");
+  fails_with(R"(, "obstacles": [{"radius": 0.2, "waypoints": [[0, 1, 1]], "speed": 2}])",
+             "field 'obstacles[0].speed': unknown field");
+  write_text(d / "m.json", R"({"map": {"resolution": 0.5, "grid": ["....", "..x."]}, "start": [0.75, 0.75],
+    "goal": [1.75, 0.75]})");
+  EXPECT_THAT([&] { (void)read_scenario(d / "m.json"); },
+              ::testing::ThrowsMessage<ParseError>(HasSubstr("field 'map.grid[1]': cell 2 is 'x'")));
+  // A comment is allowed anywhere; ids must differ (they name the obstacles in plan.json).
+  write_text(d / "ids.json", "{" + map + R"(, "comment": "two walkers", "start": [0.25, 0.25], "goal": [1.75, 0.75],
+    "obstacles": [{"id": "w", "radius": 0.1, "waypoints": [[0, 1.75, 0.25]]},
+                  {"id": "w", "radius": 0.1, "waypoints": [[0, 0.25, 0.75]], "comment": "the other"}]})");
+  EXPECT_THAT(
+      [&] { (void)read_scenario(d / "ids.json"); },
+      ::testing::ThrowsMessage<InvalidArgument>(HasSubstr("'obstacles[1]': id 'w' is already the id of obstacles[0]")));
+}
+
+TEST(Scenario, ObstaclesOfAnotherFileAreReadAndNamedThere) {
+  const fs::path d = fresh_dir();
+  write_text(d / "seen.json", R"({"comment": "as perception writes it", "c": 1.0, "obstacles": [
+    {"id": "seen1", "radius": 0.3, "waypoints": [[0.2, 1, 2], [0.4, 1.1, 2.1]]}, {"radius": 0.2, "waypoints": [[0, 3, 3]]}]})");
+  const auto o = read_obstacles(d / "seen.json", 5);
+  ASSERT_EQ(o.size(), 2u);
+  EXPECT_EQ(o[0].id, "seen1");
+  EXPECT_EQ(o[1].id, "obstacle6");  // numbered after the scenario's own five
+  EXPECT_TRUE(o[0].position(0.3).isApprox(Eigen::Vector2d(1.05, 2.05)));
+  write_text(d / "bad.json", R"({"obstacles": [{"radius": 0.3, "waypoints": [[1, 1, 2], [0.5, 1, 2]]}]})");
+  EXPECT_THAT([&] { (void)read_obstacles(d / "bad.json"); },
+              ::testing::ThrowsMessage<InvalidArgument>(
+                  HasSubstr((d / "bad.json").string() + ": field 'obstacles[0].waypoints[1]': t = 0.5 is not after")));
+  write_text(d / "none.json", R"({"tracks": []})");
+  EXPECT_THAT([&] { (void)read_obstacles(d / "none.json"); },
+              ::testing::ThrowsMessage<ParseError>(HasSubstr("field 'obstacles': missing")));
+  EXPECT_THROW((void)read_obstacles(d / "absent.json"), IoError);
+}
+
+TEST(Sipp, GoalAndStartNearTheMapBorderKeepTheSafetyDistanceFromIt) {
+  // The border is a wall for the check and, grown by the same margin, for the lattice: a route
+  // along the border row, or the tracker's overshoot at a goal cell's centre, would come too close.
+  Scenario s = open_field(32, 32);
+  s.map.origin = {-4, -6};
+  s.start = {3.5, -5.5};  // 0.5 m from two edges (robot radius + safety distance = 0.3 m)
+  s.goal = {-3.5, 1.5};   // on a cell corner, 0.5 m from the other two
+  const auto out = plan(s);
+  ASSERT_TRUE(out.plan) << out.message;
+  EXPECT_EQ(out.plan->attempts, 1);
+  expect_valid_plan(s, *out.plan);
+  for (const auto& smp : out.plan->trajectory) {
+    const Eigen::Vector2d lo = s.map.origin, hi = lo + Eigen::Vector2d(8, 8);
+    EXPECT_GE(std::min((smp.p - lo).minCoeff(), (hi - smp.p).minCoeff()), s.robot.radius + s.safety_m - 1e-9);
+  }
+}
+
 TEST(Sipp, OpenFieldStraightLineTakesDistanceOverLatticeSpeed) {
   Scenario s = open_field(40, 10);
   s.start = s.map.center(2, 5);
@@ -188,6 +257,7 @@ TEST(Sipp, WaitsOrDetoursForACrossingObstacleAndKeepsTheSafetyDistance) {
 }
 
 TEST(Sipp, SameArrivalAsSpaceTimeAStarOnRandomScenarios) {
+  int compared = 0, check_differs = 0;
   for (const Heuristic hk : {Heuristic::kTrueDistance, Heuristic::kOctile}) {
     for (std::uint64_t seed = 1; seed <= 6; ++seed) {
       RandomScenarioSettings rs;
@@ -204,8 +274,21 @@ TEST(Sipp, SameArrivalAsSpaceTimeAStarOnRandomScenarios) {
       const auto astar = plan(sc, ps);
       SCOPED_TRACE(::testing::Message() << "seed " << seed
                                         << (hk == Heuristic::kOctile ? " octile" : " true distance"));
-      ASSERT_EQ(sipp.plan.has_value(), astar.plan.has_value());
+      // Among equally fast lattice paths the two may pick different ones, and the continuous
+      // check may reject one of them: then that planner repairs (a larger margin) or reports the
+      // check as its reason. Where both were accepted at the same margin, the arrival is the same.
+      if (sipp.plan.has_value() != astar.plan.has_value()) {
+        EXPECT_EQ((sipp.plan ? astar : sipp).reason, NoPathReason::kSafetyCheck);
+        ++check_differs;
+        continue;
+      }
       if (!sipp.plan) continue;
+      ASSERT_GT(sipp.plan->attempts, 0);
+      if (sipp.plan->attempts != astar.plan->attempts) {
+        ++check_differs;
+        continue;
+      }
+      ++compared;
       EXPECT_NEAR(sipp.plan->lattice_arrival_time, astar.plan->lattice_arrival_time, 1e-9);
       EXPECT_LE(sipp.expansions, astar.expansions);
       expect_valid_plan(sc, *sipp.plan);
@@ -218,6 +301,8 @@ TEST(Sipp, SameArrivalAsSpaceTimeAStarOnRandomScenarios) {
       }
     }
   }
+  EXPECT_GE(compared, 8);  // of 12: 9 on this build; A* had 3 of its equally fast paths rejected
+  EXPECT_LE(check_differs, 4);
 }
 
 TEST(CheckTrajectory, ClearanceEqualsDenseSamplingForEveryObstacle) {

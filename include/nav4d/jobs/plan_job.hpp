@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <optional>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -19,6 +20,10 @@ struct PlanOptions {
   int random_size = 256;
   double random_horizon_s = 300.0;
   double random_resolution_m = 0.25;  ///< cell size of the random map
+  /// Files whose "obstacles" join the scenario's (perception's obstacles.json: plan among what the
+  /// robot saw), in the scenario's world frame and clock; a random scenario gets them after its
+  /// solvability check (and DIR/scenario.json includes them).
+  std::vector<std::filesystem::path> obstacle_files;
   std::filesystem::path out_dir = "nav4d-plan";
   planning::PlannerSettings planner;
 };

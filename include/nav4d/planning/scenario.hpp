@@ -81,6 +81,13 @@ struct Scenario {
 /// Reads a scenario JSON file (map paths relative to it). Throws ParseError / IoError /
 /// InvalidArgument naming the file and field.
 [[nodiscard]] Scenario read_scenario(const std::filesystem::path& file);
+/// Reads the "obstacles" array of a JSON file (the format of a scenario's obstacles: perception's
+/// obstacles.json, or another scenario file; other fields are ignored), to be merged into a
+/// scenario. Obstacles without an id are named "obstacle<first_id + index>". Throws ParseError /
+/// IoError naming the file and field, InvalidArgument for a negative radius or waypoints out of
+/// time order (naming the file); what depends on the scenario (an obstacle on the start, ids
+/// given twice) is for Scenario::validate() after the merge.
+[[nodiscard]] std::vector<MovingObstacle> read_obstacles(const std::filesystem::path& file, std::size_t first_id = 0);
 /// Writes a scenario with an inline grid, atomically.
 void write_scenario(const std::filesystem::path& file, const Scenario& s);
 
