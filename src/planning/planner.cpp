@@ -95,11 +95,19 @@ class World {
         }
       }
     }
-    // The map border is a wall, as for the continuous-time check.
+    // The map border is a wall, as for the continuous-time check: the cells whose centres are
+    // within `infl` of it, in a band of `band` cells along each edge.
+    const int band = static_cast<int>(std::ceil(infl / m.resolution));
+    const auto near_border = [&](int ix, int iy) {
+      const double to_border = m.resolution * (std::min(std::min(ix, w_ - 1 - ix), std::min(iy, h_ - 1 - iy)) + 0.5);
+      if (to_border < infl) blocked_[idx(ix, iy)] = 1;
+    };
     for (int iy = 0; iy < h_; ++iy) {
-      for (int ix = 0; ix < w_; ++ix) {
-        const double to_border = m.resolution * (std::min(std::min(ix, w_ - 1 - ix), std::min(iy, h_ - 1 - iy)) + 0.5);
-        if (to_border < infl) blocked_[idx(ix, iy)] = 1;
+      if (iy < band || iy >= h_ - band) {
+        for (int ix = 0; ix < w_; ++ix) near_border(ix, iy);
+      } else {
+        for (int ix = 0; ix < std::min(band, w_); ++ix) near_border(ix, iy);
+        for (int ix = std::max(band, w_ - band); ix < w_; ++ix) near_border(ix, iy);
       }
     }
     // The start's and the goal's cells stay open: their points are clear of the static map by
