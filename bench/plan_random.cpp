@@ -24,9 +24,8 @@ double median(std::vector<double> v) {
 }
 }  // namespace
 
-int main(int argc, char** argv) {
-  nav4d::keep_freed_memory();  // as the nav4d tool does
-  int seeds = 50, obstacles = 100, size = 256, spc = 2, repeat = 1;
+static int run(int argc, char** argv) {
+  int seeds = 50, obstacles = 100, size = 256, spc = nav4d::planning::PlannerSettings{}.steps_per_cell, repeat = 1;
   double resolution = 0.25;
   bool astar = true;
   planning::Heuristic heuristic = planning::Heuristic::kTrueDistance;
@@ -135,4 +134,14 @@ int main(int argc, char** argv) {
       "; median delay by the moving obstacles %.1f s (%.0f lattice steps); plans below the safety distance: %d\n",
       median(delays), median(delays) * steps_per_s, unsafe);
   return 0;
+}
+
+int main(int argc, char** argv) {
+  nav4d::keep_freed_memory();  // as the nav4d tool does
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "plan_random: %s\n", e.what());
+    return 1;
+  }
 }

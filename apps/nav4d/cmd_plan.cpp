@@ -18,6 +18,7 @@ void add_plan(CLI::App& app, Registry& registry) {
     int size = 256;
     double horizon = 300.0;
     double resolution = 0.25;
+    int steps_per_cell = planning::PlannerSettings{}.steps_per_cell;
   };
   auto a = std::make_shared<Args>();
   CLI::App* sub = app.add_subcommand("plan", "Space-time path among moving obstacles (SIPP or space-time A*)");
@@ -37,6 +38,10 @@ void add_plan(CLI::App& app, Registry& registry) {
   sub->add_option("--obstacles", a->obstacles,
                   "a file whose \"obstacles\" join the scenario's, e.g. RUN/perception/obstacles.json (repeatable)")
       ->allow_extra_args(false);
+  sub->add_option("--steps-per-cell", a->steps_per_cell,
+                  "time steps of a straight move (lattice time step = cell / lattice speed / N)")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
   sub->add_option("--out", a->out, "output folder")->capture_default_str();
   registry.add(sub, [a] {
     jobs::PlanOptions o;
@@ -49,6 +54,7 @@ void add_plan(CLI::App& app, Registry& registry) {
     o.out_dir = a->out;
     o.obstacle_files.assign(a->obstacles.begin(), a->obstacles.end());
     o.planner.algorithm = a->planner == "astar" ? planning::Algorithm::kAstar : planning::Algorithm::kSipp;
+    o.planner.steps_per_cell = a->steps_per_cell;
     o.planner.heuristic = a->heuristic == "octile" ? planning::Heuristic::kOctile : planning::Heuristic::kTrueDistance;
     const auto r = jobs::plan(o);
     const auto& s = r.summary;

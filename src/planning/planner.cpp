@@ -121,6 +121,13 @@ class World {
     for (std::size_t i = 0; i < sc.obstacles.size(); ++i) {
       for (const auto& p : pieces_of(sc.obstacles[i], static_cast<int>(i))) pieces_.push_back(p);
       radius_.push_back(sc.obstacles[i].radius + sc.robot.radius + sc.safety_m + margin);
+      double vmax = 0.0;
+      for (std::size_t k = 1; k < sc.obstacles[i].waypoints.size(); ++k) {
+        const Eigen::Vector3d& a = sc.obstacles[i].waypoints[k - 1];
+        const Eigen::Vector3d& b = sc.obstacles[i].waypoints[k];
+        vmax = std::max(vmax, (b.tail<2>() - a.tail<2>()).norm() / (b(0) - a(0)));
+      }
+      speed_.push_back(vmax);
     }
     bw_ = (w_ + kBlock - 1) / kBlock;
     bh_ = (h_ + kBlock - 1) / kBlock;
@@ -237,7 +244,12 @@ class World {
   }
 
   /// Robot moving straight from centre a to centre b during [T_k0, T_k1]: clear of every obstacle?
-  bool edge_ok(int ax, int ay, int bx, int by, int k0, int k1) {
+  /// Is the move from cell a to cell b, departing at step k0 and arriving at k1, clear of every
+  /// moving obstacle? If not and `unsafe_steps` is given, it receives how many departures from k0
+  /// on (k0, k0 + 1, ...; at least 1) are certainly not clear either: the same move departing Δ
+  /// later meets the obstacle that came within D < R of it at a distance below D + v_max Δ (the
+  /// obstacle's distance to the fixed path changes no faster than its highest speed).
+  bool edge_ok(int ax, int ay, int bx, int by, int k0, int k1, int* unsafe_steps = nullptr) {
     const Eigen::Vector2d pa = sc_.map.center(ax, ay), pb = sc_.map.center(bx, by);
     const double t0 = time_of(k0), t1 = time_of(k1);
     const Eigen::Vector2d vr = (pb - pa) / (t1 - t0);
@@ -249,9 +261,33 @@ class World {
         // d(t) = robot - obstacle = d(lo) + (vr - v)(t - lo)
         const Eigen::Vector2d rl = pa + vr * (lo - t0);
         const Eigen::Vector2d ol = p.at(lo);
+        const Eigen::Vector2d d0 = rl - ol, w = vr - p.v;
+        const double rr = radius_[static_cast<std::size_t>(p.obstacle)];
         double a = 0, b = 0;
-        if (close_interval(rl - ol, vr - p.v, lo, lo, hi, radius_[static_cast<std::size_t>(p.obstacle)], a, b))
-          return false;
+        if (!close_interval(d0, w, lo, lo, hi, rr, a, b)) continue;
+        if (unsafe_steps) {
+          // The closest approach: at time lo + s, distance D < R (deficit R - D). Departing Δ
+          // later, the robot is at the same point at lo + s + Δ, where this piece's obstacle
+          // has moved by at most |v| Δ while the piece lasts, and by at most its highest
+          // speed after.
+          const double ww = w.squaredNorm();
+          const double s = ww > 0 ? std::clamp(-d0.dot(w) / ww, 0.0, hi - lo) : 0.0;
+          double deficit = rr - (d0 + w * s).norm();
+          const double v_piece = p.v.norm(), v_max = speed_[static_cast<std::size_t>(p.obstacle)];
+          const double piece_left = p.t1 - (lo + s);  // may be infinite (resting after the last waypoint)
+          double delay = 0.0;
+          if (v_piece * piece_left >= deficit) {
+            delay = deficit / v_piece;
+          } else {
+            delay = piece_left;
+            deficit -= v_piece * piece_left;
+            delay += v_max > 0 ? deficit / v_max : 1e12;
+          }
+          // Departures k0 + i with i dt < delay are not clear (shrunk a little for rounding).
+          const double steps = delay / dt_ * (1.0 - 1e-9) - 1e-9;
+          *unsafe_steps = std::max(1, static_cast<int>(std::ceil(std::min(steps, 1e9))));
+        }
+        return false;
       }
       return true;
     };
@@ -315,6 +351,7 @@ class World {
   std::vector<Piece> pieces_;
   std::vector<std::array<double, 4>> box_;  ///< per piece: x_min, x_max, y_min, y_max of its reach
   std::vector<double> radius_;
+  std::vector<double> speed_;  ///< per obstacle, its highest speed
   std::vector<std::vector<int>> buckets_;
   double slab_s_ = 1.0;
   int n_slabs_ = 1;
@@ -571,8 +608,8 @@ SearchResult sipp_search(World& w, const Lattice& L, int sx, int sy, int gx, int
         if (ib.s > ia.e + m) break;
         if (ib.e < n.k + m) continue;
         const int k_first = std::max(n.k, ib.s - m), k_last = std::min(ia.e, ib.e - m);
-        for (int k = k_first; k <= k_last; ++k) {
-          if (!w.edge_ok(n.x, n.y, bx, by, k, k + m)) continue;
+        for (int k = k_first, unsafe = 1; k <= k_last; k += unsafe) {
+          if (!w.edge_ok(n.x, n.y, bx, by, k, k + m, &unsafe)) continue;
           const int ka = k + m;
           const double g = n.g + L.w_len * len + L.w_time * (ka - n.k) * dt;
           if (!dominated(w.idx(bx, by), static_cast<int>(j), ka, g)) {
@@ -613,7 +650,17 @@ SearchResult astar_search(World& w, const Lattice& L, int sx, int sy, int gx, in
   if (!interval_at(sx, sy, 0)) return r;
   nodes.push_back({sx, sy, 0, 0.0, -1});
   best[key(sx, sy, 0)] = 0.0;
-  open.emplace(heuristic(sx, sy), 0.0, 0);
+  // Under the time objective a move away and back costs what waiting costs, and the tracker
+  // cannot reverse at speed: among equally fast schedules A* takes one with the fewest moves (it
+  // waits where SIPP's intervals wait), by a cost per move that sums to less than half a step
+  // over any schedule (a move takes at least m_straight steps of the k_max), with the fewest
+  // moves left on an open grid (the Chebyshev distance) in the heuristic. On plateaus of equally
+  // fast paths this costs A* expansions (docs/benchmarks.md).
+  const double move_tie = L.w_len == 0.0 ? 0.5 * w.dt() / (w.k_max() / L.m_straight + 1.0) : 0.0;
+  const auto f_of = [&](int x, int y, double g) {
+    return g + heuristic(x, y) + move_tie * std::max(std::abs(x - gx), std::abs(y - gy));
+  };
+  open.emplace(f_of(sx, sy, 0.0), 0.0, 0);
   const double dt = w.dt();
   std::unordered_map<std::uint64_t, char> closed;
   auto push = [&](int x, int y, int k, double g, int parent) {
@@ -622,7 +669,7 @@ SearchResult astar_search(World& w, const Lattice& L, int sx, int sy, int gx, in
     if (it != best.end() && it->second <= g + 1e-12) return;
     best[kk2] = g;
     nodes.push_back({x, y, k, g, parent});
-    open.emplace(g + heuristic(x, y), -g, static_cast<int>(nodes.size() - 1));
+    open.emplace(f_of(x, y, g), -g, static_cast<int>(nodes.size() - 1));
   };
   while (!open.empty()) {
     const int ni = std::get<2>(open.top());
@@ -657,7 +704,7 @@ SearchResult astar_search(World& w, const Lattice& L, int sx, int sy, int gx, in
       const int m = d < 4 ? L.m_straight : L.m_diag;
       if (n.k + m > w.k_max() || !interval_at(bx, by, n.k + m)) continue;
       if (!w.edge_ok(n.x, n.y, bx, by, n.k, n.k + m)) continue;
-      push(bx, by, n.k + m, n.g + L.w_len * (d < 4 ? L.len_straight : L.len_diag) + L.w_time * m * dt, ni);
+      push(bx, by, n.k + m, n.g + L.w_len * (d < 4 ? L.len_straight : L.len_diag) + L.w_time * m * dt + move_tie, ni);
     }
   }
   return r;
@@ -906,10 +953,14 @@ PlanOutcome plan(const Scenario& sc, const PlannerSettings& st) {
   const auto& m = sc.map;
   const double v_lat = sc.robot.max_speed * st.lattice_speed_fraction;
   Lattice L;
-  if (st.steps_per_cell < 1 || st.steps_per_cell > 64) {
-    throw InvalidArgument("steps_per_cell = " + std::to_string(st.steps_per_cell) + " must be in [1, 64]");
+  if (st.steps_per_cell < 1 || st.steps_per_cell > 256) {
+    throw InvalidArgument("steps_per_cell = " + std::to_string(st.steps_per_cell) + " must be in [1, 256]");
   }
   const double dt = m.resolution / v_lat / st.steps_per_cell;  // a straight move takes n steps
+  if (sc.horizon_s / dt > 1e8) {
+    throw InvalidArgument("the horizon of " + fmt_num(sc.horizon_s) + " s holds more than 1e8 lattice steps of " +
+                          fmt_num(dt * 1e3, 3) + " ms: use fewer steps_per_cell or a shorter horizon");
+  }
   L.m_straight = st.steps_per_cell;
   L.m_diag = static_cast<int>(std::ceil(std::sqrt(2.0) * st.steps_per_cell - 1e-9));
   L.len_straight = m.resolution;

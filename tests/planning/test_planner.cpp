@@ -229,6 +229,32 @@ TEST(Sipp, GoalAndStartNearTheMapBorderKeepTheSafetyDistanceFromIt) {
   }
 }
 
+TEST(Sipp, ExpansionsDoNotGrowWithTheTimeStepAsAStarsDo) {
+  // SIPP's states are safe intervals, A*'s are time steps: on the documented example (a walker
+  // waits in the way, a cart crosses it) 32 times finer steps leave SIPP's expansions as they
+  // are and multiply A*'s; both find the same lattice arrival at each step size, and the finer
+  // one arrives no later (its diagonal is closer to sqrt 2 straight moves).
+  const Scenario sc = read_scenario(fs::path(NAV4D_EXAMPLES_DIR) / "crossing.json");
+  std::size_t sipp_exp[2] = {0, 0}, astar_exp[2] = {0, 0};
+  double arrival[2] = {0, 0};
+  for (int i = 0; i < 2; ++i) {
+    PlannerSettings ps;
+    ps.steps_per_cell = i == 0 ? 2 : 64;
+    const auto s = plan(sc, ps);
+    ps.algorithm = Algorithm::kAstar;
+    const auto a = plan(sc, ps);
+    ASSERT_TRUE(s.plan && a.plan) << s.message << a.message;
+    EXPECT_NEAR(s.plan->lattice_arrival_time, a.plan->lattice_arrival_time, 1e-9);
+    expect_valid_plan(sc, *s.plan);
+    sipp_exp[i] = s.expansions;
+    astar_exp[i] = a.expansions;
+    arrival[i] = s.plan->lattice_arrival_time;
+  }
+  EXPECT_LE(sipp_exp[1], sipp_exp[0] * 3 / 2);
+  EXPECT_GE(astar_exp[1], astar_exp[0] * 10);
+  EXPECT_LE(arrival[1], arrival[0] + 1e-9);
+}
+
 TEST(Sipp, OpenFieldStraightLineTakesDistanceOverLatticeSpeed) {
   Scenario s = open_field(40, 10);
   s.start = s.map.center(2, 5);
@@ -301,8 +327,8 @@ TEST(Sipp, SameArrivalAsSpaceTimeAStarOnRandomScenarios) {
       }
     }
   }
-  EXPECT_GE(compared, 8);  // of 12: 9 on this build; A* had 3 of its equally fast paths rejected
-  EXPECT_LE(check_differs, 4);
+  EXPECT_GE(compared, 10);  // of 12: all 12 on this build
+  EXPECT_LE(check_differs, 2);
 }
 
 TEST(CheckTrajectory, ClearanceEqualsDenseSamplingForEveryObstacle) {

@@ -29,9 +29,12 @@ struct PlannerSettings {
   Algorithm algorithm = Algorithm::kSipp;
   Heuristic heuristic = Heuristic::kTrueDistance;
   double lattice_speed_fraction = 0.8;  ///< lattice moves at this share of max speed (headroom to catch up)
-  int steps_per_cell = 2;               ///< time steps of a straight move (diagonal: ceil(sqrt 2 * n))
-  double margin_m = -1.0;               ///< extra inflation for tracking; < 0: half a cell
-  int repairs = 3;                      ///< retries with doubled margin when the check fails
+  /// Time steps of a straight move (a diagonal one: ceil(sqrt 2 * n)). 64: the diagonal is 0.5 %
+  /// slower than at the lattice speed (6 % with 2 steps, 3/2), waits resolve to 6 ms at 0.25 m
+  /// cells (near the tracker's 5 ms); SIPP's cost does not grow with n, space-time A*'s does.
+  int steps_per_cell = 64;
+  double margin_m = -1.0;  ///< extra inflation for tracking; < 0: half a cell
+  int repairs = 3;         ///< retries with doubled margin when the check fails
   std::size_t max_expansions = 20'000'000;
   double sample_dt = 0.05;  ///< output trajectory sampling, s
 };
