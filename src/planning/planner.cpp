@@ -243,12 +243,12 @@ class World {
     return out;
   }
 
-  /// Robot moving straight from centre a to centre b during [T_k0, T_k1]: clear of every obstacle?
-  /// Is the move from cell a to cell b, departing at step k0 and arriving at k1, clear of every
+  /// The robot moving straight from centre a to centre b during [T_k0, T_k1]: clear of every
   /// moving obstacle? If not and `unsafe_steps` is given, it receives how many departures from k0
-  /// on (k0, k0 + 1, ...; at least 1) are certainly not clear either: the same move departing Δ
-  /// later meets the obstacle that came within D < R of it at a distance below D + v_max Δ (the
-  /// obstacle's distance to the fixed path changes no faster than its highest speed).
+  /// on (k0, k0 + 1, ...; at least 1) are certainly not clear either: departing Δ later, the
+  /// robot passes the point where an obstacle came within D < R of it Δ later, when that obstacle
+  /// is within D + v Δ of it (v: the speed of the obstacle's piece while it lasts, then its
+  /// highest speed).
   bool edge_ok(int ax, int ay, int bx, int by, int k0, int k1, int* unsafe_steps = nullptr) {
     const Eigen::Vector2d pa = sc_.map.center(ax, ay), pb = sc_.map.center(bx, by);
     const double t0 = time_of(k0), t1 = time_of(k1);
