@@ -61,7 +61,7 @@ PlanJobResult plan(const PlanOptions& o) {
     r.scenario.obstacles.insert(r.scenario.obstacles.end(), std::make_move_iterator(more.begin()),
                                 std::make_move_iterator(more.end()));
   }
-  if (!o.obstacle_files.empty()) r.scenario.validate();  // on the start, ids given twice
+  if (!o.obstacle_files.empty()) planning::validate_read(r.scenario);  // on the start, ids given twice
   ensure_directory(o.out_dir);  // once the scenario is read or made: bad input leaves no folder
   if (!o.scenario) planning::write_scenario(o.out_dir / "scenario.json", r.scenario);
   r.outcome = planning::plan(r.scenario, o.planner);

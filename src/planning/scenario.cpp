@@ -254,6 +254,16 @@ void Scenario::validate() const {
   }
 }
 
+void validate_read(const Scenario& s) {
+  try {
+    s.validate();
+  } catch (const SuperluminalError&) {
+    throw;  // its own kind: v >= c
+  } catch (const InvalidArgument& e) {
+    throw DataError(e.what());
+  }
+}
+
 namespace {
 
 /// One JSON object of a scenario file, read field by field: every error names the file, the
@@ -385,7 +395,11 @@ std::vector<MovingObstacle> parse_obstacles(const json& list, const std::string&
       }
       mo.waypoints.emplace_back(w[0].get<double>(), w[1].get<double>(), w[2].get<double>());
     }
-    check_obstacle(mo, file, path);
+    try {
+      check_obstacle(mo, file, path);
+    } catch (const InvalidArgument& e) {
+      throw DataError(e.what());
+    }
     out.push_back(std::move(mo));
   }
   return out;
@@ -445,7 +459,7 @@ Scenario read_scenario(const fs::path& file) {
   if (top.has("obstacles")) {
     s.obstacles = parse_obstacles(top.array("obstacles", "obstacles {\"id\", \"radius\", \"waypoints\"}"), f, 0);
   }
-  s.validate();
+  validate_read(s);
   return s;
 }
 

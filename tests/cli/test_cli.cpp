@@ -277,7 +277,7 @@ TEST(Cli, PlanNoPathExitsWithThreeAndBadScenarioWithAMessage) {
   write_text(d / "bad.json", R"({"map": {"resolution": 0.5, "grid": ["....", "...."]}, "start": [0.75, 0.75],
     "goal": [1.75, 0.75], "obstacles": [{"radius": 0.2, "waypoints": [[5, 1, 1], [2, 1.5, 1]]}]})");
   r = run_cli("plan " + q(d / "bad.json") + " --out " + q(d / "p"));
-  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.exit_code, 1);  // bad data in a file; a bad command-line value is a usage error (2)
   EXPECT_THAT(r.err, HasSubstr("obstacles[0].waypoints[1]"));
   EXPECT_FALSE(fs::exists(d / "p"));  // bad input leaves no output folder
   r = run_cli("plan --random 5 --size 32 --resolution -1 --out " + q(d / "p"));
@@ -350,7 +350,7 @@ TEST(Cli, PlanTheDocumentedExamplesAmongTheObstaclesTheRunSaw) {
   // The same file twice gives every id twice; a file that is not there is named.
   r = run_cli("plan " + q(examples / "room.json") + " --obstacles " + q(seen) + " --obstacles " + q(seen) + " --out " +
               q(d / "p"));
-  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.exit_code, 1);
   EXPECT_THAT(r.err, HasSubstr("is already the id of obstacles[0]"));
   r = run_cli("plan " + q(examples / "room.json") + " --obstacles " + q(d / "nope.json") + " --out " + q(d / "p"));
   EXPECT_EQ(r.exit_code, 1);

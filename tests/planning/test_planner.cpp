@@ -190,7 +190,7 @@ TEST(Scenario, FieldsAreCheckedByNameTypeAndSpelling) {
                   {"id": "w", "radius": 0.1, "waypoints": [[0, 0.25, 0.75]], "comment": "the other"}]})");
   EXPECT_THAT(
       [&] { (void)read_scenario(d / "ids.json"); },
-      ::testing::ThrowsMessage<InvalidArgument>(HasSubstr("'obstacles[1]': id 'w' is already the id of obstacles[0]")));
+      ::testing::ThrowsMessage<DataError>(HasSubstr("'obstacles[1]': id 'w' is already the id of obstacles[0]")));
 }
 
 TEST(Scenario, ObstaclesOfAnotherFileAreReadAndNamedThere) {
@@ -204,7 +204,7 @@ TEST(Scenario, ObstaclesOfAnotherFileAreReadAndNamedThere) {
   EXPECT_TRUE(o[0].position(0.3).isApprox(Eigen::Vector2d(1.05, 2.05)));
   write_text(d / "bad.json", R"({"obstacles": [{"radius": 0.3, "waypoints": [[1, 1, 2], [0.5, 1, 2]]}]})");
   EXPECT_THAT([&] { (void)read_obstacles(d / "bad.json"); },
-              ::testing::ThrowsMessage<InvalidArgument>(
+              ::testing::ThrowsMessage<DataError>(
                   HasSubstr((d / "bad.json").string() + ": field 'obstacles[0].waypoints[1]': t = 0.5 is not after")));
   write_text(d / "none.json", R"({"tracks": []})");
   EXPECT_THAT([&] { (void)read_obstacles(d / "none.json"); },

@@ -48,6 +48,14 @@ class ParseError : public Error {
   std::string field_;
 };
 
+/// A data file parsed, but a value in it is out of range or inconsistent with the others (the
+/// message names the file and the field). The file's counterpart of InvalidArgument: data, not
+/// a caller's mistake.
+class DataError : public Error {
+ public:
+  using Error::Error;
+};
+
 /// A file or folder could not be opened, read or written.
 class IoError : public Error {
  public:

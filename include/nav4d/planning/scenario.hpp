@@ -79,15 +79,18 @@ struct Scenario {
 };
 
 /// Reads a scenario JSON file (map paths relative to it). Throws ParseError / IoError /
-/// InvalidArgument naming the file and field.
+/// DataError (what validate() finds, as data) / SuperluminalError naming the file and field.
 [[nodiscard]] Scenario read_scenario(const std::filesystem::path& file);
 /// Reads the "obstacles" array of a JSON file (the format of a scenario's obstacles: perception's
 /// obstacles.json, or another scenario file; other fields are ignored), to be merged into a
 /// scenario. Obstacles without an id are named "obstacle<first_id + index>". Throws ParseError /
-/// IoError naming the file and field, InvalidArgument for a negative radius or waypoints out of
-/// time order (naming the file); what depends on the scenario (an obstacle on the start, ids
-/// given twice) is for Scenario::validate() after the merge.
+/// IoError naming the file and field, DataError for a negative radius or waypoints out of time
+/// order (naming the file); what depends on the scenario (an obstacle on the start, ids given
+/// twice) is for validate_read() after the merge.
 [[nodiscard]] std::vector<MovingObstacle> read_obstacles(const std::filesystem::path& file, std::size_t first_id = 0);
+/// Scenario::validate() for a scenario read from files: its InvalidArgument (a value out of range
+/// or inconsistent) becomes a DataError, as the value came from a file, not from a caller.
+void validate_read(const Scenario& s);
 /// Writes a scenario with an inline grid, atomically.
 void write_scenario(const std::filesystem::path& file, const Scenario& s);
 
