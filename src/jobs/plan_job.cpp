@@ -90,7 +90,10 @@ PlanJobResult plan(const PlanOptions& o) {
   }
   const auto& p = *r.outcome.plan;
   json clear = json::object();
-  for (std::size_t i = 0; i < sc.obstacles.size(); ++i) clear[sc.obstacles[i].id] = p.min_clearance_m[i];
+  for (std::size_t i = 0; i < sc.obstacles.size(); ++i) {
+    const std::string& id = sc.obstacles[i].id;
+    clear[id.empty() ? "obstacle" + std::to_string(i) : id] = p.min_clearance_m[i];
+  }
   j["arrival_time_s"] = p.arrival_time;
   j["travel_time_s"] = p.arrival_time - sc.start_time;
   j["lattice_arrival_time_s"] = p.lattice_arrival_time;

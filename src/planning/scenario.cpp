@@ -245,6 +245,7 @@ void Scenario::validate() const {
       throw InvalidArgument(where(*this, f) + " ('" + o.id + "') covers the start at start_time " +
                             fmt_num(start_time) + " s");
     }
+    if (o.id.empty()) continue;  // unnamed (built in code): plan.json names it by its index
     const auto [first, fresh] = ids.emplace(o.id, i);
     if (!fresh) {
       throw InvalidArgument(where(*this, f) + ": id '" + o.id + "' is already the id of obstacles[" +

@@ -193,6 +193,20 @@ TEST(Scenario, FieldsAreCheckedByNameTypeAndSpelling) {
       ::testing::ThrowsMessage<DataError>(HasSubstr("'obstacles[1]': id 'w' is already the id of obstacles[0]")));
 }
 
+TEST(Scenario, ObstaclesWithoutAnIdAreNotDuplicates) {
+  // A scenario built in code may leave the ids empty (Replanner::update_obstacles from a tracker).
+  Scenario s = open_field(20, 20);
+  s.start = {1, 1};
+  s.goal = {4, 4};
+  MovingObstacle a, b;
+  a.waypoints = {{0.0, 3.0, 1.0}};
+  b.waypoints = {{0.0, 1.0, 3.0}};
+  s.obstacles = {a, b};
+  EXPECT_NO_THROW(s.validate());
+  s.obstacles[0].id = s.obstacles[1].id = "x";
+  EXPECT_THROW(s.validate(), InvalidArgument);
+}
+
 TEST(Scenario, ObstaclesOfAnotherFileAreReadAndNamedThere) {
   const fs::path d = fresh_dir();
   write_text(d / "seen.json", R"({"comment": "as perception writes it", "c": 1.0, "obstacles": [
