@@ -119,14 +119,12 @@ class World {
     }
     // Dynamic obstacles, bucketed by blocks of cells for fast candidate lookup.
     for (std::size_t i = 0; i < sc.obstacles.size(); ++i) {
-      for (const auto& p : pieces_of(sc.obstacles[i], static_cast<int>(i))) pieces_.push_back(p);
-      radius_.push_back(sc.obstacles[i].radius + sc.robot.radius + sc.safety_m + margin);
       double vmax = 0.0;
-      for (std::size_t k = 1; k < sc.obstacles[i].waypoints.size(); ++k) {
-        const Eigen::Vector3d& a = sc.obstacles[i].waypoints[k - 1];
-        const Eigen::Vector3d& b = sc.obstacles[i].waypoints[k];
-        vmax = std::max(vmax, (b.tail<2>() - a.tail<2>()).norm() / (b(0) - a(0)));
+      for (const auto& p : pieces_of(sc.obstacles[i], static_cast<int>(i))) {
+        pieces_.push_back(p);
+        vmax = std::max(vmax, p.v.norm());
       }
+      radius_.push_back(sc.obstacles[i].radius + sc.robot.radius + sc.safety_m + margin);
       speed_.push_back(vmax);
     }
     bw_ = (w_ + kBlock - 1) / kBlock;

@@ -255,14 +255,23 @@ void Scenario::validate() const {
   }
 }
 
-void validate_read(const Scenario& s) {
+namespace {
+/// Runs a check of values read from a file: its InvalidArgument becomes a DataError (the value
+/// came from a file, not from a caller); SuperluminalError (v >= c) stays its own kind.
+template <typename Check>
+void as_data(Check&& check) {
   try {
-    s.validate();
+    check();
   } catch (const SuperluminalError&) {
-    throw;  // its own kind: v >= c
+    throw;
   } catch (const InvalidArgument& e) {
     throw DataError(e.what());
   }
+}
+}  // namespace
+
+void validate_read(const Scenario& s) {
+  as_data([&] { s.validate(); });
 }
 
 namespace {
@@ -327,8 +336,6 @@ class Fields {
     if (!v.is_array()) fail(key, "is " + shown(v) + ": expected an array of " + of);
     return v;
   }
-  [[nodiscard]] const std::string& file() const { return file_; }
-
   static bool finite_number(const json& v) { return v.is_number() && std::isfinite(v.get<double>()); }
   /// A value as the error shows it: its JSON text, shortened.
   static std::string shown(const json& v) {
@@ -395,11 +402,6 @@ std::vector<MovingObstacle> parse_obstacles(const json& list, const std::string&
         o.fail("waypoints[" + std::to_string(k) + "]", "is " + Fields::shown(w) + ": expected [t, x, y] in s, m, m");
       }
       mo.waypoints.emplace_back(w[0].get<double>(), w[1].get<double>(), w[2].get<double>());
-    }
-    try {
-      check_obstacle(mo, file, path);
-    } catch (const InvalidArgument& e) {
-      throw DataError(e.what());
     }
     out.push_back(std::move(mo));
   }
@@ -468,8 +470,13 @@ std::vector<MovingObstacle> read_obstacles(const fs::path& file, std::size_t fir
   const json j = parse_file(file, "obstacles file");
   // Any object with an "obstacles" array: perception's obstacles.json, another scenario file.
   const Fields top(j, file.string(), "", {}, /*strict=*/false);
-  return parse_obstacles(top.array("obstacles", "obstacles {\"id\", \"radius\", \"waypoints\"}"), file.string(),
-                         first_id);
+  auto obstacles =
+      parse_obstacles(top.array("obstacles", "obstacles {\"id\", \"radius\", \"waypoints\"}"), file.string(), first_id);
+  // What each must be on its own, named in this file (the rest after the merge: validate_read).
+  for (std::size_t i = 0; i < obstacles.size(); ++i) {
+    as_data([&] { check_obstacle(obstacles[i], file.string(), "obstacles[" + std::to_string(i) + "]"); });
+  }
+  return obstacles;
 }
 
 void write_scenario(const fs::path& file, const Scenario& s) {
