@@ -39,6 +39,10 @@ nav4d_module(perception
   SOURCES perception/perceiver.cpp
   PUBLIC_DEPS nav4d::stereo nav4d::spacetime opencv_video absl::flat_hash_map)
 
+nav4d_module(vio
+  SOURCES vio/stereo_tracker.cpp vio/visual_update.cpp vio/vio.cpp
+  PUBLIC_DEPS nav4d::stereo nav4d::imu opencv_video opencv_calib3d)
+
 nav4d_module(planning
   SOURCES planning/scenario.cpp planning/planner.cpp
   PUBLIC_DEPS nav4d::core
@@ -51,5 +55,5 @@ nav4d_module(viz
 
 nav4d_module(jobs
   SOURCES jobs/jobs.cpp jobs/stereo_job.cpp jobs/plan_job.cpp jobs/report_job.cpp jobs/perception_job.cpp
-  PUBLIC_DEPS nav4d::io nav4d::sim nav4d::eval nav4d::stereo nav4d::planning nav4d::viz nav4d::perception nlohmann_json::nlohmann_json)
+  PUBLIC_DEPS nav4d::io nav4d::sim nav4d::eval nav4d::stereo nav4d::vio nav4d::planning nav4d::viz nav4d::perception nlohmann_json::nlohmann_json)
 

@@ -25,6 +25,9 @@ void add_run(CLI::App& app, Registry& registry) {
     bool no_report = false;
     bool no_perception = false;
     double camera_offset = 0.0;
+    bool no_vision = false;
+    std::string groundtruth;
+    std::string groundtruth_frame = "body";
     bool no_mag = false;
     double align_s = 1.0;
     std::uint64_t seed = 1;
@@ -69,6 +72,13 @@ void add_run(CLI::App& app, Registry& registry) {
   sub->add_flag("--no-perception", a->no_perception, "skip stereo perception (default input or ASL cameras)");
   sub->add_option("--camera-offset", a->camera_offset, "camera time offset: t_imu = t_camera + S, seconds")
       ->capture_default_str();
+  sub->add_flag("--no-vision", a->no_vision,
+                "ASL recordings with cam0/cam1: IMU only (by default the cameras are visual fixed points)");
+  sub->add_option("--groundtruth", a->groundtruth,
+                  "score against this file: TUM, EuRoC csv or the ORB-SLAM3 camera file (ns stamps)");
+  sub->add_option("--groundtruth-frame", a->groundtruth_frame, "the ground truth's poses: body (IMU) or cam0")
+      ->check(CLI::IsMember({"body", "cam0"}))
+      ->capture_default_str();
   sub->add_option("--seed", a->seed, "seed of the built-in simulated walk")->capture_default_str();
   sub->add_option("--duration", a->duration, "duration of the built-in simulated walk, s")->capture_default_str();
   registry.add(sub, [a] {
@@ -95,6 +105,10 @@ void add_run(CLI::App& app, Registry& registry) {
     o.perception = !a->no_perception;
     o.default_stereo = !a->no_perception;
     o.camera_time_offset_s = a->camera_offset;
+    o.vision = !a->no_vision;
+    if (!a->groundtruth.empty()) o.groundtruth = a->groundtruth;
+    o.groundtruth_frame = a->groundtruth_frame == "cam0" ? jobs::RunOptions::GroundTruthFrame::kCam0
+                                                         : jobs::RunOptions::GroundTruthFrame::kBody;
     const jobs::RunResult r = jobs::run(o);
     const auto& s = r.summary;
     if (!a->quiet) {

@@ -324,6 +324,36 @@ bool InsFilter::update_direct3(int index, const Eigen::Vector3d& y, double r_var
   return true;
 }
 
+bool InsFilter::update(const Eigen::VectorXd& y, const Eigen::MatrixXd& h, const Eigen::MatrixXd& r, double gate_chi2) {
+  const Eigen::Index m = y.size();
+  if (m == 0) return false;
+  if (h.rows() != m || h.cols() != kStateDim || r.rows() != m || r.cols() != m) {
+    throw InvalidArgument("measurement update: y has " + std::to_string(m) + " rows, H is " + std::to_string(h.rows()) +
+                          "x" + std::to_string(h.cols()) + ", R is " + std::to_string(r.rows()) + "x" +
+                          std::to_string(r.cols()) + "; expected H " + std::to_string(m) + "x" +
+                          std::to_string(kStateDim) + " and R square of the same rows");
+  }
+  if (!y.allFinite() || !h.allFinite() || !r.allFinite()) {
+    throw InvalidArgument("measurement update: non-finite innovation, Jacobian or noise");
+  }
+  const Eigen::MatrixXd pht = p_ * h.transpose();
+  const Eigen::MatrixXd s = h * pht + r;
+  const Eigen::LDLT<Eigen::MatrixXd> ldlt(s);
+  if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return false;
+  if (gate_chi2 > 0.0 && y.dot(ldlt.solve(y)) > gate_chi2) return false;
+  const Eigen::MatrixXd k = ldlt.solve(pht.transpose()).transpose();  // 15 x m
+  apply_correction(k * y);
+  const StateCov i_kh = StateCov::Identity() - k * h;
+  p_ = i_kh * p_ * i_kh.transpose() + k * r * k.transpose();
+  p_ = 0.5 * (p_ + p_.transpose()).eval();
+  return true;
+}
+
+void InsFilter::set_covariance(const StateCov& p) {
+  if (!p.allFinite()) throw InvalidArgument("set_covariance: non-finite covariance");
+  p_ = 0.5 * (p + p.transpose());
+}
+
 bool InsFilter::update_zero_velocity(bool force) {
   if (!s_.integrate_translation) return true;
   return update_direct3(kV, -x_.v, s_.zupt_sigma_mps * s_.zupt_sigma_mps, !force);

@@ -156,6 +156,15 @@ void Positioner4D::push_mag(const MagSample& m) {
   }
 }
 
+void Positioner4D::push_aiding(std::int64_t t_ns, AidingFn fn) {
+  if (!fn) throw InvalidArgument("push_aiding: empty measurement function");
+  if (!aiding_.empty() && t_ns < aiding_.back().first) {
+    throw InvalidArgument("aiding measurements must come in time order: t_ns = " + std::to_string(t_ns) + " after " +
+                          std::to_string(aiding_.back().first));
+  }
+  aiding_.emplace_back(t_ns, std::move(fn));
+}
+
 void Positioner4D::finish() {
   if (!aligned_ && !align_buf_.empty()) align();
 }
@@ -275,7 +284,8 @@ void Positioner4D::process(const ImuSample& s) {
   // so that no stop loses its first or last block of zero-velocity updates.
   const bool transition = !first && rest != prev_rest_;
   prev_rest_ = rest;
-  if ((++block_count_ >= s_.cov_block || transition) && !first) {
+  const bool aiding_due = !aiding_.empty() && aiding_.front().first <= s.t_ns;
+  if ((++block_count_ >= s_.cov_block || transition || aiding_due) && !first) {
     filter_->propagate_covariance();
     SmootherLogEntry entry;
     if (keep_history_) {
@@ -331,6 +341,10 @@ void Positioner4D::process(const ImuSample& s) {
       }
     }
     pending_mag_.reset();
+    while (!aiding_.empty() && aiding_.front().first <= s.t_ns) {
+      flags |= aiding_.front().second(*filter_, s.t_ns);
+      aiding_.pop_front();
+    }
     if (keep_history_) {
       entry.last_sample = sample_index_;
       entry.posterior = filter_->state();
@@ -403,7 +417,7 @@ std::vector<NavState> smooth_states(const std::vector<NavState>& fwd, const std:
 }  // namespace
 
 Trajectory4D run_positioning(const Recording& rec, const PositionerSettings& settings, bool smooth,
-                             const ProgressFn& progress) {
+                             const ProgressFn& progress, const BeforeSampleFn& before_sample) {
   if (rec.imu.size() < 2) {
     throw InvalidArgument("recording '" + rec.source + "' has " + std::to_string(rec.imu.size()) +
                           " IMU samples; at least 2 are needed");
@@ -419,6 +433,7 @@ Trajectory4D run_positioning(const Recording& rec, const PositionerSettings& set
   for (std::size_t i = 0; i < n; ++i) {
     const auto& s = rec.imu[i];
     while (mi < rec.mag.size() && rec.mag[mi].t_ns <= s.t_ns) pos.push_mag(rec.mag[mi++]);
+    if (before_sample) before_sample(pos, s.t_ns);
     pos.push_imu(s);
     if (progress && i % step == 0) progress(static_cast<double>(i) / static_cast<double>(n));
   }

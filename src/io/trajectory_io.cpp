@@ -128,9 +128,22 @@ StampedTrajectory read_trajectory(const std::filesystem::path& file) {
         }
         v[i] = *d;
       }
-      p.t_ns = *text_seconds_to_ns(f[0]);  // f[0] parsed as a number above
       p.p = {v[1], v[2], v[3]};
-      p.q = Eigen::Quaterniond(v[7], v[4], v[5], v[6]);
+      if (v[0] > 1e15) {
+        // Stamps in nanoseconds: the ORB-SLAM3 ground-truth file (t_ns p (qw qx qy qz) of the
+        // world-to-camera rotation, docs/formats.md); its stamp read from the integer digits.
+        const std::string_view digits = f[0].substr(0, f[0].find('.'));
+        const auto ns = parse_int64(digits);
+        if (!ns) {
+          throw ParseError(reader.name(), reader.line_number(), "timestamp",
+                           "value '" + std::string(f[0]) + "' is not an integer count of nanoseconds");
+        }
+        p.t_ns = *ns;
+        p.q = Eigen::Quaterniond(v[4], -v[5], -v[6], -v[7]);
+      } else {
+        p.t_ns = *text_seconds_to_ns(f[0]);  // f[0] parsed as a number above
+        p.q = Eigen::Quaterniond(v[7], v[4], v[5], v[6]);
+      }
     }
     if (std::abs(p.q.norm() - 1.0) > 1e-3) {
       throw ParseError(reader.name(), reader.line_number(), "q",

@@ -12,6 +12,7 @@
 
 #include "nav4d/core/atomic_file.hpp"
 #include "nav4d/core/error.hpp"
+#include "nav4d/core/format.hpp"
 #include "nav4d/core/memory.hpp"
 #include "nav4d/core/version.hpp"
 #include "nav4d/io/camera_io.hpp"
@@ -53,6 +54,53 @@ json settings_json(const imu::PositionerSettings& s, bool smooth) {
 
 }  // namespace
 
+std::vector<imu::TruthSample> read_groundtruth(const fs::path& file, RunOptions::GroundTruthFrame frame,
+                                               const std::optional<fs::path>& stereo_root) {
+  const StampedTrajectory gt = io::read_trajectory(file);
+  Eigen::Isometry3d t_cam_body = Eigen::Isometry3d::Identity();
+  if (frame == RunOptions::GroundTruthFrame::kCam0) {
+    if (!stereo_root) {
+      throw InvalidArgument("--groundtruth-frame cam0 needs a recording with cam0/sensor.yaml (for its T_BS)");
+    }
+    t_cam_body = io::read_camera_yaml(*stereo_root / "cam0" / "sensor.yaml").t_body_sensor.inverse();
+  }
+  std::vector<imu::TruthSample> out;
+  out.reserve(gt.size());
+  for (const auto& g : gt) {
+    Eigen::Isometry3d t_w = Eigen::Isometry3d::Identity();
+    t_w.linear() = g.q.normalized().toRotationMatrix();
+    t_w.translation() = g.p;
+    const Eigen::Isometry3d t_wb = t_w * t_cam_body;
+    imu::TruthSample s;
+    s.t_ns = g.t_ns;
+    s.p_world = t_wb.translation();
+    s.q_world_body = Eigen::Quaterniond(t_wb.linear()).normalized();
+    out.push_back(s);
+  }
+  return out;
+}
+
+void write_landmarks_ply(const fs::path& file, const std::vector<vio::Landmark>& landmarks,
+                         const imu::PositionerSettings& settings, std::int64_t t0_ns) {
+  const Eigen::Matrix3d r_fe = rotation_from_enu(settings.frame);
+  write_file_atomically(file, [&](std::ostream& os) {
+    os << "ply\nformat ascii 1.0\ncomment nav4d visual fixed points, world frame " << to_string(settings.frame)
+       << ", zeta = c (t - t0), c = " << fmt_num(settings.c) << " m/s\n"
+       << "element vertex " << landmarks.size() << "\n"
+       << "property double x\nproperty double y\nproperty double z\nproperty double zeta_first\n"
+       << "property double zeta_last\nproperty double sigma\nproperty int id\nproperty int sightings\n"
+       << "end_header\n";
+    os << std::setprecision(10);
+    for (const auto& l : landmarks) {
+      const Eigen::Vector3d p = r_fe * l.p_world;
+      os << p.x() << ' ' << p.y() << ' ' << p.z() << ' '
+         << settings.c * static_cast<double>(l.first_t_ns - t0_ns) * 1e-9 << ' '
+         << settings.c * static_cast<double>(l.last_t_ns - t0_ns) * 1e-9 << ' '
+         << std::sqrt(std::max(0.0, l.cov.trace())) << ' ' << l.id << ' ' << l.sightings << '\n';
+    }
+  });
+}
+
 void write_json(const fs::path& file, const json& j) {
   write_file_atomically(file, [&](std::ostream& os) { os << j.dump(2) << '\n'; });
 }
@@ -77,9 +125,25 @@ RunResult run(const RunOptions& options) {
   } else {
     rec = sim::simulate_walk(options.default_walk);
   }
+  // The stereo rig of an ASL folder, if it has one.
+  std::optional<fs::path> stereo_root;
+  if (options.recording && rec.format == "asl" && fs::is_directory(*options.recording)) {
+    try {
+      stereo_root = io::find_stereo_root(*options.recording);
+    } catch (const IoError&) {
+    }
+  }
+  if (options.groundtruth) rec.truth = read_groundtruth(*options.groundtruth, options.groundtruth_frame, stereo_root);
   const auto t_read = std::chrono::steady_clock::now();
   ensure_directory(options.out_dir);
-  const imu::Trajectory4D traj = imu::run_positioning(rec, options.settings, options.smooth, options.progress);
+  std::optional<vio::VioResult> visual;
+  if (options.vision && stereo_root) {
+    vio::VioSettings vs = options.vio;
+    vs.camera_time_offset_s = options.camera_time_offset_s;
+    visual = vio::run_visual_inertial(rec, *stereo_root, options.settings, vs, options.smooth, options.progress);
+  }
+  const imu::Trajectory4D traj = visual ? std::move(visual->trajectory)
+                                        : imu::run_positioning(rec, options.settings, options.smooth, options.progress);
   const auto t_est = std::chrono::steady_clock::now();
 
   RunResult r;
@@ -153,6 +217,30 @@ RunResult run(const RunOptions& options) {
       {"settings", settings_json(options.settings, options.smooth)},
       {"smoothed", traj.smoothed},
   };
+  if (visual) {
+    const auto& vs = visual->stats;
+    const double t0 = static_cast<double>(rec.imu.front().t_ns) * 1e-9;
+    r.landmarks_ply = options.out_dir / "landmarks.ply";
+    write_landmarks_ply(*r.landmarks_ply, visual->landmarks, options.settings, rec.imu.front().t_ns);
+    summary["vio"] = {
+        {"frames", vs.frames},
+        {"frames_used", vs.frames_used},
+        {"frames_unreadable", vs.frames_unreadable},
+        {"frames_unmatched", vs.frames_unmatched},
+        {"median_tracks_per_frame", vs.median_tracks},
+        {"median_stereo_matches_per_frame", vs.median_stereo},
+        {"tracks_lost", vs.lost},
+        {"rejected_ransac", vs.rejected_ransac},
+        {"rejected_gate", vs.gated},
+        {"landmarks", vs.landmarks},
+        {"anchors", vs.anchors},
+        {"initialisation", vs.initialisation},
+        {"initialised_t_s", vs.initialised_t_s},
+        {"camera_time_offset_s", vs.time_offset_s},
+        {"ms_per_frame_median", vs.ms_per_frame_median},
+        {"span_s",
+         {static_cast<double>(vs.first_frame_t_ns) * 1e-9 - t0, static_cast<double>(vs.last_frame_t_ns) * 1e-9 - t0}}};
+  }
   // Ground truth present (simulated, EuRoC, BROAD): write it next to the estimate and score it.
   if (!rec.truth.empty()) {
     const bool sim_truth = rec.format == "simulated";
@@ -203,15 +291,9 @@ RunResult run(const RunOptions& options) {
     PerceptionOptions po;
     po.settings.c = options.settings.c;
     summary["perception"] = perceive_simulated(rec, traj.poses, options.out_dir / "perception", po);
-  } else if (options.recording && options.perception && rec.format == "asl" && fs::is_directory(*options.recording)) {
+  } else if (options.perception && stereo_root) {
     // A recording with stereo cameras: depth, dynamic depth and sensor maps, the 4D cloud.
-    bool has_cameras = true;
-    try {
-      (void)io::find_stereo_root(*options.recording);
-    } catch (const IoError&) {
-      has_cameras = false;
-    }
-    if (has_cameras) {
+    {
       PerceptionOptions po;
       po.settings.c = options.settings.c;
       po.time_offset_s = options.camera_time_offset_s;

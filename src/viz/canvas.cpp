@@ -62,9 +62,23 @@ Canvas::~Canvas() = default;
 void Canvas::line(const std::vector<Eigen::Vector2d>& pts, Rgb c, double width, bool dashed) {
   if (pts.size() < 2) return;
   ops_.push_back(std::make_shared<Op>(Op{[pts, c, width, dashed](cairo_t* cr) {
+    // A non-finite point breaks the line (a gap); coordinates far outside any page are clamped
+    // so that Cairo's fixed-point path stays valid.
     cairo_new_path(cr);
-    cairo_move_to(cr, pts[0].x(), pts[0].y());
-    for (std::size_t i = 1; i < pts.size(); ++i) cairo_line_to(cr, pts[i].x(), pts[i].y());
+    bool pen_down = false;
+    for (const auto& p : pts) {
+      if (!p.allFinite()) {
+        pen_down = false;
+        continue;
+      }
+      const double x = std::clamp(p.x(), -1e6, 1e6), y = std::clamp(p.y(), -1e6, 1e6);
+      if (pen_down) {
+        cairo_line_to(cr, x, y);
+      } else {
+        cairo_move_to(cr, x, y);
+        pen_down = true;
+      }
+    }
     set(cr, c);
     cairo_set_line_width(cr, width);
     const double dash[2] = {4.0, 3.0};
@@ -217,9 +231,7 @@ void Canvas::save(const std::filesystem::path& file) const {
 }
 
 Axes::Axes(Eigen::Vector4d box_px, Eigen::Vector2d x_range, Eigen::Vector2d y_range)
-    : box_(box_px), xr_(x_range), yr_(y_range) {
-  if (!(xr_.y() > xr_.x())) xr_ = Eigen::Vector2d(xr_.x() - 0.5, xr_.x() + 0.5);
-  if (!(yr_.y() > yr_.x())) yr_ = Eigen::Vector2d(yr_.x() - 0.5, yr_.x() + 0.5);
+    : box_(box_px), xr_(drawable_range(x_range.x(), x_range.y())), yr_(drawable_range(y_range.x(), y_range.y())) {
   sx_ = (box_(2) - box_(0)) / (xr_.y() - xr_.x());
   sy_ = (box_(3) - box_(1)) / (yr_.y() - yr_.x());
 }
@@ -257,20 +269,47 @@ void Axes::draw(Canvas& c, const std::string& x_label, const std::string& y_labe
   if (!title.empty()) c.text({0.5 * (box_(0) + box_(2)), box_(1) - 10}, title, 12.5, 0.5, colors::kBlack, true);
 }
 
+Eigen::Vector2d drawable_range(double lo, double hi) {
+  if (!std::isfinite(lo) && !std::isfinite(hi)) return {0.0, 1.0};
+  if (!std::isfinite(lo)) lo = hi;
+  if (!std::isfinite(hi)) hi = lo;
+  if (lo > hi) std::swap(lo, hi);
+  // A span below a millionth of the magnitude cannot be told apart on a picture (nor by a 4-digit
+  // tick label): Gamma of a walk at SI c spans one unit in the last place of 1. Such a range is
+  // drawn as constant, widened around its centre by half a unit or 5 % of the magnitude.
+  const double mag = std::max(std::abs(lo), std::abs(hi));
+  if (hi - lo > 1e-6 * mag && hi - lo > 0.0) return {lo, hi};
+  const double centre = lo + 0.5 * (hi - lo);
+  const double half = std::max(0.5, 0.05 * std::abs(centre));
+  if (!std::isfinite(centre - half) || !std::isfinite(centre + half)) return {-1e300, 1e300};
+  return {centre - half, centre + half};
+}
+
 std::vector<double> nice_ticks(double lo, double hi, int n) {
   std::vector<double> out;
-  if (!(hi > lo) || !std::isfinite(lo) || !std::isfinite(hi)) return out;
-  const double raw = (hi - lo) / std::max(1, n);
-  const double mag = std::pow(10.0, std::floor(std::log10(raw)));
-  double step = mag;
+  if (!(hi > lo) || !std::isfinite(lo) || !std::isfinite(hi) || !std::isfinite(hi - lo)) return out;
+  const int want = std::clamp(n, 1, 50);
+  const double raw = (hi - lo) / want;
+  const double decade = std::pow(10.0, std::floor(std::log10(raw)));
+  double step = decade;
   for (double m : {1.0, 2.0, 2.5, 5.0, 10.0}) {
-    if (m * mag >= raw) {
-      step = m * mag;
+    if (m * decade >= raw) {
+      step = m * decade;
       break;
     }
   }
-  for (double v = std::ceil(lo / step) * step; v <= hi + 1e-9 * step; v += step)
+  // Ticks by index (k * step), never by repeated addition: a step below the spacing of doubles
+  // at lo would never advance. The count is bounded by construction; the cap guards rounding.
+  // A step within a few units in the last place of the values cannot separate ticks.
+  const double mag = std::max(std::abs(lo), std::abs(hi));
+  if (!(step > 8.0 * (std::nextafter(mag, INFINITY) - mag))) return out;
+  const double k0 = std::ceil(lo / step), k1 = std::floor(hi / step + 1e-9);
+  if (!(k1 >= k0) || k1 - k0 > 4.0 * want + 4.0) return out;
+  const int count = static_cast<int>(k1 - k0);
+  for (int i = 0; i <= count; ++i) {
+    const double v = (k0 + i) * step;
     out.push_back(std::abs(v) < 1e-12 * step ? 0.0 : v);
+  }
   return out;
 }
 

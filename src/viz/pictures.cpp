@@ -62,6 +62,33 @@ std::vector<Eigen::Vector2d> decimate(const std::vector<Eigen::Vector2d>& line, 
   return out;
 }
 
+/// Indices of a sampled series reduced to about 2 * buckets, by time order: the first and last
+/// sample, and in each bucket of consecutive samples its lowest and highest finite value, so that
+/// a spike (the top speed, a clamp) survives decimation.
+std::vector<std::size_t> decimate_keep_extremes(std::size_t n, const std::function<double(std::size_t)>& value,
+                                                std::size_t buckets = 1000) {
+  std::vector<std::size_t> out;
+  if (n == 0) return out;
+  const std::size_t per = std::max<std::size_t>(1, (n + buckets - 1) / buckets);
+  out.push_back(0);
+  for (std::size_t b = 0; b < n; b += per) {
+    const std::size_t e = std::min(n, b + per);
+    std::size_t lo = b, hi = b;
+    for (std::size_t i = b; i < e; ++i) {
+      const double v = value(i);
+      if (!std::isfinite(v)) continue;
+      if (!std::isfinite(value(lo)) || v < value(lo)) lo = i;
+      if (!std::isfinite(value(hi)) || v > value(hi)) hi = i;
+    }
+    out.push_back(std::min(lo, hi));
+    out.push_back(std::max(lo, hi));
+  }
+  out.push_back(n - 1);
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
 /// A picture's bookkeeping: file, title and size.
 Picture picture(const std::filesystem::path& file, const std::string& title, int width, int height) {
   Picture pic;
@@ -151,6 +178,7 @@ Picture draw_schlingel(const std::vector<imu::Pose4D>& poses, const std::vector<
   std::vector<Eigen::Vector2d> line;
   for (const auto& p : pts) line.push_back(fit.px(p));
   cv.line(decimate(line), colors::kRed, 1.6);
+  pic.stats.line_points += std::min<std::size_t>(line.size(), 4000);
   // Arrows.
   double vmax = 0;
   for (const auto& p : poses) vmax = std::max(vmax, p.speed);
@@ -271,6 +299,7 @@ Picture draw_euclidean(const std::vector<imu::Pose4D>& poses, const std::vector<
   std::vector<Eigen::Vector2d> line;
   for (const auto& p : poses) line.push_back(px(p.p));
   cv.line(decimate(line), Rgb{0.95, 0.6, 0.6}, 1.0);
+  pic.stats.line_points += std::min<std::size_t>(line.size(), 4000);
   for (std::size_t i : arrow_samples(poses.size(), 150)) {
     cv.dot(line[i], 2.6, colors::kRed);
     ++pic.stats.dots;
@@ -300,8 +329,7 @@ Picture draw_time_series(const std::vector<imu::Pose4D>& poses, const std::vecto
   Picture pic = picture(file, "Time series", W, H);
   const imu::Pose4D& p0 = poses.front();
   const double t1 = std::max(1e-9, seconds(poses.back(), p0));
-  // Decimate the lines to about 2000 points.
-  const std::size_t step = std::max<std::size_t>(1, poses.size() / 2000);
+  // Each line decimated to about 2000 points by time, each bucket's extremes kept.
   struct Panel {
     std::string title, unit;
     std::vector<std::pair<std::string, std::function<double(const imu::Pose4D&)>>> series;
@@ -326,8 +354,11 @@ Picture draw_time_series(const std::vector<imu::Pose4D>& poses, const std::vecto
   for (std::size_t k = 0; k < panels.size(); ++k) {
     const auto& pn = panels[k];
     double lo = 1e300, hi = -1e300;
+    std::vector<std::vector<std::size_t>> kept;
     for (const auto& [name, f] : pn.series) {
-      for (std::size_t i = 0; i < poses.size(); i += step) {
+      const auto& fn = f;
+      kept.push_back(decimate_keep_extremes(poses.size(), [&](std::size_t i) { return fn(poses[i]); }));
+      for (std::size_t i : kept.back()) {
         const double v = f(poses[i]);
         if (std::isfinite(v)) {
           lo = std::min(lo, v);
@@ -335,10 +366,10 @@ Picture draw_time_series(const std::vector<imu::Pose4D>& poses, const std::vecto
         }
       }
     }
-    if (!(hi > lo)) {
-      lo -= 0.5;
-      hi += 0.5;
-    }
+    if (lo > hi) lo = 0.0, hi = 1.0;  // no finite value in the panel
+    pic.stats.value_ranges.emplace_back(lo, hi);
+    const Eigen::Vector2d range = drawable_range(lo, hi);
+    lo = range.x(), hi = range.y();
     const double pad = 0.05 * (hi - lo);
     const double top = top0 + static_cast<double>(k) * (ph + gap);
     Axes ax(Eigen::Vector4d(80, top, W - 150, top + ph), {0.0, t1}, {lo - pad, hi + pad});
@@ -346,9 +377,9 @@ Picture draw_time_series(const std::vector<imu::Pose4D>& poses, const std::vecto
     ++pic.stats.axes;
     for (std::size_t s = 0; s < pn.series.size(); ++s) {
       std::vector<Eigen::Vector2d> line;
-      for (std::size_t i = 0; i < poses.size(); i += step)
-        line.push_back(ax.px(seconds(poses[i], p0), pn.series[s].second(poses[i])));
+      for (std::size_t i : kept[s]) line.push_back(ax.px(seconds(poses[i], p0), pn.series[s].second(poses[i])));
       cv.line(line, palette[s % palette.size()], 1.2);
+      pic.stats.line_points += line.size();
       if (pn.series.size() > 1) {
         cv.segment({W - 140.0, top + 12 + 16.0 * static_cast<double>(s)},
                    {W - 118.0, top + 12 + 16.0 * static_cast<double>(s)}, palette[s % palette.size()], 2);

@@ -5,8 +5,10 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <functional>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
@@ -143,6 +145,97 @@ TEST(Pictures, EuclideanTopSideAndTimeSeriesParse) {
   const auto ts = viz::draw_time_series(poses, samples, d / "ts.svg");
   EXPECT_EQ(ts.stats.axes, 5);
   EXPECT_EQ(ts.stats.legend_entries, 6 + 5);  // six angles, five flags
+}
+
+/// A series of n poses with every field a function of the index; each awkward case below is one.
+std::vector<imu::Pose4D> series(std::size_t n, const std::function<void(std::size_t, imu::Pose4D&)>& fill) {
+  std::vector<imu::Pose4D> out(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    out[i].t_ns = static_cast<std::int64_t>(i) * 5'000'000;
+    out[i].zeta = static_cast<double>(i) * 0.005;
+    out[i].gamma = 1.0;
+    fill(i, out[i]);
+  }
+  return out;
+}
+
+TEST(Canvas, TicksAndRangesStayBoundedForConstantTinyHugeAndNonFiniteRanges) {
+  const double one_ulp_above_1 = std::nextafter(1.0, 2.0);
+  for (auto [lo, hi] : std::vector<std::pair<double, double>>{{1.0, one_ulp_above_1},
+                                                              {1.0, 1.0},
+                                                              {0.0, 0.0},
+                                                              {1e12, 1e12 + 1e-4},
+                                                              {-1e300, 1e300},
+                                                              {1e-300, 2e-300},
+                                                              {5.0, -5.0},
+                                                              {std::nan(""), 1.0},
+                                                              {-INFINITY, INFINITY}}) {
+    SCOPED_TRACE(std::to_string(lo) + " .. " + std::to_string(hi));
+    EXPECT_LE(viz::nice_ticks(lo, hi, 6).size(), 29U);
+    const Eigen::Vector2d r = viz::drawable_range(lo, hi);
+    ASSERT_TRUE(r.allFinite());
+    EXPECT_GT(r.y(), r.x());
+    const auto ticks = viz::nice_ticks(r.x(), r.y(), 6);
+    EXPECT_GE(ticks.size(), 2U);
+    EXPECT_LE(ticks.size(), 29U);
+    for (std::size_t k = 1; k < ticks.size(); ++k) EXPECT_GT(ticks[k], ticks[k - 1]);
+  }
+  EXPECT_TRUE(viz::nice_ticks(0, 1, 1000000).size() <= 201U);
+}
+
+TEST(Pictures, EveryPictureDrawsConstantOneUlpHugeAndNonFiniteSeries) {
+  // At SI c a walk's Gamma spans one unit in the last place of 1 and zeta spans 1e12 m in an
+  // hour: that range once made the time series' tick loop run until memory ran out.
+  const double ulp_gamma = std::nextafter(1.0, 2.0);
+  const std::vector<std::pair<std::string, std::vector<imu::Pose4D>>> cases = {
+      {"gamma within one ulp of 1", series(2000,
+                                           [&](std::size_t i, imu::Pose4D& p) {
+                                             p.gamma = i % 2 ? ulp_gamma : 1.0;
+                                             p.p = Eigen::Vector3d(0.01 * static_cast<double>(i), 0, 0);
+                                             p.speed = 1.0;
+                                           })},
+      {"everything constant", series(500, [](std::size_t, imu::Pose4D& p) { p.zeta = 3.0; })},
+      {"two samples", series(2, [](std::size_t i, imu::Pose4D& p) { p.p.x() = static_cast<double>(i); })},
+      {"zeta of SI c over an hour", series(3000,
+                                           [](std::size_t i, imu::Pose4D& p) {
+                                             p.zeta = 299792458.0 * 1.2 * static_cast<double>(i);
+                                             p.t_zeta = p.zeta;
+                                             p.p = Eigen::Vector3d(1e-9 * static_cast<double>(i), 1e6, -1e6);
+                                           })},
+      {"non-finite values", series(300,
+                                   [](std::size_t i, imu::Pose4D& p) {
+                                     p.speed = i == 100 ? std::nan("") : 0.1;
+                                     p.t_zeta = i == 200 ? INFINITY : 0.0;
+                                     p.angles.psi = static_cast<double>(i);
+                                   })},
+  };
+  for (const auto& [name, poses] : cases) {
+    SCOPED_TRACE(name);
+    const fs::path d = fresh_dir();
+    const auto samples = viz::report_samples(poses, 50);
+    EXPECT_NO_THROW({
+      const auto ts = viz::draw_time_series(poses, samples, d / "ts.svg");
+      EXPECT_EQ(ts.stats.axes, 5);
+      (void)viz::draw_schlingel(poses, samples, d / "s.svg");
+      for (auto view : {viz::EuclideanView::kOblique, viz::EuclideanView::kTop, viz::EuclideanView::kSide})
+        (void)viz::draw_euclidean(poses, samples, d / "e.svg", view);
+    });
+    // Bounded work: the SVG of a picture stays small whatever the values are.
+    EXPECT_LT(fs::file_size(d / "ts.svg"), 4U << 20U);
+    EXPECT_LT(fs::file_size(d / "s.svg"), 4U << 20U);
+  }
+}
+
+TEST(Pictures, TimeSeriesDecimationKeepsASingleSpike) {
+  auto poses = series(200000, [](std::size_t, imu::Pose4D& p) { p.speed = 0.2; });
+  poses[123457].speed = 7.5;  // the top speed, one sample among 200 000
+  const fs::path d = fresh_dir();
+  const auto ts = viz::draw_time_series(poses, viz::report_samples(poses, 50), d / "ts.svg");
+  EXPECT_LT(fs::file_size(d / "ts.svg"), 4U << 20U);
+  ASSERT_FALSE(ts.stats.value_ranges.empty());
+  EXPECT_DOUBLE_EQ(ts.stats.value_ranges[0].y(), 7.5);  // the speed panel reaches the spike
+  EXPECT_DOUBLE_EQ(ts.stats.value_ranges[0].x(), 0.2);
+  EXPECT_LT(ts.stats.line_points, 9 * 4100U);  // nine lines of about 2000 points, not 200 000
 }
 
 /// Headless Chromium, as the CI machine has it.

@@ -111,6 +111,15 @@ class InsFilter {
   MagDecision update_mag_heading(const Eigen::Vector3d& m_body_ut, const Eigen::Quaterniond* q_at_sample = nullptr,
                                  double span_s = 0.0);
 
+  /// A general measurement update (the aiding references: visual fixed points, GNSS): innovation
+  /// y = z - h(x) (m), Jacobian H (m x 15) of h with respect to the error state, noise R (m x m).
+  /// Joseph form. With gate_chi2 > 0 the update is skipped when y^T S^-1 y exceeds it; returns
+  /// whether it was applied. Throws InvalidArgument on mismatched sizes or non-finite values.
+  bool update(const Eigen::VectorXd& y, const Eigen::MatrixXd& h, const Eigen::MatrixXd& r, double gate_chi2 = 0.0);
+  /// Replaces the covariance (symmetrised; must be finite): re-anchoring a reference frame or
+  /// declaring a state unknown.
+  void set_covariance(const StateCov& p);
+
   [[nodiscard]] const NavState& state() const { return x_; }
   [[nodiscard]] const StateCov& covariance() const { return p_; }
   /// Transition matrix of the last propagate_covariance() call.

@@ -75,7 +75,14 @@ enum PoseFlag : std::uint32_t {
   kFlagMagRejected = 1u << 4,    ///< a magnetometer sample was rejected (disturbance)
   kFlagSuperluminal = 1u << 5,   ///< speed >= c, clamped (--superluminal clamp)
   kFlagAlignment = 1u << 6,      ///< sample inside the initial alignment window
+  kFlagVision = 1u << 7,         ///< a visual fixed-point update was applied at this sample
+  kFlagVisionLost = 1u << 8,     ///< a camera frame came but gave no usable update (inertial only)
 };
+
+/// An aiding measurement (a reference that carries the IMU frame to the world: visual fixed
+/// points, GNSS): called with the filter at the first covariance step at or after its time, with
+/// the stamp of the state it sees; it applies its updates and returns the flags to set.
+using AidingFn = std::function<std::uint32_t(InsFilter& filter, std::int64_t state_t_ns)>;
 
 /// One output sample: navigation state plus its 4D quantities, world frame of the settings.
 struct Pose4D {
@@ -160,6 +167,10 @@ class Positioner4D {
   void push_imu(const ImuSample& s);
   /// Adds a magnetometer sample (any rate); pushed in timestamp order with the IMU samples.
   void push_mag(const MagSample& m);
+  /// Adds an aiding measurement taken at t_ns; pushed in timestamp order with the IMU samples
+  /// (before the first IMU sample at or after t_ns). The covariance step ends at that sample, so
+  /// the measurement meets the state of its own time (within one IMU period).
+  void push_aiding(std::int64_t t_ns, AidingFn fn);
   /// Processes what is buffered even if the alignment window is not full yet.
   void finish();
   /// Moves the poses produced so far into `out` (an empty `out` takes the buffer itself, no
@@ -197,6 +208,7 @@ class Positioner4D {
     Eigen::Quaterniond q_world_body;
   };
   std::optional<PendingMag> pending_mag_;
+  std::deque<std::pair<std::int64_t, AidingFn>> aiding_;
   bool prev_rest_ = false;
   std::int64_t last_mag_update_t_ns_ = 0;
   bool have_mag_update_t_ = false;
@@ -235,7 +247,11 @@ using ProgressFn = std::function<void(double)>;
 
 /// Runs the positioner over a whole recording (IMU and magnetometer merged by time). With
 /// `smooth`, a Rauch-Tung-Striebel pass over the error state follows (offline).
+/// `before_sample` (optional) is called before each IMU sample is pushed, with the positioner and
+/// the sample's stamp: where aiding references push their measurements (push_aiding).
+using BeforeSampleFn = std::function<void(Positioner4D& positioner, std::int64_t next_t_ns)>;
 [[nodiscard]] Trajectory4D run_positioning(const Recording& rec, const PositionerSettings& settings,
-                                           bool smooth = false, const ProgressFn& progress = {});
+                                           bool smooth = false, const ProgressFn& progress = {},
+                                           const BeforeSampleFn& before_sample = {});
 
 }  // namespace nav4d::imu

@@ -14,6 +14,7 @@
 #include "nav4d/imu/positioner4d.hpp"
 #include "nav4d/io/recording_io.hpp"
 #include "nav4d/sim/walk_simulator.hpp"
+#include "nav4d/vio/vio.hpp"
 
 namespace nav4d::jobs {
 
@@ -25,10 +26,18 @@ struct RunOptions {
   io::ReadOptions read;
   sim::WalkSettings default_walk;  ///< the built-in input when no recording is given
   bool smooth = false;
-  bool default_stereo = true;            ///< built-in input only: also render and match a stereo pair
-  bool report = true;                    ///< draw pictures/ and report.html at the end
-  bool perception = true;                ///< ASL recordings with cam0/cam1: perception over time
-  double camera_time_offset_s = 0;       ///< t_imu = t_camera + offset
+  bool default_stereo = true;       ///< built-in input only: also render and match a stereo pair
+  bool report = true;               ///< draw pictures/ and report.html at the end
+  bool perception = true;           ///< ASL recordings with cam0/cam1: perception over time
+  double camera_time_offset_s = 0;  ///< t_imu = t_camera + offset
+  /// ASL recordings with cam0/ and cam1/: the cameras as visual fixed points (docs/vio.md). The
+  /// run then covers the frames' span; false: IMU only over the whole recording.
+  bool vision = true;
+  vio::VioSettings vio;
+  /// Ground truth from a file (TUM, EuRoC csv, ORB-SLAM3 camera file) instead of the recording's.
+  std::optional<std::filesystem::path> groundtruth;
+  /// The ground-truth file's poses are of the body (IMU) or of cam0 (converted with cam0's T_BS).
+  enum class GroundTruthFrame { kBody, kCam0 } groundtruth_frame = GroundTruthFrame::kBody;
   std::function<void(double)> progress;  ///< fraction done, optional
 };
 
@@ -37,13 +46,24 @@ struct RunResult {
   std::filesystem::path trajectory4d_csv;
   std::filesystem::path summary_json;
   std::optional<std::filesystem::path> groundtruth_tum;
-  std::optional<std::filesystem::path> report_html;  ///< pictures and report (unless options.report is off)
+  std::optional<std::filesystem::path> landmarks_ply;  ///< with vision: the visual fixed points
+  std::optional<std::filesystem::path> report_html;    ///< pictures and report (unless options.report is off)
   nlohmann::json summary;
 };
 
 /// `nav4d run`: reads (or simulates) a recording, runs the 4D positioning, writes
 /// trajectory.tum, trajectory4d.csv and summary.json into out_dir (atomically).
 [[nodiscard]] RunResult run(const RunOptions& options);
+
+/// Ground truth of a run from a file (TUM, EuRoC csv, ORB-SLAM3 camera file: io::read_trajectory)
+/// as body poses; cam0 poses are converted with cam0's T_BS from the stereo root's sensor.yaml.
+[[nodiscard]] std::vector<imu::TruthSample> read_groundtruth(const std::filesystem::path& file,
+                                                             RunOptions::GroundTruthFrame frame,
+                                                             const std::optional<std::filesystem::path>& stereo_root);
+/// landmarks.ply: the visual fixed points in the run's world frame (ASCII PLY: x y z, zeta of the
+/// first and last sighting, sigma = sqrt(trace cov), id, sightings).
+void write_landmarks_ply(const std::filesystem::path& file, const std::vector<vio::Landmark>& landmarks,
+                         const imu::PositionerSettings& settings, std::int64_t t0_ns);
 
 struct SimulateOptions {
   std::filesystem::path out_dir;

@@ -90,7 +90,12 @@ class Axes {
   double sx_ = 1, sy_ = 1;
 };
 
-/// "Nice" tick values covering [lo, hi] (about n of them).
+/// A data range an axis can be drawn over: finite, ordered and wider than the resolution of its
+/// values (an empty, constant or sub-resolution range is widened around its centre by
+/// max(0.5, 5 % of the magnitude); infinite ends are dropped). Axes applies it to both ranges.
+[[nodiscard]] Eigen::Vector2d drawable_range(double lo, double hi);
+/// "Nice" tick values covering [lo, hi] (about n of them, n capped at 50; at most 4n + 5 for any
+/// range; none for an empty or non-finite one).
 [[nodiscard]] std::vector<double> nice_ticks(double lo, double hi, int n = 6);
 /// Short number formatting for tick labels.
 [[nodiscard]] std::string tick_label(double v);

@@ -25,6 +25,8 @@ struct DrawStats {
   int axes = 0;
   int legend_entries = 0;
   int dots = 0;
+  std::size_t line_points = 0;                ///< points of all polylines drawn (bounded for any length)
+  std::vector<Eigen::Vector2d> value_ranges;  ///< time series: per panel, lowest and highest value drawn
 };
 
 struct Picture {

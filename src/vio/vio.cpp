@@ -1,0 +1,312 @@
+/// @file
+/// @brief The visual-inertial batch run (see vio.hpp and docs/vio.md).
+#include "nav4d/vio/vio.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <memory>
+#include <opencv2/calib3d.hpp>
+#include <unordered_map>
+
+#include "nav4d/core/error.hpp"
+#include "nav4d/core/format.hpp"
+#include "nav4d/io/camera_io.hpp"
+#include "nav4d/stereo/rectification.hpp"
+
+namespace nav4d::vio {
+namespace {
+
+double median_of(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  return *mid;
+}
+
+/// Body rotation from t0 to t1 integrated from the raw gyro (R_b0_b1), for the tracker's guess.
+Eigen::Matrix3d gyro_rotation(const std::vector<imu::ImuSample>& imu, std::int64_t t0, std::int64_t t1) {
+  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+  auto it = std::lower_bound(imu.begin(), imu.end(), t0,
+                             [](const imu::ImuSample& s, std::int64_t t) { return s.t_ns < t; });
+  for (; it != imu.end() && it + 1 != imu.end() && it->t_ns < t1; ++it) {
+    const double dt = static_cast<double>(std::min((it + 1)->t_ns, t1) - std::max(it->t_ns, t0)) * 1e-9;
+    if (dt > 0) q = (q * imu::exp_so3(it->gyro_radps * dt)).normalized();
+  }
+  return q.toRotationMatrix();
+}
+
+bool start_is_stationary(const std::vector<imu::ImuSample>& imu, double align_s, double gravity) {
+  Eigen::Vector3d a0 = Eigen::Vector3d::Zero(), w0 = Eigen::Vector3d::Zero();
+  std::size_t n = 0;
+  for (const auto& s : imu) {
+    if (static_cast<double>(s.t_ns - imu.front().t_ns) * 1e-9 > align_s) break;
+    a0 += s.accel_mps2;
+    w0 += s.gyro_radps;
+    ++n;
+  }
+  if (n < 2) return false;
+  a0 /= static_cast<double>(n);
+  w0 /= static_cast<double>(n);
+  double da = 0, dw = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    da += (imu[i].accel_mps2 - a0).squaredNorm();
+    dw += (imu[i].gyro_radps - w0).squaredNorm();
+  }
+  da = std::sqrt(da / (3.0 * static_cast<double>(n - 1)));
+  dw = std::sqrt(dw / (3.0 * static_cast<double>(n - 1)));
+  // The positioner's own test of a usable stationary alignment.
+  return da < 0.3 && dw < 0.05 && std::abs(a0.norm() - gravity) < 1.5;
+}
+
+}  // namespace
+
+std::optional<DynamicInit> initialise_dynamic(const std::vector<TrackedFrame>& frames,
+                                              const std::vector<imu::ImuSample>& imu, const stereo::StereoCalib& calib,
+                                              const Eigen::Isometry3d& t_body_cam, double gravity) {
+  if (frames.size() < 5) return std::nullopt;
+  // Stereo odometry against the first frame: its corners triangulated, later frames by PnP.
+  std::unordered_map<std::uint64_t, Eigen::Vector3d> points;
+  for (const auto& f : frames.front().features) {
+    if (!f.right_u) continue;
+    const auto t = triangulate(calib, f.left.x(), f.left.y(), *f.right_u, 1.0);
+    if (t && t->p_cam.z() > 0.3 && t->p_cam.z() < 25.0) points.emplace(f.id, t->p_cam);
+  }
+  const cv::Matx33d k(calib.f, 0, calib.cx0, 0, calib.f, calib.cy, 0, 0, 1);
+  const Eigen::Isometry3d t_cam_body = t_body_cam.inverse();
+  std::vector<Eigen::Isometry3d> t_c0_b;  // body poses in the first camera's frame
+  std::vector<std::int64_t> stamps;
+  t_c0_b.push_back(t_cam_body);
+  stamps.push_back(frames.front().t_ns);
+  for (std::size_t i = 1; i < frames.size(); ++i) {
+    std::vector<cv::Point3d> obj;
+    std::vector<cv::Point2d> img;
+    for (const auto& f : frames[i].features) {
+      auto it = points.find(f.id);
+      if (it == points.end()) continue;
+      obj.emplace_back(it->second.x(), it->second.y(), it->second.z());
+      img.emplace_back(f.left.x(), f.left.y());
+    }
+    if (obj.size() < 12) break;
+    cv::Mat rvec, tvec;
+    std::vector<int> inliers;
+    if (!cv::solvePnPRansac(obj, img, k, cv::noArray(), rvec, tvec, false, 100, 1.5, 0.999, inliers,
+                            cv::SOLVEPNP_ITERATIVE) ||
+        inliers.size() < 10) {
+      break;
+    }
+    cv::Mat rm;
+    cv::Rodrigues(rvec, rm);
+    Eigen::Isometry3d t_ck_c0 = Eigen::Isometry3d::Identity();
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) t_ck_c0.linear()(r, c) = rm.at<double>(r, c);
+      t_ck_c0.translation()(r) = tvec.at<double>(r);
+    }
+    t_c0_b.push_back(t_ck_c0.inverse() * t_cam_body);
+    stamps.push_back(frames[i].t_ns);
+  }
+  const std::size_t n = t_c0_b.size();
+  if (n < 5) return std::nullopt;
+  // Gyro bias from the frame-to-frame rotations: log(dR_gyro^T dR_vision) = -bg dt.
+  Eigen::Vector3d num = Eigen::Vector3d::Zero();
+  double den = 0;
+  for (std::size_t i = 1; i < n; ++i) {
+    const Eigen::Matrix3d r_vis = t_c0_b[i - 1].linear().transpose() * t_c0_b[i].linear();
+    const Eigen::Matrix3d r_gyr = gyro_rotation(imu, stamps[i - 1], stamps[i]);
+    const double dt = static_cast<double>(stamps[i] - stamps[i - 1]) * 1e-9;
+    num += imu::log_so3(Eigen::Quaterniond(r_gyr.transpose() * r_vis)) * dt;
+    den += dt * dt;
+  }
+  const Eigen::Vector3d bg = -num / den;
+  // Velocity and gravity (first camera frame) from p_k - p_0 - S_k = v0 t_k + g t_k^2 / 2, S_k
+  // the accelerometer integrated twice along the bias-corrected gyro's rotation.
+  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(3 * (n - 1)), 6);
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(3 * (n - 1)));
+  Eigen::Matrix3d r = t_c0_b.front().linear();
+  Eigen::Vector3d vel = Eigen::Vector3d::Zero(), pos = Eigen::Vector3d::Zero();
+  std::size_t j = static_cast<std::size_t>(std::max<std::ptrdiff_t>(
+      0, std::upper_bound(imu.begin(), imu.end(), stamps.front(),
+                          [](std::int64_t t, const imu::ImuSample& s) { return t < s.t_ns; }) -
+             imu.begin() - 1));
+  std::int64_t t_cur = stamps.front();
+  for (std::size_t i = 1; i < n; ++i) {
+    // Each IMU sample held over its interval (as the gyro prediction of the tracker).
+    while (t_cur < stamps[i]) {
+      while (j + 1 < imu.size() && imu[j + 1].t_ns <= t_cur) ++j;
+      const std::int64_t t_next = j + 1 < imu.size() ? std::min(imu[j + 1].t_ns, stamps[i]) : stamps[i];
+      const double dt = static_cast<double>(t_next - t_cur) * 1e-9;
+      const Eigen::Vector3d acc = r * imu[j].accel_mps2;
+      pos += vel * dt + 0.5 * acc * dt * dt;
+      vel += acc * dt;
+      r = r * imu::exp_so3((imu[j].gyro_radps - bg) * dt).toRotationMatrix();
+      t_cur = t_next;
+    }
+    const double tk = static_cast<double>(stamps[i] - stamps.front()) * 1e-9;
+    const Eigen::Index o = static_cast<Eigen::Index>(3 * (i - 1));
+    a.block<3, 3>(o, 0) = Eigen::Matrix3d::Identity() * tk;
+    a.block<3, 3>(o, 3) = Eigen::Matrix3d::Identity() * 0.5 * tk * tk;
+    b.segment<3>(o) = t_c0_b[i].translation() - t_c0_b.front().translation() - pos;
+  }
+  const Eigen::VectorXd sol = a.colPivHouseholderQr().solve(b);
+  const Eigen::Vector3d v0 = sol.head<3>(), g = sol.tail<3>();
+  if (!sol.allFinite() || std::abs(g.norm() - gravity) > 0.5) return std::nullopt;
+  // World: z up (gravity along -z), yaw that of the first camera (the smallest rotation).
+  const Eigen::Matrix3d r_w_c0 =
+      Eigen::Quaterniond::FromTwoVectors(g.normalized(), -Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  DynamicInit out;
+  out.frames_used = n;
+  out.gravity_residual_mps2 = std::abs(g.norm() - gravity);
+  out.state.t_ns = stamps.front();
+  out.state.q = Eigen::Quaterniond(r_w_c0 * t_c0_b.front().linear()).normalized();
+  out.state.v = r_w_c0 * v0;
+  out.state.p = Eigen::Vector3d::Zero();
+  out.state.bg = bg;
+  return out;
+}
+
+void VioSettings::validate() const {
+  tracker.validate();
+  update.validate();
+  if (!std::isfinite(camera_time_offset_s) || std::abs(camera_time_offset_s) > 1.0) {
+    throw InvalidArgument("camera time offset = " + std::to_string(camera_time_offset_s) +
+                          " s must be finite and within +-1 s");
+  }
+}
+
+VioResult run_visual_inertial(const imu::Recording& rec, const std::filesystem::path& stereo_root,
+                              const imu::PositionerSettings& positioner, const VioSettings& settings, bool smooth,
+                              const imu::ProgressFn& progress) {
+  settings.validate();
+  if (positioner.mode != imu::EstimatorMode::kIns) {
+    throw InvalidArgument("visual fixed points need the full INS (--mode ins); use --no-vision with --mode ahrs");
+  }
+  const io::CameraFolder cam0 = io::read_camera_folder(stereo_root / "cam0");
+  const io::CameraFolder cam1 = io::read_camera_folder(stereo_root / "cam1");
+  const stereo::Rectifier rect(cam0.sensor, cam1.sensor);
+  VioResult out;
+  std::vector<stereo::PairReader::Frame> frames = stereo::matched_frames(cam0, cam1, &out.stats.frames_unmatched);
+  const auto offset_ns = static_cast<std::int64_t>(std::llround(settings.camera_time_offset_s * 1e9));
+  if (rec.imu.size() < 2) throw InvalidArgument("recording '" + rec.source + "' has fewer than 2 IMU samples");
+  const std::int64_t t_imu0 = rec.imu.front().t_ns, t_imu1 = rec.imu.back().t_ns;
+  const bool stationary = start_is_stationary(rec.imu, positioner.align_s, positioner.ins.gravity);
+  // Frames inside the IMU's span (after a stationary start's alignment), on the IMU clock.
+  const std::int64_t t_min = stationary ? t_imu0 + static_cast<std::int64_t>(positioner.align_s * 1e9) : t_imu0;
+  std::erase_if(frames, [&](const stereo::PairReader::Frame& f) {
+    const std::int64_t t = f.t_ns + offset_ns;
+    return t <= t_min || t >= t_imu1;
+  });
+  if (settings.max_frames > 0 && frames.size() > settings.max_frames) frames.resize(settings.max_frames);
+  if (frames.empty()) {
+    throw NoResult("no stereo frame of '" + stereo_root.string() + "' lies inside the IMU's span; check --camera-offset");
+  }
+  out.stats.frames = frames.size();
+  out.stats.time_offset_s = settings.camera_time_offset_s;
+
+  StereoTracker tracker(rect.calib(), settings.tracker);
+  stereo::PairReader reader(rect, frames);
+  const Eigen::Matrix3d r_bc = rect.t_body_rectified().linear();
+  std::vector<double> tracks, stereo_n, ms;
+  std::int64_t prev_frame_t = 0;
+  bool have_prev = false;
+  // Frames are tracked ahead of the filter on demand (the dynamic start looks a second ahead).
+  std::deque<std::shared_ptr<TrackedFrame>> ahead;
+  std::size_t next_read = 0;
+  auto track_next = [&]() -> bool {
+    while (next_read < frames.size()) {
+      const std::int64_t t_frame = frames[next_read].t_ns + offset_ns;
+      ++next_read;
+      auto pair = reader.next();
+      if (!pair || !pair->unreadable.empty()) {
+        ++out.stats.frames_unreadable;
+        continue;
+      }
+      const auto t_a = std::chrono::steady_clock::now();
+      std::optional<Eigen::Matrix3d> r_cur_prev;
+      if (have_prev) r_cur_prev = r_bc.transpose() * gyro_rotation(rec.imu, prev_frame_t, t_frame).transpose() * r_bc;
+      auto tracked = std::make_shared<TrackedFrame>(
+          tracker.track(t_frame, pair->rectified.left, pair->rectified.right, r_cur_prev));
+      ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_a).count());
+      prev_frame_t = t_frame;
+      have_prev = true;
+      tracks.push_back(static_cast<double>(tracked->stats.tracks));
+      stereo_n.push_back(static_cast<double>(tracked->stats.stereo));
+      out.stats.lost += tracked->stats.lost;
+      out.stats.rejected_ransac += tracked->stats.rejected;
+      ahead.push_back(std::move(tracked));
+      return true;
+    }
+    return false;
+  };
+
+  imu::PositionerSettings ps = positioner;
+  imu::Recording span = rec;
+  std::string init = "static start";
+  if (!stationary) {
+    // A moving start: stereo odometry over the first second of frames, then gyro bias, velocity
+    // and gravity from the IMU between them; the filter starts at the first frame.
+    while (ahead.size() < 21 && track_next()) {
+    }
+    std::vector<TrackedFrame> first;
+    for (const auto& f : ahead) first.push_back(*f);
+    const auto di = initialise_dynamic(first, rec.imu, rect.calib(), rect.t_body_rectified(), ps.ins.gravity);
+    if (!di) {
+      throw NoResult("the recording starts moving and the first " + std::to_string(first.size()) +
+                     " stereo frames did not give a visual-inertial start (too few tracked corners, or a gravity "
+                     "estimate off by more than 0.5 m/s^2); try --no-vision");
+    }
+    ps.initial_state = di->state;
+    ps.ins.init_sigma_velocity = 0.1;
+    ps.ins.init_sigma_tilt_rad = 0.02;
+    ps.ins.init_sigma_gyro_bias = 0.002;
+    ps.ins.init_sigma_yaw_rad = 0.01;
+    std::erase_if(span.imu, [&](const imu::ImuSample& s) { return s.t_ns < di->state.t_ns; });
+    std::erase_if(span.mag, [&](const imu::MagSample& s) { return s.t_ns < di->state.t_ns; });
+    init = "moving start: stereo odometry over " + std::to_string(di->frames_used) +
+           " frames, then gyro bias, velocity and gravity from the IMU (|g| off by " +
+           fmt_num(std::round(di->gravity_residual_mps2 * 1000) / 1000) + " m/s^2)";
+  }
+  const std::int64_t first_frame = frames.front().t_ns + offset_ns;
+  const std::int64_t last_frame = frames.back().t_ns + offset_ns;
+  out.stats.first_frame_t_ns = first_frame;
+  out.stats.last_frame_t_ns = last_frame;
+  // The IMU up to the last frame: after it the cameras no longer hold the estimate.
+  std::erase_if(span.imu, [&](const imu::ImuSample& s) { return s.t_ns > last_frame + 5'000'000; });
+  std::erase_if(span.mag, [&](const imu::MagSample& s) { return s.t_ns > last_frame + 5'000'000; });
+
+  auto updater = std::make_shared<VisualUpdater>(rect.t_body_rectified(), rect.calib(), settings.update);
+  auto before = [&](imu::Positioner4D& pos, std::int64_t t_next) {
+    for (;;) {
+      if (ahead.empty() && !track_next()) return;
+      if (ahead.front()->t_ns > t_next) return;
+      auto tracked = ahead.front();
+      ahead.pop_front();
+      pos.push_aiding(tracked->t_ns, [updater, tracked, &ms](imu::InsFilter& f, std::int64_t t_state) {
+        const auto t0 = std::chrono::steady_clock::now();
+        const std::uint32_t flags = updater->apply(f, t_state, *tracked);
+        if (!ms.empty()) {
+          ms.back() += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+        }
+        return flags;
+      });
+    }
+  };
+  out.trajectory = imu::run_positioning(span, ps, smooth, progress, before);
+  // The result covers the cameras' span.
+  std::erase_if(out.trajectory.poses, [&](const imu::Pose4D& p) { return p.t_ns < first_frame; });
+  const auto& us = updater->stats();
+  out.stats.frames_used = us.frames_updated;
+  out.stats.gated = us.corners_gated;
+  out.stats.anchors = us.anchors;
+  out.stats.landmarks = us.landmarks_made;
+  out.stats.median_tracks = median_of(tracks);
+  out.stats.median_stereo = median_of(stereo_n);
+  out.stats.ms_per_frame_median = median_of(ms);
+  out.stats.initialised_t_s = static_cast<double>(us.first_anchor_t_ns - t_imu0) * 1e-9;
+  out.stats.initialisation =
+      init + (us.cold_velocity ? "; velocity from the prior at the first frame (cold)" : "");
+  out.landmarks = updater->landmarks();
+  return out;
+}
+
+}  // namespace nav4d::vio
