@@ -28,8 +28,8 @@ double median_of(std::vector<double> v) {
 /// Body rotation from t0 to t1 integrated from the raw gyro (R_b0_b1), for the tracker's guess.
 Eigen::Matrix3d gyro_rotation(const std::vector<imu::ImuSample>& imu, std::int64_t t0, std::int64_t t1) {
   Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
-  auto it = std::lower_bound(imu.begin(), imu.end(), t0,
-                             [](const imu::ImuSample& s, std::int64_t t) { return s.t_ns < t; });
+  auto it =
+      std::lower_bound(imu.begin(), imu.end(), t0, [](const imu::ImuSample& s, std::int64_t t) { return s.t_ns < t; });
   for (; it != imu.end() && it + 1 != imu.end() && it->t_ns < t1; ++it) {
     const double dt = static_cast<double>(std::min((it + 1)->t_ns, t1) - std::max(it->t_ns, t0)) * 1e-9;
     if (dt > 0) q = (q * imu::exp_so3(it->gyro_radps * dt)).normalized();
@@ -125,10 +125,10 @@ std::optional<DynamicInit> initialise_dynamic(const std::vector<TrackedFrame>& f
   Eigen::VectorXd b = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(3 * (n - 1)));
   Eigen::Matrix3d r = t_c0_b.front().linear();
   Eigen::Vector3d vel = Eigen::Vector3d::Zero(), pos = Eigen::Vector3d::Zero();
-  std::size_t j = static_cast<std::size_t>(std::max<std::ptrdiff_t>(
-      0, std::upper_bound(imu.begin(), imu.end(), stamps.front(),
-                          [](std::int64_t t, const imu::ImuSample& s) { return t < s.t_ns; }) -
-             imu.begin() - 1));
+  std::size_t j = static_cast<std::size_t>(
+      std::max<std::ptrdiff_t>(0, std::upper_bound(imu.begin(), imu.end(), stamps.front(),
+                                                   [](std::int64_t t, const imu::ImuSample& s) { return t < s.t_ns; }) -
+                                      imu.begin() - 1));
   std::int64_t t_cur = stamps.front();
   for (std::size_t i = 1; i < n; ++i) {
     // Each IMU sample held over its interval (as the gyro prediction of the tracker).
@@ -198,7 +198,8 @@ VioResult run_visual_inertial(const imu::Recording& rec, const std::filesystem::
   });
   if (settings.max_frames > 0 && frames.size() > settings.max_frames) frames.resize(settings.max_frames);
   if (frames.empty()) {
-    throw NoResult("no stereo frame of '" + stereo_root.string() + "' lies inside the IMU's span; check --camera-offset");
+    throw NoResult("no stereo frame of '" + stereo_root.string() +
+                   "' lies inside the IMU's span; check --camera-offset");
   }
   out.stats.frames = frames.size();
   out.stats.time_offset_s = settings.camera_time_offset_s;
@@ -303,8 +304,7 @@ VioResult run_visual_inertial(const imu::Recording& rec, const std::filesystem::
   out.stats.median_stereo = median_of(stereo_n);
   out.stats.ms_per_frame_median = median_of(ms);
   out.stats.initialised_t_s = static_cast<double>(us.first_anchor_t_ns - t_imu0) * 1e-9;
-  out.stats.initialisation =
-      init + (us.cold_velocity ? "; velocity from the prior at the first frame (cold)" : "");
+  out.stats.initialisation = init + (us.cold_velocity ? "; velocity from the prior at the first frame (cold)" : "");
   out.landmarks = updater->landmarks();
   return out;
 }

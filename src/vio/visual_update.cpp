@@ -157,7 +157,8 @@ std::uint32_t VisualUpdater::apply(imu::InsFilter& filter, std::int64_t state_t_
   }
   // The oldest landmarks first (they hold the map best), at most max_corners_per_update.
   std::stable_sort(rows.begin(), rows.end(), [](const Row& a, const Row& b) { return a.id < b.id; });
-  if (rows.size() > static_cast<std::size_t>(s_.max_corners_per_update)) rows.resize(static_cast<std::size_t>(s_.max_corners_per_update));
+  if (rows.size() > static_cast<std::size_t>(s_.max_corners_per_update))
+    rows.resize(static_cast<std::size_t>(s_.max_corners_per_update));
   std::uint32_t flags = imu::kFlagVisionLost;
   if (rows.size() >= 3) {
     const Eigen::Index m = static_cast<Eigen::Index>(3 * rows.size());

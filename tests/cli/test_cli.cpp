@@ -245,6 +245,41 @@ TEST(Cli, RunsOnRealCsvLogWithUnitsInHeader) {
   EXPECT_EQ(s["settings"]["mode"], "ahrs");
 }
 
+TEST(Cli, RunAtSiSpeedOfLightDrawsTheReportOfANearlyConstantGamma) {
+  // At SI c a walk's Gamma spans one unit in the last place of 1: the time series once looped
+  // over that range until memory ran out (std::bad_alloc after 60 s and 17 GB).
+  const auto d = fresh_dir();
+  const auto r = run_cli("run --c 299792458 --duration 20 --no-perception --quiet --out " + q(d));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(d / "report.html"));
+  EXPECT_TRUE(fs::exists(d / "pictures" / "timeseries.svg"));
+}
+
+TEST(Cli, RunWithCamerasUsesVisualFixedPointsAndScoresAgainstTheOrbSlamGroundTruth) {
+  const auto rec = dataset("euroc-mh-01-motion/MachineHall01_reduced");
+  const auto gt = dataset("euroc-mh-01-motion/evaluation/Ground_truth/EuRoC_left_cam/MH01_GT.txt");
+  NAV4D_REQUIRE_DATASET(rec);
+  NAV4D_REQUIRE_DATASET(gt);
+  const auto d = fresh_dir();
+  auto r = run_cli("run " + q(rec) + " --c 299792458 --no-perception --no-report --out " + q(d) + " --groundtruth " +
+                   q(gt) + " --groundtruth-frame cam0");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("ATE (SE3)"));
+  EXPECT_TRUE(fs::exists(d / "landmarks.ply"));
+  const auto s = nlohmann::json::parse(read_all(d / "summary.json"));
+  EXPECT_GT(s["vio"]["frames_used"].get<int>(), 100);
+  EXPECT_LT(s["accuracy"]["ate_m"]["rmse"].get<double>(), 0.03);
+  // --no-vision: the IMU alone over the whole recording (the former behaviour).
+  r = run_cli("run " + q(rec) + " --c 299792458 --no-perception --no-report --no-vision --quiet --out " + q(d / "nv"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_FALSE(nlohmann::json::parse(read_all(d / "nv" / "summary.json")).contains("vio"));
+  // cam0 poses need the recording's camera calibration.
+  r = run_cli("run --quiet --no-perception --no-report --out " + q(d / "x") + " --groundtruth " + q(gt) +
+              " --groundtruth-frame cam0");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_THAT(r.err, HasSubstr("cam0"));
+}
+
 TEST(Cli, PlanRandomThenReplanTheWrittenScenario) {
   const auto d = fresh_dir();
   auto r = run_cli("plan --random 15 --size 64 --seed 4 --out " + q(d / "a"));

@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
@@ -205,7 +206,7 @@ TEST(Pictures, EveryPictureDrawsConstantOneUlpHugeAndNonFiniteSeries) {
       {"non-finite values", series(300,
                                    [](std::size_t i, imu::Pose4D& p) {
                                      p.speed = i == 100 ? std::nan("") : 0.1;
-                                     p.t_zeta = i == 200 ? INFINITY : 0.0;
+                                     p.t_zeta = i == 200 ? std::numeric_limits<double>::infinity() : 0.0;
                                      p.angles.psi = static_cast<double>(i);
                                    })},
   };

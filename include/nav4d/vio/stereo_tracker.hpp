@@ -17,8 +17,8 @@
 namespace nav4d::vio {
 
 struct TrackerSettings {
-  int max_features = 200;         ///< tracks kept per frame
-  int grid_cols = 8;              ///< detection grid: corners are sought per cell
+  int max_features = 200;  ///< tracks kept per frame
+  int grid_cols = 8;       ///< detection grid: corners are sought per cell
   int grid_rows = 5;
   double min_distance_px = 18.0;  ///< between corners (new ones avoid existing tracks)
   double quality = 0.01;          ///< goodFeaturesToTrack quality level
@@ -35,9 +35,9 @@ struct TrackerSettings {
 /// One tracked corner in a rectified frame.
 struct Feature {
   std::uint64_t id = 0;
-  Eigen::Vector2d left;                ///< rectified left pixel
-  std::optional<double> right_u;       ///< rectified right column (same row), if stereo-matched
-  int age = 0;                         ///< frames this track has been seen before this one
+  Eigen::Vector2d left;           ///< rectified left pixel
+  std::optional<double> right_u;  ///< rectified right column (same row), if stereo-matched
+  int age = 0;                    ///< frames this track has been seen before this one
 };
 
 struct FrameStats {

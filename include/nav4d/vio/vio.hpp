@@ -35,10 +35,10 @@ struct VioStats {
   std::size_t lost = 0, rejected_ransac = 0, gated = 0;
   std::size_t landmarks = 0;
   std::size_t anchors = 0;
-  std::string initialisation;  ///< how the estimator started (see docs/vio.md)
+  std::string initialisation;    ///< how the estimator started (see docs/vio.md)
   double initialised_t_s = 0.0;  ///< first anchor, seconds after the first IMU sample
   double time_offset_s = 0.0;
-  double ms_per_frame_median = 0.0;  ///< tracking + update, this thread (decoding runs ahead)
+  double ms_per_frame_median = 0.0;                        ///< tracking + update, this thread (decoding runs ahead)
   std::int64_t first_frame_t_ns = 0, last_frame_t_ns = 0;  ///< on the IMU clock
 };
 

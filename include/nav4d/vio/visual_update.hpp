@@ -21,13 +21,13 @@
 namespace nav4d::vio {
 
 struct VisualUpdateSettings {
-  double pixel_sigma = 1.0;       ///< corner position noise, px (each of u_left, v, u_right)
-  double gate_chi2 = 11.34;       ///< per-corner innovation gate (3 dof, 99 %)
-  double min_depth_m = 0.3;       ///< landmarks nearer than this are not made
-  double max_depth_m = 25.0;      ///< nor farther (their depth is too uncertain)
-  double init_velocity_sigma_mps = 1.5;  ///< velocity prior where the filter knows less (cold start)
-  double anchor_position_sigma_m = 1e-3; ///< the first frame defines the map: position sigma there
-  int ungated_frames = 2;         ///< frames after anchoring whose corners are not gated
+  double pixel_sigma = 1.0;               ///< corner position noise, px (each of u_left, v, u_right)
+  double gate_chi2 = 11.34;               ///< per-corner innovation gate (3 dof, 99 %)
+  double min_depth_m = 0.3;               ///< landmarks nearer than this are not made
+  double max_depth_m = 25.0;              ///< nor farther (their depth is too uncertain)
+  double init_velocity_sigma_mps = 1.5;   ///< velocity prior where the filter knows less (cold start)
+  double anchor_position_sigma_m = 1e-3;  ///< the first frame defines the map: position sigma there
+  int ungated_frames = 2;                 ///< frames after anchoring whose corners are not gated
   int max_corners_per_update = 150;
   /// Refine a landmark with its first stereo sightings (information-weighted), up to this many.
   int refine_sightings = 3;
@@ -74,9 +74,9 @@ struct VisualUpdateStats {
   std::size_t corners_used = 0;
   std::size_t corners_gated = 0;  ///< innovation beyond the gate (moving objects, bad tracks)
   std::size_t landmarks_made = 0;
-  std::size_t anchors = 0;         ///< times the map was (re)started
+  std::size_t anchors = 0;  ///< times the map was (re)started
   std::int64_t first_anchor_t_ns = 0;
-  bool cold_velocity = false;      ///< the first anchor replaced an unknown velocity by the prior
+  bool cold_velocity = false;  ///< the first anchor replaced an unknown velocity by the prior
 };
 
 /// The map of visual fixed points and the update it makes. One per camera rig.

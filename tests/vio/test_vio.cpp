@@ -1,0 +1,205 @@
+/// @file
+/// @brief The visual-inertial module: the stereo measurement model against numeric derivatives
+/// and its own inverse, the general filter update against the closed-form direct update, the
+/// front end on images with a known shift, and the shared EuRoC MH_01 window against its
+/// ground truth (skipped without the data).
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+#include <random>
+
+#include "nav4d/core/error.hpp"
+#include "nav4d/imu/ins_filter.hpp"
+#include "nav4d/jobs/jobs.hpp"
+#include "nav4d/vio/stereo_tracker.hpp"
+#include "nav4d/vio/visual_update.hpp"
+#include "support/data_dir.hpp"
+#include "support/temp_dir.hpp"
+
+namespace nav4d::test {
+namespace {
+
+stereo::StereoCalib rig() {
+  stereo::StereoCalib c;
+  c.f = 435.0;
+  c.cx0 = 367.0;
+  c.cy = 250.0;
+  c.baseline_m = 0.11;
+  return c;
+}
+
+imu::NavState some_state() {
+  imu::NavState x;
+  x.p = Eigen::Vector3d(0.4, -1.2, 0.9);
+  x.v = Eigen::Vector3d(0.7, 0.2, -0.3);
+  x.q = Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d(0.2, 0.9, -0.4).normalized())) *
+        Eigen::Quaterniond(Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitX()));
+  return x;
+}
+
+Eigen::Isometry3d body_cam() {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() = Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  t.translation() = Eigen::Vector3d(-0.02, 0.07, 0.01);
+  return t;
+}
+
+TEST(StereoProjection, JacobiansMatchNumericDerivatives) {
+  const imu::NavState x = some_state();
+  const double dt = 0.004;
+  const Eigen::Isometry3d t_bc = body_cam();
+  // A point 4 m in front of the camera.
+  const Eigen::Matrix3d r_wc = x.q.toRotationMatrix() * t_bc.linear();
+  const Eigen::Vector3d p_wc = x.p - x.v * dt + x.q * t_bc.translation();
+  const Eigen::Vector3d pw = p_wc + r_wc * Eigen::Vector3d(0.5, -0.3, 4.0);
+  const auto p0 = vio::project_stereo(x, dt, t_bc, rig(), pw);
+  ASSERT_TRUE(p0);
+  EXPECT_NEAR(p0->depth, 4.0, 1e-9);
+  EXPECT_NEAR(p0->z.x() - p0->z.z(), 435.0 * 0.11 / 4.0, 1e-9);  // disparity f b / z
+  const double h = 1e-6;
+  for (int k = 0; k < imu::kStateDim; ++k) {
+    imu::ErrorState dx = imu::ErrorState::Zero();
+    dx(k) = h;
+    const auto pp = vio::project_stereo(imu::boxplus(x, dx), dt, t_bc, rig(), pw);
+    dx(k) = -h;
+    const auto pm = vio::project_stereo(imu::boxplus(x, dx), dt, t_bc, rig(), pw);
+    const Eigen::Vector3d numeric = (pp->z - pm->z) / (2 * h);
+    EXPECT_LT((numeric - p0->h_state.col(k)).norm(), 1e-4 * (1.0 + numeric.norm())) << "state column " << k;
+  }
+  for (int k = 0; k < 3; ++k) {
+    Eigen::Vector3d d = Eigen::Vector3d::Zero();
+    d(k) = h;
+    const Eigen::Vector3d numeric =
+        (vio::project_stereo(x, dt, t_bc, rig(), pw + d)->z - vio::project_stereo(x, dt, t_bc, rig(), pw - d)->z) /
+        (2 * h);
+    EXPECT_LT((numeric - p0->h_point.col(k)).norm(), 1e-4 * (1.0 + numeric.norm())) << "point column " << k;
+  }
+  // Behind the camera: no projection.
+  EXPECT_FALSE(vio::project_stereo(x, dt, t_bc, rig(), p_wc - r_wc * Eigen::Vector3d(0, 0, 1)));
+}
+
+TEST(StereoProjection, TriangulationInvertsProjectionAndItsCovarianceMatchesMonteCarlo) {
+  const auto c = rig();
+  const Eigen::Vector3d pc(-0.8, 0.4, 6.0);
+  const double ul = c.f * pc.x() / pc.z() + c.cx0, v = c.f * pc.y() / pc.z() + c.cy,
+               ur = c.f * (pc.x() - c.baseline_m) / pc.z() + c.cx0;
+  const auto t = vio::triangulate(c, ul, v, ur, 0.5);
+  ASSERT_TRUE(t);
+  EXPECT_LT((t->p_cam - pc).norm(), 1e-9);
+  EXPECT_FALSE(vio::triangulate(c, ul, v, ul + 1.0, 0.5));  // negative disparity
+  // First-order covariance against samples of 0.5 px noise (depth sigma about z^2 / (f b) * 0.7).
+  std::mt19937 rng(7);
+  std::normal_distribution<double> n(0.0, 0.5);
+  Eigen::Matrix3d emp = Eigen::Matrix3d::Zero();
+  const int samples = 20000;
+  for (int i = 0; i < samples; ++i) {
+    const auto s = vio::triangulate(c, ul + n(rng), v + n(rng), ur + n(rng), 0.5);
+    const Eigen::Vector3d d = s->p_cam - pc;
+    emp += d * d.transpose() / samples;
+  }
+  EXPECT_NEAR(std::sqrt(emp(2, 2)), std::sqrt(t->cov(2, 2)), 0.1 * std::sqrt(t->cov(2, 2)));
+  EXPECT_NEAR(std::sqrt(emp(0, 0)), std::sqrt(t->cov(0, 0)), 0.1 * std::sqrt(t->cov(0, 0)));
+}
+
+TEST(InsFilterUpdate, GeneralUpdateEqualsTheDirectZeroVelocityUpdate) {
+  imu::InsSettings s;
+  imu::InsFilter a(s), b(s);
+  imu::NavState x = some_state();
+  a.initialize(x);
+  b.initialize(x);
+  // Correlated covariance, as after some propagation.
+  imu::StateCov p = imu::StateCov::Identity() * 0.01;
+  for (int i = 0; i < imu::kStateDim; ++i) {
+    for (int j = 0; j < imu::kStateDim; ++j) p(i, j) += 0.002 * std::cos(i + 2.0 * j) * std::cos(j + 2.0 * i);
+  }
+  p = p * p.transpose();
+  a.set_covariance(p);
+  b.set_covariance(p);
+  ASSERT_TRUE(a.update_zero_velocity(true));
+  Eigen::MatrixXd h = Eigen::MatrixXd::Zero(3, imu::kStateDim);
+  h.block<3, 3>(0, 3).setIdentity();
+  const double r = s.zupt_sigma_mps * s.zupt_sigma_mps;
+  ASSERT_TRUE(b.update(-x.v, h, Eigen::Matrix3d::Identity() * r));
+  EXPECT_LT((a.state().v - b.state().v).norm(), 1e-12);
+  EXPECT_LT((a.state().p - b.state().p).norm(), 1e-12);
+  EXPECT_LT((a.covariance() - b.covariance()).cwiseAbs().maxCoeff(), 1e-12);
+  // A gate rejects a wild innovation; mismatched sizes are an error naming them.
+  EXPECT_FALSE(b.update(Eigen::Vector3d(1e3, 0, 0), h, Eigen::Matrix3d::Identity() * r, 16.0));
+  EXPECT_THROW(b.update(Eigen::Vector2d(0, 0), h, Eigen::Matrix3d::Identity()), InvalidArgument);
+}
+
+cv::Mat texture(int w, int h, unsigned seed) {
+  cv::Mat noise(h / 4, w / 4, CV_8UC1);
+  cv::RNG rng(seed);
+  rng.fill(noise, cv::RNG::UNIFORM, 0, 255);
+  cv::Mat img;
+  cv::resize(noise, img, cv::Size(w, h), 0, 0, cv::INTER_CUBIC);
+  cv::GaussianBlur(img, img, cv::Size(3, 3), 0.8);
+  return img;
+}
+
+cv::Mat shifted(const cv::Mat& img, double dx, double dy) {
+  const cv::Mat m = (cv::Mat_<double>(2, 3) << 1, 0, dx, 0, 1, dy);
+  cv::Mat out;
+  cv::warpAffine(img, out, m, img.size(), cv::INTER_CUBIC, cv::BORDER_REFLECT);
+  return out;
+}
+
+TEST(StereoTracker, FindsTheKnownDisparityAndFollowsAKnownShift) {
+  const cv::Mat left = texture(640, 400, 3);
+  const cv::Mat right = shifted(left, -12.0, 0.0);  // every point 12 px to the left: disparity 12
+  vio::StereoTracker tr(rig());
+  const auto f0 = tr.track(0, left, right);
+  EXPECT_GE(f0.stats.added, 100U);
+  EXPECT_GE(f0.stats.stereo, 0.8 * static_cast<double>(f0.stats.tracks));
+  for (const auto& f : f0.features) {
+    if (f.right_u && f.left.x() > 30) {
+      EXPECT_NEAR(f.left.x() - *f.right_u, 12.0, 0.2) << f.id;
+    }
+  }
+  const auto f1 = tr.track(50'000'000, shifted(left, 3.0, -2.0), shifted(right, 3.0, -2.0));
+  EXPECT_GE(f1.stats.tracked, 0.8 * static_cast<double>(f0.stats.tracks));
+  std::size_t checked = 0;
+  for (const auto& f : f1.features) {
+    for (const auto& g : f0.features) {
+      if (g.id != f.id) continue;
+      EXPECT_NEAR(f.left.x() - g.left.x(), 3.0, 0.2);
+      EXPECT_NEAR(f.left.y() - g.left.y(), -2.0, 0.2);
+      EXPECT_EQ(f.age, 1);
+      ++checked;
+    }
+  }
+  EXPECT_GE(checked, 80U);
+  EXPECT_THROW(tr.track(1, left, cv::Mat(10, 10, CV_8UC1)), InvalidArgument);
+}
+
+TEST(RealEurocVio, Mh01WindowHoldsTheTrajectoryFromAMovingStart) {
+  const auto root = dataset("euroc-mh-01-motion/MachineHall01_reduced");
+  const auto gt = dataset("euroc-mh-01-motion/evaluation/Ground_truth/EuRoC_left_cam/MH01_GT.txt");
+  NAV4D_REQUIRE_DATASET(root);
+  NAV4D_REQUIRE_DATASET(gt);
+  jobs::RunOptions o;
+  o.recording = root;
+  o.out_dir = fresh_dir();
+  o.settings.c = 299792458.0;
+  o.report = false;
+  o.perception = false;
+  o.groundtruth = gt;
+  o.groundtruth_frame = jobs::RunOptions::GroundTruthFrame::kCam0;
+  const auto r = jobs::run(o);
+  const auto& s = r.summary;
+  ASSERT_TRUE(s.contains("vio"));
+  EXPECT_GE(s["vio"]["frames_used"].get<int>(), 110);
+  EXPECT_TRUE(r.landmarks_ply && std::filesystem::exists(*r.landmarks_ply));
+  const double gt_len = s["accuracy"]["gt_length_m"].get<double>();
+  EXPECT_NEAR(gt_len, 3.04, 0.05);
+  // The bounds: ATE (SE(3)) <= 1 % of the path, roll and pitch within 1 deg.
+  EXPECT_LT(s["accuracy"]["ate_percent_of_distance"].get<double>(), 1.0);
+  EXPECT_LT(s["accuracy"]["orientation_deg"]["inclination_rmse"].get<double>(), 1.0);
+  EXPECT_LT(s["top_speed_mps"].get<double>(), 1.5);  // the hand-carried rig, never diverging
+}
+
+}  // namespace
+}  // namespace nav4d::test
