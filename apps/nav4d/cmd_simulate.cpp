@@ -14,6 +14,7 @@ void add_simulate(CLI::App& app, Registry& registry) {
     std::uint64_t seed = 1;
     double duration = 120.0;
     bool no_mag = false;
+    bool force = false;
   };
   auto a = std::make_shared<Args>();
   CLI::App* sub =
@@ -22,12 +23,14 @@ void add_simulate(CLI::App& app, Registry& registry) {
   sub->add_option("--seed", a->seed, "random seed (same seed, same recording)")->capture_default_str();
   sub->add_option("--duration", a->duration, "length in seconds")->capture_default_str();
   sub->add_flag("--no-mag", a->no_mag, "no magnetometer stream");
+  sub->add_flag("--force", a->force, "write into a folder that is not empty");
   registry.add(sub, [a] {
     jobs::SimulateOptions o;
     o.out_dir = a->out;
     o.walk.seed = a->seed;
     o.walk.duration_s = a->duration;
     o.walk.with_mag = !a->no_mag;
+    o.force = a->force;
     std::cout << "wrote " << jobs::simulate(o).string() << "/mav0\n";
     return 0;
   });

@@ -313,6 +313,12 @@ RunResult run(const RunOptions& options) {
 }
 
 fs::path simulate(const SimulateOptions& options) {
+  std::error_code ec;
+  if (!options.force && fs::is_directory(options.out_dir, ec) && !fs::is_empty(options.out_dir, ec)) {
+    throw InvalidArgument("output folder '" + options.out_dir.string() +
+                          "' is not empty: a recording there would be overwritten in part; choose an empty or new "
+                          "folder, or pass --force");
+  }
   const imu::Recording rec = sim::simulate_walk(options.walk);
   io::write_asl(rec, options.out_dir);
   return options.out_dir;

@@ -182,6 +182,14 @@ TEST(Cli, SimulateRunEvalRoundTrip) {
   ASSERT_EQ(run_cli("simulate --seed 3 --duration 30 --out " + q(d / "rec")).exit_code, 0);
   EXPECT_TRUE(fs::exists(d / "rec/mav0/imu0/data.csv"));
   EXPECT_TRUE(fs::exists(d / "rec/mav0/mag0/data.csv"));
+  // A second simulate into the same (now not empty) folder is refused and leaves it as it was.
+  const auto before = read_all(d / "rec/mav0/imu0/data.csv");
+  const auto again = run_cli("simulate --seed 4 --duration 5 --out " + q(d / "rec"));
+  EXPECT_EQ(again.exit_code, 2);
+  EXPECT_THAT(again.err, HasSubstr("--force"));
+  EXPECT_EQ(read_all(d / "rec/mav0/imu0/data.csv"), before);
+  ASSERT_EQ(run_cli("simulate --seed 3 --duration 30 --force --out " + q(d / "rec")).exit_code, 0);
+  EXPECT_EQ(read_all(d / "rec/mav0/imu0/data.csv"), before);  // same seed, same bytes
   ASSERT_EQ(run_cli("run " + q(d / "rec") + " --smooth --quiet --out " + q(d / "out")).exit_code, 0);
   const auto e = run_cli("eval " + q(d / "rec/mav0/state_groundtruth_estimate0/data.csv") + " " +
                          q(d / "out/trajectory.tum") + " --align se3 --json " + q(d / "eval.json"));

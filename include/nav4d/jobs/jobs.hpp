@@ -68,8 +68,11 @@ void write_landmarks_ply(const std::filesystem::path& file, const std::vector<vi
 struct SimulateOptions {
   std::filesystem::path out_dir;
   sim::WalkSettings walk;
+  bool force = false;  ///< write into a folder that is not empty (its recording files are replaced)
 };
 /// `nav4d simulate`: writes a simulated walk in the ASL layout; returns the recording's folder.
+/// Throws InvalidArgument, before writing anything, if out_dir exists and is not empty (a real
+/// recording there would be overwritten in part) unless `force`.
 std::filesystem::path simulate(const SimulateOptions& options);
 
 struct EvalOptions {
