@@ -15,7 +15,7 @@ nav4d_module(imu
   PUBLIC_DEPS nav4d::spacetime)
 
 nav4d_module(sim
-  SOURCES sim/walk_simulator.cpp sim/stereo_scene.cpp
+  SOURCES sim/walk_simulator.cpp sim/stereo_scene.cpp sim/motion_simulator.cpp
   PUBLIC_DEPS nav4d::imu opencv_core)
 target_include_directories(nav4d_sim SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 

@@ -21,8 +21,8 @@ void add_eval(CLI::App& app, Registry& registry) {
   CLI::App* sub = app.add_subcommand("eval", "ATE and RPE of an estimate against ground truth (TUM or EuRoC)");
   sub->add_option("gt", a->gt, "ground truth (TUM or EuRoC csv)")->required();
   sub->add_option("est", a->est, "estimate (TUM or EuRoC csv)")->required();
-  sub->add_option("--align", a->align, "se3, sim3 or none")
-      ->check(CLI::IsMember({"se3", "sim3", "none"}))
+  sub->add_option("--align", a->align, "se3, sim3, posyaw (translation + yaw, 4 DoF) or none")
+      ->check(CLI::IsMember({"se3", "sim3", "posyaw", "none"}))
       ->capture_default_str();
   sub->add_option("--delta", a->delta, "RPE interval, s")->capture_default_str();
   sub->add_option("--max-dt", a->max_dt, "largest stamp difference to associate, s")->capture_default_str();

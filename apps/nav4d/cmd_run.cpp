@@ -32,6 +32,7 @@ void add_run(CLI::App& app, Registry& registry) {
     double align_s = 1.0;
     std::uint64_t seed = 1;
     double duration = 120.0;
+    std::string motion = "walk";
     std::string preset = "default";
     double zupt_window = 0.0;
     double zupt_threshold = 0.0;
@@ -81,6 +82,10 @@ void add_run(CLI::App& app, Registry& registry) {
       ->capture_default_str();
   sub->add_option("--seed", a->seed, "seed of the built-in simulated walk")->capture_default_str();
   sub->add_option("--duration", a->duration, "duration of the built-in simulated walk, s")->capture_default_str();
+  sub->add_option("--motion", a->motion,
+                  "built-in input: walk (with stops), handheld or drone (never stopping, stereo camera at 20 Hz)")
+      ->check(CLI::IsMember({"walk", "handheld", "drone"}))
+      ->capture_default_str();
   registry.add(sub, [a] {
     jobs::RunOptions o;
     if (a->preset == "foot") o.settings = imu::foot_mounted_settings();
@@ -99,6 +104,13 @@ void add_run(CLI::App& app, Registry& registry) {
     if (a->rate > 0) o.read.rate_hz = a->rate;
     o.default_walk.seed = a->seed;
     o.default_walk.duration_s = a->duration;
+    if (a->motion != "walk") {
+      sim::MotionSettings m;
+      m.kind = sim::parse_motion_kind(a->motion);
+      m.seed = a->seed;
+      m.duration_s = a->duration;
+      o.default_motion = m;
+    }
     o.smooth = a->smooth;
     o.progress = make_progress("nav4d run", a->quiet);
     o.report = !a->no_report;

@@ -25,7 +25,8 @@ Alignment parse_alignment(const std::string& text) {
   if (t == "none") return Alignment::kNone;
   if (t == "se3") return Alignment::kSe3;
   if (t == "sim3") return Alignment::kSim3;
-  throw InvalidArgument("alignment '" + text + "' must be one of se3, sim3, none");
+  if (t == "posyaw" || t == "4dof") return Alignment::kPosYaw;
+  throw InvalidArgument("alignment '" + text + "' must be one of se3, sim3, posyaw, none");
 }
 
 std::string to_string(Alignment a) {
@@ -33,6 +34,7 @@ std::string to_string(Alignment a) {
     case Alignment::kNone: return "none";
     case Alignment::kSe3: return "se3";
     case Alignment::kSim3: return "sim3";
+    case Alignment::kPosYaw: return "posyaw";
   }
   return "se3";
 }
@@ -77,6 +79,31 @@ Similarity umeyama(const Eigen::Matrix3Xd& est, const Eigen::Matrix3Xd& gt, bool
   return out;
 }
 
+namespace {
+
+/// Least squares over a rotation about z and a translation: the yaw from the centred horizontal
+/// coordinates (closed form), the translation from the centroids.
+Similarity align_position_yaw(const Eigen::Matrix3Xd& est, const Eigen::Matrix3Xd& gt) {
+  const Eigen::Index n = est.cols();
+  if (n < 3 || gt.cols() != n) {
+    throw InvalidArgument("alignment needs at least 3 matched positions, got " + std::to_string(n));
+  }
+  const Eigen::Vector3d mu_e = est.rowwise().mean();
+  const Eigen::Vector3d mu_g = gt.rowwise().mean();
+  double sxy = 0.0, sxx = 0.0;
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const Eigen::Vector3d e = est.col(k) - mu_e, g = gt.col(k) - mu_g;
+    sxx += e.x() * g.x() + e.y() * g.y();
+    sxy += e.x() * g.y() - e.y() * g.x();
+  }
+  Similarity out;
+  out.r = Eigen::AngleAxisd(std::atan2(sxy, sxx), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  out.t = mu_g - out.r * mu_e;
+  return out;
+}
+
+}  // namespace
+
 ErrorStats stats_of(std::vector<double> e) {
   ErrorStats s;
   s.count = e.size();
@@ -120,7 +147,11 @@ TrajectoryErrors evaluate(const StampedTrajectory& gt, const StampedTrajectory& 
   out.alignment = alignment;
   out.matched = a.gt.size();
   out.rpe_delta_s = rpe_delta_s;
-  if (alignment != Alignment::kNone) out.transform = umeyama(pe, pg, alignment == Alignment::kSim3);
+  if (alignment == Alignment::kPosYaw) {
+    out.transform = align_position_yaw(pe, pg);
+  } else if (alignment != Alignment::kNone) {
+    out.transform = umeyama(pe, pg, alignment == Alignment::kSim3);
+  }
   const Eigen::Quaterniond qa(out.transform.r);
   std::vector<double> et;
   std::vector<double> er;
@@ -164,6 +195,45 @@ TrajectoryErrors evaluate(const StampedTrajectory& gt, const StampedTrajectory& 
   }
   out.rpe_trans_m = stats_of(rt);
   out.rpe_rot_deg = stats_of(rr);
+  return out;
+}
+
+DriftErrors drift_errors(const StampedTrajectory& gt, const StampedTrajectory& est,
+                         const std::vector<double>& segments_m, double max_dt_s) {
+  const Association a = associate(gt, est, max_dt_s);
+  if (a.gt.size() < 3) {
+    throw InvalidArgument("only " + std::to_string(a.gt.size()) +
+                          " timestamps of the estimate match the ground truth; at least 3 are needed");
+  }
+  const std::size_t n = a.gt.size();
+  std::vector<double> along(n, 0.0);  // ground-truth path length up to each matched pose
+  for (std::size_t k = 1; k < n; ++k) along[k] = along[k - 1] + (gt[a.gt[k]].p - gt[a.gt[k - 1]].p).norm();
+  DriftErrors out;
+  out.gt_length_m = along.back();
+  for (double d : segments_m) {
+    if (!(d > 0.0)) throw InvalidArgument("segment length " + fmt_num(d) + " m must be > 0");
+    std::vector<double> err;
+    std::size_t j = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      j = std::max(j, i + 1);
+      while (j < n && along[j] - along[i] < d) ++j;
+      if (j >= n) break;
+      const auto& gi = gt[a.gt[i]];
+      const auto& gj = gt[a.gt[j]];
+      const auto& ei = est[a.est[i]];
+      const auto& ej = est[a.est[j]];
+      const Eigen::Vector3d dp_g = gi.q.conjugate() * (gj.p - gi.p);
+      const Eigen::Vector3d dp_e = ei.q.conjugate() * (ej.p - ei.p);
+      err.push_back(100.0 * (dp_e - dp_g).norm() / (along[j] - along[i]));
+    }
+    out.rpe_percent.emplace_back(d, stats_of(err));
+  }
+  // The estimate's first pose put on the ground truth's, then the last position compared.
+  const auto& g0 = gt[a.gt.front()];
+  const auto& e0 = est[a.est.front()];
+  const Eigen::Quaterniond r = g0.q * e0.q.conjugate();
+  const Eigen::Vector3d end = g0.p + r * (est[a.est.back()].p - e0.p);
+  out.end_drift_percent = out.gt_length_m > 0 ? 100.0 * (end - gt[a.gt.back()].p).norm() / out.gt_length_m : 0.0;
   return out;
 }
 

@@ -54,6 +54,37 @@ json settings_json(const imu::PositionerSettings& s, bool smooth) {
 
 }  // namespace
 
+vio::StereoSequence simulated_sequence(const imu::Recording& rec, const sim::MotionSettings& motion) {
+  // Frames at the camera rate on the IMU's grid, rendered from the exact pose of the body.
+  const sim::StereoRigModel rig = sim::motion_rig();
+  const Eigen::Isometry3d t_bc = sim::motion_body_camera();
+  const auto every = static_cast<std::size_t>(std::max(1L, std::lround(motion.imu_rate_hz / motion.camera_rate_hz)));
+  vio::StereoSequence seq;
+  seq.calib.f = rig.f;
+  seq.calib.cx0 = rig.cx;
+  seq.calib.cy = rig.cy;
+  seq.calib.baseline_m = rig.baseline_m;
+  seq.t_body_cam = t_bc;
+  seq.name = rec.source;
+  std::vector<std::size_t> at;
+  for (std::size_t i = every; i < rec.truth.size(); i += every) {
+    at.push_back(i);
+    seq.stamps_ns.push_back(rec.truth[i].t_ns);
+  }
+  const auto scene = std::make_shared<const sim::StereoScene>(sim::motion_scene());
+  const std::int64_t t0 = rec.truth.front().t_ns;
+  seq.read = [&rec, scene, rig, t_bc, at, t0, seed = motion.seed](std::size_t k) {
+    const imu::TruthSample& g = rec.truth[at[k]];
+    Eigen::Isometry3d t_wb = Eigen::Isometry3d::Identity();
+    t_wb.linear() = g.q_world_body.toRotationMatrix();
+    t_wb.translation() = g.p_world;
+    const double t = static_cast<double>(g.t_ns - t0) * 1e-9;
+    sim::RenderedPair r = sim::render_stereo(*scene, rig, t_wb * t_bc, t, seed * 1'000'003ULL + k);
+    return stereo::StereoPair{std::move(r.left), std::move(r.right), std::nullopt};
+  };
+  return seq;
+}
+
 std::vector<imu::TruthSample> read_groundtruth(const fs::path& file, RunOptions::GroundTruthFrame frame,
                                                const std::optional<fs::path>& stereo_root) {
   const StampedTrajectory gt = io::read_trajectory(file);
@@ -123,7 +154,8 @@ RunResult run(const RunOptions& options) {
   if (options.recording) {
     rec = io::read_recording(*options.recording, options.read);
   } else {
-    rec = sim::simulate_walk(options.default_walk);
+    rec = options.default_motion ? sim::simulate_motion(*options.default_motion)
+                                 : sim::simulate_walk(options.default_walk);
   }
   // The stereo rig of an ASL folder, if it has one.
   std::optional<fs::path> stereo_root;
@@ -141,6 +173,9 @@ RunResult run(const RunOptions& options) {
     vio::VioSettings vs = options.vio;
     vs.camera_time_offset_s = options.camera_time_offset_s;
     visual = vio::run_visual_inertial(rec, *stereo_root, options.settings, vs, options.smooth, options.progress);
+  } else if (options.vision && !options.recording && options.default_motion) {
+    visual = vio::run_visual_inertial(rec, simulated_sequence(rec, *options.default_motion), options.settings,
+                                      options.vio, options.smooth, options.progress);
   }
   const imu::Trajectory4D traj = visual ? std::move(visual->trajectory)
                                         : imu::run_positioning(rec, options.settings, options.smooth, options.progress);
@@ -267,6 +302,14 @@ RunResult run(const RunOptions& options) {
     if (gt.size() >= 3 && options.settings.mode == imu::EstimatorMode::kIns) {
       try {
         acc = to_json(eval::evaluate(gt, est, eval::Alignment::kSe3, 1.0, 0.003));
+        const auto py = eval::evaluate(gt, est, eval::Alignment::kPosYaw, 1.0, 0.003);
+        acc["ate_posyaw_m"] = stats_json(py.ate_m);
+        acc["ate_posyaw_percent_of_distance"] = py.ate_percent_of_distance();
+        const auto dr = eval::drift_errors(gt, est, {1.0, 2.0, 5.0}, 0.003);
+        for (const auto& [d, st] : dr.rpe_percent) {
+          if (st.count > 0) acc["rpe_percent_by_distance"][fmt_num(d) + "m"] = stats_json(st);
+        }
+        acc["end_drift_percent_of_distance"] = dr.end_drift_percent;
       } catch (const InvalidArgument& e) {
         acc["error"] = e.what();
       }
@@ -286,7 +329,7 @@ RunResult run(const RunOptions& options) {
     if (w.valid()) w.get();
   }
   // The built-in default also shows depth: a rendered stereo pair of the simulator's scene.
-  if (!options.recording && options.default_stereo) {
+  if (!options.recording && options.default_stereo && !options.default_motion) {
     summary["stereo"] = simulated_stereo(options.out_dir / "stereo");
     PerceptionOptions po;
     po.settings.c = options.settings.c;

@@ -56,8 +56,10 @@ bool start_is_stationary(const std::vector<imu::ImuSample>& imu, double align_s,
   }
   da = std::sqrt(da / (3.0 * static_cast<double>(n - 1)));
   dw = std::sqrt(dw / (3.0 * static_cast<double>(n - 1)));
-  // The positioner's own test of a usable stationary alignment.
-  return da < 0.3 && dw < 0.05 && std::abs(a0.norm() - gravity) < 1.5;
+  // The positioner's own test of a usable stationary alignment, and no steady turn: a rig turning
+  // smoothly at a constant rate has a steady gyro too (0.1 rad/s is above MEMS turn-on biases;
+  // EuRoC's ADIS16448 shows 0.08 rad/s).
+  return da < 0.3 && dw < 0.05 && std::abs(a0.norm() - gravity) < 1.5 && w0.norm() < 0.1;
 }
 
 }  // namespace
@@ -174,39 +176,48 @@ void VioSettings::validate() const {
   }
 }
 
-VioResult run_visual_inertial(const imu::Recording& rec, const std::filesystem::path& stereo_root,
+VioResult run_visual_inertial(const imu::Recording& rec, const StereoSequence& seq,
                               const imu::PositionerSettings& positioner, const VioSettings& settings, bool smooth,
                               const imu::ProgressFn& progress) {
   settings.validate();
   if (positioner.mode != imu::EstimatorMode::kIns) {
     throw InvalidArgument("visual fixed points need the full INS (--mode ins); use --no-vision with --mode ahrs");
   }
-  const io::CameraFolder cam0 = io::read_camera_folder(stereo_root / "cam0");
-  const io::CameraFolder cam1 = io::read_camera_folder(stereo_root / "cam1");
-  const stereo::Rectifier rect(cam0.sensor, cam1.sensor);
+  if (!seq.read) throw InvalidArgument("stereo sequence '" + seq.name + "' has no frame reader");
   VioResult out;
-  std::vector<stereo::PairReader::Frame> frames = stereo::matched_frames(cam0, cam1, &out.stats.frames_unmatched);
+  out.stats.frames_unmatched = seq.unmatched;
+  // Frame i of the sequence at stamp t (camera clock).
+  struct Frame {
+    std::size_t index;
+    std::int64_t t_ns;
+  };
+  std::vector<Frame> frames;
+  for (std::size_t i = 0; i < seq.stamps_ns.size(); ++i) {
+    if (i > 0 && seq.stamps_ns[i] <= seq.stamps_ns[i - 1]) {
+      throw InvalidArgument("stereo sequence '" + seq.name + "': frame stamps must increase (t_ns = " +
+                            std::to_string(seq.stamps_ns[i]) + " after " + std::to_string(seq.stamps_ns[i - 1]) + ")");
+    }
+    frames.push_back({i, seq.stamps_ns[i]});
+  }
   const auto offset_ns = static_cast<std::int64_t>(std::llround(settings.camera_time_offset_s * 1e9));
   if (rec.imu.size() < 2) throw InvalidArgument("recording '" + rec.source + "' has fewer than 2 IMU samples");
   const std::int64_t t_imu0 = rec.imu.front().t_ns, t_imu1 = rec.imu.back().t_ns;
   const bool stationary = start_is_stationary(rec.imu, positioner.align_s, positioner.ins.gravity);
   // Frames inside the IMU's span (after a stationary start's alignment), on the IMU clock.
   const std::int64_t t_min = stationary ? t_imu0 + static_cast<std::int64_t>(positioner.align_s * 1e9) : t_imu0;
-  std::erase_if(frames, [&](const stereo::PairReader::Frame& f) {
+  std::erase_if(frames, [&](const Frame& f) {
     const std::int64_t t = f.t_ns + offset_ns;
     return t <= t_min || t >= t_imu1;
   });
   if (settings.max_frames > 0 && frames.size() > settings.max_frames) frames.resize(settings.max_frames);
   if (frames.empty()) {
-    throw NoResult("no stereo frame of '" + stereo_root.string() +
-                   "' lies inside the IMU's span; check --camera-offset");
+    throw NoResult("no stereo frame of '" + seq.name + "' lies inside the IMU's span; check --camera-offset");
   }
   out.stats.frames = frames.size();
   out.stats.time_offset_s = settings.camera_time_offset_s;
 
-  StereoTracker tracker(rect.calib(), settings.tracker);
-  stereo::PairReader reader(rect, frames);
-  const Eigen::Matrix3d r_bc = rect.t_body_rectified().linear();
+  StereoTracker tracker(seq.calib, settings.tracker);
+  const Eigen::Matrix3d r_bc = seq.t_body_cam.linear();
   std::vector<double> tracks, stereo_n, ms;
   std::int64_t prev_frame_t = 0;
   bool have_prev = false;
@@ -216,9 +227,9 @@ VioResult run_visual_inertial(const imu::Recording& rec, const std::filesystem::
   auto track_next = [&]() -> bool {
     while (next_read < frames.size()) {
       const std::int64_t t_frame = frames[next_read].t_ns + offset_ns;
+      const stereo::StereoPair pair = seq.read(frames[next_read].index);
       ++next_read;
-      auto pair = reader.next();
-      if (!pair || !pair->unreadable.empty()) {
+      if (pair.left.empty() || pair.right.empty()) {
         ++out.stats.frames_unreadable;
         continue;
       }
@@ -226,7 +237,7 @@ VioResult run_visual_inertial(const imu::Recording& rec, const std::filesystem::
       std::optional<Eigen::Matrix3d> r_cur_prev;
       if (have_prev) r_cur_prev = r_bc.transpose() * gyro_rotation(rec.imu, prev_frame_t, t_frame).transpose() * r_bc;
       auto tracked = std::make_shared<TrackedFrame>(
-          tracker.track(t_frame, pair->rectified.left, pair->rectified.right, r_cur_prev));
+          tracker.track(t_frame, pair.left, pair.right, r_cur_prev));
       ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_a).count());
       prev_frame_t = t_frame;
       have_prev = true;
@@ -250,7 +261,7 @@ VioResult run_visual_inertial(const imu::Recording& rec, const std::filesystem::
     }
     std::vector<TrackedFrame> first;
     for (const auto& f : ahead) first.push_back(*f);
-    const auto di = initialise_dynamic(first, rec.imu, rect.calib(), rect.t_body_rectified(), ps.ins.gravity);
+    const auto di = initialise_dynamic(first, rec.imu, seq.calib, seq.t_body_cam, ps.ins.gravity);
     if (!di) {
       throw NoResult("the recording starts moving and the first " + std::to_string(first.size()) +
                      " stereo frames did not give a visual-inertial start (too few tracked corners, or a gravity "
@@ -275,7 +286,7 @@ VioResult run_visual_inertial(const imu::Recording& rec, const std::filesystem::
   std::erase_if(span.imu, [&](const imu::ImuSample& s) { return s.t_ns > last_frame + 5'000'000; });
   std::erase_if(span.mag, [&](const imu::MagSample& s) { return s.t_ns > last_frame + 5'000'000; });
 
-  auto updater = std::make_shared<VisualUpdater>(rect.t_body_rectified(), rect.calib(), settings.update);
+  auto updater = std::make_shared<VisualUpdater>(seq.t_body_cam, seq.calib, settings.update);
   auto before = [&](imu::Positioner4D& pos, std::int64_t t_next) {
     for (;;) {
       if (ahead.empty() && !track_next()) return;
@@ -307,6 +318,34 @@ VioResult run_visual_inertial(const imu::Recording& rec, const std::filesystem::
   out.stats.initialisation = init + (us.cold_velocity ? "; velocity from the prior at the first frame (cold)" : "");
   out.landmarks = updater->landmarks();
   return out;
+}
+
+VioResult run_visual_inertial(const imu::Recording& rec, const std::filesystem::path& stereo_root,
+                              const imu::PositionerSettings& positioner, const VioSettings& settings, bool smooth,
+                              const imu::ProgressFn& progress) {
+  const io::CameraFolder cam0 = io::read_camera_folder(stereo_root / "cam0");
+  const io::CameraFolder cam1 = io::read_camera_folder(stereo_root / "cam1");
+  const stereo::Rectifier rect(cam0.sensor, cam1.sensor);
+  StereoSequence seq;
+  seq.calib = rect.calib();
+  seq.t_body_cam = rect.t_body_rectified();
+  seq.name = stereo_root.string();
+  const auto frames = stereo::matched_frames(cam0, cam1, &seq.unmatched);
+  for (const auto& f : frames) seq.stamps_ns.push_back(f.t_ns);
+  // Decoded and rectified one pair ahead on a background thread, from the first frame asked for.
+  std::shared_ptr<stereo::PairReader> reader;
+  std::size_t expect = 0;
+  seq.read = [&](std::size_t i) {
+    if (!reader || i != expect) {
+      reader = std::make_shared<stereo::PairReader>(
+          rect, std::vector<stereo::PairReader::Frame>(frames.begin() + static_cast<std::ptrdiff_t>(i), frames.end()));
+    }
+    expect = i + 1;
+    auto pair = reader->next();
+    if (!pair || !pair->unreadable.empty()) return stereo::StereoPair{};
+    return std::move(pair->rectified);
+  };
+  return run_visual_inertial(rec, seq, positioner, settings, smooth, progress);
 }
 
 }  // namespace nav4d::vio

@@ -65,6 +65,44 @@ TEST(Evaluate, IdenticalIsZeroAndOffsetIsMeasured) {
   EXPECT_GT(evaluate(gt, scaled, Alignment::kSe3).ate_m.rmse, 0.1);
 }
 
+TEST(Evaluate, PositionYawAlignmentRemovesAYawAndOffsetButNotATilt) {
+  const auto gt = helix(200);
+  const Eigen::Quaterniond yaw(Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ()));
+  const Eigen::Quaterniond tilt(Eigen::AngleAxisd(0.05, Eigen::Vector3d::UnitX()));
+  auto yawed = gt, tilted = gt;
+  for (auto& p : yawed) {
+    p.p = yaw * p.p + Eigen::Vector3d(1, -2, 0.5);
+    p.q = yaw * p.q;
+  }
+  for (auto& p : tilted) p.p = tilt * p.p;
+  EXPECT_LT(evaluate(gt, yawed, Alignment::kPosYaw).ate_m.rmse, 1e-9);
+  EXPECT_GT(evaluate(gt, tilted, Alignment::kPosYaw).ate_m.rmse, 1e-3);  // a tilt is an error
+  EXPECT_LT(evaluate(gt, tilted, Alignment::kSe3).ate_m.rmse, 1e-9);
+  EXPECT_EQ(parse_alignment("4dof"), Alignment::kPosYaw);
+  EXPECT_EQ(to_string(Alignment::kPosYaw), "posyaw");
+}
+
+TEST(DriftErrors, ZeroForTheTruthAndTheScaleErrorForAScaledEstimate) {
+  const auto gt = helix(300);
+  const auto d0 = drift_errors(gt, gt, {1.0, 5.0});
+  ASSERT_EQ(d0.rpe_percent.size(), 2U);
+  EXPECT_LT(d0.rpe_percent[0].second.max, 1e-9);
+  EXPECT_LT(d0.end_drift_percent, 1e-9);
+  EXPECT_GT(d0.rpe_percent[1].second.count, 200U);
+  // Along a straight line every displacement 1 % too long: 1 % on every segment and at the end.
+  StampedTrajectory line, longer;
+  for (int i = 0; i < 300; ++i) {
+    const Eigen::Quaterniond q(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()));
+    line.push_back({static_cast<std::int64_t>(i) * 100'000'000, Eigen::Vector3d(0.1 * i, 0.05 * i, 0), q});
+    longer.push_back({line.back().t_ns, 1.01 * line.back().p, q});
+  }
+  const auto d1 = drift_errors(line, longer, {1.0, 5.0});
+  EXPECT_NEAR(d1.rpe_percent[0].second.median, 1.0, 1e-9);
+  EXPECT_NEAR(d1.rpe_percent[1].second.max, 1.0, 1e-9);
+  EXPECT_NEAR(d1.end_drift_percent, 1.0, 1e-9);
+  EXPECT_THROW((void)drift_errors(gt, gt, {0.0}), InvalidArgument);
+}
+
 TEST(ErrorStats, MedianMinMaxOfOddAndEvenCounts) {
   const ErrorStats odd = stats_of({5, 1, 4, 2, 3});
   EXPECT_EQ(odd.median, 3);

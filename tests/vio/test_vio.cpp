@@ -3,6 +3,7 @@
 /// and its own inverse, the general filter update against the closed-form direct update, the
 /// front end on images with a known shift, and the shared EuRoC MH_01 window against its
 /// ground truth (skipped without the data).
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -173,6 +174,39 @@ TEST(StereoTracker, FindsTheKnownDisparityAndFollowsAKnownShift) {
   }
   EXPECT_GE(checked, 80U);
   EXPECT_THROW(tr.track(1, left, cv::Mat(10, 10, CV_8UC1)), InvalidArgument);
+}
+
+/// A simulated never-stopping motion with its rendered camera, through `nav4d run`'s library call.
+nlohmann::json run_motion(sim::MotionKind kind, std::uint64_t seed, double duration, bool vision) {
+  jobs::RunOptions o;
+  sim::MotionSettings m;
+  m.kind = kind;
+  m.seed = seed;
+  m.duration_s = duration;
+  o.default_motion = m;
+  o.vision = vision;
+  o.out_dir = fresh_dir();
+  o.settings.c = 299792458.0;
+  o.report = false;
+  return jobs::run(o).summary;
+}
+
+TEST(SimulatedVio, HandheldAndDroneMotionsStayWithinTheIssuesBoundsWhereTheImuAloneDrifts) {
+  for (auto kind : {sim::MotionKind::kHandheld, sim::MotionKind::kDrone}) {
+    SCOPED_TRACE(sim::to_string(kind));
+    const auto s = run_motion(kind, 11, 15.0, true);
+    ASSERT_TRUE(s.contains("vio"));
+    EXPECT_THAT(s["vio"]["initialisation"].get<std::string>(), ::testing::HasSubstr("moving start"));
+    EXPECT_GE(s["vio"]["frames_used"].get<int>(), 280);  // of 299
+    const auto& a = s["accuracy"];
+    EXPECT_LT(a["ate_percent_of_distance"].get<double>(), 0.5);
+    EXPECT_LT(a["ate_posyaw_percent_of_distance"].get<double>(), 1.0);
+    EXPECT_LT(a["orientation_deg"]["inclination_rmse"].get<double>(), 0.5);
+    EXPECT_LT(a["rpe_percent_by_distance"]["5m"]["median"].get<double>(), 2.0);
+  }
+  // The same motion without the cameras, from the same moving start: the IMU alone is far off.
+  const auto imu_only = run_motion(sim::MotionKind::kHandheld, 11, 15.0, false);
+  EXPECT_GT(imu_only["accuracy"]["ate_percent_of_distance"].get<double>(), 5.0);
 }
 
 TEST(RealEurocVio, Mh01WindowHoldsTheTrajectoryFromAMovingStart) {

@@ -14,7 +14,9 @@
 
 namespace nav4d::eval {
 
-enum class Alignment { kNone, kSe3, kSim3 };
+/// kPosYaw: translation and a rotation about the world z axis only (4 DoF: what a visual-inertial
+/// estimate cannot observe, its gravity direction being known).
+enum class Alignment { kNone, kSe3, kSim3, kPosYaw };
 [[nodiscard]] Alignment parse_alignment(const std::string& text);
 [[nodiscard]] std::string to_string(Alignment a);
 
@@ -66,6 +68,19 @@ struct TrajectoryErrors {
 /// ATE and RPE of `est` against `gt`. Throws InvalidArgument if fewer than 3 stamps match.
 [[nodiscard]] TrajectoryErrors evaluate(const StampedTrajectory& gt, const StampedTrajectory& est, Alignment alignment,
                                         double rpe_delta_s = 1.0, double max_dt_s = 0.01);
+
+/// Drift figures: relative translation error of segments of given path lengths (KITTI/evo "RPE
+/// by distance": for every matched pose, the first later one at least d metres along the ground
+/// truth; the error of the relative motion, as % of the segment's length) and the end-point error
+/// after aligning the first pose, as % of the distance.
+struct DriftErrors {
+  std::vector<std::pair<double, ErrorStats>> rpe_percent;  ///< per segment length d (m)
+  double end_drift_percent = 0.0;
+  double gt_length_m = 0.0;
+};
+/// Throws InvalidArgument if fewer than 3 stamps match.
+[[nodiscard]] DriftErrors drift_errors(const StampedTrajectory& gt, const StampedTrajectory& est,
+                                       const std::vector<double>& segments_m, double max_dt_s = 0.01);
 
 /// Orientation error of q_est * q_ref^-1 (BROAD protocol), split into heading (about world z)
 /// and inclination. `scored[i]` selects gt samples (movement = 1 and a valid reference).

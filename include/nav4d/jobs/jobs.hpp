@@ -13,6 +13,7 @@
 #include "nav4d/eval/trajectory_metrics.hpp"
 #include "nav4d/imu/positioner4d.hpp"
 #include "nav4d/io/recording_io.hpp"
+#include "nav4d/sim/motion_simulator.hpp"
 #include "nav4d/sim/walk_simulator.hpp"
 #include "nav4d/vio/vio.hpp"
 
@@ -25,6 +26,9 @@ struct RunOptions {
   imu::PositionerSettings settings;
   io::ReadOptions read;
   sim::WalkSettings default_walk;  ///< the built-in input when no recording is given
+  /// The built-in input's motion: the walk with stops (default), or a hand-held or drone motion
+  /// that never stops, with its rendered stereo camera (20 Hz) as visual fixed points.
+  std::optional<sim::MotionSettings> default_motion;
   bool smooth = false;
   bool default_stereo = true;       ///< built-in input only: also render and match a stereo pair
   bool report = true;               ///< draw pictures/ and report.html at the end
@@ -60,6 +64,10 @@ struct RunResult {
 [[nodiscard]] std::vector<imu::TruthSample> read_groundtruth(const std::filesystem::path& file,
                                                              RunOptions::GroundTruthFrame frame,
                                                              const std::optional<std::filesystem::path>& stereo_root);
+/// The stereo camera of a simulated motion as a sequence: frames at the motion's camera rate,
+/// rendered (sim::render_stereo of sim::motion_scene) from the recording's true body poses with
+/// sim::motion_body_camera. `rec` must outlive the sequence.
+[[nodiscard]] vio::StereoSequence simulated_sequence(const imu::Recording& rec, const sim::MotionSettings& motion);
 /// landmarks.ply: the visual fixed points in the run's world frame (ASCII PLY: x y z, zeta of the
 /// first and last sighting, sigma = sqrt(trace cov), id, sightings).
 void write_landmarks_ply(const std::filesystem::path& file, const std::vector<vio::Landmark>& landmarks,

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -62,6 +63,23 @@ struct DynamicInit {
                                                             const std::vector<imu::ImuSample>& imu,
                                                             const stereo::StereoCalib& calib,
                                                             const Eigen::Isometry3d& t_body_cam, double gravity);
+
+/// A rectified stereo sequence from any source (an ASL folder, the simulator's renderer).
+struct StereoSequence {
+  stereo::StereoCalib calib;                                       ///< of the rectified pair
+  Eigen::Isometry3d t_body_cam = Eigen::Isometry3d::Identity();   ///< rectified left camera in the body
+  std::vector<std::int64_t> stamps_ns;                             ///< camera clock, increasing
+  std::size_t unmatched = 0;  ///< left images without a right one (not in stamps_ns)
+  /// Reads frame i: called once per frame, with i increasing. Empty images mean unreadable.
+  std::function<stereo::StereoPair(std::size_t i)> read;
+  std::string name;  ///< for messages
+};
+
+/// The positioner over `rec` with a stereo sequence as visual fixed points (the frames inside the
+/// IMU's span; see the ASL overload for what the result covers).
+[[nodiscard]] VioResult run_visual_inertial(const imu::Recording& rec, const StereoSequence& sequence,
+                                            const imu::PositionerSettings& positioner, const VioSettings& settings,
+                                            bool smooth = false, const imu::ProgressFn& progress = {});
 
 /// Runs the positioner over `rec` with the stereo frames of `stereo_root` (holding cam0/ and
 /// cam1/) as visual fixed points. The filter starts at the recording's start (static alignment)
