@@ -6,7 +6,10 @@
 /// The ego-motion comes from the reference cam0 poses (MH01_GT.txt, read as its SOURCE.md
 /// establishes: (c5, c6, c7, c8) = (w, x, y, z) of R_c_w), because nav4d's IMU-only INS has no
 /// zero-velocity updates on this hand-carried MAV and drifts within seconds.
-/// Usage: perception_mh01 [DATA_DIR] [--speed-only] [--flow-preset ultrafast|fast|medium] [--flow-stride N]
+/// With --own-poses the ego-motion is nav4d's own visual-inertial trajectory instead (vio:
+/// the cameras as visual fixed points; no reference involved).
+/// Usage: perception_mh01 [DATA_DIR] [--own-poses] [--speed-only] [--flow-preset ultrafast|fast|medium] [--flow-stride
+/// N]
 /// [--flow-descent N] [--flow-refine N] (negative: the preset's) [--paths 4|8] [--coarse-paths 4|8] [--levels L]
 /// [--band B] [--disparities N] [--keep-band-edges] [--dump DIR]
 #include <algorithm>
@@ -22,13 +25,16 @@
 
 #include "nav4d/core/memory.hpp"
 #include "nav4d/io/camera_io.hpp"
+#include "nav4d/io/recording_io.hpp"
 #include "nav4d/perception/perceiver.hpp"
 #include "nav4d/stereo/rectification.hpp"
+#include "nav4d/vio/vio.hpp"
 
 using namespace nav4d;
 namespace fs = std::filesystem;
 
 int main(int argc, char** argv) {
+  bool own_poses = false;
   nav4d::keep_freed_memory();  // as the nav4d tool does
   fs::path data = "../shared/data";
   perception::PerceptionSettings ps;
@@ -39,7 +45,9 @@ int main(int argc, char** argv) {
   bool speed_only = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--speed-only") {
+    if (a == "--own-poses") {
+      own_poses = true;
+    } else if (a == "--speed-only") {
       speed_only = true;
     } else if (a == "--dump" && i + 1 < argc) {
       dump = argv[++i];
@@ -95,6 +103,30 @@ int main(int argc, char** argv) {
   const io::CameraFolder cam0 = io::read_camera_folder(root / "cam0");
   const io::CameraFolder cam1 = io::read_camera_folder(root / "cam1");
   const stereo::Rectifier rect(cam0.sensor, cam1.sensor);
+  if (own_poses) {
+    // nav4d's own trajectory: T_world_cam0 = T_world_body(t) T_BS0, the body pose of the IMU
+    // sample nearest each image moved along its velocity to the image's stamp.
+    imu::PositionerSettings ps_imu;
+    ps_imu.c = 299792458.0;
+    const auto vr = vio::run_visual_inertial(io::read_recording(root), root, ps_imu, vio::VioSettings{});
+    const auto& tr = vr.trajectory.poses;
+    std::map<std::int64_t, Eigen::Isometry3d> own;
+    for (const auto& [t, unused] : gt) {
+      auto it =
+          std::lower_bound(tr.begin(), tr.end(), t, [](const imu::Pose4D& a, std::int64_t b) { return a.t_ns < b; });
+      if (it == tr.end() || (it != tr.begin() && t - (it - 1)->t_ns < it->t_ns - t)) {
+        if (it == tr.begin()) continue;
+        --it;
+      }
+      if (std::abs(it->t_ns - t) > 10'000'000) continue;
+      Eigen::Isometry3d t_wb = Eigen::Isometry3d::Identity();
+      t_wb.linear() = it->q_world_body.toRotationMatrix();
+      t_wb.translation() = it->p + it->v * (static_cast<double>(t - it->t_ns) * 1e-9);
+      own[t] = t_wb * cam0.sensor.t_body_sensor;
+    }
+    std::printf("ego-motion: nav4d's own visual-inertial poses (%zu images covered)\n", own.size());
+    gt = std::move(own);
+  }
   // The rectified left camera relative to cam0: T_cam0_rect = T_BS0^-1 T_B_rect.
   const Eigen::Isometry3d t_cam0_rect = cam0.sensor.t_body_sensor.inverse() * rect.t_body_rectified();
   perception::Perceiver p(rect.calib(), ms, ps);

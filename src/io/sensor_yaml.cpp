@@ -53,6 +53,17 @@ Eigen::Isometry3d yaml_transform(const YAML::Node& d, const fs::path& file) {
   } catch (const YAML::Exception&) {
     throw ParseError(file.string(), static_cast<std::size_t>(d.Mark().line + 1), "T_BS.data", "is not 16 numbers");
   }
+  // A body <- sensor transform must be rigid: a rotation (orthonormal, det +1), a finite
+  // translation and the row (0 0 0 1). Kalibr writes its rotations to 1e-9 or better.
+  const Eigen::Matrix3d r = m.topLeftCorner<3, 3>();
+  const double ortho = (r.transpose() * r - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+  const double last = (m.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).cwiseAbs().maxCoeff();
+  if (!m.allFinite() || !(ortho < 1e-3) || !(r.determinant() > 0) || !(last < 1e-9)) {
+    std::ostringstream why;
+    why << "is not a rigid transform (expected a rotation, a translation and the last row 0 0 0 1; |R^T R - I| = "
+        << ortho << ", det R = " << r.determinant() << ", last row off by " << last << ")";
+    throw ParseError(file.string(), static_cast<std::size_t>(d.Mark().line + 1), "T_BS.data", why.str());
+  }
   Eigen::Isometry3d t;
   t.matrix() = m;
   return t;

@@ -189,10 +189,10 @@ imu::Recording simulate_motion(const MotionSettings& cfg) {
     const double t = static_cast<double>(i) * dt_imu;
     const double ps = yaw.f(t), th = pitch.f(t), ph = roll.f(t);
     const double dps = yaw.df(t), dth = pitch.df(t), dph = roll.df(t);
-    const Eigen::Matrix3d r = (Eigen::AngleAxisd(ps, Eigen::Vector3d::UnitZ()) *
-                               Eigen::AngleAxisd(th, Eigen::Vector3d::UnitY()) *
-                               Eigen::AngleAxisd(ph, Eigen::Vector3d::UnitX()))
-                                  .toRotationMatrix();
+    const Eigen::Matrix3d r =
+        (Eigen::AngleAxisd(ps, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(th, Eigen::Vector3d::UnitY()) *
+         Eigen::AngleAxisd(ph, Eigen::Vector3d::UnitX()))
+            .toRotationMatrix();
     // Body rates of z-y-x Euler angles.
     const Eigen::Vector3d w_b(dph - dps * std::sin(th), dth * std::cos(ph) + dps * std::cos(th) * std::sin(ph),
                               -dth * std::sin(ph) + dps * std::cos(th) * std::cos(ph));

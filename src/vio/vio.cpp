@@ -236,8 +236,7 @@ VioResult run_visual_inertial(const imu::Recording& rec, const StereoSequence& s
       const auto t_a = std::chrono::steady_clock::now();
       std::optional<Eigen::Matrix3d> r_cur_prev;
       if (have_prev) r_cur_prev = r_bc.transpose() * gyro_rotation(rec.imu, prev_frame_t, t_frame).transpose() * r_bc;
-      auto tracked = std::make_shared<TrackedFrame>(
-          tracker.track(t_frame, pair.left, pair.right, r_cur_prev));
+      auto tracked = std::make_shared<TrackedFrame>(tracker.track(t_frame, pair.left, pair.right, r_cur_prev));
       ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_a).count());
       prev_frame_t = t_frame;
       have_prev = true;

@@ -113,8 +113,14 @@ void VisualUpdater::anchor(imu::InsFilter& filter, std::int64_t t_ns) {
 std::uint32_t VisualUpdater::apply(imu::InsFilter& filter, std::int64_t state_t_ns, const TrackedFrame& frame) {
   ++stats_.frames;
   const double dt = static_cast<double>(state_t_ns - frame.t_ns) * 1e-9;
-  // Without a single live landmark the map has nothing to hold: start it (again) here.
-  if (live_.empty()) anchor(filter, frame.t_ns);
+  // Without a single live landmark the map has nothing to hold: start it (again) at the first
+  // frame with enough stereo corners to make one; until then the filter runs on the IMU alone.
+  if (live_.empty()) {
+    std::size_t stereo = 0;
+    for (const auto& f : frame.features) stereo += f.right_u ? 1U : 0U;
+    if (stereo < 10) return imu::kFlagVisionLost;
+    anchor(filter, frame.t_ns);
+  }
 
   // Reprojection updates of the corners whose landmark is known.
   const double r_px = s_.pixel_sigma * s_.pixel_sigma;

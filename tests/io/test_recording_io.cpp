@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "nav4d/core/error.hpp"
+#include "nav4d/io/camera_io.hpp"
 #include "nav4d/sim/walk_simulator.hpp"
 #include "support/data_dir.hpp"
 #include "support/temp_dir.hpp"
@@ -175,6 +176,28 @@ TEST(RealData, EurocWindowWithGroundTruthState) {
   EXPECT_EQ(rec.imu.size(), 7999u);
   EXPECT_EQ(rec.truth.size(), 3340u);
   EXPECT_TRUE(rec.truth[0].v_world.has_value());
+}
+
+TEST(CameraYaml, ATransformThatIsNotRigidIsRefusedNamingTheField) {
+  const auto d = fresh_dir();
+  const std::string head =
+      "%YAML:1.0\nsensor_type: camera\ncamera_model: pinhole\nintrinsics: [458.6, 457.3, 367.2, 248.4]\n"
+      "resolution: [752, 480]\ndistortion_model: radial-tangential\ndistortion_coefficients: [-0.28, 0.07, 0.0, "
+      "0.0]\nT_BS:\n  cols: 4\n  rows: 4\n  data: [";
+  write_text(d / "ok.yaml", head + "0, -1, 0, 0.1, 1, 0, 0, 0.0, 0, 0, 1, 0.0, 0, 0, 0, 1]\n");
+  EXPECT_NEAR(read_camera_yaml(d / "ok.yaml").t_body_sensor.translation().x(), 0.1, 1e-12);
+  for (const char* data : {"1.1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]",   // scaled
+                           "-1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]",    // a reflection
+                           "1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 1, 1]"}) {  // projective row
+    write_text(d / "bad.yaml", head + data + "\n");
+    try {
+      (void)read_camera_yaml(d / "bad.yaml");
+      ADD_FAILURE() << data;
+    } catch (const ParseError& e) {
+      EXPECT_THAT(e.what(), HasSubstr("T_BS.data"));
+      EXPECT_THAT(e.what(), HasSubstr("not a rigid transform"));
+    }
+  }
 }
 
 }  // namespace

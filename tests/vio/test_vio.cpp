@@ -13,6 +13,7 @@
 
 #include "nav4d/core/error.hpp"
 #include "nav4d/imu/ins_filter.hpp"
+#include "nav4d/io/trajectory_io.hpp"
 #include "nav4d/jobs/jobs.hpp"
 #include "nav4d/vio/stereo_tracker.hpp"
 #include "nav4d/vio/visual_update.hpp"
@@ -207,6 +208,43 @@ TEST(SimulatedVio, HandheldAndDroneMotionsStayWithinTheIssuesBoundsWhereTheImuAl
   // The same motion without the cameras, from the same moving start: the IMU alone is far off.
   const auto imu_only = run_motion(sim::MotionKind::kHandheld, 11, 15.0, false);
   EXPECT_GT(imu_only["accuracy"]["ate_percent_of_distance"].get<double>(), 5.0);
+}
+
+TEST(SimulatedVio, ABlackoutFallsBackToTheImuFlagsItAndRecoversWhenCornersReturn) {
+  sim::MotionSettings m;
+  m.seed = 5;
+  m.duration_s = 12.0;
+  const imu::Recording rec = sim::simulate_motion(m);
+  vio::StereoSequence seq = jobs::simulated_sequence(rec, m);
+  // Frames 100-109 (0.5 s, from t = 5.05 s) black, as a covered lens or a dark corridor.
+  const auto render = seq.read;
+  seq.read = [render](std::size_t k) {
+    stereo::StereoPair p = render(k);
+    if (k >= 100 && k < 110) {
+      p.left.setTo(0);
+      p.right.setTo(0);
+    }
+    return p;
+  };
+  imu::PositionerSettings ps;
+  ps.c = 299792458.0;
+  const auto r = vio::run_visual_inertial(rec, seq, ps, vio::VioSettings{});
+  std::size_t lost = 0, after = 0;
+  const std::int64_t t_dark_end = seq.stamps_ns[109];
+  for (const auto& p : r.trajectory.poses) {
+    lost += (p.flags & imu::kFlagVisionLost) ? 1U : 0U;
+    if (p.t_ns > t_dark_end + 200'000'000) after += (p.flags & imu::kFlagVision) ? 1U : 0U;
+  }
+  EXPECT_GE(lost, 10U);    // every dark frame says so
+  EXPECT_GE(after, 100U);  // and the cameras hold it again afterwards (of about 128 frames)
+  EXPECT_EQ(r.stats.anchors, 2U);
+  StampedTrajectory gt;
+  for (const auto& g : rec.truth) gt.push_back({g.t_ns, g.p_world, g.q_world_body});
+  const auto e = eval::evaluate(gt, io::to_stamped(r.trajectory.poses), eval::Alignment::kSe3, 1.0, 0.003);
+  EXPECT_LT(e.ate_percent_of_distance(), 1.0);  // no divergence across the gap
+  double vmax = 0;
+  for (const auto& p : r.trajectory.poses) vmax = std::max(vmax, p.speed);
+  EXPECT_LT(vmax, 2.0);
 }
 
 TEST(RealEurocVio, Mh01WindowHoldsTheTrajectoryFromAMovingStart) {

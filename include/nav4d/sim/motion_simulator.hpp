@@ -28,9 +28,9 @@ struct MotionSettings {
   double duration_s = 120.0;
   double imu_rate_hz = 200.0;
   double camera_rate_hz = 20.0;
-  double max_speed_mps = 1.5;     ///< the path is scaled down until its top speed is within this
+  double max_speed_mps = 1.5;         ///< the path is scaled down until its top speed is within this
   double max_yaw_rate_radps = 1.047;  ///< 60 deg/s
-  imu::ImuNoise noise;            ///< EuRoC ADIS16448 by default
+  imu::ImuNoise noise;                ///< EuRoC ADIS16448 by default
   double gyro_bias_sigma = 0.002;
   double accel_bias_sigma = 0.01;
   void validate() const;

@@ -66,10 +66,10 @@ struct DynamicInit {
 
 /// A rectified stereo sequence from any source (an ASL folder, the simulator's renderer).
 struct StereoSequence {
-  stereo::StereoCalib calib;                                       ///< of the rectified pair
-  Eigen::Isometry3d t_body_cam = Eigen::Isometry3d::Identity();   ///< rectified left camera in the body
-  std::vector<std::int64_t> stamps_ns;                             ///< camera clock, increasing
-  std::size_t unmatched = 0;  ///< left images without a right one (not in stamps_ns)
+  stereo::StereoCalib calib;                                     ///< of the rectified pair
+  Eigen::Isometry3d t_body_cam = Eigen::Isometry3d::Identity();  ///< rectified left camera in the body
+  std::vector<std::int64_t> stamps_ns;                           ///< camera clock, increasing
+  std::size_t unmatched = 0;                                     ///< left images without a right one (not in stamps_ns)
   /// Reads frame i: called once per frame, with i increasing. Empty images mean unreadable.
   std::function<stereo::StereoPair(std::size_t i)> read;
   std::string name;  ///< for messages
