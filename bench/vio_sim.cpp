@@ -109,11 +109,11 @@ int main(int argc, char** argv) {
                   i.ok ? i.ate_pct : -1.0);
       std::fflush(stdout);
     }
-    std::printf("median: ATE %.3f %% (worst %.3f %%, %d over 0.5 %%), RPE 5 m %.3f %% (worst %.3f %%), "
-                "inclination %.3f deg, %.1f ms/frame; IMU only ATE %.1f %%; %d failed\n\n",
-                median(ate), ate.empty() ? 0.0 : *std::max_element(ate.begin(), ate.end()), over, median(rpe),
-                rpe.empty() ? 0.0 : *std::max_element(rpe.begin(), rpe.end()), median(incl), median(ms), median(imu),
-                failed);
+    std::printf(
+        "median: ATE %.3f %% (worst %.3f %%, %d over 0.5 %%), RPE 5 m %.3f %% (worst %.3f %%), "
+        "inclination %.3f deg, %.1f ms/frame; IMU only ATE %.1f %%; %d failed\n\n",
+        median(ate), ate.empty() ? 0.0 : *std::max_element(ate.begin(), ate.end()), over, median(rpe),
+        rpe.empty() ? 0.0 : *std::max_element(rpe.begin(), rpe.end()), median(incl), median(ms), median(imu), failed);
   }
   return 0;
 }

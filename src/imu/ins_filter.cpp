@@ -349,6 +349,20 @@ bool InsFilter::update(const Eigen::VectorXd& y, const Eigen::MatrixXd& h, const
   return true;
 }
 
+bool InsFilter::update_information(const StateCov& m, const ErrorState& b) {
+  if (!m.allFinite() || !b.allFinite()) throw InvalidArgument("information update: non-finite information");
+  const StateCov a = StateCov::Identity() + p_ * m;
+  const Eigen::PartialPivLU<StateCov> lu(a);
+  if (!(std::abs(lu.determinant()) > 1e-300)) return false;
+  StateCov p_new = lu.solve(p_);
+  p_new = 0.5 * (p_new + p_new.transpose()).eval();
+  const ErrorState dx = p_new * b;
+  if (!dx.allFinite() || !p_new.allFinite()) return false;
+  apply_correction(dx);
+  p_ = p_new;
+  return true;
+}
+
 void InsFilter::set_covariance(const StateCov& p) {
   if (!p.allFinite()) throw InvalidArgument("set_covariance: non-finite covariance");
   p_ = 0.5 * (p + p.transpose());

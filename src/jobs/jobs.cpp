@@ -273,6 +273,12 @@ RunResult run(const RunOptions& options) {
         {"initialised_t_s", vs.initialised_t_s},
         {"camera_time_offset_s", vs.time_offset_s},
         {"ms_per_frame_median", vs.ms_per_frame_median},
+        {"ms_stages_median",
+         {{"pyramid", vs.ms_pyramid},
+          {"temporal", vs.ms_temporal},
+          {"detect", vs.ms_detect},
+          {"stereo", vs.ms_stereo},
+          {"update", vs.ms_update}}},
         {"span_s",
          {static_cast<double>(vs.first_frame_t_ns) * 1e-9 - t0, static_cast<double>(vs.last_frame_t_ns) * 1e-9 - t0}}};
   }
@@ -306,8 +312,8 @@ RunResult run(const RunOptions& options) {
         acc["ate_posyaw_m"] = stats_json(py.ate_m);
         acc["ate_posyaw_percent_of_distance"] = py.ate_percent_of_distance();
         const auto dr = eval::drift_errors(gt, est, {1.0, 2.0, 5.0}, 0.003);
-        for (const auto& [d, st] : dr.rpe_percent) {
-          if (st.count > 0) acc["rpe_percent_by_distance"][fmt_num(d) + "m"] = stats_json(st);
+        for (const auto& [d, seg] : dr.rpe_percent) {
+          if (seg.count > 0) acc["rpe_percent_by_distance"][fmt_num(d) + "m"] = stats_json(seg);
         }
         acc["end_drift_percent_of_distance"] = dr.end_drift_percent;
       } catch (const InvalidArgument& e) {

@@ -3,6 +3,7 @@
 #include "nav4d/vio/stereo_tracker.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
@@ -27,6 +28,13 @@ bool inside(const cv::Point2f& p, const cv::Size& size, int border) {
 }
 
 double dist(const cv::Point2f& a, const cv::Point2f& b) { return std::hypot(a.x - b.x, a.y - b.y); }
+
+double ms_since(std::chrono::steady_clock::time_point& t) {
+  const auto now = std::chrono::steady_clock::now();
+  const double ms = std::chrono::duration<double, std::milli>(now - t).count();
+  t = now;
+  return ms;
+}
 
 }  // namespace
 
@@ -72,8 +80,10 @@ TrackedFrame StereoTracker::track(std::int64_t t_ns, const cv::Mat& left, const 
   TrackedFrame out;
   out.t_ns = t_ns;
   const cv::Size win(s_.klt_window, s_.klt_window);
+  auto clock = std::chrono::steady_clock::now();
   std::vector<cv::Mat> pyr;
   cv::buildOpticalFlowPyramid(left, pyr, win, s_.klt_levels);
+  out.stats.ms_pyramid = ms_since(clock);
   const cv::TermCriteria term(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 30, 0.01);
 
   std::vector<Feature> feats;
@@ -127,8 +137,11 @@ TrackedFrame StereoTracker::track(std::int64_t t_ns, const cv::Mat& left, const 
     }
     out.stats.tracked = feats.size();
   }
+  out.stats.ms_temporal = ms_since(clock);
   detect(left, feats, out.stats.added);
+  out.stats.ms_detect = ms_since(clock);
   match_stereo(pyr, right, feats);
+  out.stats.ms_stereo = ms_since(clock);
   for (const auto& f : feats) out.stats.stereo += f.right_u ? 1U : 0U;
   out.stats.tracks = feats.size();
   out.features = feats;

@@ -203,8 +203,8 @@ VioResult run_visual_inertial(const imu::Recording& rec, const StereoSequence& s
   if (rec.imu.size() < 2) throw InvalidArgument("recording '" + rec.source + "' has fewer than 2 IMU samples");
   const std::int64_t t_imu0 = rec.imu.front().t_ns, t_imu1 = rec.imu.back().t_ns;
   const bool stationary = start_is_stationary(rec.imu, positioner.align_s, positioner.ins.gravity);
-  // Frames inside the IMU's span (after a stationary start's alignment), on the IMU clock.
-  const std::int64_t t_min = stationary ? t_imu0 + static_cast<std::int64_t>(positioner.align_s * 1e9) : t_imu0;
+  // Frames inside the IMU's span, on the IMU clock.
+  const std::int64_t t_min = t_imu0;
   std::erase_if(frames, [&](const Frame& f) {
     const std::int64_t t = f.t_ns + offset_ns;
     return t <= t_min || t >= t_imu1;
@@ -218,7 +218,7 @@ VioResult run_visual_inertial(const imu::Recording& rec, const StereoSequence& s
 
   StereoTracker tracker(seq.calib, settings.tracker);
   const Eigen::Matrix3d r_bc = seq.t_body_cam.linear();
-  std::vector<double> tracks, stereo_n, ms;
+  std::vector<double> tracks, stereo_n, ms, ms_pyr, ms_tmp, ms_det, ms_st, ms_up;
   std::int64_t prev_frame_t = 0;
   bool have_prev = false;
   // Frames are tracked ahead of the filter on demand (the dynamic start looks a second ahead).
@@ -240,6 +240,10 @@ VioResult run_visual_inertial(const imu::Recording& rec, const StereoSequence& s
       ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_a).count());
       prev_frame_t = t_frame;
       have_prev = true;
+      ms_pyr.push_back(tracked->stats.ms_pyramid);
+      ms_tmp.push_back(tracked->stats.ms_temporal);
+      ms_det.push_back(tracked->stats.ms_detect);
+      ms_st.push_back(tracked->stats.ms_stereo);
       tracks.push_back(static_cast<double>(tracked->stats.tracks));
       stereo_n.push_back(static_cast<double>(tracked->stats.stereo));
       out.stats.lost += tracked->stats.lost;
@@ -252,20 +256,22 @@ VioResult run_visual_inertial(const imu::Recording& rec, const StereoSequence& s
 
   imu::PositionerSettings ps = positioner;
   imu::Recording span = rec;
-  std::string init = "static start";
-  if (!stationary) {
-    // A moving start: stereo odometry over the first second of frames, then gyro bias, velocity
-    // and gravity from the IMU between them; the filter starts at the first frame.
-    while (ahead.size() < 21 && track_next()) {
-    }
-    std::vector<TrackedFrame> first;
-    for (const auto& f : ahead) first.push_back(*f);
-    const auto di = initialise_dynamic(first, rec.imu, seq.calib, seq.t_body_cam, ps.ins.gravity);
-    if (!di) {
-      throw NoResult("the recording starts moving and the first " + std::to_string(first.size()) +
-                     " stereo frames did not give a visual-inertial start (too few tracked corners, or a gravity "
-                     "estimate off by more than 0.5 m/s^2); try --no-vision");
-    }
+  std::string init = "static start (the IMU's alignment; the first frames gave no visual-inertial start)";
+  // The visual-inertial start whenever the first frames give one: stereo odometry over the first
+  // second of frames, then gyro bias, velocity and gravity from the IMU between them; the filter
+  // starts at the first frame. It is preferred to the IMU's stationary alignment even where that
+  // looks usable: a rig gliding at constant velocity (a drone) reads as rest to the IMU alone.
+  while (ahead.size() < 21 && track_next()) {
+  }
+  std::vector<TrackedFrame> first;
+  for (const auto& f : ahead) first.push_back(*f);
+  const auto di = initialise_dynamic(first, rec.imu, seq.calib, seq.t_body_cam, ps.ins.gravity);
+  if (!di && !stationary) {
+    throw NoResult("the recording starts moving and the first " + std::to_string(first.size()) +
+                   " stereo frames did not give a visual-inertial start (too few tracked corners, or a gravity "
+                   "estimate off by more than 0.5 m/s^2); try --no-vision");
+  }
+  if (di) {
     ps.initial_state = di->state;
     ps.ins.init_sigma_velocity = 0.1;
     ps.ins.init_sigma_tilt_rad = 0.02;
@@ -273,9 +279,12 @@ VioResult run_visual_inertial(const imu::Recording& rec, const StereoSequence& s
     ps.ins.init_sigma_yaw_rad = 0.01;
     std::erase_if(span.imu, [&](const imu::ImuSample& s) { return s.t_ns < di->state.t_ns; });
     std::erase_if(span.mag, [&](const imu::MagSample& s) { return s.t_ns < di->state.t_ns; });
-    init = "moving start: stereo odometry over " + std::to_string(di->frames_used) +
+    init = std::string(stationary ? "visual-inertial start (the IMU alone saw a stationary start)"
+                                  : "visual-inertial start (moving)") +
+           ": stereo odometry over " + std::to_string(di->frames_used) +
            " frames, then gyro bias, velocity and gravity from the IMU (|g| off by " +
-           fmt_num(std::round(di->gravity_residual_mps2 * 1000) / 1000) + " m/s^2)";
+           fmt_num(std::round(di->gravity_residual_mps2 * 1000) / 1000) + " m/s^2, speed " +
+           fmt_num(std::round(di->state.v.norm() * 1000) / 1000) + " m/s)";
   }
   const std::int64_t first_frame = frames.front().t_ns + offset_ns;
   const std::int64_t last_frame = frames.back().t_ns + offset_ns;
@@ -292,12 +301,12 @@ VioResult run_visual_inertial(const imu::Recording& rec, const StereoSequence& s
       if (ahead.front()->t_ns > t_next) return;
       auto tracked = ahead.front();
       ahead.pop_front();
-      pos.push_aiding(tracked->t_ns, [updater, tracked, &ms](imu::InsFilter& f, std::int64_t t_state) {
+      pos.push_aiding(tracked->t_ns, [updater, tracked, &ms, &ms_up](imu::InsFilter& f, std::int64_t t_state) {
         const auto t0 = std::chrono::steady_clock::now();
         const std::uint32_t flags = updater->apply(f, t_state, *tracked);
-        if (!ms.empty()) {
-          ms.back() += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-        }
+        const double up = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+        ms_up.push_back(up);
+        if (!ms.empty()) ms.back() += up;
         return flags;
       });
     }
@@ -313,6 +322,11 @@ VioResult run_visual_inertial(const imu::Recording& rec, const StereoSequence& s
   out.stats.median_tracks = median_of(tracks);
   out.stats.median_stereo = median_of(stereo_n);
   out.stats.ms_per_frame_median = median_of(ms);
+  out.stats.ms_pyramid = median_of(ms_pyr);
+  out.stats.ms_temporal = median_of(ms_tmp);
+  out.stats.ms_detect = median_of(ms_det);
+  out.stats.ms_stereo = median_of(ms_st);
+  out.stats.ms_update = median_of(ms_up);
   out.stats.initialised_t_s = static_cast<double>(us.first_anchor_t_ns - t_imu0) * 1e-9;
   out.stats.initialisation = init + (us.cold_velocity ? "; velocity from the prior at the first frame (cold)" : "");
   out.landmarks = updater->landmarks();

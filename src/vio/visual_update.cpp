@@ -167,17 +167,18 @@ std::uint32_t VisualUpdater::apply(imu::InsFilter& filter, std::int64_t state_t_
     rows.resize(static_cast<std::size_t>(s_.max_corners_per_update));
   std::uint32_t flags = imu::kFlagVisionLost;
   if (rows.size() >= 3) {
-    const Eigen::Index m = static_cast<Eigen::Index>(3 * rows.size());
-    Eigen::VectorXd y(m);
-    Eigen::MatrixXd h(m, imu::kStateDim);
-    Eigen::MatrixXd r = Eigen::MatrixXd::Zero(m, m);
-    for (std::size_t i = 0; i < rows.size(); ++i) {
-      const Eigen::Index o = static_cast<Eigen::Index>(3 * i);
-      y.segment<3>(o) = rows[i].y;
-      h.middleRows<3>(o) = rows[i].h;
-      r.block<3, 3>(o, o) = rows[i].r;
+    // Information form: the corners' noise is block diagonal, so H^T R^-1 H and H^T R^-1 y sum
+    // over the corners and the update is a 15 x 15 solve (the Kalman form would factor a
+    // 3n x 3n innovation covariance; the same posterior, tested).
+    imu::StateCov info = imu::StateCov::Zero();
+    imu::ErrorState b = imu::ErrorState::Zero();
+    for (const auto& row : rows) {
+      const Eigen::Matrix3d r_inv = row.r.inverse();
+      const Eigen::Matrix<double, imu::kStateDim, 3> ht_rinv = row.h.transpose() * r_inv;
+      info.noalias() += ht_rinv * row.h;
+      b.noalias() += ht_rinv * row.y;
     }
-    if (filter.update(y, h, r, 0.0)) {
+    if (filter.update_information(info, b)) {
       flags = imu::kFlagVision;
       ++stats_.frames_updated;
       stats_.corners_used += rows.size();

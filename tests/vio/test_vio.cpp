@@ -127,6 +127,15 @@ TEST(InsFilterUpdate, GeneralUpdateEqualsTheDirectZeroVelocityUpdate) {
   EXPECT_LT((a.state().v - b.state().v).norm(), 1e-12);
   EXPECT_LT((a.state().p - b.state().p).norm(), 1e-12);
   EXPECT_LT((a.covariance() - b.covariance()).cwiseAbs().maxCoeff(), 1e-12);
+  // The information form gives the same posterior.
+  imu::InsFilter c(s);
+  c.initialize(x);
+  c.set_covariance(p);
+  const Eigen::MatrixXd r_inv = Eigen::Matrix3d::Identity() / r;
+  ASSERT_TRUE(c.update_information(h.transpose() * r_inv * h, h.transpose() * r_inv * (-x.v)));
+  EXPECT_LT((a.state().v - c.state().v).norm(), 1e-9);
+  EXPECT_LT((a.state().q.coeffs() - c.state().q.coeffs()).norm(), 1e-9);
+  EXPECT_LT((a.covariance() - c.covariance()).cwiseAbs().maxCoeff(), 1e-9);
   // A gate rejects a wild innovation; mismatched sizes are an error naming them.
   EXPECT_FALSE(b.update(Eigen::Vector3d(1e3, 0, 0), h, Eigen::Matrix3d::Identity() * r, 16.0));
   EXPECT_THROW(b.update(Eigen::Vector2d(0, 0), h, Eigen::Matrix3d::Identity()), InvalidArgument);
@@ -197,7 +206,7 @@ TEST(SimulatedVio, HandheldAndDroneMotionsStayWithinTheIssuesBoundsWhereTheImuAl
     SCOPED_TRACE(sim::to_string(kind));
     const auto s = run_motion(kind, 11, 15.0, true);
     ASSERT_TRUE(s.contains("vio"));
-    EXPECT_THAT(s["vio"]["initialisation"].get<std::string>(), ::testing::HasSubstr("moving start"));
+    EXPECT_THAT(s["vio"]["initialisation"].get<std::string>(), ::testing::HasSubstr("visual-inertial start"));
     EXPECT_GE(s["vio"]["frames_used"].get<int>(), 280);  // of 299
     const auto& a = s["accuracy"];
     EXPECT_LT(a["ate_percent_of_distance"].get<double>(), 0.5);

@@ -116,6 +116,11 @@ class InsFilter {
   /// Joseph form. With gate_chi2 > 0 the update is skipped when y^T S^-1 y exceeds it; returns
   /// whether it was applied. Throws InvalidArgument on mismatched sizes or non-finite values.
   bool update(const Eigen::VectorXd& y, const Eigen::MatrixXd& h, const Eigen::MatrixXd& r, double gate_chi2 = 0.0);
+  /// The same update in information form, for many measurements with block-diagonal noise:
+  /// given M = H^T R^-1 H and b = H^T R^-1 y (15 x 15 and 15, summed over the blocks), the
+  /// posterior is P+ = (I + P M)^-1 P and dx = P+ b: a 15 x 15 solve whatever the number of rows
+  /// (the Kalman form factors an m x m matrix). Returns false if I + P M is singular.
+  bool update_information(const StateCov& m, const ErrorState& b);
   /// Replaces the covariance (symmetrised; must be finite): re-anchoring a reference frame or
   /// declaring a state unknown.
   void set_covariance(const StateCov& p);

@@ -22,7 +22,7 @@ struct TrackerSettings {
   int grid_rows = 5;
   double min_distance_px = 18.0;  ///< between corners (new ones avoid existing tracks)
   double quality = 0.01;          ///< goodFeaturesToTrack quality level
-  int klt_window = 21;            ///< LK window, px
+  int klt_window = 15;            ///< LK window, px
   int klt_levels = 3;             ///< LK pyramid levels above the image
   double fb_max_px = 1.0;         ///< forward-backward distance above which a track is dropped
   double epipolar_max_px = 1.5;   ///< |v_left - v_right| of a stereo match on the rectified pair
@@ -47,6 +47,7 @@ struct FrameStats {
   std::size_t lost = 0;      ///< previous tracks not found (LK failure, forward-backward, border)
   std::size_t rejected = 0;  ///< dropped by RANSAC
   std::size_t stereo = 0;    ///< features with a stereo match
+  double ms_pyramid = 0, ms_temporal = 0, ms_detect = 0, ms_stereo = 0;  ///< wall time of the stages
 };
 
 struct TrackedFrame {

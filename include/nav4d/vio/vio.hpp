@@ -39,7 +39,10 @@ struct VioStats {
   std::string initialisation;    ///< how the estimator started (see docs/vio.md)
   double initialised_t_s = 0.0;  ///< first anchor, seconds after the first IMU sample
   double time_offset_s = 0.0;
-  double ms_per_frame_median = 0.0;                        ///< tracking + update, this thread (decoding runs ahead)
+  double ms_per_frame_median = 0.0;  ///< tracking + update, this thread (decoding runs ahead)
+  /// Medians of the stages: pyramid, temporal tracking (LK + RANSAC), detection, stereo matching,
+  /// the filter update (with landmark upkeep).
+  double ms_pyramid = 0, ms_temporal = 0, ms_detect = 0, ms_stereo = 0, ms_update = 0;
   std::int64_t first_frame_t_ns = 0, last_frame_t_ns = 0;  ///< on the IMU clock
 };
 
