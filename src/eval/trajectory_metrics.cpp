@@ -209,7 +209,7 @@ DriftErrors drift_errors(const StampedTrajectory& gt, const StampedTrajectory& e
   std::vector<double> along(n, 0.0);  // ground-truth path length up to each matched pose
   for (std::size_t k = 1; k < n; ++k) along[k] = along[k - 1] + (gt[a.gt[k]].p - gt[a.gt[k - 1]].p).norm();
   DriftErrors out;
-  out.gt_length_m = along.back();
+  out.gt_length_m = along[n - 1];
   for (double d : segments_m) {
     if (!(d > 0.0)) throw InvalidArgument("segment length " + fmt_num(d) + " m must be > 0");
     std::vector<double> err;
@@ -229,11 +229,11 @@ DriftErrors drift_errors(const StampedTrajectory& gt, const StampedTrajectory& e
     out.rpe_percent.emplace_back(d, stats_of(err));
   }
   // The estimate's first pose put on the ground truth's, then the last position compared.
-  const auto& g0 = gt[a.gt.front()];
-  const auto& e0 = est[a.est.front()];
+  const auto& g0 = gt[a.gt[0]];
+  const auto& e0 = est[a.est[0]];
   const Eigen::Quaterniond r = g0.q * e0.q.conjugate();
-  const Eigen::Vector3d end = g0.p + r * (est[a.est.back()].p - e0.p);
-  out.end_drift_percent = out.gt_length_m > 0 ? 100.0 * (end - gt[a.gt.back()].p).norm() / out.gt_length_m : 0.0;
+  const Eigen::Vector3d end = g0.p + r * (est[a.est[n - 1]].p - e0.p);
+  out.end_drift_percent = out.gt_length_m > 0 ? 100.0 * (end - gt[a.gt[n - 1]].p).norm() / out.gt_length_m : 0.0;
   return out;
 }
 
