@@ -24,6 +24,7 @@
 #include <string>
 
 #include "nav4d/core/memory.hpp"
+#include "nav4d/core/statistics.hpp"
 #include "nav4d/io/camera_io.hpp"
 #include "nav4d/io/recording_io.hpp"
 #include "nav4d/perception/perceiver.hpp"
@@ -104,25 +105,15 @@ int main(int argc, char** argv) {
   const io::CameraFolder cam1 = io::read_camera_folder(root / "cam1");
   const stereo::Rectifier rect(cam0.sensor, cam1.sensor);
   if (own_poses) {
-    // nav4d's own trajectory: T_world_cam0 = T_world_body(t) T_BS0, the body pose of the IMU
-    // sample nearest each image moved along its velocity to the image's stamp.
+    // nav4d's own trajectory: T_world_cam0 = T_world_body(t) T_BS0 at each image's stamp.
     imu::PositionerSettings ps_imu;
     ps_imu.c = 299792458.0;
     const auto vr = vio::run_visual_inertial(io::read_recording(root), root, ps_imu, vio::VioSettings{});
     const auto& tr = vr.trajectory.poses;
     std::map<std::int64_t, Eigen::Isometry3d> own;
     for (const auto& [t, unused] : gt) {
-      auto it =
-          std::lower_bound(tr.begin(), tr.end(), t, [](const imu::Pose4D& a, std::int64_t b) { return a.t_ns < b; });
-      if (it == tr.end() || (it != tr.begin() && t - (it - 1)->t_ns < it->t_ns - t)) {
-        if (it == tr.begin()) continue;
-        --it;
-      }
-      if (std::abs(it->t_ns - t) > 10'000'000) continue;
-      Eigen::Isometry3d t_wb = Eigen::Isometry3d::Identity();
-      t_wb.linear() = it->q_world_body.toRotationMatrix();
-      t_wb.translation() = it->p + it->v * (static_cast<double>(t - it->t_ns) * 1e-9);
-      own[t] = t_wb * cam0.sensor.t_body_sensor;
+      if (tr.empty() || t < tr[0].t_ns || t > tr[tr.size() - 1].t_ns) continue;
+      own[t] = imu::pose_at(tr, t, cam0.sensor.t_body_sensor).t_world_sensor;
     }
     std::printf("ego-motion: nav4d's own visual-inertial poses (%zu images covered)\n", own.size());
     gt = std::move(own);
@@ -216,11 +207,7 @@ int main(int argc, char** argv) {
     // Everything from the first image read to the last frame's cloud insertion.
     total_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_loop).count();
   }
-  auto median = [](std::vector<double> v) {
-    if (v.empty()) return 0.0;
-    std::sort(v.begin(), v.end());
-    return v[v.size() / 2];
-  };
+  auto median = [](const std::vector<double>& v) { return upper_median(v).value_or(0.0); };
   auto maxv = [](const std::vector<double>& v) { return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end()); };
   std::printf("EuRoC MH_01: %d frames (%d skipped: no pair, no reference pose or unreadable)\n", frames, skipped);
   double mean_moving = 0.0;

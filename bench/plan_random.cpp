@@ -12,16 +12,13 @@
 #include <vector>
 
 #include "nav4d/core/memory.hpp"
-#include "nav4d/jobs/plan_job.hpp"
+#include "nav4d/core/statistics.hpp"
+#include "nav4d/planning/planner.hpp"
 
 using namespace nav4d;
 
 namespace {
-double median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-}
+double median(const std::vector<double>& v) { return nav4d::median(v).value_or(0.0); }
 }  // namespace
 
 static int run(int argc, char** argv) {
@@ -65,7 +62,7 @@ static int run(int argc, char** argv) {
     rs.obstacles = obstacles;
     rs.resolution = resolution;
     rs.seed = static_cast<std::uint64_t>(seed);
-    const planning::Scenario sc = jobs::solvable_random_scenario(rs);
+    const planning::Scenario sc = planning::solvable_random_scenario(rs);
     planning::PlannerSettings ps;
     ps.steps_per_cell = spc;
     ps.heuristic = heuristic;

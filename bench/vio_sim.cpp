@@ -11,17 +11,14 @@
 #include <vector>
 
 #include "nav4d/core/error.hpp"
+#include "nav4d/core/statistics.hpp"
 #include "nav4d/jobs/jobs.hpp"
 
 using namespace nav4d;
 
 namespace {
 
-double median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-}
+double median(const std::vector<double>& v) { return nav4d::median(v).value_or(0.0); }
 
 struct Row {
   bool ok = false;
@@ -43,7 +40,7 @@ Row run_one(sim::MotionKind kind, std::uint64_t seed, double duration, bool visi
   o.report = false;
   Row r;
   try {
-    const auto s = jobs::run(o).summary;
+    const auto s = jobs::to_json(jobs::run(o).summary);
     const auto& a = s["accuracy"];
     r.ate_pct = a["ate_percent_of_distance"].get<double>();
     r.rpe5_pct = a.contains("rpe_percent_by_distance") && a["rpe_percent_by_distance"].contains("5m")

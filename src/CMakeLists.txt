@@ -11,13 +11,8 @@ nav4d_module(spacetime
   PUBLIC_DEPS nav4d::core)
 
 nav4d_module(imu
-  SOURCES imu/imu_types.cpp imu/stationary_detector.cpp imu/ins_filter.cpp imu/positioner4d.cpp
+  SOURCES imu/imu_types.cpp imu/stationary_detector.cpp imu/ins_filter.cpp imu/pose4d.cpp imu/positioner4d.cpp
   PUBLIC_DEPS nav4d::spacetime)
-
-nav4d_module(sim
-  SOURCES sim/walk_simulator.cpp sim/stereo_scene.cpp sim/motion_simulator.cpp
-  PUBLIC_DEPS nav4d::imu opencv_core)
-target_include_directories(nav4d_sim SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 
 nav4d_module(eval
   SOURCES eval/trajectory_metrics.cpp
@@ -30,13 +25,18 @@ nav4d_module(io
   PRIVATE_DEPS yaml-cpp hdf5::hdf5)
 
 nav4d_module(stereo
-  SOURCES stereo/sgm_matcher.cpp stereo/stereo_io.cpp stereo/stereo_metrics.cpp
+  SOURCES stereo/sgm_matcher.cpp stereo/stereo_io.cpp stereo/stereo_metrics.cpp stereo/stereo_sequence.cpp
           stereo/rectification.cpp
   PUBLIC_DEPS nav4d::io opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d)
 target_include_directories(nav4d_stereo SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 
+nav4d_module(sim
+  SOURCES sim/walk_simulator.cpp sim/stereo_scene.cpp sim/motion_simulator.cpp sim/perception_scene.cpp
+  PUBLIC_DEPS nav4d::imu nav4d::stereo opencv_core)
+target_include_directories(nav4d_sim SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+
 nav4d_module(perception
-  SOURCES perception/perceiver.cpp
+  SOURCES perception/perceiver.cpp perception/truth_score.cpp
   PUBLIC_DEPS nav4d::stereo nav4d::spacetime opencv_video absl::flat_hash_map)
 
 nav4d_module(vio
@@ -54,6 +54,6 @@ nav4d_module(viz
   PRIVATE_DEPS PkgConfig::Cairo nlohmann_json::nlohmann_json)
 
 nav4d_module(jobs
-  SOURCES jobs/jobs.cpp jobs/stereo_job.cpp jobs/plan_job.cpp jobs/report_job.cpp jobs/perception_job.cpp
+  SOURCES jobs/jobs.cpp jobs/run_summary.cpp jobs/stereo_job.cpp jobs/plan_job.cpp jobs/report_job.cpp jobs/perception_job.cpp
   PUBLIC_DEPS nav4d::io nav4d::sim nav4d::eval nav4d::stereo nav4d::vio nav4d::planning nav4d::viz nav4d::perception nlohmann_json::nlohmann_json)
 

@@ -15,7 +15,7 @@ function(nav4d_test name)
 endfunction()
 
 nav4d_test(test_core SOURCES core/test_parse.cpp core/test_atomic_file.cpp core/test_frames.cpp
-           core/test_memory.cpp core/test_parallel.cpp
+           core/test_memory.cpp core/test_parallel.cpp core/test_statistics.cpp
            DEPS nav4d::core)
 nav4d_test(test_spacetime
   SOURCES spacetime/test_metric.cpp spacetime/test_lorentz.cpp spacetime/test_rotation4.cpp
@@ -26,13 +26,13 @@ if(TARGET nav4d)
   add_dependencies(test_cli nav4d)
 endif()
 nav4d_test(test_imu
-  SOURCES imu/test_ins_filter.cpp imu/test_stationary_detector.cpp imu/test_positioner4d.cpp
+  SOURCES imu/test_ins_filter.cpp imu/test_stationary_detector.cpp imu/test_positioner4d.cpp imu/test_pose4d.cpp
   DEPS nav4d::imu nav4d::sim nav4d::io nav4d::eval)
 nav4d_test(test_sim SOURCES sim/test_walk_simulator.cpp sim/test_motion_simulator.cpp DEPS nav4d::sim)
 nav4d_test(test_io SOURCES io/test_recording_io.cpp io/test_trajectory_io.cpp DEPS nav4d::io nav4d::sim)
 nav4d_test(test_eval SOURCES eval/test_trajectory_metrics.cpp DEPS nav4d::eval)
 nav4d_test(test_real_data SOURCES real/test_real_positioning.cpp DEPS nav4d::jobs)
-nav4d_test(test_stereo SOURCES stereo/test_stereo.cpp DEPS nav4d::jobs)
+nav4d_test(test_stereo SOURCES stereo/test_stereo.cpp DEPS nav4d::stereo nav4d::sim)
 # The exactness tests once more on the kernels a CPU without AVX-512 runs (where this one has it).
 add_test(NAME Matcher.ExactWithoutAvx512
          COMMAND test_stereo --gtest_filter=Matcher.EqualsThePlain*:Matcher.BandsEqualThePlain*:Matcher.PureShift*)
@@ -41,11 +41,12 @@ set_tests_properties(Matcher.ExactWithoutAvx512 PROPERTIES ENVIRONMENT NAV4D_NO_
 add_test(NAME Matcher.ExactPortableCosts
          COMMAND test_stereo --gtest_filter=Matcher.EqualsThePlain*:Matcher.BandsEqualThePlain*:Matcher.PureShift*)
 set_tests_properties(Matcher.ExactPortableCosts PROPERTIES ENVIRONMENT NAV4D_NO_AVX2=1 TIMEOUT 900)
-nav4d_test(test_planning SOURCES planning/test_planner.cpp DEPS nav4d::jobs)
+nav4d_test(test_planning SOURCES planning/test_planner.cpp DEPS nav4d::planning)
 if(TARGET nav4d)
   nav4d_test(test_viz SOURCES viz/test_viz.cpp DEPS nav4d::viz opencv_imgcodecs)
   target_include_directories(test_viz PRIVATE ${OpenCV_INCLUDE_DIRS})
   add_dependencies(test_viz nav4d)
 endif()
 nav4d_test(test_vio SOURCES vio/test_vio.cpp DEPS nav4d::jobs)
-nav4d_test(test_perception SOURCES perception/test_perceiver.cpp DEPS nav4d::jobs)
+nav4d_test(test_perception SOURCES perception/test_perceiver.cpp DEPS nav4d::perception nav4d::sim)
+nav4d_test(test_jobs SOURCES jobs/test_run_summary.cpp DEPS nav4d::jobs)

@@ -104,13 +104,7 @@ void add_run(CLI::App& app, Registry& registry) {
     if (a->rate > 0) o.read.rate_hz = a->rate;
     o.default_walk.seed = a->seed;
     o.default_walk.duration_s = a->duration;
-    if (a->motion != "walk") {
-      sim::MotionSettings m;
-      m.kind = sim::parse_motion_kind(a->motion);
-      m.seed = a->seed;
-      m.duration_s = a->duration;
-      o.default_motion = m;
-    }
+    o.default_motion = motion_from(a->motion, a->seed, a->duration);
     o.smooth = a->smooth;
     o.progress = make_progress("nav4d run", a->quiet);
     o.report = !a->no_report;
@@ -124,13 +118,13 @@ void add_run(CLI::App& app, Registry& registry) {
     const jobs::RunResult r = jobs::run(o);
     const auto& s = r.summary;
     if (!a->quiet) {
-      std::cout << "recording: " << s["recording"]["source"].get<std::string>() << "\n"
-                << "samples: " << s["samples"] << ", duration " << s["duration_s"].get<double>() << " s, distance "
-                << s["distance_m"].get<double>() << " m, top speed " << s["top_speed_mps"].get<double>()
-                << " m/s, Gamma " << s["gamma_min"].get<double>() << " .. " << s["gamma_max"].get<double>() << "\n";
-      if (s.contains("accuracy") && s["accuracy"].contains("ate_m")) {
-        std::cout << "ATE (SE3) against ground truth: " << s["accuracy"]["ate_m"]["rmse"].get<double>()
-                  << " m = " << s["accuracy"]["ate_percent_of_distance"].get<double>() << " % of the distance\n";
+      std::cout << "recording: " << s.recording.source << "\n"
+                << "samples: " << s.samples << ", duration " << s.duration_s << " s, distance " << s.distance_m
+                << " m, top speed " << s.top_speed_mps << " m/s, Gamma " << s.gamma_min << " .. " << s.gamma_max
+                << "\n";
+      if (s.accuracy && s.accuracy->se3) {
+        std::cout << "ATE (SE3) against ground truth: " << s.accuracy->se3->ate_m.rmse
+                  << " m = " << s.accuracy->se3->ate_percent_of_distance() << " % of the distance\n";
       }
     }
     std::cout << "wrote " << r.trajectory_tum.string() << "\n"

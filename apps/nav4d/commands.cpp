@@ -12,6 +12,15 @@ void add_stereo_eval(CLI::App& app, Registry& registry);
 void add_plan(CLI::App& app, Registry& registry);
 void add_report(CLI::App& app, Registry& registry);
 
+std::optional<sim::MotionSettings> motion_from(const std::string& kind, std::uint64_t seed, double duration_s) {
+  if (kind == "walk") return std::nullopt;
+  sim::MotionSettings m;
+  m.kind = sim::parse_motion_kind(kind);
+  m.seed = seed;
+  m.duration_s = duration_s;
+  return m;
+}
+
 void register_commands(CLI::App& app, Registry& registry) {
   add_run(app, registry);
   add_simulate(app, registry);

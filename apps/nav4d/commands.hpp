@@ -3,8 +3,13 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <cstdint>
 #include <functional>
+#include <optional>
+#include <string>
 #include <vector>
+
+#include "nav4d/sim/motion_simulator.hpp"
 
 namespace nav4d::cli {
 
@@ -27,6 +32,11 @@ class Registry {
   };
   std::vector<Entry> entries_;
 };
+
+/// The built-in motion a --motion value names: nullopt for "walk" (the walk simulator's), else the
+/// never-stopping motion with this seed and duration.
+[[nodiscard]] std::optional<sim::MotionSettings> motion_from(const std::string& kind, std::uint64_t seed,
+                                                             double duration_s);
 
 /// Adds every working subcommand to `app`.
 void register_commands(CLI::App& app, Registry& registry);

@@ -9,6 +9,7 @@
 #include "nav4d/core/error.hpp"
 #include "nav4d/core/format.hpp"
 #include "nav4d/core/parse.hpp"
+#include "nav4d/core/statistics.hpp"
 
 namespace nav4d::eval {
 namespace {
@@ -121,10 +122,7 @@ ErrorStats stats_of(std::vector<double> e) {
   const auto [lo, hi] = std::minmax_element(e.begin(), e.end());
   s.min = *lo;
   s.max = *hi;
-  // Median in linear time: the upper middle element, and for an even count the largest below it.
-  const auto mid = e.begin() + static_cast<std::ptrdiff_t>(e.size() / 2);
-  std::nth_element(e.begin(), mid, e.end());
-  s.median = e.size() % 2 ? *mid : 0.5 * (*std::max_element(e.begin(), mid) + *mid);
+  s.median = *median(std::move(e));
   return s;
 }
 
@@ -259,6 +257,25 @@ OrientationErrors orientation_errors(const StampedTrajectory& gt, const std::vec
   }
   if (tot.empty()) throw InvalidArgument("no scored orientation samples match the estimate");
   return {stats_of(tot), stats_of(head), stats_of(incl)};
+}
+
+RunAccuracy score_run(const ReferenceTrajectory& ref, const StampedTrajectory& est, bool positions) {
+  RunAccuracy a;
+  if (ref.complete.size() >= 3 && positions) {
+    try {
+      a.se3 = evaluate(ref.complete, est, Alignment::kSe3, 1.0, 0.003);
+      a.posyaw = evaluate(ref.complete, est, Alignment::kPosYaw, 1.0, 0.003);
+      a.drift = drift_errors(ref.complete, est, {1.0, 2.0, 5.0}, 0.003);
+    } catch (const InvalidArgument& e) {
+      a.error = e.what();
+    }
+  }
+  try {
+    a.orientation = orientation_errors(ref.all, ref.scored, est, 0.002);
+  } catch (const InvalidArgument& e) {
+    a.orientation_error = e.what();
+  }
+  return a;
 }
 
 }  // namespace nav4d::eval

@@ -19,12 +19,6 @@ namespace {
 
 constexpr double kClampBeta = 1.0 - 1e-6;
 
-double mean_norm_dev(const std::vector<ImuSample>& buf, bool gyro, const Eigen::Vector3d& mean) {
-  double sum = 0.0;
-  for (const auto& s : buf) sum += ((gyro ? s.gyro_radps : s.accel_mps2) - mean).squaredNorm();
-  return buf.size() > 1 ? std::sqrt(sum / (3.0 * static_cast<double>(buf.size() - 1))) : 0.0;
-}
-
 }  // namespace
 
 void PositionerSettings::validate() const {
@@ -184,20 +178,12 @@ void Positioner4D::reserve_output(std::size_t n) { reserve_large(out_, out_.size
 
 void Positioner4D::align() {
   aligned_ = true;
-  const double n = static_cast<double>(align_buf_.size());
-  Eigen::Vector3d a0 = Eigen::Vector3d::Zero();
-  Eigen::Vector3d w0 = Eigen::Vector3d::Zero();
-  for (const auto& s : align_buf_) {
-    a0 += s.accel_mps2;
-    w0 += s.gyro_radps;
-  }
-  a0 /= n;
-  w0 /= n;
-  stats_.align_accel_std = mean_norm_dev(align_buf_, false, a0);
-  stats_.align_gyro_std = mean_norm_dev(align_buf_, true, w0);
-  // A start that moves more than this is not a usable stationary alignment.
-  stats_.align_stationary =
-      stats_.align_accel_std < 0.3 && stats_.align_gyro_std < 0.05 && std::abs(a0.norm() - s_.ins.gravity) < 1.5;
+  const StartWindow w = start_window(align_buf_);
+  const Eigen::Vector3d a0 = w.mean_accel;
+  const Eigen::Vector3d w0 = w.mean_gyro;
+  stats_.align_accel_std = w.accel_std;
+  stats_.align_gyro_std = w.gyro_std;
+  stats_.align_stationary = w.steady(s_.ins.gravity);
 
   InsSettings ins = s_.ins;
   if (noise_) {

@@ -72,4 +72,46 @@ bool StationaryDetector::push(const Eigen::Vector3d& accel, const Eigen::Vector3
   return at_rest_;
 }
 
+namespace {
+
+StartWindow window_of(const std::vector<ImuSample>& v, std::size_t n) {
+  StartWindow w;
+  w.samples = n;
+  if (n == 0) return w;
+  for (std::size_t i = 0; i < n; ++i) {
+    w.mean_accel += v[i].accel_mps2;
+    w.mean_gyro += v[i].gyro_radps;
+  }
+  w.mean_accel /= static_cast<double>(n);
+  w.mean_gyro /= static_cast<double>(n);
+  if (n < 2) return w;
+  double da = 0.0, dw = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    da += (v[i].accel_mps2 - w.mean_accel).squaredNorm();
+    dw += (v[i].gyro_radps - w.mean_gyro).squaredNorm();
+  }
+  w.accel_std = std::sqrt(da / (3.0 * static_cast<double>(n - 1)));
+  w.gyro_std = std::sqrt(dw / (3.0 * static_cast<double>(n - 1)));
+  return w;
+}
+
+}  // namespace
+
+bool StartWindow::steady(double gravity) const {
+  return accel_std < 0.3 && gyro_std < 0.05 && std::abs(mean_accel.norm() - gravity) < 1.5;
+}
+
+bool StartWindow::at_rest(double gravity) const { return samples >= 2 && steady(gravity) && mean_gyro.norm() < 0.1; }
+
+StartWindow start_window(const std::vector<ImuSample>& samples) { return window_of(samples, samples.size()); }
+
+StartWindow start_window(const std::vector<ImuSample>& imu, double align_s) {
+  std::size_t n = 0;
+  while (n < imu.size()) {
+    ++n;
+    if (static_cast<double>(imu[n - 1].t_ns - imu[0].t_ns) * 1e-9 >= align_s) break;
+  }
+  return window_of(imu, n);
+}
+
 }  // namespace nav4d::imu

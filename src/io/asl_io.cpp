@@ -89,7 +89,7 @@ imu::Recording read_asl(const fs::path& path, const ReadOptions& options) {
   if (gt_file) truth = std::async(std::launch::async, [&] { return read_euroc_groundtruth(*gt_file); });
   imu::Recording rec;
   rec.source = path.string();
-  rec.format = "asl";
+  rec.format = imu::RecordingFormat::kAsl;
   {
     const fs::path file = root / "imu0" / "data.csv";
     LineReader reader(file);

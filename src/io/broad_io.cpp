@@ -145,7 +145,8 @@ imu::Recording read_broad(const std::filesystem::path& path, const ReadOptions& 
   }
   imu::Recording rec;
   rec.source = fname;
-  rec.format = "broad";
+  rec.format = imu::RecordingFormat::kBroad;
+  rec.truth_frame = WorldFrame::kEnu;
   rec.imu.reserve(n);
   for (std::size_t i = 0; i < n; ++i) {
     imu::ImuSample s;

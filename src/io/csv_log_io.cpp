@@ -126,7 +126,7 @@ imu::Recording read_csv_log(const std::filesystem::path& path, const ReadOptions
   }
   imu::Recording rec;
   rec.source = path.string();
-  rec.format = "csv";
+  rec.format = imu::RecordingFormat::kCsv;
   std::size_t needed = 0;
   for (int a = 0; a < 3; ++a) {
     needed =

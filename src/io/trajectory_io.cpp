@@ -279,4 +279,23 @@ std::vector<imu::Pose4D> read_trajectory4d(const std::filesystem::path& file) {
   return out;
 }
 
+std::vector<imu::TruthSample> read_truth(const std::filesystem::path& file, const Eigen::Isometry3d& t_body_sensor) {
+  const StampedTrajectory gt = read_trajectory(file);
+  const Eigen::Isometry3d t_sensor_body = t_body_sensor.inverse();
+  std::vector<imu::TruthSample> out;
+  out.reserve(gt.size());
+  for (const auto& g : gt) {
+    Eigen::Isometry3d t_w = Eigen::Isometry3d::Identity();
+    t_w.linear() = g.q.normalized().toRotationMatrix();
+    t_w.translation() = g.p;
+    const Eigen::Isometry3d t_wb = t_w * t_sensor_body;
+    imu::TruthSample s;
+    s.t_ns = g.t_ns;
+    s.p_world = t_wb.translation();
+    s.q_world_body = Eigen::Quaterniond(t_wb.linear()).normalized();
+    out.push_back(s);
+  }
+  return out;
+}
+
 }  // namespace nav4d::io

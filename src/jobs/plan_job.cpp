@@ -3,12 +3,14 @@
 #include "nav4d/jobs/plan_job.hpp"
 
 #include <iomanip>
+#include <sstream>
 
 #include "nav4d/core/atomic_file.hpp"
 #include "nav4d/core/error.hpp"
 #include "nav4d/core/version.hpp"
 #include "nav4d/jobs/jobs.hpp"
 #include "nav4d/jobs/report_job.hpp"
+#include "nav4d/jobs/run_folder.hpp"
 #include "nav4d/viz/pictures.hpp"
 #include "nav4d/viz/report.hpp"
 
@@ -16,32 +18,21 @@ namespace nav4d::jobs {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-planning::Scenario solvable_random_scenario(const planning::RandomScenarioSettings& settings, int max_tries) {
-  planning::RandomScenarioSettings rs = settings;
-  for (int i = 0; i < max_tries; ++i) {
-    rs.seed = settings.seed * std::uint64_t{7919} + static_cast<std::uint64_t>(i);
-    planning::Scenario s = planning::random_scenario(rs);
-    if (planning::plan(s).plan) return s;
-  }
-  throw NoResult("no solvable random scenario in " + std::to_string(max_tries) + " tries from seed " +
-                 std::to_string(settings.seed));
-}
-
 PlanJobResult plan(const PlanOptions& o) {
   if (o.scenario.has_value() == o.random_obstacles.has_value()) {
     throw InvalidArgument("give either a SCENARIO file or --random N (not both)");
   }
   if (is_run_folder(o.out_dir)) {
-    throw InvalidArgument("--out '" + o.out_dir.string() +
-                          "' is the output folder of nav4d run (its report.html would be replaced): " +
-                          "write the plan to '" + (o.out_dir / kRunPlanFolder).string() + "' to join the run's report");
+    throw InvalidArgument(
+        "--out '" + o.out_dir.string() + "' is the output folder of nav4d run (its report.html would be replaced): " +
+        "write the plan to '" + (o.out_dir / run_files::kPlan).string() + "' to join the run's report");
   }
   PlanJobResult r;
   // Inside a run's folder (RUN/plan) the plan joins the run's report, found or not.
   fs::path out = fs::absolute(o.out_dir).lexically_normal();
   if (!out.has_filename()) out = out.parent_path();  // "RUN/plan/"
   const fs::path run_dir = out.parent_path();
-  const bool joins_run = out.filename() == kRunPlanFolder && is_run_folder(run_dir);
+  const bool joins_run = out.filename() == run_files::kPlan.name && is_run_folder(run_dir);
   if (o.scenario) {
     r.scenario = planning::read_scenario(*o.scenario);
   } else {
@@ -53,7 +44,7 @@ PlanJobResult plan(const PlanOptions& o) {
     rs.size = o.random_size;
     rs.horizon_s = o.random_horizon_s;
     rs.resolution = o.random_resolution_m;
-    r.scenario = solvable_random_scenario(rs);
+    r.scenario = planning::solvable_random_scenario(rs);
   }
   // Obstacles of other files (perception's obstacles.json: what the robot saw) join the scenario's.
   for (const auto& f : o.obstacle_files) {
@@ -63,7 +54,7 @@ PlanJobResult plan(const PlanOptions& o) {
   }
   if (!o.obstacle_files.empty()) planning::validate_read(r.scenario);  // on the start, ids given twice
   ensure_directory(o.out_dir);  // once the scenario is read or made: bad input leaves no folder
-  if (!o.scenario) planning::write_scenario(o.out_dir / "scenario.json", r.scenario);
+  if (!o.scenario) planning::write_scenario(o.out_dir / plan_files::kScenario, r.scenario);
   r.outcome = planning::plan(r.scenario, o.planner);
   const auto& sc = r.scenario;
   json obstacle_files = json::array();
@@ -79,7 +70,7 @@ PlanJobResult plan(const PlanOptions& o) {
             {"found", r.outcome.plan.has_value()},
             {"expansions", r.outcome.expansions},
             {"planning_ms", r.outcome.planning_ms}};
-  r.plan_json = o.out_dir / "plan.json";
+  r.plan_json = o.out_dir / plan_files::kPlanJson;
   if (!r.outcome.plan) {
     j["reason"] = planning::to_string(r.outcome.reason);
     j["message"] = r.outcome.message;
@@ -111,7 +102,7 @@ PlanJobResult plan(const PlanOptions& o) {
   j["min_clearance_dynamic_m"] = sc.obstacles.empty() ? json(nullptr) : json(p.min_clearance_dynamic());
   j["min_clearance_m"] = clear;
   j["c_mps"] = sc.c;
-  write_file_atomically(o.out_dir / "plan.csv", [&](std::ostream& os) {
+  write_file_atomically(o.out_dir / plan_files::kPlanCsv, [&](std::ostream& os) {
     os << "# nav4d plan: t [s], zeta = c t [m] (c = " << sc.c << " m/s), x [m], y [m], speed [m/s]\n";
     os << "t,zeta,x,y,speed\n" << std::setprecision(10);
     for (const auto& s : p.trajectory)
@@ -124,15 +115,25 @@ PlanJobResult plan(const PlanOptions& o) {
     samples.push_back(k * (n - 1) / std::max<std::size_t>(1, std::min<std::size_t>(n, 300) - 1));
   viz::ReportInput rep;
   rep.title = "nav4d plan: " + sc.source;
-  rep.pictures = viz::draw_plan(sc, p, samples, o.out_dir / "plan_xy.svg", o.out_dir / "plan_xt.svg");
+  rep.pictures = viz::draw_plan(sc, p, samples, o.out_dir / plan_files::kPlanXy, o.out_dir / plan_files::kPlanXt);
   for (std::size_t i : samples) {
     rep.times.push_back(p.trajectory[i].t - sc.start_time);
     rep.positions.emplace_back(p.trajectory[i].p.x(), p.trajectory[i].p.y(), p.trajectory[i].t - sc.start_time);
   }
-  rep.summary = {
-      {"duration_s", p.arrival_time - sc.start_time}, {"distance_m", p.length_m}, {"top_speed_mps", p.max_speed}};
-  viz::write_report(o.out_dir / "report.html", rep);
-  j["files"] = {"plan.csv", "plan.json", "plan_xy.svg", "plan_xt.svg", "report.html"};
+  const auto figure = [](double v, int precision, const char* unit) {
+    std::ostringstream os;
+    os.precision(precision);
+    os << v << unit;
+    return os.str();
+  };
+  rep.figures = {{"duration", figure(p.arrival_time - sc.start_time, 5, " s")},
+                 {"distance", figure(p.length_m, 4, " m")},
+                 {"top speed", figure(p.max_speed, 4, " m/s")}};
+  viz::write_report(o.out_dir / plan_files::kReport, rep);
+  j["files"] = json::array();
+  for (const RunFile& f :
+       {plan_files::kPlanCsv, plan_files::kPlanJson, plan_files::kPlanXy, plan_files::kPlanXt, plan_files::kReport})
+    j["files"].push_back(f.name);
   write_json(r.plan_json, j);
   r.summary = j;
   if (joins_run) r.run_report = report(run_dir);

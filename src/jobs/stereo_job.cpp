@@ -12,11 +12,13 @@
 #include "nav4d/core/version.hpp"
 #include "nav4d/io/camera_io.hpp"
 #include "nav4d/jobs/jobs.hpp"
+#include "nav4d/jobs/run_folder.hpp"
 #include "nav4d/sim/stereo_scene.hpp"
 #include "nav4d/stereo/rectification.hpp"
 
 namespace nav4d::jobs {
 namespace fs = std::filesystem;
+namespace sf = stereo_files;
 using nlohmann::json;
 
 namespace {
@@ -47,32 +49,14 @@ json settings_json(const stereo::SgmSettings& s) {
           {"avx512_popcount", stereo::SgmMatcher::uses_vector_popcount()}};
 }
 
-/// Finite range of a map, for preview scales: [min, 99th percentile].
-std::pair<double, double> preview_range(const cv::Mat& m) {
-  std::vector<float> v;
-  v.reserve(m.total());
-  for (int y = 0; y < m.rows; ++y) {
-    const float* p = m.ptr<float>(y);
-    for (int x = 0; x < m.cols; ++x) {
-      if (std::isfinite(p[x])) v.push_back(p[x]);
-    }
-  }
-  if (v.empty()) return {0.0, 1.0};
-  const auto hi = v.begin() + static_cast<std::ptrdiff_t>(static_cast<double>(v.size() - 1) * 0.99);
-  std::nth_element(v.begin(), hi, v.end());
-  const double vmax = *hi;
-  const double vmin = *std::min_element(v.begin(), v.end());
-  return {vmin, vmax > vmin ? vmax : vmin + 1.0};
-}
-
 }  // namespace
 
 json write_stereo_outputs(const fs::path& dir, const stereo::StereoPair& pair, const stereo::DisparityResult& result,
                           const stereo::SgmSettings& settings, bool cloud) {
   ensure_directory(dir);
   const cv::Mat& d = result.disparity;
-  stereo::write_pfm(dir / "disparity.pfm", d);
-  stereo::write_preview(dir / "disparity.png", d, settings.min_disparity,
+  stereo::write_pfm(dir / sf::kDisparityPfm, d);
+  stereo::write_preview(dir / sf::kDisparityPng, d, settings.min_disparity,
                         settings.min_disparity + settings.num_disparities, "px");
   double dmin = 0, dmax = 0;
   {
@@ -90,19 +74,19 @@ json write_stereo_outputs(const fs::path& dir, const stereo::StereoPair& pair, c
               {"aggregate", result.aggregate_ms},
               {"select", result.select_ms},
               {"filter", result.filter_ms}}},
-            {"files", {"disparity.pfm", "disparity.png"}}};
+            {"files", {sf::kDisparityPfm.name, sf::kDisparityPng.name}}};
   if (pair.calib) {
     const cv::Mat depth = stereo::depth_from_disparity(d, *pair.calib);
-    stereo::write_depth_png(dir / "depth.png", depth);
-    const auto [zmin, zmax] = preview_range(depth);
-    stereo::write_preview(dir / "depth_preview.png", depth, zmin, zmax, "m");
-    j["files"].push_back("depth.png");
-    j["files"].push_back("depth_preview.png");
+    stereo::write_depth_png(dir / sf::kDepthPng, depth);
+    const auto [zmin, zmax] = stereo::preview_range(depth);
+    stereo::write_preview(dir / sf::kDepthPreview, depth, zmin, zmax, "m");
+    j["files"].push_back(sf::kDepthPng.name);
+    j["files"].push_back(sf::kDepthPreview.name);
     j["depth_min_m"] = zmin;
     j["depth_p99_m"] = zmax;
     if (cloud) {
-      j["cloud_points"] = stereo::write_ply(dir / "cloud.ply", depth, pair.left, *pair.calib);
-      j["files"].push_back("cloud.ply");
+      j["cloud_points"] = stereo::write_ply(dir / sf::kCloud, depth, pair.left, *pair.calib);
+      j["files"].push_back(sf::kCloud.name);
     }
   }
   return j;
@@ -120,7 +104,7 @@ StereoResult stereo(const StereoOptions& o) {
   stereo::SgmSettings st = o.matcher;
   json summary = {{"nav4d_version", version()}};
   StereoResult r;
-  r.summary_json = o.out_dir / "summary.json";
+  r.summary_json = o.out_dir / sf::kSummary;
   if (!o.dataset) {
     const stereo::StereoPair pair = stereo::read_pair(*o.left, *o.right, o.calib);
     if (o.max_disp)
@@ -172,9 +156,9 @@ StereoResult stereo(const StereoOptions& o) {
       const stereo::StereoPair& pr = next->rectified;
       const auto res = matcher.match(pr.left, pr.right);
       const std::string name = std::to_string(next->t_ns);
-      json fj = write_stereo_outputs(o.out_dir / "frames" / name, pr, res, st, o.clouds);
+      json fj = write_stereo_outputs(o.out_dir / sf::kFrames / name, pr, res, st, o.clouds);
       fj["t_ns"] = next->t_ns;
-      fj["dir"] = "frames/" + name;
+      fj["dir"] = std::string(sf::kFrames.name) + "/" + name;
       frames.push_back(fj);
       total_ms += res.compute_ms;
       valid += res.valid_share;
@@ -203,49 +187,6 @@ StereoResult stereo(const StereoOptions& o) {
   return r;
 }
 
-DepthErrors depth_errors(const cv::Mat& disparity, const cv::Mat& true_depth, const stereo::StereoCalib& calib) {
-  if (disparity.size() != true_depth.size()) throw InvalidArgument("disparity and true depth differ in size");
-  const cv::Mat z = stereo::depth_from_disparity(disparity, calib);
-  std::vector<double> abs_err, rel_err;
-  std::size_t with_truth = 0, within = 0, est = 0;
-  for (int y = 0; y < z.rows; ++y) {
-    for (int x = 0; x < z.cols; ++x) {
-      const double zt = true_depth.at<float>(y, x);
-      const double ze = z.at<float>(y, x);
-      if (std::isfinite(ze)) ++est;
-      if (!std::isfinite(zt)) continue;
-      ++with_truth;
-      if (!std::isfinite(ze)) continue;
-      abs_err.push_back(std::abs(ze - zt));
-      rel_err.push_back(std::abs(ze - zt) / zt);
-      if (rel_err.back() <= 0.05) ++within;
-    }
-  }
-  DepthErrors e;
-  auto median = [](std::vector<double>& v) {
-    if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
-    const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-    std::nth_element(v.begin(), mid, v.end());
-    return *mid;
-  };
-  e.median_abs_m = median(abs_err);
-  e.median_rel = median(rel_err);
-  e.share_within_5pc = rel_err.empty() ? 0.0 : static_cast<double>(within) / static_cast<double>(rel_err.size());
-  e.valid_share = static_cast<double>(est) / static_cast<double>(z.total());
-  cv::Mat true_disp(true_depth.size(), CV_32F);
-  for (int y = 0; y < z.rows; ++y) {
-    for (int x = 0; x < z.cols; ++x) {
-      const float zt = true_depth.at<float>(y, x);
-      true_disp.at<float>(y, x) =
-          std::isfinite(zt) ? static_cast<float>(calib.f * calib.baseline_m / static_cast<double>(zt) - calib.doffs)
-                            : std::numeric_limits<float>::infinity();
-    }
-  }
-  e.bad2_percent = stereo::evaluate_disparity(disparity, true_disp).bad2;
-  (void)with_truth;
-  return e;
-}
-
 json simulated_stereo(const fs::path& dir) {
   const sim::StereoScene scene = sim::StereoScene::default_scene();
   const sim::StereoRigModel rig;
@@ -260,10 +201,10 @@ json simulated_stereo(const fs::path& dir) {
   stereo::SgmMatcher matcher(st);
   const auto res = matcher.match(pair.left, pair.right);
   json j = write_stereo_outputs(dir, pair, res, st, true);
-  stereo::write_png(dir / "left.png", rp.left);
-  stereo::write_png(dir / "right.png", rp.right);
-  stereo::write_depth_png(dir / "depth_truth.png", rp.depth);
-  const DepthErrors e = depth_errors(res.disparity, rp.depth, *pair.calib);
+  stereo::write_png(dir / sf::kLeft, rp.left);
+  stereo::write_png(dir / sf::kRight, rp.right);
+  stereo::write_depth_png(dir / sf::kDepthTruth, rp.depth);
+  const stereo::DepthErrors e = stereo::depth_errors(res.disparity, rp.depth, *pair.calib);
   j["source"] = "simulated textured room (sim::StereoScene::default_scene)";
   j["calibration"] = calib_json(*pair.calib);
   j["depth_error"] = {{"median_abs_m", e.median_abs_m},

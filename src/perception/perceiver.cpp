@@ -2,6 +2,8 @@
 /// @brief Perception over time.
 #include "nav4d/perception/perceiver.hpp"
 
+#include "nav4d/core/statistics.hpp"
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -145,12 +147,10 @@ cv::Mat gray_of(const cv::Mat& img) {
   return g;
 }
 
+/// The upper median (0 for an empty set), reordering `v`.
 template <class T>
 double median_of(std::vector<T>& v) {
-  if (v.empty()) return 0.0;
-  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-  std::nth_element(v.begin(), mid, v.end());
-  return static_cast<double>(*mid);
+  return upper_median_inplace(v).value_or(0.0);
 }
 
 std::uint64_t voxel_key(const Eigen::Vector3d& p, double edge, std::int64_t bin) {

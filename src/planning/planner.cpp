@@ -942,18 +942,32 @@ void check_trajectory(const Scenario& sc, Plan& plan) {
   }
 }
 
+void PlannerSettings::validate() const {
+  if (!(lattice_speed_fraction > 0 && lattice_speed_fraction <= 1)) {
+    throw InvalidArgument("lattice_speed_fraction = " + fmt_num(lattice_speed_fraction) + " must be in (0, 1]");
+  }
+  if (steps_per_cell < 1 || steps_per_cell > 256) {
+    throw InvalidArgument("steps_per_cell = " + std::to_string(steps_per_cell) + " must be in [1, 256]");
+  }
+  if (margin_m && !(*margin_m >= 0 && std::isfinite(*margin_m))) {
+    throw InvalidArgument("margin_m = " + fmt_num(*margin_m) + " must be finite and >= 0 (unset: the default)");
+  }
+  if (repairs < 0 || repairs > 16) {
+    throw InvalidArgument("repairs = " + std::to_string(repairs) + " must be in [0, 16]");
+  }
+  if (max_expansions == 0) throw InvalidArgument("max_expansions = 0 must be > 0");
+  if (!(sample_dt >= 0.001 && sample_dt <= 1.0)) {
+    throw InvalidArgument("sample_dt = " + fmt_num(sample_dt) + " s must be in [0.001, 1]");
+  }
+}
+
 PlanOutcome plan(const Scenario& sc, const PlannerSettings& st) {
   const auto t_begin = std::chrono::steady_clock::now();
   sc.validate();
-  if (!(st.lattice_speed_fraction > 0 && st.lattice_speed_fraction <= 1)) {
-    throw InvalidArgument("lattice_speed_fraction = " + fmt_num(st.lattice_speed_fraction) + " must be in (0, 1]");
-  }
+  st.validate();
   const auto& m = sc.map;
   const double v_lat = sc.robot.max_speed * st.lattice_speed_fraction;
   Lattice L;
-  if (st.steps_per_cell < 1 || st.steps_per_cell > 256) {
-    throw InvalidArgument("steps_per_cell = " + std::to_string(st.steps_per_cell) + " must be in [1, 256]");
-  }
   const double dt = m.resolution / v_lat / st.steps_per_cell;  // a straight move takes n steps
   if (sc.horizon_s / dt > 1e8) {
     throw InvalidArgument("the horizon of " + fmt_num(sc.horizon_s) + " s holds more than 1e8 lattice steps of " +
@@ -974,8 +988,7 @@ PlanOutcome plan(const Scenario& sc, const PlannerSettings& st) {
   const auto g_cell = *m.cell_of(sc.goal);
   // Default margin: the tracker's stopping distance at lattice speed, at least 3/4 of a cell
   // (a straight segment between free cell centres stays that close to them).
-  double margin =
-      st.margin_m >= 0 ? st.margin_m : std::max(0.75 * m.resolution, v_lat * v_lat / (2.0 * sc.robot.max_accel));
+  double margin = st.margin_m.value_or(std::max(0.75 * m.resolution, v_lat * v_lat / (2.0 * sc.robot.max_accel)));
   PlanOutcome out;
   // A repair only grows the margin, which shrinks the safe space-time (blocked cells, safe
   // intervals and edges of a larger margin are subsets of a smaller one's): once an attempt has
@@ -1076,6 +1089,17 @@ PlanOutcome Replanner::replan(const Eigen::Vector2d& position, double t, const E
   s.start_time = t;
   s.start_velocity = velocity;
   return plan(s, settings_);
+}
+
+Scenario solvable_random_scenario(const RandomScenarioSettings& settings, int max_tries) {
+  RandomScenarioSettings rs = settings;
+  for (int i = 0; i < max_tries; ++i) {
+    rs.seed = settings.seed * std::uint64_t{7919} + static_cast<std::uint64_t>(i);
+    Scenario s = random_scenario(rs);
+    if (plan(s).plan) return s;
+  }
+  throw NoResult("no solvable random scenario in " + std::to_string(max_tries) + " tries from seed " +
+                 std::to_string(settings.seed));
 }
 
 }  // namespace nav4d::planning

@@ -479,6 +479,18 @@ std::vector<MovingObstacle> read_obstacles(const fs::path& file, std::size_t fir
   return obstacles;
 }
 
+void write_obstacles(const fs::path& file, const std::vector<MovingObstacle>& obstacles, double c,
+                     const std::string& comment) {
+  json obs = json::array();
+  for (const auto& o : obstacles) {
+    json w = json::array();
+    for (const auto& p : o.waypoints) w.push_back({p(0), p(1), p(2)});
+    obs.push_back({{"id", o.id}, {"radius", o.radius}, {"waypoints", w}});
+  }
+  const json j = {{"comment", comment}, {"c", c}, {"obstacles", obs}};
+  write_file_atomically(file, [&](std::ostream& os) { os << j.dump(2) << '\n'; });
+}
+
 void write_scenario(const fs::path& file, const Scenario& s) {
   json rows = json::array();
   for (int r = 0; r < s.map.height; ++r) {

@@ -4,7 +4,9 @@
 /// their rates are exact, and the IMU readings are the exact kinematics plus the noise model.
 #include "nav4d/sim/motion_simulator.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <memory>
 #include <random>
 #include <vector>
 
@@ -173,7 +175,8 @@ imu::Recording simulate_motion(const MotionSettings& cfg) {
   const std::int64_t t0_ns = 1'000'000'000'000LL;
   const Eigen::Vector3d g_w(0, 0, -9.80665);
   imu::Recording rec;
-  rec.format = "simulated";
+  rec.format = imu::RecordingFormat::kSimulated;
+  rec.truth_frame = WorldFrame::kEnu;
   rec.source = "simulated " + to_string(cfg.kind) + " motion (seed " + std::to_string(cfg.seed) + ", " +
                fmt_num(cfg.duration_s) + " s)";
   rec.noise = cfg.noise;
@@ -215,6 +218,37 @@ imu::Recording simulate_motion(const MotionSettings& cfg) {
     ba += sba * randn3();
   }
   return rec;
+}
+
+stereo::StereoSequence motion_stereo_sequence(const imu::Recording& rec, const MotionSettings& motion) {
+  // Frames at the camera rate on the IMU's grid, rendered from the exact pose of the body.
+  const StereoRigModel rig = motion_rig();
+  const Eigen::Isometry3d t_bc = motion_body_camera();
+  const auto every = static_cast<std::size_t>(std::max(1L, std::lround(motion.imu_rate_hz / motion.camera_rate_hz)));
+  stereo::StereoSequence seq;
+  seq.calib.f = rig.f;
+  seq.calib.cx0 = rig.cx;
+  seq.calib.cy = rig.cy;
+  seq.calib.baseline_m = rig.baseline_m;
+  seq.t_body_cam = t_bc;
+  seq.name = rec.source;
+  std::vector<std::size_t> at;
+  for (std::size_t i = every; i < rec.truth.size(); i += every) {
+    at.push_back(i);
+    seq.stamps_ns.push_back(rec.truth[i].t_ns);
+  }
+  const auto scene = std::make_shared<const StereoScene>(motion_scene());
+  const std::int64_t t0 = rec.truth.front().t_ns;
+  seq.read = [&rec, scene, rig, t_bc, at, t0, seed = motion.seed](std::size_t k) {
+    const imu::TruthSample& g = rec.truth[at[k]];
+    Eigen::Isometry3d t_wb = Eigen::Isometry3d::Identity();
+    t_wb.linear() = g.q_world_body.toRotationMatrix();
+    t_wb.translation() = g.p_world;
+    const double t = static_cast<double>(g.t_ns - t0) * 1e-9;
+    RenderedPair r = render_stereo(*scene, rig, t_wb * t_bc, t, seed * 1'000'003ULL + k);
+    return stereo::StereoPair{std::move(r.left), std::move(r.right), std::nullopt};
+  };
+  return seq;
 }
 
 }  // namespace nav4d::sim

@@ -132,7 +132,8 @@ imu::Recording simulate_walk(const WalkSettings& cfg) {
   const Eigen::Vector3d g_w(0, 0, -9.80665);
 
   imu::Recording rec;
-  rec.format = "simulated";
+  rec.format = imu::RecordingFormat::kSimulated;
+  rec.truth_frame = WorldFrame::kEnu;
   rec.source = "simulated walk (seed " + std::to_string(cfg.seed) + ", " + fmt_num(cfg.duration_s) + " s)";
   rec.noise = cfg.noise;
   reserve_large(rec.imu, n_imu);

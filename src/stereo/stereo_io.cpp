@@ -2,6 +2,7 @@
 /// @brief Stereo file formats.
 #include "nav4d/stereo/stereo_io.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -265,6 +266,23 @@ std::size_t write_ply(const fs::path& file, const cv::Mat& depth_m, const cv::Ma
       },
       true);
   return n;
+}
+
+std::pair<double, double> preview_range(const cv::Mat& m) {
+  std::vector<float> v;
+  v.reserve(m.total());
+  for (int y = 0; y < m.rows; ++y) {
+    const float* p = m.ptr<float>(y);
+    for (int x = 0; x < m.cols; ++x) {
+      if (std::isfinite(p[x])) v.push_back(p[x]);
+    }
+  }
+  if (v.empty()) return {0.0, 1.0};
+  const auto hi = v.begin() + static_cast<std::ptrdiff_t>(static_cast<double>(v.size() - 1) * 0.99);
+  std::nth_element(v.begin(), hi, v.end());
+  const double vmax = *hi;
+  const double vmin = *std::min_element(v.begin(), v.end());
+  return {vmin, vmax > vmin ? vmax : vmin + 1.0};
 }
 
 }  // namespace nav4d::stereo

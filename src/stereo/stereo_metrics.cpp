@@ -3,8 +3,11 @@
 #include "nav4d/stereo/stereo_metrics.hpp"
 
 #include <cmath>
+#include <limits>
+#include <vector>
 
 #include "nav4d/core/error.hpp"
+#include "nav4d/core/statistics.hpp"
 
 namespace nav4d::stereo {
 
@@ -54,6 +57,42 @@ StereoMetrics evaluate_disparity(const cv::Mat& est, const cv::Mat& gt, const cv
     m.rms_err = std::sqrt(sum2 / static_cast<double>(valid));
   }
   return m;
+}
+
+DepthErrors depth_errors(const cv::Mat& disparity, const cv::Mat& true_depth, const StereoCalib& calib) {
+  if (disparity.size() != true_depth.size()) throw InvalidArgument("disparity and true depth differ in size");
+  const cv::Mat z = depth_from_disparity(disparity, calib);
+  std::vector<double> abs_err, rel_err;
+  std::size_t within = 0, est = 0;
+  for (int y = 0; y < z.rows; ++y) {
+    for (int x = 0; x < z.cols; ++x) {
+      const double zt = true_depth.at<float>(y, x);
+      const double ze = z.at<float>(y, x);
+      if (std::isfinite(ze)) ++est;
+      if (!std::isfinite(zt)) continue;
+      if (!std::isfinite(ze)) continue;
+      abs_err.push_back(std::abs(ze - zt));
+      rel_err.push_back(std::abs(ze - zt) / zt);
+      if (rel_err.back() <= 0.05) ++within;
+    }
+  }
+  DepthErrors e;
+  constexpr double kNone = std::numeric_limits<double>::quiet_NaN();
+  e.median_abs_m = upper_median_inplace(abs_err).value_or(kNone);
+  e.median_rel = upper_median_inplace(rel_err).value_or(kNone);
+  e.share_within_5pc = rel_err.empty() ? 0.0 : static_cast<double>(within) / static_cast<double>(rel_err.size());
+  e.valid_share = static_cast<double>(est) / static_cast<double>(z.total());
+  cv::Mat true_disp(true_depth.size(), CV_32F);
+  for (int y = 0; y < z.rows; ++y) {
+    for (int x = 0; x < z.cols; ++x) {
+      const float zt = true_depth.at<float>(y, x);
+      true_disp.at<float>(y, x) =
+          std::isfinite(zt) ? static_cast<float>(calib.f * calib.baseline_m / static_cast<double>(zt) - calib.doffs)
+                            : std::numeric_limits<float>::infinity();
+    }
+  }
+  e.bad2_percent = evaluate_disparity(disparity, true_disp).bad2;
+  return e;
 }
 
 }  // namespace nav4d::stereo

@@ -6,24 +6,23 @@
 #include <chrono>
 #include <cmath>
 #include <deque>
+#include <iomanip>
 #include <memory>
 #include <opencv2/calib3d.hpp>
 #include <unordered_map>
 
+#include "nav4d/core/atomic_file.hpp"
 #include "nav4d/core/error.hpp"
 #include "nav4d/core/format.hpp"
+#include "nav4d/core/statistics.hpp"
 #include "nav4d/io/camera_io.hpp"
 #include "nav4d/stereo/rectification.hpp"
 
 namespace nav4d::vio {
 namespace {
 
-double median_of(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-  std::nth_element(v.begin(), mid, v.end());
-  return *mid;
-}
+/// The per-frame figures: the upper median, 0 without frames.
+double median_of(std::vector<double> v) { return upper_median_inplace(v).value_or(0.0); }
 
 /// Body rotation from t0 to t1 integrated from the raw gyro (R_b0_b1), for the tracker's guess.
 Eigen::Matrix3d gyro_rotation(const std::vector<imu::ImuSample>& imu, std::int64_t t0, std::int64_t t1) {
@@ -35,31 +34,6 @@ Eigen::Matrix3d gyro_rotation(const std::vector<imu::ImuSample>& imu, std::int64
     if (dt > 0) q = (q * imu::exp_so3(it->gyro_radps * dt)).normalized();
   }
   return q.toRotationMatrix();
-}
-
-bool start_is_stationary(const std::vector<imu::ImuSample>& imu, double align_s, double gravity) {
-  Eigen::Vector3d a0 = Eigen::Vector3d::Zero(), w0 = Eigen::Vector3d::Zero();
-  std::size_t n = 0;
-  for (const auto& s : imu) {
-    if (static_cast<double>(s.t_ns - imu.front().t_ns) * 1e-9 > align_s) break;
-    a0 += s.accel_mps2;
-    w0 += s.gyro_radps;
-    ++n;
-  }
-  if (n < 2) return false;
-  a0 /= static_cast<double>(n);
-  w0 /= static_cast<double>(n);
-  double da = 0, dw = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    da += (imu[i].accel_mps2 - a0).squaredNorm();
-    dw += (imu[i].gyro_radps - w0).squaredNorm();
-  }
-  da = std::sqrt(da / (3.0 * static_cast<double>(n - 1)));
-  dw = std::sqrt(dw / (3.0 * static_cast<double>(n - 1)));
-  // The positioner's own test of a usable stationary alignment, and no steady turn: a rig turning
-  // smoothly at a constant rate has a steady gyro too (0.1 rad/s is above MEMS turn-on biases;
-  // EuRoC's ADIS16448 shows 0.08 rad/s).
-  return da < 0.3 && dw < 0.05 && std::abs(a0.norm() - gravity) < 1.5 && w0.norm() < 0.1;
 }
 
 }  // namespace
@@ -176,7 +150,7 @@ void VioSettings::validate() const {
   }
 }
 
-VioResult run_visual_inertial(const imu::Recording& rec, const StereoSequence& seq,
+VioResult run_visual_inertial(const imu::Recording& rec, const stereo::StereoSequence& seq,
                               const imu::PositionerSettings& positioner, const VioSettings& settings, bool smooth,
                               const imu::ProgressFn& progress) {
   settings.validate();
@@ -202,7 +176,7 @@ VioResult run_visual_inertial(const imu::Recording& rec, const StereoSequence& s
   const auto offset_ns = static_cast<std::int64_t>(std::llround(settings.camera_time_offset_s * 1e9));
   if (rec.imu.size() < 2) throw InvalidArgument("recording '" + rec.source + "' has fewer than 2 IMU samples");
   const std::int64_t t_imu0 = rec.imu.front().t_ns, t_imu1 = rec.imu.back().t_ns;
-  const bool stationary = start_is_stationary(rec.imu, positioner.align_s, positioner.ins.gravity);
+  const bool stationary = imu::start_window(rec.imu, positioner.align_s).at_rest(positioner.ins.gravity);
   // Frames inside the IMU's span, on the IMU clock.
   const std::int64_t t_min = t_imu0;
   std::erase_if(frames, [&](const Frame& f) {
@@ -336,29 +310,28 @@ VioResult run_visual_inertial(const imu::Recording& rec, const StereoSequence& s
 VioResult run_visual_inertial(const imu::Recording& rec, const std::filesystem::path& stereo_root,
                               const imu::PositionerSettings& positioner, const VioSettings& settings, bool smooth,
                               const imu::ProgressFn& progress) {
-  const io::CameraFolder cam0 = io::read_camera_folder(stereo_root / "cam0");
-  const io::CameraFolder cam1 = io::read_camera_folder(stereo_root / "cam1");
-  const stereo::Rectifier rect(cam0.sensor, cam1.sensor);
-  StereoSequence seq;
-  seq.calib = rect.calib();
-  seq.t_body_cam = rect.t_body_rectified();
-  seq.name = stereo_root.string();
-  const auto frames = stereo::matched_frames(cam0, cam1, &seq.unmatched);
-  for (const auto& f : frames) seq.stamps_ns.push_back(f.t_ns);
-  // Decoded and rectified one pair ahead on a background thread, from the first frame asked for.
-  std::shared_ptr<stereo::PairReader> reader;
-  std::size_t expect = 0;
-  seq.read = [&](std::size_t i) {
-    if (!reader || i != expect) {
-      reader = std::make_shared<stereo::PairReader>(
-          rect, std::vector<stereo::PairReader::Frame>(frames.begin() + static_cast<std::ptrdiff_t>(i), frames.end()));
+  return run_visual_inertial(rec, stereo::asl_sequence(stereo_root), positioner, settings, smooth, progress);
+}
+
+void write_landmarks_ply(const std::filesystem::path& file, const std::vector<Landmark>& landmarks,
+                         const imu::PositionerSettings& settings, std::int64_t t0_ns) {
+  const Eigen::Matrix3d r_fe = rotation_from_enu(settings.frame);
+  write_file_atomically(file, [&](std::ostream& os) {
+    os << "ply\nformat ascii 1.0\ncomment nav4d visual fixed points, world frame " << to_string(settings.frame)
+       << ", zeta = c (t - t0), c = " << fmt_num(settings.c) << " m/s\n"
+       << "element vertex " << landmarks.size() << "\n"
+       << "property double x\nproperty double y\nproperty double z\nproperty double zeta_first\n"
+       << "property double zeta_last\nproperty double sigma\nproperty int id\nproperty int sightings\n"
+       << "end_header\n";
+    os << std::setprecision(10);
+    for (const auto& l : landmarks) {
+      const Eigen::Vector3d p = r_fe * l.p_world;
+      os << p.x() << ' ' << p.y() << ' ' << p.z() << ' '
+         << settings.c * static_cast<double>(l.first_t_ns - t0_ns) * 1e-9 << ' '
+         << settings.c * static_cast<double>(l.last_t_ns - t0_ns) * 1e-9 << ' '
+         << std::sqrt(std::max(0.0, l.cov.trace())) << ' ' << l.id << ' ' << l.sightings << '\n';
     }
-    expect = i + 1;
-    auto pair = reader->next();
-    if (!pair || !pair->unreadable.empty()) return stereo::StereoPair{};
-    return std::move(pair->rectified);
-  };
-  return run_visual_inertial(rec, seq, positioner, settings, smooth, progress);
+  });
 }
 
 }  // namespace nav4d::vio

@@ -3,6 +3,7 @@
 #include "nav4d/viz/report.hpp"
 
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "nav4d/core/atomic_file.hpp"
@@ -43,59 +44,6 @@ std::string escape(const std::string& s) {
       o += c;
   }
   return o;
-}
-
-/// Key figures of a summary.json as rows (label, value).
-std::vector<std::pair<std::string, std::string>> key_figures(const json& s) {
-  std::vector<std::pair<std::string, std::string>> rows;
-  auto num = [&](const json& j, int prec) {
-    std::ostringstream os;
-    os.precision(prec);
-    if (j.is_number())
-      os << j.get<double>();
-    else
-      os << j.dump();
-    return os.str();
-  };
-  auto add = [&](const std::string& label, const json* j, int prec = 4, const std::string& unit = "") {
-    if (j && !j->is_null()) rows.emplace_back(label, num(*j, prec) + unit);
-  };
-  auto at = [&](std::initializer_list<const char*> path) -> const json* {
-    const json* j = &s;
-    for (const char* k : path) {
-      if (!j->is_object() || !j->contains(k)) return nullptr;
-      j = &(*j)[k];
-    }
-    return j;
-  };
-  if (const json* src = at({"recording", "source"}))
-    rows.emplace_back("recording",
-                      src->get<std::string>().empty() ? "built-in simulated walk" : src->get<std::string>());
-  add("duration", at({"duration_s"}), 5, " s");
-  add("samples", at({"samples"}), 8);
-  add("distance", at({"distance_m"}), 4, " m");
-  add("top speed", at({"top_speed_mps"}), 4, " m/s");
-  add("Γ max", at({"gamma_max"}), 6);
-  add("share at rest", at({"share_at_rest"}), 3);
-  add("c", at({"settings", "c_mps"}), 10, " m/s");
-  add("ATE RMSE (SE3 aligned)", at({"accuracy", "ate_m", "rmse"}), 4, " m");
-  add("ATE / distance", at({"accuracy", "ate_percent_of_distance"}), 3, " %");
-  add("orientation RMSE", at({"accuracy", "orientation_deg", "total_rmse"}), 3, " °");
-  add("stereo: median relative depth error", at({"stereo", "depth_error", "median_rel"}), 3);
-  add("stereo: matcher time", at({"stereo", "compute_ms"}), 4, " ms");
-  add("run time", at({"timing_ms", "total"}), 5, " ms");
-  if (const json* found = at({"plan", "found"}); found && found->is_boolean()) {
-    if (found->get<bool>()) {
-      add("plan: travel time", at({"plan", "travel_time_s"}), 4, " s");
-      add("plan: length", at({"plan", "length_m"}), 4, " m");
-      add("plan: expansions", at({"plan", "expansions"}), 10);
-      add("plan: planning time", at({"plan", "planning_ms"}), 3, " ms");
-      add("plan: min clearance to obstacles", at({"plan", "min_clearance_dynamic_m"}), 3, " m");
-    } else if (const json* reason = at({"plan", "reason"})) {
-      rows.emplace_back("plan", "no path: " + (reason->is_string() ? reason->get<std::string>() : reason->dump()));
-    }
-  }
-  return rows;
 }
 
 const char* kStyle = R"(
@@ -197,8 +145,7 @@ void write_report(const fs::path& file, const ReportInput& in) {
   for (const auto& p : in.positions) data["p"].push_back({p.x(), p.y(), p.z()});
   std::ostringstream body;
   body << "<section><h2>Summary</h2><table>";
-  for (const auto& [k, v] : key_figures(in.summary))
-    body << "<tr><td>" << escape(k) << "</td><td>" << escape(v) << "</td></tr>";
+  for (const auto& [k, v] : in.figures) body << "<tr><td>" << escape(k) << "</td><td>" << escape(v) << "</td></tr>";
   body << "</table></section>\n";
   body << "<section><h2>3-D trajectory</h2><canvas id=\"view3d\" width=\"820\" height=\"520\"></canvas></section>\n";
   int k = 0;

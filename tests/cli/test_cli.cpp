@@ -288,6 +288,28 @@ TEST(Cli, RunWithCamerasUsesVisualFixedPointsAndScoresAgainstTheOrbSlamGroundTru
   EXPECT_THAT(r.err, HasSubstr("cam0"));
 }
 
+TEST(Cli, SimulatedMotionWithCamerasRunsAsAnAslRecordingWithVisionAndPerception) {
+  // nav4d simulate --motion writes an ASL recording with stereo cameras (a fixture nav4d makes
+  // itself); nav4d run reads it as it reads EuRoC: visual fixed points and perception, whose
+  // regions.json is written for every perception run.
+  const auto d = fresh_dir();
+  auto r = run_cli("simulate --motion handheld --duration 5 --seed 3 --out " + q(d / "rec"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* f : {"mav0/cam0/sensor.yaml", "mav0/cam1/data.csv", "mav0/imu0/data.csv"})
+    EXPECT_TRUE(fs::exists(d / "rec" / f)) << f;
+  r = run_cli("run " + q(d / "rec") + " --c 299792458 --no-report --quiet --out " + q(d / "run"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto s = nlohmann::json::parse(read_all(d / "run" / "summary.json"));
+  EXPECT_EQ(s["recording"]["format"], "asl");
+  EXPECT_GT(s["vio"]["frames_used"].get<int>(), 80);
+  EXPECT_LT(s["accuracy"]["ate_percent_of_distance"].get<double>(), 2.0);
+  EXPECT_GT(s["perception"]["frames"].get<int>(), 80);
+  const auto regions = nlohmann::json::parse(read_all(d / "run" / "perception" / "regions.json"));
+  EXPECT_TRUE(regions["regions"].is_array());
+  EXPECT_EQ(regions["c"].get<double>(), 299792458.0);
+  EXPECT_TRUE(fs::exists(d / "run" / "perception" / "obstacles.json"));
+}
+
 TEST(Cli, PlanRandomThenReplanTheWrittenScenario) {
   const auto d = fresh_dir();
   auto r = run_cli("plan --random 15 --size 64 --seed 4 --out " + q(d / "a"));

@@ -10,7 +10,6 @@
 #include <sstream>
 
 #include "nav4d/core/error.hpp"
-#include "nav4d/jobs/perception_job.hpp"
 #include "nav4d/perception/perceiver.hpp"
 #include "nav4d/sim/stereo_scene.hpp"
 #include "support/temp_dir.hpp"
@@ -246,20 +245,6 @@ TEST(Cloud4D, BatchAddEqualsPointByPoint) {
   const auto a = points_of(d / "one.ply");
   EXPECT_EQ(a.size(), one.size());
   EXPECT_EQ(points_of(d / "batch.ply"), a);
-}
-
-TEST(CameraPose, InterpolatesBetweenPosesAndRefusesOutside) {
-  std::vector<imu::Pose4D> tr(2);
-  tr[0].t_ns = 0;
-  tr[1].t_ns = 1'000'000'000;
-  tr[1].p = Eigen::Vector3d(2, 0, 0);
-  tr[1].q_world_body = Eigen::Quaterniond(Eigen::AngleAxisd(1.0, Eigen::Vector3d::UnitZ()));
-  tr[1].v = Eigen::Vector3d(1, 0, 0);
-  const auto p = jobs::camera_pose(tr, 500'000'000, Eigen::Isometry3d::Identity());
-  EXPECT_TRUE(p.t_world_cam.translation().isApprox(Eigen::Vector3d(1, 0, 0)));
-  EXPECT_NEAR(Eigen::AngleAxisd(p.t_world_cam.linear()).angle(), 0.5, 1e-12);
-  EXPECT_TRUE(p.v_world.isApprox(Eigen::Vector3d(0.5, 0, 0)));
-  EXPECT_THROW((void)jobs::camera_pose(tr, 2'000'000'000, Eigen::Isometry3d::Identity()), InvalidArgument);
 }
 
 }  // namespace

@@ -7,10 +7,10 @@
 
 #include <algorithm>
 #include <fstream>
+#include <functional>
 #include <limits>
 
 #include "nav4d/core/error.hpp"
-#include "nav4d/jobs/plan_job.hpp"
 #include "nav4d/planning/planner.hpp"
 #include "nav4d/planning/scenario.hpp"
 #include "support/temp_dir.hpp"
@@ -480,22 +480,72 @@ TEST(Replanner, PlansAroundAnObstacleThatAppearsOnTheWayContinuingTheMotion) {
   }
 }
 
-TEST(PlanJob, RandomScenarioIsSolvableAndWritten) {
+TEST(PlannerSettings, EveryFieldOutOfRangeIsRefusedByName) {
+  EXPECT_NO_THROW(PlannerSettings{}.validate());
+  const auto expect_named = [](const char* field, const std::function<void(PlannerSettings&)>& set) {
+    PlannerSettings st;
+    set(st);
+    try {
+      st.validate();
+      ADD_FAILURE() << field << ": no error";
+    } catch (const InvalidArgument& e) {
+      EXPECT_THAT(e.what(), HasSubstr(field));
+    }
+  };
+  expect_named("lattice_speed_fraction", [](PlannerSettings& s) { s.lattice_speed_fraction = 0.0; });
+  expect_named("lattice_speed_fraction", [](PlannerSettings& s) { s.lattice_speed_fraction = 1.5; });
+  expect_named("steps_per_cell", [](PlannerSettings& s) { s.steps_per_cell = 0; });
+  expect_named("steps_per_cell", [](PlannerSettings& s) { s.steps_per_cell = 257; });
+  expect_named("margin_m", [](PlannerSettings& s) { s.margin_m = -0.1; });
+  expect_named("margin_m", [](PlannerSettings& s) { s.margin_m = std::numeric_limits<double>::infinity(); });
+  expect_named("repairs", [](PlannerSettings& s) { s.repairs = -1; });
+  expect_named("repairs", [](PlannerSettings& s) { s.repairs = 17; });
+  expect_named("max_expansions", [](PlannerSettings& s) { s.max_expansions = 0; });
+  expect_named("sample_dt", [](PlannerSettings& s) { s.sample_dt = 0.0; });
+  expect_named("sample_dt", [](PlannerSettings& s) { s.sample_dt = std::nan(""); });
+  // plan() validates them before planning: repairs = -1 is an error, not "no path".
+  PlannerSettings bad;
+  bad.repairs = -1;
+  Scenario field = open_field(40, 40);
+  field.start = {1.0, 1.0};
+  field.goal = {8.0, 8.0};
+  EXPECT_THROW((void)plan(field, bad), InvalidArgument);
+  // A margin given is used as it is.
+  PlannerSettings wide;
+  wide.margin_m = 0.5;
+  const auto o = plan(field, wide);
+  ASSERT_TRUE(o.plan.has_value());
+  EXPECT_GE(o.plan->margin_m, 0.5);
+}
+
+TEST(RandomScenario, TheSolvableOneIsSolvedAndReadsBackFromItsFile) {
+  planning::RandomScenarioSettings rs;
+  rs.obstacles = 10;
+  rs.size = 48;
+  rs.seed = 3;
+  const Scenario sc = planning::solvable_random_scenario(rs);
+  EXPECT_TRUE(planning::plan(sc).plan.has_value());
   const fs::path d = fresh_dir();
-  jobs::PlanOptions o;
-  o.random_obstacles = 10;
-  o.random_size = 48;
-  o.seed = 3;
-  o.out_dir = d;
-  const auto r = jobs::plan(o);
-  EXPECT_TRUE(fs::exists(d / "scenario.json"));
-  EXPECT_TRUE(fs::exists(d / "plan.csv"));
-  EXPECT_TRUE(r.summary["found"].get<bool>());
-  std::ifstream csv(d / "plan.csv");
-  std::string comment, header;
-  std::getline(csv, comment);
-  std::getline(csv, header);
-  EXPECT_EQ(header, "t,zeta,x,y,speed");
+  planning::write_scenario(d / "scenario.json", sc);
+  const Scenario back = planning::read_scenario(d / "scenario.json");
+  ASSERT_EQ(back.obstacles.size(), sc.obstacles.size());
+  EXPECT_EQ(back.map.occupied, sc.map.occupied);
+  EXPECT_TRUE(planning::plan(back).plan.has_value());
+}
+
+TEST(Obstacles, WrittenObstaclesReadBack) {
+  const fs::path d = fresh_dir();
+  std::vector<MovingObstacle> obs(2);
+  obs[0] = {"seen1", 0.4, {{0.0, 1.0, 2.0}, {1.5, 2.0, 2.5}}};
+  obs[1] = {"seen2", 0.1, {{0.5, -1.0, 0.0}, {2.0, -1.0, 3.0}, {4.0, 0.0, 3.0}}};
+  planning::write_obstacles(d / "obstacles.json", obs, 299792458.0, "test");
+  const auto back = planning::read_obstacles(d / "obstacles.json");
+  ASSERT_EQ(back.size(), 2u);
+  for (std::size_t i = 0; i < 2; ++i) {
+    EXPECT_EQ(back[i].id, obs[i].id);
+    EXPECT_EQ(back[i].radius, obs[i].radius);
+    EXPECT_EQ(back[i].waypoints, obs[i].waypoints);
+  }
 }
 
 }  // namespace

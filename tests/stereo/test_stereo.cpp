@@ -15,7 +15,6 @@
 
 #include "nav4d/core/error.hpp"
 #include "nav4d/io/camera_io.hpp"
-#include "nav4d/jobs/stereo_job.hpp"
 #include "nav4d/sim/stereo_scene.hpp"
 #include "nav4d/stereo/rectification.hpp"
 #include "nav4d/stereo/sgm_matcher.hpp"
@@ -155,8 +154,7 @@ TEST(Matcher, RenderedPairMatchesExactDepth) {
     s.paths = paths;
     SgmMatcher m(s);
     const auto r = m.match(rp.left, rp.right);
-    const auto e =
-        jobs::depth_errors(r.disparity, rp.depth, StereoCalib{rig.f, rig.cx, rig.cy, 0.0, rig.baseline_m, 0});
+    const auto e = depth_errors(r.disparity, rp.depth, StereoCalib{rig.f, rig.cx, rig.cy, 0.0, rig.baseline_m, 0});
     EXPECT_LT(e.median_rel, 0.02) << paths << " paths";
     EXPECT_GT(e.share_within_5pc, 0.9) << paths << " paths";
     EXPECT_LT(e.bad2_percent, 6.0) << paths << " paths";
@@ -407,7 +405,7 @@ TEST(Matcher, CoarseToFineAgreesWithTheFullSearch) {
   const auto full = SgmMatcher(s).match(rp.left, rp.right);
   const sim::StereoRigModel rig;
   const StereoCalib cal{rig.f, rig.cx, rig.cy, 0.0, rig.baseline_m, 0};
-  const auto ef = jobs::depth_errors(full.disparity, rp.depth, cal);
+  const auto ef = depth_errors(full.disparity, rp.depth, cal);
   for (const int coarse_paths : {0, 4}) {
     SCOPED_TRACE("coarse_paths " + std::to_string(coarse_paths));
     s.levels = 1;
@@ -424,7 +422,7 @@ TEST(Matcher, CoarseToFineAgreesWithTheFullSearch) {
     }
     EXPECT_GT(both, static_cast<int>(full.disparity.total()) * 8 / 10);
     EXPECT_GT(static_cast<double>(close) / both, 0.97);
-    const auto ec = jobs::depth_errors(coarse_to_fine.disparity, rp.depth, cal);
+    const auto ec = depth_errors(coarse_to_fine.disparity, rp.depth, cal);
     EXPECT_LT(ec.bad2_percent, ef.bad2_percent + 1.0);
     EXPECT_LT(ec.median_rel, 0.02);
   }

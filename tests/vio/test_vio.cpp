@@ -198,7 +198,7 @@ nlohmann::json run_motion(sim::MotionKind kind, std::uint64_t seed, double durat
   o.out_dir = fresh_dir();
   o.settings.c = 299792458.0;
   o.report = false;
-  return jobs::run(o).summary;
+  return jobs::to_json(jobs::run(o).summary);
 }
 
 TEST(SimulatedVio, HandheldAndDroneMotionsStayWithinTheIssuesBoundsWhereTheImuAloneDrifts) {
@@ -224,7 +224,7 @@ TEST(SimulatedVio, ABlackoutFallsBackToTheImuFlagsItAndRecoversWhenCornersReturn
   m.seed = 5;
   m.duration_s = 12.0;
   const imu::Recording rec = sim::simulate_motion(m);
-  vio::StereoSequence seq = jobs::simulated_sequence(rec, m);
+  stereo::StereoSequence seq = sim::motion_stereo_sequence(rec, m);
   // Frames 100-109 (0.5 s, from t = 5.05 s) black, as a covered lens or a dark corridor.
   const auto render = seq.read;
   seq.read = [render](std::size_t k) {
@@ -270,7 +270,7 @@ TEST(RealEurocVio, Mh01WindowHoldsTheTrajectoryFromAMovingStart) {
   o.groundtruth = gt;
   o.groundtruth_frame = jobs::RunOptions::GroundTruthFrame::kCam0;
   const auto r = jobs::run(o);
-  const auto& s = r.summary;
+  const auto s = jobs::to_json(r.summary);
   ASSERT_TRUE(s.contains("vio"));
   EXPECT_GE(s["vio"]["frames_used"].get<int>(), 110);
   EXPECT_TRUE(r.landmarks_ply && std::filesystem::exists(*r.landmarks_ply));

@@ -18,4 +18,11 @@ struct StampedPose {
 
 using StampedTrajectory = std::vector<StampedPose>;
 
+/// A reference (ground-truth) trajectory as the metrics use it.
+struct ReferenceTrajectory {
+  StampedTrajectory all;       ///< every sample
+  std::vector<bool> scored;    ///< per sample of `all`: orientation valid and inside the protocol's mask
+  StampedTrajectory complete;  ///< the samples with a valid position and orientation
+};
+
 }  // namespace nav4d

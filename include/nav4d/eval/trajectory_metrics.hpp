@@ -92,4 +92,19 @@ struct OrientationErrors {
 [[nodiscard]] OrientationErrors orientation_errors(const StampedTrajectory& gt, const std::vector<bool>& scored,
                                                    const StampedTrajectory& est, double max_dt_s = 0.002);
 
+/// A run's accuracy against its reference, as summary.json's "accuracy" reports it.
+struct RunAccuracy {
+  // Positions (INS runs with at least 3 complete reference poses; max_dt 3 ms).
+  std::optional<TrajectoryErrors> se3;     ///< SE(3)-aligned ATE and 1 s RPE
+  std::optional<TrajectoryErrors> posyaw;  ///< position + yaw (4-DoF) alignment
+  std::optional<DriftErrors> drift;        ///< RPE per 1, 2, 5 m and end-point drift
+  std::optional<std::string> error;        ///< why positions could not be scored
+  // Orientation (every run with a reference; max_dt 2 ms).
+  std::optional<OrientationErrors> orientation;
+  std::optional<std::string> orientation_error;
+};
+/// Scores an estimate against a reference: positions (when `positions`, the INS's runs) and
+/// orientation. What cannot be scored (too few matched poses) is named in the error fields.
+[[nodiscard]] RunAccuracy score_run(const ReferenceTrajectory& reference, const StampedTrajectory& est, bool positions);
+
 }  // namespace nav4d::eval

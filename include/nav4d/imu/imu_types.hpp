@@ -7,7 +7,10 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
+
+#include "nav4d/core/frames.hpp"
 
 namespace nav4d::imu {
 
@@ -57,13 +60,22 @@ struct RepairCounts {
   std::size_t junk_rows_skipped = 0;    ///< rows without any sample value (spreadsheet trailers)
 };
 
+/// The kind of source a recording came from.
+enum class RecordingFormat { kAsl, kCsv, kBroad, kSimulated };
+/// "asl", "csv", "broad", "simulated" (summary.json's recording.format).
+[[nodiscard]] std::string_view to_string(RecordingFormat format);
+
 /// A whole recording: IMU (sorted, strictly increasing stamps), optional magnetometer and truth.
 struct Recording {
   std::string source;  ///< path or "simulated (seed N)"
-  std::string format;  ///< "asl", "csv", "broad", "simulated"
+  RecordingFormat format = RecordingFormat::kCsv;
   std::vector<ImuSample> imu;
   std::vector<MagSample> mag;
   std::vector<TruthSample> truth;
+  /// The world frame of `truth` when it is a geographic one (simulated and BROAD references are
+  /// ENU), set by each reader; nullopt: a fixed frame of the reference system (EuRoC's Vicon or
+  /// Leica frame, a trajectory file's), compared as it is (the alignment absorbs it).
+  std::optional<WorldFrame> truth_frame;
   std::optional<ImuNoise> noise;  ///< from sensor.yaml where present
   /// Rotation of the IMU in the body frame (T_BS of sensor.yaml), identity if absent.
   Eigen::Isometry3d t_body_sensor = Eigen::Isometry3d::Identity();

@@ -19,6 +19,7 @@
 #include "nav4d/core/frames.hpp"
 #include "nav4d/imu/imu_types.hpp"
 #include "nav4d/imu/ins_filter.hpp"
+#include "nav4d/imu/pose4d.hpp"
 #include "nav4d/imu/stationary_detector.hpp"
 #include "nav4d/spacetime/metric.hpp"
 #include "nav4d/spacetime/rotation4.hpp"
@@ -83,27 +84,6 @@ enum PoseFlag : std::uint32_t {
 /// points, GNSS): called with the filter at the first covariance step at or after its time, with
 /// the stamp of the state it sees; it applies its updates and returns the flags to set.
 using AidingFn = std::function<std::uint32_t(InsFilter& filter, std::int64_t state_t_ns)>;
-
-/// One output sample: navigation state plus its 4D quantities, world frame of the settings.
-struct Pose4D {
-  std::int64_t t_ns = 0;
-  Eigen::Vector3d p = Eigen::Vector3d::Zero();
-  Eigen::Vector3d v = Eigen::Vector3d::Zero();
-  Eigen::Quaterniond q_world_body = Eigen::Quaterniond::Identity();
-  double speed = 0.0;          ///< |v|, m/s
-  double gamma = 1.0;          ///< Lorentz factor of the previous step's velocity (Eq. 4)
-  double tau = 1.0;            ///< tau_Gamma under the chosen reading
-  double t_zeta = 0.0;         ///< temporal translation of this step, Eq. (8), m
-  double zeta = 0.0;           ///< c (t - t0), m
-  double zeta_temporal = 0.0;  ///< running sum of t_zeta, m
-  spacetime::Angles6 angles;   ///< psi, theta, phi and the shifted angles (Eq. 11)
-  std::uint32_t flags = 0;
-  double rest_statistic = 0.0;
-  /// The four-vector chi = (zeta, x, y, z) (Eq. 2).
-  [[nodiscard]] spacetime::FourVector chi() const { return {zeta, p.x(), p.y(), p.z()}; }
-  /// The 10-DoF pose (R_6 | T_4), T_4 = chi (Eq. 3).
-  [[nodiscard]] spacetime::SpacetimePose pose() const { return {chi(), angles}; }
-};
 
 /// Builds the 4D quantities of consecutive navigation states (Eqs. 4, 8, 10, 11).
 class Pose4DBuilder {

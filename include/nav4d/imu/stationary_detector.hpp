@@ -7,6 +7,8 @@
 #include <cstddef>
 #include <vector>
 
+#include "nav4d/imu/imu_types.hpp"
+
 namespace nav4d::imu {
 
 struct StationarySettings {
@@ -52,5 +54,29 @@ class StationaryDetector {
   double statistic_ = 0.0;
   bool at_rest_ = false;
 };
+
+/// The statistics of a recording's first samples, the window of the positioner's initial
+/// alignment.
+struct StartWindow {
+  Eigen::Vector3d mean_accel = Eigen::Vector3d::Zero();  ///< m/s^2
+  Eigen::Vector3d mean_gyro = Eigen::Vector3d::Zero();   ///< rad/s
+  double accel_std = 0.0;                                ///< per-axis sample standard deviation about the mean, m/s^2
+  double gyro_std = 0.0;                                 ///< the same for the gyro, rad/s
+  std::size_t samples = 0;
+  /// A usable stationary alignment: steady accelerometer (std < 0.3 m/s^2) and gyro (< 0.05
+  /// rad/s), the specific force within 1.5 m/s^2 of gravity.
+  [[nodiscard]] bool steady(double gravity) const;
+  /// steady() and no steady turn: a rig turning smoothly at a constant rate has a steady gyro
+  /// too, so the mean rate must also be below 0.1 rad/s (above MEMS turn-on biases; EuRoC's
+  /// ADIS16448 shows 0.08 rad/s). What a moving-start estimator asks before it trusts a static
+  /// start.
+  [[nodiscard]] bool at_rest(double gravity) const;
+};
+
+/// The statistics of `samples` (all of them).
+[[nodiscard]] StartWindow start_window(const std::vector<ImuSample>& samples);
+/// The statistics of the alignment window of `imu`: from the first sample up to and including the
+/// first one at least align_s after it (all samples if none is), as the positioner aligns.
+[[nodiscard]] StartWindow start_window(const std::vector<ImuSample>& imu, double align_s);
 
 }  // namespace nav4d::imu

@@ -14,6 +14,10 @@ namespace nav4d::io {
 /// Reads a TUM file (space separated, '#' comments) or an EuRoC csv (comma separated, stamps in
 /// ns, q_w first), chosen by content. Throws ParseError with file:line on bad rows.
 [[nodiscard]] StampedTrajectory read_trajectory(const std::filesystem::path& file);
+/// Ground truth from a trajectory file (read_trajectory's formats) whose poses are of a sensor
+/// mounted on the body at T_body_sensor (identity: of the body itself), as body poses.
+[[nodiscard]] std::vector<imu::TruthSample> read_truth(
+    const std::filesystem::path& file, const Eigen::Isometry3d& t_body_sensor = Eigen::Isometry3d::Identity());
 
 /// Writes poses as TUM, atomically. Stamps in seconds with 9 decimals.
 void write_tum(const std::filesystem::path& file, const std::vector<imu::Pose4D>& poses);

@@ -13,6 +13,7 @@
 #include "nav4d/eval/trajectory_metrics.hpp"
 #include "nav4d/imu/positioner4d.hpp"
 #include "nav4d/io/recording_io.hpp"
+#include "nav4d/jobs/run_summary.hpp"
 #include "nav4d/sim/motion_simulator.hpp"
 #include "nav4d/sim/walk_simulator.hpp"
 #include "nav4d/vio/vio.hpp"
@@ -52,33 +53,23 @@ struct RunResult {
   std::optional<std::filesystem::path> groundtruth_tum;
   std::optional<std::filesystem::path> landmarks_ply;  ///< with vision: the visual fixed points
   std::optional<std::filesystem::path> report_html;    ///< pictures and report (unless options.report is off)
-  nlohmann::json summary;
+  RunSummary summary;                                  ///< what summary.json holds
 };
 
 /// `nav4d run`: reads (or simulates) a recording, runs the 4D positioning, writes
 /// trajectory.tum, trajectory4d.csv and summary.json into out_dir (atomically).
 [[nodiscard]] RunResult run(const RunOptions& options);
 
-/// Ground truth of a run from a file (TUM, EuRoC csv, ORB-SLAM3 camera file: io::read_trajectory)
-/// as body poses; cam0 poses are converted with cam0's T_BS from the stereo root's sensor.yaml.
-[[nodiscard]] std::vector<imu::TruthSample> read_groundtruth(const std::filesystem::path& file,
-                                                             RunOptions::GroundTruthFrame frame,
-                                                             const std::optional<std::filesystem::path>& stereo_root);
-/// The stereo camera of a simulated motion as a sequence: frames at the motion's camera rate,
-/// rendered (sim::render_stereo of sim::motion_scene) from the recording's true body poses with
-/// sim::motion_body_camera. `rec` must outlive the sequence.
-[[nodiscard]] vio::StereoSequence simulated_sequence(const imu::Recording& rec, const sim::MotionSettings& motion);
-/// landmarks.ply: the visual fixed points in the run's world frame (ASCII PLY: x y z, zeta of the
-/// first and last sighting, sigma = sqrt(trace cov), id, sightings).
-void write_landmarks_ply(const std::filesystem::path& file, const std::vector<vio::Landmark>& landmarks,
-                         const imu::PositionerSettings& settings, std::int64_t t0_ns);
-
 struct SimulateOptions {
   std::filesystem::path out_dir;
   sim::WalkSettings walk;
+  /// A motion that never stops instead of the walk, written with its stereo camera (mav0/cam0,
+  /// mav0/cam1: the rendered pairs, pinhole calibration and T_BS).
+  std::optional<sim::MotionSettings> motion;
   bool force = false;  ///< write into a folder that is not empty (its recording files are replaced)
 };
-/// `nav4d simulate`: writes a simulated walk in the ASL layout; returns the recording's folder.
+/// `nav4d simulate`: writes a simulated walk (or motion with cameras) in the ASL layout; returns
+/// the recording's folder.
 /// Throws InvalidArgument, before writing anything, if out_dir exists and is not empty (a real
 /// recording there would be overwritten in part) unless `force`.
 std::filesystem::path simulate(const SimulateOptions& options);
@@ -93,8 +84,6 @@ struct EvalOptions {
 };
 /// `nav4d eval`: ATE and RPE of a trajectory against ground truth (TUM or EuRoC files).
 [[nodiscard]] eval::TrajectoryErrors evaluate(const EvalOptions& options);
-/// The JSON form of trajectory errors (written by `nav4d eval --json`).
-[[nodiscard]] nlohmann::json to_json(const eval::TrajectoryErrors& e);
 /// A fixed-width text table of trajectory errors.
 [[nodiscard]] std::string to_table(const eval::TrajectoryErrors& e);
 

@@ -21,15 +21,6 @@ struct PerceptionOptions {
   std::size_t max_frames = 0;  ///< 0: all
 };
 
-/// The camera's world pose at time t from a trajectory (linear in position, slerp in rotation)
-/// and the body-to-camera transform; also the body velocity. Throws InvalidArgument outside it.
-struct PoseAt {
-  Eigen::Isometry3d t_world_cam;
-  Eigen::Vector3d v_world;
-};
-[[nodiscard]] PoseAt camera_pose(const std::vector<imu::Pose4D>& trajectory, std::int64_t t_ns,
-                                 const Eigen::Isometry3d& t_body_cam);
-
 /// Built-in default: renders stereo frames of a room with two moving spheres along the simulated
 /// walk's true path (camera forward on the body), perceives them with the ego-motion of the
 /// estimated `trajectory`, scores against the exact truth, writes DIR (frames/, map4d.ply,

@@ -43,8 +43,4 @@ struct PlanJobResult {
 /// (InvalidArgument), as the plan's report would replace the run's.
 [[nodiscard]] PlanJobResult plan(const PlanOptions& options);
 
-/// A random scenario that SIPP can solve: tries seeds derived from `seed` until one is solvable.
-[[nodiscard]] planning::Scenario solvable_random_scenario(const planning::RandomScenarioSettings& settings,
-                                                          int max_tries = 20);
-
 }  // namespace nav4d::jobs

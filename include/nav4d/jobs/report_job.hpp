@@ -3,16 +3,12 @@
 #pragma once
 
 #include <filesystem>
-#include <nlohmann/json.hpp>
 #include <vector>
 
-#include "nav4d/imu/positioner4d.hpp"
+#include "nav4d/imu/pose4d.hpp"
+#include "nav4d/jobs/run_summary.hpp"
 
 namespace nav4d::jobs {
-
-/// The sub-folder of a run's output where a plan joins the run's report (`nav4d plan ... --out
-/// RUN/plan`).
-inline constexpr const char* kRunPlanFolder = "plan";
 
 /// Is DIR the output folder of `nav4d run` (it holds trajectory4d.csv)?
 [[nodiscard]] bool is_run_folder(const std::filesystem::path& dir);
@@ -26,6 +22,6 @@ std::filesystem::path report(const std::filesystem::path& dir, double azimuth_de
 
 /// The same from a run still in memory (`nav4d run` does not read back what it just wrote).
 std::filesystem::path report(const std::filesystem::path& dir, const std::vector<imu::Pose4D>& poses,
-                             const nlohmann::json& summary, double azimuth_deg = -60.0, double elevation_deg = 25.0);
+                             const RunSummary& summary, double azimuth_deg = -60.0, double elevation_deg = 25.0);
 
 }  // namespace nav4d::jobs

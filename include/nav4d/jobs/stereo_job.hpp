@@ -44,17 +44,6 @@ nlohmann::json write_stereo_outputs(const std::filesystem::path& dir, const ster
                                     const stereo::DisparityResult& result, const stereo::SgmSettings& settings,
                                     bool cloud);
 
-/// Depth errors of a disparity map against exact truth (simulated pairs).
-struct DepthErrors {
-  double median_abs_m = 0.0;      ///< median |z - z_true| over pixels valid in both
-  double median_rel = 0.0;        ///< median |z - z_true| / z_true
-  double share_within_5pc = 0.0;  ///< share of valid pixels within 5 % of the true depth
-  double valid_share = 0.0;       ///< share of pixels with an estimate
-  double bad2_percent = 0.0;      ///< Middlebury bad-2.0 on the disparity (invalid = bad)
-};
-[[nodiscard]] DepthErrors depth_errors(const cv::Mat& disparity, const cv::Mat& true_depth,
-                                       const stereo::StereoCalib& calib);
-
 /// The built-in default's depth: renders the simulator's scene as a rectified pair, matches it,
 /// writes the outputs into `dir` (as write_stereo_outputs, plus left.png, right.png and
 /// depth_truth.png) and returns its summary entry with the depth errors against the truth.

@@ -33,10 +33,15 @@ struct PlannerSettings {
   /// slower than at the lattice speed (6 % with 2 steps, 3/2), waits resolve to 6 ms at 0.25 m
   /// cells (near the tracker's 5 ms); SIPP's cost does not grow with n, space-time A*'s does.
   int steps_per_cell = 64;
-  double margin_m = -1.0;  ///< extra inflation for tracking; < 0: half a cell
-  int repairs = 3;         ///< retries with doubled margin when the check fails
-  std::size_t max_expansions = 20'000'000;
-  double sample_dt = 0.05;  ///< output trajectory sampling, s
+  /// Extra inflation of obstacles for tracking, m (>= 0). Unset: the tracker's stopping distance
+  /// at lattice speed, v^2 / (2 max_accel), and at least 3/4 of a cell (a straight segment
+  /// between free cell centres stays that close to them).
+  std::optional<double> margin_m;
+  int repairs = 3;                          ///< retries with doubled margin when the check fails, in [0, 16]
+  std::size_t max_expansions = 20'000'000;  ///< > 0
+  double sample_dt = 0.05;                  ///< output trajectory sampling, s, in [0.001, 1]
+  /// Throws InvalidArgument naming the first field out of its range.
+  void validate() const;
 };
 
 /// One sample of the executed trajectory.
@@ -101,5 +106,9 @@ class Replanner {
   Scenario scenario_;
   PlannerSettings settings_;
 };
+
+/// A random scenario that SIPP (default PlannerSettings) can solve: tries the seeds
+/// settings.seed * 7919 + i for i < max_tries; throws NoResult if none is solvable.
+[[nodiscard]] Scenario solvable_random_scenario(const RandomScenarioSettings& settings, int max_tries = 20);
 
 }  // namespace nav4d::planning

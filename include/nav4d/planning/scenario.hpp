@@ -88,6 +88,10 @@ struct Scenario {
 /// order (naming the file); what depends on the scenario (an obstacle on the start, ids given
 /// twice) is for validate_read() after the merge.
 [[nodiscard]] std::vector<MovingObstacle> read_obstacles(const std::filesystem::path& file, std::size_t first_id = 0);
+/// Writes obstacles in the format read_obstacles reads ({"comment", "c", "obstacles": [{"id",
+/// "radius", "waypoints": [[t, x, y], ...]}]}), atomically.
+void write_obstacles(const std::filesystem::path& file, const std::vector<MovingObstacle>& obstacles, double c,
+                     const std::string& comment);
 /// Scenario::validate() for a scenario read from files: its InvalidArgument (a value out of range
 /// or inconsistent) becomes a DataError, as the value came from a file, not from a caller.
 void validate_read(const Scenario& s);
@@ -107,7 +111,7 @@ struct RandomScenarioSettings {
   double static_fill = 0.08;  ///< share of the map covered by static rectangles
 };
 /// A random scenario (static rectangles, obstacles crossing the map at 0.2..0.8 m/s, start and
-/// goal near opposite corners). Solvability is checked by the caller (jobs::plan retries).
+/// goal near opposite corners). Solvability is not checked: see planning::solvable_random_scenario (planner.hpp).
 [[nodiscard]] Scenario random_scenario(const RandomScenarioSettings& settings);
 
 }  // namespace nav4d::planning

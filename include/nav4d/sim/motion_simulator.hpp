@@ -12,6 +12,7 @@
 
 #include "nav4d/imu/imu_types.hpp"
 #include "nav4d/sim/stereo_scene.hpp"
+#include "nav4d/stereo/stereo_sequence.hpp"
 
 namespace nav4d::sim {
 
@@ -50,5 +51,10 @@ struct MotionSettings {
 
 /// The rig the motions carry: 376 x 240 px, 78 deg horizontal field of view, 11 cm baseline.
 [[nodiscard]] StereoRigModel motion_rig();
+
+/// The stereo camera of a simulated motion as a sequence: frames at the motion's camera rate on
+/// the IMU's grid, rendered (render_stereo of motion_scene) from the recording's true body poses
+/// with motion_body_camera and motion_rig. `rec` must outlive the sequence.
+[[nodiscard]] stereo::StereoSequence motion_stereo_sequence(const imu::Recording& rec, const MotionSettings& motion);
 
 }  // namespace nav4d::sim

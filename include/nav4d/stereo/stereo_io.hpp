@@ -7,6 +7,7 @@
 #include <opencv2/core.hpp>
 #include <optional>
 #include <string>
+#include <utility>
 
 namespace nav4d::stereo {
 
@@ -54,6 +55,9 @@ void write_png(const std::filesystem::path& file, const cv::Mat& image);
 
 /// 16-bit PNG depth in millimetres, 0 = invalid (or beyond 65.535 m).
 void write_depth_png(const std::filesystem::path& file, const cv::Mat& depth_m);
+/// The scale of a map's preview: [min, 99th percentile] of its finite values ([0, 1] if none;
+/// the upper end above the lower).
+[[nodiscard]] std::pair<double, double> preview_range(const cv::Mat& values);
 /// Colour preview of a float map with a colour bar and labels in `unit`; invalid pixels black.
 void write_preview(const std::filesystem::path& file, const cv::Mat& values, double vmin, double vmax,
                    const std::string& unit);

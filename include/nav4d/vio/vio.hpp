@@ -13,6 +13,7 @@
 
 #include "nav4d/imu/imu_types.hpp"
 #include "nav4d/imu/positioner4d.hpp"
+#include "nav4d/stereo/stereo_sequence.hpp"
 #include "nav4d/vio/stereo_tracker.hpp"
 #include "nav4d/vio/visual_update.hpp"
 
@@ -67,20 +68,9 @@ struct DynamicInit {
                                                             const stereo::StereoCalib& calib,
                                                             const Eigen::Isometry3d& t_body_cam, double gravity);
 
-/// A rectified stereo sequence from any source (an ASL folder, the simulator's renderer).
-struct StereoSequence {
-  stereo::StereoCalib calib;                                     ///< of the rectified pair
-  Eigen::Isometry3d t_body_cam = Eigen::Isometry3d::Identity();  ///< rectified left camera in the body
-  std::vector<std::int64_t> stamps_ns;                           ///< camera clock, increasing
-  std::size_t unmatched = 0;                                     ///< left images without a right one (not in stamps_ns)
-  /// Reads frame i: called once per frame, with i increasing. Empty images mean unreadable.
-  std::function<stereo::StereoPair(std::size_t i)> read;
-  std::string name;  ///< for messages
-};
-
 /// The positioner over `rec` with a stereo sequence as visual fixed points (the frames inside the
 /// IMU's span; see the ASL overload for what the result covers).
-[[nodiscard]] VioResult run_visual_inertial(const imu::Recording& rec, const StereoSequence& sequence,
+[[nodiscard]] VioResult run_visual_inertial(const imu::Recording& rec, const stereo::StereoSequence& sequence,
                                             const imu::PositionerSettings& positioner, const VioSettings& settings,
                                             bool smooth = false, const imu::ProgressFn& progress = {});
 
@@ -92,5 +82,10 @@ struct StereoSequence {
 [[nodiscard]] VioResult run_visual_inertial(const imu::Recording& rec, const std::filesystem::path& stereo_root,
                                             const imu::PositionerSettings& positioner, const VioSettings& settings,
                                             bool smooth = false, const imu::ProgressFn& progress = {});
+
+/// landmarks.ply: the visual fixed points in the run's world frame (ASCII PLY: x y z, zeta of the
+/// first and last sighting, sigma = sqrt(trace cov), id, sightings), atomically.
+void write_landmarks_ply(const std::filesystem::path& file, const std::vector<Landmark>& landmarks,
+                         const imu::PositionerSettings& settings, std::int64_t t0_ns);
 
 }  // namespace nav4d::vio

@@ -6,8 +6,8 @@
 
 #include <Eigen/Core>
 #include <filesystem>
-#include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "nav4d/viz/pictures.hpp"
@@ -22,11 +22,11 @@ struct ImageSection {
 
 struct ReportInput {
   std::string title = "nav4d run";
-  nlohmann::json summary;                    ///< shown as a table of key figures
-  std::vector<double> times;                 ///< report times, s since start
-  std::vector<Eigen::Vector3d> positions;    ///< pose at each report time (3-D view)
-  std::vector<Picture> pictures;             ///< with marker_px per report time (or none)
-  std::vector<ImageSection> image_sections;  ///< more pictures without marker, a section each
+  std::vector<std::pair<std::string, std::string>> figures;  ///< key figures (label, value with unit), a table
+  std::vector<double> times;                                 ///< report times, s since start
+  std::vector<Eigen::Vector3d> positions;                    ///< pose at each report time (3-D view)
+  std::vector<Picture> pictures;                             ///< with marker_px per report time (or none)
+  std::vector<ImageSection> image_sections;                  ///< more pictures without marker, a section each
   /// Pictures that change with the timeline: per time (s since start, as `times`) one picture
   /// for each of `timed_titles`; the report shows the set at or before the slider's time.
   std::vector<std::string> timed_titles;

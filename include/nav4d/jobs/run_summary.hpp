@@ -1,0 +1,108 @@
+/// @file
+/// @brief The typed summary of a run: what `nav4d run` returns, writes as summary.json and
+/// `nav4d report` reads back, with one to/from-JSON pair per section (docs/formats.md).
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "nav4d/eval/trajectory_metrics.hpp"
+#include "nav4d/imu/imu_types.hpp"
+
+namespace nav4d::jobs {
+
+/// summary.json's "recording".
+struct RecordingInfo {
+  std::string source;
+  std::string format;  ///< imu::to_string(RecordingFormat)
+  double imu_rate_hz = 0.0;
+  std::size_t imu_samples = 0, mag_samples = 0, truth_samples = 0;
+};
+
+/// summary.json's "rejected", "updates" and "alignment": what the positioner's updates did.
+struct EstimatorCounts {
+  std::size_t zupt_rejected = 0, zupt_forced = 0, accel_rejected = 0, mag_rejected = 0, superluminal_clamped = 0;
+  std::size_t zupt_updates = 0, gravity_updates = 0, mag_used = 0;
+  double align_accel_std_mps2 = 0.0, align_gyro_std_radps = 0.0;
+  bool align_stationary = true;
+  std::string noise_source;
+  bool magnetometer = false;  ///< used (present and enabled)
+};
+
+/// summary.json's "settings": the positioner's settings as spelled on the command line.
+struct RunSettings {
+  double c_mps = 1.0;
+  std::string tau_reading, superluminal, world_frame, mode;
+  double align_s = 1.0;
+  bool use_mag = true;
+  int cov_block = 8;
+  bool smooth = false;
+  double stationary_window_s = 0.2;
+  std::size_t stationary_hold_in = 10;
+  double stationary_threshold = 2.5;
+  double zupt_sigma_mps = 0.0, mag_heading_sigma_rad = 0.0;
+};
+
+/// summary.json's "vio" (visual fixed points).
+struct VioInfo {
+  std::size_t frames = 0, frames_used = 0, frames_unreadable = 0, frames_unmatched = 0;
+  double median_tracks_per_frame = 0.0, median_stereo_matches_per_frame = 0.0;
+  std::size_t tracks_lost = 0, rejected_ransac = 0, rejected_gate = 0, landmarks = 0, anchors = 0;
+  std::string initialisation;
+  double initialised_t_s = 0.0, camera_time_offset_s = 0.0, ms_per_frame_median = 0.0;
+  double ms_pyramid = 0.0, ms_temporal = 0.0, ms_detect = 0.0, ms_stereo = 0.0, ms_update = 0.0;
+  std::pair<double, double> span_s{0.0, 0.0};  ///< first and last frame, s after the first IMU sample
+};
+
+/// summary.json's "accuracy": the run against its reference (eval::RunAccuracy, flattened).
+struct AccuracyInfo {
+  std::optional<eval::TrajectoryErrors> se3;  ///< its transform is not written (only the scale)
+  std::optional<eval::ErrorStats> ate_posyaw_m;
+  std::optional<double> ate_posyaw_percent_of_distance;
+  std::vector<std::pair<double, eval::ErrorStats>> rpe_percent_by_distance;  ///< segment length m
+  std::optional<double> end_drift_percent_of_distance;
+  std::optional<std::string> error;
+  std::optional<eval::OrientationErrors> orientation;  ///< rmse and count of each part are written
+  std::optional<std::string> orientation_error;
+};
+[[nodiscard]] AccuracyInfo accuracy_info(const eval::RunAccuracy& accuracy);
+
+struct RunTiming {
+  double read_ms = 0.0, estimate_ms = 0.0, write_ms = 0.0, total_ms = 0.0;
+};
+
+/// Everything summary.json holds about a run.
+struct RunSummary {
+  std::string nav4d_version;
+  RecordingInfo recording;
+  double duration_s = 0.0;
+  std::size_t samples = 0;
+  double distance_m = 0.0, top_speed_mps = 0.0, top_speed_t_s = 0.0, gamma_min = 1.0, gamma_max = 1.0;
+  double share_at_rest = 0.0;
+  imu::RepairCounts repairs;
+  EstimatorCounts estimator;
+  RunSettings settings;
+  bool smoothed = false;
+  std::optional<VioInfo> vio;
+  std::optional<AccuracyInfo> accuracy;
+  /// The depth and perception sections, as their jobs write them (stereo_job, perception_job).
+  std::optional<nlohmann::json> stereo, perception;
+  RunTiming timing;
+};
+
+/// summary.json's JSON (the keys of docs/formats.md).
+[[nodiscard]] nlohmann::json to_json(const RunSummary& s);
+/// Reads a summary.json back; absent sections and fields keep their defaults (an older or
+/// hand-made file), a field of the wrong type is a ParseError naming `file` and the field.
+[[nodiscard]] RunSummary run_summary_from_json(const nlohmann::json& j, const std::string& file);
+
+/// The JSON of trajectory errors (`nav4d eval --json`, summary.json's accuracy).
+[[nodiscard]] nlohmann::json to_json(const eval::TrajectoryErrors& e);
+[[nodiscard]] nlohmann::json to_json(const eval::ErrorStats& s);
+
+}  // namespace nav4d::jobs

@@ -1,0 +1,31 @@
+/// @file
+/// @brief Perception scored against exact truth (simulated sequences): the moving mask against
+/// the objects that move, the per-pixel world change and each region's velocity against theirs.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <vector>
+
+#include "nav4d/perception/perceiver.hpp"
+
+namespace nav4d::perception {
+
+/// The true world velocity of the object with an id if it moves, nullopt if it is static.
+using MovingTruth = std::function<std::optional<Eigen::Vector3d>(std::uint16_t object_id)>;
+
+struct TruthScore {
+  /// Intersection over union of the estimated and the true moving pixels, over the pixels with a
+  /// positional change; nullopt when neither has one.
+  std::optional<double> mask_iou;
+  std::vector<double> pixel_change_errors_mps;     ///< |unexplained change - true velocity| per pixel
+  std::vector<double> region_velocity_errors_mps;  ///< per region on a moving object (majority vote)
+};
+
+/// Scores a frame with a previous one (has_previous) against the renderer's object ids (CV_16U,
+/// the frame's size). Throws InvalidArgument on a size mismatch.
+[[nodiscard]] TruthScore score_frame(const FrameResult& frame, const cv::Mat& object_id, const MovingTruth& truth);
+
+}  // namespace nav4d::perception

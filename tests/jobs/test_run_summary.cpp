@@ -1,0 +1,93 @@
+/// @file
+/// @brief The run folder's contract: summary.json written from the typed summary reads back into
+/// the same summary, and the layout names each file once.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "nav4d/core/error.hpp"
+#include "nav4d/jobs/jobs.hpp"
+#include "nav4d/jobs/run_folder.hpp"
+#include "support/temp_dir.hpp"
+
+namespace nav4d::test {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+nlohmann::json read_file(const fs::path& f) {
+  std::ifstream in(f);
+  return nlohmann::json::parse(in);
+}
+
+TEST(RunSummary, SummaryJsonReadsBackIntoTheSameSummary) {
+  jobs::RunOptions o;
+  o.default_walk.duration_s = 12.0;
+  o.out_dir = fresh_dir();
+  o.report = false;
+  const jobs::RunResult r = jobs::run(o);
+  const nlohmann::json written = read_file(r.summary_json);
+  EXPECT_EQ(r.summary_json, o.out_dir / jobs::run_files::kSummary);
+  EXPECT_EQ(written, jobs::to_json(r.summary));
+  const jobs::RunSummary back = jobs::run_summary_from_json(written, r.summary_json.string());
+  EXPECT_EQ(jobs::to_json(back), written);  // every field, accuracy and perception included
+  ASSERT_TRUE(back.accuracy && back.accuracy->se3);
+  EXPECT_EQ(back.accuracy->se3->ate_m.rmse, r.summary.accuracy->se3->ate_m.rmse);
+  EXPECT_EQ(back.settings.c_mps, 1.0);
+  EXPECT_TRUE(back.perception.has_value());
+}
+
+TEST(RunSummary, AVioSectionAndDriftFiguresRoundTrip) {
+  jobs::RunSummary s;
+  s.recording.source = "x";
+  s.vio = jobs::VioInfo{};
+  s.vio->frames = 7;
+  s.vio->span_s = {0.5, 9.5};
+  s.accuracy = jobs::AccuracyInfo{};
+  s.accuracy->rpe_percent_by_distance = {{1.0, {}}, {2.0, {}}, {10.0, {}}};
+  s.accuracy->rpe_percent_by_distance[2].second.median = 0.25;
+  s.accuracy->error = "too few poses";
+  const auto j = jobs::to_json(s);
+  const auto back = jobs::run_summary_from_json(j, "summary.json");
+  EXPECT_EQ(jobs::to_json(back), j);
+  ASSERT_EQ(back.accuracy->rpe_percent_by_distance.size(), 3u);
+  EXPECT_EQ(back.accuracy->rpe_percent_by_distance[2].first, 10.0);  // in length order, not key order
+  EXPECT_EQ(back.accuracy->rpe_percent_by_distance[2].second.median, 0.25);
+  EXPECT_EQ(back.vio->span_s.second, 9.5);
+}
+
+TEST(RunSummary, AFieldOfTheWrongTypeNamesTheFileAndField) {
+  nlohmann::json j = jobs::to_json(jobs::RunSummary{});
+  j["settings"]["c_mps"] = "fast";
+  try {
+    (void)jobs::run_summary_from_json(j, "run/summary.json");
+    FAIL() << "no error";
+  } catch (const ParseError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("run/summary.json"));
+    EXPECT_THAT(e.what(), HasSubstr("settings.c_mps"));
+  }
+  EXPECT_THROW((void)jobs::run_summary_from_json(nlohmann::json::array(), "s.json"), ParseError);
+  // An older or hand-made file without sections reads with defaults.
+  const auto partial = jobs::run_summary_from_json({{"samples", 3}}, "s.json");
+  EXPECT_EQ(partial.samples, 3u);
+  EXPECT_FALSE(partial.accuracy.has_value());
+}
+
+TEST(RunFolder, EachFileIsNamedOnceAndJoinsAFolder) {
+  EXPECT_EQ(fs::path("out") / jobs::run_files::kTrajectory4d, fs::path("out") / "trajectory4d.csv");
+  EXPECT_EQ(fs::path("run") / jobs::run_files::kPlan / jobs::plan_files::kPlanJson, fs::path("run/plan/plan.json"));
+  const std::vector<jobs::RunFile> top = {jobs::run_files::kTrajectoryTum, jobs::run_files::kTrajectory4d,
+                                          jobs::run_files::kSummary,       jobs::run_files::kGroundTruthTum,
+                                          jobs::run_files::kLandmarks,     jobs::run_files::kReport,
+                                          jobs::run_files::kPictures,      jobs::run_files::kStereo,
+                                          jobs::run_files::kPerception,    jobs::run_files::kPlan};
+  for (std::size_t i = 0; i < top.size(); ++i) {
+    EXPECT_FALSE(top[i].caption.empty()) << top[i].name;
+    for (std::size_t k = i + 1; k < top.size(); ++k) EXPECT_NE(top[i].name, top[k].name);
+  }
+}
+
+}  // namespace
+}  // namespace nav4d::test
