@@ -6,3 +6,4 @@ nav4d_executable(stereo_middlebury SOURCES stereo_middlebury.cpp DEPS nav4d::ste
 nav4d_executable(plan_random SOURCES plan_random.cpp DEPS nav4d::planning)
 nav4d_executable(perception_mh01 SOURCES perception_mh01.cpp DEPS nav4d::perception nav4d::vio)
 nav4d_executable(vio_sim SOURCES vio_sim.cpp DEPS nav4d::jobs)
+nav4d_executable(broad_all SOURCES broad_all.cpp DEPS nav4d::jobs)

@@ -2,7 +2,7 @@
 /// @brief Position accuracy of `nav4d run` on simulated walks over many seeds (causal and
 /// smoothed), the figure docs/benchmarks.md reports. Usage:
 ///   walk_accuracy [--seeds N] [--first S] [--duration S] [key=value ...]
-/// keys: zupt_sigma, mag_sigma, threshold, window, hold, cov_block, accel_bias, gyro_bias, jac
+/// keys: zupt_sigma, gravity_after, mag_sigma, threshold, window, hold, cov_block, accel_bias, gyro_bias, jac
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -45,6 +45,8 @@ int main(int argc, char** argv) {
     const double v = std::atof(a.c_str() + eq + 1);
     if (k == "zupt_sigma")
       ps.ins.zupt_sigma_mps = v;
+    else if (k == "gravity_after")
+      ps.ins_gravity_after_unaided_s = v;
     else if (k == "mag_sigma")
       ps.ins.mag_heading_sigma_rad = v;
     else if (k == "threshold")

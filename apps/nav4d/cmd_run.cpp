@@ -117,6 +117,7 @@ void add_run(CLI::App& app, Registry& registry) {
                                                          : jobs::RunOptions::GroundTruthFrame::kBody;
     const jobs::RunResult r = jobs::run(o);
     const auto& s = r.summary;
+    for (const auto& w : s.warnings) std::cerr << "nav4d: warning: " << w << "\n";
     if (!a->quiet) {
       std::cout << "recording: " << s.recording.source << "\n"
                 << "samples: " << s.samples << ", duration " << s.duration_s << " s, distance " << s.distance_m

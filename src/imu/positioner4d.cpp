@@ -31,7 +31,14 @@ void PositionerSettings::validate() const {
   }
   require_positive("gravity_sigma_mps2", gravity_sigma_mps2);
   require_positive("gravity_tau_s", gravity_tau_s);
-  require_positive("accel_reject_mps2", accel_reject_mps2);
+  if (!(accel_reject_mps2 > 0)) {
+    throw InvalidArgument("accel_reject_mps2 = " + std::to_string(accel_reject_mps2) +
+                          " must be > 0 (infinity: keep all)");
+  }
+  if (!(ins_gravity_after_unaided_s >= 0)) {
+    throw InvalidArgument("ins_gravity_after_unaided_s = " + std::to_string(ins_gravity_after_unaided_s) +
+                          " must be >= 0 (infinity: never)");
+  }
   require_positive("zupt_force_s", zupt_force_s);
 }
 
@@ -286,6 +293,7 @@ void Positioner4D::process(const ImuSample& s) {
         const bool force = rest_rejected_s_ >= s_.zupt_force_s;
         if (filter_->update_zero_velocity(force)) {
           flags |= kFlagZupt;
+          unaided_s_ = 0.0;
           ++stats_.zupt_updates;
           if (force) ++stats_.zupt_forced;
           rest_rejected_s_ = 0.0;
@@ -298,7 +306,8 @@ void Positioner4D::process(const ImuSample& s) {
     } else {
       rest_rejected_s_ = 0.0;
     }
-    if (s_.mode == EstimatorMode::kAhrs || (s_.gravity_updates_in_ins && !block_rest_)) {
+    unaided_s_ += block_dt_;
+    if (s_.mode == EstimatorMode::kAhrs || (!block_rest_ && unaided_s_ >= s_.ins_gravity_after_unaided_s)) {
       // Shocks and strong linear accelerations stay out of the low-pass.
       const double dev = std::abs(filter_->gravity_span_mean().norm() - gravity_norm_);
       const bool use = block_dt_ > 0 && dev < s_.accel_reject_mps2;
@@ -328,7 +337,9 @@ void Positioner4D::process(const ImuSample& s) {
     }
     pending_mag_.reset();
     while (!aiding_.empty() && aiding_.front().first <= s.t_ns) {
-      flags |= aiding_.front().second(*filter_, s.t_ns);
+      const std::uint32_t f = aiding_.front().second(*filter_, s.t_ns);
+      if (f & kFlagVision) unaided_s_ = 0.0;
+      flags |= f;
       aiding_.pop_front();
     }
     if (keep_history_) {

@@ -3,8 +3,11 @@
 #include "recording_validate.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include "nav4d/core/error.hpp"
+#include "nav4d/core/format.hpp"
+#include "nav4d/core/statistics.hpp"
 
 namespace nav4d::io::detail {
 
@@ -42,6 +45,71 @@ void append_mag(imu::Recording& rec, const imu::MagSample& m, const std::string&
   rec.mag.push_back(m);
 }
 
+namespace {
+
+std::string axis_name(int k) { return std::string(1, static_cast<char>('x' + k)); }
+
+/// Samples of an axis at its extreme value (a flat top: the sensor's range clipped the signal).
+std::size_t clipped(const std::vector<imu::ImuSample>& v, bool gyro, int axis, double& extreme) {
+  extreme = 0.0;
+  for (const auto& s : v) extreme = std::max(extreme, std::abs((gyro ? s.gyro_radps : s.accel_mps2)(axis)));
+  std::size_t n = 0;
+  for (const auto& s : v) n += std::abs((gyro ? s.gyro_radps : s.accel_mps2)(axis)) == extreme;
+  return n;
+}
+
+/// Units and ranges that would give a silently wrong attitude: an accelerometer in g (an
+/// error), clipped axes and a constant magnetometer (warnings; the magnetometer is dropped).
+void check_sensors(imu::Recording& rec, const std::string& file) {
+  std::vector<double> norms;
+  norms.reserve(rec.imu.size());
+  for (const auto& s : rec.imu) norms.push_back(s.accel_mps2.norm());
+  const double a_med = *upper_median(std::move(norms));
+  if (a_med > 0.5 && a_med < 2.0) {
+    throw ParseError(file, 0, "accelerometer",
+                     "the median specific force is " + fmt_num(a_med, 3) +
+                         " m/s^2, about 1 g: the values look like g, not the m/s^2 expected (gravity is 9.81 "
+                         "m/s^2); declare the unit (a CSV header such as 'ax [g]') or convert");
+  }
+  if (a_med < 3.0 || a_med > 30.0) {
+    rec.warnings.push_back("accelerometer: the median specific force is " + fmt_num(a_med, 3) +
+                           " m/s^2, far from gravity (9.81): check the unit and scale");
+  }
+  for (const bool gyro : {true, false}) {
+    for (int k = 0; k < 3; ++k) {
+      double extreme = 0.0;
+      const std::size_t n = clipped(rec.imu, gyro, k, extreme);
+      // Noise makes repeated extremes rare; a handful at one value above a plausible motion is a
+      // clipped range (gyros clip at 4.4 rad/s (250 deg/s) and up, accelerometers at 2 g and up).
+      if (n >= 3 && extreme >= (gyro ? 4.0 : 19.0)) {
+        rec.warnings.push_back(std::string(gyro ? "gyroscope" : "accelerometer") + " axis " + axis_name(k) + ": " +
+                               std::to_string(n) + " samples at its extreme " + fmt_num(extreme, 4) +
+                               (gyro ? " rad/s: the range clipped the signal there and the attitude integrates a "
+                                       "wrong rate"
+                                     : " m/s^2: the range clipped the signal there (impacts) and the velocity "
+                                       "integrates a wrong value"));
+      }
+    }
+  }
+  if (!rec.mag.empty()) {
+    Eigen::Vector3d lo = rec.mag[0].field_ut, hi = lo;
+    for (const auto& m : rec.mag) {
+      lo = lo.cwiseMin(m.field_ut);
+      hi = hi.cwiseMax(m.field_ut);
+    }
+    // A reader may keep a held value once; over more than a second a real sensor's noise moves.
+    const double span_s = static_cast<double>(rec.imu[rec.imu.size() - 1].t_ns - rec.imu[0].t_ns) * 1e-9;
+    if ((hi - lo).maxCoeff() < 1e-6 && (hi.isZero() || rec.mag.size() >= 2 || span_s > 1.0)) {
+      rec.warnings.push_back("magnetometer: every sample is " + std::string(hi.isZero() ? "zero" : "the same value") +
+                             " (no sensor data): it is not used");
+      rec.repairs.mag_samples_dropped += rec.mag.size();
+      rec.mag.clear();
+    }
+  }
+}
+
+}  // namespace
+
 void finish_recording(imu::Recording& rec, const std::string& file) {
   if (rec.imu.size() < 2) {
     throw ParseError(file, 0, "", "expected at least 2 IMU samples, got " + std::to_string(rec.imu.size()));
@@ -58,6 +126,7 @@ void finish_recording(imu::Recording& rec, const std::string& file) {
       rec.repairs.longest_gap_s = std::max(rec.repairs.longest_gap_s, static_cast<double>(st) * 1e-9);
     }
   }
+  check_sensors(rec, file);
   // Magnetometer samples outside the IMU time span carry no usable information.
   const auto t0 = rec.imu.front().t_ns;
   const auto t1 = rec.imu.back().t_ns;

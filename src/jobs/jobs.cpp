@@ -86,6 +86,7 @@ RunSummary summarize(const imu::Recording& rec, const imu::Trajectory4D& traj, c
   s.recording = {rec.source,     std::string(imu::to_string(rec.format)),
                  st.imu_rate_hz, rec.imu.size(),
                  rec.mag.size(), rec.truth.size()};
+  s.warnings = rec.warnings;
   s.duration_s = fig.duration_s;
   s.samples = p.size();
   s.distance_m = fig.distance_m;

@@ -64,7 +64,8 @@ json accuracy_json(const AccuracyInfo& a) {
   if (a.se3) acc = to_json(*a.se3);
   if (a.ate_posyaw_m) acc["ate_posyaw_m"] = to_json(*a.ate_posyaw_m);
   if (a.ate_posyaw_percent_of_distance) acc["ate_posyaw_percent_of_distance"] = *a.ate_posyaw_percent_of_distance;
-  for (const auto& [d, seg] : a.rpe_percent_by_distance) acc["rpe_percent_by_distance"][fmt_num(d) + "m"] = to_json(seg);
+  for (const auto& [d, seg] : a.rpe_percent_by_distance)
+    acc["rpe_percent_by_distance"][fmt_num(d) + "m"] = to_json(seg);
   if (a.end_drift_percent_of_distance) acc["end_drift_percent_of_distance"] = *a.end_drift_percent_of_distance;
   if (a.error) acc["error"] = *a.error;
   if (a.orientation) {
@@ -178,6 +179,7 @@ json to_json(const RunSummary& s) {
         {"imu_samples", r.imu_samples},
         {"mag_samples", r.mag_samples},
         {"truth_samples", r.truth_samples}}},
+      {"warnings", s.warnings},
       {"duration_s", s.duration_s},
       {"samples", s.samples},
       {"distance_m", s.distance_m},
@@ -272,6 +274,7 @@ RunSummary run_summary_from_json(const json& j, const std::string& file) {
     r.get("mag_samples", s.recording.mag_samples);
     r.get("truth_samples", s.recording.truth_samples);
   }
+  f.get("warnings", s.warnings);
   f.get("duration_s", s.duration_s);
   f.get("samples", s.samples);
   f.get("distance_m", s.distance_m);

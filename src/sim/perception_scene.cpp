@@ -10,9 +10,10 @@ std::optional<Eigen::Vector3d> PerceptionScene::moving_velocity(std::uint16_t ob
   // Ids: 0 the room, 1.. the boxes, then the spheres.
   if (object_id == 0) return std::nullopt;
   const std::size_t k = object_id - 1u;
-  const Eigen::Vector3d v = k < scene.boxes.size()                            ? scene.boxes[k].velocity
-                            : k - scene.boxes.size() < scene.spheres.size() ? scene.spheres[k - scene.boxes.size()].velocity
-                                                                              : Eigen::Vector3d::Zero();
+  const Eigen::Vector3d v = k < scene.boxes.size() ? scene.boxes[k].velocity
+                            : k - scene.boxes.size() < scene.spheres.size()
+                                ? scene.spheres[k - scene.boxes.size()].velocity
+                                : Eigen::Vector3d::Zero();
   if (v.isZero()) return std::nullopt;
   return t_world_scene.linear() * v;
 }

@@ -34,8 +34,8 @@ StereoSequence asl_sequence(const std::filesystem::path& stereo_root) {
   seq.read = [src](std::size_t i) {
     if (!src->reader || i != src->expect) {
       src->reader = std::make_shared<PairReader>(
-          src->rect, std::vector<PairReader::Frame>(src->frames.begin() + static_cast<std::ptrdiff_t>(i),
-                                                    src->frames.end()));
+          src->rect,
+          std::vector<PairReader::Frame>(src->frames.begin() + static_cast<std::ptrdiff_t>(i), src->frames.end()));
     }
     src->expect = i + 1;
     auto pair = src->reader->next();
@@ -81,18 +81,19 @@ void write_asl_cameras(const StereoSequence& seq, const std::filesystem::path& r
     }
     rows += std::to_string(seq.stamps_ns[i]) + "," + name + "\n";
   }
-  const double span_s =
-      seq.stamps_ns.size() > 1
-          ? static_cast<double>(seq.stamps_ns[seq.stamps_ns.size() - 1] - seq.stamps_ns[0]) * 1e-9
-          : 0.0;
+  const double span_s = seq.stamps_ns.size() > 1
+                            ? static_cast<double>(seq.stamps_ns[seq.stamps_ns.size() - 1] - seq.stamps_ns[0]) * 1e-9
+                            : 0.0;
   const double rate_hz = span_s > 0 ? static_cast<double>(seq.stamps_ns.size() - 1) / span_s : 0.0;
   Eigen::Isometry3d t_left_right = Eigen::Isometry3d::Identity();
   t_left_right.translation().x() = seq.calib.baseline_m;
-  for (const auto& [cam, t_bs] : {std::pair{"cam0", seq.t_body_cam}, std::pair{"cam1", seq.t_body_cam * t_left_right}}) {
+  for (const auto& [cam, t_bs] :
+       {std::pair{"cam0", seq.t_body_cam}, std::pair{"cam1", seq.t_body_cam * t_left_right}}) {
     ensure_directory(root / cam);
     write_sensor_yaml(root / cam / "sensor.yaml", seq.calib, t_bs, size, rate_hz, seq.name + " " + cam);
-    write_file_atomically(root / cam / "data.csv",
-                          [&](std::ostream& os) { os << "#timestamp [ns],filename\n" << rows; });
+    write_file_atomically(root / cam / "data.csv", [&](std::ostream& os) {
+      os << "#timestamp [ns],filename\n" << rows;
+    });
   }
 }
 

@@ -37,8 +37,8 @@ TEST(PoseAt, ASensorOnTheBodyIsComposedOnTheRight) {
   t_bs.translation() = Eigen::Vector3d(0, 1, 0);  // 1 m to the body's left
   const auto p = pose_at(tr, 1'000'000'000, t_bs);
   // At the end the body is turned 1 rad about z: the sensor sits at p + R (0, 1, 0).
-  const Eigen::Vector3d expect = Eigen::Vector3d(2, 0, 0) + Eigen::AngleAxisd(1.0, Eigen::Vector3d::UnitZ()) *
-                                                               Eigen::Vector3d(0, 1, 0);
+  const Eigen::Vector3d expect =
+      Eigen::Vector3d(2, 0, 0) + Eigen::AngleAxisd(1.0, Eigen::Vector3d::UnitZ()) * Eigen::Vector3d(0, 1, 0);
   EXPECT_TRUE(p.t_world_sensor.translation().isApprox(expect, 1e-12));
 }
 

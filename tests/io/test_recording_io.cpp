@@ -5,7 +5,12 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <functional>
+
 #include "nav4d/core/error.hpp"
+#include "nav4d/core/format.hpp"
 #include "nav4d/io/camera_io.hpp"
 #include "nav4d/sim/walk_simulator.hpp"
 #include "support/data_dir.hpp"
@@ -122,6 +127,71 @@ TEST(CsvLogReader, GaussAndRateForLogsWithoutTime) {
   const auto rec = read_csv_log(d / "g.csv", o);
   EXPECT_EQ(rec.imu[1].t_ns, 3'906'250);
   EXPECT_NEAR(rec.mag[0].field_ut.y(), 20.0, 1e-12);
+}
+
+/// A CSV log of n samples at 100 Hz at rest (z up), with the given accelerometer unit, gyro x
+/// value per sample and a magnetometer.
+std::string rest_log(std::size_t n, const char* accel_unit, double g_value,
+                     const std::function<double(std::size_t)>& gyro_x, bool constant_mag) {
+  std::string t = "Time (s),Gyroscope X (rad/s),Gyroscope Y (rad/s),Gyroscope Z (rad/s),Accelerometer X (" +
+                  std::string(accel_unit) + "),Accelerometer Y (" + accel_unit + "),Accelerometer Z (" + accel_unit +
+                  "),Magnetometer X (uT),Magnetometer Y (uT),Magnetometer Z (uT)\n";
+  for (std::size_t i = 0; i < n; ++i) {
+    const double mx = constant_mag ? 20.0 : 20.0 + 0.01 * static_cast<double>(i % 7);
+    t += fmt_num(0.01 * static_cast<double>(i)) + "," + fmt_num(gyro_x(i)) + ",0,0,0," +
+         fmt_num(1e-3 * static_cast<double>(i % 3)) + "," + fmt_num(g_value) + "," + fmt_num(mx) + ",0,-40\n";
+  }
+  return t;
+}
+
+TEST(SensorChecks, AnAccelerometerInGDeclaredAsMetresPerSecondSquaredIsAnError) {
+  const auto d = fresh_dir();
+  write_text(d / "g.csv", rest_log(
+                              300, "m/s^2", 1.0, [](std::size_t) { return 0.0; }, false));
+  try {
+    (void)read_csv_log(d / "g.csv");
+    FAIL() << "no error";
+  } catch (const ParseError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("g.csv"));
+    EXPECT_THAT(e.what(), HasSubstr("accelerometer"));
+    EXPECT_THAT(e.what(), HasSubstr("look like g"));
+  }
+  // The same values declared in g are read as 9.81 m/s^2, without a warning.
+  write_text(d / "ok.csv", rest_log(
+                               300, "g", 1.0, [](std::size_t) { return 0.0; }, false));
+  EXPECT_TRUE(read_csv_log(d / "ok.csv").warnings.empty());
+}
+
+TEST(SensorChecks, AConstantMagnetometerIsDroppedWithAWarning) {
+  const auto d = fresh_dir();
+  write_text(d / "m.csv", rest_log(
+                              300, "g", 1.0, [](std::size_t) { return 0.0; }, true));
+  const auto rec = read_csv_log(d / "m.csv");
+  EXPECT_TRUE(rec.mag.empty());
+  ASSERT_EQ(rec.warnings.size(), 1u);
+  EXPECT_THAT(rec.warnings[0], HasSubstr("magnetometer"));
+  EXPECT_THAT(rec.warnings[0], HasSubstr("not used"));
+}
+
+TEST(SensorChecks, AClippedGyroAxisIsAWarning) {
+  const auto d = fresh_dir();
+  // A fast turn about x whose peak the 250 deg/s range clipped (4.363 rad/s flat top).
+  write_text(d / "c.csv", rest_log(
+                              300, "g", 1.0,
+                              [](std::size_t i) {
+                                const double w = 8.0 * std::sin(static_cast<double>(i) * 0.02);
+                                return std::clamp(w, -4.363, 4.363);
+                              },
+                              false));
+  const auto rec = read_csv_log(d / "c.csv");
+  ASSERT_FALSE(rec.warnings.empty());
+  EXPECT_THAT(rec.warnings[0], HasSubstr("gyroscope axis x"));
+  EXPECT_THAT(rec.warnings[0], HasSubstr("4.363"));
+  // The same turn within range: no warning.
+  write_text(d / "u.csv",
+             rest_log(
+                 300, "g", 1.0, [](std::size_t i) { return 3.0 * std::sin(static_cast<double>(i) * 0.02); }, false));
+  EXPECT_TRUE(read_csv_log(d / "u.csv").warnings.empty());
 }
 
 TEST(CsvLogReader, BadHeadersAndRows) {

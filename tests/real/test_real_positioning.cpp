@@ -14,10 +14,11 @@
 namespace nav4d {
 namespace {
 
-eval::OrientationErrors broad_errors(const std::string& trial) {
+eval::OrientationErrors broad_errors(const std::string& trial, imu::EstimatorMode mode = imu::EstimatorMode::kAhrs) {
   const auto rec = io::read_recording(test::dataset("broad/data_hdf5/" + trial + ".hdf5"));
   imu::PositionerSettings s;
-  s.mode = imu::EstimatorMode::kAhrs;
+  s.mode = mode;
+  s.c = 299792458.0;
   const auto t = imu::run_positioning(rec, s);
   StampedTrajectory gt;
   std::vector<bool> scored;
@@ -26,8 +27,9 @@ eval::OrientationErrors broad_errors(const std::string& trial) {
     scored.push_back(g.scored && g.orientation_valid);
   }
   const auto e = eval::orientation_errors(gt, scored, io::to_stamped(t.poses), 0.002);
-  std::printf("BROAD %s: total %.2f deg, heading %.2f deg, inclination %.2f deg (%zu samples)\n", trial.c_str(),
-              e.total_deg.rmse, e.heading_deg.rmse, e.inclination_deg.rmse, e.total_deg.count);
+  std::printf("BROAD %s (%s): total %.2f deg, heading %.2f deg, inclination %.2f deg (%zu samples)\n", trial.c_str(),
+              mode == imu::EstimatorMode::kAhrs ? "ahrs" : "ins", e.total_deg.rmse, e.heading_deg.rmse,
+              e.inclination_deg.rmse, e.total_deg.count);
   return e;
 }
 
@@ -40,6 +42,26 @@ TEST(RealBroad, Trial10OrientationAtOrBelowVqf) {
 TEST(RealBroad, Trial30OrientationAtOrBelowVqf) {
   NAV4D_REQUIRE_DATASET(test::dataset("broad/data_hdf5/30_disturbed_stationary_magnet_C.hdf5"));
   EXPECT_LE(broad_errors("30_disturbed_stationary_magnet_C").total_deg.rmse, 2.57);
+}
+
+// Sustained fast translation: the accelerometer's world-frame low-pass keeps every sample (leaving
+// out the large ones biased it: 62 deg in AHRS mode before).
+TEST(RealBroad, Trial18FastTranslationHoldsTheInclinationInBothModes) {
+  const std::string t = "18_undisturbed_fast_translation_with_breaks_B";
+  NAV4D_REQUIRE_DATASET(test::dataset("broad/data_hdf5/" + t + ".hdf5"));
+  EXPECT_LE(broad_errors(t, imu::EstimatorMode::kAhrs).inclination_deg.rmse, 1.5);  // 0.95 measured
+  EXPECT_LE(broad_errors(t, imu::EstimatorMode::kIns).inclination_deg.rmse, 1.5);   // 1.01 measured
+}
+
+// Minutes of motion without a stop: the INS's attitude falls back to the accelerometer once its
+// velocity has been unaided for 15 s, so the velocity error does not drag it along (3.96 and 4.70
+// deg before, AHRS 1.21 and 1.36).
+TEST(RealBroad, InsWithoutStopsIsNotWorseThanAhrsByMuch) {
+  for (const std::string t : {"02_undisturbed_slow_rotation_B", "11_undisturbed_slow_translation_B"}) {
+    NAV4D_REQUIRE_DATASET(test::dataset("broad/data_hdf5/" + t + ".hdf5"));
+    const double ahrs = broad_errors(t, imu::EstimatorMode::kAhrs).total_deg.rmse;
+    EXPECT_LE(broad_errors(t, imu::EstimatorMode::kIns).total_deg.rmse, ahrs + 0.2) << t;
+  }
 }
 
 TEST(RealEuroc, V102PureInertialFromGroundTruthState) {

@@ -80,6 +80,9 @@ struct Recording {
   /// Rotation of the IMU in the body frame (T_BS of sensor.yaml), identity if absent.
   Eigen::Isometry3d t_body_sensor = Eigen::Isometry3d::Identity();
   RepairCounts repairs;
+  /// What a reader found suspicious but usable (a clipped gyro axis, a constant magnetometer that
+  /// was dropped), one sentence each; summary.json's "warnings".
+  std::vector<std::string> warnings;
   /// Median sample rate of the IMU stream, Hz (0 if fewer than 2 samples).
   [[nodiscard]] double imu_rate_hz() const;
 };

@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <deque>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -48,15 +49,22 @@ struct PositionerSettings {
   SuperluminalPolicy superluminal = SuperluminalPolicy::kError;
   WorldFrame frame = WorldFrame::kEnu;
   EstimatorMode mode = EstimatorMode::kIns;
-  double align_s = 1.0;                 ///< stationary start used for the initial alignment, s
-  bool use_mag = true;                  ///< use the magnetometer when the recording has one
-  int cov_block = 8;                    ///< IMU samples per covariance step and update
-  double gravity_sigma_mps2 = 0.1;      ///< residual linear acceleration after low-pass, m/s^2
-  double gravity_tau_s = 3.0;           ///< time constant of the accelerometer low-pass, s
-  double accel_reject_mps2 = 30.0;      ///< keep blocks with ||a| - g| above this (impacts) out of the low-pass
-  bool gravity_updates_in_ins = false;  ///< also use gravity updates while moving in INS mode
-  double zupt_force_s = 0.3;            ///< accept gated-out zero-velocity updates after this long at rest
-  bool zupt = true;                     ///< zero-velocity and zero-rate updates at detected rest
+  double align_s = 1.0;             ///< stationary start used for the initial alignment, s
+  bool use_mag = true;              ///< use the magnetometer when the recording has one
+  int cov_block = 8;                ///< IMU samples per covariance step and update
+  double gravity_sigma_mps2 = 0.1;  ///< residual linear acceleration after low-pass, m/s^2
+  double gravity_tau_s = 3.0;       ///< time constant of the accelerometer low-pass, s
+  /// Keep blocks with ||a| - g| above this out of the low-pass (infinity: keep all). The low-pass
+  /// is a mean of the specific force in the world frame, where linear acceleration averages out;
+  /// leaving its large values out biases that mean (a fast back-and-forth translation read as
+  /// tilt: BROAD trial 18 went from 1.2 to 62 deg at 30 m/s^2), so the default keeps everything.
+  double accel_reject_mps2 = std::numeric_limits<double>::infinity();
+  /// INS mode: gravity (accelerometer low-pass) updates also while moving once the velocity has
+  /// had no aiding (zero-velocity or visual update) for this long, s, so that an unaided velocity
+  /// error cannot drag the attitude along (infinity: never; 0: always).
+  double ins_gravity_after_unaided_s = 15.0;
+  double zupt_force_s = 0.3;  ///< accept gated-out zero-velocity updates after this long at rest
+  bool zupt = true;           ///< zero-velocity and zero-rate updates at detected rest
   /// Start from this state (ENU) instead of the stationary alignment, e.g. a ground-truth state
   /// for pure inertial integration. Its t_ns is ignored (the first sample's stamp is used).
   std::optional<NavState> initial_state;
@@ -203,6 +211,7 @@ class Positioner4D {
   double block_dt_ = 0.0;
   bool block_rest_ = true;
   double rest_rejected_s_ = 0.0;
+  double unaided_s_ = 0.0;  // time since the last velocity aiding (zero-velocity or visual update)
   double gravity_norm_ = 9.80665;
   std::size_t align_samples_left_ = 0;
   std::size_t sample_index_ = 0;

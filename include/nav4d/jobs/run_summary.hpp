@@ -80,6 +80,7 @@ struct RunTiming {
 struct RunSummary {
   std::string nav4d_version;
   RecordingInfo recording;
+  std::vector<std::string> warnings;  ///< what the readers found suspicious (Recording::warnings)
   double duration_s = 0.0;
   std::size_t samples = 0;
   double distance_m = 0.0, top_speed_mps = 0.0, top_speed_t_s = 0.0, gamma_min = 1.0, gamma_max = 1.0;
