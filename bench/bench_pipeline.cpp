@@ -11,6 +11,7 @@
 #include "nav4d/imu/ins_filter.hpp"
 #include "nav4d/imu/positioner4d.hpp"
 #include "nav4d/sim/walk_simulator.hpp"
+#include "nav4d/spacetime/so3.hpp"
 
 using namespace nav4d;
 using Clock = std::chrono::steady_clock;
@@ -25,7 +26,7 @@ double plain_strapdown(const imu::Recording& rec, Eigen::Vector3d& p_out) {
   const auto t0 = Clock::now();
   for (std::size_t i = 1; i < rec.imu.size(); ++i) {
     const double dt = static_cast<double>(rec.imu[i].t_ns - rec.imu[i - 1].t_ns) * 1e-9;
-    q = (q * imu::exp_so3(rec.imu[i].gyro_radps * dt)).normalized();
+    q = (q * spacetime::exp_so3(rec.imu[i].gyro_radps * dt)).normalized();
     const Eigen::Vector3d a = q * rec.imu[i].accel_mps2 + g;
     p += v * dt + 0.5 * a * dt * dt;
     v += a * dt;

@@ -75,15 +75,24 @@ int main(int argc, char** argv) {
       const auto eq = kv.find('=');
       const std::string key = kv.substr(0, eq);
       const double v = eq == std::string::npos ? 1.0 : std::atof(kv.c_str() + eq + 1);
-      if (key == "ins_gravity_after_unaided_s") g_base.ins_gravity_after_unaided_s = v;
-      else if (key == "gravity_tau_s") g_base.gravity_tau_s = v;
-      else if (key == "gravity_sigma_mps2") g_base.gravity_sigma_mps2 = v;
-      else if (key == "accel_reject_mps2") g_base.accel_reject_mps2 = v;
-      else if (key == "use_mag") g_base.use_mag = v != 0;
-      else if (key == "mag_norm_tol") g_base.ins.mag_norm_tol = v;
-      else if (key == "mag_dip_tol_rad") g_base.ins.mag_dip_tol_rad = v;
-      else if (key == "mag_gate_chi2") g_base.ins.mag_gate_chi2 = v;
-      else if (key == "mag_heading_sigma_rad") g_base.ins.mag_heading_sigma_rad = v;
+      if (key == "ins_gravity_after_unaided_s")
+        g_base.ins_gravity_after_unaided_s = v;
+      else if (key == "gravity_tau_s")
+        g_base.gravity_tau_s = v;
+      else if (key == "gravity_sigma_mps2")
+        g_base.gravity_sigma_mps2 = v;
+      else if (key == "accel_reject_mps2")
+        g_base.accel_reject_mps2 = v;
+      else if (key == "use_mag")
+        g_base.use_mag = v != 0;
+      else if (key == "mag_norm_tol")
+        g_base.ins.mag_norm_tol = v;
+      else if (key == "mag_dip_tol_rad")
+        g_base.ins.mag_dip_tol_rad = v;
+      else if (key == "mag_gate_chi2")
+        g_base.ins.mag_gate_chi2 = v;
+      else if (key == "mag_heading_sigma_rad")
+        g_base.ins.mag_heading_sigma_rad = v;
       else {
         std::fprintf(stderr, "unknown setting '%s'\n", key.c_str());
         return 2;
@@ -103,8 +112,8 @@ int main(int argc, char** argv) {
   }
   std::sort(trials.begin(), trials.end());
   const fs::path out = fs::temp_directory_path() / "nav4d-broad-all";
-  std::printf("%-44s %7s %7s | %7s %7s %7s | %7s %7s %7s %8s\n", "trial (total RMSE, deg)", "VQF on", "VQF off",
-              "ahrs", "head", "incl", "ins", "head", "incl", "v_max");
+  std::printf("%-44s %7s %7s | %7s %7s %7s | %7s %7s %7s %8s\n", "trial (total RMSE, deg)", "VQF on", "VQF off", "ahrs",
+              "head", "incl", "ins", "head", "incl", "v_max");
   double sum_ahrs = 0, sum_ins = 0, sum_on = 0, sum_off = 0;
   int n = 0, n_vqf = 0, ahrs_le_vqf = 0, ins_le_vqf = 0;
   for (const auto& t : trials) {

@@ -1,8 +1,8 @@
 # One library per module; the links below are the dependency DAG of ARCHITECTURE.md.
 nav4d_module(core
   SOURCES core/error.cpp core/format.cpp core/check.cpp core/frames.cpp core/atomic_file.cpp
-          core/parse.cpp core/version.cpp core/memory.cpp core/parallel.cpp
-  PUBLIC_DEPS Eigen3::Eigen)
+          core/parse.cpp core/version.cpp core/memory.cpp core/parallel.cpp core/json_file.cpp
+  PUBLIC_DEPS Eigen3::Eigen nlohmann_json::nlohmann_json)
 target_compile_definitions(nav4d_core PRIVATE NAV4D_VERSION_STRING="${PROJECT_VERSION}")
 
 nav4d_module(spacetime

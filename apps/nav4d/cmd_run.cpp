@@ -14,11 +14,6 @@ void add_run(CLI::App& app, Registry& registry) {
   struct Args {
     std::string recording;
     std::string out = "nav4d-out";
-    double c = spacetime::kPaperSpeedOfLight;
-    std::string tau = "gamma";
-    std::string superluminal = "error";
-    std::string frame = "enu";
-    std::string mode = "ins";
     double rate = 0.0;
     bool smooth = false;
     bool quiet = false;
@@ -27,7 +22,6 @@ void add_run(CLI::App& app, Registry& registry) {
     double camera_offset = 0.0;
     bool no_vision = false;
     std::string groundtruth;
-    std::string groundtruth_frame = "body";
     bool no_mag = false;
     double align_s = 1.0;
     std::uint64_t seed = 1;
@@ -38,25 +32,22 @@ void add_run(CLI::App& app, Registry& registry) {
     double zupt_threshold = 0.0;
   };
   auto a = std::make_shared<Args>();
+  // The library's options, bound directly where the CLI spells a library value.
+  auto opt = std::make_shared<jobs::RunOptions>();
   CLI::App* sub =
       app.add_subcommand("run", "4D positioning of an IMU recording: trajectory.tum, trajectory4d.csv, summary.json");
   sub->add_option("recording", a->recording,
                   "ASL/EuRoC folder, CSV log or BROAD .hdf5 (default: the built-in simulated walk)");
   sub->add_option("--out", a->out, "output folder")->capture_default_str();
-  sub->add_option("--c", a->c, "speed of light in m/s (the paper's unit reduction: 1; SI: 299792458)")
+  sub->add_option("--c", opt->settings.c, "speed of light in m/s (the paper's unit reduction: 1; SI: 299792458)")
       ->capture_default_str();
-  sub->add_option("--tau", a->tau, "reading of tau_Gamma in Eqs. 8 and 11: gamma or gamma-1")
-      ->check(CLI::IsMember({"gamma", "gamma-1"}))
-      ->capture_default_str();
-  sub->add_option("--superluminal", a->superluminal, "at |v| >= c: error (stop) or clamp (saturate, flag)")
-      ->check(CLI::IsMember({"error", "clamp"}))
-      ->capture_default_str();
-  sub->add_option("--frame", a->frame, "world frame: enu, ned or nwu")
-      ->check(CLI::IsMember({"enu", "ned", "nwu"}))
-      ->capture_default_str();
-  sub->add_option("--mode", a->mode, "ins (position with zero-velocity updates) or ahrs (orientation only)")
-      ->check(CLI::IsMember({"ins", "ahrs"}))
-      ->capture_default_str();
+  add_enum_option(sub, "--tau", opt->settings.tau, spacetime::kTauReadingNames,
+                  "reading of tau_Gamma in Eqs. 8 and 11");
+  add_enum_option(sub, "--superluminal", opt->settings.superluminal, imu::kSuperluminalPolicyNames,
+                  "at |v| >= c: stop with an error, or saturate and flag");
+  add_enum_option(sub, "--frame", opt->settings.frame, kWorldFrameNames, "world frame");
+  add_enum_option(sub, "--mode", opt->settings.mode, imu::kEstimatorModeNames,
+                  "ins: position with zero-velocity updates; ahrs: orientation only");
   sub->add_option("--rate", a->rate, "sample rate in Hz for CSV logs without a time column");
   sub->add_option("--align-s", a->align_s, "length of the stationary start used for alignment, s")
       ->capture_default_str();
@@ -77,28 +68,21 @@ void add_run(CLI::App& app, Registry& registry) {
                 "ASL recordings with cam0/cam1: IMU only (by default the cameras are visual fixed points)");
   sub->add_option("--groundtruth", a->groundtruth,
                   "score against this file: TUM, EuRoC csv or the ORB-SLAM3 camera file (ns stamps)");
-  sub->add_option("--groundtruth-frame", a->groundtruth_frame, "the ground truth's poses: body (IMU) or cam0")
-      ->check(CLI::IsMember({"body", "cam0"}))
-      ->capture_default_str();
+  add_enum_option(sub, "--groundtruth-frame", opt->groundtruth_frame, jobs::kGroundTruthFrameNames,
+                  "whose poses the ground truth holds: the body (IMU) or cam0");
   sub->add_option("--seed", a->seed, "seed of the built-in simulated walk")->capture_default_str();
   sub->add_option("--duration", a->duration, "duration of the built-in simulated walk, s")->capture_default_str();
   sub->add_option("--motion", a->motion,
                   "built-in input: walk (with stops), handheld or drone (never stopping, stereo camera at 20 Hz)")
       ->check(CLI::IsMember({"walk", "handheld", "drone"}))
       ->capture_default_str();
-  registry.add(sub, [a] {
-    jobs::RunOptions o;
-    if (a->preset == "foot") o.settings = imu::foot_mounted_settings();
+  registry.add(sub, [a, opt] {
+    jobs::RunOptions o = *opt;
+    if (a->preset == "foot") o.settings = imu::foot_mounted_settings(o.settings);
     if (a->zupt_window > 0) o.settings.stationary.window_s = a->zupt_window;
     if (a->zupt_threshold > 0) o.settings.stationary.threshold = a->zupt_threshold;
     if (!a->recording.empty()) o.recording = a->recording;
     o.out_dir = a->out;
-    o.settings.c = a->c;
-    o.settings.tau = a->tau == "gamma" ? spacetime::TauReading::kGamma : spacetime::TauReading::kGammaMinusOne;
-    o.settings.superluminal =
-        a->superluminal == "error" ? imu::SuperluminalPolicy::kError : imu::SuperluminalPolicy::kClamp;
-    o.settings.frame = parse_world_frame(a->frame);
-    o.settings.mode = a->mode == "ins" ? imu::EstimatorMode::kIns : imu::EstimatorMode::kAhrs;
     o.settings.use_mag = !a->no_mag;
     o.settings.align_s = a->align_s;
     if (a->rate > 0) o.read.rate_hz = a->rate;
@@ -113,8 +97,6 @@ void add_run(CLI::App& app, Registry& registry) {
     o.camera_time_offset_s = a->camera_offset;
     o.vision = !a->no_vision;
     if (!a->groundtruth.empty()) o.groundtruth = a->groundtruth;
-    o.groundtruth_frame = a->groundtruth_frame == "cam0" ? jobs::RunOptions::GroundTruthFrame::kCam0
-                                                         : jobs::RunOptions::GroundTruthFrame::kBody;
     const jobs::RunResult r = jobs::run(o);
     const auto& s = r.summary;
     for (const auto& w : s.warnings) std::cerr << "nav4d: warning: " << w << "\n";

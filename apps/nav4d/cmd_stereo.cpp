@@ -21,7 +21,7 @@ void add_stereo(CLI::App& app, Registry& registry) {
     int coarse_paths = stereo::SgmSettings{}.coarse_paths;
     int levels = stereo::SgmSettings{}.levels;
     int band = stereo::SgmSettings{}.band;
-    std::string right_view = "search";
+    stereo::RightView right_view = stereo::SgmSettings{}.right_view;
     int threads = 2;
     bool fill = false;
     bool keep_range_ends = false;
@@ -52,11 +52,9 @@ void add_stereo(CLI::App& app, Registry& registry) {
       ->capture_default_str();
   sub->add_option("--band", a->band, "disparities searched per pixel at the refined levels (multiple of 16)")
       ->capture_default_str();
-  sub->add_option(
-         "--right-view", a->right_view,
-         "left-right check against each right pixel's own minimum (search) or the left winners (left, as StereoSGBM)")
-      ->check(CLI::IsMember({"search", "left"}))
-      ->capture_default_str();
+  add_enum_option(sub, "--right-view", a->right_view, stereo::kRightViewNames,
+                  "left-right check against each right pixel's own minimum (search) or the left winners (left, as "
+                  "StereoSGBM)");
   sub->add_option("--threads", a->threads, "worker threads")->capture_default_str();
   sub->add_flag("--fill", a->fill, "fill invalid pixels from the background neighbour");
   sub->add_flag("--keep-range-ends", a->keep_range_ends,
@@ -77,7 +75,7 @@ void add_stereo(CLI::App& app, Registry& registry) {
     o.matcher.coarse_paths = a->coarse_paths;
     o.matcher.levels = a->levels;
     o.matcher.band = a->band;
-    o.matcher.right_view = a->right_view == "left" ? stereo::RightView::kFromLeft : stereo::RightView::kSearch;
+    o.matcher.right_view = a->right_view;
     o.matcher.threads = a->threads;
     o.matcher.fill = a->fill;
     o.matcher.reject_range_ends = !a->keep_range_ends;

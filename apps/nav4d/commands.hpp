@@ -5,10 +5,12 @@
 #include <CLI/CLI.hpp>
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "nav4d/core/enum_names.hpp"
 #include "nav4d/sim/motion_simulator.hpp"
 
 namespace nav4d::cli {
@@ -32,6 +34,25 @@ class Registry {
   };
   std::vector<Entry> entries_;
 };
+
+/// An option bound directly to an enum of the library through its spelling table: the value's
+/// name on the command line, the enum in `target` (whose current value is the default shown).
+template <class E, std::size_t N>
+CLI::Option* add_enum_option(CLI::App* sub, const std::string& flag, E& target, const EnumNames<E, N>& names,
+                             const std::string& help) {
+  std::string type;
+  for (const auto& e : names) type += (type.empty() ? "" : "|") + std::string(e.name);
+  return sub->add_option(flag, target, help)
+      ->transform(
+          [names](std::string text) -> std::string {
+            const auto v = value_of(names, text);
+            if (!v) throw CLI::ValidationError("'" + text + "' is not one of " + names_list(names));
+            return std::to_string(static_cast<int>(*v));  // what CLI11 converts into the enum
+          },
+          "", "")
+      ->type_name(type)
+      ->default_str(std::string(name_of(names, target)));
+}
 
 /// The built-in motion a --motion value names: nullopt for "walk" (the walk simulator's), else the
 /// never-stopping motion with this seed and duration.

@@ -8,21 +8,11 @@
 namespace nav4d {
 
 WorldFrame parse_world_frame(std::string_view text) {
-  const std::string t = to_lower(trim(text));
-  if (t == "enu") return WorldFrame::kEnu;
-  if (t == "ned") return WorldFrame::kNed;
-  if (t == "nwu") return WorldFrame::kNwu;
+  if (const auto f = value_of(kWorldFrameNames, to_lower(trim(text)))) return *f;
   throw InvalidArgument("world frame '" + std::string(text) + "' must be one of enu, ned, nwu");
 }
 
-std::string to_string(WorldFrame frame) {
-  switch (frame) {
-    case WorldFrame::kEnu: return "enu";
-    case WorldFrame::kNed: return "ned";
-    case WorldFrame::kNwu: return "nwu";
-  }
-  return "enu";
-}
+std::string to_string(WorldFrame frame) { return std::string(name_of(kWorldFrameNames, frame)); }
 
 Eigen::Vector3d gravity_world(WorldFrame frame, double g) {
   return frame == WorldFrame::kNed ? Eigen::Vector3d(0, 0, g) : Eigen::Vector3d(0, 0, -g);

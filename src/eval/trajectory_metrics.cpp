@@ -23,22 +23,12 @@ double angle_of(const Eigen::Quaterniond& q) {
 
 Alignment parse_alignment(const std::string& text) {
   const std::string t = to_lower(text);
-  if (t == "none") return Alignment::kNone;
-  if (t == "se3") return Alignment::kSe3;
-  if (t == "sim3") return Alignment::kSim3;
-  if (t == "posyaw" || t == "4dof") return Alignment::kPosYaw;
+  if (const auto a = value_of(kAlignmentNames, t)) return *a;
+  if (t == "4dof") return Alignment::kPosYaw;  // evo's name for the position + yaw alignment
   throw InvalidArgument("alignment '" + text + "' must be one of se3, sim3, posyaw, none");
 }
 
-std::string to_string(Alignment a) {
-  switch (a) {
-    case Alignment::kNone: return "none";
-    case Alignment::kSe3: return "se3";
-    case Alignment::kSim3: return "sim3";
-    case Alignment::kPosYaw: return "posyaw";
-  }
-  return "se3";
-}
+std::string to_string(Alignment a) { return std::string(name_of(kAlignmentNames, a)); }
 
 Association associate(const StampedTrajectory& gt, const StampedTrajectory& est, double max_dt_s) {
   Association a;

@@ -16,15 +16,7 @@ void ImuNoise::validate() const {
   require_positive("mag_noise_ut", mag_noise_ut);
 }
 
-std::string_view to_string(RecordingFormat format) {
-  switch (format) {
-    case RecordingFormat::kAsl: return "asl";
-    case RecordingFormat::kCsv: return "csv";
-    case RecordingFormat::kBroad: return "broad";
-    case RecordingFormat::kSimulated: return "simulated";
-  }
-  return "unknown";
-}
+std::string_view to_string(RecordingFormat format) { return name_of(kRecordingFormatNames, format); }
 
 double Recording::imu_rate_hz() const {
   if (imu.size() < 2) return 0.0;

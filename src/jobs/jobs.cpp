@@ -32,10 +32,10 @@ namespace {
 RunSettings run_settings(const imu::PositionerSettings& s, bool smooth) {
   RunSettings r;
   r.c_mps = s.c;
-  r.tau_reading = s.tau == spacetime::TauReading::kGamma ? "gamma" : "gamma-1";
-  r.superluminal = s.superluminal == imu::SuperluminalPolicy::kError ? "error" : "clamp";
-  r.world_frame = to_string(s.frame);
-  r.mode = s.mode == imu::EstimatorMode::kIns ? "ins" : "ahrs";
+  r.tau_reading = name_of(spacetime::kTauReadingNames, s.tau);
+  r.superluminal = name_of(imu::kSuperluminalPolicyNames, s.superluminal);
+  r.world_frame = name_of(kWorldFrameNames, s.frame);
+  r.mode = name_of(imu::kEstimatorModeNames, s.mode);
   r.align_s = s.align_s;
   r.use_mag = s.use_mag;
   r.cov_block = s.cov_block;
@@ -117,20 +117,6 @@ RunSummary summarize(const imu::Recording& rec, const imu::Trajectory4D& traj, c
 
 }  // namespace
 
-void write_json(const fs::path& file, const json& j) {
-  write_file_atomically(file, [&](std::ostream& os) { os << j.dump(2) << '\n'; });
-}
-
-json read_json(const fs::path& file) {
-  std::ifstream in(file);
-  if (!in) throw IoError("cannot open '" + file.string() + "'");
-  try {
-    return json::parse(in);
-  } catch (const json::parse_error& e) {
-    throw ParseError(file.string(), 0, "", std::string("invalid JSON: ") + e.what());
-  }
-}
-
 RunResult run(const RunOptions& options) {
   const auto t_start = std::chrono::steady_clock::now();
   options.settings.validate();
@@ -152,7 +138,7 @@ RunResult run(const RunOptions& options) {
   }
   if (options.groundtruth) {
     Eigen::Isometry3d t_body_gt = Eigen::Isometry3d::Identity();  // the body <- the poses' sensor
-    if (options.groundtruth_frame == RunOptions::GroundTruthFrame::kCam0) {
+    if (options.groundtruth_frame == GroundTruthFrame::kCam0) {
       if (!stereo_root) {
         throw InvalidArgument("--groundtruth-frame cam0 needs a recording with cam0/sensor.yaml (for its T_BS)");
       }

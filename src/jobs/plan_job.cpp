@@ -61,9 +61,9 @@ PlanJobResult plan(const PlanOptions& o) {
   for (const auto& f : o.obstacle_files) obstacle_files.push_back(f.string());
   json j = {{"nav4d_version", version()},
             {"scenario", sc.source},
-            {"planner", o.planner.algorithm == planning::Algorithm::kSipp ? "sipp" : "astar"},
-            {"heuristic", o.planner.heuristic == planning::Heuristic::kOctile ? "octile" : "true-distance"},
-            {"objective", sc.objective == planning::Objective::kTime ? "time" : "energy"},
+            {"planner", name_of(planning::kAlgorithmNames, o.planner.algorithm)},
+            {"heuristic", name_of(planning::kHeuristicNames, o.planner.heuristic)},
+            {"objective", name_of(planning::kObjectiveNames, sc.objective)},
             {"obstacles", sc.obstacles.size()},
             {"obstacle_files", obstacle_files},
             {"map", {{"width", sc.map.width}, {"height", sc.map.height}, {"resolution_m", sc.map.resolution}}},

@@ -1,6 +1,7 @@
 /// @file
 /// @brief Scenario files, ROS maps and random scenarios.
 #include "nav4d/planning/scenario.hpp"
+#include "nav4d/core/json_file.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -408,20 +409,10 @@ std::vector<MovingObstacle> parse_obstacles(const json& list, const std::string&
   return out;
 }
 
-json parse_file(const fs::path& file, const char* what) {
-  std::ifstream in(file);
-  if (!in) throw IoError("cannot open " + std::string(what) + " '" + file.string() + "'");
-  try {
-    return json::parse(in);
-  } catch (const json::parse_error& e) {
-    throw ParseError(file.string(), 0, "", std::string("invalid JSON: ") + e.what());
-  }
-}
-
 }  // namespace
 
 Scenario read_scenario(const fs::path& file) {
-  const json j = parse_file(file, "scenario");
+  const json j = read_json(file, "scenario");
   Scenario s;
   s.source = file.string();
   const std::string f = file.string();
@@ -453,10 +444,8 @@ Scenario read_scenario(const fs::path& file) {
   s.idle_weight = top.number("idle_weight", s.idle_weight, "m per s");
   s.c = top.number("c", s.c, "m/s");
   const std::string obj = top.text("objective", "time");
-  if (obj == "time")
-    s.objective = Objective::kTime;
-  else if (obj == "energy")
-    s.objective = Objective::kEnergy;
+  if (const auto o = value_of(kObjectiveNames, obj))
+    s.objective = *o;
   else
     top.fail("objective", "is \"" + obj + "\": expected \"time\" or \"energy\"");
   if (top.has("obstacles")) {
@@ -467,7 +456,7 @@ Scenario read_scenario(const fs::path& file) {
 }
 
 std::vector<MovingObstacle> read_obstacles(const fs::path& file, std::size_t first_id) {
-  const json j = parse_file(file, "obstacles file");
+  const json j = read_json(file, "obstacles file");
   // Any object with an "obstacles" array: perception's obstacles.json, another scenario file.
   const Fields top(j, file.string(), "", {}, /*strict=*/false);
   auto obstacles =
@@ -488,7 +477,7 @@ void write_obstacles(const fs::path& file, const std::vector<MovingObstacle>& ob
     obs.push_back({{"id", o.id}, {"radius", o.radius}, {"waypoints", w}});
   }
   const json j = {{"comment", comment}, {"c", c}, {"obstacles", obs}};
-  write_file_atomically(file, [&](std::ostream& os) { os << j.dump(2) << '\n'; });
+  write_json(file, j);
 }
 
 void write_scenario(const fs::path& file, const Scenario& s) {
@@ -516,11 +505,11 @@ void write_scenario(const fs::path& file, const Scenario& s) {
       {"start_velocity", {s.start_velocity.x(), s.start_velocity.y()}},
       {"horizon_s", s.horizon_s},
       {"safety_distance", s.safety_m},
-      {"objective", s.objective == Objective::kTime ? "time" : "energy"},
+      {"objective", name_of(kObjectiveNames, s.objective)},
       {"idle_weight", s.idle_weight},
       {"c", s.c},
       {"obstacles", obs}};
-  write_file_atomically(file, [&](std::ostream& os) { os << j.dump(1) << '\n'; });
+  write_json(file, j, 1);
 }
 
 Scenario random_scenario(const RandomScenarioSettings& rs) {

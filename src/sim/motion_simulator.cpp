@@ -49,12 +49,11 @@ struct Channel {
 }  // namespace
 
 MotionKind parse_motion_kind(const std::string& text) {
-  if (text == "handheld") return MotionKind::kHandheld;
-  if (text == "drone") return MotionKind::kDrone;
+  if (const auto k = value_of(kMotionKindNames, text)) return *k;
   throw InvalidArgument("motion '" + text + "' is not known: expected walk, handheld or drone");
 }
 
-std::string to_string(MotionKind kind) { return kind == MotionKind::kHandheld ? "handheld" : "drone"; }
+std::string to_string(MotionKind kind) { return std::string(name_of(kMotionKindNames, kind)); }
 
 void MotionSettings::validate() const {
   require_positive("duration_s", duration_s);

@@ -1,6 +1,7 @@
 /// @file
 /// @brief The visual-inertial batch run (see vio.hpp and docs/vio.md).
 #include "nav4d/vio/vio.hpp"
+#include "nav4d/spacetime/so3.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -31,7 +32,7 @@ Eigen::Matrix3d gyro_rotation(const std::vector<imu::ImuSample>& imu, std::int64
       std::lower_bound(imu.begin(), imu.end(), t0, [](const imu::ImuSample& s, std::int64_t t) { return s.t_ns < t; });
   for (; it != imu.end() && it + 1 != imu.end() && it->t_ns < t1; ++it) {
     const double dt = static_cast<double>(std::min((it + 1)->t_ns, t1) - std::max(it->t_ns, t0)) * 1e-9;
-    if (dt > 0) q = (q * imu::exp_so3(it->gyro_radps * dt)).normalized();
+    if (dt > 0) q = (q * spacetime::exp_so3(it->gyro_radps * dt)).normalized();
   }
   return q.toRotationMatrix();
 }
@@ -91,7 +92,7 @@ std::optional<DynamicInit> initialise_dynamic(const std::vector<TrackedFrame>& f
     const Eigen::Matrix3d r_vis = t_c0_b[i - 1].linear().transpose() * t_c0_b[i].linear();
     const Eigen::Matrix3d r_gyr = gyro_rotation(imu, stamps[i - 1], stamps[i]);
     const double dt = static_cast<double>(stamps[i] - stamps[i - 1]) * 1e-9;
-    num += imu::log_so3(Eigen::Quaterniond(r_gyr.transpose() * r_vis)) * dt;
+    num += spacetime::log_so3(Eigen::Quaterniond(r_gyr.transpose() * r_vis)) * dt;
     den += dt * dt;
   }
   const Eigen::Vector3d bg = -num / den;
@@ -115,7 +116,7 @@ std::optional<DynamicInit> initialise_dynamic(const std::vector<TrackedFrame>& f
       const Eigen::Vector3d acc = r * imu[j].accel_mps2;
       pos += vel * dt + 0.5 * acc * dt * dt;
       vel += acc * dt;
-      r = r * imu::exp_so3((imu[j].gyro_radps - bg) * dt).toRotationMatrix();
+      r = r * spacetime::exp_so3((imu[j].gyro_radps - bg) * dt).toRotationMatrix();
       t_cur = t_next;
     }
     const double tk = static_cast<double>(stamps[i] - stamps.front()) * 1e-9;

@@ -1,6 +1,7 @@
 /// @file
 /// @brief Visual fixed-point updates (see visual_update.hpp and docs/vio.md).
 #include "nav4d/vio/visual_update.hpp"
+#include "nav4d/spacetime/so3.hpp"
 
 #include <Eigen/Dense>
 #include <algorithm>
@@ -49,7 +50,7 @@ std::optional<StereoProjection> project_stereo(const imu::NavState& x, double dt
   out.h_point = jp * r_cw;
   out.h_state.block<3, 3>(0, kP) = -out.h_point;
   out.h_state.block<3, 3>(0, kV) = out.h_point * dt;
-  out.h_state.block<3, 3>(0, kT) = jp * r_cw * imu::skew(a);
+  out.h_state.block<3, 3>(0, kT) = jp * r_cw * spacetime::skew(a);
   return out;
 }
 

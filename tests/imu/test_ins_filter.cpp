@@ -1,6 +1,7 @@
 /// @file
 /// @brief Strapdown ESKF: SO(3) helpers, closed-form motions, updates.
 #include "nav4d/imu/ins_filter.hpp"
+#include "nav4d/spacetime/so3.hpp"
 
 #include <gtest/gtest.h>
 
@@ -9,6 +10,10 @@
 #include "nav4d/core/error.hpp"
 
 namespace nav4d::imu {
+
+using spacetime::exp_so3;
+using spacetime::log_so3;
+using spacetime::skew;
 namespace {
 
 constexpr double kG = 9.80665;

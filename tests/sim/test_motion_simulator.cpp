@@ -9,6 +9,7 @@
 #include "nav4d/core/error.hpp"
 #include "nav4d/imu/ins_filter.hpp"
 #include "nav4d/sim/motion_simulator.hpp"
+#include "nav4d/spacetime/so3.hpp"
 
 namespace nav4d::test {
 namespace {
@@ -35,7 +36,7 @@ TEST(MotionSimulator, ImuIntegratesBackToTheTruth) {
     for (std::size_t i = 1; i < rec.imu.size(); ++i) {
       const double dt = static_cast<double>(rec.imu[i].t_ns - rec.imu[i - 1].t_ns) * 1e-9;
       const Eigen::Vector3d w = 0.5 * (rec.imu[i].gyro_radps + rec.imu[i - 1].gyro_radps);
-      const Eigen::Quaterniond q1 = (q * imu::exp_so3(w * dt)).normalized();
+      const Eigen::Quaterniond q1 = (q * spacetime::exp_so3(w * dt)).normalized();
       const Eigen::Vector3d a = 0.5 * (q * rec.imu[i - 1].accel_mps2 + q1 * rec.imu[i].accel_mps2) + g;
       p += v * dt + 0.5 * a * dt * dt;
       v += a * dt;
@@ -44,7 +45,7 @@ TEST(MotionSimulator, ImuIntegratesBackToTheTruth) {
     const auto& end = rec.truth.back();
     EXPECT_LT((p - end.p_world).norm(), 0.02) << sim::to_string(kind);
     EXPECT_LT((v - *end.v_world).norm(), 0.005) << sim::to_string(kind);
-    EXPECT_LT(imu::log_so3(q * end.q_world_body.conjugate()).norm(), 1e-4) << sim::to_string(kind);
+    EXPECT_LT(spacetime::log_so3(q * end.q_world_body.conjugate()).norm(), 1e-4) << sim::to_string(kind);
   }
 }
 

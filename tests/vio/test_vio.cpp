@@ -268,7 +268,7 @@ TEST(RealEurocVio, Mh01WindowHoldsTheTrajectoryFromAMovingStart) {
   o.report = false;
   o.perception = false;
   o.groundtruth = gt;
-  o.groundtruth_frame = jobs::RunOptions::GroundTruthFrame::kCam0;
+  o.groundtruth_frame = jobs::GroundTruthFrame::kCam0;
   const auto r = jobs::run(o);
   const auto s = jobs::to_json(r.summary);
   ASSERT_TRUE(s.contains("vio"));

@@ -6,10 +6,14 @@
 #include <string>
 #include <string_view>
 
+#include "nav4d/core/enum_names.hpp"
+
 namespace nav4d {
 
 /// Axis convention of the world frame. x, y, z name the directions of the world axes.
 enum class WorldFrame { kEnu, kNed, kNwu };
+inline constexpr EnumNames<WorldFrame, 3> kWorldFrameNames{
+    {{WorldFrame::kEnu, "enu"}, {WorldFrame::kNed, "ned"}, {WorldFrame::kNwu, "nwu"}}};
 
 /// Parses "enu", "ned" or "nwu" (case-insensitive); throws InvalidArgument otherwise.
 [[nodiscard]] WorldFrame parse_world_frame(std::string_view text);

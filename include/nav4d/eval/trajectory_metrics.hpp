@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "nav4d/core/enum_names.hpp"
 #include "nav4d/core/stamped_pose.hpp"
 
 namespace nav4d::eval {
@@ -17,6 +18,8 @@ namespace nav4d::eval {
 /// kPosYaw: translation and a rotation about the world z axis only (4 DoF: what a visual-inertial
 /// estimate cannot observe, its gravity direction being known).
 enum class Alignment { kNone, kSe3, kSim3, kPosYaw };
+inline constexpr EnumNames<Alignment, 4> kAlignmentNames{
+    {{Alignment::kNone, "none"}, {Alignment::kSe3, "se3"}, {Alignment::kSim3, "sim3"}, {Alignment::kPosYaw, "posyaw"}}};
 [[nodiscard]] Alignment parse_alignment(const std::string& text);
 [[nodiscard]] std::string to_string(Alignment a);
 

@@ -10,6 +10,7 @@
 #include <string_view>
 #include <vector>
 
+#include "nav4d/core/enum_names.hpp"
 #include "nav4d/core/frames.hpp"
 
 namespace nav4d::imu {
@@ -62,6 +63,10 @@ struct RepairCounts {
 
 /// The kind of source a recording came from.
 enum class RecordingFormat { kAsl, kCsv, kBroad, kSimulated };
+inline constexpr EnumNames<RecordingFormat, 4> kRecordingFormatNames{{{RecordingFormat::kAsl, "asl"},
+                                                                      {RecordingFormat::kCsv, "csv"},
+                                                                      {RecordingFormat::kBroad, "broad"},
+                                                                      {RecordingFormat::kSimulated, "simulated"}}};
 /// "asl", "csv", "broad", "simulated" (summary.json's recording.format).
 [[nodiscard]] std::string_view to_string(RecordingFormat format);
 

@@ -166,11 +166,4 @@ class InsFilter {
   double mag_ref_heading_ = 0.0;
 };
 
-/// Skew-symmetric matrix [v]x.
-[[nodiscard]] Eigen::Matrix3d skew(const Eigen::Vector3d& v);
-/// SO(3) exponential of a rotation vector.
-[[nodiscard]] Eigen::Quaterniond exp_so3(const Eigen::Vector3d& w);
-/// SO(3) logarithm (rotation vector, |result| <= pi).
-[[nodiscard]] Eigen::Vector3d log_so3(const Eigen::Quaterniond& q);
-
 }  // namespace nav4d::imu

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "nav4d/core/enum_names.hpp"
 #include "nav4d/core/frames.hpp"
 #include "nav4d/imu/imu_types.hpp"
 #include "nav4d/imu/ins_filter.hpp"
@@ -34,12 +35,16 @@ enum class SuperluminalPolicy {
   kError,  ///< stop with SuperluminalError naming time, speed and c (default)
   kClamp,  ///< saturate the speed used for Gamma at (1 - 1e-6) c and flag the sample
 };
+inline constexpr EnumNames<SuperluminalPolicy, 2> kSuperluminalPolicyNames{
+    {{SuperluminalPolicy::kError, "error"}, {SuperluminalPolicy::kClamp, "clamp"}}};
 
 /// Estimation mode.
 enum class EstimatorMode {
   kIns,   ///< full strapdown INS with zero-velocity updates (position, velocity, attitude)
   kAhrs,  ///< orientation only (attitude + gyro bias, gravity and magnetometer updates)
 };
+inline constexpr EnumNames<EstimatorMode, 2> kEstimatorModeNames{
+    {{EstimatorMode::kIns, "ins"}, {EstimatorMode::kAhrs, "ahrs"}}};
 
 struct PositionerSettings {
   InsSettings ins;

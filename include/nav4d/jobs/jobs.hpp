@@ -10,6 +10,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "nav4d/core/json_file.hpp"
+
 #include "nav4d/eval/trajectory_metrics.hpp"
 #include "nav4d/imu/positioner4d.hpp"
 #include "nav4d/io/recording_io.hpp"
@@ -19,6 +21,11 @@
 #include "nav4d/vio/vio.hpp"
 
 namespace nav4d::jobs {
+
+/// Whose poses a ground-truth file holds.
+enum class GroundTruthFrame { kBody, kCam0 };
+inline constexpr EnumNames<GroundTruthFrame, 2> kGroundTruthFrameNames{
+    {{GroundTruthFrame::kBody, "body"}, {GroundTruthFrame::kCam0, "cam0"}}};
 
 struct RunOptions {
   /// Recording (ASL folder, CSV log, BROAD .hdf5); empty: simulate the built-in default walk.
@@ -42,7 +49,7 @@ struct RunOptions {
   /// Ground truth from a file (TUM, EuRoC csv, ORB-SLAM3 camera file) instead of the recording's.
   std::optional<std::filesystem::path> groundtruth;
   /// The ground-truth file's poses are of the body (IMU) or of cam0 (converted with cam0's T_BS).
-  enum class GroundTruthFrame { kBody, kCam0 } groundtruth_frame = GroundTruthFrame::kBody;
+  GroundTruthFrame groundtruth_frame = GroundTruthFrame::kBody;
   std::function<void(double)> progress;  ///< fraction done, optional
 };
 
@@ -86,12 +93,5 @@ struct EvalOptions {
 [[nodiscard]] eval::TrajectoryErrors evaluate(const EvalOptions& options);
 /// A fixed-width text table of trajectory errors.
 [[nodiscard]] std::string to_table(const eval::TrajectoryErrors& e);
-
-/// Writes JSON to a file atomically (2-space indent).
-void write_json(const std::filesystem::path& file, const nlohmann::json& j);
-
-/// Reads a JSON file (summary.json, plan.json, ...). Throws IoError if it cannot be opened,
-/// ParseError naming the file if it is not JSON.
-[[nodiscard]] nlohmann::json read_json(const std::filesystem::path& file);
 
 }  // namespace nav4d::jobs

@@ -13,17 +13,21 @@
 #include <string>
 #include <vector>
 
+#include "nav4d/core/enum_names.hpp"
 #include "nav4d/planning/scenario.hpp"
 
 namespace nav4d::planning {
 
 enum class Algorithm { kSipp, kAstar };
+inline constexpr EnumNames<Algorithm, 2> kAlgorithmNames{{{Algorithm::kSipp, "sipp"}, {Algorithm::kAstar, "astar"}}};
 
 /// The search's lower bound of the cost to the goal.
 enum class Heuristic {
   kTrueDistance,  ///< cost to the goal on the static inflated map (moving obstacles ignored), found lazily
   kOctile,        ///< the textbook octile distance on an empty grid with the lattice's move costs
 };
+inline constexpr EnumNames<Heuristic, 2> kHeuristicNames{
+    {{Heuristic::kTrueDistance, "true-distance"}, {Heuristic::kOctile, "octile"}}};
 
 struct PlannerSettings {
   Algorithm algorithm = Algorithm::kSipp;

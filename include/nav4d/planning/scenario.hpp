@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "nav4d/core/enum_names.hpp"
+
 namespace nav4d::planning {
 
 /// Occupancy grid; cell (ix, iy) covers [origin + (ix, iy) * res, origin + (ix + 1, iy + 1) * res).
@@ -56,6 +58,7 @@ struct Robot {
 };
 
 enum class Objective { kTime, kEnergy };
+inline constexpr EnumNames<Objective, 2> kObjectiveNames{{{Objective::kTime, "time"}, {Objective::kEnergy, "energy"}}};
 
 struct Scenario {
   GridMap map;

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <string>
 
+#include "nav4d/core/enum_names.hpp"
 #include "nav4d/imu/imu_types.hpp"
 #include "nav4d/sim/stereo_scene.hpp"
 #include "nav4d/stereo/stereo_sequence.hpp"
@@ -20,6 +21,8 @@ enum class MotionKind {
   kHandheld,  ///< carried at chest height: small height changes, hand tremor in roll and pitch
   kDrone,     ///< flying: larger height changes, roll and pitch from the horizontal acceleration
 };
+inline constexpr EnumNames<MotionKind, 2> kMotionKindNames{
+    {{MotionKind::kHandheld, "handheld"}, {MotionKind::kDrone, "drone"}}};
 [[nodiscard]] MotionKind parse_motion_kind(const std::string& text);  ///< "handheld" or "drone"
 [[nodiscard]] std::string to_string(MotionKind kind);
 

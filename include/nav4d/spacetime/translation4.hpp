@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 
 #include "nav4d/core/check.hpp"
+#include "nav4d/core/enum_names.hpp"
 #include "nav4d/spacetime/metric.hpp"
 
 namespace nav4d::spacetime {
@@ -30,6 +31,8 @@ enum class TauReading {
   kGamma,          ///< tau_Gamma = Gamma = Lambda^0_0 (default; the boost's time-time component)
   kGammaMinusOne,  ///< tau_Gamma = Gamma - 1 (vanishes at rest)
 };
+inline constexpr EnumNames<TauReading, 2> kTauReadingNames{
+    {{TauReading::kGamma, "gamma"}, {TauReading::kGammaMinusOne, "gamma-1"}}};
 
 /// tau_Gamma of a velocity (m/s) under a reading. Throws as lorentz_factor does.
 [[nodiscard]] double tau_gamma(const Eigen::Vector3d& v, double c, TauReading reading);

@@ -13,6 +13,8 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
+#include "nav4d/core/enum_names.hpp"
+
 namespace nav4d {
 class WorkerPool;
 }
@@ -24,6 +26,8 @@ enum class RightView {
   kSearch,    ///< each right pixel's own minimum over all disparities (Hirschmüller; strict)
   kFromLeft,  ///< the cheapest left winner landing on each right pixel (OpenCV's StereoSGBM)
 };
+inline constexpr EnumNames<RightView, 2> kRightViewNames{
+    {{RightView::kSearch, "search"}, {RightView::kFromLeft, "left"}}};
 
 struct SgmSettings {
   int min_disparity = 0;
