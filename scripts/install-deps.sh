@@ -12,6 +12,8 @@ packages=(
   libyaml-cpp-dev        # ASL/EuRoC sensor.yaml
   libhdf5-dev            # BROAD .hdf5 trials
   libopencv-dev          # stereo: images, rectification, StereoSGBM baseline
+  libgeographiclib-dev   # geo: WGS84 ECEF <-> geodetic <-> local ENU, normal gravity
+  gpsbabel               # tests: GPX and KML outputs validated by an independent reader
   libabsl-dev            # perception: the 4D cloud's flat hash map (absl::flat_hash_map)
   libcairo2-dev fonts-dejavu-core  # viz: SVG, PDF and PNG pictures
   chromium               # report test: headless browser (tests/viz)

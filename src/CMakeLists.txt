@@ -10,6 +10,11 @@ nav4d_module(spacetime
           spacetime/translation4.cpp spacetime/spacetime_pose.cpp
   PUBLIC_DEPS nav4d::core)
 
+nav4d_module(geo
+  SOURCES geo/geodesy.cpp geo/track_files.cpp
+  PUBLIC_DEPS nav4d::core
+  PRIVATE_DEPS PkgConfig::GeographicLib)
+
 nav4d_module(imu
   SOURCES imu/imu_types.cpp imu/stationary_detector.cpp imu/ins_filter.cpp imu/pose4d.cpp imu/positioner4d.cpp
   PUBLIC_DEPS nav4d::spacetime)
@@ -20,8 +25,9 @@ nav4d_module(eval
 
 nav4d_module(io
   SOURCES io/csv_reader.cpp io/recording_validate.cpp io/asl_io.cpp io/csv_log_io.cpp
-          io/broad_io.cpp io/trajectory_io.cpp io/sensor_yaml.cpp io/camera_io.cpp
-  PUBLIC_DEPS nav4d::imu
+          io/broad_io.cpp io/trajectory_io.cpp io/sensor_yaml.cpp io/camera_io.cpp io/npy.cpp io/comma_io.cpp
+          io/gnss_io.cpp
+  PUBLIC_DEPS nav4d::imu nav4d::geo
   PRIVATE_DEPS yaml-cpp hdf5::hdf5)
 
 nav4d_module(stereo
@@ -32,7 +38,8 @@ target_include_directories(nav4d_stereo SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 
 nav4d_module(sim
   SOURCES sim/walk_simulator.cpp sim/stereo_scene.cpp sim/motion_simulator.cpp sim/perception_scene.cpp
-  PUBLIC_DEPS nav4d::imu nav4d::stereo opencv_core)
+          sim/drive_simulator.cpp
+  PUBLIC_DEPS nav4d::imu nav4d::stereo nav4d::geo opencv_core)
 target_include_directories(nav4d_sim SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 
 nav4d_module(perception
@@ -42,6 +49,10 @@ nav4d_module(perception
 nav4d_module(vio
   SOURCES vio/stereo_tracker.cpp vio/visual_update.cpp vio/vio.cpp
   PUBLIC_DEPS nav4d::stereo nav4d::imu opencv_video opencv_calib3d)
+
+nav4d_module(gnss
+  SOURCES gnss/gnss_inertial.cpp
+  PUBLIC_DEPS nav4d::imu nav4d::geo)
 
 nav4d_module(planning
   SOURCES planning/scenario.cpp planning/planner.cpp
@@ -55,5 +66,5 @@ nav4d_module(viz
 
 nav4d_module(jobs
   SOURCES jobs/jobs.cpp jobs/run_summary.cpp jobs/stereo_job.cpp jobs/plan_job.cpp jobs/report_job.cpp jobs/perception_job.cpp
-  PUBLIC_DEPS nav4d::io nav4d::sim nav4d::eval nav4d::stereo nav4d::vio nav4d::planning nav4d::viz nav4d::perception nlohmann_json::nlohmann_json)
+  PUBLIC_DEPS nav4d::io nav4d::sim nav4d::eval nav4d::stereo nav4d::vio nav4d::gnss nav4d::planning nav4d::viz nav4d::perception nlohmann_json::nlohmann_json)
 

@@ -25,6 +25,8 @@ if(TARGET nav4d)
   nav4d_test(test_cli SOURCES cli/test_cli.cpp DEPS nav4d::core nlohmann_json::nlohmann_json)
   add_dependencies(test_cli nav4d)
 endif()
+nav4d_test(test_geo SOURCES geo/test_geodesy.cpp DEPS nav4d::geo)
+nav4d_test(test_gnss SOURCES gnss/test_gnss.cpp DEPS nav4d::gnss nav4d::io nav4d::sim nav4d::eval)
 nav4d_test(test_imu
   SOURCES imu/test_ins_filter.cpp imu/test_stationary_detector.cpp imu/test_positioner4d.cpp imu/test_pose4d.cpp
   DEPS nav4d::imu nav4d::sim nav4d::io nav4d::eval)

@@ -1,10 +1,15 @@
 /// @file
 /// @brief `nav4d run`: the main job.
 #include <iostream>
+#include <limits>
 #include <memory>
+#include <vector>
 
 #include "commands.hpp"
+#include "nav4d/core/error.hpp"
 #include "nav4d/core/frames.hpp"
+#include "nav4d/core/parse.hpp"
+#include "nav4d/geo/geodesy.hpp"
 #include "nav4d/jobs/jobs.hpp"
 #include "progress.hpp"
 
@@ -30,6 +35,10 @@ void add_run(CLI::App& app, Registry& registry) {
     std::string preset = "default";
     double zupt_window = 0.0;
     double zupt_threshold = 0.0;
+    std::string gnss_file, origin, lever;
+    std::vector<std::string> outages;
+    double gnss_latency = std::numeric_limits<double>::quiet_NaN();
+    bool no_gnss = false, no_speed = false;
   };
   auto a = std::make_shared<Args>();
   // The library's options, bound directly where the CLI spells a library value.
@@ -76,6 +85,21 @@ void add_run(CLI::App& app, Registry& registry) {
                   "built-in input: walk (with stops), handheld or drone (never stopping, stereo camera at 20 Hz)")
       ->check(CLI::IsMember({"walk", "handheld", "drone"}))
       ->capture_default_str();
+  sub->add_option("--gnss", a->gnss_file,
+                  "GNSS fixes to add (CSV with t_s,lat_deg,lon_deg,h_m[,sigma_h_m,...] or NMEA 0183), on the "
+                  "recording's clock; comma2k19 segments bring their own");
+  sub->add_option("--nmea-clock-offset", opt->nmea_utc_to_clock_s,
+                  "NMEA fixes: recording clock = UTC time of day + S, seconds");
+  sub->add_option("--gnss-latency", a->gnss_latency,
+                  "fix latency (arrival - measurement), s; default: --gnss-latency-from");
+  add_enum_option(sub, "--gnss-latency-from", opt->gnss.latency_mode, gnss::kLatencyModeNames,
+                  "without --gnss-latency: the log's fix epochs (estimated where it has none) or an estimate from "
+                  "the innovations");
+  sub->add_option("--gnss-lever", a->lever, "GNSS antenna in the body frame, X,Y,Z metres");
+  sub->add_option("--gnss-outage", a->outages, "drop fixes in START:DURATION seconds after the start (repeatable)");
+  sub->add_option("--origin", a->origin, "datum of the ENU world frame, LAT,LON,H (default: the first fix)");
+  sub->add_flag("--no-gnss", a->no_gnss, "ignore GNSS fixes (IMU only)");
+  sub->add_flag("--no-speed", a->no_speed, "ignore the vehicle speed (CAN) of a recording");
   registry.add(sub, [a, opt] {
     jobs::RunOptions o = *opt;
     if (a->preset == "foot") o.settings = imu::foot_mounted_settings(o.settings);
@@ -97,6 +121,16 @@ void add_run(CLI::App& app, Registry& registry) {
     o.camera_time_offset_s = a->camera_offset;
     o.vision = !a->no_vision;
     if (!a->groundtruth.empty()) o.groundtruth = a->groundtruth;
+    if (!a->gnss_file.empty()) o.gnss_file = a->gnss_file;
+    if (!std::isnan(a->gnss_latency)) o.gnss.latency_s = a->gnss_latency;
+    if (!a->origin.empty()) o.gnss.origin = geo::parse_geodetic(a->origin);
+    if (!a->lever.empty()) {
+      const auto l = parse_number_list(a->lever, 3, "--gnss-lever");
+      o.gnss.lever_arm_m = {l[0], l[1], l[2]};
+    }
+    for (const auto& t : a->outages) o.gnss.outages.push_back(gnss::parse_outage(t));
+    o.use_gnss = !a->no_gnss;
+    o.gnss.use_speed = !a->no_speed;
     const jobs::RunResult r = jobs::run(o);
     const auto& s = r.summary;
     for (const auto& w : s.warnings) std::cerr << "nav4d: warning: " << w << "\n";
@@ -105,6 +139,15 @@ void add_run(CLI::App& app, Registry& registry) {
                 << "samples: " << s.samples << ", duration " << s.duration_s << " s, distance " << s.distance_m
                 << " m, top speed " << s.top_speed_mps << " m/s, Gamma " << s.gamma_min << " .. " << s.gamma_max
                 << "\n";
+      if (s.gnss) {
+        std::cout << "GNSS: " << s.gnss->used << " of " << s.gnss->fixes << " fixes used, latency "
+                  << s.gnss->latency_s << " s (" << s.gnss->latency_source << ")";
+        if (s.gnss->horizontal_median_m) {
+          std::cout << "; horizontal error median " << *s.gnss->horizontal_median_m << " m, p95 "
+                    << *s.gnss->horizontal_p95_m << " m";
+        }
+        std::cout << "\n";
+      }
       if (s.accuracy && s.accuracy->se3) {
         std::cout << "ATE (SE3) against ground truth: " << s.accuracy->se3->ate_m.rmse
                   << " m = " << s.accuracy->se3->ate_percent_of_distance() << " % of the distance\n";
@@ -113,6 +156,7 @@ void add_run(CLI::App& app, Registry& registry) {
     std::cout << "wrote " << r.trajectory_tum.string() << "\n"
               << "wrote " << r.trajectory4d_csv.string() << "\n"
               << "wrote " << r.summary_json.string() << "\n";
+    if (r.geodetic_csv) std::cout << "wrote " << r.geodetic_csv->string() << " (and track.geojson, .kml, .gpx)\n";
     if (r.report_html) std::cout << "report: " << r.report_html->string() << "\n";
     return 0;
   });

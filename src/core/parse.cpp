@@ -6,6 +6,8 @@
 #include <charconv>
 #include <cmath>
 
+#include "nav4d/core/error.hpp"
+
 namespace nav4d {
 
 std::string_view trim(std::string_view text) {
@@ -66,6 +68,21 @@ std::vector<std::string_view> split_whitespace(std::string_view text) {
 std::string to_lower(std::string_view text) {
   std::string out(text);
   for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return out;
+}
+
+std::vector<double> parse_number_list(std::string_view text, std::size_t n, std::string_view what) {
+  const auto parts = split(text, ',');
+  std::vector<double> out;
+  for (const auto p : parts) {
+    const auto v = parse_double(p);
+    if (!v) break;
+    out.push_back(*v);
+  }
+  if (parts.size() != n || out.size() != n) {
+    throw InvalidArgument(std::string(what) + " '" + std::string(text) + "' must be " + std::to_string(n) +
+                          " comma-separated finite numbers");
+  }
   return out;
 }
 

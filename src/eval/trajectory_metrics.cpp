@@ -268,4 +268,68 @@ RunAccuracy score_run(const ReferenceTrajectory& ref, const StampedTrajectory& e
   return a;
 }
 
+double quantile(std::vector<double> values, double p) {
+  if (values.empty()) return 0.0;
+  std::sort(values.begin(), values.end());
+  const double x = std::clamp(p, 0.0, 1.0) * static_cast<double>(values.size() - 1);
+  const auto i = static_cast<std::size_t>(std::floor(x));
+  const std::size_t j = std::min(i + 1, values.size() - 1);
+  return values[i] + (x - static_cast<double>(i)) * (values[j] - values[i]);
+}
+
+LocalFrameErrors local_frame_errors(const StampedTrajectory& reference, const StampedTrajectory& estimate) {
+  LocalFrameErrors out;
+  if (estimate.size() < 2) throw NoResult("the estimate has fewer than 2 poses");
+  std::vector<double> h, v, along, cross, roll, pitch, yaw;
+  std::size_t j = 0;
+  for (std::size_t i = 0; i < reference.size(); ++i) {
+    const auto& r = reference[i];
+    if (r.t_ns < estimate[0].t_ns || r.t_ns > estimate[estimate.size() - 1].t_ns) continue;
+    while (j + 2 < estimate.size() && estimate[j + 1].t_ns < r.t_ns) ++j;
+    const auto& a = estimate[j];
+    const auto& b = estimate[j + 1];
+    const double w = b.t_ns > a.t_ns ? static_cast<double>(r.t_ns - a.t_ns) / static_cast<double>(b.t_ns - a.t_ns) : 0.0;
+    const Eigen::Vector3d p = a.p + w * (b.p - a.p);
+    const Eigen::Quaterniond q = a.q.slerp(w, b.q);
+    const Eigen::Vector3d e = p - r.p;
+    h.push_back(e.head<2>().norm());
+    v.push_back(std::abs(e.z()));
+    // The reference's direction of travel from its neighbours.
+    const auto& r0 = reference[i > 0 ? i - 1 : i];
+    const auto& r1 = reference[i + 1 < reference.size() ? i + 1 : i];
+    Eigen::Vector2d dir = (r1.p - r0.p).head<2>();
+    if (dir.norm() > 1e-6) {
+      dir.normalize();
+      along.push_back(std::abs(dir.dot(e.head<2>())));
+      cross.push_back(std::abs(dir.x() * e.y() - dir.y() * e.x()));
+    }
+    // The attitude difference as a world-frame rotation vector: yaw about up, roll and pitch about
+    // the reference's horizontal forward and left axes.
+    const Eigen::AngleAxisd aa(q * r.q.conjugate());
+    const Eigen::Vector3d th = aa.angle() * aa.axis();
+    Eigen::Vector3d fwd = r.q * Eigen::Vector3d::UnitX();
+    fwd.z() = 0.0;
+    if (fwd.norm() < 1e-6) fwd = Eigen::Vector3d::UnitY();
+    fwd.normalize();
+    const Eigen::Vector3d left = Eigen::Vector3d::UnitZ().cross(fwd);
+    constexpr double kDeg = 180.0 / M_PI;
+    yaw.push_back(std::abs(th.z()) * kDeg);
+    roll.push_back(std::abs(th.dot(fwd)) * kDeg);
+    pitch.push_back(std::abs(th.dot(left)) * kDeg);
+    out.t_s.push_back(static_cast<double>(r.t_ns - reference[0].t_ns) * 1e-9);
+  }
+  if (h.size() < 2) throw NoResult("fewer than 2 reference samples lie in the estimate's time span");
+  out.count = h.size();
+  out.horizontal_series_m = h;
+  out.horizontal_p95_m = quantile(h, 0.95);
+  out.horizontal_m = stats_of(std::move(h));
+  out.vertical_m = stats_of(std::move(v));
+  out.along_track_m = stats_of(std::move(along));
+  out.cross_track_m = stats_of(std::move(cross));
+  out.roll_deg = stats_of(std::move(roll));
+  out.pitch_deg = stats_of(std::move(pitch));
+  out.yaw_deg = stats_of(std::move(yaw));
+  return out;
+}
+
 }  // namespace nav4d::eval

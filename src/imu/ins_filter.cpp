@@ -64,6 +64,10 @@ void InsSettings::validate() const {
   require_positive("mag_sigma_interval_s", mag_sigma_interval_s);
   require_positive("mag_norm_tol", mag_norm_tol);
   require_positive("mag_dip_tol_rad", mag_dip_tol_rad);
+  require_positive("init_sigma_position", init_sigma_position);
+  if (!earth_rate_world.allFinite() || earth_rate_world.norm() > 1e-3) {
+    throw InvalidArgument("earth_rate_world must be finite and below 1e-3 rad/s (Earth: 7.29e-5)");
+  }
   require_positive("init_sigma_tilt_rad", init_sigma_tilt_rad);
   require_positive("init_sigma_yaw_rad", init_sigma_yaw_rad);
   require_positive("init_sigma_gyro_bias", init_sigma_gyro_bias);
@@ -76,6 +80,7 @@ void InsSettings::validate() const {
 InsFilter::InsFilter(const InsSettings& settings) : s_(settings) {
   s_.validate();
   g_world_ = Eigen::Vector3d(0, 0, -s_.gravity);
+  earth_rotates_ = !s_.earth_rate_world.isZero(0.0);
 }
 
 void InsFilter::initialize(const NavState& x0) {
@@ -88,7 +93,7 @@ void InsFilter::initialize(const NavState& x0) {
   r_valid_ = false;
   p_.setZero();
   const double v2 = s_.init_sigma_velocity * s_.init_sigma_velocity;
-  p_.block<3, 3>(kP, kP).diagonal().setConstant(1e-6);
+  p_.block<3, 3>(kP, kP).diagonal().setConstant(s_.init_sigma_position * s_.init_sigma_position);
   p_.block<3, 3>(kV, kV).diagonal().setConstant(v2);
   p_(kT, kT) = p_(kT + 1, kT + 1) = s_.init_sigma_tilt_rad * s_.init_sigma_tilt_rad;
   p_(kT + 2, kT + 2) = s_.init_sigma_yaw_rad * s_.init_sigma_yaw_rad;
@@ -124,10 +129,11 @@ void InsFilter::integrate(const ImuSample& s, double dt) {
     last_accel_ = s.accel_mps2;
     have_last_ = true;
   }
-  const Eigen::Vector3d w = 0.5 * (last_gyro_ + s.gyro_radps) - x_.bg;
   // The attitude's matrix is kept from the previous step unless a correction changed it.
   if (!r_valid_) r_cur_ = x_.q.toRotationMatrix();
   const Eigen::Matrix3d r0 = r_cur_;
+  Eigen::Vector3d w = 0.5 * (last_gyro_ + s.gyro_radps) - x_.bg;
+  if (earth_rotates_) w -= r0.transpose() * s_.earth_rate_world;
   Eigen::Quaterniond q1 = x_.q * exp_so3(w * dt);
   // Both factors are unit, so |q1|^2 = 1 + e with e of a few ulp: one Newton step for
   // 1/sqrt(1 + e), (3 - |q1|^2) / 2, renormalises to rounding without a square root or division.
@@ -137,7 +143,8 @@ void InsFilter::integrate(const ImuSample& s, double dt) {
   const Eigen::Vector3d f1 = r1 * (s.accel_mps2 - x_.ba);
   const Eigen::Vector3d f_mid = 0.5 * (f0 + f1);
   if (s_.integrate_translation) {
-    const Eigen::Vector3d a = f_mid + g_world_;
+    Eigen::Vector3d a = f_mid + g_world_;
+    if (earth_rotates_) a -= 2.0 * s_.earth_rate_world.cross(x_.v);
     x_.p += x_.v * dt + 0.5 * a * dt * dt;
     x_.v += a * dt;
   }

@@ -39,7 +39,9 @@ void PositionerSettings::validate() const {
     throw InvalidArgument("ins_gravity_after_unaided_s = " + std::to_string(ins_gravity_after_unaided_s) +
                           " must be >= 0 (infinity: never)");
   }
-  require_positive("zupt_force_s", zupt_force_s);
+  if (!(zupt_force_s > 0)) {
+    throw InvalidArgument("zupt_force_s = " + std::to_string(zupt_force_s) + " must be > 0 (infinity: never)");
+  }
 }
 
 PositionerSettings foot_mounted_settings(PositionerSettings base) {
@@ -338,7 +340,7 @@ void Positioner4D::process(const ImuSample& s) {
     pending_mag_.reset();
     while (!aiding_.empty() && aiding_.front().first <= s.t_ns) {
       const std::uint32_t f = aiding_.front().second(*filter_, s.t_ns);
-      if (f & kFlagVision) unaided_s_ = 0.0;
+      if (f & kVelocityAidingFlags) unaided_s_ = 0.0;
       flags |= f;
       aiding_.pop_front();
     }

@@ -194,7 +194,10 @@ void write_asl(const imu::Recording& rec, const fs::path& dir) {
 
 imu::Recording read_recording(const fs::path& path, const ReadOptions& options) {
   if (!fs::exists(path)) throw IoError("recording '" + path.string() + "' does not exist");
-  if (fs::is_directory(path)) return read_asl(path, options);
+  if (fs::is_directory(path)) {
+    if (find_comma_segment(path)) return read_comma2k19(path, options);
+    return read_asl(path, options);
+  }
   const std::string ext = path.extension().string();
   if (ext == ".hdf5" || ext == ".h5") return read_broad(path, options);
   return read_csv_log(path, options);

@@ -15,7 +15,10 @@
 #include "nav4d/core/format.hpp"
 #include "nav4d/core/memory.hpp"
 #include "nav4d/core/version.hpp"
+#include "nav4d/geo/geodesy.hpp"
+#include "nav4d/geo/track_files.hpp"
 #include "nav4d/io/camera_io.hpp"
+#include "nav4d/io/gnss_io.hpp"
 #include "nav4d/io/trajectory_io.hpp"
 #include "nav4d/jobs/perception_job.hpp"
 #include "nav4d/jobs/report_job.hpp"
@@ -76,6 +79,76 @@ VioInfo vio_info(const vio::VioStats& vs, std::int64_t t0_ns) {
   return v;
 }
 
+/// summary.json's "gnss": what the fusion did, and its errors against a geo-referenced truth.
+GnssInfo gnss_info(const gnss::GnssResult& g, const imu::Recording& rec, const imu::Trajectory4D& traj,
+                   const RunOptions& options) {
+  const gnss::GnssStats& st = g.stats;
+  GnssInfo i;
+  i.fixes = st.fixes;
+  i.used = st.used;
+  i.rejected_gate = st.rejected_gate;
+  i.in_outage = st.in_outage;
+  i.outside_span = st.outside_span;
+  i.skipped_by_reader = rec.repairs.gnss_fixes_skipped;
+  i.gaps = st.gaps;
+  i.velocity_updates = st.velocity_updates;
+  i.speed_updates = st.speed_updates;
+  i.longest_gap_s = st.longest_gap_s;
+  i.speed_scale = st.speed_scale;
+  i.travel_axis_body = {st.travel_axis_body.x(), st.travel_axis_body.y(), st.travel_axis_body.z()};
+  i.latency_s = st.latency_s;
+  i.latency_source = std::string(name_of(gnss::kLatencySourceNames, st.latency_source));
+  i.latency_note = st.latency_note;
+  i.datum_lat_lon_h = {st.datum.lat_deg, st.datum.lon_deg, st.datum.h_m};
+  i.lever_arm_m = {st.lever_arm_m.x(), st.lever_arm_m.y(), st.lever_arm_m.z()};
+  i.gravity_mps2 = st.gravity_mps2;
+  i.initialisation = st.initialisation;
+  i.start_t_s = st.start_t_s;
+  if (rec.truth.empty() || rec.truth_frame != WorldFrame::kEnu || traj.poses.size() < 2) return i;
+  // The truth is ENU at the recording's datum; the estimate ENU at the run's.
+  const geo::LocalFrame run_enu(st.datum);
+  const std::optional<geo::LocalFrame> truth_enu = rec.datum ? std::optional<geo::LocalFrame>(*rec.datum) : std::nullopt;
+  StampedTrajectory ref, est;
+  for (const auto& t : rec.truth) {
+    if (!t.position_valid) continue;
+    StampedPose p{t.t_ns, t.p_world, t.q_world_body};
+    if (truth_enu) {
+      p.p = run_enu.enu_from_ecef(truth_enu->ecef_from_enu(t.p_world));
+      p.q = Eigen::Quaterniond(run_enu.r_ecef_enu().transpose() * truth_enu->r_ecef_enu() * t.q_world_body.toRotationMatrix());
+    }
+    ref.push_back(p);
+  }
+  const Eigen::Matrix3d r_enu_frame = rotation_from_enu(options.settings.frame).transpose();
+  const Eigen::Quaterniond q_enu_frame(r_enu_frame);
+  for (const auto& p : traj.poses) est.push_back({p.t_ns, r_enu_frame * p.p, (q_enu_frame * p.q_world_body).normalized()});
+  try {
+    const eval::LocalFrameErrors e = eval::local_frame_errors(ref, est);
+    i.horizontal_median_m = e.horizontal_m.median;
+    i.horizontal_p95_m = e.horizontal_p95_m;
+    i.horizontal_max_m = e.horizontal_m.max;
+    i.vertical_median_m = e.vertical_m.median;
+    i.along_track_median_m = e.along_track_m.median;
+    i.cross_track_median_m = e.cross_track_m.median;
+    i.roll_median_deg = e.roll_deg.median;
+    i.pitch_median_deg = e.pitch_deg.median;
+    i.yaw_median_deg = e.yaw_deg.median;
+    // Per outage: the error at its end and its maximum inside it.
+    const double t_ref0 = static_cast<double>(ref[0].t_ns - rec.imu.front().t_ns) * 1e-9;
+    for (const auto& o : options.gnss.outages) {
+      double at_end = -1.0, max_in = 0.0, best_dt = 1e9;
+      for (std::size_t k = 0; k < e.t_s.size(); ++k) {
+        const double t = e.t_s[k] + t_ref0;
+        if (t >= o.start_s && t <= o.start_s + o.duration_s) max_in = std::max(max_in, e.horizontal_series_m[k]);
+        const double dt = std::abs(t - (o.start_s + o.duration_s));
+        if (dt < best_dt) best_dt = dt, at_end = e.horizontal_series_m[k];
+      }
+      if (best_dt < 0.5) i.outages.push_back({o.start_s, o.duration_s, at_end, max_in});
+    }
+  } catch (const NoResult&) {
+  }
+  return i;
+}
+
 /// The summary of a positioned recording (without accuracy, depth, perception and timing).
 RunSummary summarize(const imu::Recording& rec, const imu::Trajectory4D& traj, const RunOptions& options) {
   const auto& p = traj.poses;
@@ -121,9 +194,12 @@ RunResult run(const RunOptions& options) {
   const auto t_start = std::chrono::steady_clock::now();
   options.settings.validate();
   if (options.report) (void)viz::pdf_creation_date();  // a malformed SOURCE_DATE_EPOCH stops here
+  options.gnss.validate();
   imu::Recording rec;
   if (options.recording) {
-    rec = io::read_recording(*options.recording, options.read);
+    io::ReadOptions read = options.read;
+    if (options.gnss.origin) read.datum = options.gnss.origin;
+    rec = io::read_recording(*options.recording, read);
   } else {
     rec = options.default_motion ? sim::simulate_motion(*options.default_motion)
                                  : sim::simulate_walk(options.default_walk);
@@ -147,6 +223,11 @@ RunResult run(const RunOptions& options) {
     rec.truth = io::read_truth(*options.groundtruth, t_body_gt);
     rec.truth_frame = std::nullopt;  // the file's own frame
   }
+  if (options.gnss_file) {
+    const io::GnssLog log = io::read_gnss(*options.gnss_file, options.nmea_utc_to_clock_s);
+    rec.gnss = log.fixes;
+    rec.repairs.gnss_fixes_skipped += log.skipped;
+  }
   const auto t_read = std::chrono::steady_clock::now();
   ensure_directory(options.out_dir);
   std::optional<vio::VioResult> visual;
@@ -158,8 +239,13 @@ RunResult run(const RunOptions& options) {
     visual = vio::run_visual_inertial(rec, sim::motion_stereo_sequence(rec, *options.default_motion), options.settings,
                                       options.vio, options.smooth, options.progress);
   }
-  const imu::Trajectory4D traj = visual ? std::move(visual->trajectory)
-                                        : imu::run_positioning(rec, options.settings, options.smooth, options.progress);
+  std::optional<gnss::GnssResult> geo_ref;
+  if (!visual && options.use_gnss && rec.gnss.size() >= 2) {
+    geo_ref = gnss::run_gnss_inertial(rec, options.settings, options.gnss, options.smooth, options.progress);
+  }
+  const imu::Trajectory4D traj = visual    ? std::move(visual->trajectory)
+                                 : geo_ref ? std::move(geo_ref->trajectory)
+                                           : imu::run_positioning(rec, options.settings, options.smooth, options.progress);
   const auto t_est = std::chrono::steady_clock::now();
 
   RunResult r;
@@ -180,6 +266,18 @@ RunResult run(const RunOptions& options) {
     r.landmarks_ply = options.out_dir / run_files::kLandmarks;
     vio::write_landmarks_ply(*r.landmarks_ply, visual->landmarks, options.settings, rec.imu.front().t_ns);
     summary.vio = vio_info(visual->stats, rec.imu.front().t_ns);
+  }
+  if (geo_ref) {
+    // GPS as the reference: the track in WGS84/ECEF and in the map formats.
+    r.geodetic_csv = options.out_dir / run_files::kGeodetic;
+    const auto track = gnss::geodetic_track(traj.poses, options.settings.frame, geo_ref->stats.datum, geo_ref->sigma);
+    geo::TrackFileOptions to;
+    to.name = "nav4d: " + rec.source;
+    geo::write_geodetic_csv(*r.geodetic_csv, track);
+    geo::write_geojson(options.out_dir / run_files::kTrackGeojson, track, to);
+    geo::write_kml(options.out_dir / run_files::kTrackKml, track, to);
+    geo::write_gpx(options.out_dir / run_files::kTrackGpx, track, to);
+    summary.gnss = gnss_info(*geo_ref, rec, traj, options);
   }
   // Ground truth present (simulated, EuRoC, BROAD): write it next to the estimate and score it.
   if (!rec.truth.empty()) {

@@ -3,6 +3,7 @@
 #include "nav4d/jobs/run_summary.hpp"
 
 #include <algorithm>
+#include <type_traits>
 
 #include "nav4d/core/error.hpp"
 #include "nav4d/core/format.hpp"
@@ -250,6 +251,18 @@ json to_json(const RunSummary& s) {
                   {"update", v.ms_update}}},
                 {"span_s", {v.span_s.first, v.span_s.second}}};
   }
+  if (s.gnss) {
+    json g = json::object();
+    GnssInfo::visit(*s.gnss, [&](const char* key, const auto& v) {
+      using T = std::decay_t<decltype(v)>;
+      if constexpr (std::is_same_v<T, std::optional<double>>) {
+        if (v) g[key] = *v;
+      } else {
+        g[key] = v;
+      }
+    });
+    j["gnss"] = std::move(g);
+  }
   if (s.accuracy) j["accuracy"] = accuracy_json(*s.accuracy);
   if (s.stereo) j["stereo"] = *s.stereo;
   if (s.perception) j["perception"] = *s.perception;
@@ -356,6 +369,12 @@ RunSummary run_summary_from_json(const json& j, const std::string& file) {
     m.get("update", v.ms_update);
     g.get("span_s", v.span_s);
     s.vio = v;
+  }
+  if (f.has("gnss")) {
+    GnssInfo g;
+    const Fields gf = f.at("gnss");
+    GnssInfo::visit(g, [&](const char* key, auto& v) { gf.get(key, v); });
+    s.gnss = std::move(g);
   }
   if (f.has("accuracy")) s.accuracy = accuracy_from(f.at("accuracy"), file);
   if (f.has("stereo")) s.stereo = j.at("stereo");

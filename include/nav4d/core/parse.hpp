@@ -20,6 +20,9 @@ namespace nav4d {
 [[nodiscard]] std::vector<std::string_view> split(std::string_view text, char sep);
 /// Splits on runs of whitespace, dropping empty fields.
 [[nodiscard]] std::vector<std::string_view> split_whitespace(std::string_view text);
+/// Exactly n comma-separated finite numbers ("0.1,-0.2,1.5"); throws InvalidArgument naming
+/// `what`, the text and the expected form otherwise.
+[[nodiscard]] std::vector<double> parse_number_list(std::string_view text, std::size_t n, std::string_view what);
 /// Lower-case copy (ASCII).
 [[nodiscard]] std::string to_lower(std::string_view text);
 

@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -12,6 +13,7 @@
 
 #include "nav4d/core/enum_names.hpp"
 #include "nav4d/core/frames.hpp"
+#include "nav4d/core/geodetic.hpp"
 
 namespace nav4d::imu {
 
@@ -26,6 +28,25 @@ struct ImuSample {
 struct MagSample {
   std::int64_t t_ns = 0;
   Eigen::Vector3d field_ut = Eigen::Vector3d::Zero();
+};
+
+/// One GNSS position fix (WGS84), with the receiver's speed and course where it gives them.
+struct GnssFix {
+  std::int64_t t_ns = 0;  ///< when the fix reached the log, on the recording's (IMU) clock
+  /// When the receiver measured it, on the same clock, where the log tells (a UTC stamp of the fix
+  /// next to the log's own clock); otherwise the latency setting decides.
+  std::optional<std::int64_t> epoch_t_ns;
+  Geodetic position;
+  double sigma_h_m = 0.0;  ///< horizontal 1-sigma per axis, m (0: unknown, the settings decide)
+  double sigma_v_m = 0.0;  ///< vertical 1-sigma, m (0: unknown)
+  double speed_mps = std::numeric_limits<double>::quiet_NaN();   ///< ground speed (NaN: none)
+  double course_rad = std::numeric_limits<double>::quiet_NaN();  ///< course over ground from north, clockwise
+};
+
+/// A vehicle's forward speed (wheel odometry, CAN), m/s.
+struct SpeedSample {
+  std::int64_t t_ns = 0;
+  double speed_mps = 0.0;
 };
 
 /// Continuous-time noise model (Kalibr / EuRoC sensor.yaml convention).
@@ -59,15 +80,17 @@ struct RepairCounts {
   double longest_gap_s = 0.0;
   std::size_t mag_samples_dropped = 0;  ///< before the first or after the last IMU sample
   std::size_t junk_rows_skipped = 0;    ///< rows without any sample value (spreadsheet trailers)
+  std::size_t gnss_fixes_skipped = 0;   ///< GNSS records without a usable fix (bad checksum, no fix)
 };
 
 /// The kind of source a recording came from.
-enum class RecordingFormat { kAsl, kCsv, kBroad, kSimulated };
-inline constexpr EnumNames<RecordingFormat, 4> kRecordingFormatNames{{{RecordingFormat::kAsl, "asl"},
+enum class RecordingFormat { kAsl, kCsv, kBroad, kSimulated, kComma2k19 };
+inline constexpr EnumNames<RecordingFormat, 5> kRecordingFormatNames{{{RecordingFormat::kAsl, "asl"},
                                                                       {RecordingFormat::kCsv, "csv"},
                                                                       {RecordingFormat::kBroad, "broad"},
-                                                                      {RecordingFormat::kSimulated, "simulated"}}};
-/// "asl", "csv", "broad", "simulated" (summary.json's recording.format).
+                                                                      {RecordingFormat::kSimulated, "simulated"},
+                                                                      {RecordingFormat::kComma2k19, "comma2k19"}}};
+/// "asl", "csv", "broad", "simulated", "comma2k19" (summary.json's recording.format).
 [[nodiscard]] std::string_view to_string(RecordingFormat format);
 
 /// A whole recording: IMU (sorted, strictly increasing stamps), optional magnetometer and truth.
@@ -77,6 +100,11 @@ struct Recording {
   std::vector<ImuSample> imu;
   std::vector<MagSample> mag;
   std::vector<TruthSample> truth;
+  std::vector<GnssFix> gnss;      ///< position fixes, in log order (sorted by t_ns)
+  std::vector<SpeedSample> speed;  ///< forward speed of a vehicle (CAN), sorted
+  /// The geodetic datum of an ENU world frame, when the recording is geo-referenced (GNSS): the
+  /// truth is then in ENU at this datum.
+  std::optional<Geodetic> datum;
   /// The world frame of `truth` when it is a geographic one (simulated and BROAD references are
   /// ENU), set by each reader; nullopt: a fixed frame of the reference system (EuRoC's Vicon or
   /// Leica frame, a trajectory file's), compared as it is (the alignment absorbs it).

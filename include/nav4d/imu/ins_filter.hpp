@@ -54,6 +54,11 @@ struct InsSettings {
   /// Heading update Jacobian on all three attitude-error axes (evaluated at the reference field);
   /// false: yaw only.
   bool mag_full_jacobian = false;
+  double init_sigma_position = 1e-3;  ///< m (a start at a known point; a GNSS start sets the fix's sigma)
+  /// Earth's rotation in the world frame, rad/s (zero: a flat, non-rotating world). A run with a
+  /// geodetic datum sets it (geo::LocalFrame::earth_rate_enu): the gyro's share of it is removed
+  /// and the Coriolis acceleration -2 w x v applied.
+  Eigen::Vector3d earth_rate_world = Eigen::Vector3d::Zero();
   double init_sigma_tilt_rad = 0.01;
   double init_sigma_yaw_rad = 0.2;
   double init_sigma_gyro_bias = 0.005;
@@ -148,6 +153,7 @@ class InsFilter {
   Eigen::Matrix3d phi_e_ = Eigen::Matrix3d::Zero();
   Eigen::Matrix3d phi_f_ = Eigen::Matrix3d::Zero();
   Eigen::Vector3d g_world_;
+  bool earth_rotates_ = false;
   // Accumulators over the current covariance block.
   double acc_dt_ = 0.0;
   Eigen::Vector3d acc_f_world_ = Eigen::Vector3d::Zero();  // sum of R f dt

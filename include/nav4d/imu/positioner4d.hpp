@@ -65,10 +65,12 @@ struct PositionerSettings {
   /// tilt: BROAD trial 18 went from 1.2 to 62 deg at 30 m/s^2), so the default keeps everything.
   double accel_reject_mps2 = std::numeric_limits<double>::infinity();
   /// INS mode: gravity (accelerometer low-pass) updates also while moving once the velocity has
-  /// had no aiding (zero-velocity or visual update) for this long, s, so that an unaided velocity
+  /// had no aiding (zero-velocity update or an aiding flag of kVelocityAidingFlags) for this long, s, so that an unaided velocity
   /// error cannot drag the attitude along (infinity: never; 0: always).
   double ins_gravity_after_unaided_s = 15.0;
-  double zupt_force_s = 0.3;  ///< accept gated-out zero-velocity updates after this long at rest
+  /// Accept gated-out zero-velocity updates after this long at rest (infinity: never, for a
+  /// vehicle whose smooth cruise can look like rest).
+  double zupt_force_s = 0.3;
   bool zupt = true;           ///< zero-velocity and zero-rate updates at detected rest
   /// Start from this state (ENU) instead of the stationary alignment, e.g. a ground-truth state
   /// for pure inertial integration. Its t_ns is ignored (the first sample's stamp is used).
@@ -91,7 +93,13 @@ enum PoseFlag : std::uint32_t {
   kFlagAlignment = 1u << 6,      ///< sample inside the initial alignment window
   kFlagVision = 1u << 7,         ///< a visual fixed-point update was applied at this sample
   kFlagVisionLost = 1u << 8,     ///< a camera frame came but gave no usable update (inertial only)
+  kFlagGnss = 1u << 9,           ///< a GNSS fix updated the filter at this sample
+  kFlagGnssRejected = 1u << 10,  ///< a GNSS fix was gated out
+  kFlagSpeed = 1u << 11,         ///< a vehicle speed (with the non-holonomic constraint) update
 };
+/// The flags of aiding updates that observe the velocity: they reset the unaided timer of
+/// ins_gravity_after_unaided_s.
+inline constexpr std::uint32_t kVelocityAidingFlags = kFlagVision | kFlagGnss | kFlagSpeed;
 
 /// An aiding measurement (a reference that carries the IMU frame to the world: visual fixed
 /// points, GNSS): called with the filter at the first covariance step at or after its time, with
@@ -216,7 +224,7 @@ class Positioner4D {
   double block_dt_ = 0.0;
   bool block_rest_ = true;
   double rest_rejected_s_ = 0.0;
-  double unaided_s_ = 0.0;  // time since the last velocity aiding (zero-velocity or visual update)
+  double unaided_s_ = 0.0;  // time since the last velocity aiding (zero-velocity or kVelocityAidingFlags)
   double gravity_norm_ = 9.80665;
   std::size_t align_samples_left_ = 0;
   std::size_t sample_index_ = 0;

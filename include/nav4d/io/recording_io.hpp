@@ -17,10 +17,13 @@ struct ReadOptions {
   /// Drop rows that repeat the previous row exactly (counted in RepairCounts); if false they
   /// are an error like any other repeated timestamp.
   bool drop_exact_duplicates = true;
+  /// The datum of a geo-referenced recording's ENU world frame (comma2k19); default: its first
+  /// GNSS fix.
+  std::optional<Geodetic> datum;
 };
 
-/// Reads a recording, choosing the reader by what `path` is: a folder (ASL), *.hdf5/*.h5
-/// (BROAD), otherwise a CSV log.
+/// Reads a recording, choosing the reader by what `path` is: a folder holding a comma2k19
+/// segment (processed_log/), a folder (ASL), *.hdf5/*.h5 (BROAD), otherwise a CSV log.
 [[nodiscard]] imu::Recording read_recording(const std::filesystem::path& path, const ReadOptions& options = {});
 
 /// ASL/EuRoC folder: `path` may be the sequence folder (holding mav0/), mav0 itself, or a folder
@@ -37,6 +40,15 @@ struct ReadOptions {
 /// movement; attribute sampling_rate; t = i / sampling_rate.
 [[nodiscard]] imu::Recording read_broad(const std::filesystem::path& path, const ReadOptions& options = {});
 
+/// A comma2k19 segment (the folder holding processed_log/ and global_pose/, or a folder above
+/// it holding exactly one): the phone IMU (axes forward, right, down) and magnetometer (uT), the
+/// u-blox fixes with their measurement epochs (the fix's UTC stamp on the log's boot clock,
+/// through global_pose/frame_gps_times), the CAN speed, and comma's fused pose (ECEF) as truth in
+/// ENU at the datum (options.datum, else the first fix). Arrays are NumPy .npy files without
+/// extension; each is checked for shape and finite values.
+[[nodiscard]] imu::Recording read_comma2k19(const std::filesystem::path& path, const ReadOptions& options = {});
+/// The comma2k19 segment folder at or below `path` (up to four levels), if there is exactly one.
+[[nodiscard]] std::optional<std::filesystem::path> find_comma_segment(const std::filesystem::path& path);
 /// Writes a recording in the ASL layout under `dir` (dir/mav0/imu0/data.csv, sensor.yaml,
 /// mag0/data.csv, state_groundtruth_estimate0/data.csv). Files are written atomically.
 void write_asl(const imu::Recording& rec, const std::filesystem::path& dir);

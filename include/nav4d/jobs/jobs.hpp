@@ -13,6 +13,7 @@
 #include "nav4d/core/json_file.hpp"
 
 #include "nav4d/eval/trajectory_metrics.hpp"
+#include "nav4d/gnss/gnss_inertial.hpp"
 #include "nav4d/imu/positioner4d.hpp"
 #include "nav4d/io/recording_io.hpp"
 #include "nav4d/jobs/run_summary.hpp"
@@ -46,6 +47,13 @@ struct RunOptions {
   /// run then covers the frames' span; false: IMU only over the whole recording.
   bool vision = true;
   vio::VioSettings vio;
+  /// GNSS fixes to add to the recording (CSV or NMEA, io::read_gnss), on the recording's clock.
+  std::optional<std::filesystem::path> gnss_file;
+  double nmea_utc_to_clock_s = 0.0;  ///< NMEA fixes: recording clock = UTC time of day + this
+  /// Recordings with GNSS fixes (their own or gnss_file): GPS as the world reference (docs/gnss.md);
+  /// false: IMU only.
+  bool use_gnss = true;
+  gnss::GnssSettings gnss;
   /// Ground truth from a file (TUM, EuRoC csv, ORB-SLAM3 camera file) instead of the recording's.
   std::optional<std::filesystem::path> groundtruth;
   /// The ground-truth file's poses are of the body (IMU) or of cam0 (converted with cam0's T_BS).
@@ -59,6 +67,7 @@ struct RunResult {
   std::filesystem::path summary_json;
   std::optional<std::filesystem::path> groundtruth_tum;
   std::optional<std::filesystem::path> landmarks_ply;  ///< with vision: the visual fixed points
+  std::optional<std::filesystem::path> geodetic_csv;   ///< with GNSS: trajectory_geodetic.csv (and track.*)
   std::optional<std::filesystem::path> report_html;    ///< pictures and report (unless options.report is off)
   RunSummary summary;                                  ///< what summary.json holds
 };

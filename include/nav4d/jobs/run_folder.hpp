@@ -21,6 +21,10 @@ inline constexpr RunFile kTrajectory4d{"trajectory4d.csv", "10-DoF space-time tr
 inline constexpr RunFile kSummary{"summary.json", "figures of the run"};
 inline constexpr RunFile kGroundTruthTum{"groundtruth.tum", "the reference in the output frame (TUM)"};
 inline constexpr RunFile kLandmarks{"landmarks.ply", "visual fixed points (world frame)"};
+inline constexpr RunFile kGeodetic{"trajectory_geodetic.csv", "the trajectory in WGS84 and ECEF"};
+inline constexpr RunFile kTrackGeojson{"track.geojson", "the track (GeoJSON)"};
+inline constexpr RunFile kTrackKml{"track.kml", "the track (KML)"};
+inline constexpr RunFile kTrackGpx{"track.gpx", "the track (GPX)"};
 inline constexpr RunFile kReport{"report.html", "the run's report"};
 inline constexpr RunFile kPictures{"pictures", "the run's pictures"};
 inline constexpr RunFile kStereo{"stereo", "depth of the built-in input's stereo pair"};

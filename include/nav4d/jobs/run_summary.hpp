@@ -59,6 +59,44 @@ struct VioInfo {
   std::pair<double, double> span_s{0.0, 0.0};  ///< first and last frame, s after the first IMU sample
 };
 
+/// summary.json's "gnss" (GPS as the world reference, docs/gnss.md).
+struct GnssInfo {
+  std::size_t fixes = 0, used = 0, rejected_gate = 0, in_outage = 0, outside_span = 0, skipped_by_reader = 0;
+  std::size_t gaps = 0, velocity_updates = 0, speed_updates = 0;
+  double longest_gap_s = 0.0, speed_scale = 1.0;
+  std::vector<double> travel_axis_body{1.0, 0.0, 0.0};
+  double latency_s = 0.0;
+  std::string latency_source, latency_note;
+  std::vector<double> datum_lat_lon_h{0.0, 0.0, 0.0};  ///< deg, deg, m (ellipsoidal)
+  std::vector<double> lever_arm_m{0.0, 0.0, 0.0};
+  double gravity_mps2 = 0.0;
+  std::string initialisation, heights = "ellipsoidal (WGS84)";
+  double start_t_s = 0.0;
+  /// Against the recording's geo-referenced reference (no alignment), when it has one.
+  std::optional<double> horizontal_median_m, horizontal_p95_m, horizontal_max_m, vertical_median_m;
+  std::optional<double> along_track_median_m, cross_track_median_m;
+  std::optional<double> roll_median_deg, pitch_median_deg, yaw_median_deg;
+  /// Per outage: start, duration, horizontal error at its end and its maximum inside it (m).
+  std::vector<std::vector<double>> outages;
+
+  /// Calls f(key, field) for every field: one list for writing and reading summary.json.
+  template <class Self, class F>
+  static void visit(Self& g, F&& f) {
+    f("fixes", g.fixes), f("used", g.used), f("rejected_gate", g.rejected_gate), f("in_outage", g.in_outage);
+    f("outside_span", g.outside_span), f("skipped_by_reader", g.skipped_by_reader), f("gaps", g.gaps);
+    f("velocity_updates", g.velocity_updates), f("speed_updates", g.speed_updates);
+    f("longest_gap_s", g.longest_gap_s), f("speed_scale", g.speed_scale), f("travel_axis_body", g.travel_axis_body);
+    f("latency_s", g.latency_s), f("latency_source", g.latency_source), f("latency_note", g.latency_note);
+    f("datum_lat_lon_h", g.datum_lat_lon_h), f("lever_arm_m", g.lever_arm_m), f("gravity_mps2", g.gravity_mps2);
+    f("initialisation", g.initialisation), f("heights", g.heights), f("start_t_s", g.start_t_s);
+    f("horizontal_median_m", g.horizontal_median_m), f("horizontal_p95_m", g.horizontal_p95_m);
+    f("horizontal_max_m", g.horizontal_max_m), f("vertical_median_m", g.vertical_median_m);
+    f("along_track_median_m", g.along_track_median_m), f("cross_track_median_m", g.cross_track_median_m);
+    f("roll_median_deg", g.roll_median_deg), f("pitch_median_deg", g.pitch_median_deg);
+    f("yaw_median_deg", g.yaw_median_deg), f("outages", g.outages);
+  }
+};
+
 /// summary.json's "accuracy": the run against its reference (eval::RunAccuracy, flattened).
 struct AccuracyInfo {
   std::optional<eval::TrajectoryErrors> se3;  ///< its transform is not written (only the scale)
@@ -90,6 +128,7 @@ struct RunSummary {
   RunSettings settings;
   bool smoothed = false;
   std::optional<VioInfo> vio;
+  std::optional<GnssInfo> gnss;
   std::optional<AccuracyInfo> accuracy;
   /// The depth and perception sections, as their jobs write them (stereo_job, perception_job).
   std::optional<nlohmann::json> stereo, perception;
