@@ -140,8 +140,8 @@ void add_run(CLI::App& app, Registry& registry) {
                 << " m, top speed " << s.top_speed_mps << " m/s, Gamma " << s.gamma_min << " .. " << s.gamma_max
                 << "\n";
       if (s.gnss) {
-        std::cout << "GNSS: " << s.gnss->used << " of " << s.gnss->fixes << " fixes used, latency "
-                  << s.gnss->latency_s << " s (" << s.gnss->latency_source << ")";
+        std::cout << "GNSS: " << s.gnss->used << " of " << s.gnss->fixes << " fixes used, latency " << s.gnss->latency_s
+                  << " s (" << s.gnss->latency_source << ")";
         if (s.gnss->horizontal_median_m) {
           std::cout << "; horizontal error median " << *s.gnss->horizontal_median_m << " m, p95 "
                     << *s.gnss->horizontal_p95_m << " m";

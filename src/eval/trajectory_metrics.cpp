@@ -288,7 +288,8 @@ LocalFrameErrors local_frame_errors(const StampedTrajectory& reference, const St
     while (j + 2 < estimate.size() && estimate[j + 1].t_ns < r.t_ns) ++j;
     const auto& a = estimate[j];
     const auto& b = estimate[j + 1];
-    const double w = b.t_ns > a.t_ns ? static_cast<double>(r.t_ns - a.t_ns) / static_cast<double>(b.t_ns - a.t_ns) : 0.0;
+    const double w =
+        b.t_ns > a.t_ns ? static_cast<double>(r.t_ns - a.t_ns) / static_cast<double>(b.t_ns - a.t_ns) : 0.0;
     const Eigen::Vector3d p = a.p + w * (b.p - a.p);
     const Eigen::Quaterniond q = a.q.slerp(w, b.q);
     const Eigen::Vector3d e = p - r.p;

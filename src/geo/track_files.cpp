@@ -19,7 +19,7 @@ std::vector<const TrackPoint*> thinned(const std::vector<TrackPoint>& track, dou
   std::vector<const TrackPoint*> out;
   for (std::size_t i = 0; i < track.size(); ++i) {
     const bool last = i + 1 == track.size();
-    if (out.empty() || last || track[i].t_s - out.back()->t_s >= min_interval_s) out.push_back(&track[i]);
+    if (out.empty() || last || track[i].t_s - out.back()->t_s >= min_interval_s - 1e-6) out.push_back(&track[i]);
   }
   return out;
 }

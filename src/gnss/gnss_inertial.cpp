@@ -5,7 +5,6 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <functional>
 #include <limits>
 
@@ -20,9 +19,9 @@
 namespace nav4d::gnss {
 namespace {
 
-using imu::InsFilter;
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
+using imu::InsFilter;
 using spacetime::skew;
 
 /// A fix in the ENU frame at its measurement epoch.
@@ -53,10 +52,19 @@ double seconds(std::int64_t ns) { return static_cast<double>(ns) * 1e-9; }
 /// The fixes in ENU, each at its epoch (the log's where `per_fix_epochs`, else arrival - latency),
 /// without those in outages or outside [t_first, t_last]; sorted by epoch.
 std::vector<EnuFix> enu_fixes(const imu::Recording& rec, const geo::LocalFrame& enu, const GnssSettings& s,
-                              bool per_fix_epochs, double latency_s, GnssStats& st) {
+                              bool per_fix_epochs, double latency_s, GnssStats& st, double velocity_extra_lag_s = 0.0) {
   std::vector<EnuFix> out;
+  // A receiver whose velocity lags its position by velocity_extra_lag_s: each velocity moved to its
+  // position's epoch with the central difference of its neighbours.
+  const auto vel_of = [](const imu::GnssFix& f) {
+    return Eigen::Vector2d(f.speed_mps * std::sin(f.course_rad), f.speed_mps * std::cos(f.course_rad));
+  };
+  const auto has_vel = [&](const imu::GnssFix& f) {
+    return std::isfinite(f.speed_mps) && std::isfinite(f.course_rad) && f.speed_mps >= s.min_course_speed_mps;
+  };
   const std::int64_t t0 = rec.imu.front().t_ns, t1 = rec.imu.back().t_ns;
-  for (const auto& f : rec.gnss) {
+  for (std::size_t fi = 0; fi < rec.gnss.size(); ++fi) {
+    const imu::GnssFix& f = rec.gnss[fi];
     EnuFix e;
     e.epoch_ns = per_fix_epochs && f.epoch_t_ns ? *f.epoch_t_ns
                                                 : f.t_ns - static_cast<std::int64_t>(std::llround(latency_s * 1e9));
@@ -76,7 +84,14 @@ std::vector<EnuFix> enu_fixes(const imu::Recording& rec, const geo::LocalFrame& 
     if (s.use_velocity && std::isfinite(f.speed_mps) && std::isfinite(f.course_rad) &&
         f.speed_mps >= s.min_course_speed_mps) {
       e.has_velocity = true;
-      e.v_en = {f.speed_mps * std::sin(f.course_rad), f.speed_mps * std::cos(f.course_rad)};
+      e.v_en = vel_of(f);
+      if (velocity_extra_lag_s != 0.0 && fi > 0 && fi + 1 < rec.gnss.size() && has_vel(rec.gnss[fi - 1]) &&
+          has_vel(rec.gnss[fi + 1])) {
+        const double span = seconds(rec.gnss[fi + 1].t_ns - rec.gnss[fi - 1].t_ns);
+        if (span > 0 && span < 0.5) {
+          e.v_en += (vel_of(rec.gnss[fi + 1]) - vel_of(rec.gnss[fi - 1])) / span * velocity_extra_lag_s;
+        }
+      }
     }
     out.push_back(e);
   }
@@ -119,7 +134,7 @@ Pass run_pass(const imu::Recording& rec, const std::vector<EnuFix>& fixes, const
       const bool speed_due = speed.on && si < rec.speed.size() && rec.speed[si].t_ns <= next_t_ns;
       if (!fix_due && !speed_due) break;
       if (fix_due && (!speed_due || fixes[fi].epoch_ns <= rec.speed[si].t_ns)) {
-      const EnuFix fix = fixes[fi++];
+        const EnuFix fix = fixes[fi++];
         pos.push_aiding(fix.epoch_ns, [&, fix](InsFilter& f, std::int64_t state_t_ns) -> std::uint32_t {
           const imu::NavState& x = f.state();
           const double dt = seconds(fix.epoch_ns - state_t_ns);  // (-1 IMU period, 0]
@@ -133,8 +148,10 @@ Pass run_pass(const imu::Recording& rec, const std::vector<EnuFix>& fixes, const
           Eigen::MatrixXd rn = Eigen::MatrixXd::Zero(3, 3);
           rn.diagonal() << fix.sigma_h * fix.sigma_h, fix.sigma_h * fix.sigma_h, fix.sigma_v * fix.sigma_v;
           const Eigen::MatrixXd sm = h * f.covariance() * h.transpose() + rn;
-          const double nis = y.dot(sm.ldlt().solve(y));
-          pass.nis_sum += std::min(nis, 50.0);
+          const auto ldlt = sm.ldlt();
+          // The innovations' negative log-likelihood (up to a constant): a delay that inflates the
+          // covariance does not look better for it.
+          pass.nis_sum += std::min(y.dot(ldlt.solve(y)), 50.0) + ldlt.vectorD().array().log().sum();
           ++pass.nis_n;
           if (!f.update(y, h, rn, gate)) {
             ++st.rejected_gate;
@@ -160,34 +177,34 @@ Pass run_pass(const imu::Recording& rec, const std::vector<EnuFix>& fixes, const
         });
         continue;
       }
-        const imu::SpeedSample sp = rec.speed[si++];
-        if (sp.t_ns < next_speed_ns) continue;
-        next_speed_ns = sp.t_ns + speed_step_ns;
-        pos.push_aiding(sp.t_ns, [&, sp](InsFilter& f, std::int64_t) -> std::uint32_t {
-          const imu::NavState& x = f.state();
-          const Matrix3d rt = x.q.toRotationMatrix().transpose();
-          // Body axes: the travel axis and two across it.
-          const Vector3d a = speed.axis;
-          Vector3d b = a.cross(Vector3d::UnitZ());
-          if (b.norm() < 0.1) b = a.cross(Vector3d::UnitY());
-          b.normalize();
-          const Vector3d c = a.cross(b);
-          Eigen::Matrix3d axes;
-          axes.row(0) = a.transpose();
-          axes.row(1) = b.transpose();
-          axes.row(2) = c.transpose();
-          const Vector3d vb = axes * rt * x.v;
-          Eigen::MatrixXd h = Eigen::MatrixXd::Zero(3, imu::kStateDim);
-          h.block<3, 3>(0, 3) = axes * rt;
-          h.block<3, 3>(0, 6) = axes * rt * skew(x.v);
-          const Eigen::VectorXd y = Vector3d(speed.scale * sp.speed_mps, 0.0, 0.0) - vb;
-          Eigen::MatrixXd rn = Eigen::MatrixXd::Zero(3, 3);
-          rn.diagonal() << s.speed_sigma_mps * s.speed_sigma_mps, s.nhc_sigma_mps * s.nhc_sigma_mps,
-              s.nhc_sigma_mps * s.nhc_sigma_mps;
-          if (!f.update(y, h, rn, 30.0)) return 0u;
-          ++st.speed_updates;
-          return imu::kFlagSpeed;
-        });
+      const imu::SpeedSample sp = rec.speed[si++];
+      if (sp.t_ns < next_speed_ns) continue;
+      next_speed_ns = sp.t_ns + speed_step_ns;
+      pos.push_aiding(sp.t_ns, [&, sp](InsFilter& f, std::int64_t) -> std::uint32_t {
+        const imu::NavState& x = f.state();
+        const Matrix3d rt = x.q.toRotationMatrix().transpose();
+        // Body axes: the travel axis and two across it.
+        const Vector3d a = speed.axis;
+        Vector3d b = a.cross(Vector3d::UnitZ());
+        if (b.norm() < 0.1) b = a.cross(Vector3d::UnitY());
+        b.normalize();
+        const Vector3d c = a.cross(b);
+        Eigen::Matrix3d axes;
+        axes.row(0) = a.transpose();
+        axes.row(1) = b.transpose();
+        axes.row(2) = c.transpose();
+        const Vector3d vb = axes * rt * x.v;
+        Eigen::MatrixXd h = Eigen::MatrixXd::Zero(3, imu::kStateDim);
+        h.block<3, 3>(0, 3) = axes * rt;
+        h.block<3, 3>(0, 6) = axes * rt * skew(x.v);
+        const Eigen::VectorXd y = Vector3d(speed.scale * sp.speed_mps, 0.0, 0.0) - vb;
+        Eigen::MatrixXd rn = Eigen::MatrixXd::Zero(3, 3);
+        rn.diagonal() << s.speed_sigma_mps * s.speed_sigma_mps, s.nhc_sigma_mps * s.nhc_sigma_mps,
+            s.nhc_sigma_mps * s.nhc_sigma_mps;
+        if (!f.update(y, h, rn, 30.0)) return 0u;
+        ++st.speed_updates;
+        return imu::kFlagSpeed;
+      });
     }
   };
   pass.trajectory = imu::run_positioning(rec, ps, smooth, progress, before);
@@ -214,18 +231,21 @@ Vector3d travel_axis(const imu::Trajectory4D& traj, WorldFrame frame) {
   return Vector3d(*median(xs), 0.0, *median(zs)).normalized();
 }
 
-/// CAN speed * scale = GNSS ground speed: the median ratio where both exceed 3 m/s.
-double speed_scale(const imu::Recording& rec) {
+/// CAN speed * scale = GNSS ground speed: the median ratio where both exceed 3 m/s, each fix
+/// against the speed `lag_s` before its arrival.
+double speed_scale(const imu::Recording& rec, double lag_s) {
+  const auto lag_ns = static_cast<std::int64_t>(std::llround(lag_s * 1e9));
   std::vector<double> ratios;
   std::size_t j = 0;
   for (const auto& f : rec.gnss) {
     if (!(f.speed_mps > 3.0)) continue;
-    while (j + 1 < rec.speed.size() && rec.speed[j + 1].t_ns <= f.t_ns) ++j;
+    const std::int64_t t = f.t_ns - lag_ns;
+    while (j + 1 < rec.speed.size() && rec.speed[j + 1].t_ns <= t) ++j;
     if (j + 1 >= rec.speed.size()) break;
     const auto& a = rec.speed[j];
     const auto& b = rec.speed[j + 1];
-    if (a.t_ns > f.t_ns) continue;
-    const double w = seconds(f.t_ns - a.t_ns) / std::max(1e-9, seconds(b.t_ns - a.t_ns));
+    if (a.t_ns > t) continue;
+    const double w = seconds(t - a.t_ns) / std::max(1e-9, seconds(b.t_ns - a.t_ns));
     const double can = a.speed_mps + w * (b.speed_mps - a.speed_mps);
     if (can > 3.0) ratios.push_back(f.speed_mps / can);
   }
@@ -257,7 +277,7 @@ std::optional<std::pair<double, double>> grid_minimum(const std::function<double
 /// than 20 fixes above min_speed inside the speed log. Returns the delay and the rms residual.
 std::optional<std::pair<double, double>> latency_from_speed(const std::vector<imu::SpeedSample>& speed,
                                                             const std::vector<imu::GnssFix>& fixes, double min_speed,
-                                                            double max_s) {
+                                                            double max_s, double* scale_out = nullptr) {
   if (speed.size() < 2) return std::nullopt;
   const auto speed_at = [&](std::int64_t t) -> std::optional<double> {
     if (t < speed[0].t_ns || t > speed[speed.size() - 1].t_ns) return std::nullopt;
@@ -265,27 +285,34 @@ std::optional<std::pair<double, double>> latency_from_speed(const std::vector<im
                                      [](std::int64_t x, const imu::SpeedSample& s) { return x < s.t_ns; });
     const std::size_t k = std::min<std::size_t>(static_cast<std::size_t>(it - speed.begin()), speed.size() - 1);
     const std::size_t j = k == 0 ? 0 : k - 1;
-    const double w = speed[k].t_ns > speed[j].t_ns ? seconds(t - speed[j].t_ns) / seconds(speed[k].t_ns - speed[j].t_ns) : 0.0;
+    const double w =
+        speed[k].t_ns > speed[j].t_ns ? seconds(t - speed[j].t_ns) / seconds(speed[k].t_ns - speed[j].t_ns) : 0.0;
     return speed[j].speed_mps + w * (speed[k].speed_mps - speed[j].speed_mps);
   };
   std::size_t usable = 0;
   for (const auto& f : fixes) usable += f.speed_mps >= min_speed;
   if (usable < 20) return std::nullopt;
-  return grid_minimum(
-      [&](double d) {
-        double sgc = 0.0, scc = 0.0, sgg = 0.0;
-        std::size_t n = 0;
-        for (const auto& f : fixes) {
-          if (!(f.speed_mps >= min_speed)) continue;
-          const auto c = speed_at(f.t_ns - static_cast<std::int64_t>(std::llround(d * 1e9)));
-          if (!c) continue;
-          sgc += f.speed_mps * *c, scc += *c * *c, sgg += f.speed_mps * f.speed_mps;
-          ++n;
-        }
-        if (n < 20 || scc <= 0) return std::numeric_limits<double>::infinity();
-        return std::max(0.0, (sgg - sgc * sgc / scc) / static_cast<double>(n));
-      },
-      max_s);
+  double scale = 1.0;
+  const auto fit = [&](double d) {
+    double sgc = 0.0, scc = 0.0, sgg = 0.0;
+    std::size_t n = 0;
+    for (const auto& f : fixes) {
+      if (!(f.speed_mps >= min_speed)) continue;
+      const auto c = speed_at(f.t_ns - static_cast<std::int64_t>(std::llround(d * 1e9)));
+      if (!c) continue;
+      sgc += f.speed_mps * *c, scc += *c * *c, sgg += f.speed_mps * f.speed_mps;
+      ++n;
+    }
+    if (n < 20 || scc <= 0) return std::numeric_limits<double>::infinity();
+    scale = sgc / scc;
+    return std::max(0.0, (sgg - sgc * sgc / scc) / static_cast<double>(n));
+  };
+  const auto best = grid_minimum(fit, max_s);
+  if (best && scale_out) {
+    (void)fit(best->first);  // the scale at the chosen delay
+    *scale_out = scale;
+  }
+  return best;
 }
 
 /// The fix latency from the acceleration: each fix's velocity difference to its neighbours (the
@@ -294,9 +321,9 @@ std::optional<std::pair<double, double>> latency_from_speed(const std::vector<im
 /// in [0, max_s] with the least squared difference (a constant offset removed). nullopt with
 /// fewer than 20 usable fixes. Returns the delay and the rms residual.
 std::optional<std::pair<double, double>> latency_from_acceleration(const imu::Recording& run_rec,
-                                                                    const imu::Trajectory4D& pass, WorldFrame frame,
-                                                                    const std::vector<imu::GnssFix>& fixes,
-                                                                    double gravity, double min_speed, double max_s) {
+                                                                   const imu::Trajectory4D& pass, WorldFrame frame,
+                                                                   const std::vector<imu::GnssFix>& fixes,
+                                                                   double gravity, double min_speed, double max_s) {
   const auto& poses = pass.poses;
   const std::size_t n = std::min(poses.size(), run_rec.imu.size());
   if (n < 100) return std::nullopt;
@@ -408,8 +435,8 @@ GnssResult run_gnss_inertial(const imu::Recording& rec, const imu::PositionerSet
   if (rec.gnss.back().t_ns < rec.imu.front().t_ns || rec.gnss.front().t_ns > rec.imu.back().t_ns) {
     throw InvalidArgument("the GNSS fixes (" + fmt_num(seconds(rec.gnss.front().t_ns), 3) + " to " +
                           fmt_num(seconds(rec.gnss.back().t_ns), 3) + " s) do not overlap the IMU's span (" +
-                          fmt_num(seconds(rec.imu.front().t_ns), 3) + " to " + fmt_num(seconds(rec.imu.back().t_ns), 3) +
-                          " s): are both on the same clock?");
+                          fmt_num(seconds(rec.imu.front().t_ns), 3) + " to " +
+                          fmt_num(seconds(rec.imu.back().t_ns), 3) + " s): are both on the same clock?");
   }
   GnssResult out;
   GnssStats& st = out.stats;
@@ -427,8 +454,8 @@ GnssResult run_gnss_inertial(const imu::Recording& rec, const imu::PositionerSet
     for (const auto& f : rec.gnss) d.push_back(seconds(f.t_ns - *f.epoch_t_ns));
     log_note = "; the log's epochs say " + fmt_num(*median(d), 4) + " s";
   }
-  const bool log_epochs =
-      !settings.latency_s && settings.latency_mode == LatencyMode::kLog && std::all_of(rec.gnss.begin(), rec.gnss.end(), [](const auto& f) { return f.epoch_t_ns; });
+  const bool log_epochs = !settings.latency_s && settings.latency_mode == LatencyMode::kLog &&
+                          std::all_of(rec.gnss.begin(), rec.gnss.end(), [](const auto& f) { return f.epoch_t_ns; });
   double latency = settings.latency_s.value_or(0.0);
   if (settings.latency_s) {
     st.latency_source = LatencySource::kSetting;
@@ -458,7 +485,8 @@ GnssResult run_gnss_inertial(const imu::Recording& rec, const imu::PositionerSet
   run_rec.noise = rec.noise;
   run_rec.t_body_sensor = rec.t_body_sensor;
   std::size_t start = 0;
-  const auto moving = std::find_if(first_fixes.begin(), first_fixes.end(), [](const EnuFix& f) { return f.has_velocity; });
+  const auto moving =
+      std::find_if(first_fixes.begin(), first_fixes.end(), [](const EnuFix& f) { return f.has_velocity; });
   const bool moving_start = moving != first_fixes.end() && seconds(moving->epoch_ns - rec.imu.front().t_ns) < 30.0;
   if (moving_start) {
     while (start < rec.imu.size() && rec.imu[start].t_ns < moving->epoch_ns) ++start;
@@ -508,60 +536,71 @@ GnssResult run_gnss_inertial(const imu::Recording& rec, const imu::PositionerSet
     const Pass p0 = run_pass(run_rec, first_fixes, ps, settings, speed, false, {});
     speed.on = true;
     speed.axis = travel_axis(p0.trajectory, ps.frame);
-    speed.scale = speed_scale(rec);
+    speed.scale = speed_scale(rec, latency);
   }
   st.speed_scale = speed.scale;
   st.travel_axis_body = speed.axis;
 
-  // Latency: the IMU's acceleration against the fixes' velocity changes (the IMU is not
-  // delayed); where the fixes carry no velocity, the delay with the smallest innovations.
-  std::optional<std::pair<double, double>> from_speed, from_accel;
-  if (!settings.latency_s && !log_epochs && settings.use_speed && !std::getenv("NISONLY")) {
-    from_speed = latency_from_speed(rec.speed, rec.gnss, std::max(settings.min_course_speed_mps, 1.0),
-                                    settings.latency_search_max_s);
-  }
-  if (!settings.latency_s && !log_epochs && !from_speed && !std::getenv("NISONLY")) {
-    const Pass p0 = run_pass(run_rec, first_fixes, ps, settings, SpeedAiding{}, false, {});
-    from_accel = latency_from_acceleration(run_rec, p0.trajectory, ps.frame, rec.gnss, st.gravity_mps2,
-                                           settings.min_course_speed_mps, settings.latency_search_max_s);
-  }
-  if (from_speed) {
-    latency = from_speed->first;
-    st.latency_source = LatencySource::kEstimated;
-    st.latency_note = "the delay in [0, " + fmt_num(settings.latency_search_max_s) +
-                      "] s that best matches the fixes' ground speed to the vehicle speed (rms " +
-                      fmt_num(from_speed->second, 3) + " m/s)" + log_note;
-  } else if (from_accel) {
-    latency = from_accel->first;
-    st.latency_source = LatencySource::kEstimated;
-    st.latency_note = "the delay in [0, " + fmt_num(settings.latency_search_max_s) +
-                      "] s that best matches the fixes' velocity changes to the IMU's acceleration (rms " +
-                      fmt_num(from_accel->second, 3) + " m/s^2)" + log_note;
-  } else if (!settings.latency_s && !log_epochs) {
+  // Latency, in two parts (a receiver's velocity may lag its position: comma2k19's u-blox speed
+  // does, docs/gnss.md). The velocity's delay: the fixes' speed against the vehicle speed, else
+  // their velocity changes against the IMU's acceleration (neither is delayed). The position's:
+  // the delay whose position innovations are smallest, the velocities moved by the difference.
+  double velocity_latency = latency;
+  const bool estimate = !settings.latency_s && !log_epochs;
+  std::string velocity_note;
+  if (estimate) {
+    std::optional<std::pair<double, double>> v_lag;
+    if (settings.use_speed) {
+      double scale = 1.0;
+      v_lag = latency_from_speed(rec.speed, rec.gnss, std::max(settings.min_course_speed_mps, 1.0),
+                                 settings.latency_search_max_s, &scale);
+      if (v_lag) {
+        velocity_note = "the fixes' ground speed against the vehicle speed";
+        if (speed.on) speed.scale = st.speed_scale = scale;  // fitted at the delay, not at arrival
+      }
+    }
+    if (!v_lag) {
+      const Pass p0 = run_pass(run_rec, first_fixes, ps, settings, SpeedAiding{}, false, {});
+      v_lag = latency_from_acceleration(run_rec, p0.trajectory, ps.frame, rec.gnss, st.gravity_mps2,
+                                        settings.min_course_speed_mps, settings.latency_search_max_s);
+      if (v_lag) velocity_note = "the fixes' velocity changes against the IMU's acceleration";
+    }
+    if (v_lag) velocity_latency = v_lag->first;
     const auto nis_at = [&](double lat) {
       GnssStats tmp;
-      const Pass p = run_pass(run_rec, enu_fixes(rec, enu, settings, false, lat, tmp), ps, settings, speed, false, {});
+      const double extra = v_lag ? velocity_latency - lat : 0.0;
+      const Pass p =
+          run_pass(run_rec, enu_fixes(rec, enu, settings, false, lat, tmp, extra), ps, settings, speed, false, {});
       return p.nis_n ? p.nis_sum / static_cast<double>(p.nis_n) : std::numeric_limits<double>::infinity();
     };
-    double best = 0.0, best_nis = std::numeric_limits<double>::infinity();
-    for (double lat = 0.0; lat <= settings.latency_search_max_s + 1e-9; lat += 0.05) {
+    // With a velocity delay, the position's is searched from 0.2 s before it to 0.05 s after it (a
+    // receiver's position does not lag its velocity; the likelihood is flat far from the truth).
+    const double from = v_lag ? std::max(0.0, velocity_latency - 0.2) : 0.0;
+    const double to =
+        v_lag ? std::min(settings.latency_search_max_s, velocity_latency + 0.05) : settings.latency_search_max_s;
+    double best = from, best_nis = std::numeric_limits<double>::infinity();
+    for (double lat = from; lat <= to + 1e-9; lat += 0.05) {
       const double v = nis_at(lat);
       if (v < best_nis) best_nis = v, best = lat;
     }
-    const double lo = std::max(0.0, best - 0.05), hi = std::min(settings.latency_search_max_s, best + 0.05);
+    const double lo = std::max(from, best - 0.05), hi = std::min(to, best + 0.05);
     for (double lat = lo; lat <= hi + 1e-9; lat += 0.005) {
       const double v = nis_at(lat);
       if (v < best_nis) best_nis = v, best = lat;
     }
     latency = best;
+    if (!v_lag) velocity_latency = latency;
     st.latency_source = LatencySource::kEstimated;
-    st.latency_note = "the delay in [0, " + fmt_num(settings.latency_search_max_s) +
-                      "] s with the smallest mean normalised innovation (" + fmt_num(best_nis, 3) + ")" + log_note;
+    st.latency_note =
+        "position: the delay in [" + fmt_num(from, 3) + ", " + fmt_num(to, 3) +
+        "] s with the most likely position innovations (mean -log L " + fmt_num(best_nis, 3) + "); velocity: " +
+        (v_lag ? fmt_num(velocity_latency, 4) + " s from " + velocity_note : std::string("the same")) + log_note;
   }
+  st.velocity_latency_s = velocity_latency;
   st.latency_s = latency;
 
   GnssStats counts;
-  const auto fixes = enu_fixes(rec, enu, settings, log_epochs, latency, counts);
+  const auto fixes = enu_fixes(rec, enu, settings, log_epochs, latency, counts, velocity_latency - latency);
   Pass pass = run_pass(run_rec, fixes, ps, settings, speed, smooth, progress);
   st.used = pass.counts.used;
   st.rejected_gate = pass.counts.rejected_gate;

@@ -30,8 +30,9 @@ detail::NpyArray array(const fs::path& file, std::size_t cols, std::size_t rows 
                      std::to_string(a.cols) + " columns where " + std::to_string(cols) + " are expected");
   }
   if (rows != 0 && a.rows != rows) {
-    throw ParseError(file.string(), 0, "shape",
-                     std::to_string(a.rows) + " rows where " + std::to_string(rows) + " (as many as its t) are expected");
+    throw ParseError(
+        file.string(), 0, "shape",
+        std::to_string(a.rows) + " rows where " + std::to_string(rows) + " (as many as its t) are expected");
   }
   return a;
 }
@@ -54,8 +55,8 @@ double gps_minus_utc_s(double unix_s) {
     double from_unix_s;
     double offset_s;
   };
-  static constexpr Leap kLeaps[] = {{1136073600.0, 14.0}, {1230768000.0, 15.0}, {1341100800.0, 16.0},
-                                    {1435708800.0, 17.0}, {1483228800.0, 18.0}};
+  static constexpr Leap kLeaps[] = {
+      {1136073600.0, 14.0}, {1230768000.0, 15.0}, {1341100800.0, 16.0}, {1435708800.0, 17.0}, {1483228800.0, 18.0}};
   double off = 13.0;
   for (const Leap& l : kLeaps) {
     if (unix_s >= l.from_unix_s) off = l.offset_s;

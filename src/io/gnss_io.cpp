@@ -72,13 +72,28 @@ GnssLog read_gnss_csv(const fs::path& file) {
   {
     std::size_t i = 0;
     CsvRow header(reader, line);
-    static const std::map<std::string, std::string> kAliases = {
-        {"t", "t_s"},          {"time", "t_s"},         {"t_s", "t_s"},        {"lat", "lat_deg"},
-        {"lat_deg", "lat_deg"}, {"latitude", "lat_deg"}, {"lon", "lon_deg"},    {"lon_deg", "lon_deg"},
-        {"longitude", "lon_deg"}, {"h", "h_m"},          {"h_m", "h_m"},        {"height", "h_m"},
-        {"sigma_h", "sigma_h_m"}, {"sigma_h_m", "sigma_h_m"}, {"sigma_v", "sigma_v_m"}, {"sigma_v_m", "sigma_v_m"},
-        {"speed", "speed_mps"}, {"speed_mps", "speed_mps"}, {"course", "course_deg"}, {"course_deg", "course_deg"},
-        {"epoch_s", "epoch_s"}, {"epoch", "epoch_s"}};
+    static const std::map<std::string, std::string> kAliases = {{"t", "t_s"},
+                                                                {"time", "t_s"},
+                                                                {"t_s", "t_s"},
+                                                                {"lat", "lat_deg"},
+                                                                {"lat_deg", "lat_deg"},
+                                                                {"latitude", "lat_deg"},
+                                                                {"lon", "lon_deg"},
+                                                                {"lon_deg", "lon_deg"},
+                                                                {"longitude", "lon_deg"},
+                                                                {"h", "h_m"},
+                                                                {"h_m", "h_m"},
+                                                                {"height", "h_m"},
+                                                                {"sigma_h", "sigma_h_m"},
+                                                                {"sigma_h_m", "sigma_h_m"},
+                                                                {"sigma_v", "sigma_v_m"},
+                                                                {"sigma_v_m", "sigma_v_m"},
+                                                                {"speed", "speed_mps"},
+                                                                {"speed_mps", "speed_mps"},
+                                                                {"course", "course_deg"},
+                                                                {"course_deg", "course_deg"},
+                                                                {"epoch_s", "epoch_s"},
+                                                                {"epoch", "epoch_s"}};
     for (i = 0; i < header.size(); ++i) {
       const std::string name = lower(header.field(i));
       const auto a = kAliases.find(name);
@@ -91,8 +106,9 @@ GnssLog read_gnss_csv(const fs::path& file) {
     }
     for (const char* need : {"t_s", "lat_deg", "lon_deg", "h_m"}) {
       if (!col.count(need)) {
-        throw ParseError(reader.name(), reader.line_number(), need, std::string("the header has no '") + need +
-                                                                         "' column (t_s, lat_deg, lon_deg, h_m are required)");
+        throw ParseError(
+            reader.name(), reader.line_number(), need,
+            std::string("the header has no '") + need + "' column (t_s, lat_deg, lon_deg, h_m are required)");
       }
     }
   }
@@ -123,7 +139,8 @@ GnssLog read_gnss_csv(const fs::path& file) {
       f.speed_mps = row.number(idx("speed_mps"), "speed_mps");
       f.course_rad = row.number(idx("course_deg"), "course_deg") * M_PI / 180.0;
     }
-    if (has("epoch_s")) f.epoch_t_ns = static_cast<std::int64_t>(std::llround(row.number(idx("epoch_s"), "epoch_s") * 1e9));
+    if (has("epoch_s"))
+      f.epoch_t_ns = static_cast<std::int64_t>(std::llround(row.number(idx("epoch_s"), "epoch_s") * 1e9));
     validate_fix(f, reader.name(), reader.line_number());
     require_increasing(log, f, reader.name(), reader.line_number());
     log.fixes.push_back(f);
@@ -175,8 +192,10 @@ std::optional<double> nmea_angle(const std::string& v, const std::string& hemi, 
   if (!x || v.size() < static_cast<std::size_t>(deg_digits)) return std::nullopt;
   const double d = std::floor(*x / 100.0);
   double a = d + (*x - 100.0 * d) / 60.0;
-  if (hemi == "S" || hemi == "W") a = -a;
-  else if (hemi != "N" && hemi != "E") return std::nullopt;
+  if (hemi == "S" || hemi == "W")
+    a = -a;
+  else if (hemi != "N" && hemi != "E")
+    return std::nullopt;
   return a;
 }
 

@@ -42,14 +42,17 @@ NpyArray parse_npy(const std::string& bytes, const std::string& name) {
   const auto major = static_cast<unsigned char>(bytes[6]);
   std::size_t header_len = 0, header_at = 0;
   if (major == 1) {
-    header_len = static_cast<unsigned char>(bytes[8]) | (static_cast<std::size_t>(static_cast<unsigned char>(bytes[9])) << 8);
+    header_len =
+        static_cast<unsigned char>(bytes[8]) | (static_cast<std::size_t>(static_cast<unsigned char>(bytes[9])) << 8);
     header_at = 10;
   } else if (major == 2 || major == 3) {
     if (bytes.size() < 12) throw ParseError(name, 0, "header", "truncated .npy header");
-    for (int i = 3; i >= 0; --i) header_len = (header_len << 8) | static_cast<unsigned char>(bytes[8 + static_cast<std::size_t>(i)]);
+    for (int i = 3; i >= 0; --i)
+      header_len = (header_len << 8) | static_cast<unsigned char>(bytes[8 + static_cast<std::size_t>(i)]);
     header_at = 12;
   } else {
-    throw ParseError(name, 0, "version", "unsupported .npy format version " + std::to_string(major) + " (1-3 expected)");
+    throw ParseError(name, 0, "version",
+                     "unsupported .npy format version " + std::to_string(major) + " (1-3 expected)");
   }
   if (header_at + header_len > bytes.size()) throw ParseError(name, 0, "header", "truncated .npy header");
   const std::string header = bytes.substr(header_at, header_len);
@@ -82,8 +85,8 @@ NpyArray parse_npy(const std::string& bytes, const std::string& name) {
     dims.push_back(static_cast<std::size_t>(d));
   }
   if (dims.empty() || dims.size() > 2) {
-    throw ParseError(name, 0, "shape", "shape " + shape + " has " + std::to_string(dims.size()) +
-                                           " dimensions; 1 or 2 are expected");
+    throw ParseError(name, 0, "shape",
+                     "shape " + shape + " has " + std::to_string(dims.size()) + " dimensions; 1 or 2 are expected");
   }
   NpyArray a;
   a.rows = dims[0];
@@ -92,8 +95,9 @@ NpyArray parse_npy(const std::string& bytes, const std::string& name) {
   const std::size_t data_at = header_at + header_len;
   if (a.cols != 0 && n / a.cols != a.rows) throw ParseError(name, 0, "shape", "shape " + shape + " overflows");
   if (bytes.size() - data_at != n * 8) {
-    throw ParseError(name, 0, "data", "holds " + std::to_string(bytes.size() - data_at) + " bytes of data; shape " +
-                                          shape + " of float64 needs " + std::to_string(n * 8));
+    throw ParseError(name, 0, "data",
+                     "holds " + std::to_string(bytes.size() - data_at) + " bytes of data; shape " + shape +
+                         " of float64 needs " + std::to_string(n * 8));
   }
   std::vector<double> raw(n);
   if (n > 0) std::memcpy(raw.data(), bytes.data() + data_at, n * 8);  // little-endian host (x86-64, ARM64)

@@ -107,20 +107,23 @@ GnssInfo gnss_info(const gnss::GnssResult& g, const imu::Recording& rec, const i
   if (rec.truth.empty() || rec.truth_frame != WorldFrame::kEnu || traj.poses.size() < 2) return i;
   // The truth is ENU at the recording's datum; the estimate ENU at the run's.
   const geo::LocalFrame run_enu(st.datum);
-  const std::optional<geo::LocalFrame> truth_enu = rec.datum ? std::optional<geo::LocalFrame>(*rec.datum) : std::nullopt;
+  const std::optional<geo::LocalFrame> truth_enu =
+      rec.datum ? std::optional<geo::LocalFrame>(*rec.datum) : std::nullopt;
   StampedTrajectory ref, est;
   for (const auto& t : rec.truth) {
     if (!t.position_valid) continue;
     StampedPose p{t.t_ns, t.p_world, t.q_world_body};
     if (truth_enu) {
       p.p = run_enu.enu_from_ecef(truth_enu->ecef_from_enu(t.p_world));
-      p.q = Eigen::Quaterniond(run_enu.r_ecef_enu().transpose() * truth_enu->r_ecef_enu() * t.q_world_body.toRotationMatrix());
+      p.q = Eigen::Quaterniond(run_enu.r_ecef_enu().transpose() * truth_enu->r_ecef_enu() *
+                               t.q_world_body.toRotationMatrix());
     }
     ref.push_back(p);
   }
   const Eigen::Matrix3d r_enu_frame = rotation_from_enu(options.settings.frame).transpose();
   const Eigen::Quaterniond q_enu_frame(r_enu_frame);
-  for (const auto& p : traj.poses) est.push_back({p.t_ns, r_enu_frame * p.p, (q_enu_frame * p.q_world_body).normalized()});
+  for (const auto& p : traj.poses)
+    est.push_back({p.t_ns, r_enu_frame * p.p, (q_enu_frame * p.q_world_body).normalized()});
   try {
     const eval::LocalFrameErrors e = eval::local_frame_errors(ref, est);
     i.horizontal_median_m = e.horizontal_m.median;
@@ -243,9 +246,10 @@ RunResult run(const RunOptions& options) {
   if (!visual && options.use_gnss && rec.gnss.size() >= 2) {
     geo_ref = gnss::run_gnss_inertial(rec, options.settings, options.gnss, options.smooth, options.progress);
   }
-  const imu::Trajectory4D traj = visual    ? std::move(visual->trajectory)
-                                 : geo_ref ? std::move(geo_ref->trajectory)
-                                           : imu::run_positioning(rec, options.settings, options.smooth, options.progress);
+  const imu::Trajectory4D traj = visual ? std::move(visual->trajectory)
+                                 : geo_ref
+                                     ? std::move(geo_ref->trajectory)
+                                     : imu::run_positioning(rec, options.settings, options.smooth, options.progress);
   const auto t_est = std::chrono::steady_clock::now();
 
   RunResult r;

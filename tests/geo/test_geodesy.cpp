@@ -26,7 +26,7 @@ TEST(Geodesy, EquatorAndPolesInClosedForm) {
 
 TEST(Geodesy, RoundTripsBelowAMillimetre) {
   for (const Geodetic& g : {Geodetic{37.721, -122.4723, 31.6}, Geodetic{-33.9, 151.2, 58.0}, Geodetic{89.9, 10.0, 5.0},
-                           Geodetic{-89.99, -179.9, -50.0}, Geodetic{0.0, 180.0, 8000.0}}) {
+                            Geodetic{-89.99, -179.9, -50.0}, Geodetic{0.0, 180.0, 8000.0}}) {
     const Geodetic back = geo::geodetic_from_ecef(geo::ecef_from_geodetic(g));
     EXPECT_LT((geo::ecef_from_geodetic(back) - geo::ecef_from_geodetic(g)).norm(), 1e-3);
     EXPECT_NEAR(back.h_m, g.h_m, 1e-3);
@@ -133,7 +133,8 @@ TEST(TrackFiles, GpsbabelReadsGpxAndKml) {
   for (const auto& [fmt, file] : {std::pair{"gpx", "t.gpx"}, std::pair{"kml", "t.kml"}}) {
     const auto out = dir / (std::string(fmt) + ".csv");
     const std::string cmd = "gpsbabel -t -i " + std::string(fmt) + " -f '" + (dir / file).string() +
-                            "' -x transform,wpt=trk -o unicsv -F '" + out.string() + "' 2> '" + (dir / "err").string() + "'";
+                            "' -x transform,wpt=trk -o unicsv -F '" + out.string() + "' 2> '" + (dir / "err").string() +
+                            "'";
     ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd << "\n" << slurp(dir / "err");
     const std::string csv = slurp(out);
     EXPECT_GE(std::count(csv.begin(), csv.end(), '\n'), 20) << fmt << ":\n" << csv;

@@ -115,16 +115,17 @@ struct RunAccuracy {
 /// (positions interpolated linearly, attitudes by slerp).
 struct LocalFrameErrors {
   std::size_t count = 0;
-  ErrorStats horizontal_m, vertical_m;  ///< |dx, dy| and |dz|
+  ErrorStats horizontal_m, vertical_m;      ///< |dx, dy| and |dz|
   ErrorStats along_track_m, cross_track_m;  ///< |horizontal error| along and across the reference's velocity
   double horizontal_p95_m = 0.0;
   /// |attitude difference| about the reference's horizontal forward axis, its left axis and up.
   ErrorStats roll_deg, pitch_deg, yaw_deg;
-  std::vector<double> t_s;                 ///< reference times (s after the first reference sample)
+  std::vector<double> t_s;                  ///< reference times (s after the first reference sample)
   std::vector<double> horizontal_series_m;  ///< the horizontal error at each of them
 };
 /// Throws NoResult if fewer than 2 reference samples lie in the estimate's span.
-[[nodiscard]] LocalFrameErrors local_frame_errors(const StampedTrajectory& reference, const StampedTrajectory& estimate);
+[[nodiscard]] LocalFrameErrors local_frame_errors(const StampedTrajectory& reference,
+                                                  const StampedTrajectory& estimate);
 /// The p-quantile (0..1) of values (linear between order statistics); 0 for none.
 [[nodiscard]] double quantile(std::vector<double> values, double p);
 

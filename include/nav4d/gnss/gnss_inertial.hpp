@@ -31,9 +31,8 @@ struct Outage {
 
 /// Where the fix latency (arrival - measurement) came from.
 enum class LatencySource { kLog, kSetting, kEstimated };
-inline constexpr EnumNames<LatencySource, 3> kLatencySourceNames{{{LatencySource::kLog, "log"},
-                                                                  {LatencySource::kSetting, "setting"},
-                                                                  {LatencySource::kEstimated, "estimated"}}};
+inline constexpr EnumNames<LatencySource, 3> kLatencySourceNames{
+    {{LatencySource::kLog, "log"}, {LatencySource::kSetting, "setting"}, {LatencySource::kEstimated, "estimated"}}};
 
 /// How the fix latency is found when no value is set.
 enum class LatencyMode {
@@ -50,46 +49,47 @@ struct GnssSettings {
   Eigen::Vector3d lever_arm_m = Eigen::Vector3d::Zero();  ///< the antenna in the body frame
   /// The datum of the ENU world frame; nullopt: the recording's datum, else the first fix.
   std::optional<Geodetic> origin;
-  double default_sigma_h_m = 1.0;   ///< per horizontal axis, for fixes that carry no sigma
-  double default_sigma_v_m = 2.0;   ///< vertical, same
-  double velocity_sigma_mps = 0.3;  ///< horizontal velocity from speed and course, per axis
+  double default_sigma_h_m = 1.0;     ///< per horizontal axis, for fixes that carry no sigma
+  double default_sigma_v_m = 2.0;     ///< vertical, same
+  double velocity_sigma_mps = 0.3;    ///< horizontal velocity from speed and course, per axis
   double min_course_speed_mps = 2.0;  ///< below this the course is noise: no velocity update
   double gate_chi2 = 16.3;            ///< position innovation gate (3 dof, 99.9 %)
   bool use_velocity = true;
-  bool use_speed = true;            ///< the recording's vehicle speed (CAN) when it has one
-  double speed_sigma_mps = 0.1;     ///< forward speed
-  double nhc_sigma_mps = 0.2;       ///< lateral and vertical velocity of the vehicle (non-holonomic)
-  double speed_rate_hz = 10.0;      ///< speed updates per second (the CAN stream is thinned)
-  bool earth_rotation = true;       ///< Earth rate and Coriolis in the propagation
+  bool use_speed = true;         ///< the recording's vehicle speed (CAN) when it has one
+  double speed_sigma_mps = 0.1;  ///< forward speed
+  double nhc_sigma_mps = 0.2;    ///< lateral and vertical velocity of the vehicle (non-holonomic)
+  double speed_rate_hz = 10.0;   ///< speed updates per second (the CAN stream is thinned)
+  bool earth_rotation = true;    ///< Earth rate and Coriolis in the propagation
   /// Keep the positioner's zero-velocity and zero-rate updates. Off by default: a smooth cruise
   /// looks like rest to the IMU's detector, and a zero-rate update on a gentle curve takes the
   /// turn rate for gyro bias; the fixes and the vehicle speed hold a stop.
   bool zupt = false;
-  std::vector<Outage> outages;      ///< fixes in these windows are dropped
+  std::vector<Outage> outages;        ///< fixes in these windows are dropped
   double latency_search_max_s = 0.6;  ///< the estimated latency lies in [0, this]
   void validate() const;
 };
 
 struct GnssStats {
-  std::size_t fixes = 0;           ///< in the recording
-  std::size_t used = 0;            ///< applied to the filter
-  std::size_t rejected_gate = 0;   ///< gated out
-  std::size_t in_outage = 0;       ///< dropped by an outage window
-  std::size_t outside_span = 0;    ///< before the start or after the last IMU sample
-  std::size_t gaps = 0;            ///< intervals between used fixes longer than 1 s
+  std::size_t fixes = 0;          ///< in the recording
+  std::size_t used = 0;           ///< applied to the filter
+  std::size_t rejected_gate = 0;  ///< gated out
+  std::size_t in_outage = 0;      ///< dropped by an outage window
+  std::size_t outside_span = 0;   ///< before the start or after the last IMU sample
+  std::size_t gaps = 0;           ///< intervals between used fixes longer than 1 s
   double longest_gap_s = 0.0;
   std::size_t velocity_updates = 0;
   std::size_t speed_updates = 0;
-  double speed_scale = 1.0;              ///< CAN speed * scale = ground speed (median ratio to GNSS)
+  double speed_scale = 1.0;  ///< CAN speed * scale = ground speed (median ratio to GNSS)
   Eigen::Vector3d travel_axis_body = Eigen::Vector3d::UnitX();  ///< the vehicle's forward axis in the body frame
-  double latency_s = 0.0;
+  double latency_s = 0.0;                                       ///< of the positions
+  double velocity_latency_s = 0.0;  ///< of the velocities (speed and course), where it differs
   LatencySource latency_source = LatencySource::kSetting;
   std::string latency_note;  ///< how it was found (spread over the fixes, the search's range)
   Geodetic datum;
   Eigen::Vector3d lever_arm_m = Eigen::Vector3d::Zero();
   double gravity_mps2 = 0.0;  ///< normal gravity at the datum
   std::string initialisation;
-  double start_t_s = 0.0;     ///< the run starts at this time after the first IMU sample
+  double start_t_s = 0.0;  ///< the run starts at this time after the first IMU sample
 };
 
 /// Horizontal position sigma after each GNSS update (the filter's, m), for the geodetic outputs.

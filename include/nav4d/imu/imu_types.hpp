@@ -100,7 +100,7 @@ struct Recording {
   std::vector<ImuSample> imu;
   std::vector<MagSample> mag;
   std::vector<TruthSample> truth;
-  std::vector<GnssFix> gnss;      ///< position fixes, in log order (sorted by t_ns)
+  std::vector<GnssFix> gnss;       ///< position fixes, in log order (sorted by t_ns)
   std::vector<SpeedSample> speed;  ///< forward speed of a vehicle (CAN), sorted
   /// The geodetic datum of an ENU world frame, when the recording is geo-referenced (GNSS): the
   /// truth is then in ENU at this datum.

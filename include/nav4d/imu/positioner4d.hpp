@@ -65,13 +65,13 @@ struct PositionerSettings {
   /// tilt: BROAD trial 18 went from 1.2 to 62 deg at 30 m/s^2), so the default keeps everything.
   double accel_reject_mps2 = std::numeric_limits<double>::infinity();
   /// INS mode: gravity (accelerometer low-pass) updates also while moving once the velocity has
-  /// had no aiding (zero-velocity update or an aiding flag of kVelocityAidingFlags) for this long, s, so that an unaided velocity
-  /// error cannot drag the attitude along (infinity: never; 0: always).
+  /// had no aiding (zero-velocity update or an aiding flag of kVelocityAidingFlags) for this long, s, so that an
+  /// unaided velocity error cannot drag the attitude along (infinity: never; 0: always).
   double ins_gravity_after_unaided_s = 15.0;
   /// Accept gated-out zero-velocity updates after this long at rest (infinity: never, for a
   /// vehicle whose smooth cruise can look like rest).
   double zupt_force_s = 0.3;
-  bool zupt = true;           ///< zero-velocity and zero-rate updates at detected rest
+  bool zupt = true;  ///< zero-velocity and zero-rate updates at detected rest
   /// Start from this state (ENU) instead of the stationary alignment, e.g. a ground-truth state
   /// for pure inertial integration. Its t_ns is ignored (the first sample's stamp is used).
   std::optional<NavState> initial_state;

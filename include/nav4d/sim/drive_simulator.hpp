@@ -25,7 +25,7 @@ struct DriveSettings {
   double fix_rate_hz = 10.0;
   double fix_sigma_h_m = 0.5;  ///< white noise per horizontal axis
   double fix_sigma_v_m = 1.0;
-  double fix_latency_s = 0.1;  ///< arrival - measurement
+  double fix_latency_s = 0.1;     ///< arrival - measurement
   bool fix_sigma_in_log = false;  ///< write the sigmas into the fixes (a receiver that reports them)
   Eigen::Vector3d lever_arm_m = Eigen::Vector3d::Zero();  ///< antenna in the body frame
   double speed_rate_hz = 50.0;
