@@ -34,7 +34,8 @@ struct EnuFix {
 };
 
 struct SpeedAiding {
-  bool on = false;
+  bool on = false;   ///< vehicle speed updates (with the constraint)
+  bool nhc = false;  ///< the non-holonomic constraint alone, at speed_rate_hz, where there is no speed
   double scale = 1.0;
   Vector3d axis = Vector3d::UnitX();  ///< the travel axis in the body frame
 };
@@ -117,6 +118,32 @@ Eigen::Quaterniond attitude_from(const Vector3d& up_b, const Eigen::Vector2d& he
   return Eigen::Quaterniond(world * body.transpose()).normalized();
 }
 
+/// A ground vehicle's velocity in its own axes (the travel axis and two across it): the forward
+/// speed when given, and zero lateral and vertical velocity (the non-holonomic constraint).
+bool vehicle_update(InsFilter& f, const SpeedAiding& speed, const GnssSettings& s, std::optional<double> forward_mps) {
+  const imu::NavState& x = f.state();
+  const Matrix3d rt = x.q.toRotationMatrix().transpose();
+  const Vector3d a = speed.axis;
+  Vector3d b = a.cross(Vector3d::UnitZ());
+  if (b.norm() < 0.1) b = a.cross(Vector3d::UnitY());
+  b.normalize();
+  Matrix3d axes;
+  axes.row(0) = a.transpose();
+  axes.row(1) = b.transpose();
+  axes.row(2) = a.cross(b).transpose();
+  const int first = forward_mps ? 0 : 1;  // without a speed, the constraint's two rows only
+  const int rows = 3 - first;
+  const Matrix3d hv = axes * rt;
+  Eigen::MatrixXd h = Eigen::MatrixXd::Zero(rows, imu::kStateDim);
+  h.block(0, 3, rows, 3) = hv.bottomRows(rows);
+  h.block(0, 6, rows, 3) = (hv * skew(x.v)).bottomRows(rows);
+  const Vector3d z(forward_mps.value_or(0.0), 0.0, 0.0);
+  const Eigen::VectorXd y = (z - hv * x.v).tail(rows);
+  Eigen::MatrixXd rn = Eigen::MatrixXd::Identity(rows, rows) * (s.nhc_sigma_mps * s.nhc_sigma_mps);
+  if (forward_mps) rn(0, 0) = s.speed_sigma_mps * s.speed_sigma_mps;
+  return f.update(y, h, rn, 30.0);
+}
+
 Pass run_pass(const imu::Recording& rec, const std::vector<EnuFix>& fixes, const imu::PositionerSettings& ps,
               const GnssSettings& s, const SpeedAiding& speed, bool smooth, const imu::ProgressFn& progress) {
   Pass pass;
@@ -181,33 +208,26 @@ Pass run_pass(const imu::Recording& rec, const std::vector<EnuFix>& fixes, const
       if (sp.t_ns < next_speed_ns) continue;
       next_speed_ns = sp.t_ns + speed_step_ns;
       pos.push_aiding(sp.t_ns, [&, sp](InsFilter& f, std::int64_t) -> std::uint32_t {
-        const imu::NavState& x = f.state();
-        const Matrix3d rt = x.q.toRotationMatrix().transpose();
-        // Body axes: the travel axis and two across it.
-        const Vector3d a = speed.axis;
-        Vector3d b = a.cross(Vector3d::UnitZ());
-        if (b.norm() < 0.1) b = a.cross(Vector3d::UnitY());
-        b.normalize();
-        const Vector3d c = a.cross(b);
-        Eigen::Matrix3d axes;
-        axes.row(0) = a.transpose();
-        axes.row(1) = b.transpose();
-        axes.row(2) = c.transpose();
-        const Vector3d vb = axes * rt * x.v;
-        Eigen::MatrixXd h = Eigen::MatrixXd::Zero(3, imu::kStateDim);
-        h.block<3, 3>(0, 3) = axes * rt;
-        h.block<3, 3>(0, 6) = axes * rt * skew(x.v);
-        const Eigen::VectorXd y = Vector3d(speed.scale * sp.speed_mps, 0.0, 0.0) - vb;
-        Eigen::MatrixXd rn = Eigen::MatrixXd::Zero(3, 3);
-        rn.diagonal() << s.speed_sigma_mps * s.speed_sigma_mps, s.nhc_sigma_mps * s.nhc_sigma_mps,
-            s.nhc_sigma_mps * s.nhc_sigma_mps;
-        if (!f.update(y, h, rn, 30.0)) return 0u;
+        if (!vehicle_update(f, speed, s, speed.scale * sp.speed_mps)) return 0u;
         ++st.speed_updates;
         return imu::kFlagSpeed;
       });
     }
   };
-  pass.trajectory = imu::run_positioning(rec, ps, smooth, progress, before);
+  // The constraint alone (a ground vehicle without a speed sensor): lateral and vertical velocity
+  // zero, at speed_rate_hz on the IMU's clock.
+  std::int64_t next_nhc_ns = rec.imu.front().t_ns;
+  const auto with_nhc = [&](imu::Positioner4D& pos, std::int64_t next_t_ns) {
+    before(pos, next_t_ns);
+    if (!speed.nhc || speed.on || next_t_ns < next_nhc_ns) return;
+    next_nhc_ns = next_t_ns + speed_step_ns;
+    pos.push_aiding(next_t_ns, [&](InsFilter& f, std::int64_t) -> std::uint32_t {
+      if (!vehicle_update(f, speed, s, std::nullopt)) return 0u;
+      ++st.speed_updates;
+      return imu::kFlagSpeed;
+    });
+  };
+  pass.trajectory = imu::run_positioning(rec, ps, smooth, progress, with_nhc);
   return pass;
 }
 
@@ -532,9 +552,11 @@ GnssResult run_gnss_inertial(const imu::Recording& rec, const imu::PositionerSet
 
   // Vehicle speed: the travel axis from a pass without it, the scale from the GNSS speeds.
   SpeedAiding speed;
-  if (settings.use_speed && rec.speed.size() >= 2) {
+  const bool vehicle = settings.nhc.value_or(rec.speed.size() >= 2);
+  if ((settings.use_speed && rec.speed.size() >= 2) || vehicle) {
     const Pass p0 = run_pass(run_rec, first_fixes, ps, settings, speed, false, {});
-    speed.on = true;
+    speed.on = settings.use_speed && rec.speed.size() >= 2;
+    speed.nhc = vehicle;
     speed.axis = travel_axis(p0.trajectory, ps.frame);
     speed.scale = speed_scale(rec, latency);
   }

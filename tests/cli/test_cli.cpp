@@ -423,5 +423,53 @@ TEST(Cli, PlanTheDocumentedExamplesAmongTheObstaclesTheRunSaw) {
   EXPECT_FALSE(fs::exists(d / "p"));
 }
 
+/// GPS as the reference on the shared comma2k19 drive, as a user runs it: the geodetic outputs,
+/// the GNSS section of summary.json, an outage.
+TEST(Cli, GnssRunOnComma2k19WritesTheTrackFiles) {
+  const fs::path rec = dataset("comma2k19-example");
+  NAV4D_REQUIRE_DATASET(rec);
+  const fs::path out = fresh_dir();
+  const auto r = run_cli("run " + q(rec) + " --c 299792458 --quiet --no-report --gnss-outage 25:10 --out " + q(out));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* f : {"trajectory_geodetic.csv", "track.geojson", "track.kml", "track.gpx", "trajectory.tum"}) {
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  }
+  const auto j = nlohmann::json::parse(read_all(out / "summary.json"));
+  const auto& g = j.at("gnss");
+  EXPECT_GT(g.at("used").get<int>(), 400);
+  EXPECT_GT(g.at("in_outage").get<int>(), 90);
+  EXPECT_LT(g.at("horizontal_median_m").get<double>(), 1.0);
+  ASSERT_EQ(g.at("outages").size(), 1u);
+  EXPECT_LT(g.at("outages")[0][2].get<double>(), 5.0);  // error at the outage's end, m
+  EXPECT_EQ(j.at("recording").at("format"), "comma2k19");
+  if (std::system("command -v gpsbabel > /dev/null 2>&1") == 0) {
+    const std::string cmd = "gpsbabel -t -i gpx -f " + q(out / "track.gpx") + " -o unicsv -F " + q(out / "t.csv");
+    EXPECT_EQ(std::system(cmd.c_str()), 0);
+  }
+}
+
+TEST(Cli, GnssBadInputsSayWhatIsWrong) {
+  const fs::path dir = fresh_dir();
+  const auto origin = run_cli("run --origin 95,0,0 --quiet --no-report --out " + q(dir / "a"));
+  EXPECT_EQ(origin.exit_code, 2);
+  EXPECT_THAT(origin.err, HasSubstr("latitude = 95"));
+  const auto missing = run_cli("run --gnss " + q(dir / "none.csv") + " --quiet --no-report --out " + q(dir / "b"));
+  EXPECT_EQ(missing.exit_code, 1);
+  EXPECT_THAT(missing.err, HasSubstr("none.csv"));
+  write_text(dir / "bad.csv", "t_s,lat_deg,lon_deg,h_m\n1.0,37.7,-122.4,30\n2.0,91.0,-122.4,30\n");
+  const auto bad = run_cli("run --gnss " + q(dir / "bad.csv") + " --quiet --no-report --out " + q(dir / "c"));
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_THAT(bad.err, HasSubstr("bad.csv:3"));
+  EXPECT_THAT(bad.err, HasSubstr("lat_deg"));
+  // Fixes on another clock than the IMU's: no silent jump by the distance to the Earth's centre.
+  write_text(dir / "far.csv", "t_s,lat_deg,lon_deg,h_m\n1e6,37.7,-122.4,30\n1000000.1,37.7,-122.4,30\n");
+  const auto far = run_cli("run --gnss " + q(dir / "far.csv") + " --quiet --no-report --out " + q(dir / "d"));
+  EXPECT_NE(far.exit_code, 0);
+  EXPECT_THAT(far.err, HasSubstr("do not overlap"));
+  EXPECT_FALSE(fs::exists(dir / "d" / "trajectory.tum"));
+  EXPECT_EQ(run_cli("run --gnss-outage 5 --quiet --out " + q(dir / "e")).exit_code, 2);
+  EXPECT_EQ(run_cli("run --gnss-lever 1,2 --quiet --out " + q(dir / "f")).exit_code, 2);
+}
+
 }  // namespace
 }  // namespace nav4d::test

@@ -9,6 +9,7 @@
 #include "nav4d/imu/positioner4d.hpp"
 #include "nav4d/io/recording_io.hpp"
 #include "nav4d/io/trajectory_io.hpp"
+#include "nav4d/jobs/jobs.hpp"
 #include "support/data_dir.hpp"
 
 namespace nav4d {
@@ -124,6 +125,36 @@ TEST(RealXio, StairsClimbIsPlausible) {
   EXPECT_GT(climb, 2.0);
   EXPECT_LT(climb, 4.0);
   EXPECT_LT(zmax - zmin, 4.5);
+}
+
+/// GPS as the world reference on the comma2k19 drive (u-blox fixes, phone IMU, CAN speed) against
+/// comma's fused pose, in the local ENU frame without alignment (docs/gnss.md; the goals:
+/// median 0.40 m, p95 0.70 m, vertical 1.0 m, roll and pitch 0.5 deg, yaw 1 deg).
+TEST(RealComma2k19, GnssInsAgainstThePose) {
+  const auto rec = test::dataset("comma2k19-example");
+  NAV4D_REQUIRE_DATASET(rec);
+  jobs::RunOptions o;
+  o.recording = rec;
+  o.out_dir = std::filesystem::temp_directory_path() / "nav4d_RealComma2k19";
+  o.settings.c = 299792458.0;
+  o.report = false;
+  const jobs::RunResult r = jobs::run(o);
+  ASSERT_TRUE(r.summary.gnss.has_value());
+  const auto& g = *r.summary.gnss;
+  std::printf(
+      "comma2k19: horizontal median %.3f m, p95 %.3f m, vertical median %.3f m, roll %.2f pitch %.2f yaw %.2f "
+      "deg, latency %.3f s (%s)\n",
+      *g.horizontal_median_m, *g.horizontal_p95_m, *g.vertical_median_m, *g.roll_median_deg, *g.pitch_median_deg,
+      *g.yaw_median_deg, g.latency_s, g.latency_source.c_str());
+  EXPECT_LT(*g.horizontal_median_m, 0.45);
+  EXPECT_LT(*g.horizontal_p95_m, 0.70);
+  EXPECT_LT(*g.vertical_median_m, 1.3);
+  EXPECT_LT(*g.roll_median_deg, 0.5);
+  EXPECT_LT(*g.pitch_median_deg, 0.5);
+  EXPECT_LT(*g.yaw_median_deg, 1.0);
+  EXPECT_NEAR(g.latency_s, 0.08, 0.03);  // the position's delay against the pose (docs/gnss.md)
+  // The datum is the first fix; the pose's first position lies within metres of it.
+  EXPECT_NEAR(g.datum_lat_lon_h[0], 37.7210, 1e-3);
 }
 
 }  // namespace

@@ -55,7 +55,10 @@ struct GnssSettings {
   double min_course_speed_mps = 2.0;  ///< below this the course is noise: no velocity update
   double gate_chi2 = 16.3;            ///< position innovation gate (3 dof, 99.9 %)
   bool use_velocity = true;
-  bool use_speed = true;         ///< the recording's vehicle speed (CAN) when it has one
+  bool use_speed = true;  ///< the recording's vehicle speed (CAN) when it has one
+  /// The body is a ground vehicle: its lateral and vertical velocity are zero (with the speed
+  /// updates, or alone at speed_rate_hz). nullopt: when the recording has a vehicle speed.
+  std::optional<bool> nhc;
   double speed_sigma_mps = 0.1;  ///< forward speed
   double nhc_sigma_mps = 0.2;    ///< lateral and vertical velocity of the vehicle (non-holonomic)
   double speed_rate_hz = 10.0;   ///< speed updates per second (the CAN stream is thinned)
