@@ -91,10 +91,11 @@ int main(int argc, char** argv) {
     const jobs::RunSummary s = jobs::run(base_options(rec_path)).summary;
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     const auto& g = *s.gnss;
-    std::printf("fused (defaults): horizontal median %.3f m, p95 %.3f m, max %.3f m; along %.3f, cross %.3f m; "
-                "vertical median %.3f m\n",
-                *g.horizontal_median_m, *g.horizontal_p95_m, *g.horizontal_max_m, *g.along_track_median_m,
-                *g.cross_track_median_m, *g.vertical_median_m);
+    std::printf(
+        "fused (defaults): horizontal median %.3f m, p95 %.3f m, max %.3f m; along %.3f, cross %.3f m; "
+        "vertical median %.3f m\n",
+        *g.horizontal_median_m, *g.horizontal_p95_m, *g.horizontal_max_m, *g.along_track_median_m,
+        *g.cross_track_median_m, *g.vertical_median_m);
     std::printf("  roll %.2f, pitch %.2f, yaw %.2f deg (medians); latency %.4f s (%s); %s\n", *g.roll_median_deg,
                 *g.pitch_median_deg, *g.yaw_median_deg, g.latency_s, g.latency_source.c_str(), g.latency_note.c_str());
     std::printf("  %zu of %zu fixes used, %zu gated; speed scale %.4f; run %.0f ms (read, estimate, write)\n", g.used,
@@ -118,7 +119,9 @@ int main(int argc, char** argv) {
           }
         }
         std::printf("outage %2.0f s, %s:\n", dur,
-                    mode == 0 ? "IMU only" : mode == 1 ? "IMU + non-holonomic constraint" : "with CAN speed");
+                    mode == 0   ? "IMU only"
+                    : mode == 1 ? "IMU + non-holonomic constraint"
+                                : "with CAN speed");
         print_distribution("horizontal error at the end", at_end);
         print_distribution("largest horizontal error in it", worst);
       }
@@ -139,9 +142,10 @@ int main(int argc, char** argv) {
       t_gnss = std::min(t_gnss, std::chrono::duration<double>(c - b).count());
     }
     const double n = static_cast<double>(rec.imu.size());
-    std::printf("cost: IMU only %.2f M samples/s, with GNSS + CAN %.2f M samples/s (%.0f %% of it; two passes: the "
-                "travel axis, then the run)\n",
-                n / t_imu * 1e-6, n / t_gnss * 1e-6, 100.0 * t_imu / t_gnss);
+    std::printf(
+        "cost: IMU only %.2f M samples/s, with GNSS + CAN %.2f M samples/s (%.0f %% of it; two passes: the "
+        "travel axis, then the run)\n",
+        n / t_imu * 1e-6, n / t_gnss * 1e-6, 100.0 * t_imu / t_gnss);
   } catch (const Error& e) {
     std::fprintf(stderr, "gnss_comma: %s\n", e.what());
     return 1;
