@@ -5,9 +5,11 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <functional>
 #include <limits>
 
+#include "nav4d/core/atomic_file.hpp"
 #include "nav4d/core/check.hpp"
 #include "nav4d/core/error.hpp"
 #include "nav4d/core/format.hpp"
@@ -41,6 +43,7 @@ struct SpeedAiding {
 };
 
 struct Pass {
+  std::vector<std::int64_t> used_epochs;  ///< epochs of the fixes the filter took
   imu::Trajectory4D trajectory;
   GnssStats counts;
   std::vector<SigmaSample> sigma;
@@ -185,6 +188,7 @@ Pass run_pass(const imu::Recording& rec, const std::vector<EnuFix>& fixes, const
             return imu::kFlagGnssRejected;
           }
           ++st.used;
+          pass.used_epochs.push_back(fix.epoch_ns);
           if (last_used_ns >= 0) {
             const double gap = seconds(fix.epoch_ns - last_used_ns);
             if (gap > 1.0) ++st.gaps;
@@ -634,6 +638,14 @@ GnssResult run_gnss_inertial(const imu::Recording& rec, const imu::PositionerSet
   st.outside_span = counts.outside_span;
   out.trajectory = std::move(pass.trajectory);
   out.sigma = std::move(pass.sigma);
+  // Every fix as the run treated it (matched to the used ones by its epoch).
+  std::sort(pass.used_epochs.begin(), pass.used_epochs.end());
+  for (const auto& f : rec.gnss) {
+    const std::int64_t epoch =
+        log_epochs && f.epoch_t_ns ? *f.epoch_t_ns : f.t_ns - static_cast<std::int64_t>(std::llround(latency * 1e9));
+    out.fixes.push_back({f.t_ns, enu.enu_from_geodetic(f.position),
+                         std::binary_search(pass.used_epochs.begin(), pass.used_epochs.end(), epoch)});
+  }
   return out;
 }
 
@@ -654,6 +666,38 @@ std::vector<geo::TrackPoint> geodetic_track(const std::vector<imu::Pose4D>& pose
     t.sigma_h_m = !sigma.empty() && sigma[k].t_ns <= p.t_ns ? sigma[k].sigma_h_m : 0.0;
     (void)t0;
     out.push_back(t);
+  }
+  return out;
+}
+
+void write_fixes_csv(const std::filesystem::path& file, const std::vector<FixUse>& fixes, WorldFrame frame) {
+  const Matrix3d r = rotation_from_enu(frame);
+  write_file_atomically(file, [&](std::ostream& o) {
+    o << "t_s,east_m,north_m,up_m,used\n";
+    for (const auto& f : fixes) {
+      const Vector3d p = r * f.p_enu;
+      o << fmt_num(seconds(f.t_ns)) << ',' << fmt_num(p.x(), 4) << ',' << fmt_num(p.y(), 4) << ',' << fmt_num(p.z(), 4)
+        << ',' << (f.used ? 1 : 0) << '\n';
+    }
+  });
+}
+
+std::vector<FixUse> read_fixes_csv(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  if (!in) throw IoError("cannot open '" + file.string() + "'");
+  std::vector<FixUse> out;
+  std::string line;
+  std::size_t n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    if (n == 1 || line.empty()) continue;
+    std::vector<double> v;
+    try {
+      v = parse_number_list(line, 5, "row");
+    } catch (const InvalidArgument& e) {
+      throw ParseError(file.string(), n, "row", std::string(e.what()) + " (t_s,east_m,north_m,up_m,used)");
+    }
+    out.push_back({static_cast<std::int64_t>(std::llround(v[0] * 1e9)), Vector3d(v[1], v[2], v[3]), v[4] != 0.0});
   }
   return out;
 }

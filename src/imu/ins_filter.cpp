@@ -316,15 +316,34 @@ bool InsFilter::update(const Eigen::VectorXd& y, const Eigen::MatrixXd& h, const
   if (!y.allFinite() || !h.allFinite() || !r.allFinite()) {
     throw InvalidArgument("measurement update: non-finite innovation, Jacobian or noise");
   }
-  const Eigen::MatrixXd pht = p_ * h.transpose();
-  const Eigen::MatrixXd s = h * pht + r;
-  const Eigen::LDLT<Eigen::MatrixXd> ldlt(s);
+  // Small updates (every aiding reference's: up to 6 rows) in storage of fixed maximum size:
+  // no heap allocation and Eigen's small-matrix products instead of its blocked GEMM.
+  if (m <= 6) return update_small<6>(y, h, r, gate_chi2);
+  return update_small<Eigen::Dynamic>(y, h, r, gate_chi2);
+}
+
+template <int MaxRows>
+bool InsFilter::update_small(const Eigen::VectorXd& y, const Eigen::MatrixXd& h_in, const Eigen::MatrixXd& r_in,
+                             double gate_chi2) {
+  using HMat = Eigen::Matrix<double, Eigen::Dynamic, kStateDim, 0, MaxRows, kStateDim>;
+  using PhtMat = Eigen::Matrix<double, kStateDim, Eigen::Dynamic, 0, kStateDim, MaxRows>;
+  using SMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, MaxRows, MaxRows>;
+  using YVec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, MaxRows, 1>;
+  const HMat h = h_in;
+  const YVec yv = y;
+  const PhtMat pht = p_ * h.transpose();
+  const SMat s = h * pht + r_in;
+  const Eigen::LDLT<SMat> ldlt(s);
   if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return false;
-  if (gate_chi2 > 0.0 && y.dot(ldlt.solve(y)) > gate_chi2) return false;
-  const Eigen::MatrixXd k = ldlt.solve(pht.transpose()).transpose();  // 15 x m
-  apply_correction(k * y);
-  const StateCov i_kh = StateCov::Identity() - k * h;
-  p_ = i_kh * p_ * i_kh.transpose() + k * r * k.transpose();
+  if (gate_chi2 > 0.0 && yv.dot(ldlt.solve(yv)) > gate_chi2) return false;
+  const PhtMat k = ldlt.solve(pht.transpose()).transpose();  // 15 x m
+  apply_correction(k * yv);
+  // Joseph form, expanded so that every product is 15 x m x 15 rather than 15 x 15 x 15:
+  // (I - K H) P (I - K H)^T + K R K^T = P - K (P H^T)^T - (P H^T) K^T + K S K^T.
+  const PhtMat ks = k * s;
+  p_.noalias() -= k * pht.transpose();
+  p_.noalias() -= pht * k.transpose();
+  p_.noalias() += ks * k.transpose();
   p_ = 0.5 * (p_ + p_.transpose()).eval();
   return true;
 }

@@ -310,9 +310,11 @@ void Positioner4D::process(const ImuSample& s) {
     }
     unaided_s_ += block_dt_;
     if (s_.mode == EstimatorMode::kAhrs || (!block_rest_ && unaided_s_ >= s_.ins_gravity_after_unaided_s)) {
-      // Shocks and strong linear accelerations stay out of the low-pass.
-      const double dev = std::abs(filter_->gravity_span_mean().norm() - gravity_norm_);
-      const bool use = block_dt_ > 0 && dev < s_.accel_reject_mps2;
+      // With a finite accel_reject_mps2, blocks whose mean specific force is that far from
+      // gravity stay out of the low-pass (the default, infinity, keeps every block).
+      const bool use =
+          block_dt_ > 0 && (std::isinf(s_.accel_reject_mps2) ||
+                            std::abs(filter_->gravity_span_mean().norm() - gravity_norm_) < s_.accel_reject_mps2);
       filter_->update_gravity_lowpass(s_.gravity_tau_s, s_.gravity_sigma_mps2, use);
       if (use) {
         ++stats_.gravity_updates;

@@ -281,6 +281,7 @@ RunResult run(const RunOptions& options) {
     geo::write_geojson(options.out_dir / run_files::kTrackGeojson, track, to);
     geo::write_kml(options.out_dir / run_files::kTrackKml, track, to);
     geo::write_gpx(options.out_dir / run_files::kTrackGpx, track, to);
+    gnss::write_fixes_csv(options.out_dir / run_files::kGnssFixes, geo_ref->fixes, options.settings.frame);
     summary.gnss = gnss_info(*geo_ref, rec, traj, options);
   }
   // Ground truth present (simulated, EuRoC, BROAD): write it next to the estimate and score it.

@@ -50,6 +50,16 @@ Rows run_figures(const RunSummary& s) {
   }
   if (s.accuracy && s.accuracy->orientation)
     rows.emplace_back("orientation RMSE", figure(s.accuracy->orientation->total_deg.rmse, 3, " °"));
+  if (s.gnss) {
+    rows.emplace_back("GNSS fixes used", figure(static_cast<double>(s.gnss->used), 8) + " of " +
+                                             figure(static_cast<double>(s.gnss->fixes), 8));
+    rows.emplace_back("GNSS latency (" + s.gnss->latency_source + ")", figure(s.gnss->latency_s, 3, " s"));
+    if (s.gnss->horizontal_median_m) {
+      rows.emplace_back(
+          "horizontal error against the reference (median, p95)",
+          figure(*s.gnss->horizontal_median_m, 3, " m") + ", " + figure(*s.gnss->horizontal_p95_m, 3, " m"));
+    }
+  }
   if (s.stereo) {
     const json& st = *s.stereo;
     if (st.contains("depth_error") && st["depth_error"].contains("median_rel") &&
@@ -124,6 +134,21 @@ fs::path report(const fs::path& dir, const std::vector<imu::Pose4D>& poses, cons
   in.pictures.push_back(viz::draw_euclidean(poses, samples, pics / pf::kTop, viz::EuclideanView::kTop));
   in.pictures.push_back(viz::draw_euclidean(poses, samples, pics / pf::kSide, viz::EuclideanView::kSide));
   in.pictures.push_back(viz::draw_time_series(poses, samples, pics / pf::kTimeSeries));
+  // GPS as the reference: the track over the fixes, and against the reference where there is one.
+  if (const fs::path fixes_file = dir / run_files::kGnssFixes; fs::exists(fixes_file)) {
+    std::vector<viz::FixMark> marks;
+    for (const auto& f : gnss::read_fixes_csv(fixes_file))
+      marks.push_back({static_cast<double>(f.t_ns) * 1e-9, f.p_enu, f.used});
+    std::vector<Eigen::Vector3d> ref;
+    std::vector<double> ref_t;
+    if (const fs::path gt = dir / run_files::kGroundTruthTum; fs::exists(gt)) {
+      for (const auto& p : io::read_trajectory(gt)) {
+        ref.push_back(p.p);
+        ref_t.push_back(static_cast<double>(p.t_ns) * 1e-9);
+      }
+    }
+    in.pictures.push_back(viz::draw_gnss(poses, marks, ref, ref_t, pics / pf::kGnss));
+  }
   for (const std::size_t i : samples) {
     in.times.push_back(static_cast<double>(poses[i].t_ns - poses.front().t_ns) * 1e-9);
     in.positions.push_back(poses[i].p);

@@ -1,7 +1,6 @@
 /// @file
 /// @brief The visual-inertial batch run (see vio.hpp and docs/vio.md).
 #include "nav4d/vio/vio.hpp"
-#include "nav4d/spacetime/so3.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -16,8 +15,7 @@
 #include "nav4d/core/error.hpp"
 #include "nav4d/core/format.hpp"
 #include "nav4d/core/statistics.hpp"
-#include "nav4d/io/camera_io.hpp"
-#include "nav4d/stereo/rectification.hpp"
+#include "nav4d/spacetime/so3.hpp"
 
 namespace nav4d::vio {
 namespace {

@@ -321,6 +321,76 @@ Picture draw_euclidean(const std::vector<imu::Pose4D>& poses, const std::vector<
   return pic;
 }
 
+Picture draw_gnss(const std::vector<imu::Pose4D>& poses, const std::vector<FixMark>& fixes,
+                  const std::vector<Eigen::Vector3d>& reference, const std::vector<double>& reference_t_s,
+                  const std::filesystem::path& file) {
+  if (poses.size() < 2) throw InvalidArgument("the GNSS picture needs at least 2 poses");
+  const int W = 900, H = 1000;
+  Canvas cv(W, H);
+  Picture pic = picture(file, "GPS: the fused track over the fixes", W, H);
+  Eigen::Vector2d lo(poses[0].p.x(), poses[0].p.y()), hi = lo;
+  for (const auto& p : poses) lo = lo.cwiseMin(p.p.head<2>()), hi = hi.cwiseMax(p.p.head<2>());
+  for (const auto& f : fixes) lo = lo.cwiseMin(f.p.head<2>()), hi = hi.cwiseMax(f.p.head<2>());
+  const Axes top = Axes::equal({70, 50, W - 30.0, 640}, {lo.x(), hi.x()}, {lo.y(), hi.y()});
+  top.draw(cv, "east [m]", "north [m]", pic.title);
+  pic.stats.axes = 2;
+  std::vector<Eigen::Vector2d> ref_line;
+  for (const auto& r : reference) ref_line.push_back(top.px(r.x(), r.y()));
+  if (!ref_line.empty()) cv.line(decimate(ref_line), colors::kGreen, 1.4);
+  for (const auto& f : fixes) {
+    cv.dot(top.px(f.p.x(), f.p.y()), 1.8, f.used ? colors::kGrey : colors::kYellow);
+    ++pic.stats.dots;
+  }
+  std::vector<Eigen::Vector2d> line;
+  for (const auto& p : poses) line.push_back(top.px(p.p.x(), p.p.y()));
+  cv.line(decimate(line), colors::kRed, 1.2);
+  pic.stats.line_points += std::min<std::size_t>(line.size(), 4000);
+  // A scale bar of a round length near a fifth of the plot's width.
+  const double span_m = (W - 100.0) / top.sx();
+  const double raw = span_m / 5.0;
+  const double mag = std::pow(10.0, std::floor(std::log10(std::max(raw, 1e-9))));
+  const double bar_m = raw >= 5 * mag ? 5 * mag : raw >= 2 * mag ? 2 * mag : mag;
+  const Eigen::Vector2d b0(90.0, 620.0), b1(90.0 + bar_m * top.sx(), 620.0);
+  cv.segment(b0, b1, colors::kBlack, 3.0);
+  cv.text({(b0.x() + b1.x()) / 2, 612.0}, tick_label(bar_m) + " m", 11.0, 0.5);
+  std::vector<Canvas::LegendEntry> legend = {{colors::kRed, "fused track", 'l'},
+                                             {colors::kGrey, "fixes used", 'd'},
+                                             {colors::kYellow, "fixes not used (gated, outage)", 'd'}};
+  if (!ref_line.empty()) legend.push_back({colors::kGreen, "reference", 'l'});
+  cv.legend({W - 260.0, 60}, legend);
+  pic.stats.legend_entries = static_cast<int>(legend.size());
+  // Below: distances over time.
+  const double t0 = static_cast<double>(poses[0].t_ns) * 1e-9;
+  const auto at = [&](double t_s) {
+    const auto t_ns = static_cast<std::int64_t>(std::llround(t_s * 1e9));
+    const auto it = std::lower_bound(poses.begin(), poses.end(), t_ns,
+                                     [](const imu::Pose4D& p, std::int64_t t) { return p.t_ns < t; });
+    return it == poses.end() ? poses.back().p : it->p;
+  };
+  std::vector<Eigen::Vector2d> fix_d, ref_d;
+  double ymax = 0.5;
+  for (const auto& f : fixes) {
+    const double d = (f.p - at(f.t_s)).head<2>().norm();
+    fix_d.emplace_back(f.t_s - t0, d);
+    ymax = std::max(ymax, std::min(d, 20.0));
+  }
+  for (std::size_t i = 0; i < reference.size() && i < reference_t_s.size(); ++i) {
+    const double d = (reference[i] - at(reference_t_s[i])).head<2>().norm();
+    ref_d.emplace_back(reference_t_s[i] - t0, d);
+    ymax = std::max(ymax, std::min(d, 20.0));
+  }
+  const double t_end = static_cast<double>(poses.back().t_ns) * 1e-9 - t0;
+  const Axes low({70, 700, W - 30.0, H - 50.0}, {0.0, t_end}, {0.0, ymax * 1.05});
+  low.draw(cv, "t [s]", "horizontal distance [m]", "fixes from the track; the track from the reference");
+  pic.stats.axes += 2;
+  for (const auto& d : fix_d) cv.dot(low.px(d.x(), std::min(d.y(), ymax)), 1.5, colors::kGrey);
+  std::vector<Eigen::Vector2d> rl;
+  for (const auto& d : ref_d) rl.push_back(low.px(d.x(), std::min(d.y(), ymax)));
+  if (!rl.empty()) cv.line(decimate(rl), colors::kGreen, 1.2);
+  cv.save(file);
+  return pic;
+}
+
 Picture draw_time_series(const std::vector<imu::Pose4D>& poses, const std::vector<std::size_t>& samples,
                          const std::filesystem::path& file) {
   if (poses.size() < 2) throw InvalidArgument("time series need at least 2 poses");

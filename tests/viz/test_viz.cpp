@@ -148,6 +148,29 @@ TEST(Pictures, EuclideanTopSideAndTimeSeriesParse) {
   EXPECT_EQ(ts.stats.legend_entries, 6 + 5);  // six angles, five flags
 }
 
+TEST(Pictures, GnssTrackOverFixesWithAndWithoutReference) {
+  const fs::path d = fresh_dir();
+  const auto poses = synthetic_walk();
+  std::vector<viz::FixMark> fixes;
+  std::vector<Eigen::Vector3d> ref;
+  std::vector<double> ref_t;
+  for (std::size_t i = 0; i < poses.size(); i += 20) {
+    const double t = static_cast<double>(poses[i].t_ns) * 1e-9;
+    fixes.push_back({t, poses[i].p + Eigen::Vector3d(0.3, -0.2, 0.5), i % 100 != 0});
+    ref.push_back(poses[i].p);
+    ref_t.push_back(t);
+  }
+  const auto pic = viz::draw_gnss(poses, fixes, ref, ref_t, d / "gnss.png");
+  EXPECT_EQ(pic.stats.axes, 4);
+  EXPECT_EQ(pic.stats.dots, static_cast<int>(fixes.size()));
+  EXPECT_EQ(pic.stats.legend_entries, 4);
+  EXPECT_FALSE(cv::imread((d / "gnss.png").string()).empty());
+  // A track standing still, no fixes, no reference: still a picture.
+  std::vector<imu::Pose4D> still(2);
+  still[1].t_ns = 1'000'000'000;
+  EXPECT_EQ(viz::draw_gnss(still, {}, {}, {}, d / "still.svg").stats.legend_entries, 3);
+}
+
 /// A series of n poses with every field a function of the index; each awkward case below is one.
 std::vector<imu::Pose4D> series(std::size_t n, const std::function<void(std::size_t, imu::Pose4D&)>& fill) {
   std::vector<imu::Pose4D> out(n);

@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <filesystem>
 #include <optional>
 #include <string>
 #include <vector>
@@ -101,10 +102,18 @@ struct SigmaSample {
   double sigma_h_m = 0.0;
 };
 
+/// A fix as the run treated it, in the run's ENU frame.
+struct FixUse {
+  std::int64_t t_ns = 0;  ///< arrival on the recording's clock
+  Eigen::Vector3d p_enu = Eigen::Vector3d::Zero();
+  bool used = false;  ///< false: gated out, in an outage or outside the span
+};
+
 struct GnssResult {
   imu::Trajectory4D trajectory;  ///< ENU at the datum, from the start (the first usable fix)
   GnssStats stats;
   std::vector<SigmaSample> sigma;
+  std::vector<FixUse> fixes;  ///< every fix of the recording, in its order
 };
 
 /// Runs the positioner over `rec` with its GNSS fixes (rec.gnss, at least two) and its vehicle
@@ -120,5 +129,10 @@ struct GnssResult {
 /// each with the horizontal sigma of the latest GNSS update at or before it.
 [[nodiscard]] std::vector<geo::TrackPoint> geodetic_track(const std::vector<imu::Pose4D>& poses, WorldFrame frame,
                                                           const Geodetic& datum, const std::vector<SigmaSample>& sigma);
+
+/// gnss_fixes.csv of a run folder: t_s,east_m,north_m,up_m,used (positions in `frame`, rotated
+/// from ENU), atomically; and read back (ParseError with file:line on a bad row).
+void write_fixes_csv(const std::filesystem::path& file, const std::vector<FixUse>& fixes, WorldFrame frame);
+[[nodiscard]] std::vector<FixUse> read_fixes_csv(const std::filesystem::path& file);
 
 }  // namespace nav4d::gnss

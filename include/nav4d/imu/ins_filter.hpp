@@ -139,6 +139,9 @@ class InsFilter {
 
  private:
   void apply_correction(const ErrorState& dx);
+  /// update() in storage of at most MaxRows rows (Eigen::Dynamic: any).
+  template <int MaxRows>
+  bool update_small(const Eigen::VectorXd& y, const Eigen::MatrixXd& h, const Eigen::MatrixXd& r, double gate_chi2);
   /// Update with a direct measurement of the three states at `index` (innovation y, noise
   /// variance r_var per axis); with `gate` the chi-square gate zupt_gate_chi2 applies.
   bool update_direct3(int index, const Eigen::Vector3d& y, double r_var, bool gate);

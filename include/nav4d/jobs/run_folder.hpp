@@ -25,6 +25,7 @@ inline constexpr RunFile kGeodetic{"trajectory_geodetic.csv", "the trajectory in
 inline constexpr RunFile kTrackGeojson{"track.geojson", "the track (GeoJSON)"};
 inline constexpr RunFile kTrackKml{"track.kml", "the track (KML)"};
 inline constexpr RunFile kTrackGpx{"track.gpx", "the track (GPX)"};
+inline constexpr RunFile kGnssFixes{"gnss_fixes.csv", "the GNSS fixes in the run's frame"};
 inline constexpr RunFile kReport{"report.html", "the run's report"};
 inline constexpr RunFile kPictures{"pictures", "the run's pictures"};
 inline constexpr RunFile kStereo{"stereo", "depth of the built-in input's stereo pair"};
@@ -42,6 +43,7 @@ inline constexpr RunFile kEuclidean{"euclidean.svg", "trajectory, oblique view"}
 inline constexpr RunFile kTop{"top.svg", "trajectory, top view"};
 inline constexpr RunFile kSide{"side.svg", "trajectory, side view"};
 inline constexpr RunFile kTimeSeries{"timeseries.svg", "time series"};
+inline constexpr RunFile kGnss{"gnss.svg", "GPS: the fused track over the fixes"};
 }  // namespace picture_files
 
 /// The files of a stereo output folder (`nav4d stereo --out DIR`, each frame of a dataset, and a

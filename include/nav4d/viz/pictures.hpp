@@ -60,6 +60,20 @@ Picture draw_euclidean(const std::vector<imu::Pose4D>& poses, const std::vector<
 Picture draw_time_series(const std::vector<imu::Pose4D>& poses, const std::vector<std::size_t>& samples,
                          const std::filesystem::path& file);
 
+/// One GNSS fix as the picture shows it: ENU position in the run's frame, and whether the fusion
+/// used it (else gated out or inside an outage).
+struct FixMark {
+  double t_s = 0.0;  ///< seconds on the recording's clock (the poses' clock)
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  bool used = true;
+};
+/// GPS as the reference: the fused track over the fixes (top view, equal scale, a scale bar) and,
+/// below, the horizontal distance of each fix from the track over time, with the horizontal error
+/// against `reference` (ENU, same frame) when one is given.
+Picture draw_gnss(const std::vector<imu::Pose4D>& poses, const std::vector<FixMark>& fixes,
+                  const std::vector<Eigen::Vector3d>& reference, const std::vector<double>& reference_t_s,
+                  const std::filesystem::path& file);
+
 /// A plan among the obstacles' space-time tubes: x-y with time as colour (`file_xy`) and the
 /// x-t / y-t view (`file_xt`); markers at the trajectory samples `samples` (indices).
 std::vector<Picture> draw_plan(const planning::Scenario& scenario, const planning::Plan& plan,
