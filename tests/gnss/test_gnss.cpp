@@ -193,10 +193,24 @@ TEST(Comma2k19, BadArraysNameTheFile) {
   } catch (const ParseError& e) {
     EXPECT_NE(std::string(e.what()).find("gyro"), std::string::npos) << e.what();
   }
-  // A float32 array.
-  std::ofstream(seg / "processed_log" / "IMU" / "gyro" / "value", std::ios::binary)
-      << "\x93NUMPY\x01\x00\x46\x00{'descr': '<f4', 'fortran_order': False, 'shape': (1,), }                    \n";
-  EXPECT_THROW((void)io::read_comma2k19(seg), ParseError);
+  // A float32 array: the dtype is named.
+  {
+    std::string header = "{'descr': '<f4', 'fortran_order': False, 'shape': (200, 3), }";
+    while ((10 + header.size() + 1) % 64 != 0) header += ' ';
+    header += '\n';
+    std::string bytes("\x93NUMPY\x01\x00", 8);
+    bytes += static_cast<char>(header.size());
+    bytes += '\0';
+    bytes += header;
+    bytes += std::string(200 * 3 * 4, '\0');
+    std::ofstream(seg / "processed_log" / "IMU" / "gyro" / "value", std::ios::binary) << bytes;
+  }
+  try {
+    (void)io::read_comma2k19(seg);
+    FAIL();
+  } catch (const ParseError& e) {
+    EXPECT_EQ(e.field(), "descr") << e.what();
+  }
   EXPECT_THROW((void)io::read_comma2k19(dir / "nothing"), IoError);
 }
 
