@@ -6,6 +6,7 @@
 #include <GeographicLib/NormalGravity.hpp>
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include "nav4d/core/error.hpp"
 #include "nav4d/core/format.hpp"
@@ -37,24 +38,15 @@ Geodetic geodetic_from_ecef(const Eigen::Vector3d& ecef) {
 
 Geodetic parse_geodetic(std::string_view text) {
   const std::string t(text);
-  const auto fail = [&]() -> Geodetic {
+  std::vector<double> v;
+  try {
+    v = parse_number_list(text, 3, "geodetic point");
+  } catch (const InvalidArgument&) {
     throw InvalidArgument("geodetic point '" + t +
                           "' must be LAT,LON,H (degrees, degrees, metres above the WGS84 ellipsoid), e.g. "
                           "37.721,-122.4723,31.6");
-  };
-  std::size_t a = t.find(',');
-  if (a == std::string::npos) return fail();
-  std::size_t b = t.find(',', a + 1);
-  if (b == std::string::npos || t.find(',', b + 1) != std::string::npos) return fail();
-  Geodetic g;
-  const auto num = [&](std::string_view s, double& out) {
-    const auto v = parse_double(s);
-    if (!v || !std::isfinite(*v)) fail();
-    out = *v;
-  };
-  num(std::string_view(t).substr(0, a), g.lat_deg);
-  num(std::string_view(t).substr(a + 1, b - a - 1), g.lon_deg);
-  num(std::string_view(t).substr(b + 1), g.h_m);
+  }
+  const Geodetic g{v[0], v[1], v[2]};
   require_valid(g, "geodetic point '" + t + "'");
   return g;
 }

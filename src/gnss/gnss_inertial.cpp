@@ -235,23 +235,19 @@ Pass run_pass(const imu::Recording& rec, const std::vector<EnuFix>& fixes, const
   return pass;
 }
 
-/// The body-frame direction of travel: the median of v_body / |v| where |v| > 5 m/s.
-Vector3d travel_axis(const imu::Trajectory4D& traj, WorldFrame frame) {
-  const Matrix3d r_enu_frame = rotation_from_enu(frame).transpose();
-  std::vector<double> xs, ys, zs;
+/// The body-frame direction of travel: the median of v_body / |v| where |v| > 5 m/s (the body-frame
+/// velocity does not depend on the world frame), keeping only the mount's tilt: its pitch is
+/// observed through gravity in a pass without the vehicle constraint, its yaw is not (a straight
+/// drive leaves the heading weakly observed, and that error would be read as a yawed mount).
+Vector3d travel_axis(const imu::Trajectory4D& traj) {
+  std::vector<double> xs, zs;
   for (const auto& p : traj.poses) {
     if (p.speed < 5.0) continue;
     const Vector3d vb = p.q_world_body.conjugate() * (p.v / p.speed);
-    (void)r_enu_frame;
     xs.push_back(vb.x());
-    ys.push_back(vb.y());
     zs.push_back(vb.z());
   }
   if (xs.size() < 50) return Vector3d::UnitX();
-  // Only the tilt of the mount: its pitch is observed through gravity in the pass without the
-  // constraint, its yaw is not (a straight drive leaves the heading weakly observed, and that
-  // error would be read as a yawed mount).
-  (void)ys;
   return Vector3d(*median(xs), 0.0, *median(zs)).normalized();
 }
 
@@ -554,14 +550,21 @@ GnssResult run_gnss_inertial(const imu::Recording& rec, const imu::PositionerSet
   }
   run_rec.speed = rec.speed;
 
+  // A pass with the fixes alone (no vehicle updates), run at most once: the travel axis and the
+  // velocity delay from the acceleration are read from it.
+  std::optional<Pass> bare;
+  const auto bare_pass = [&]() -> const Pass& {
+    if (!bare) bare = run_pass(run_rec, first_fixes, ps, settings, SpeedAiding{}, false, {});
+    return *bare;
+  };
   // Vehicle speed: the travel axis from a pass without it, the scale from the GNSS speeds.
   SpeedAiding speed;
   const bool vehicle = settings.nhc.value_or(rec.speed.size() >= 2);
   if ((settings.use_speed && rec.speed.size() >= 2) || vehicle) {
-    const Pass p0 = run_pass(run_rec, first_fixes, ps, settings, speed, false, {});
+    const Pass& p0 = bare_pass();
     speed.on = settings.use_speed && rec.speed.size() >= 2;
     speed.nhc = vehicle;
-    speed.axis = travel_axis(p0.trajectory, ps.frame);
+    speed.axis = travel_axis(p0.trajectory);
     speed.scale = speed_scale(rec, latency);
   }
   st.speed_scale = speed.scale;
@@ -586,7 +589,7 @@ GnssResult run_gnss_inertial(const imu::Recording& rec, const imu::PositionerSet
       }
     }
     if (!v_lag) {
-      const Pass p0 = run_pass(run_rec, first_fixes, ps, settings, SpeedAiding{}, false, {});
+      const Pass& p0 = bare_pass();
       v_lag = latency_from_acceleration(run_rec, p0.trajectory, ps.frame, rec.gnss, st.gravity_mps2,
                                         settings.min_course_speed_mps, settings.latency_search_max_s);
       if (v_lag) velocity_note = "the fixes' velocity changes against the IMU's acceleration";
@@ -656,7 +659,6 @@ std::vector<geo::TrackPoint> geodetic_track(const std::vector<imu::Pose4D>& pose
   std::vector<geo::TrackPoint> out;
   out.reserve(poses.size());
   std::size_t k = 0;
-  const std::int64_t t0 = poses.empty() ? 0 : poses[0].t_ns;
   for (const auto& p : poses) {
     while (k + 1 < sigma.size() && sigma[k + 1].t_ns <= p.t_ns) ++k;
     geo::TrackPoint t;
@@ -664,7 +666,6 @@ std::vector<geo::TrackPoint> geodetic_track(const std::vector<imu::Pose4D>& pose
     t.ecef = enu.ecef_from_enu(r_enu_frame * p.p);
     t.g = geo::geodetic_from_ecef(t.ecef);
     t.sigma_h_m = !sigma.empty() && sigma[k].t_ns <= p.t_ns ? sigma[k].sigma_h_m : 0.0;
-    (void)t0;
     out.push_back(t);
   }
   return out;
