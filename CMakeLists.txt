@@ -6,6 +6,7 @@ option(NAV4D_BUILD_BENCH "Build the Google Benchmark programs in bench/" ${PROJE
 option(NAV4D_BUILD_APPS "Build the nav4d command-line tool" ON)
 option(NAV4D_WERROR "Treat compiler warnings as errors (ON in CI)" OFF)
 set(NAV4D_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address;undefined")
+option(NAV4D_PYTHON "Build the Python module (pybind11; skipped with a message when not found)" ON)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -16,9 +17,14 @@ include(cmake/Sanitizers.cmake)
 include(cmake/Dependencies.cmake)
 include(cmake/Nav4dTarget.cmake)
 
+include(cmake/Python.cmake)
+
 add_subdirectory(src)
 if(NAV4D_BUILD_APPS)
   add_subdirectory(apps/nav4d)
+endif()
+if(NAV4D_WITH_PYTHON)
+  add_subdirectory(python)
 endif()
 if(NAV4D_BUILD_TESTS)
   enable_testing()

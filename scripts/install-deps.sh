@@ -17,6 +17,9 @@ packages=(
   libabsl-dev            # perception: the 4D cloud's flat hash map (absl::flat_hash_map)
   libcairo2-dev fonts-dejavu-core  # viz: SVG, PDF and PNG pictures
   chromium               # report test: headless browser (tests/viz)
+  pybind11-dev python3-dev python3-numpy  # the Python module nav4d (python/)
+  python3-pytest         # tests/python, registered in ctest
+  python3-matplotlib     # examples/python draw their figures (tested in ctest)
   libgtest-dev libgmock-dev libbenchmark-dev
   clang-format           # scripts/format.sh, checked by CI
 )

@@ -52,3 +52,24 @@ endif()
 nav4d_test(test_vio SOURCES vio/test_vio.cpp DEPS nav4d::jobs)
 nav4d_test(test_perception SOURCES perception/test_perceiver.cpp DEPS nav4d::perception nav4d::sim)
 nav4d_test(test_jobs SOURCES jobs/test_run_summary.cpp DEPS nav4d::jobs)
+
+# The Python module: pytest per file, and the examples as a user runs them (PYTHONPATH=build/python).
+if(NAV4D_WITH_PYTHON)
+  set(nav4d_python_env "PYTHONPATH=${PROJECT_BINARY_DIR}/python" "NAV4D_DATA_DIR=${NAV4D_DATA_DIR}"
+                       "NAV4D_CLI=$<$<TARGET_EXISTS:nav4d>:$<TARGET_FILE:nav4d>>" "MPLBACKEND=Agg")
+  file(GLOB nav4d_pytests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/test_*.py)
+  foreach(t IN LISTS nav4d_pytests)
+    get_filename_component(name ${t} NAME_WE)
+    add_test(NAME Python.${name}
+             COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider --basetemp=${CMAKE_CURRENT_BINARY_DIR}/pytest-${name} ${t}
+             WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
+    set_tests_properties(Python.${name} PROPERTIES ENVIRONMENT "${nav4d_python_env}" TIMEOUT 900)
+  endforeach()
+  foreach(example run_and_plot match_pair plan_around_obstacles)
+    add_test(NAME Python.example.${example}
+             COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/python/${example}.py
+                     --out ${CMAKE_CURRENT_BINARY_DIR}/example-${example}.png)
+    set_tests_properties(Python.example.${example} PROPERTIES ENVIRONMENT "${nav4d_python_env}" TIMEOUT 900
+                         SKIP_RETURN_CODE 77)
+  endforeach()
+endif()

@@ -246,9 +246,8 @@ RunResult run(const RunOptions& options) {
   if (!visual && options.use_gnss && rec.gnss.size() >= 2) {
     geo_ref = gnss::run_gnss_inertial(rec, options.settings, options.gnss, options.smooth, options.progress);
   }
-  const imu::Trajectory4D traj = visual ? std::move(visual->trajectory)
-                                 : geo_ref
-                                     ? std::move(geo_ref->trajectory)
+  imu::Trajectory4D traj = visual    ? std::move(visual->trajectory)
+                           : geo_ref ? std::move(geo_ref->trajectory)
                                      : imu::run_positioning(rec, options.settings, options.smooth, options.progress);
   const auto t_est = std::chrono::steady_clock::now();
 
@@ -315,6 +314,7 @@ RunResult run(const RunOptions& options) {
   write_json(r.summary_json, to_json(summary));
   r.summary = std::move(summary);
   if (options.report) r.report_html = report(options.out_dir, traj.poses, r.summary);
+  r.poses = std::move(traj.poses);
   return r;
 }
 

@@ -409,13 +409,10 @@ std::vector<MovingObstacle> parse_obstacles(const json& list, const std::string&
   return out;
 }
 
-}  // namespace
-
-Scenario read_scenario(const fs::path& file) {
-  const json j = read_json(file, "scenario");
+/// A scenario from its JSON document; `f` names it in messages, `base_dir` resolves map paths.
+Scenario scenario_from_json(const json& j, const std::string& f, const fs::path& base_dir) {
   Scenario s;
-  s.source = file.string();
-  const std::string f = file.string();
+  s.source = f;
   const Fields top(j, f, "",
                    {"map", "robot", "start", "goal", "start_time", "start_velocity", "horizon_s", "safety_distance",
                     "objective", "idle_weight", "c", "obstacles"});
@@ -424,7 +421,7 @@ Scenario read_scenario(const fs::path& file) {
   if (m.has("yaml")) {
     if (m.has("grid")) m.fail("", "has both \"yaml\" and \"grid\": expected one of them");
     fs::path y = m.text("yaml", "");
-    if (y.is_relative()) y = file.parent_path() / y;
+    if (y.is_relative()) y = base_dir / y;
     s.map = read_ros_map(y);
   } else {
     s.map = parse_inline_grid(m);
@@ -453,6 +450,22 @@ Scenario read_scenario(const fs::path& file) {
   }
   validate_read(s);
   return s;
+}
+
+}  // namespace
+
+Scenario read_scenario(const fs::path& file) {
+  return scenario_from_json(read_json(file, "scenario"), file.string(), file.parent_path());
+}
+
+Scenario parse_scenario(std::string_view json_text, const std::string& source, const fs::path& base_dir) {
+  json j;
+  try {
+    j = json::parse(json_text);
+  } catch (const json::parse_error& e) {
+    throw ParseError(source, 0, "", std::string("invalid JSON: ") + e.what());
+  }
+  return scenario_from_json(j, source, base_dir);
 }
 
 std::vector<MovingObstacle> read_obstacles(const fs::path& file, std::size_t first_id) {

@@ -7,6 +7,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -70,6 +71,7 @@ struct RunResult {
   std::optional<std::filesystem::path> geodetic_csv;   ///< with GNSS: trajectory_geodetic.csv (and track.*)
   std::optional<std::filesystem::path> report_html;    ///< pictures and report (unless options.report is off)
   RunSummary summary;                                  ///< what summary.json holds
+  std::vector<imu::Pose4D> poses;                      ///< the 4D trajectory trajectory4d.csv holds
 };
 
 /// `nav4d run`: reads (or simulates) a recording, runs the 4D positioning, writes

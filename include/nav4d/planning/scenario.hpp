@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "nav4d/core/enum_names.hpp"
@@ -84,6 +85,10 @@ struct Scenario {
 /// Reads a scenario JSON file (map paths relative to it). Throws ParseError / IoError /
 /// DataError (what validate() finds, as data) / SuperluminalError naming the file and field.
 [[nodiscard]] Scenario read_scenario(const std::filesystem::path& file);
+/// The same from a JSON document in memory (a front end's dictionary, serialised): `source` names
+/// it in messages, map paths ("yaml") are relative to `base_dir`.
+[[nodiscard]] Scenario parse_scenario(std::string_view json_text, const std::string& source,
+                                      const std::filesystem::path& base_dir = ".");
 /// Reads the "obstacles" array of a JSON file (the format of a scenario's obstacles: perception's
 /// obstacles.json, or another scenario file; other fields are ignored), to be merged into a
 /// scenario. Obstacles without an id are named "obstacle<first_id + index>". Throws ParseError /

@@ -1,0 +1,3 @@
+from .io import Recording
+
+def walk(seed: int = 1, duration_s: float = 120.0, with_mag: bool = True) -> Recording: ...
