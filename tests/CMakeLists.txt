@@ -65,6 +65,11 @@ if(NAV4D_WITH_PYTHON)
              WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
     set_tests_properties(Python.${name} PROPERTIES ENVIRONMENT "${nav4d_python_env}" TIMEOUT 900)
   endforeach()
+  # cmake --install puts a package Debian's python3 imports (here into a scratch prefix).
+  set(prefix ${CMAKE_CURRENT_BINARY_DIR}/install-check)
+  add_test(NAME Python.install
+           COMMAND bash -c "rm -rf '${prefix}' && '${CMAKE_COMMAND}' --install '${PROJECT_BINARY_DIR}' --prefix '${prefix}' >/dev/null && cd / && PYTHONPATH='${prefix}/${NAV4D_PYTHON_INSTALL_DIR}' '${Python3_EXECUTABLE}' -c 'import nav4d, sys; assert nav4d.__file__.startswith(sys.argv[1]), nav4d.__file__; print(nav4d.run(duration_s=10.0, perception=False)[\"summary\"][\"samples\"])' '${prefix}' && '${prefix}/bin/nav4d' --version")
+  set_tests_properties(Python.install PROPERTIES TIMEOUT 300)
   foreach(example run_and_plot match_pair plan_around_obstacles)
     add_test(NAME Python.example.${example}
              COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/python/${example}.py

@@ -76,7 +76,9 @@ Rows<T> require_rows(const py::handle& obj, const std::string& name, py::ssize_t
     throw InvalidArgument(name + ": is a " + describe(obj) + ": expected a " + expected);
   }
   const auto item = static_cast<py::ssize_t>(sizeof(T));
-  if ((want_ndim == 2 && a.strides(1) != item) || a.strides(0) % item != 0 || a.strides(0) < columns * item) {
+  const bool empty = a.shape(0) == 0 || (want_ndim == 2 && columns == 0);  // NumPy gives them stride 0
+  if (!empty &&
+      ((want_ndim == 2 && a.strides(1) != item) || a.strides(0) % item != 0 || a.strides(0) < columns * item)) {
     throw InvalidArgument(name + ": its rows are not contiguous (a transposed or Fortran-ordered array): expected a " +
                           expected + " in C order (np.ascontiguousarray makes one)");
   }

@@ -226,7 +226,7 @@ void bind_imu(py::module_& m) {
         }
         return py::make_tuple(poses_to_array(t.poses), stats_dict(t.stats));
       },
-      py::arg("recording"), py::kw_only(), py::arg("smooth") = false,
+      py::arg("recording").none(false), py::kw_only(), py::arg("smooth") = false,
       "The positioner over a whole recording (IMU and magnetometer merged by time; smooth: an RTS pass after): "
       "(poses, stats). The same keywords as Positioner.");
   m.attr("FLAG_AT_REST") = static_cast<std::uint32_t>(imu::kFlagAtRest);
