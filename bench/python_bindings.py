@@ -62,24 +62,33 @@ def main() -> int:
     print(f"machine: {model}, {os.cpu_count()} cores, {' '.join(feats) or 'no AVX2'}; python {sys.version.split()[0]}")
     print(f"import nav4d (with numpy), cold: {import_s * 1e3:.0f} ms")
 
-    # 1. nav4d run on the built-in walk: the CLI (a process per call) against nav4d.run.
+    # 1. nav4d run on the built-in walk: the CLI (a process per call) against nav4d.run, alternating,
+    # each into a fresh folder; the ratio of each pair, then its median.
     with tempfile.TemporaryDirectory() as tmp:
         first = time.perf_counter()
         nav4d.run(out=f"{tmp}/first")
         first_s = time.perf_counter() - first
-        py_s, _ = timed(lambda: nav4d.run(out=f"{tmp}/py"), args.repeat)
-        cli_s, _ = timed(lambda: subprocess.run([args.cli, "run", "--quiet", "--out", f"{tmp}/cli"], check=True,
-                                                stdout=subprocess.DEVNULL), args.repeat)
+        py, cli, ratios = [], [], []
+        for i in range(args.repeat):
+            t0 = time.perf_counter()
+            nav4d.run(out=f"{tmp}/py{i}")
+            t1 = time.perf_counter()
+            subprocess.run([args.cli, "run", "--quiet", "--out", f"{tmp}/cli{i}"], check=True, stdout=subprocess.DEVNULL)
+            t2 = time.perf_counter()
+            py.append(t1 - t0)
+            cli.append(t2 - t1)
+            ratios.append((t1 - t0) / (t2 - t1))
         noop_s, _ = timed(lambda: subprocess.run([args.cli, "--version"], check=True, stdout=subprocess.DEVNULL),
                           args.repeat)
-    print(f"run, built-in walk with stereo, perception and report: nav4d.run {py_s * 1e3:.0f} ms (first call "
-          f"{first_s * 1e3:.0f} ms), CLI {cli_s * 1e3:.0f} ms (of which process start {noop_s * 1e3:.0f} ms): "
-          f"{py_s / cli_s:.3f} x the CLI's time, {py_s / (cli_s - noop_s):.3f} x without its process start")
+    print(f"run, built-in walk with stereo, perception and report ({args.repeat} alternating pairs): nav4d.run "
+          f"median {statistics.median(py) * 1e3:.0f} ms (first call {first_s * 1e3:.0f} ms), CLI "
+          f"{statistics.median(cli) * 1e3:.0f} ms (of which process start {noop_s * 1e3:.0f} ms); nav4d.run / CLI: "
+          f"median {statistics.median(ratios):.3f}, range {min(ratios):.3f} .. {max(ratios):.3f}")
 
     # 2. Streaming: one sample per call, and arrays, against the C++ batch over the same samples.
-    rec = nav4d.sim.walk(seed=1, duration_s=600.0)
+    rec = nav4d.sim.walk(seed=1, duration_s=600.0, with_mag=False)
     n = len(rec)
-    settings = dict(use_mag=False)
+    settings = {}
     batch_s, _ = timed(lambda: nav4d.imu.run_positioning(rec, **settings), args.repeat)
     rows = [(int(t), *g, *a) for t, g, a in zip(rec.imu_t_ns, rec.gyro_radps.tolist(), rec.accel_mps2.tolist())]
 

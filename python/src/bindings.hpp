@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <exception>
 #include <initializer_list>
 #include <optional>
 #include <string>
@@ -99,6 +100,10 @@ struct PoseRecord {
   std::uint32_t flags;
   double rest_statistic;
 };
+
+/// Sets the Python error of a nav4d exception (its class, message and attributes); false for an
+/// exception that is not nav4d's (left to pybind11). For calls that bypass pybind11's dispatch.
+bool set_python_error(std::exception_ptr p);
 
 /// The structured array of a trajectory (one PoseRecord per pose).
 py::array poses_to_array(const std::vector<imu::Pose4D>& poses);

@@ -59,6 +59,7 @@ class Positioner {
       check_rows(mt, mf, "mag_ut");
     }
     py::gil_scoped_release release;
+    p_.reserve_output(static_cast<std::size_t>(t.n));  // as the batch run does: no regrowth of the output
     py::ssize_t j = 0;
     const auto mag = [&](py::ssize_t k) { push_mag(*mt.row(k), mf.row(k)[0], mf.row(k)[1], mf.row(k)[2]); };
     for (py::ssize_t i = 0; i < t.n; ++i) {
@@ -118,6 +119,45 @@ py::dict stats_dict(const imu::PositionerStats& s) {
   return d;
 }
 
+/// Positioner.push without pybind11's dispatch (METH_FASTCALL: seven positional arguments read
+/// straight from the argument vector): the one-sample-per-call path, where the dispatch would cost
+/// more than the sample's processing (docs/benchmarks.md, "Python").
+PyObject* push_fast(PyObject* self, PyObject* const* args, Py_ssize_t nargs) {
+  static constexpr const char* kNames[] = {"t_ns", "gx", "gy", "gz", "ax", "ay", "az"};
+  if (nargs != 7) {
+    PyErr_Format(PyExc_TypeError, "push(t_ns, gx, gy, gz, ax, ay, az) takes 7 positional arguments (%zd given)", nargs);
+    return nullptr;
+  }
+  const long long t = PyLong_AsLongLong(args[0]);
+  if (t == -1 && PyErr_Occurred()) {
+    PyErr_Format(PyExc_TypeError, "push(): t_ns must be an integer (nanoseconds), not %s", Py_TYPE(args[0])->tp_name);
+    return nullptr;
+  }
+  double v[6];
+  for (int i = 0; i < 6; ++i) {
+    v[i] = PyFloat_AsDouble(args[i + 1]);
+    if (v[i] == -1.0 && PyErr_Occurred()) {
+      PyErr_Format(PyExc_TypeError, "push(): %s must be a real number, not %s", kNames[i + 1],
+                   Py_TYPE(args[i + 1])->tp_name);
+      return nullptr;
+    }
+  }
+  try {
+    Positioner& p = py::handle(self).cast<Positioner&>();
+    p.push(t, v[0], v[1], v[2], v[3], v[4], v[5]);
+  } catch (py::error_already_set& e) {
+    e.restore();
+    return nullptr;
+  } catch (const py::cast_error& e) {
+    PyErr_SetString(PyExc_TypeError, e.what());
+    return nullptr;
+  } catch (...) {
+    if (!set_python_error(std::current_exception())) PyErr_SetString(PyExc_RuntimeError, "push(): internal error");
+    return nullptr;
+  }
+  Py_RETURN_NONE;
+}
+
 }  // namespace
 
 std::optional<imu::ImuNoise> noise_from(const py::object& obj) {
@@ -175,13 +215,15 @@ imu::PositionerSettings positioner_settings(py::dict& kwargs) {
 }
 
 void bind_imu(py::module_& m) {
-  py::class_<Positioner>(m, "Positioner",
-                         "The paper's sensor-based 4D positioning, streaming: push IMU (and magnetometer) samples in "
-                         "time order, read the 4D poses as they come (after the alignment window). Settings as "
-                         "keywords: c_mps (speed of light, m/s; default 1, the paper's unit reduction), mode ('ins' "
-                         "or 'ahrs'), tau ('gamma' or 'gamma-1'), superluminal ('error' or 'clamp'), frame ('enu', "
-                         "'ned', 'nwu'), preset ('default' or 'foot'), align_s, use_mag, zupt, zupt_window_s, "
-                         "zupt_threshold, zupt_force_s, cov_block, ins_gravity_after_unaided_s.")
+  py::class_<Positioner> positioner(
+      m, "Positioner",
+      "The paper's sensor-based 4D positioning, streaming: push IMU (and magnetometer) samples in "
+      "time order, read the 4D poses as they come (after the alignment window). Settings as "
+      "keywords: c_mps (speed of light, m/s; default 1, the paper's unit reduction), mode ('ins' "
+      "or 'ahrs'), tau ('gamma' or 'gamma-1'), superluminal ('error' or 'clamp'), frame ('enu', "
+      "'ned', 'nwu'), preset ('default' or 'foot'), align_s, use_mag, zupt, zupt_window_s, "
+      "zupt_threshold, zupt_force_s, cov_block, ins_gravity_after_unaided_s.");
+  positioner
       .def(py::init([](double rate_hz, const py::object& noise, py::kwargs kwargs) {
              py::dict k(kwargs);
              const imu::PositionerSettings s = positioner_settings(k);
@@ -192,9 +234,6 @@ void bind_imu(py::module_& m) {
            "rate_hz: the nominal IMU rate; noise: the sensor's noise model as a dict (gyro_noise_density, "
            "gyro_random_walk, accel_noise_density, accel_random_walk, mag_noise_ut; Recording.noise gives a "
            "recording's), None: estimated from the alignment window.")
-      .def("push", &Positioner::push, py::arg("t_ns"), py::arg("gx"), py::arg("gy"), py::arg("gz"), py::arg("ax"),
-           py::arg("ay"), py::arg("az"),
-           "One IMU sample: stamp in ns (strictly increasing), angular rate in rad/s, specific force in m/s^2.")
       .def("push_mag", &Positioner::push_mag, py::arg("t_ns"), py::arg("mx"), py::arg("my"), py::arg("mz"),
            "One magnetometer sample in microtesla, in time order with the IMU samples.")
       .def("push_arrays", &Positioner::push_arrays, py::arg("t_ns"), py::arg("gyro_radps"), py::arg("accel_mps2"),
@@ -213,6 +252,13 @@ void bind_imu(py::module_& m) {
           "stats", [](Positioner& p) { return stats_dict(p.get().stats()); }, "Diagnostics of the run so far.")
       .def_property_readonly(
           "c_mps", [](Positioner& p) { return p.get().settings().c; }, "The speed of light in use, m/s.");
+  static PyMethodDef push_def{"push", reinterpret_cast<PyCFunction>(reinterpret_cast<void (*)()>(&push_fast)),
+                              METH_FASTCALL,
+                              "push($self, t_ns, gx, gy, gz, ax, ay, az, /)\n--\n\nOne IMU sample: stamp in ns "
+                              "(strictly increasing), angular rate in rad/s, "
+                              "specific force in m/s^2 (positional arguments)."};
+  positioner.attr("push") = py::reinterpret_steal<py::object>(
+      PyDescr_NewMethod(reinterpret_cast<PyTypeObject*>(positioner.ptr()), &push_def));
   m.def(
       "run_positioning",
       [](const std::shared_ptr<imu::Recording>& rec, bool smooth, py::kwargs kwargs) {

@@ -63,31 +63,38 @@ void bind_errors(py::module_& m) {
   g_exc.no_result = new_exception(m, "NoResult", py::make_tuple(error),
                                   "The computation ran but has no result (for example no path exists).");
   py::register_exception_translator([](std::exception_ptr p) {
-    try {
-      if (p) std::rethrow_exception(p);
-    } catch (const SuperluminalError& e) {
-      py::dict a;
-      a["speed"] = e.speed();
-      a["c"] = e.c();
-      raise(g_exc.superluminal, e.what(), a);
-    } catch (const InvalidArgument& e) {
-      raise(g_exc.invalid_argument, e.what());
-    } catch (const ParseError& e) {
-      py::dict a;
-      a["file"] = e.file();
-      a["line"] = e.line();
-      a["field"] = e.field();
-      raise(g_exc.parse, e.what(), a);
-    } catch (const DataError& e) {
-      raise(g_exc.data, e.what());
-    } catch (const IoError& e) {
-      raise(g_exc.io, e.what());
-    } catch (const NoResult& e) {
-      raise(g_exc.no_result, e.what());
-    } catch (const Error& e) {
-      raise(g_exc.error, e.what());
-    }
+    if (!set_python_error(p) && p) std::rethrow_exception(p);  // not nav4d's: pybind11's own translation
   });
+}
+
+bool set_python_error(std::exception_ptr p) {
+  try {
+    if (p) std::rethrow_exception(p);
+  } catch (const SuperluminalError& e) {
+    py::dict a;
+    a["speed"] = e.speed();
+    a["c"] = e.c();
+    raise(g_exc.superluminal, e.what(), a);
+  } catch (const InvalidArgument& e) {
+    raise(g_exc.invalid_argument, e.what());
+  } catch (const ParseError& e) {
+    py::dict a;
+    a["file"] = e.file();
+    a["line"] = e.line();
+    a["field"] = e.field();
+    raise(g_exc.parse, e.what(), a);
+  } catch (const DataError& e) {
+    raise(g_exc.data, e.what());
+  } catch (const IoError& e) {
+    raise(g_exc.io, e.what());
+  } catch (const NoResult& e) {
+    raise(g_exc.no_result, e.what());
+  } catch (const Error& e) {
+    raise(g_exc.error, e.what());
+  } catch (...) {
+    return false;
+  }
+  return p != nullptr;
 }
 
 std::string shape_text(std::initializer_list<py::ssize_t> shape) {
