@@ -6,8 +6,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdint>
 #include <cstdlib>
+#include <optional>
 
+#include "nav4d/core/parse.hpp"
 #include "nav4d/imu/ins_filter.hpp"
 #include "nav4d/imu/positioner4d.hpp"
 #include "nav4d/sim/walk_simulator.hpp"
@@ -38,8 +41,14 @@ double plain_strapdown(const imu::Recording& rec, Eigen::Vector3d& p_out) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const double duration = argc > 1 ? std::atof(argv[1]) : 600.0;
-  const int reps = argc > 2 ? std::max(1, std::atoi(argv[2])) : 25;
+  const std::optional<double> d = argc > 1 ? parse_double(argv[1]) : 600.0;
+  const std::optional<std::int64_t> r = argc > 2 ? parse_int64(argv[2]) : std::int64_t{25};
+  if (argc > 3 || !d || !(*d > 0.0) || !r || *r < 1) {
+    std::fprintf(stderr, "usage: bench_pipeline [DURATION_S > 0 (default 600)] [REPETITIONS >= 1 (default 25)]\n");
+    return 2;
+  }
+  const double duration = *d;
+  const int reps = static_cast<int>(std::min<std::int64_t>(*r, 1'000'000));
   sim::WalkSettings w;
   w.duration_s = duration;
   const imu::Recording rec = sim::simulate_walk(w);
