@@ -5,8 +5,8 @@
 /// Usage: bench_pipeline [DURATION_S=600] [REPS=25]
 #include <algorithm>
 #include <chrono>
-#include <cstdio>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <optional>
 

@@ -55,7 +55,8 @@ nav4d_module(gnss
   PUBLIC_DEPS nav4d::imu nav4d::geo)
 
 nav4d_module(planning
-  SOURCES planning/scenario.cpp planning/planner.cpp
+  SOURCES planning/scenario.cpp planning/planner.cpp planning/search.cpp planning/tracker.cpp
+          planning/trajectory_check.cpp
   PUBLIC_DEPS nav4d::core
   PRIVATE_DEPS yaml-cpp nlohmann_json::nlohmann_json)
 
