@@ -31,7 +31,8 @@ nav4d_module(io
   PRIVATE_DEPS yaml-cpp hdf5::hdf5)
 
 nav4d_module(stereo
-  SOURCES stereo/sgm_matcher.cpp stereo/stereo_io.cpp stereo/stereo_metrics.cpp stereo/stereo_sequence.cpp
+  SOURCES stereo/sgm_matcher.cpp stereo/sgm/aggregate.cpp stereo/sgm/bands.cpp stereo/sgm/census.cpp
+          stereo/sgm/cost.cpp stereo/sgm/filters.cpp stereo/sgm/select.cpp stereo/stereo_io.cpp stereo/stereo_metrics.cpp stereo/stereo_sequence.cpp
           stereo/rectification.cpp
   PUBLIC_DEPS nav4d::io opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d)
 target_include_directories(nav4d_stereo SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
