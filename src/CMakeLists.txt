@@ -44,8 +44,9 @@ nav4d_module(sim
 target_include_directories(nav4d_sim SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 
 nav4d_module(perception
-  SOURCES perception/perceiver.cpp perception/truth_score.cpp
-  PUBLIC_DEPS nav4d::stereo nav4d::spacetime opencv_video absl::flat_hash_map)
+  SOURCES perception/perceiver.cpp perception/cloud4d.cpp perception/flow_picture.cpp perception/truth_score.cpp
+  PUBLIC_DEPS nav4d::stereo nav4d::spacetime
+  PRIVATE_DEPS opencv_video absl::flat_hash_map)
 
 nav4d_module(vio
   SOURCES vio/stereo_tracker.cpp vio/visual_update.cpp vio/vio.cpp

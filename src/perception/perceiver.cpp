@@ -153,13 +153,6 @@ double median_of(std::vector<T>& v) {
   return upper_median_inplace(v).value_or(0.0);
 }
 
-std::uint64_t voxel_key(const Eigen::Vector3d& p, double edge, std::int64_t bin) {
-  const auto q = [&](double v) {
-    return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v / edge)) & 0xFFFF);
-  };
-  return q(p.x()) | (q(p.y()) << 16) | (q(p.z()) << 32) | (static_cast<std::uint64_t>(bin & 0xFFFF) << 48);
-}
-
 }  // namespace
 
 void PerceptionSettings::validate() const {
@@ -194,80 +187,13 @@ void PerceptionSettings::validate() const {
   }
 }
 
-std::uint64_t Cloud4D::key_of(const Eigen::Vector3d& p, double zeta, bool moving) const {
-  return voxel_key(p, s_.voxel_m, moving ? static_cast<std::int64_t>(std::floor(zeta / s_.zeta_bin_m)) : 0);
-}
+struct Perceiver::Flow {
+  cv::Ptr<cv::DISOpticalFlow> dis;
+};
 
-void Cloud4D::add(const Eigen::Vector3d& p, double zeta, const cv::Vec3b& bgr, bool moving) {
-  insert(key_of(p, zeta, moving), p, zeta, bgr, moving);
-}
-
-void Cloud4D::add(std::span<const Point> points, double zeta) {
-  keys_.resize(points.size());
-  for (std::size_t i = 0; i < points.size(); ++i) keys_[i] = key_of(points[i].p_w, zeta, points[i].moving);
-  // Some points ahead, to hide a memory access behind the insertions between (16: not tuned).
-  constexpr std::size_t kAhead = 16;
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    const std::size_t a = i + kAhead;
-    if (a < points.size() && keys_[a] != keys_[a - 1]) (points[a].moving ? moving_ : static_).prefetch(keys_[a]);
-    insert(keys_[i], points[i].p_w, zeta, points[i].bgr, points[i].moving);
-  }
-}
-
-void Cloud4D::insert(std::uint64_t key, const Eigen::Vector3d& p, double zeta, const cv::Vec3b& bgr, bool moving) {
-  auto& map = moving ? moving_ : static_;
-  // Neighbouring pixels mostly fall into the voxel of the previous point: no lookup for them.
-  Last& last = last_[moving ? 1 : 0];
-  if (last.voxel == nullptr || last.key != key) {
-    auto it = map.find(key);
-    if (it == map.end()) {
-      if (size() >= s_.max_voxels) {
-        ++dropped_;
-        return;
-      }
-      it = map.emplace(key, Voxel{}).first;
-    }
-    last = {key, &it->second};
-  }
-  Voxel& v = *last.voxel;
-  // Running mean of the position; latest zeta and colour.
-  const auto n = static_cast<float>(v.n);
-  v.x = (v.x * n + static_cast<float>(p.x())) / (n + 1);
-  v.y = (v.y * n + static_cast<float>(p.y())) / (n + 1);
-  v.z = (v.z * n + static_cast<float>(p.z())) / (n + 1);
-  v.zeta = static_cast<float>(zeta);
-  v.bgr = bgr;
-  ++v.n;
-}
-
-std::size_t Cloud4D::write_ply(const std::filesystem::path& file) const {
-  const std::size_t n = size();
-  write_file_atomically(
-      file,
-      [&](std::ostream& os) {
-        os << "ply\nformat binary_little_endian 1.0\ncomment nav4d 4D point cloud: world frame, metres; zeta = c t\n"
-           << "element vertex " << n << "\nproperty float x\nproperty float y\nproperty float z\nproperty float zeta\n"
-           << "property uchar red\nproperty uchar green\nproperty uchar blue\nproperty uchar moving\nend_header\n";
-        // In voxel-key order: the tables' own order depends on their addresses (each salts its
-        // layout), and the same run should give the same file.
-        std::vector<std::pair<std::uint64_t, const Voxel*>> order;
-        for (const auto* map : {&static_, &moving_}) {
-          const unsigned char flag = map == &moving_ ? 1 : 0;
-          order.clear();
-          order.reserve(map->size());
-          for (const auto& [k, v] : *map) order.emplace_back(k, &v);
-          std::sort(order.begin(), order.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-          for (const auto& [k, v] : order) {
-            const float xyz[4] = {v->x, v->y, v->z, v->zeta};
-            const unsigned char c[4] = {v->bgr[2], v->bgr[1], v->bgr[0], flag};
-            os.write(reinterpret_cast<const char*>(xyz), sizeof xyz);
-            os.write(reinterpret_cast<const char*>(c), sizeof c);
-          }
-        }
-      },
-      true);
-  return n;
-}
+// PerceptionSettings spells the presets as OpenCV's numbers without its header.
+static_assert(cv::DISOpticalFlow::PRESET_ULTRAFAST == 0 && cv::DISOpticalFlow::PRESET_FAST == 1 &&
+              cv::DISOpticalFlow::PRESET_MEDIUM == 2);
 
 stereo::SgmSettings perception_matcher_settings() {
   stereo::SgmSettings s;
@@ -286,10 +212,13 @@ Perceiver::Perceiver(const stereo::StereoCalib& calib, const stereo::SgmSettings
                      const PerceptionSettings& settings)
     : calib_(calib), matcher_(matcher), s_(settings), cloud_(settings) {
   s_.validate();
-  flow_ = cv::DISOpticalFlow::create(s_.flow_preset);
-  if (s_.flow_patch_stride > 0) flow_->setPatchStride(s_.flow_patch_stride);
-  if (s_.flow_descent_iterations > 0) flow_->setGradientDescentIterations(s_.flow_descent_iterations);
-  if (s_.flow_refinement_iterations >= 0) flow_->setVariationalRefinementIterations(s_.flow_refinement_iterations);
+  flow_ = std::make_unique<Flow>();
+  flow_->dis = cv::DISOpticalFlow::create(s_.flow_preset);
+  if (s_.flow_patch_stride > 0) flow_->dis->setPatchStride(s_.flow_patch_stride);
+  if (s_.flow_descent_iterations > 0) flow_->dis->setGradientDescentIterations(s_.flow_descent_iterations);
+  if (s_.flow_refinement_iterations >= 0) {
+    flow_->dis->setVariationalRefinementIterations(s_.flow_refinement_iterations);
+  }
   if (!(calib.f > 0) || !(calib.baseline_m > 0))
     throw InvalidArgument("perception needs a calibrated rig (f, baseline > 0)");
 }
@@ -436,7 +365,7 @@ FrameResult Perceiver::push(std::int64_t t_ns, const cv::Mat& left, const cv::Ma
         flow = prior.clone();
         r.flow_prior_used = true;
       }
-      flow_->calc(gray, prev_gray_, flow);
+      flow_->dis->calc(gray, prev_gray_, flow);
       const double flow_ms =
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_flow).count();
       r.predicted_depth = predict_depth(prev_depth_, t_cur_prev, calib_);
@@ -613,52 +542,6 @@ FrameResult Perceiver::push(std::int64_t t_ns, const cv::Mat& left, const cv::Ma
       });
   r.total_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_start).count();
   return r;
-}
-
-void write_flow_picture(const std::filesystem::path& file, const cv::Mat& flow, double max_mps,
-                        const std::string& title) {
-  const int W = flow.cols, H = flow.rows;
-  const double vmax = max_mps > 0 ? max_mps : 1.0;
-  cv::Mat hsv(H, W, CV_8UC3, cv::Scalar(0, 0, 0));
-  for (int v = 0; v < H; ++v) {
-    for (int u = 0; u < W; ++u) {
-      const cv::Vec3f f = flow.at<cv::Vec3f>(v, u);
-      if (!std::isfinite(f[0])) continue;
-      const double ang =
-          std::atan2(static_cast<double>(f[1]), static_cast<double>(f[0]));  // image plane: x right, y down
-      const double mag = std::sqrt(static_cast<double>(f.dot(f)));
-      hsv.at<cv::Vec3b>(v, u) =
-          cv::Vec3b(static_cast<std::uint8_t>(std::lround((ang + M_PI) / (2 * M_PI) * 179.0)),
-                    static_cast<std::uint8_t>(std::lround(255.0 * std::min(1.0, mag / vmax))), 255);
-    }
-  }
-  cv::Mat bgr;
-  cv::cvtColor(hsv, bgr, cv::COLOR_HSV2BGR);
-  // Legend: the colour wheel and the scale, below the map.
-  const int leg = 90;
-  cv::Mat canvas(H + leg, W, CV_8UC3, cv::Scalar(255, 255, 255));
-  bgr.copyTo(canvas(cv::Rect(0, 0, W, H)));
-  const int R = 36, cxw = 45, cyw = H + leg / 2;
-  for (int y = -R; y <= R; ++y) {
-    for (int x = -R; x <= R; ++x) {
-      const double rr = std::hypot(x, y);
-      if (rr > R) continue;
-      const double ang = std::atan2(static_cast<double>(y), static_cast<double>(x));
-      cv::Mat px(1, 1, CV_8UC3,
-                 cv::Scalar(std::round((ang + M_PI) / (2 * M_PI) * 179.0), std::round(255.0 * rr / R), 255));
-      cv::cvtColor(px, px, cv::COLOR_HSV2BGR);
-      canvas.at<cv::Vec3b>(cyw + y, cxw + x) = px.at<cv::Vec3b>(0, 0);
-    }
-  }
-  std::ostringstream os;
-  os.precision(3);
-  os << title << "   hue: direction (x right, y down), saturation: |change| up to " << vmax
-     << " m/s, black: no estimate";
-  cv::putText(canvas, os.str(), cv::Point(95, H + 40), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1,
-              cv::LINE_AA);
-  cv::putText(canvas, "wheel edge = " + fmt_num(vmax, 2) + " m/s", cv::Point(95, H + 62), cv::FONT_HERSHEY_SIMPLEX, 0.4,
-              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  stereo::write_png(file, canvas);
 }
 
 }  // namespace nav4d::perception

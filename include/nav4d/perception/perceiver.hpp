@@ -7,58 +7,22 @@
 /// by the Lorentz transformation of Eq. 9), and a voxel-filtered world-frame 4D point cloud.
 #pragma once
 
-#include <absl/container/flat_hash_map.h>
 #include <Eigen/Geometry>
 #include <array>
 #include <cstdint>
 #include <filesystem>
 #include <future>
+#include <memory>
 #include <opencv2/core.hpp>
-#include <opencv2/video/tracking.hpp>
 #include <span>
 #include <vector>
 
+#include "nav4d/perception/cloud4d.hpp"
+#include "nav4d/perception/perception_settings.hpp"
 #include "nav4d/stereo/sgm_matcher.hpp"
 #include "nav4d/stereo/stereo_io.hpp"
 
 namespace nav4d::perception {
-
-struct PerceptionSettings {
-  double c = 1.0;                      ///< speed of light (zeta = c t, Lorentz transformation)
-  double sigma_disparity_px = 0.3;     ///< stereo disparity noise: depth sigma = z^2 sigma_d / (f B)
-  double sigma_flow_px = 0.5;          ///< optical-flow noise
-  double k_sigma = 3.0;                ///< moving if the unexplained displacement's Mahalanobis distance exceeds k
-  double min_motion_m = 0.02;          ///< and at least this per frame
-  double min_region_share = 0.002;     ///< regions smaller than this share of the image are dropped
-  double max_depth_m = 20.0;           ///< points farther are ignored
-  double voxel_m = 0.05;               ///< 4D cloud voxel edge (x, y, z)
-  double zeta_bin_m = 0.5;             ///< moving points: one voxel per zeta bin (in metres of zeta)
-  std::size_t max_voxels = 2'000'000;  ///< memory bound of the 4D cloud
-  int cloud_stride = 2;                ///< every n-th pixel in each direction enters the cloud
-  double track_gate_m = 0.75;          ///< a region joins a track whose prediction is this close
-  /// A region's object: its points within this share of the median depth of it (the rest is
-  /// background the object uncovered); they give the centroid and radius. (The velocity is
-  /// the median over the whole region: over the object's points alone it was worse, 0.114
-  /// against < 0.1 m/s in Perceiver.MovingSphere...)
-  double region_depth_window = 0.25;
-  double max_object_speed_mps = 5.0;  ///< faster world changes are correspondence failures: no estimate
-  /// OpenCV DIS optical-flow preset: cv::DISOpticalFlow::PRESET_ULTRAFAST, _FAST or _MEDIUM.
-  int flow_preset = cv::DISOpticalFlow::PRESET_MEDIUM;
-  /// Overrides of the preset (negative: the preset's own value). The defaults trade the
-  /// preset's dense patches and variational refinement (MEDIUM: stride 3, 25 descent steps, 5
-  /// refinement steps) for speed: 4x less flow time, the MH_01 and simulated figures within their
-  /// goals (docs/benchmarks.md).
-  int flow_patch_stride = 6;           ///< pixels between patch centres, 1..8
-  int flow_descent_iterations = 16;    ///< gradient-descent steps per patch
-  int flow_refinement_iterations = 0;  ///< variational refinement steps per scale (0: none)
-  /// Start the flow from the image motion of the camera's rotation between the frames (from the
-  /// poses; depth-free) where that motion reaches flow_prior_min_px somewhere in the image: a
-  /// turning camera moves the image by tens of pixels per frame, which the flow's coarse-to-fine
-  /// search alone loses in part; below, the flow starts from zero (the prior costs time).
-  bool flow_rotation_prior = true;
-  double flow_prior_min_px = 24.0;
-  void validate() const;
-};
 
 /// A moving region of one frame.
 struct Region {
@@ -103,54 +67,6 @@ struct Track {
   Eigen::Vector3d last_velocity = Eigen::Vector3d::Zero();
 };
 
-/// Voxel-filtered world-frame 4D cloud: static points keep one voxel per (x, y, z) cell (latest
-/// zeta), moving points one per (x, y, z, zeta bin).
-class Cloud4D {
- public:
-  explicit Cloud4D(const PerceptionSettings& s) : s_(s) {}
-  // Neither copyable nor movable: the cache of the latest voxels points into the maps (and the
-  // Perceiver that holds the cloud is neither).
-  Cloud4D(const Cloud4D&) = delete;
-  Cloud4D& operator=(const Cloud4D&) = delete;
-  /// One point of a frame: world position, colour, moving flag.
-  struct Point {
-    Eigen::Vector3d p_w;
-    cv::Vec3b bgr;
-    bool moving = false;
-  };
-  void add(const Eigen::Vector3d& p_w, double zeta, const cv::Vec3b& bgr, bool moving);
-  /// A frame's points at one zeta: the same as adding them one by one, with the table lookups
-  /// of the points ahead prefetched (they are cache misses in a table of millions of voxels).
-  void add(std::span<const Point> points, double zeta);
-  [[nodiscard]] std::size_t size() const { return static_.size() + moving_.size(); }
-  [[nodiscard]] std::size_t moving_size() const { return moving_.size(); }
-  [[nodiscard]] std::size_t dropped() const { return dropped_; }
-  /// Binary PLY: float x y z zeta, uchar red green blue moving. Atomic. Returns the point count.
-  std::size_t write_ply(const std::filesystem::path& file) const;
-
- private:
-  struct Voxel {
-    float x = 0, y = 0, z = 0, zeta = 0;
-    std::uint32_t n = 0;
-    cv::Vec3b bgr;
-  };
-  PerceptionSettings s_;
-  // Open addressing (one cache miss per lookup where std::unordered_map took two or three: the
-  // lookups were 7 % of the perception's CPU time on EuRoC MH_01).
-  absl::flat_hash_map<std::uint64_t, Voxel> static_, moving_;
-  std::size_t dropped_ = 0;
-  struct Last {
-    std::uint64_t key = 0;
-    Voxel* voxel = nullptr;
-  };
-  // The voxel of the latest static (0) and moving (1) point. An insertion may move the map's
-  // elements: it sets its own map's entry to the new element, and no other entry points there.
-  std::array<Last, 2> last_{};
-  std::vector<std::uint64_t> keys_;  // scratch of the batch add
-  [[nodiscard]] std::uint64_t key_of(const Eigen::Vector3d& p, double zeta, bool moving) const;
-  void insert(std::uint64_t key, const Eigen::Vector3d& p, double zeta, const cv::Vec3b& bgr, bool moving);
-};
-
 /// Streaming perception: push rectified stereo frames in time order with the camera's world pose
 /// (from the 4D trajectory) and the robot's velocity at that time.
 /// The stereo matcher of the perception runs: 96 disparities (depth from f B / 96, 0.5 m on
@@ -182,7 +98,8 @@ class Perceiver {
   stereo::SgmMatcher matcher_;
   PerceptionSettings s_;
   Cloud4D cloud_;
-  cv::Ptr<cv::DISOpticalFlow> flow_;  ///< dense flow, its buffers reused across frames
+  struct Flow;  // OpenCV's DIS optical flow, its buffers reused across frames (perceiver.cpp)
+  std::unique_ptr<Flow> flow_;
   std::vector<Track> tracks_;
   bool have_prev_ = false;
   std::int64_t t0_ns_ = 0, prev_t_ns_ = 0;
