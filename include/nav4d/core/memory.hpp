@@ -15,7 +15,7 @@ void advise_huge_pages(void* data, std::size_t bytes) noexcept;
 /// Keeps freed large blocks in the process for reuse instead of returning them to the kernel
 /// (glibc: mmap threshold 32 MiB, trim threshold 1 GiB; a no-op elsewhere). For programs that
 /// allocate and free the same large images every frame: each fresh allocation would be paid
-/// again in page faults (about 2.6 ms per MB on a virtual machine). The resident size stays at
+/// again in page faults (measured in docs/benchmarks.md). The resident size stays at
 /// its peak. Call once at program start; nav4d's command-line tool and benchmarks do.
 void keep_freed_memory() noexcept;
 

@@ -19,17 +19,17 @@ struct PerceptionSettings {
   int cloud_stride = 2;                ///< every n-th pixel in each direction enters the cloud
   double track_gate_m = 0.75;          ///< a region joins a track whose prediction is this close
   /// A region's object: its points within this share of the median depth of it (the rest is
-  /// background the object uncovered); they give the centroid and radius. (The velocity is
-  /// the median over the whole region: over the object's points alone it was worse, 0.114
-  /// against < 0.1 m/s in Perceiver.MovingSphere...)
+  /// background the object uncovered); they give the centroid and radius. The velocity is the
+  /// median over the whole region (over the object's points alone it was worse: docs/benchmarks.md,
+  /// "Perception over time").
   double region_depth_window = 0.25;
   double max_object_speed_mps = 5.0;  ///< faster world changes are correspondence failures: no estimate
   /// OpenCV DIS optical-flow preset: 0, 1, 2 = cv::DISOpticalFlow::PRESET_ULTRAFAST, _FAST, _MEDIUM.
   int flow_preset = 2;
   /// Overrides of the preset (negative: the preset's own value). The defaults trade the
   /// preset's dense patches and variational refinement (MEDIUM: stride 3, 25 descent steps, 5
-  /// refinement steps) for speed: 4x less flow time, the MH_01 and simulated figures within their
-  /// goals (docs/benchmarks.md).
+  /// refinement steps) for speed, the MH_01 and simulated figures staying within their goals
+  /// (the figures: docs/benchmarks.md, "Perception over time").
   int flow_patch_stride = 6;           ///< pixels between patch centres, 1..8
   int flow_descent_iterations = 16;    ///< gradient-descent steps per patch
   int flow_refinement_iterations = 0;  ///< variational refinement steps per scale (0: none)

@@ -40,8 +40,8 @@ class Rectifier {
 
 /// The rectified pairs of a list of frames, each decoded and rectified one pair ahead of the
 /// caller on a background thread: pair k + 1 is read while the caller works on pair k (the
-/// decoding of two PNGs and their rectification, about 6 ms at 752x480, then overlap the
-/// caller's serial work). The rectifier must outlive the reader.
+/// decoding of two PNGs and their rectification then overlap the caller's serial work). The
+/// rectifier must outlive the reader.
 class PairReader {
  public:
   struct Frame {
