@@ -53,8 +53,8 @@ nav4d_module(vio
   PUBLIC_DEPS nav4d::stereo nav4d::imu opencv_video opencv_calib3d)
 
 nav4d_module(gnss
-  SOURCES gnss/gnss_inertial.cpp gnss/latency.cpp gnss/gnss_files.cpp
-  PUBLIC_DEPS nav4d::imu nav4d::geo)
+  SOURCES gnss/gnss_inertial.cpp gnss/latency.cpp gnss/gnss_files.cpp gnss/gnss_score.cpp
+  PUBLIC_DEPS nav4d::imu nav4d::geo nav4d::eval)
 
 nav4d_module(planning
   SOURCES planning/scenario.cpp planning/planner.cpp planning/search.cpp planning/tracker.cpp

@@ -17,6 +17,7 @@
 #include "nav4d/core/version.hpp"
 #include "nav4d/geo/geodesy.hpp"
 #include "nav4d/geo/track_files.hpp"
+#include "nav4d/gnss/gnss_score.hpp"
 #include "nav4d/io/camera_io.hpp"
 #include "nav4d/io/gnss_io.hpp"
 #include "nav4d/io/trajectory_io.hpp"
@@ -104,50 +105,20 @@ GnssInfo gnss_info(const gnss::GnssResult& g, const imu::Recording& rec, const i
   i.gravity_mps2 = st.gravity_mps2;
   i.initialisation = st.initialisation;
   i.start_t_s = st.start_t_s;
-  if (rec.truth.empty() || rec.truth_frame != WorldFrame::kEnu || traj.poses.size() < 2) return i;
-  // The truth is ENU at the recording's datum; the estimate ENU at the run's.
-  const geo::LocalFrame run_enu(st.datum);
-  const std::optional<geo::LocalFrame> truth_enu =
-      rec.datum ? std::optional<geo::LocalFrame>(*rec.datum) : std::nullopt;
-  StampedTrajectory ref, est;
-  for (const auto& t : rec.truth) {
-    if (!t.position_valid) continue;
-    StampedPose p{t.t_ns, t.p_world, t.q_world_body};
-    if (truth_enu) {
-      p.p = run_enu.enu_from_ecef(truth_enu->ecef_from_enu(t.p_world));
-      p.q = Eigen::Quaterniond(run_enu.r_ecef_enu().transpose() * truth_enu->r_ecef_enu() *
-                               t.q_world_body.toRotationMatrix());
-    }
-    ref.push_back(p);
-  }
-  const Eigen::Matrix3d r_enu_frame = rotation_from_enu(options.settings.frame).transpose();
-  const Eigen::Quaterniond q_enu_frame(r_enu_frame);
-  for (const auto& p : traj.poses)
-    est.push_back({p.t_ns, r_enu_frame * p.p, (q_enu_frame * p.q_world_body).normalized()});
-  try {
-    const eval::LocalFrameErrors e = eval::local_frame_errors(ref, est);
-    i.horizontal_median_m = e.horizontal_m.median;
-    i.horizontal_p95_m = e.horizontal_p95_m;
-    i.horizontal_max_m = e.horizontal_m.max;
-    i.vertical_median_m = e.vertical_m.median;
-    i.along_track_median_m = e.along_track_m.median;
-    i.cross_track_median_m = e.cross_track_m.median;
-    i.roll_median_deg = e.roll_deg.median;
-    i.pitch_median_deg = e.pitch_deg.median;
-    i.yaw_median_deg = e.yaw_deg.median;
-    // Per outage: the error at its end and its maximum inside it.
-    const double t_ref0 = static_cast<double>(ref[0].t_ns - rec.imu.front().t_ns) * 1e-9;
-    for (const auto& o : options.gnss.outages) {
-      double at_end = -1.0, max_in = 0.0, best_dt = 1e9;
-      for (std::size_t k = 0; k < e.t_s.size(); ++k) {
-        const double t = e.t_s[k] + t_ref0;
-        if (t >= o.start_s && t <= o.start_s + o.duration_s) max_in = std::max(max_in, e.horizontal_series_m[k]);
-        const double dt = std::abs(t - (o.start_s + o.duration_s));
-        if (dt < best_dt) best_dt = dt, at_end = e.horizontal_series_m[k];
-      }
-      if (best_dt < 0.5) i.outages.push_back({o.start_s, o.duration_s, at_end, max_in});
-    }
-  } catch (const NoResult&) {
+  const auto score = gnss::score_against_truth(rec, traj.poses, options.settings.frame, st.datum, options.gnss.outages);
+  if (!score) return i;
+  const eval::LocalFrameErrors& e = score->errors;
+  i.horizontal_median_m = e.horizontal_m.median;
+  i.horizontal_p95_m = e.horizontal_p95_m;
+  i.horizontal_max_m = e.horizontal_m.max;
+  i.vertical_median_m = e.vertical_m.median;
+  i.along_track_median_m = e.along_track_m.median;
+  i.cross_track_median_m = e.cross_track_m.median;
+  i.roll_median_deg = e.roll_deg.median;
+  i.pitch_median_deg = e.pitch_deg.median;
+  i.yaw_median_deg = e.yaw_deg.median;
+  for (const auto& o : score->outages) {
+    i.outages.push_back({o.outage.start_s, o.outage.duration_s, o.at_end_m, o.max_m});
   }
   return i;
 }
