@@ -3,6 +3,7 @@
 #include <iostream>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "commands.hpp"
@@ -19,7 +20,7 @@ void add_run(CLI::App& app, Registry& registry) {
   struct Args {
     std::string recording;
     std::string out = "nav4d-out";
-    double rate = 0.0;
+    std::optional<double> rate;
     bool smooth = false;
     bool quiet = false;
     bool no_report = false;
@@ -33,8 +34,7 @@ void add_run(CLI::App& app, Registry& registry) {
     double duration = 120.0;
     std::string motion = "walk";
     std::string preset = "default";
-    double zupt_window = 0.0;
-    double zupt_threshold = 0.0;
+    std::optional<double> zupt_window, zupt_threshold;  // unset: the preset's
     std::string gnss_file, origin, lever;
     std::vector<std::string> outages;
     double gnss_latency = std::numeric_limits<double>::quiet_NaN();
@@ -103,13 +103,13 @@ void add_run(CLI::App& app, Registry& registry) {
   registry.add(sub, [a, opt] {
     jobs::RunOptions o = *opt;
     if (a->preset == "foot") o.settings = imu::foot_mounted_settings(o.settings);
-    if (a->zupt_window > 0) o.settings.stationary.window_s = a->zupt_window;
-    if (a->zupt_threshold > 0) o.settings.stationary.threshold = a->zupt_threshold;
+    if (a->zupt_window) o.settings.stationary.window_s = *a->zupt_window;  // checked by the settings' validate()
+    if (a->zupt_threshold) o.settings.stationary.threshold = *a->zupt_threshold;
     if (!a->recording.empty()) o.recording = a->recording;
     o.out_dir = a->out;
     o.settings.use_mag = !a->no_mag;
     o.settings.align_s = a->align_s;
-    if (a->rate > 0) o.read.rate_hz = a->rate;
+    o.read.rate_hz = a->rate;  // checked by the reader
     o.default_walk.seed = a->seed;
     o.default_walk.duration_s = a->duration;
     o.default_motion = motion_from(a->motion, a->seed, a->duration);

@@ -4,6 +4,7 @@
 #include <iomanip>
 #include <iostream>
 #include <memory>
+#include <optional>
 
 #include "commands.hpp"
 #include "nav4d/jobs/stereo_job.hpp"
@@ -14,7 +15,7 @@ namespace nav4d::cli {
 void add_stereo(CLI::App& app, Registry& registry) {
   struct Args {
     std::string left, right, calib, dataset, out = "nav4d-stereo";
-    int max_disp = 0;
+    std::optional<int> max_disp;  // unset: calib.txt's ndisp, else 64
     int every = 1;
     std::size_t max_frames = 0;
     int paths = stereo::SgmSettings{}.paths;
@@ -67,7 +68,7 @@ void add_stereo(CLI::App& app, Registry& registry) {
     if (!a->right.empty()) o.right = a->right;
     if (!a->calib.empty()) o.calib = a->calib;
     if (!a->dataset.empty()) o.dataset = a->dataset;
-    if (a->max_disp != 0) o.max_disp = a->max_disp;
+    o.max_disp = a->max_disp;  // checked by the job
     if (a->max_frames != 0) o.max_frames = a->max_frames;
     o.out_dir = a->out;
     o.every = a->every;

@@ -118,6 +118,12 @@ ErrorStats stats_of(std::vector<double> e) {
 
 TrajectoryErrors evaluate(const StampedTrajectory& gt, const StampedTrajectory& est, Alignment alignment,
                           double rpe_delta_s, double max_dt_s) {
+  if (!(rpe_delta_s > 0 && std::isfinite(rpe_delta_s))) {
+    throw InvalidArgument("RPE delta = " + fmt_num(rpe_delta_s) + " s must be finite and > 0");
+  }
+  if (!(max_dt_s >= 0 && std::isfinite(max_dt_s))) {
+    throw InvalidArgument("max_dt = " + fmt_num(max_dt_s) + " s must be finite and >= 0");
+  }
   const Association a = associate(gt, est, max_dt_s);
   if (a.gt.size() < 3) {
     throw InvalidArgument("only " + std::to_string(a.gt.size()) +

@@ -90,21 +90,34 @@ imu::Recording read_csv_log(const std::filesystem::path& path, const ReadOptions
       throw ParseError(reader.name(), 1, std::string(trim(header.field(i))),
                        "unknown unit '" + unit + "'; expected " + expected);
     };
+    // A quantity given twice is refused (which of the two is meant?), not taken from the last.
+    const auto once = [&](const Column& c) {
+      if (c.index >= 0) {
+        throw ParseError(reader.name(), 1, std::string(trim(header.field(i))),
+                         "column " + std::to_string(i + 1) + " repeats column " + std::to_string(c.index + 1) + " ('" +
+                             std::string(trim(header.field(static_cast<std::size_t>(c.index)))) +
+                             "'); expected each quantity once");
+      }
+    };
     if (name == "time" || name == "timestamp" || name == "#timestamp" || name == "t") {
       const auto s = time_scale(unit.empty() ? "s" : unit);
       if (!s) bad_unit("s, ms, us or ns");
+      once(time);
       time = {static_cast<int>(i), *s, name};
     } else if (name.find("gyro") != std::string::npos && ax >= 0) {
       const auto s = gyro_scale(unit);
       if (!s) bad_unit("deg/s or rad/s");
+      once(gyro[ax]);
       gyro[ax] = {static_cast<int>(i), *s, std::string(trim(header.field(i)))};
     } else if (name.find("acc") != std::string::npos && ax >= 0) {
       const auto s = accel_scale(unit);
       if (!s) bad_unit("g or m/s^2");
+      once(accel[ax]);
       accel[ax] = {static_cast<int>(i), *s, std::string(trim(header.field(i)))};
     } else if (name.find("mag") != std::string::npos && ax >= 0) {
       const auto s = mag_scale(unit);
       if (!s) bad_unit("uT, G (Gauss), mG or nT");
+      once(mag[ax]);
       mag[ax] = {static_cast<int>(i), *s, std::string(trim(header.field(i)))};
     }
   }
@@ -121,8 +134,9 @@ imu::Recording read_csv_log(const std::filesystem::path& path, const ReadOptions
   if (time.index < 0 && !options.rate_hz) {
     throw ParseError(reader.name(), 1, "", "no time column ('Time (s)'); give the sample rate (--rate HZ)");
   }
-  if (options.rate_hz && !(*options.rate_hz > 0 && std::isfinite(*options.rate_hz))) {
-    throw InvalidArgument("rate = " + fmt_num(*options.rate_hz) + " Hz must be finite and > 0");
+  // Between a sample every 1000 s and one every nanosecond (the stamps' unit).
+  if (options.rate_hz && !(*options.rate_hz >= 1e-3 && *options.rate_hz <= 1e9)) {
+    throw InvalidArgument("rate = " + fmt_num(*options.rate_hz) + " Hz must be in [0.001, 1e9]");
   }
   imu::Recording rec;
   rec.source = path.string();

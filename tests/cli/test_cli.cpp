@@ -49,6 +49,51 @@ TEST(Cli, UsageErrorsExitWithTwo) {
   EXPECT_THAT(c.err, HasSubstr("speed of light c = 0"));
 }
 
+// Issue 24, item 8: a value out of range is refused with its name, never replaced by a default.
+TEST(Cli, OptionValuesOutOfRangeAreRefusedNotReplaced) {
+  const auto d = fresh_dir();
+  const std::pair<const char*, const char*> cases[] = {
+      {"run --zupt-window nan", "stationary window_s = nan"},
+      {"run --zupt-window 0", "stationary window_s = 0"},
+      {"run --zupt-threshold -1", "stationary threshold = -1"},
+  };
+  for (const auto& [args, message] : cases) {
+    const auto r = run_cli(std::string(args) + " --quiet --out " + q(d / "out"));
+    EXPECT_EQ(r.exit_code, 2) << args;
+    EXPECT_THAT(r.err, HasSubstr(message)) << args;
+  }
+  write_text(d / "log.csv",
+             "Time (s),Gyroscope X (rad/s),Gyroscope Y (rad/s),Gyroscope Z (rad/s),Accelerometer X (m/s^2),"
+             "Accelerometer Y (m/s^2),Accelerometer Z (m/s^2)\n0,0,0,0,0,0,9.8\n");
+  for (const char* rate : {"0", "1e-9"}) {
+    const auto r = run_cli("run " + q(d / "log.csv") + " --rate " + rate + " --quiet --out " + q(d / "out"));
+    EXPECT_EQ(r.exit_code, 2) << rate;
+    EXPECT_THAT(r.err, HasSubstr("must be in [0.001, 1e9]")) << rate;
+  }
+  write_text(d / "a.tum", "0 0 0 0 0 0 0 1\n1 1 0 0 0 0 0 1\n2 2 0 0 0 0 0 1\n3 3 0 0 0 0 0 1\n");
+  const auto e = run_cli("eval --delta -1 " + q(d / "a.tum") + " " + q(d / "a.tum"));
+  EXPECT_EQ(e.exit_code, 2);
+  EXPECT_THAT(e.err, HasSubstr("RPE delta = -1 s must be finite and > 0"));
+  const auto m = run_cli("stereo --max-disp 0 --left a.png --right b.png --quiet --out " + q(d / "stereo"));
+  EXPECT_EQ(m.exit_code, 2);
+  EXPECT_THAT(m.err, HasSubstr("--max-disp = 0 must be > 0"));
+  EXPECT_FALSE(fs::exists(d / "out"));
+  EXPECT_FALSE(fs::exists(d / "stereo"));
+}
+
+// Issue 24, item 5: a quantity in two columns is refused, naming both.
+TEST(Cli, ACsvLogWithARepeatedColumnIsRefused) {
+  const auto d = fresh_dir();
+  write_text(d / "log.csv",
+             "Time (s),Gyroscope X (rad/s),Gyroscope Y (rad/s),Gyroscope Z (rad/s),Accelerometer X (m/s^2),"
+             "Accelerometer Y (m/s^2),Accelerometer Z (m/s^2),Gyroscope Y (deg/s)\n0,0,0,0,0,0,9.8,0\n"
+             "0.01,0,0,0,0,0,9.8,0\n");
+  const auto r = run_cli("run " + q(d / "log.csv") + " --quiet --out " + q(d / "out"));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.err, HasSubstr("log.csv:1: field 'Gyroscope Y (deg/s)': column 8 repeats column 3"));
+  EXPECT_FALSE(fs::exists(d / "out" / "trajectory4d.csv"));
+}
+
 TEST(Cli, DefaultRunWritesTheThreeOutputs) {
   const auto d = fresh_dir();
   const auto r = run_cli("run --duration 30 --out " + q(d));
