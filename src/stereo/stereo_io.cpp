@@ -217,8 +217,10 @@ void write_preview(const fs::path& file, const cv::Mat& values, double vmin, dou
   for (int i = 0; i < 256; ++i) ramp.at<uchar>(0, i) = static_cast<uchar>(i);
   cv::Mat ramp_c;
   cv::applyColorMap(ramp, ramp_c, cv::COLORMAP_TURBO);
-  const int margin = 60;
-  const int bw = std::max(10, color.cols - 2 * margin);
+  // The bar spans the image less 60 px each side; a narrow image (below 130 px) gets a bar
+  // within it (the fixed margins were an OpenCV ROI assertion on images up to 129 px wide).
+  const int margin = color.cols >= 130 ? 60 : color.cols / 8;
+  const int bw = std::max(1, color.cols - 2 * margin);
   cv::Mat bar;
   cv::resize(ramp_c, bar, cv::Size(bw, 12), 0, 0, cv::INTER_LINEAR);
   bar.copyTo(canvas(cv::Rect(margin, color.rows + 4, bw, 12)));

@@ -46,6 +46,21 @@ TEST(Pfm, RoundTripKeepsValuesAndInfinity) {
   }
 }
 
+// Issue 24, item 6: previews of images narrower than the colour bar's margins (an OpenCV ROI
+// assertion up to 129 px wide), down to one pixel.
+TEST(Preview, NarrowImagesGetABarWithinThem) {
+  const fs::path d = fresh_dir();
+  for (const int w : {1, 7, 60, 129, 130, 400}) {
+    cv::Mat values(20, w, CV_32F);
+    for (int x = 0; x < w; ++x) values.col(x).setTo(static_cast<float>(x));
+    const fs::path f = d / ("preview" + std::to_string(w) + ".png");
+    ASSERT_NO_THROW(stereo::write_preview(f, values, 0.0, std::max(1.0, w - 1.0), "px")) << w;
+    const cv::Mat back = cv::imread(f.string(), cv::IMREAD_COLOR);
+    EXPECT_EQ(back.cols, w);
+    EXPECT_EQ(back.rows, 20 + 40);  // the image and the bar below it
+  }
+}
+
 TEST(Pfm, TruncatedFileIsAnError) {
   const fs::path d = fresh_dir();
   write_text(d / "t.pfm", "Pf\n5 7\n-1.0\nabc");
