@@ -529,6 +529,11 @@ Scenario random_scenario(const RandomScenarioSettings& rs) {
   if (rs.size < 16 || rs.obstacles < 0 || !(rs.resolution > 0) || !(rs.horizon_s > 0)) {
     throw InvalidArgument("random scenario: size must be >= 16, obstacles >= 0, resolution and horizon > 0");
   }
+  // Checked before allocating: the planner's lattice world keeps about 30 bytes per cell.
+  if (rs.size > 8192) {
+    throw InvalidArgument("random scenario: size = " + std::to_string(rs.size) +
+                          " cells per side must be <= 8192 (67 M cells, about 2 GB for the planner)");
+  }
   std::mt19937_64 rng(rs.seed);
   std::uniform_real_distribution<double> u01(0.0, 1.0);
   Scenario s;

@@ -70,6 +70,13 @@ void WalkSettings::validate() const {
   require_positive("duration_s", duration_s);
   require_positive("imu_rate_hz", imu_rate_hz);
   require_positive("mag_rate_hz", mag_rate_hz);
+  // Checked before allocating: each sample with its truth takes about 200 bytes.
+  constexpr double kMaxSamples = 5e7;  // 2.9 days at 200 Hz, about 10 GB
+  if (duration_s * imu_rate_hz > kMaxSamples) {
+    throw InvalidArgument("duration_s = " + fmt_num(duration_s) + " s at " + fmt_num(imu_rate_hz) + " Hz is " +
+                          fmt_num(duration_s * imu_rate_hz) + " samples: the simulator holds at most 5e7 (" +
+                          fmt_num(kMaxSamples / imu_rate_hz) + " s at this rate)");
+  }
   require_non_negative("initial_rest_s", initial_rest_s);
   require_positive("cruise_min_mps", cruise_min_mps);
   require_positive("cruise_max_mps", cruise_max_mps);

@@ -127,6 +127,18 @@ cv::Mat read_pfm(const fs::path& file) {
   if (magic == "PF") throw ParseError(file.string(), 1, "header", "colour PFM ('PF') is not a disparity map");
   if (w <= 0 || h <= 0 || w > 100000 || h > 100000) throw ParseError(file.string(), 2, "size", "invalid size");
   in.get();  // the single whitespace after the scale
+  // The header's size against the file's before allocating (a corrupt header would ask for up
+  // to 40 GB).
+  const auto data_start = static_cast<std::uintmax_t>(in.tellg());
+  std::error_code ec;
+  const std::uintmax_t file_size = fs::file_size(file, ec);
+  const std::uintmax_t need = static_cast<std::uintmax_t>(w) * static_cast<std::uintmax_t>(h) * 4u;
+  if (!ec && file_size < data_start + need) {
+    throw ParseError(file.string(), 0, "data",
+                     "truncated: the header says " + std::to_string(w) + "x" + std::to_string(h) + ", " +
+                         std::to_string(need) + " bytes of floats, the file holds " +
+                         std::to_string(file_size - std::min(file_size, data_start)));
+  }
   cv::Mat m(h, w, CV_32F);
   for (int y = h - 1; y >= 0; --y) {
     in.read(reinterpret_cast<char*>(m.ptr<float>(y)), static_cast<std::streamsize>(w) * 4);

@@ -81,6 +81,23 @@ TEST(Cli, OptionValuesOutOfRangeAreRefusedNotReplaced) {
   EXPECT_FALSE(fs::exists(d / "stereo"));
 }
 
+// Issue 24, item 7: sizes are checked before allocating (these asked for 40 GB and more).
+TEST(Cli, SizesAreCheckedBeforeAllocating) {
+  const auto d = fresh_dir();
+  const auto w = run_cli("run --duration 1e9 --quiet --out " + q(d / "walk"));
+  EXPECT_EQ(w.exit_code, 2);
+  EXPECT_THAT(w.err, HasSubstr("the simulator holds at most 5e7"));
+  const auto p = run_cli("plan --random 10 --size 100000 --out " + q(d / "plan"));
+  EXPECT_EQ(p.exit_code, 2);
+  EXPECT_THAT(p.err, HasSubstr("size = 100000 cells per side must be <= 8192"));
+  write_text(d / "huge.pfm", std::string("Pf\n100000 100000\n-1\n") + std::string(100, '\0'));
+  const auto e = run_cli("stereo-eval " + q(d / "huge.pfm") + " " + q(d / "huge.pfm"));
+  EXPECT_EQ(e.exit_code, 1);
+  EXPECT_THAT(e.err, HasSubstr("huge.pfm: field 'data': truncated: the header says 100000x100000"));
+  EXPECT_FALSE(fs::exists(d / "walk"));
+  EXPECT_FALSE(fs::exists(d / "plan"));
+}
+
 // Issue 24, item 5: a quantity in two columns is refused, naming both.
 TEST(Cli, ACsvLogWithARepeatedColumnIsRefused) {
   const auto d = fresh_dir();
