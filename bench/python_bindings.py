@@ -7,7 +7,7 @@
   run_positioning over the same walk;
 - the stereo matcher on NumPy images against the C++ matcher's own time of the same call.
 
-    PYTHONPATH=build/python python3 bench/python_bindings.py [--repeat 5] [--cli build/apps/nav4d/nav4d]
+    PYTHONPATH=build/python /usr/bin/python3 bench/python_bindings.py [--repeat 5] [--cli build/apps/nav4d/nav4d]
 
 Figures and the machine are in docs/benchmarks.md ("Python").
 """

@@ -2,7 +2,7 @@
 """Matches a rectified stereo pair with nav4d's semi-global matcher and shows the disparity
 (a PNG with matplotlib, otherwise the figures and a PFM).
 
-    PYTHONPATH=build/python python3 examples/python/match_pair.py [SCENE_FOLDER] [--out disparity.png]
+    PYTHONPATH=build/python /usr/bin/python3 examples/python/match_pair.py [SCENE_FOLDER] [--out disparity.png]
 
 SCENE_FOLDER holds im0.png, im1.png and calib.txt (MiddEval3); default: Adirondack from
 $NAV4D_DATA_DIR (../shared/data). Exits with 77 (skipped) when the scene is not there.

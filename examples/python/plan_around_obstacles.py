@@ -2,7 +2,7 @@
 """Plans a robot's path in space-time across a corridor with two moving obstacles, and plots the
 path in x-y and x-t (with matplotlib; otherwise prints where the robot waits).
 
-    PYTHONPATH=build/python python3 examples/python/plan_around_obstacles.py [--out plan.png]
+    PYTHONPATH=build/python /usr/bin/python3 examples/python/plan_around_obstacles.py [--out plan.png]
 """
 
 import argparse

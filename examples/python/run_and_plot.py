@@ -2,7 +2,7 @@
 """Runs nav4d on a recording (default: the built-in simulated walk) and plots the Schlingel angles
 and the speed over time. Without matplotlib it prints the figures instead.
 
-    PYTHONPATH=build/python python3 examples/python/run_and_plot.py [RECORDING] [--c C] [--out FIGURE.png]
+    PYTHONPATH=build/python /usr/bin/python3 examples/python/run_and_plot.py [RECORDING] [--c C] [--out FIGURE.png]
 """
 
 import argparse
