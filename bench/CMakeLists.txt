@@ -8,3 +8,4 @@ nav4d_executable(perception_mh01 SOURCES perception_mh01.cpp DEPS nav4d::percept
 nav4d_executable(vio_sim SOURCES vio_sim.cpp DEPS nav4d::jobs)
 nav4d_executable(broad_all SOURCES broad_all.cpp DEPS nav4d::jobs)
 nav4d_executable(gnss_comma SOURCES gnss_comma.cpp DEPS nav4d::jobs)
+nav4d_executable(magmap_loo SOURCES magmap_loo.cpp DEPS nav4d::indoor)

@@ -26,7 +26,7 @@ nav4d_module(eval
 nav4d_module(io
   SOURCES io/csv_reader.cpp io/recording_validate.cpp io/asl_io.cpp io/csv_log_io.cpp
           io/broad_io.cpp io/trajectory_io.cpp io/sensor_yaml.cpp io/camera_io.cpp io/npy.cpp io/comma_io.cpp
-          io/gnss_io.cpp
+          io/gnss_io.cpp io/indoor_io.cpp
   PUBLIC_DEPS nav4d::imu nav4d::geo
   PRIVATE_DEPS yaml-cpp hdf5::hdf5)
 
@@ -56,6 +56,12 @@ nav4d_module(gnss
   SOURCES gnss/gnss_inertial.cpp gnss/latency.cpp gnss/gnss_files.cpp gnss/gnss_score.cpp
   PUBLIC_DEPS nav4d::imu nav4d::geo nav4d::eval)
 
+nav4d_module(indoor
+  SOURCES indoor/pdr.cpp indoor/magnetic_map.cpp indoor/localiser.cpp indoor/indoor_run.cpp indoor/evaluation.cpp
+  PUBLIC_DEPS nav4d::io nav4d::imu
+  PRIVATE_DEPS opencv_core opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json)
+target_include_directories(nav4d_indoor SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+
 nav4d_module(planning
   SOURCES planning/scenario.cpp planning/planner.cpp planning/search.cpp planning/tracker.cpp
           planning/trajectory_check.cpp
@@ -69,5 +75,5 @@ nav4d_module(viz
 
 nav4d_module(jobs
   SOURCES jobs/jobs.cpp jobs/run_summary.cpp jobs/stereo_job.cpp jobs/plan_job.cpp jobs/report_job.cpp jobs/perception_job.cpp
-  PUBLIC_DEPS nav4d::io nav4d::sim nav4d::eval nav4d::stereo nav4d::vio nav4d::gnss nav4d::planning nav4d::viz nav4d::perception nlohmann_json::nlohmann_json)
+  PUBLIC_DEPS nav4d::io nav4d::sim nav4d::eval nav4d::stereo nav4d::vio nav4d::gnss nav4d::indoor nav4d::planning nav4d::viz nav4d::perception nlohmann_json::nlohmann_json)
 

@@ -39,6 +39,7 @@ void add_run(CLI::App& app, Registry& registry) {
     std::vector<std::string> outages;
     double gnss_latency = std::numeric_limits<double>::quiet_NaN();
     bool no_gnss = false, no_speed = false;
+    std::string floor, magmap;
   };
   auto a = std::make_shared<Args>();
   // The library's options, bound directly where the CLI spells a library value.
@@ -46,7 +47,8 @@ void add_run(CLI::App& app, Registry& registry) {
   CLI::App* sub =
       app.add_subcommand("run", "4D positioning of an IMU recording: trajectory.tum, trajectory4d.csv, summary.json");
   sub->add_option("recording", a->recording,
-                  "ASL/EuRoC folder, CSV log or BROAD .hdf5 (default: the built-in simulated walk)");
+                  "ASL/EuRoC folder, CSV log, BROAD .hdf5, comma2k19 segment or indoor phone walk (default: the "
+                  "built-in simulated walk)");
   sub->add_option("--out", a->out, "output folder")->capture_default_str();
   sub->add_option("--c", opt->settings.c, "speed of light in m/s (the paper's unit reduction: 1; SI: 299792458)")
       ->capture_default_str();
@@ -100,6 +102,10 @@ void add_run(CLI::App& app, Registry& registry) {
   sub->add_option("--origin", a->origin, "datum of the ENU world frame, LAT,LON,H (default: the first fix)");
   sub->add_flag("--no-gnss", a->no_gnss, "ignore GNSS fixes (IMU only)");
   sub->add_flag("--no-speed", a->no_speed, "ignore the vehicle speed (CAN) of a recording");
+  sub->add_option("--floor", a->floor, "indoor walks: the floor folder (floor_info.json, floor_image.png)");
+  sub->add_option("--magmap", a->magmap, "indoor walks: a magnetic map of nav4d magmap build to localise on");
+  sub->add_option("--particles", opt->localise.particles, "indoor walks with --magmap: particles")
+      ->capture_default_str();
   registry.add(sub, [a, opt] {
     jobs::RunOptions o = *opt;
     if (a->preset == "foot") o.settings = imu::foot_mounted_settings(o.settings);
@@ -129,6 +135,8 @@ void add_run(CLI::App& app, Registry& registry) {
       o.gnss.lever_arm_m = {l[0], l[1], l[2]};
     }
     for (const auto& t : a->outages) o.gnss.outages.push_back(gnss::parse_outage(t));
+    if (!a->floor.empty()) o.floor_dir = a->floor;
+    if (!a->magmap.empty()) o.magmap = a->magmap;
     o.use_gnss = !a->no_gnss;
     o.gnss.use_speed = !a->no_speed;
     const jobs::RunResult r = jobs::run(o);
@@ -146,6 +154,13 @@ void add_run(CLI::App& app, Registry& registry) {
           std::cout << "; horizontal error median " << *s.gnss->horizontal_median_m << " m, p95 "
                     << *s.gnss->horizontal_p95_m << " m";
         }
+        std::cout << "\n";
+      }
+      if (s.indoor) {
+        std::cout << "indoor: " << s.indoor->method << " from the " << s.indoor->start << ", " << s.indoor->steps
+                  << " steps";
+        if (s.indoor->mean_error_m) std::cout << "; waypoint error mean " << *s.indoor->mean_error_m << " m";
+        if (s.indoor->pdr_mean_error_m) std::cout << " (PDR alone " << *s.indoor->pdr_mean_error_m << " m)";
         std::cout << "\n";
       }
       if (s.accuracy && s.accuracy->se3) {

@@ -11,6 +11,7 @@ void add_stereo(CLI::App& app, Registry& registry);
 void add_stereo_eval(CLI::App& app, Registry& registry);
 void add_plan(CLI::App& app, Registry& registry);
 void add_report(CLI::App& app, Registry& registry);
+void add_magmap(CLI::App& app, Registry& registry);
 
 std::optional<sim::MotionSettings> motion_from(const std::string& kind, std::uint64_t seed, double duration_s) {
   if (kind == "walk") return std::nullopt;
@@ -29,6 +30,7 @@ void register_commands(CLI::App& app, Registry& registry) {
   add_stereo_eval(app, registry);
   add_plan(app, registry);
   add_report(app, registry);
+  add_magmap(app, registry);
 }
 
 }  // namespace nav4d::cli

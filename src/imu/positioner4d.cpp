@@ -229,8 +229,12 @@ void Positioner4D::align() {
   }
   const Eigen::Matrix3d r0 = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() * tilt;
   x0.q = Eigen::Quaterniond(r0).normalized();
-  x0.bg = w0;
-  x0.ba = (a0.norm() - ins.gravity) * up;
+  // The window's mean rate and force are biases only at rest: a start in motion (a phone walk, a
+  // vehicle under way) would take its turning for a gyro bias and drift by it from then on.
+  if (stats_.align_stationary) {
+    x0.bg = w0;
+    x0.ba = (a0.norm() - ins.gravity) * up;
+  }
   if (s_.initial_state) {
     const std::int64_t t0 = x0.t_ns;
     x0 = *s_.initial_state;

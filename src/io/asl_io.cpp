@@ -13,6 +13,7 @@
 #include "nav4d/core/error.hpp"
 #include "nav4d/core/memory.hpp"
 #include "nav4d/io/csv_reader.hpp"
+#include "nav4d/io/indoor_io.hpp"
 #include "nav4d/io/recording_io.hpp"
 #include "recording_validate.hpp"
 #include "sensor_yaml.hpp"
@@ -200,6 +201,7 @@ imu::Recording read_recording(const fs::path& path, const ReadOptions& options) 
   }
   const std::string ext = path.extension().string();
   if (ext == ".hdf5" || ext == ".h5") return read_broad(path, options);
+  if (is_indoor_trace(path)) return read_indoor_trace(path).rec;
   return read_csv_log(path, options);
 }
 

@@ -20,6 +20,7 @@
 #include "nav4d/gnss/gnss_score.hpp"
 #include "nav4d/io/camera_io.hpp"
 #include "nav4d/io/gnss_io.hpp"
+#include "nav4d/io/indoor_io.hpp"
 #include "nav4d/io/trajectory_io.hpp"
 #include "nav4d/jobs/perception_job.hpp"
 #include "nav4d/jobs/report_job.hpp"
@@ -124,6 +125,38 @@ GnssInfo gnss_info(const gnss::GnssResult& g, const imu::Recording& rec, const i
 }
 
 /// The summary of a positioned recording (without accuracy, depth, perception and timing).
+IndoorInfo indoor_info(const indoor::IndoorRun& r, const RunOptions& options) {
+  IndoorInfo i;
+  i.method = r.method;
+  i.start = r.start.source;
+  i.start_xy_m = {r.start.p.x(), r.start.p.y()};
+  i.calibration = r.calibration;
+  if (options.floor_dir) i.floor_dir = options.floor_dir->string();
+  if (options.magmap) i.magmap = options.magmap->string();
+  i.weinberg_k = r.weinberg_k;
+  i.heading_offset_deg = r.heading_offset_rad * 180.0 / M_PI;
+  i.steps = r.steps;
+  i.steps_with_map_data = r.steps_with_data;
+  i.share_with_map_data = r.steps > 0 ? static_cast<double>(r.steps_with_data) / static_cast<double>(r.steps) : 0.0;
+  i.off_floor_steps = r.off_floor_steps;
+  i.resamples = r.resamples;
+  if (options.magmap) i.particles = static_cast<std::size_t>(options.localise.particles);
+  i.waypoints = r.waypoints;
+  if (r.errors) {
+    i.waypoint_errors_m = r.errors->error_m;
+    i.mean_error_m = r.errors->mean_m;
+    i.max_error_m = r.errors->max_m;
+  }
+  if (r.pdr_errors) {
+    i.pdr_waypoint_errors_m = r.pdr_errors->error_m;
+    i.pdr_mean_error_m = r.pdr_errors->mean_m;
+    i.pdr_max_error_m = r.pdr_errors->max_m;
+  }
+  i.notes = r.notes;
+  for (const auto& [type, n] : r.skipped_records) i.skipped_records += n;
+  return i;
+}
+
 RunSummary summarize(const imu::Recording& rec, const imu::Trajectory4D& traj, const RunOptions& options) {
   const auto& p = traj.poses;
   const auto& st = traj.stats;
@@ -170,10 +203,16 @@ RunResult run(const RunOptions& options) {
   if (options.report) (void)viz::pdf_creation_date();  // a malformed SOURCE_DATE_EPOCH stops here
   options.gnss.validate();
   imu::Recording rec;
+  std::optional<io::IndoorTrace> trace;  // an indoor phone walk (docs/indoor.md)
   if (options.recording) {
     io::ReadOptions read = options.read;
     if (options.gnss.origin) read.datum = options.gnss.origin;
-    rec = io::read_recording(*options.recording, read);
+    if (!fs::is_directory(*options.recording) && io::is_indoor_trace(*options.recording)) {
+      trace = io::read_indoor_trace(*options.recording);
+      rec = trace->rec;
+    } else {
+      rec = io::read_recording(*options.recording, read);
+    }
   } else {
     rec = options.default_motion ? sim::simulate_motion(*options.default_motion)
                                  : sim::simulate_walk(options.default_walk);
@@ -185,6 +224,12 @@ RunResult run(const RunOptions& options) {
       stereo_root = io::find_stereo_root(*options.recording);
     } catch (const IoError&) {
     }
+  }
+  if ((options.floor_dir || options.magmap) && !trace) {
+    throw InvalidArgument(
+        "--floor and --magmap are for indoor phone walks (traces of the Indoor Location Competition "
+        "format, docs/indoor.md); '" +
+        (options.recording ? options.recording->string() : std::string("the built-in input")) + "' is not one");
   }
   if (options.groundtruth) {
     Eigen::Isometry3d t_body_gt = Eigen::Isometry3d::Identity();  // the body <- the poses' sensor
@@ -213,12 +258,21 @@ RunResult run(const RunOptions& options) {
     visual = vio::run_visual_inertial(rec, sim::motion_stereo_sequence(rec, *options.default_motion), options.settings,
                                       options.vio, options.smooth, options.progress);
   }
+  std::optional<indoor::IndoorRun> indoors;
+  if (trace) {
+    indoor::IndoorRunOptions io_options;
+    io_options.floor_dir = options.floor_dir;
+    io_options.magmap = options.magmap;
+    io_options.localise = options.localise;
+    indoors = indoor::run_indoor(std::move(*trace), options.settings, io_options);
+  }
   std::optional<gnss::GnssResult> geo_ref;
-  if (!visual && options.use_gnss && rec.gnss.size() >= 2) {
+  if (!visual && !indoors && options.use_gnss && rec.gnss.size() >= 2) {
     geo_ref = gnss::run_gnss_inertial(rec, options.settings, options.gnss, options.smooth, options.progress);
   }
   imu::Trajectory4D traj = visual    ? std::move(visual->trajectory)
                            : geo_ref ? std::move(geo_ref->trajectory)
+                           : indoors ? imu::Trajectory4D{std::move(indoors->poses), indoors->attitude_stats, false}
                                      : imu::run_positioning(rec, options.settings, options.smooth, options.progress);
   const auto t_est = std::chrono::steady_clock::now();
 
@@ -254,6 +308,7 @@ RunResult run(const RunOptions& options) {
     gnss::write_fixes_csv(options.out_dir / run_files::kGnssFixes, geo_ref->fixes, options.settings.frame);
     summary.gnss = gnss_info(*geo_ref, rec, traj, options);
   }
+  if (indoors) summary.indoor = indoor_info(*indoors, options);
   // Ground truth present (simulated, EuRoC, BROAD): write it next to the estimate and score it.
   if (!rec.truth.empty()) {
     ref = imu::reference_trajectory(rec, options.settings.frame);

@@ -128,6 +128,30 @@ AccuracyInfo accuracy_from(const Fields& f, const std::string& file) {
   return a;
 }
 
+/// A section with a visit() list of its fields (GnssInfo, IndoorInfo) as JSON: optionals only
+/// when set.
+template <class Info>
+json visited_json(const Info& info) {
+  json g = json::object();
+  Info::visit(info, [&](const char* key, const auto& v) {
+    using T = std::decay_t<decltype(v)>;
+    if constexpr (std::is_same_v<T, std::optional<double>>) {
+      if (v) g[key] = *v;
+    } else {
+      g[key] = v;
+    }
+  });
+  return g;
+}
+
+/// The same section read back; absent fields keep their defaults.
+template <class Info>
+Info visited_from(const Fields& f) {
+  Info info;
+  Info::visit(info, [&](const char* key, auto& v) { f.get(key, v); });
+  return info;
+}
+
 }  // namespace
 
 json to_json(const eval::ErrorStats& s) {
@@ -251,18 +275,8 @@ json to_json(const RunSummary& s) {
                   {"update", v.ms_update}}},
                 {"span_s", {v.span_s.first, v.span_s.second}}};
   }
-  if (s.gnss) {
-    json g = json::object();
-    GnssInfo::visit(*s.gnss, [&](const char* key, const auto& v) {
-      using T = std::decay_t<decltype(v)>;
-      if constexpr (std::is_same_v<T, std::optional<double>>) {
-        if (v) g[key] = *v;
-      } else {
-        g[key] = v;
-      }
-    });
-    j["gnss"] = std::move(g);
-  }
+  if (s.gnss) j["gnss"] = visited_json(*s.gnss);
+  if (s.indoor) j["indoor"] = visited_json(*s.indoor);
   if (s.accuracy) j["accuracy"] = accuracy_json(*s.accuracy);
   if (s.stereo) j["stereo"] = *s.stereo;
   if (s.perception) j["perception"] = *s.perception;
@@ -370,12 +384,8 @@ RunSummary run_summary_from_json(const json& j, const std::string& file) {
     g.get("span_s", v.span_s);
     s.vio = v;
   }
-  if (f.has("gnss")) {
-    GnssInfo g;
-    const Fields gf = f.at("gnss");
-    GnssInfo::visit(g, [&](const char* key, auto& v) { gf.get(key, v); });
-    s.gnss = std::move(g);
-  }
+  if (f.has("gnss")) s.gnss = visited_from<GnssInfo>(f.at("gnss"));
+  if (f.has("indoor")) s.indoor = visited_from<IndoorInfo>(f.at("indoor"));
   if (f.has("accuracy")) s.accuracy = accuracy_from(f.at("accuracy"), file);
   if (f.has("stereo")) s.stereo = j.at("stereo");
   if (f.has("perception")) s.perception = j.at("perception");

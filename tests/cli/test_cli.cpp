@@ -9,6 +9,7 @@
 
 #include "cli_runner.hpp"
 #include "support/data_dir.hpp"
+#include "support/indoor_fixture.hpp"
 #include "support/temp_dir.hpp"
 
 namespace nav4d::test {
@@ -531,6 +532,57 @@ TEST(Cli, GnssBadInputsSayWhatIsWrong) {
   EXPECT_FALSE(fs::exists(dir / "d" / "trajectory.tum"));
   EXPECT_EQ(run_cli("run --gnss-outage 5 --quiet --out " + q(dir / "e")).exit_code, 2);
   EXPECT_EQ(run_cli("run --gnss-lever 1,2 --quiet --out " + q(dir / "f")).exit_code, 2);
+}
+
+// An indoor phone walk: the floor's magnetic map built from walks with waypoints, then a walk
+// localised on it (docs/indoor.md); PDR alone without the map; a map of another floor refused.
+TEST(Cli, MagneticMapBuildAndIndoorRun) {
+  const auto d = fresh_dir();
+  write_synthetic_floor(d / "floor");
+  for (int k = 0; k < 4; ++k) {
+    SyntheticWalkOptions o;
+    o.seed = static_cast<std::uint64_t>(k + 1);
+    const double y = 5.0 + 8.0 * k;
+    write_synthetic_walk(d / "floor" / "path_data_files" / ("w" + std::to_string(k) + ".txt"),
+                         {{4, y}, {20, y}, {36, y}}, o);
+  }
+  auto r = run_cli("magmap build " + q(d / "floor" / "path_data_files") + " --floor " + q(d / "floor") + " --out " +
+                   q(d / "maps" / "f.json"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("4 of 4 walks"));
+  EXPECT_TRUE(fs::exists(d / "maps" / "f.png"));
+  EXPECT_EQ(nlohmann::json::parse(read_all(d / "maps" / "f.json"))["format"], "nav4d-magmap");
+
+  const auto walk = d / "floor" / "path_data_files" / "w1.txt";
+  r = run_cli("run " + q(walk) + " --floor " + q(d / "floor") + " --magmap " + q(d / "maps" / "f.json") +
+              " --c 299792458 --quiet --no-report --out " + q(d / "run"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto s = nlohmann::json::parse(read_all(d / "run" / "summary.json"));
+  EXPECT_EQ(s["recording"]["format"], "indoor");
+  EXPECT_EQ(s["indoor"]["method"], "magnetic map");
+  EXPECT_EQ(s["indoor"]["start"], "first waypoint");
+  EXPECT_LT(s["indoor"]["mean_error_m"].get<double>(), 3.0);
+  EXPECT_TRUE(s["indoor"].contains("pdr_mean_error_m"));
+  EXPECT_TRUE(fs::exists(d / "run" / "trajectory4d.csv"));
+
+  r = run_cli("run " + q(walk) + " --floor " + q(d / "floor") + " --c 299792458 --quiet --no-report --out " +
+              q(d / "pdr"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  s = nlohmann::json::parse(read_all(d / "pdr" / "summary.json"));
+  EXPECT_EQ(s["indoor"]["method"], "pdr");
+
+  SyntheticWalkOptions other;
+  other.floor_id = "F9";
+  write_synthetic_walk(d / "f9.txt", {{4, 5}, {20, 5}}, other);
+  r = run_cli("run " + q(d / "f9.txt") + " --magmap " + q(d / "maps" / "f.json") + " --c 299792458 --quiet --out " +
+              q(d / "f9"));
+  EXPECT_EQ(r.exit_code, 2);  // the wrong map for this walk: an argument error
+  EXPECT_THAT(r.err, HasSubstr("of floor synthetic-floor, the walk"));
+  EXPECT_FALSE(fs::exists(d / "f9" / "trajectory4d.csv"));
+
+  r = run_cli("run --magmap " + q(d / "maps" / "f.json") + " --quiet --out " + q(d / "none"));
+  EXPECT_EQ(r.exit_code, 2);  // a usage error
+  EXPECT_THAT(r.err, HasSubstr("--floor and --magmap are for indoor phone walks"));
 }
 
 }  // namespace

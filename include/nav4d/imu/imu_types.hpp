@@ -84,13 +84,14 @@ struct RepairCounts {
 };
 
 /// The kind of source a recording came from.
-enum class RecordingFormat { kAsl, kCsv, kBroad, kSimulated, kComma2k19 };
-inline constexpr EnumNames<RecordingFormat, 5> kRecordingFormatNames{{{RecordingFormat::kAsl, "asl"},
+enum class RecordingFormat { kAsl, kCsv, kBroad, kSimulated, kComma2k19, kIndoor };
+inline constexpr EnumNames<RecordingFormat, 6> kRecordingFormatNames{{{RecordingFormat::kAsl, "asl"},
                                                                       {RecordingFormat::kCsv, "csv"},
                                                                       {RecordingFormat::kBroad, "broad"},
                                                                       {RecordingFormat::kSimulated, "simulated"},
-                                                                      {RecordingFormat::kComma2k19, "comma2k19"}}};
-/// "asl", "csv", "broad", "simulated", "comma2k19" (summary.json's recording.format).
+                                                                      {RecordingFormat::kComma2k19, "comma2k19"},
+                                                                      {RecordingFormat::kIndoor, "indoor"}}};
+/// "asl", "csv", "broad", "simulated", "comma2k19", "indoor" (summary.json's recording.format).
 [[nodiscard]] std::string_view to_string(RecordingFormat format);
 
 /// A whole recording: IMU (sorted, strictly increasing stamps), optional magnetometer and truth.

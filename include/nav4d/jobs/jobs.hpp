@@ -16,6 +16,7 @@
 #include "nav4d/eval/trajectory_metrics.hpp"
 #include "nav4d/gnss/gnss_inertial.hpp"
 #include "nav4d/imu/positioner4d.hpp"
+#include "nav4d/indoor/localiser.hpp"
 #include "nav4d/io/recording_io.hpp"
 #include "nav4d/jobs/run_summary.hpp"
 #include "nav4d/sim/motion_simulator.hpp"
@@ -59,6 +60,11 @@ struct RunOptions {
   std::optional<std::filesystem::path> groundtruth;
   /// The ground-truth file's poses are of the body (IMU) or of cam0 (converted with cam0's T_BS).
   GroundTruthFrame groundtruth_frame = GroundTruthFrame::kBody;
+  /// Indoor phone walks (docs/indoor.md): the floor (walls, size) and the magnetic map to localise
+  /// on; a walk without a map is PDR alone.
+  std::optional<std::filesystem::path> floor_dir;
+  std::optional<std::filesystem::path> magmap;
+  indoor::LocaliseSettings localise;
   std::function<void(double)> progress;  ///< fraction done, optional
 };
 

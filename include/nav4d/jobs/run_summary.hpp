@@ -97,6 +97,32 @@ struct GnssInfo {
   }
 };
 
+/// summary.json's "indoor" (a phone walk on a floor: PDR, the magnetic map, docs/indoor.md).
+struct IndoorInfo {
+  std::string method, start, calibration, floor_dir, magmap;
+  std::vector<double> start_xy_m{0.0, 0.0};
+  double weinberg_k = 0.0, heading_offset_deg = 0.0;
+  std::size_t steps = 0, steps_with_map_data = 0, off_floor_steps = 0, resamples = 0, particles = 0, waypoints = 0;
+  double share_with_map_data = 0.0;
+  /// At every waypoint after the first (the start), m; PDR alone beside the map's.
+  std::vector<double> waypoint_errors_m, pdr_waypoint_errors_m;
+  std::optional<double> mean_error_m, max_error_m, pdr_mean_error_m, pdr_max_error_m;
+  std::vector<std::string> notes;
+  std::size_t skipped_records = 0;  ///< records of types the reader does not use (Wi-Fi, beacons, ...)
+
+  template <class Self, class F>
+  static void visit(Self& g, F&& f) {
+    f("method", g.method), f("start", g.start), f("start_xy_m", g.start_xy_m), f("calibration", g.calibration);
+    f("floor_dir", g.floor_dir), f("magmap", g.magmap), f("weinberg_k", g.weinberg_k);
+    f("heading_offset_deg", g.heading_offset_deg), f("steps", g.steps), f("steps_with_map_data", g.steps_with_map_data);
+    f("share_with_map_data", g.share_with_map_data), f("off_floor_steps", g.off_floor_steps);
+    f("resamples", g.resamples), f("particles", g.particles), f("waypoints", g.waypoints);
+    f("waypoint_errors_m", g.waypoint_errors_m), f("pdr_waypoint_errors_m", g.pdr_waypoint_errors_m);
+    f("mean_error_m", g.mean_error_m), f("max_error_m", g.max_error_m), f("pdr_mean_error_m", g.pdr_mean_error_m);
+    f("pdr_max_error_m", g.pdr_max_error_m), f("notes", g.notes), f("skipped_records", g.skipped_records);
+  }
+};
+
 /// summary.json's "accuracy": the run against its reference (eval::RunAccuracy, flattened).
 struct AccuracyInfo {
   std::optional<eval::TrajectoryErrors> se3;  ///< its transform is not written (only the scale)
@@ -129,6 +155,7 @@ struct RunSummary {
   bool smoothed = false;
   std::optional<VioInfo> vio;
   std::optional<GnssInfo> gnss;
+  std::optional<IndoorInfo> indoor;
   std::optional<AccuracyInfo> accuracy;
   /// The depth and perception sections, as their jobs write them (stereo_job, perception_job).
   std::optional<nlohmann::json> stereo, perception;
