@@ -22,6 +22,7 @@ packages=(
   python3-matplotlib     # examples/python draw their figures (tested in ctest)
   libgtest-dev libgmock-dev libbenchmark-dev
   clang-format           # scripts/format.sh, checked by CI
+  clang-14 libclang-rt-14-dev  # scripts/fuzz.sh: libFuzzer harnesses of the readers (fuzz/), run in CI
 )
 
 sudo_cmd=()

@@ -14,7 +14,7 @@ nlohmann::json read_json(const std::filesystem::path& file, const std::string& w
   if (!in) throw IoError("cannot open " + what + " '" + file.string() + "'");
   try {
     return nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // a syntax error, or a number out of range
     throw ParseError(file.string(), 0, "", std::string("invalid JSON: ") + e.what());
   }
 }

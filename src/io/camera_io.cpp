@@ -3,6 +3,7 @@
 #include "nav4d/io/camera_io.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 
 #include "nav4d/core/error.hpp"
@@ -12,8 +13,9 @@
 namespace nav4d::io {
 namespace fs = std::filesystem;
 
-CameraSensor read_camera_yaml(const fs::path& file) {
-  const YAML::Node y = detail::load_sensor_yaml(file);
+namespace {
+
+CameraSensor camera_from_yaml(const fs::path& file, const YAML::Node& y) {
   auto line_of = [](const YAML::Node& n) { return static_cast<std::size_t>(n.Mark().line + 1); };
   auto numbers = [&](const char* key, std::size_t n_expected, bool allow_empty) {
     const YAML::Node n = y[key];
@@ -41,8 +43,10 @@ CameraSensor read_camera_yaml(const fs::path& file) {
                      "'" + y["camera_model"].as<std::string>() + "' is not supported (expected pinhole)");
   }
   const auto res = numbers("resolution", 2, false);
-  if (res[0] < 16 || res[1] < 16 || res[0] != std::floor(res[0]) || res[1] != std::floor(res[1])) {
-    throw ParseError(file.string(), line_of(y["resolution"]), "resolution", "expected two whole numbers >= 16");
+  if (!(res[0] >= 16 && res[1] >= 16 && res[0] <= 65536 && res[1] <= 65536) || res[0] != std::floor(res[0]) ||
+      res[1] != std::floor(res[1])) {
+    throw ParseError(file.string(), line_of(y["resolution"]), "resolution",
+                     "expected two whole numbers in [16, 65536]");
   }
   s.width = static_cast<int>(res[0]);
   s.height = static_cast<int>(res[1]);
@@ -62,6 +66,19 @@ CameraSensor read_camera_yaml(const fs::path& file) {
   if (!y["T_BS"] || !y["T_BS"]["data"]) throw ParseError(file.string(), 0, "T_BS", "missing");
   s.t_body_sensor = detail::yaml_transform(y["T_BS"]["data"], file);
   return s;
+}
+
+}  // namespace
+
+CameraSensor read_camera_yaml(const fs::path& file) {
+  const YAML::Node y = detail::load_sensor_yaml(file);
+  try {
+    return camera_from_yaml(file, y);
+  } catch (const YAML::Exception& e) {
+    // A field of the wrong kind (a map where a string belongs, a scalar where a map does).
+    throw ParseError(file.string(), static_cast<std::size_t>(e.mark.line + 1), "",
+                     "unexpected YAML structure: " + e.msg);
+  }
 }
 
 CameraFolder read_camera_folder(const fs::path& dir) {

@@ -85,7 +85,7 @@ IndoorTrace read_indoor_trace(const fs::path& file) {
     const auto f = split(line, '\t');
     if (f.size() < 2) throw ParseError(name, n, "type", "a data line needs '<unix ms>\\t<TYPE>\\t<values>'");
     const auto ms = parse_int64(trim(f[0]));
-    if (!ms || *ms < 0 || *ms > std::int64_t{1} << 53) {
+    if (!ms || *ms < 0 || *ms > 9'000'000'000'000) {  // (in ns it must fit 64 bits: up to the year 2255)
       throw ParseError(name, n, "time", "'" + std::string(f[0]) + "' is not a unix time in milliseconds");
     }
     const std::int64_t t_ns = *ms * 1'000'000;

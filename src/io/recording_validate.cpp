@@ -121,7 +121,7 @@ void finish_recording(imu::Recording& rec, const std::string& file) {
   std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
   const std::int64_t median = sorted[sorted.size() / 2];
   for (const auto st : steps) {
-    if (st > 5 * median) {
+    if (static_cast<double>(st) > 5.0 * static_cast<double>(median)) {  // (in double: no overflow)
       ++rec.repairs.gaps;
       rec.repairs.longest_gap_s = std::max(rec.repairs.longest_gap_s, static_cast<double>(st) * 1e-9);
     }

@@ -287,7 +287,8 @@ class Fields {
       : j_(j), file_(std::move(file)), path_(std::move(path)) {
     if (!j.is_object()) fail("", "is " + shown(j) + ": expected an object {...}");
     if (!strict) return;
-    for (const auto& [key, value] : j.items()) {
+    for (const auto& item : j.items()) {
+      const std::string& key = item.key();  // (a named variable: clang 14 cannot capture a binding)
       if (key == "comment") continue;
       if (std::none_of(known.begin(), known.end(), [&](const char* k) { return key == k; })) {
         std::string list;
@@ -462,7 +463,7 @@ Scenario parse_scenario(std::string_view json_text, const std::string& source, c
   json j;
   try {
     j = json::parse(json_text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // a syntax error, or a number out of range
     throw ParseError(source, 0, "", std::string("invalid JSON: ") + e.what());
   }
   return scenario_from_json(j, source, base_dir);

@@ -125,7 +125,8 @@ class GoalDistance {
   /// The same with real costs (energy objective) and a binary heap.
   void settle_costs(std::size_t target) {
     while (!heap_.empty() && !closed_[target]) {
-      const auto [f, i] = heap_.top();
+      const double f = heap_.top().first;
+      const std::size_t i = heap_.top().second;  // named, not a binding: the lambda below captures it
       heap_.pop();
       if (closed_[i]) continue;
       const auto [x, y] = xy(i);

@@ -73,7 +73,11 @@ StereoCalib read_middlebury_calib(const fs::path& file) {
       c.baseline_m = number() / 1000.0;
       have_baseline = true;
     } else if (key == "ndisp") {
-      c.ndisp = static_cast<int>(number());
+      const double nd = number();
+      if (!(nd >= 0 && nd <= 65536) || nd != std::floor(nd)) {
+        throw ParseError(file.string(), 0, "ndisp", "expected a whole number of disparities in [0, 65536]");
+      }
+      c.ndisp = static_cast<int>(nd);
     }
   }
   if (!have_cam0) throw ParseError(file.string(), 0, "cam0", "missing");

@@ -1,0 +1,23 @@
+# libFuzzer harnesses for every reader and parser (scripts/fuzz.sh builds and runs them; clang only).
+# Each links only the module it fuzzes; the stereo readers are built from their one source file
+# (the matcher's vector kernels are GCC-only), with OpenCV.
+set(nav4d_fuzz_targets
+  csv_log=io asl_imu=io sensor_yaml=io indoor_trace=io floor_info=io gnss=io trajectory=io
+  pfm=stereo_io middlebury_calib=stereo_io scenario=planning ros_map=planning magmap=indoor)
+add_custom_target(nav4d_fuzzers)
+foreach(entry IN LISTS nav4d_fuzz_targets)
+  string(REPLACE "=" ";" parts "${entry}")
+  list(GET parts 0 name)
+  list(GET parts 1 module)
+  add_executable(fuzz_${name} fuzz_${name}.cpp)
+  target_compile_features(fuzz_${name} PRIVATE cxx_std_20)
+  if(module STREQUAL "stereo_io")
+    target_sources(fuzz_${name} PRIVATE ${PROJECT_SOURCE_DIR}/src/stereo/stereo_io.cpp)
+    target_include_directories(fuzz_${name} SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+    target_link_libraries(fuzz_${name} PRIVATE nav4d::core opencv_core opencv_imgproc opencv_imgcodecs nav4d_sanitizers)
+  else()
+    target_link_libraries(fuzz_${name} PRIVATE nav4d::${module} nav4d_sanitizers)
+  endif()
+  target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
+  add_dependencies(nav4d_fuzzers fuzz_${name})
+endforeach()
