@@ -110,6 +110,11 @@ void Pose4DBuilder::next(const NavState& x, std::uint32_t flags, double rest_sta
   zeta_temporal_ += out.t_zeta;
   out.zeta_temporal = zeta_temporal_;
   out.zeta = s_.c * static_cast<double>(x.t_ns - t0_ns_) * 1e-9;
+  if (!std::isfinite(out.zeta)) [[unlikely]] {
+    throw InvalidArgument("c = " + fmt_num(s_.c) + " m/s makes zeta = c t infinite at t = " +
+                          fmt_num(static_cast<double>(x.t_ns - t0_ns_) * 1e-9) +
+                          " s: choose a c whose product with the recording's duration is finite (SI: 299792458)");
+  }
   // Eq. (10): angles from the integrated orientation; Eq. (11): shifted angles.
   const Eigen::Vector3d ypr = spacetime::yaw_pitch_roll(out.q_world_body);
   const Eigen::Vector3d shifted = spacetime::temporal_shifted_angles(ypr, out.tau);
@@ -229,9 +234,10 @@ void Positioner4D::align() {
   }
   const Eigen::Matrix3d r0 = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() * tilt;
   x0.q = Eigen::Quaterniond(r0).normalized();
-  // The window's mean rate and force are biases only at rest: a start in motion (a phone walk, a
-  // vehicle under way) would take its turning for a gyro bias and drift by it from then on.
-  if (stats_.align_stationary) {
+  // The window's mean rate and force are biases only at rest (steady and not turning): a start in
+  // motion (a phone walk, a vehicle under way) would take its turning for a gyro bias and drift by
+  // it from then on.
+  if (w.at_rest(s_.ins.gravity)) {
     x0.bg = w0;
     x0.ba = (a0.norm() - ins.gravity) * up;
   }

@@ -3,15 +3,19 @@
 #include <yaml-cpp/yaml.h>
 
 #include <Eigen/Geometry>
+#include <cctype>
+#include <cmath>
 #include <fstream>
 #include <future>
 #include <iomanip>
 #include <optional>
 #include <sstream>
+#include <string_view>
 
 #include "nav4d/core/atomic_file.hpp"
 #include "nav4d/core/error.hpp"
 #include "nav4d/core/memory.hpp"
+#include "nav4d/core/parse.hpp"
 #include "nav4d/io/csv_reader.hpp"
 #include "nav4d/io/indoor_io.hpp"
 #include "nav4d/io/recording_io.hpp"
@@ -21,6 +25,26 @@
 namespace nav4d::io {
 namespace fs = std::filesystem;
 namespace {
+
+/// The factor to rad/s (gyro) or m/s^2 of a data.csv header field's unit in brackets ("w_RS_S_x
+/// [rad s^-1]"); a field without brackets is taken in the ASL units; nullopt for an unknown unit.
+std::optional<double> asl_unit_scale(std::string_view field, bool gyro) {
+  const auto open = field.find('[');
+  const auto close = field.find(']', open == std::string_view::npos ? 0 : open);
+  if (open == std::string_view::npos || close == std::string_view::npos) return 1.0;
+  std::string unit;
+  for (const char ch : field.substr(open + 1, close - open - 1)) {
+    if (ch != ' ') unit.push_back(static_cast<char>(std::tolower(static_cast<unsigned char>(ch))));
+  }
+  if (gyro) {
+    if (unit == "rads^-1" || unit == "rad/s") return 1.0;
+    if (unit == "degs^-1" || unit == "deg/s") return M_PI / 180.0;
+  } else {
+    if (unit == "ms^-2" || unit == "m/s^2") return 1.0;
+    if (unit == "g") return 9.80665;
+  }
+  return std::nullopt;
+}
 
 /// Finds the folder that holds imu0/ (sequence folder, mav0, or the folder itself).
 fs::path find_sensor_root(const fs::path& path) {
@@ -97,8 +121,26 @@ imu::Recording read_asl(const fs::path& path, const ReadOptions& options) {
     reserve_large(rec.imu, static_cast<std::size_t>(reader.size_bytes() / 14 + 1));  // rows >= 14 bytes
     std::string line;
     bool float_stamps = false;
+    bool header_seen = false;
+    double gyro_scale = 1.0, accel_scale = 1.0;  // to rad/s and m/s^2, from the header's units
     while (reader.next(line)) {
-      if (line[0] == '#') continue;
+      if (line[0] == '#') {
+        if (!header_seen) {
+          header_seen = true;
+          const CsvRow header(reader, line);
+          for (std::size_t i = 1; i < header.size() && i <= 6; ++i) {
+            const auto unit = asl_unit_scale(header.field(i), i <= 3);
+            if (!unit) {
+              throw ParseError(reader.name(), reader.line_number(), std::string(trim(header.field(i))),
+                               i <= 3 ? "unknown unit; expected [rad s^-1] or [deg s^-1]"
+                                      : "unknown unit; expected [m s^-2] or [g]");
+            }
+            (i <= 3 ? gyro_scale : accel_scale) = *unit;
+          }
+        }
+        continue;
+      }
+      header_seen = true;  // a header only counts before the first row
       CsvRow row(reader, line);
       // Rows whose six sample fields are all empty are spreadsheet trailers (",,,,,,",
       // "Step: 0.005 = 1/200,,,,,,"): skipped and counted, not an error.
@@ -115,8 +157,10 @@ imu::Recording read_asl(const fs::path& path, const ReadOptions& options) {
       bool f = false;
       s.t_ns = row.stamp_ns(0, "timestamp [ns]", &f);
       float_stamps = float_stamps || f;
-      s.gyro_radps = {row.number(1, "w_RS_S_x"), row.number(2, "w_RS_S_y"), row.number(3, "w_RS_S_z")};
-      s.accel_mps2 = {row.number(4, "a_RS_S_x"), row.number(5, "a_RS_S_y"), row.number(6, "a_RS_S_z")};
+      s.gyro_radps =
+          gyro_scale * Eigen::Vector3d(row.number(1, "w_RS_S_x"), row.number(2, "w_RS_S_y"), row.number(3, "w_RS_S_z"));
+      s.accel_mps2 = accel_scale *
+                     Eigen::Vector3d(row.number(4, "a_RS_S_x"), row.number(5, "a_RS_S_y"), row.number(6, "a_RS_S_z"));
       detail::append_imu(rec, s, reader.name(), reader.line_number(), options.drop_exact_duplicates);
     }
   }

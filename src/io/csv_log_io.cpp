@@ -76,6 +76,13 @@ imu::Recording read_csv_log(const std::filesystem::path& path, const ReadOptions
   LineReader reader(path);
   std::string line;
   if (!reader.next(line)) throw ParseError(reader.name(), 1, "", "file is empty; expected a header line");
+  if (line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);  // a UTF-8 byte-order mark (spreadsheet exports)
+  // What a header that names no known column most likely means, for the messages below.
+  const std::string hint = line.find(',') == std::string::npos && line.find(';') != std::string::npos
+                               ? " (the header is separated by semicolons; nav4d reads comma-separated values)"
+                           : line.find(',') == std::string::npos && line.find('\t') != std::string::npos
+                               ? " (the header is separated by tabs; nav4d reads comma-separated values)"
+                               : "";
   CsvRow header(reader, line);
   Column time;
   Column gyro[3];
@@ -124,10 +131,12 @@ imu::Recording read_csv_log(const std::filesystem::path& path, const ReadOptions
   for (int a = 0; a < 3; ++a) {
     const char* axn[] = {"X", "Y", "Z"};
     if (gyro[a].index < 0) {
-      throw ParseError(reader.name(), 1, "", std::string("missing column 'Gyroscope ") + axn[a] + " (deg/s|rad/s)'");
+      throw ParseError(reader.name(), 1, "",
+                       std::string("missing column 'Gyroscope ") + axn[a] + " (deg/s|rad/s)'" + hint);
     }
     if (accel[a].index < 0) {
-      throw ParseError(reader.name(), 1, "", std::string("missing column 'Accelerometer ") + axn[a] + " (g|m/s^2)'");
+      throw ParseError(reader.name(), 1, "",
+                       std::string("missing column 'Accelerometer ") + axn[a] + " (g|m/s^2)'" + hint);
     }
   }
   const bool has_mag = mag[0].index >= 0 && mag[1].index >= 0 && mag[2].index >= 0;

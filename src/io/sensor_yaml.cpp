@@ -17,8 +17,9 @@ YAML::Node load_sensor_yaml(const fs::path& file) {
   std::stringstream ss;
   std::string line;
   while (std::getline(in, line)) {
-    if (line.rfind("%YAML", 0) == 0) continue;
-    ss << line << '\n';
+    // OpenCV's "%YAML:1.0" is not YAML 1.2; it becomes an empty line, so line numbers stay the file's.
+    if (line.rfind("%YAML", 0) != 0) ss << line;
+    ss << '\n';
   }
   try {
     return YAML::Load(ss.str());

@@ -89,6 +89,40 @@ TEST(Positioner4D, SuperluminalSpeedStopsWithTimeSpeedAndC) {
   EXPECT_EQ(flagged, t.stats.superluminal_clamped);
 }
 
+TEST(Positioner4D, AStartInMotionIsNotTakenForAGyroBias) {
+  // Level, turning about the vertical at 0.5 rad/s (with a wobble) from the first sample: the
+  // alignment window's mean rate is motion, not bias, so the heading follows the turn.
+  Recording rec;
+  rec.source = "turning start";
+  for (int i = 0; i <= 500; ++i) {
+    ImuSample s;
+    s.t_ns = static_cast<std::int64_t>(i) * 10'000'000;
+    const double t = i * 0.01;
+    s.gyro_radps = {0.0, 0.0, 0.5 + 0.2 * std::sin(2 * M_PI * t)};
+    s.accel_mps2 = {0.0, 0.0, 9.80665};
+    rec.imu.push_back(s);
+  }
+  PositionerSettings s;
+  s.mode = EstimatorMode::kAhrs;
+  s.use_mag = false;
+  const Trajectory4D t = run_positioning(rec, s);
+  const auto yaw = [](const Pose4D& p) {
+    const Eigen::Vector3d x = p.q_world_body * Eigen::Vector3d::UnitX();
+    return std::atan2(x.y(), x.x());
+  };
+  const double turned = std::remainder(yaw(t.poses.back()) - yaw(t.poses.front()), 2 * M_PI);
+  const double expected = std::remainder(0.5 * 5.0 + 0.2 / (2 * M_PI) * (1 - std::cos(2 * M_PI * 5.0)), 2 * M_PI);
+  EXPECT_NEAR(turned, expected, 0.05);
+}
+
+TEST(Positioner4D, AZetaThatOverflowsIsRefusedNamingC) {
+  const Recording rec = short_walk();
+  PositionerSettings s;
+  s.c = 1e308;
+  EXPECT_THAT([&] { (void)run_positioning(rec, s); }, ::testing::ThrowsMessage<InvalidArgument>(::testing::AllOf(
+                                                          HasSubstr("zeta = c t infinite"), HasSubstr("c = "))));
+}
+
 TEST(Positioner4D, StreamingEqualsBatch) {
   const Recording rec = short_walk(3, 20.0);
   PositionerSettings s;

@@ -270,5 +270,47 @@ TEST(CameraYaml, ATransformThatIsNotRigidIsRefusedNamingTheField) {
   }
 }
 
+TEST(AslReader, HeaderUnitsAreReadConvertedOrRefused) {
+  const auto d = fresh_dir();
+  const std::string rows = "1000,0,0,90,0,0,1\n2000,0,0,90,0,0,1\n3000,0,0,90,0,0,1\n";
+  write_text(d / "mav0/imu0/data.csv",
+             "#timestamp [ns],w_x [deg s^-1],w_y [deg s^-1],w_z [deg s^-1],a_x [g],a_y [g],a_z [g]\n" + rows);
+  const auto rec = read_asl(d);
+  EXPECT_NEAR(rec.imu[0].gyro_radps.z(), M_PI / 2, 1e-12);
+  EXPECT_NEAR(rec.imu[0].accel_mps2.z(), 9.80665, 1e-12);
+  write_text(
+      d / "mav0/imu0/data.csv",
+      "#timestamp [ns],w_x [rad s^-1],w_y [rad s^-1],w_z [rad s^-1],a_x [furlong fortnight^-2],a_y,a_z\n" + rows);
+  EXPECT_THAT([&] { (void)read_asl(d); },
+              ::testing::ThrowsMessage<ParseError>(::testing::AllOf(
+                  HasSubstr("data.csv:1"), HasSubstr("a_x [furlong fortnight^-2]"), HasSubstr("[m s^-2] or [g]"))));
+}
+
+TEST(CsvLogReader, ASemicolonOrTabHeaderSaysSo) {
+  const auto d = fresh_dir();
+  write_text(d / "semi.csv", "Time (s);Gyroscope X (rad/s);Gyroscope Y (rad/s)\n0;0;0\n");
+  EXPECT_THAT([&] { (void)read_recording(d / "semi.csv"); },
+              ::testing::ThrowsMessage<ParseError>(HasSubstr("separated by semicolons")));
+  write_text(d / "tab.csv", "Time (s)\tGyroscope X (rad/s)\n0\t0\n");
+  EXPECT_THAT([&] { (void)read_recording(d / "tab.csv"); },
+              ::testing::ThrowsMessage<ParseError>(HasSubstr("separated by tabs")));
+  // A UTF-8 byte-order mark before the header is ignored.
+  write_text(d / "bom.csv",
+             "\xEF\xBB\xBFTime (s),Gyroscope X (rad/s),Gyroscope Y (rad/s),Gyroscope Z (rad/s),Accelerometer X "
+             "(m/s^2),Accelerometer Y (m/s^2),Accelerometer Z (m/s^2)\n0,0,0,0,0,0,9.8\n0.01,0,0,0,0,0,9.8\n");
+  EXPECT_EQ(read_recording(d / "bom.csv").imu.size(), 2U);
+}
+
+TEST(CameraYaml, LineNumbersAreTheFilesAfterTheYamlDirective) {
+  const auto d = fresh_dir();
+  write_text(d / "s.yaml", "%YAML:1.0\nsensor_type: camera\nresolution: [752, 480]\nintrinsics: [1, 2]\n");
+  try {
+    (void)read_camera_yaml(d / "s.yaml");
+    FAIL();
+  } catch (const ParseError& e) {
+    EXPECT_EQ(e.line(), 4U);  // intrinsics is on line 4 of the file
+  }
+}
+
 }  // namespace
 }  // namespace nav4d::io
