@@ -47,7 +47,7 @@ Score score(const fs::path& trial, imu::EstimatorMode mode, const fs::path& out)
   o.perception = false;
   Score s;
   try {
-    const jobs::RunSummary r = jobs::run(o).summary;
+    const runfolder::RunSummary r = jobs::run(o).summary;
     if (!r.accuracy || !r.accuracy->orientation) {
       s.error = r.accuracy && r.accuracy->orientation_error ? *r.accuracy->orientation_error : "not scored";
       return s;

@@ -88,7 +88,7 @@ int main(int argc, char** argv) {
                 at_best.second);
     // 2. The fused run as nav4d run makes it.
     const auto t0 = std::chrono::steady_clock::now();
-    const jobs::RunSummary s = jobs::run(base_options(rec_path)).summary;
+    const runfolder::RunSummary s = jobs::run(base_options(rec_path)).summary;
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     const auto& g = *s.gnss;
     std::printf(
@@ -112,7 +112,7 @@ int main(int argc, char** argv) {
           o.gnss.use_speed = with_speed;
           o.gnss.nhc = mode >= 1;
           o.gnss.outages = {{start, dur}};
-          const jobs::RunSummary so = jobs::run(o).summary;
+          const runfolder::RunSummary so = jobs::run(o).summary;
           if (so.gnss && !so.gnss->outages.empty()) {
             at_end.push_back(so.gnss->outages[0][2]);
             worst.push_back(so.gnss->outages[0][3]);

@@ -40,7 +40,7 @@ Row run_one(sim::MotionKind kind, std::uint64_t seed, double duration, bool visi
   o.report = false;
   Row r;
   try {
-    const auto s = jobs::to_json(jobs::run(o).summary);
+    const auto s = runfolder::to_json(jobs::run(o).summary);
     const auto& a = s["accuracy"];
     r.ate_pct = a["ate_percent_of_distance"].get<double>();
     r.rpe5_pct = a.contains("rpe_percent_by_distance") && a["rpe_percent_by_distance"].contains("5m")

@@ -20,7 +20,7 @@ nav4d_module(imu
   PUBLIC_DEPS nav4d::spacetime)
 
 nav4d_module(eval
-  SOURCES eval/trajectory_metrics.cpp
+  SOURCES eval/trajectory_metrics.cpp eval/error_table.cpp
   PUBLIC_DEPS nav4d::core)
 
 nav4d_module(io
@@ -73,7 +73,13 @@ nav4d_module(viz
   PUBLIC_DEPS nav4d::imu nav4d::planning
   PRIVATE_DEPS PkgConfig::Cairo nlohmann_json::nlohmann_json)
 
+nav4d_module(runfolder
+  SOURCES runfolder/run_summary.cpp runfolder/summary_of.cpp runfolder/stereo_folder.cpp
+          runfolder/perception_folder.cpp runfolder/plan_folder.cpp runfolder/report_contents.cpp
+  PUBLIC_DEPS nav4d::io nav4d::eval nav4d::stereo nav4d::vio nav4d::gnss nav4d::indoor nav4d::perception
+              nav4d::planning nav4d::viz nlohmann_json::nlohmann_json)
+
 nav4d_module(jobs
-  SOURCES jobs/jobs.cpp jobs/run_summary.cpp jobs/stereo_job.cpp jobs/plan_job.cpp jobs/report_job.cpp jobs/perception_job.cpp
-  PUBLIC_DEPS nav4d::io nav4d::sim nav4d::eval nav4d::stereo nav4d::vio nav4d::gnss nav4d::indoor nav4d::planning nav4d::viz nav4d::perception nlohmann_json::nlohmann_json)
+  SOURCES jobs/jobs.cpp jobs/stereo_job.cpp jobs/plan_job.cpp jobs/report_job.cpp jobs/perception_job.cpp
+  PUBLIC_DEPS nav4d::runfolder nav4d::sim)
 

@@ -53,7 +53,7 @@ if(TARGET nav4d)
 endif()
 nav4d_test(test_vio SOURCES vio/test_vio.cpp DEPS nav4d::jobs)
 nav4d_test(test_perception SOURCES perception/test_perceiver.cpp DEPS nav4d::perception nav4d::sim)
-nav4d_test(test_jobs SOURCES jobs/test_run_summary.cpp DEPS nav4d::jobs)
+nav4d_test(test_runfolder SOURCES runfolder/test_run_summary.cpp DEPS nav4d::jobs)
 
 # The Python module: pytest per file, and the examples as a user runs them (PYTHONPATH=build/python).
 if(NAV4D_WITH_PYTHON)

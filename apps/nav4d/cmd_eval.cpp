@@ -29,7 +29,7 @@ void add_eval(CLI::App& app, Registry& registry) {
     o.ground_truth = a->gt;
     o.estimate = a->est;
     if (!a->json.empty()) o.json_out = a->json;
-    std::cout << jobs::to_table(jobs::evaluate(o));
+    std::cout << eval::to_table(jobs::evaluate(o));
     return 0;
   });
 }

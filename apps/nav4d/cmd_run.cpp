@@ -79,7 +79,7 @@ void add_run(CLI::App& app, Registry& registry) {
                 "ASL recordings with cam0/cam1: IMU only (by default the cameras are visual fixed points)");
   sub->add_option("--groundtruth", a->groundtruth,
                   "score against this file: TUM, EuRoC csv or the ORB-SLAM3 camera file (ns stamps)");
-  add_enum_option(sub, "--groundtruth-frame", opt->groundtruth_frame, jobs::kGroundTruthFrameNames,
+  add_enum_option(sub, "--groundtruth-frame", opt->groundtruth_frame, io::kGroundTruthFrameNames,
                   "whose poses the ground truth holds: the body (IMU) or cam0");
   sub->add_option("--seed", a->seed, "seed of the built-in simulated walk")->capture_default_str();
   sub->add_option("--duration", a->duration, "duration of the built-in simulated walk, s")->capture_default_str();

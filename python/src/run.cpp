@@ -83,7 +83,7 @@ py::object run(const std::optional<fs::path>& recording, const std::optional<fs:
     r = jobs::run(o);
   }
   py::dict d;
-  d["summary"] = py::module_::import("json").attr("loads")(jobs::to_json(r.summary).dump());
+  d["summary"] = py::module_::import("json").attr("loads")(runfolder::to_json(r.summary).dump());
   d["trajectory"] = poses_to_array(r.poses);
   if (out) {
     py::dict files;

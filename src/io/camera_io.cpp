@@ -110,10 +110,15 @@ CameraFolder read_camera_folder(const fs::path& dir) {
 
 fs::path find_stereo_root(const fs::path& path) {
   if (!fs::is_directory(path)) throw IoError("dataset folder '" + path.string() + "' does not exist");
+  if (auto root = stereo_root_of(path)) return *root;
+  throw IoError("'" + path.string() + "' has no stereo cameras: expected mav0/cam0 and mav0/cam1 (or cam0, cam1)");
+}
+
+std::optional<fs::path> stereo_root_of(const fs::path& path) {
   for (const fs::path& cand : {path / "mav0", path}) {
     if (fs::is_directory(cand / "cam0") && fs::is_directory(cand / "cam1")) return cand;
   }
-  throw IoError("'" + path.string() + "' has no stereo cameras: expected mav0/cam0 and mav0/cam1 (or cam0, cam1)");
+  return std::nullopt;
 }
 
 }  // namespace nav4d::io

@@ -12,6 +12,7 @@
 #include "nav4d/core/error.hpp"
 #include "nav4d/core/memory.hpp"
 #include "nav4d/core/parse.hpp"
+#include "nav4d/io/camera_io.hpp"
 #include "nav4d/io/csv_reader.hpp"
 
 namespace nav4d::io {
@@ -296,6 +297,15 @@ std::vector<imu::TruthSample> read_truth(const std::filesystem::path& file, cons
     out.push_back(s);
   }
   return out;
+}
+
+std::vector<imu::TruthSample> read_truth(const std::filesystem::path& file, GroundTruthFrame frame,
+                                         const std::optional<std::filesystem::path>& stereo_root) {
+  if (frame == GroundTruthFrame::kBody) return read_truth(file);
+  if (!stereo_root) {
+    throw InvalidArgument("--groundtruth-frame cam0 needs a recording with cam0/sensor.yaml (for its T_BS)");
+  }
+  return read_truth(file, read_camera_yaml(*stereo_root / "cam0" / "sensor.yaml").t_body_sensor);
 }
 
 }  // namespace nav4d::io

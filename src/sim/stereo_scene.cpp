@@ -230,4 +230,8 @@ RenderedPair render_stereo(const StereoScene& scene, const StereoRigModel& rig, 
   return out;
 }
 
+RenderedPair default_stereo_view() {
+  return render_stereo(StereoScene::default_scene(), StereoRigModel{}, look_at({-2.0, -0.3, 1.4}, {3.0, 0.3, 0.9}));
+}
+
 }  // namespace nav4d::sim

@@ -2,6 +2,7 @@
 /// @brief Stereo rectification with OpenCV.
 #include "nav4d/stereo/rectification.hpp"
 
+#include <algorithm>
 #include <map>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -129,6 +130,16 @@ std::vector<PairReader::Frame> matched_frames(const io::CameraFolder& cam0, cons
   }
   if (unmatched != nullptr) *unmatched = missing;
   return out;
+}
+
+std::vector<PairReader::Frame> frames_within(std::vector<PairReader::Frame> frames, std::int64_t offset_ns,
+                                             std::int64_t t0_ns, std::int64_t t1_ns, std::size_t* outside) {
+  const auto out = std::remove_if(frames.begin(), frames.end(), [&](const PairReader::Frame& f) {
+    return f.t_ns + offset_ns < t0_ns || f.t_ns + offset_ns > t1_ns;
+  });
+  if (outside) *outside = static_cast<std::size_t>(frames.end() - out);
+  frames.erase(out, frames.end());
+  return frames;
 }
 
 }  // namespace nav4d::stereo

@@ -198,7 +198,7 @@ nlohmann::json run_motion(sim::MotionKind kind, std::uint64_t seed, double durat
   o.out_dir = fresh_dir();
   o.settings.c = 299792458.0;
   o.report = false;
-  return jobs::to_json(jobs::run(o).summary);
+  return runfolder::to_json(jobs::run(o).summary);
 }
 
 TEST(SimulatedVio, HandheldAndDroneMotionsStayWithinTheIssuesBoundsWhereTheImuAloneDrifts) {
@@ -268,9 +268,9 @@ TEST(RealEurocVio, Mh01WindowHoldsTheTrajectoryFromAMovingStart) {
   o.report = false;
   o.perception = false;
   o.groundtruth = gt;
-  o.groundtruth_frame = jobs::GroundTruthFrame::kCam0;
+  o.groundtruth_frame = io::GroundTruthFrame::kCam0;
   const auto r = jobs::run(o);
-  const auto s = jobs::to_json(r.summary);
+  const auto s = runfolder::to_json(r.summary);
   ASSERT_TRUE(s.contains("vio"));
   EXPECT_GE(s["vio"]["frames_used"].get<int>(), 110);
   EXPECT_TRUE(r.landmarks_ply && std::filesystem::exists(*r.landmarks_ply));

@@ -129,4 +129,7 @@ struct LocalFrameErrors {
 /// The p-quantile (0..1) of values (linear between order statistics); 0 for none.
 [[nodiscard]] double quantile(std::vector<double> values, double p);
 
+/// A fixed-width text table of trajectory errors (rmse, mean, median, max of ATE and RPE).
+[[nodiscard]] std::string to_table(const TrajectoryErrors& e);
+
 }  // namespace nav4d::eval

@@ -8,6 +8,7 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -42,5 +43,7 @@ struct CameraFolder {
 /// Finds the folder holding cam0/ and cam1/ under an ASL recording (sequence folder, mav0 or the
 /// folder itself); throws IoError if there is none.
 [[nodiscard]] std::filesystem::path find_stereo_root(const std::filesystem::path& path);
+/// The same for a recording that may have no cameras: nullopt where find_stereo_root throws.
+[[nodiscard]] std::optional<std::filesystem::path> stereo_root_of(const std::filesystem::path& path);
 
 }  // namespace nav4d::io

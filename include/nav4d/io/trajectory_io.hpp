@@ -4,8 +4,10 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <vector>
 
+#include "nav4d/core/enum_names.hpp"
 #include "nav4d/core/stamped_pose.hpp"
 #include "nav4d/imu/positioner4d.hpp"
 
@@ -18,6 +20,16 @@ namespace nav4d::io {
 /// mounted on the body at T_body_sensor (identity: of the body itself), as body poses.
 [[nodiscard]] std::vector<imu::TruthSample> read_truth(
     const std::filesystem::path& file, const Eigen::Isometry3d& t_body_sensor = Eigen::Isometry3d::Identity());
+
+/// Whose poses a ground-truth file holds.
+enum class GroundTruthFrame { kBody, kCam0 };
+inline constexpr EnumNames<GroundTruthFrame, 2> kGroundTruthFrameNames{
+    {{GroundTruthFrame::kBody, "body"}, {GroundTruthFrame::kCam0, "cam0"}}};
+/// Ground truth from a trajectory file whose poses are of the body, or of an ASL recording's cam0
+/// (converted with the T_BS of stereo_root/cam0/sensor.yaml). Throws InvalidArgument for cam0
+/// without a stereo_root.
+[[nodiscard]] std::vector<imu::TruthSample> read_truth(const std::filesystem::path& file, GroundTruthFrame frame,
+                                                       const std::optional<std::filesystem::path>& stereo_root);
 
 /// Writes poses as TUM, atomically. Stamps in seconds with 9 decimals.
 void write_tum(const std::filesystem::path& file, const std::vector<imu::Pose4D>& poses);

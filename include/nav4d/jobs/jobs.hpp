@@ -18,17 +18,13 @@
 #include "nav4d/imu/positioner4d.hpp"
 #include "nav4d/indoor/localiser.hpp"
 #include "nav4d/io/recording_io.hpp"
-#include "nav4d/jobs/run_summary.hpp"
+#include "nav4d/io/trajectory_io.hpp"
+#include "nav4d/runfolder/run_summary.hpp"
 #include "nav4d/sim/motion_simulator.hpp"
 #include "nav4d/sim/walk_simulator.hpp"
 #include "nav4d/vio/vio.hpp"
 
 namespace nav4d::jobs {
-
-/// Whose poses a ground-truth file holds.
-enum class GroundTruthFrame { kBody, kCam0 };
-inline constexpr EnumNames<GroundTruthFrame, 2> kGroundTruthFrameNames{
-    {{GroundTruthFrame::kBody, "body"}, {GroundTruthFrame::kCam0, "cam0"}}};
 
 struct RunOptions {
   /// Recording (ASL folder, CSV log, BROAD .hdf5); empty: simulate the built-in default walk.
@@ -59,7 +55,7 @@ struct RunOptions {
   /// Ground truth from a file (TUM, EuRoC csv, ORB-SLAM3 camera file) instead of the recording's.
   std::optional<std::filesystem::path> groundtruth;
   /// The ground-truth file's poses are of the body (IMU) or of cam0 (converted with cam0's T_BS).
-  GroundTruthFrame groundtruth_frame = GroundTruthFrame::kBody;
+  io::GroundTruthFrame groundtruth_frame = io::GroundTruthFrame::kBody;
   /// Indoor phone walks (docs/indoor.md): the floor (walls, size) and the magnetic map to localise
   /// on; a walk without a map is PDR alone.
   std::optional<std::filesystem::path> floor_dir;
@@ -76,7 +72,7 @@ struct RunResult {
   std::optional<std::filesystem::path> landmarks_ply;  ///< with vision: the visual fixed points
   std::optional<std::filesystem::path> geodetic_csv;   ///< with GNSS: trajectory_geodetic.csv (and track.*)
   std::optional<std::filesystem::path> report_html;    ///< pictures and report (unless options.report is off)
-  RunSummary summary;                                  ///< what summary.json holds
+  runfolder::RunSummary summary;                       ///< what summary.json holds
   std::vector<imu::Pose4D> poses;                      ///< the 4D trajectory trajectory4d.csv holds
 };
 
@@ -108,7 +104,5 @@ struct EvalOptions {
 };
 /// `nav4d eval`: ATE and RPE of a trajectory against ground truth (TUM or EuRoC files).
 [[nodiscard]] eval::TrajectoryErrors evaluate(const EvalOptions& options);
-/// A fixed-width text table of trajectory errors.
-[[nodiscard]] std::string to_table(const eval::TrajectoryErrors& e);
 
 }  // namespace nav4d::jobs

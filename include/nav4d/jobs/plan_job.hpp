@@ -14,12 +14,8 @@
 namespace nav4d::jobs {
 
 struct PlanOptions {
-  std::optional<std::filesystem::path> scenario;  ///< scenario JSON, or ...
-  std::optional<int> random_obstacles;            ///< ... a random scenario with this many obstacles
-  std::uint64_t seed = 1;
-  int random_size = 256;
-  double random_horizon_s = 300.0;
-  double random_resolution_m = 0.25;  ///< cell size of the random map
+  std::optional<std::filesystem::path> scenario;           ///< scenario JSON, or ...
+  std::optional<planning::RandomScenarioSettings> random;  ///< ... a random solvable scenario
   /// Files whose "obstacles" join the scenario's (perception's obstacles.json: plan among what the
   /// robot saw), in the scenario's world frame and clock; a random scenario gets them after its
   /// solvability check (and DIR/scenario.json includes them).

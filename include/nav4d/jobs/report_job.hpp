@@ -6,12 +6,9 @@
 #include <vector>
 
 #include "nav4d/imu/pose4d.hpp"
-#include "nav4d/jobs/run_summary.hpp"
+#include "nav4d/runfolder/run_summary.hpp"
 
 namespace nav4d::jobs {
-
-/// Is DIR the output folder of `nav4d run` (it holds trajectory4d.csv)?
-[[nodiscard]] bool is_run_folder(const std::filesystem::path& dir);
 
 /// Reads DIR/trajectory4d.csv and DIR/summary.json (and DIR/stereo/ previews, DIR/perception/
 /// frames and a plan in DIR/plan/ when present),
@@ -22,6 +19,7 @@ std::filesystem::path report(const std::filesystem::path& dir, double azimuth_de
 
 /// The same from a run still in memory (`nav4d run` does not read back what it just wrote).
 std::filesystem::path report(const std::filesystem::path& dir, const std::vector<imu::Pose4D>& poses,
-                             const RunSummary& summary, double azimuth_deg = -60.0, double elevation_deg = 25.0);
+                             const runfolder::RunSummary& summary, double azimuth_deg = -60.0,
+                             double elevation_deg = 25.0);
 
 }  // namespace nav4d::jobs

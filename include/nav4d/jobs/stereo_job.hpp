@@ -39,11 +39,6 @@ struct StereoResult {
 /// dataset), and summary.json. Every file is written atomically.
 [[nodiscard]] StereoResult stereo(const StereoOptions& options);
 
-/// Writes the outputs of one matched pair into `dir`; returns its summary entry.
-nlohmann::json write_stereo_outputs(const std::filesystem::path& dir, const stereo::StereoPair& pair,
-                                    const stereo::DisparityResult& result, const stereo::SgmSettings& settings,
-                                    bool cloud);
-
 /// The built-in default's depth: renders the simulator's scene as a rectified pair, matches it,
 /// writes the outputs into `dir` (as write_stereo_outputs, plus left.png, right.png and
 /// depth_truth.png) and returns its summary entry with the depth errors against the truth.
@@ -58,6 +53,5 @@ struct StereoEvalOptions {
 };
 /// `nav4d stereo-eval`: Middlebury metrics of an estimate against ground truth.
 [[nodiscard]] stereo::StereoMetrics stereo_evaluate(const StereoEvalOptions& options);
-[[nodiscard]] nlohmann::json to_json(const stereo::StereoMetrics& m);
 
 }  // namespace nav4d::jobs

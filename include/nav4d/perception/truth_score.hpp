@@ -24,6 +24,19 @@ struct TruthScore {
   std::vector<double> region_velocity_errors_mps;  ///< per region on a moving object (majority vote)
 };
 
+/// The scores of a sequence's frames, gathered.
+struct TruthTally {
+  std::vector<double> mask_iou;  ///< of the frames that have one
+  std::vector<double> pixel_change_errors_mps, region_velocity_errors_mps;
+  void add(const TruthScore& score) {
+    if (score.mask_iou) mask_iou.push_back(*score.mask_iou);
+    pixel_change_errors_mps.insert(pixel_change_errors_mps.end(), score.pixel_change_errors_mps.begin(),
+                                   score.pixel_change_errors_mps.end());
+    region_velocity_errors_mps.insert(region_velocity_errors_mps.end(), score.region_velocity_errors_mps.begin(),
+                                      score.region_velocity_errors_mps.end());
+  }
+};
+
 /// Scores a frame with a previous one (has_previous) against the renderer's object ids (CV_16U,
 /// the frame's size). Throws InvalidArgument on a size mismatch.
 [[nodiscard]] TruthScore score_frame(const FrameResult& frame, const cv::Mat& object_id, const MovingTruth& truth);

@@ -19,6 +19,11 @@ struct PerceptionScene {
   /// The world velocity of the object with this id (RenderedPair::object_id) if it moves;
   /// nullopt for the room and static objects.
   [[nodiscard]] std::optional<Eigen::Vector3d> moving_velocity(std::uint16_t object_id) const;
+  /// The pair the rig sees from the camera pose `t_world_cam` (in the walk's world) at `t_s`
+  /// seconds after the walk's start (the spheres moved to then); `seed` drives the image noise.
+  [[nodiscard]] RenderedPair render(const Eigen::Isometry3d& t_world_cam, double t_s, std::uint64_t seed) const {
+    return render_stereo(scene, rig, t_world_scene.inverse() * t_world_cam, t_s, seed);
+  }
 };
 
 /// The scene in a frame attached to a walk's start: origin 1.5 m below the start position, x

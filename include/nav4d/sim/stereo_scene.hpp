@@ -12,6 +12,8 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
+#include "nav4d/stereo/stereo_io.hpp"
+
 namespace nav4d::sim {
 
 /// A sphere that moves linearly: centre(t) = centre + velocity * t.
@@ -55,6 +57,8 @@ struct StereoRigModel {
   /// The same rig with images of width x height: the same horizontal field of view (f scaled
   /// with the width), the principal point at the new centre.
   [[nodiscard]] StereoRigModel resized(int new_width, int new_height) const;
+  /// The rig's calibration as the matcher takes it (no principal-point offset between the views).
+  [[nodiscard]] stereo::StereoCalib calib() const { return {f, cx, cy, 0.0, baseline_m, 0}; }
 };
 
 /// One rendered pair with exact truth for the left view.
@@ -70,6 +74,10 @@ struct RenderedPair {
 [[nodiscard]] RenderedPair render_stereo(const StereoScene& scene, const StereoRigModel& rig,
                                          const Eigen::Isometry3d& T_world_camera, double t = 0.0,
                                          std::uint64_t seed = 1);
+
+/// The built-in default's depth: the default scene seen by the default rig from (-2, -0.3, 1.4)
+/// towards (3, 0.3, 0.9).
+[[nodiscard]] RenderedPair default_stereo_view();
 
 /// A camera pose looking from `eye` towards `target` with the world +z up in the image.
 [[nodiscard]] Eigen::Isometry3d look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target);

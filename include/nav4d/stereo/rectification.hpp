@@ -74,5 +74,10 @@ class PairReader {
 /// the same timestamp. `unmatched` (if given) counts the cam0 images without one.
 [[nodiscard]] std::vector<PairReader::Frame> matched_frames(const io::CameraFolder& cam0, const io::CameraFolder& cam1,
                                                             std::size_t* unmatched = nullptr);
+/// The frames whose time t_ns + offset_ns lies in [t0_ns, t1_ns] (say, on the IMU's clock within a
+/// trajectory); `outside`, if given, counts the others.
+[[nodiscard]] std::vector<PairReader::Frame> frames_within(std::vector<PairReader::Frame> frames,
+                                                           std::int64_t offset_ns, std::int64_t t0_ns,
+                                                           std::int64_t t1_ns, std::size_t* outside = nullptr);
 
 }  // namespace nav4d::stereo

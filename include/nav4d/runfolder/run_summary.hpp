@@ -14,7 +14,7 @@
 #include "nav4d/eval/trajectory_metrics.hpp"
 #include "nav4d/imu/imu_types.hpp"
 
-namespace nav4d::jobs {
+namespace nav4d::runfolder {
 
 /// summary.json's "recording".
 struct RecordingInfo {
@@ -172,4 +172,4 @@ struct RunSummary {
 [[nodiscard]] nlohmann::json to_json(const eval::TrajectoryErrors& e);
 [[nodiscard]] nlohmann::json to_json(const eval::ErrorStats& s);
 
-}  // namespace nav4d::jobs
+}  // namespace nav4d::runfolder

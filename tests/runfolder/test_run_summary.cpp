@@ -8,7 +8,7 @@
 
 #include "nav4d/core/error.hpp"
 #include "nav4d/jobs/jobs.hpp"
-#include "nav4d/jobs/run_folder.hpp"
+#include "nav4d/runfolder/layout.hpp"
 #include "support/temp_dir.hpp"
 
 namespace nav4d::test {
@@ -29,10 +29,10 @@ TEST(RunSummary, SummaryJsonReadsBackIntoTheSameSummary) {
   o.report = false;
   const jobs::RunResult r = jobs::run(o);
   const nlohmann::json written = read_file(r.summary_json);
-  EXPECT_EQ(r.summary_json, o.out_dir / jobs::run_files::kSummary);
-  EXPECT_EQ(written, jobs::to_json(r.summary));
-  const jobs::RunSummary back = jobs::run_summary_from_json(written, r.summary_json.string());
-  EXPECT_EQ(jobs::to_json(back), written);  // every field, accuracy and perception included
+  EXPECT_EQ(r.summary_json, o.out_dir / runfolder::run_files::kSummary);
+  EXPECT_EQ(written, runfolder::to_json(r.summary));
+  const runfolder::RunSummary back = runfolder::run_summary_from_json(written, r.summary_json.string());
+  EXPECT_EQ(runfolder::to_json(back), written);  // every field, accuracy and perception included
   ASSERT_TRUE(back.accuracy && back.accuracy->se3);
   EXPECT_EQ(back.accuracy->se3->ate_m.rmse, r.summary.accuracy->se3->ate_m.rmse);
   EXPECT_EQ(back.settings.c_mps, 1.0);
@@ -40,18 +40,18 @@ TEST(RunSummary, SummaryJsonReadsBackIntoTheSameSummary) {
 }
 
 TEST(RunSummary, AVioSectionAndDriftFiguresRoundTrip) {
-  jobs::RunSummary s;
+  runfolder::RunSummary s;
   s.recording.source = "x";
-  s.vio = jobs::VioInfo{};
+  s.vio = runfolder::VioInfo{};
   s.vio->frames = 7;
   s.vio->span_s = {0.5, 9.5};
-  s.accuracy = jobs::AccuracyInfo{};
+  s.accuracy = runfolder::AccuracyInfo{};
   s.accuracy->rpe_percent_by_distance = {{1.0, {}}, {2.0, {}}, {10.0, {}}};
   s.accuracy->rpe_percent_by_distance[2].second.median = 0.25;
   s.accuracy->error = "too few poses";
-  const auto j = jobs::to_json(s);
-  const auto back = jobs::run_summary_from_json(j, "summary.json");
-  EXPECT_EQ(jobs::to_json(back), j);
+  const auto j = runfolder::to_json(s);
+  const auto back = runfolder::run_summary_from_json(j, "summary.json");
+  EXPECT_EQ(runfolder::to_json(back), j);
   ASSERT_EQ(back.accuracy->rpe_percent_by_distance.size(), 3u);
   EXPECT_EQ(back.accuracy->rpe_percent_by_distance[2].first, 10.0);  // in length order, not key order
   EXPECT_EQ(back.accuracy->rpe_percent_by_distance[2].second.median, 0.25);
@@ -59,30 +59,32 @@ TEST(RunSummary, AVioSectionAndDriftFiguresRoundTrip) {
 }
 
 TEST(RunSummary, AFieldOfTheWrongTypeNamesTheFileAndField) {
-  nlohmann::json j = jobs::to_json(jobs::RunSummary{});
+  nlohmann::json j = runfolder::to_json(runfolder::RunSummary{});
   j["settings"]["c_mps"] = "fast";
   try {
-    (void)jobs::run_summary_from_json(j, "run/summary.json");
+    (void)runfolder::run_summary_from_json(j, "run/summary.json");
     FAIL() << "no error";
   } catch (const ParseError& e) {
     EXPECT_THAT(e.what(), HasSubstr("run/summary.json"));
     EXPECT_THAT(e.what(), HasSubstr("settings.c_mps"));
   }
-  EXPECT_THROW((void)jobs::run_summary_from_json(nlohmann::json::array(), "s.json"), ParseError);
+  EXPECT_THROW((void)runfolder::run_summary_from_json(nlohmann::json::array(), "s.json"), ParseError);
   // An older or hand-made file without sections reads with defaults.
-  const auto partial = jobs::run_summary_from_json({{"samples", 3}}, "s.json");
+  const auto partial = runfolder::run_summary_from_json({{"samples", 3}}, "s.json");
   EXPECT_EQ(partial.samples, 3u);
   EXPECT_FALSE(partial.accuracy.has_value());
 }
 
 TEST(RunFolder, EachFileIsNamedOnceAndJoinsAFolder) {
-  EXPECT_EQ(fs::path("out") / jobs::run_files::kTrajectory4d, fs::path("out") / "trajectory4d.csv");
-  EXPECT_EQ(fs::path("run") / jobs::run_files::kPlan / jobs::plan_files::kPlanJson, fs::path("run/plan/plan.json"));
-  const std::vector<jobs::RunFile> top = {jobs::run_files::kTrajectoryTum, jobs::run_files::kTrajectory4d,
-                                          jobs::run_files::kSummary,       jobs::run_files::kGroundTruthTum,
-                                          jobs::run_files::kLandmarks,     jobs::run_files::kReport,
-                                          jobs::run_files::kPictures,      jobs::run_files::kStereo,
-                                          jobs::run_files::kPerception,    jobs::run_files::kPlan};
+  EXPECT_EQ(fs::path("out") / runfolder::run_files::kTrajectory4d, fs::path("out") / "trajectory4d.csv");
+  EXPECT_EQ(fs::path("run") / runfolder::run_files::kPlan / runfolder::plan_files::kPlanJson,
+            fs::path("run/plan/plan.json"));
+  const std::vector<runfolder::RunFile> top = {
+      runfolder::run_files::kTrajectoryTum, runfolder::run_files::kTrajectory4d,
+      runfolder::run_files::kSummary,       runfolder::run_files::kGroundTruthTum,
+      runfolder::run_files::kLandmarks,     runfolder::run_files::kReport,
+      runfolder::run_files::kPictures,      runfolder::run_files::kStereo,
+      runfolder::run_files::kPerception,    runfolder::run_files::kPlan};
   for (std::size_t i = 0; i < top.size(); ++i) {
     EXPECT_FALSE(top[i].caption.empty()) << top[i].name;
     for (std::size_t k = i + 1; k < top.size(); ++k) EXPECT_NE(top[i].name, top[k].name);

@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <string_view>
 
-namespace nav4d::jobs {
+namespace nav4d::runfolder {
 
 /// One file or folder of an output folder: its name there and what the report calls it.
 struct RunFile {
@@ -94,4 +94,9 @@ inline constexpr RunFile kReport{"report.html", "the plan's report"};
   return dir / std::filesystem::path(file.name);
 }
 
-}  // namespace nav4d::jobs
+/// Is DIR the output folder of `nav4d run` (it holds trajectory4d.csv)?
+[[nodiscard]] inline bool is_run_folder(const std::filesystem::path& dir) {
+  return std::filesystem::exists(dir / run_files::kTrajectory4d);
+}
+
+}  // namespace nav4d::runfolder

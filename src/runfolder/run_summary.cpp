@@ -1,6 +1,6 @@
 /// @file
 /// @brief summary.json: the typed run summary to and from JSON, one section next to the other.
-#include "nav4d/jobs/run_summary.hpp"
+#include "nav4d/runfolder/run_summary.hpp"
 
 #include <algorithm>
 #include <type_traits>
@@ -9,7 +9,7 @@
 #include "nav4d/core/format.hpp"
 #include "nav4d/core/parse.hpp"
 
-namespace nav4d::jobs {
+namespace nav4d::runfolder {
 using nlohmann::json;
 
 namespace {
@@ -399,4 +399,4 @@ RunSummary run_summary_from_json(const json& j, const std::string& file) {
   return s;
 }
 
-}  // namespace nav4d::jobs
+}  // namespace nav4d::runfolder

@@ -1,0 +1,47 @@
+/// @file
+/// @brief A run's perception/ folder (docs/formats.md): the pictures of a frame, and at the end
+/// regions.json, obstacles.json, map4d.ply and the summary's "perception".
+#pragma once
+
+#include <filesystem>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+
+#include "nav4d/perception/perceiver.hpp"
+#include "nav4d/perception/truth_score.hpp"
+
+namespace nav4d::runfolder {
+
+/// The summary's "truth" of a sequence scored against exact truth: the medians (0 for none) and counts.
+[[nodiscard]] nlohmann::json to_json(const perception::TruthTally& tally);
+
+/// A perception/ folder as a sequence is perceived into it: each pair pushed to the perceiver and
+/// timed, the pictures of every `every`-th frame written (frames/<k>/: the left image, depth; after
+/// the first frame the predicted depth, the dynamic depth residual, the moving mask, both sensor
+/// maps), and at the end frames.json, obstacles.json (the tracks with two or more waypoints, for
+/// `nav4d plan --obstacles`), regions.json (every moving region of every frame), map4d.ply and
+/// the summary's "perception" (medians over the frames after the first, counts, times, files).
+class PerceptionFolder {
+ public:
+  PerceptionFolder(std::filesystem::path dir, perception::Perceiver& perceiver, int every);
+  /// Perceives one rectified pair stamped `t_ns` (the perceiver's clock) from the camera pose
+  /// `t_world_cam` moving at `v_world`; `t_trajectory_ns` is its time in frames.json.
+  const perception::FrameResult& push(std::int64_t t_ns, std::int64_t t_trajectory_ns, const cv::Mat& left,
+                                      const cv::Mat& right, const Eigen::Isometry3d& t_world_cam,
+                                      const Eigen::Vector3d& v_world);
+  [[nodiscard]] std::size_t frames() const { return frames_.size(); }
+  /// Writes frames.json, obstacles.json, regions.json and map4d.ply; returns the summary.
+  [[nodiscard]] nlohmann::json finish(double c);
+
+ private:
+  std::filesystem::path dir_;
+  perception::Perceiver& perceiver_;
+  std::size_t every_;
+  std::vector<perception::FrameResult> frames_;
+  nlohmann::json written_ = nlohmann::json::array();  ///< the frames with pictures
+  double stereo_ms_ = 0.0, total_ms_ = 0.0;
+};
+
+}  // namespace nav4d::runfolder
