@@ -37,6 +37,9 @@ nav4d_test(test_indoor SOURCES indoor/test_indoor.cpp DEPS nav4d::indoor)
 nav4d_test(test_eval SOURCES eval/test_trajectory_metrics.cpp DEPS nav4d::eval)
 nav4d_test(test_real_data SOURCES real/test_real_positioning.cpp DEPS nav4d::jobs)
 nav4d_test(test_stereo SOURCES stereo/test_stereo.cpp DEPS nav4d::stereo nav4d::sim)
+# The matcher's private stages against their scalar definitions (src/stereo/sgm/*.hpp).
+nav4d_test(test_sgm_stages SOURCES stereo/test_sgm_stages.cpp DEPS nav4d::stereo)
+target_include_directories(test_sgm_stages PRIVATE ${PROJECT_SOURCE_DIR}/src/stereo)
 # The exactness tests once more on the kernels a CPU without AVX-512 runs (where this one has it).
 add_test(NAME Matcher.ExactWithoutAvx512
          COMMAND test_stereo --gtest_filter=Matcher.EqualsThePlain*:Matcher.BandsEqualThePlain*:Matcher.PureShift*)

@@ -65,7 +65,31 @@ void SgmSettings::validate(const cv::Size& size) const {
   }
 }
 
-SgmMatcher::SgmMatcher(SgmSettings settings) : s_(settings), pool_(std::make_unique<WorkerPool>(settings.threads)) {}
+/// The matcher's state behind SgmMatcher's interface: the volumes and band bases of the last
+/// match, reused while they are large enough, and the worker threads.
+struct SgmMatcher::Impl {
+  struct Stages {
+    double cost = 0, aggregate = 0, select = 0, filter = 0;
+  };
+  explicit Impl(int threads) : pool_(std::make_unique<WorkerPool>(threads)) {}
+  DisparityResult match(const SgmSettings& s, const cv::Mat& left, const cv::Mat& right);
+  DisparityResult match_in_bands(const SgmSettings& s, const cv::Mat& left, const cv::Mat& right, const cv::Mat& bases);
+  /// One level: costs, aggregation, winner-take-all and left-right check over disparities
+  /// [dmin, dmin + dn), all of them (band 0) or the band of `band` from base_[pixel].
+  cv::Mat match_level(const SgmSettings& s, const cv::Mat& gl, const cv::Mat& gr, int dmin, int dn, int band, int paths,
+                      Stages& t);
+  /// The final filters and the result's figures.
+  DisparityResult finish(const SgmSettings& s, cv::Mat disp, const Stages& st,
+                         std::chrono::steady_clock::time_point t0) const;
+  std::size_t capacity_ = 0;                // entries of each volume below
+  std::unique_ptr<std::uint8_t[]> cost_;    // H x W x D
+  std::unique_ptr<std::uint16_t[]> sum_a_;  // H x W x D, forward pass
+  std::unique_ptr<std::uint16_t[]> sum_b_;  // H x W x D, backward pass
+  std::vector<std::int16_t> base_;          // first disparity of each pixel's band
+  std::unique_ptr<WorkerPool> pool_;        // settings.threads threads, started once
+};
+
+SgmMatcher::SgmMatcher(SgmSettings settings) : s_(settings), impl_(std::make_unique<Impl>(settings.threads)) {}
 
 SgmMatcher::~SgmMatcher() = default;
 SgmMatcher::SgmMatcher(SgmMatcher&&) noexcept = default;
@@ -81,8 +105,8 @@ bool SgmMatcher::uses_avx2() {
 #endif
 }
 
-cv::Mat SgmMatcher::match_level(const cv::Mat& gl, const cv::Mat& gr, int dmin, int dn, int band, int paths,
-                                Stages& t) {
+cv::Mat SgmMatcher::Impl::match_level(const SgmSettings& s, const cv::Mat& gl, const cv::Mat& gr, int dmin, int dn,
+                                      int band, int paths, Stages& t) {
   using Clock = std::chrono::steady_clock;
   const auto ms = [](Clock::time_point a, Clock::time_point b) {
     return std::chrono::duration<double, std::milli>(b - a).count();
@@ -141,12 +165,12 @@ cv::Mat SgmMatcher::match_level(const cv::Mat& gl, const cv::Mat& gr, int dmin, 
   sp.span = span;
   sp.range = dn;
   sp.dmin = dmin;
-  sp.max_total = paths * (kCensusW * kCensusH - 1 + s_.p2);
-  sp.reject_edges = s_.reject_band_edges;
-  sp.reject_ends = s_.reject_range_ends;
-  sp.uniqueness = s_.uniqueness_percent;
-  sp.lr_max_diff = s_.lr_max_diff;
-  sp.right_search = s_.right_view == RightView::kSearch;
+  sp.max_total = paths * (kCensusW * kCensusH - 1 + s.p2);
+  sp.reject_edges = s.reject_band_edges;
+  sp.reject_ends = s.reject_range_ends;
+  sp.uniqueness = s.uniqueness_percent;
+  sp.lr_max_diff = s.lr_max_diff;
+  sp.right_search = s.right_view == RightView::kSearch;
   // The forward sweep and the backward one, on two threads when there are two; each row is
   // selected by the sweep that finishes it second (RowHandoff), so the selection runs within the
   // sweeps. The stage times split the sweeps' time by the longer of the two threads' selections.
@@ -157,7 +181,7 @@ cv::Mat SgmMatcher::match_level(const cv::Mat& gl, const cv::Mat& gr, int dmin, 
       RowHandoff::Sweep hs(sp);
       handoff.start(i);
       try {
-        sweep(cost_.get(), handoff, hs, gl, w, h, dn, dp, base, i == 0 ? fwd : bwd, i == 0, s_);
+        sweep(cost_.get(), handoff, hs, gl, w, h, dn, dp, base, i == 0 ? fwd : bwd, i == 0, s);
       } catch (...) {
         handoff.finish(i, hs);  // (the other sweep's rows)
         throw;
@@ -174,7 +198,10 @@ cv::Mat SgmMatcher::match_level(const cv::Mat& gl, const cv::Mat& gr, int dmin, 
   return disp;
 }
 
-void SgmMatcher::check_pair(const cv::Mat& left, const cv::Mat& right) const {
+namespace {
+
+/// The pair's sizes and channels, and the settings for its size.
+void check_pair(const SgmSettings& s, const cv::Mat& left, const cv::Mat& right) {
   if (left.empty() || right.empty()) throw InvalidArgument("stereo images must not be empty");
   if (left.size() != right.size()) {
     throw InvalidArgument("left image is " + std::to_string(left.cols) + "x" + std::to_string(left.rows) +
@@ -184,14 +211,25 @@ void SgmMatcher::check_pair(const cv::Mat& left, const cv::Mat& right) const {
     throw InvalidArgument("left and right images have different channel counts (" + std::to_string(left.channels()) +
                           " vs " + std::to_string(right.channels()) + ")");
   }
-  s_.validate(left.size());
+  s.validate(left.size());
 }
 
+}  // namespace
+
 DisparityResult SgmMatcher::match(const cv::Mat& left, const cv::Mat& right) {
-  check_pair(left, right);
+  check_pair(s_, left, right);
+  return impl_->match(s_, left, right);
+}
+
+DisparityResult SgmMatcher::match_in_bands(const cv::Mat& left, const cv::Mat& right, const cv::Mat& bases) {
+  check_pair(s_, left, right);
+  return impl_->match_in_bands(s_, left, right, bases);
+}
+
+DisparityResult SgmMatcher::Impl::match(const SgmSettings& s, const cv::Mat& left, const cv::Mat& right) {
   const auto t0 = std::chrono::steady_clock::now();
-  const int dn = s_.num_disparities;
-  const int dmin = s_.min_disparity;
+  const int dn = s.num_disparities;
+  const int dmin = s.min_disparity;
   // The pyramid: level i is 1/2^i of the size and searches [dmin >> i, ceil((dmin + dn) / 2^i)).
   std::vector<cv::Mat> pl{to_gray(left)}, pr{to_gray(right)};
   const auto range_at = [&](int i) {
@@ -201,7 +239,7 @@ DisparityResult SgmMatcher::match(const cv::Mat& left, const cv::Mat& right) {
   };
   // Refine only where the band is narrower than the level's range, on levels the range fits.
   int top = 0;
-  while (top < s_.levels && range_at(top).second > s_.band) {
+  while (top < s.levels && range_at(top).second > s.band) {
     const cv::Mat& g = pl.back();
     const cv::Size half((g.cols + 1) / 2, (g.rows + 1) / 2);
     const auto [lo, n] = range_at(top + 1);
@@ -219,8 +257,8 @@ DisparityResult SgmMatcher::match(const cv::Mat& left, const cv::Mat& right) {
     int band = 0;  // the whole range
     const auto tb = std::chrono::steady_clock::now();
     if (i < top) {
-      base_ = band_bases(disp, pl[li].size(), lo, n, s_.band, pool_.get());
-      band = s_.band;
+      base_ = band_bases(disp, pl[li].size(), lo, n, s.band, pool_.get());
+      band = s.band;
     } else if (top > 0 && padded_disparities(n) <= kBandVectors * kLanes && lo + padded_disparities(n) < pl[li].cols) {
       // The coarsest level's whole range, widened to whole vectors, as one band from 0: the
       // register kernels apply (the finer bands are clamped to the finer ranges).
@@ -229,8 +267,8 @@ DisparityResult SgmMatcher::match(const cv::Mat& left, const cv::Mat& right) {
       base_.assign(pl[li].total(), 0);
     }
     st.cost += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - tb).count();
-    const int paths = i == top && top > 0 && s_.coarse_paths > 0 ? s_.coarse_paths : s_.paths;
-    disp = match_level(pl[li], pr[li], lo, n, band, paths, st);
+    const int paths = i == top && top > 0 && s.coarse_paths > 0 ? s.coarse_paths : s.paths;
+    disp = match_level(s, pl[li], pr[li], lo, n, band, paths, st);
     if (i > 0) {
       // The coarse map that places the next level's bands: smoothed, holes filled.
       const auto tf = std::chrono::steady_clock::now();
@@ -239,19 +277,19 @@ DisparityResult SgmMatcher::match(const cv::Mat& left, const cv::Mat& right) {
       st.filter += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - tf).count();
     }
   }
-  return finish(std::move(disp), st, t0);
+  return finish(s, std::move(disp), st, t0);
 }
 
-DisparityResult SgmMatcher::match_in_bands(const cv::Mat& left, const cv::Mat& right, const cv::Mat& bases) {
-  check_pair(left, right);
-  const int hi = s_.num_disparities - s_.band;
+DisparityResult SgmMatcher::Impl::match_in_bands(const SgmSettings& s, const cv::Mat& left, const cv::Mat& right,
+                                                 const cv::Mat& bases) {
+  const int hi = s.num_disparities - s.band;
   if (bases.type() != CV_16S || bases.size() != left.size()) {
     throw InvalidArgument("band bases must be a CV_16S map of the image size " + std::to_string(left.cols) + "x" +
                           std::to_string(left.rows));
   }
   if (hi < 0) {
-    throw InvalidArgument("band = " + std::to_string(s_.band) + " is wider than the disparity range " +
-                          std::to_string(s_.num_disparities));
+    throw InvalidArgument("band = " + std::to_string(s.band) + " is wider than the disparity range " +
+                          std::to_string(s.num_disparities));
   }
   double lo_v = 0, hi_v = 0;
   cv::minMaxLoc(bases, &lo_v, &hi_v);
@@ -266,34 +304,34 @@ DisparityResult SgmMatcher::match_in_bands(const cv::Mat& left, const cv::Mat& r
                 bases.ptr<std::int16_t>(y), static_cast<std::size_t>(bases.cols) * sizeof(std::int16_t));
   }
   Stages st;
-  cv::Mat disp =
-      match_level(to_gray(left), to_gray(right), s_.min_disparity, s_.num_disparities, s_.band, s_.paths, st);
-  return finish(std::move(disp), st, t0);
+  cv::Mat disp = match_level(s, to_gray(left), to_gray(right), s.min_disparity, s.num_disparities, s.band, s.paths, st);
+  return finish(s, std::move(disp), st, t0);
 }
 
-DisparityResult SgmMatcher::finish(cv::Mat disp, const Stages& st, std::chrono::steady_clock::time_point t0) const {
+DisparityResult SgmMatcher::Impl::finish(const SgmSettings& s, cv::Mat disp, const Stages& st,
+                                         std::chrono::steady_clock::time_point t0) const {
   using Clock = std::chrono::steady_clock;
   const float inf = std::numeric_limits<float>::infinity();
   const auto t3 = Clock::now();
-  if (s_.median == 3) {
+  if (s.median == 3) {
     median3_valid(disp, *pool_);
-  } else if (s_.median > 0) {
+  } else if (s.median > 0) {
     // Median over valid pixels only: invalid become -1 for the filter, then back to inf.
     const cv::Mat invalid = disp == inf;
     disp.setTo(-1.0f, invalid);
     cv::Mat med;
-    cv::medianBlur(disp, med, s_.median);
+    cv::medianBlur(disp, med, s.median);
     med.copyTo(disp, ~invalid);
     disp.setTo(inf, invalid | (med < 0));
   }
-  if (s_.speckle_window > 0) {
+  if (s.speckle_window > 0) {
     cv::Mat d16;
     disp.convertTo(d16, CV_16S, 16.0);
     d16.setTo(-16, disp == inf);
-    cv::filterSpeckles(d16, -16, s_.speckle_window, s_.speckle_range * 16.0);
+    cv::filterSpeckles(d16, -16, s.speckle_window, s.speckle_range * 16.0);
     disp.setTo(inf, d16 == -16);
   }
-  if (s_.fill) fill_invalid(disp);
+  if (s.fill) fill_invalid(disp);
   const auto t4 = Clock::now();
   DisparityResult out;
   out.valid_share = static_cast<double>(cv::countNonZero(disp != inf)) / static_cast<double>(disp.total());

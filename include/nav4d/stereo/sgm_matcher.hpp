@@ -4,10 +4,10 @@
 /// checks, optional speckle and median filtering. Coarse to fine by default: the whole disparity
 /// range is searched on a downsampled pair, then each finer level searches only a band of
 /// disparities around the coarser result (hierarchical SGM). Multithreaded; AVX2 or a portable
-/// path chosen at run time. Buffers are kept and reused across frames of the same size.
+/// path chosen at run time. Buffers are kept and reused across frames of the same size. The
+/// stages are private to the library (src/stereo/sgm/).
 #pragma once
 
-#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <opencv2/core.hpp>
@@ -97,22 +97,9 @@ class SgmMatcher {
   [[nodiscard]] static bool uses_vector_popcount();
 
  private:
-  struct Stages {
-    double cost = 0, aggregate = 0, select = 0, filter = 0;
-  };
-  void check_pair(const cv::Mat& left, const cv::Mat& right) const;
-  /// The final filters and the result's figures.
-  DisparityResult finish(cv::Mat disp, const Stages& st, std::chrono::steady_clock::time_point t0) const;
-  /// One level: costs, aggregation, winner-take-all and left-right check over disparities
-  /// [dmin, dmin + dn), all of them (band 0) or the band of `band` from base_[pixel].
-  cv::Mat match_level(const cv::Mat& gl, const cv::Mat& gr, int dmin, int dn, int band, int paths, Stages& t);
+  struct Impl;  ///< the volumes, band bases and worker threads, kept across frames (sgm_matcher.cpp)
   SgmSettings s_;
-  std::size_t capacity_ = 0;                // entries of each volume below
-  std::unique_ptr<std::uint8_t[]> cost_;    // H x W x D
-  std::unique_ptr<std::uint16_t[]> sum_a_;  // H x W x D, forward pass
-  std::unique_ptr<std::uint16_t[]> sum_b_;  // H x W x D, backward pass
-  std::vector<std::int16_t> base_;          // first disparity of each pixel's band
-  std::unique_ptr<WorkerPool> pool_;        // settings.threads threads, started once
+  std::unique_ptr<Impl> impl_;
 };
 
 /// The bands of a finer level from a coarse disparity map (CV_32F, inf = invalid, half the size

@@ -7,6 +7,7 @@
 
 namespace nav4d::stereo::detail {
 
+/// rev for the cost rows below: the right row's codes reversed, then `extra` copies of its first
 /// column (the border).
 NAV4D_INLINE void reverse_row(const std::uint64_t* __restrict cr, int w, int extra, std::uint64_t* __restrict rev) {
   for (int i = 0; i < w; ++i) rev[i] = cr[w - 1 - i];
@@ -107,27 +108,43 @@ __attribute__((target("avx2"))) void cost_row_avx2(const std::uint64_t* __restri
 }
 #endif
 
-HammingKernel hamming_kernel() {
+bool hamming_kernel_runs(HammingKernel k) {
+  switch (k) {
 #if defined(NAV4D_HAVE_VPOPCNT)
+    case HammingKernel::kVpopcnt:
+      return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("avx512vpopcntdq") &&
+             __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512bw");
+    case HammingKernel::kAvx2: return __builtin_cpu_supports("avx2");
+#endif
+    case HammingKernel::kPortable: return true;
+    default: return false;
+  }
+}
+
+HammingKernel hamming_kernel() {
   static const HammingKernel k = [] {
-    if (std::getenv("NAV4D_NO_AVX2") != nullptr || !__builtin_cpu_supports("avx2")) return HammingKernel::kPortable;
-    if (std::getenv("NAV4D_NO_AVX512") == nullptr && __builtin_cpu_supports("avx512vpopcntdq") &&
-        __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512bw")) {
+    if (std::getenv("NAV4D_NO_AVX2") != nullptr || !hamming_kernel_runs(HammingKernel::kAvx2)) {
+      return HammingKernel::kPortable;
+    }
+    if (std::getenv("NAV4D_NO_AVX512") == nullptr && hamming_kernel_runs(HammingKernel::kVpopcnt)) {
       return HammingKernel::kVpopcnt;
     }
     return HammingKernel::kAvx2;
   }();
   return k;
-#else
-  return HammingKernel::kPortable;
-#endif
 }
 
 /// cost_row_body by the CPU's kernel. dp is a multiple of 16 (whole vectors of the volumes), as
 /// the vector kernels need.
 void cost_row(const std::uint64_t* __restrict cl, const std::uint64_t* __restrict cr, int w, int dp, int dmin, int span,
               const std::int16_t* __restrict band_base, std::uint64_t* __restrict rev, std::uint8_t* __restrict out) {
-  switch (hamming_kernel()) {
+  cost_row(hamming_kernel(), cl, cr, w, dp, dmin, span, band_base, rev, out);
+}
+
+void cost_row(HammingKernel k, const std::uint64_t* __restrict cl, const std::uint64_t* __restrict cr, int w, int dp,
+              int dmin, int span, const std::int16_t* __restrict band_base, std::uint64_t* __restrict rev,
+              std::uint8_t* __restrict out) {
+  switch (k) {
 #if defined(NAV4D_HAVE_VPOPCNT)
     case HammingKernel::kVpopcnt: cost_row_vpopcnt(cl, cr, w, dp, dmin, span, band_base, rev, out); return;
     case HammingKernel::kAvx2: cost_row_avx2(cl, cr, w, dp, dmin, span, band_base, rev, out); return;

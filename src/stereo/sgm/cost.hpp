@@ -12,10 +12,17 @@ namespace nav4d::stereo::detail {
 /// on a CPU that has the wider ones.
 enum class HammingKernel { kPortable, kAvx2, kVpopcnt };
 HammingKernel hamming_kernel();
+/// Whether this CPU (and build) runs kernel k, whatever the environment says: the portable one
+/// everywhere.
+bool hamming_kernel_runs(HammingKernel k);
 
 /// Hamming costs of one row (cost_row_body, cost.cpp) by the CPU's kernel. dp is a multiple of 16
 /// (whole vectors of the volumes), as the vector kernels need.
 void cost_row(const std::uint64_t* __restrict cl, const std::uint64_t* __restrict cr, int w, int dp, int dmin, int span,
               const std::int16_t* __restrict band_base, std::uint64_t* __restrict rev, std::uint8_t* __restrict out);
+/// cost_row by kernel k, which this CPU must run (hamming_kernel_runs): for the stage tests.
+void cost_row(HammingKernel k, const std::uint64_t* __restrict cl, const std::uint64_t* __restrict cr, int w, int dp,
+              int dmin, int span, const std::int16_t* __restrict band_base, std::uint64_t* __restrict rev,
+              std::uint8_t* __restrict out);
 
 }  // namespace nav4d::stereo::detail

@@ -1,8 +1,11 @@
 /// @file
 /// @brief How the two sweeps of a level hand their rows to the selection (private to stereo).
 #pragma once
+#include <array>
 #include <atomic>
+#include <chrono>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "nav4d/core/parallel.hpp"

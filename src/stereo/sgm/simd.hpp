@@ -133,6 +133,4 @@ NAV4D_INLINE V16 hmin16(const std::array<V16, 16>& in) {
               __builtin_shufflevector(c[0], c[1], 1, 3, 5, 7, 17, 19, 21, 23, 9, 11, 13, 15, 25, 27, 29, 31));
 }
 
-/// rev for the cost rows below: the right row's codes reversed, then `extra` copies of its first
-
 }  // namespace nav4d::stereo::detail
