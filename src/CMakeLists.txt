@@ -63,8 +63,8 @@ nav4d_module(indoor
 target_include_directories(nav4d_indoor SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 nav4d_module(planning
-  SOURCES planning/scenario.cpp planning/planner.cpp planning/search.cpp planning/tracker.cpp
-          planning/trajectory_check.cpp
+  SOURCES planning/scenario.cpp planning/scenario_json.cpp planning/ros_map.cpp planning/random_scenario.cpp
+          planning/planner.cpp planning/search.cpp planning/tracker.cpp planning/trajectory_check.cpp
   PUBLIC_DEPS nav4d::core
   PRIVATE_DEPS yaml-cpp nlohmann_json::nlohmann_json)
 

@@ -1,6 +1,6 @@
 /// @file
 /// @brief Planning a scenario: the lattice of an attempt, the search, the tracker, the check and
-/// the repairs (larger margins); the replanner; random solvable scenarios.
+/// the repairs (larger margins); the replanner.
 #include "nav4d/planning/planner.hpp"
 
 #include <algorithm>
@@ -186,17 +186,6 @@ PlanOutcome Replanner::replan(const Eigen::Vector2d& position, double t, const E
   s.start_time = t;
   s.start_velocity = velocity;
   return plan(s, settings_);
-}
-
-Scenario solvable_random_scenario(const RandomScenarioSettings& settings, int max_tries) {
-  RandomScenarioSettings rs = settings;
-  for (int i = 0; i < max_tries; ++i) {
-    rs.seed = settings.seed * std::uint64_t{7919} + static_cast<std::uint64_t>(i);
-    Scenario s = random_scenario(rs);
-    if (plan(s).plan) return s;
-  }
-  throw NoResult("no solvable random scenario in " + std::to_string(max_tries) + " tries from seed " +
-                 std::to_string(settings.seed));
 }
 
 }  // namespace nav4d::planning

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "nav4d/planning/planner.hpp"
+#include "obstacle_motion.hpp"
 
 namespace nav4d::planning {
 
@@ -72,18 +73,11 @@ void check_trajectory(const Scenario& sc, Plan& plan) {
   for (std::size_t oi = 0; oi < sc.obstacles.size(); ++oi) {
     const auto& o = sc.obstacles[oi];
     const auto& w = o.waypoints;
-    // The first waypoint later than t (obstacles rest before the first and after the last).
-    const auto next_waypoint = [&](double t) {
-      return static_cast<std::size_t>(
-          std::upper_bound(w.begin(), w.end(), t, [](double v, const Eigen::Vector3d& q) { return v < q(0); }) -
-          w.begin());
-    };
-    const auto pos_at = [&](double t, std::size_t j) -> Eigen::Vector2d {  // j = next_waypoint(t)
-      if (j == 0) return w.front().tail<2>();
-      if (j == w.size()) return w.back().tail<2>();
-      const double u = (t - w[j - 1](0)) / (w[j](0) - w[j - 1](0));
-      return w[j - 1].tail<2>() + u * (w[j].tail<2>() - w[j - 1].tail<2>());
-    };
+    // The first waypoint later than t, which is the index of the motion piece holding t
+    // (obstacle_motion.hpp; obstacles rest before the first and after the last waypoint).
+    const auto next_waypoint = [&](double t) { return detail::piece_index(o, t); };
+    // The obstacle's position at t, j = next_waypoint(t): the planner's model of its motion.
+    const auto pos_at = [&](double t, std::size_t j) { return detail::piece_of(o, j).at(t); };
     // Lower bound of the distance per chunk: robot circle against the obstacle's circle over the
     // chunk's time span (its positions at both ends and the waypoints between).
     order.clear();
