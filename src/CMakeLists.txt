@@ -44,7 +44,9 @@ nav4d_module(sim
 target_include_directories(nav4d_sim SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 
 nav4d_module(perception
-  SOURCES perception/perceiver.cpp perception/cloud4d.cpp perception/flow_picture.cpp perception/truth_score.cpp
+  SOURCES perception/perceiver.cpp perception/perception_settings.cpp perception/pixel_maps.cpp
+          perception/moving_regions.cpp perception/region_tracker.cpp perception/cloud4d.cpp
+          perception/flow_picture.cpp perception/truth_score.cpp
   PUBLIC_DEPS nav4d::stereo nav4d::spacetime
   PRIVATE_DEPS opencv_video absl::flat_hash_map)
 

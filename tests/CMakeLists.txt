@@ -52,7 +52,10 @@ if(TARGET nav4d)
   add_dependencies(test_viz nav4d)
 endif()
 nav4d_test(test_vio SOURCES vio/test_vio.cpp DEPS nav4d::jobs)
-nav4d_test(test_perception SOURCES perception/test_perceiver.cpp DEPS nav4d::perception nav4d::sim)
+nav4d_test(test_perception SOURCES perception/test_perceiver.cpp perception/test_region_tracker.cpp
+           DEPS nav4d::perception nav4d::sim)
+# The region tracker is private to the module: its test reads src/perception/region_tracker.hpp.
+target_include_directories(test_perception PRIVATE ${PROJECT_SOURCE_DIR}/src)
 nav4d_test(test_jobs SOURCES jobs/test_run_summary.cpp DEPS nav4d::jobs)
 
 # The Python module: pytest per file, and the examples as a user runs them (PYTHONPATH=build/python).

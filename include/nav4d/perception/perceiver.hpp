@@ -90,7 +90,8 @@ class Perceiver {
     wait_cloud();
     return cloud_;
   }
-  [[nodiscard]] const std::vector<Track>& tracks() const { return tracks_; }
+  /// The tracks of the moving regions so far.
+  [[nodiscard]] const std::vector<Track>& tracks() const;
   [[nodiscard]] const PerceptionSettings& settings() const { return s_; }
 
  private:
@@ -98,18 +99,28 @@ class Perceiver {
   stereo::SgmMatcher matcher_;
   PerceptionSettings s_;
   Cloud4D cloud_;
-  struct Flow;  // OpenCV's DIS optical flow, its buffers reused across frames (perceiver.cpp)
-  std::unique_ptr<Flow> flow_;
-  std::vector<Track> tracks_;
+  /// OpenCV's DIS optical flow (its buffers reused across frames) and the region tracker
+  /// (perceiver.cpp).
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
   bool have_prev_ = false;
   std::int64_t t0_ns_ = 0, prev_t_ns_ = 0;
   cv::Mat prev_gray_, prev_depth_;
   Eigen::Isometry3d prev_pose_ = Eigen::Isometry3d::Identity();
   void wait_cloud() const;
-  /// The moving mask opened, its connected regions placed in the world (centroid, radius,
-  /// velocity, Lorentz relative velocity) and joined to the tracks; the mask keeps the regions'
-  /// pixels.
-  void find_regions(FrameResult& r, std::int64_t t_ns, const Eigen::Isometry3d& t_wc, const Eigen::Vector3d& v_robot);
+  /// What needs only the previous frame and the poses (`t_cur_prev` the previous camera in the
+  /// current one), on its own thread beside the stereo matcher: the optical flow (current ->
+  /// previous gray image, from the rotation's image motion when it is large), the predicted depth
+  /// and the previous depth's gradient.
+  struct PairWork;
+  PairWork pair_work(const cv::Mat& gray, const Eigen::Isometry3d& t_cur_prev);
+  /// The motion maps of the frame against the previous one (`pair` the side job's work), its
+  /// moving regions and their tracks, into `r`.
+  void compare_with_previous(FrameResult& r, const PairWork& pair, std::int64_t t_ns, const Eigen::Isometry3d& t_wc,
+                             const Eigen::Vector3d& v_robot);
+  /// The frame's points into the 4D cloud, in the background (from the Perceiver's copies of the
+  /// frame: call after remembering it).
+  void insert_cloud(const cv::Mat& left, const cv::Mat& moving, const Eigen::Isometry3d& t_wc, double zeta);
   mutable std::future<void> cloud_job_;  ///< the last frame's cloud insertion
 };
 
