@@ -62,6 +62,10 @@ void add_run(CLI::App& app, Registry& registry) {
   sub->add_option("--rate", a->rate, "sample rate in Hz for CSV logs without a time column");
   sub->add_option("--align-s", a->align_s, "length of the stationary start used for alignment, s")
       ->capture_default_str();
+  sub->add_option("--max-gap", opt->settings.max_gap_s,
+                  "IMU gaps longer than this (s) are not integrated across: the velocity is reset to unknown "
+                  "(inf: integrate across every gap)")
+      ->capture_default_str();
   sub->add_flag("--no-mag", a->no_mag, "ignore the magnetometer (6-axis)");
   sub->add_option("--preset", a->preset, "detector preset: default or foot (foot-mounted IMU)")
       ->check(CLI::IsMember({"default", "foot"}))

@@ -367,6 +367,15 @@ void InsFilter::set_covariance(const StateCov& p) {
   p_ = 0.5 * (p + p.transpose());
 }
 
+void InsFilter::reset_velocity(double velocity_sigma_mps, double position_sigma_m) {
+  if (!s_.integrate_translation) return;
+  x_.v.setZero();
+  p_.block<3, kStateDim>(kV, 0).setZero();
+  p_.block<kStateDim, 3>(0, kV).setZero();
+  p_.block<3, 3>(kV, kV) = Eigen::Matrix3d::Identity() * velocity_sigma_mps * velocity_sigma_mps;
+  p_.block<3, 3>(kP, kP) += Eigen::Matrix3d::Identity() * position_sigma_m * position_sigma_m;
+}
+
 bool InsFilter::update_zero_velocity(bool force) {
   if (!s_.integrate_translation) return true;
   return update_direct3(kV, -x_.v, s_.zupt_sigma_mps * s_.zupt_sigma_mps, !force);

@@ -42,6 +42,11 @@ void PositionerSettings::validate() const {
   if (!(zupt_force_s > 0)) {
     throw InvalidArgument("zupt_force_s = " + std::to_string(zupt_force_s) + " must be > 0 (infinity: never)");
   }
+  if (!(max_gap_s > 0)) {
+    throw InvalidArgument("max_gap_s = " + fmt_num(max_gap_s) +
+                          " must be > 0 s (infinity: integrate across every gap)");
+  }
+  require_positive("gap_speed_sigma_mps", gap_speed_sigma_mps);
 }
 
 PositionerSettings foot_mounted_settings(PositionerSettings base) {
@@ -198,6 +203,13 @@ void Positioner4D::align() {
   stats_.align_accel_std = w.accel_std;
   stats_.align_gyro_std = w.gyro_std;
   stats_.align_stationary = w.steady(s_.ins.gravity);
+  if (!stats_.align_stationary && !s_.initial_state && s_.mode == EstimatorMode::kIns) {
+    stats_.warnings.push_back("the recording does not start at rest (accelerometer std " + fmt_num(w.accel_std, 3) +
+                              " m/s^2, gyro std " + fmt_num(w.gyro_std, 3) + " rad/s over the first " +
+                              fmt_num(s_.align_s) +
+                              " s): the initial attitude is uncertain and the position may drift far; start the "
+                              "recording at rest, or give a reference (cameras, GNSS)");
+  }
 
   InsSettings ins = s_.ins;
   if (noise_) {
@@ -263,10 +275,17 @@ void Positioner4D::align() {
 }
 
 void Positioner4D::process(const ImuSample& s) {
-  const double dt = have_prev_processed_ ? static_cast<double>(s.t_ns - prev_processed_t_ns_) * 1e-9 : 0.0;
+  double dt = have_prev_processed_ ? static_cast<double>(s.t_ns - prev_processed_t_ns_) * 1e-9 : 0.0;
   prev_processed_t_ns_ = s.t_ns;
   const bool first = !have_prev_processed_;
   have_prev_processed_ = true;
+  // A gap too long to dead-reckon across: not integrated; the velocity is reset at the block end.
+  const double gap_s = dt > s_.max_gap_s ? dt : 0.0;
+  if (gap_s > 0) {
+    dt = 0.0;
+    ++stats_.gaps_reset;
+    stats_.longest_gap_reset_s = std::max(stats_.longest_gap_reset_s, gap_s);
+  }
   if (!first) filter_->integrate(s, dt);
   // The test uses the filter's current bias estimates, so slowly drifting biases do not hide stops.
   const bool rest = detector_->push(s.accel_mps2 - filter_->state().ba, s.gyro_radps - filter_->state().bg);
@@ -290,8 +309,9 @@ void Positioner4D::process(const ImuSample& s) {
   const bool transition = !first && rest != prev_rest_;
   prev_rest_ = rest;
   const bool aiding_due = !aiding_.empty() && aiding_.front().first <= s.t_ns;
-  if ((++block_count_ >= s_.cov_block || transition || aiding_due) && !first) {
+  if ((++block_count_ >= s_.cov_block || transition || aiding_due || gap_s > 0) && !first) {
     filter_->propagate_covariance();
+    if (gap_s > 0) filter_->reset_velocity(s_.gap_speed_sigma_mps, s_.gap_speed_sigma_mps * gap_s);
     SmootherLogEntry entry;
     if (keep_history_) {
       entry.prior = filter_->state();

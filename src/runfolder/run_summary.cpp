@@ -225,7 +225,12 @@ json to_json(const RunSummary& s) {
         {"accel_rejected", e.accel_rejected},
         {"mag_rejected", e.mag_rejected},
         {"superluminal_clamped", e.superluminal_clamped}}},
-      {"updates", {{"zupt", e.zupt_updates}, {"gravity", e.gravity_updates}, {"mag_used", e.mag_used}}},
+      {"updates",
+       {{"zupt", e.zupt_updates},
+        {"gravity", e.gravity_updates},
+        {"mag_used", e.mag_used},
+        {"gap_resets", e.gap_resets},
+        {"longest_gap_reset_s", e.longest_gap_reset_s}}},
       {"alignment",
        {{"accel_std_mps2", e.align_accel_std_mps2},
         {"gyro_std_radps", e.align_gyro_std_radps},
@@ -330,6 +335,8 @@ RunSummary run_summary_from_json(const json& j, const std::string& file) {
     u.get("zupt", e.zupt_updates);
     u.get("gravity", e.gravity_updates);
     u.get("mag_used", e.mag_used);
+    u.get("gap_resets", e.gap_resets);
+    u.get("longest_gap_reset_s", e.longest_gap_reset_s);
     const Fields a = f.at("alignment");
     a.get("accel_std_mps2", e.align_accel_std_mps2);
     a.get("gyro_std_radps", e.align_gyro_std_radps);

@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "nav4d/core/format.hpp"
 #include "nav4d/core/version.hpp"
 #include "nav4d/geo/track_files.hpp"
 #include "nav4d/gnss/gnss_score.hpp"
@@ -173,6 +174,16 @@ RunSummary summary_of(const imu::Recording& rec, const imu::Trajectory4D& traj, 
   EstimatorCounts& e = s.estimator;
   e.zupt_rejected = st.zupt_rejected;
   e.zupt_forced = st.zupt_forced;
+  s.warnings.insert(s.warnings.end(), st.warnings.begin(), st.warnings.end());
+  e.gap_resets = st.gaps_reset;
+  e.longest_gap_reset_s = st.longest_gap_reset_s;
+  if (st.gaps_reset > 0) {
+    s.warnings.push_back("IMU: " + std::to_string(st.gaps_reset) + " gap(s) longer than " +
+                         fmt_num(settings.max_gap_s) + " s (the longest " + fmt_num(st.longest_gap_reset_s) +
+                         " s) were not integrated across: the attitude was kept, the velocity reset to unknown; the "
+                         "position after each is uncertain by the gap times " +
+                         fmt_num(settings.gap_speed_sigma_mps) + " m/s");
+  }
   e.accel_rejected = st.accel_rejected;
   e.mag_rejected = st.mag_rejected;
   e.superluminal_clamped = st.superluminal_clamped;

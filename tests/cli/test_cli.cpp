@@ -6,6 +6,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
 
 #include "cli_runner.hpp"
 #include "support/data_dir.hpp"
@@ -261,6 +263,41 @@ TEST(Cli, SimulateRunEvalRoundTrip) {
   const auto j = nlohmann::json::parse(read_all(d / "eval.json"));
   EXPECT_LT(j["ate_m"]["rmse"].get<double>(), 1.0);
   EXPECT_EQ(j["alignment"], "se3");
+}
+
+// A 10-minute gap in a recording's IMU stream (every file's rows after 10 s shifted by 600 s):
+// not integrated across, said on the terminal and in summary.json; --max-gap inf integrates it and
+// runs away.
+TEST(Cli, LongImuGapIsResetAndReported) {
+  const auto d = fresh_dir();
+  ASSERT_EQ(run_cli("simulate --seed 2 --duration 30 --out " + q(d / "rec")).exit_code, 0);
+  for (const char* f : {"imu0", "mag0", "state_groundtruth_estimate0"}) {
+    const fs::path file = d / "rec/mav0" / f / "data.csv";
+    std::istringstream in(read_all(file));
+    std::string line, out;
+    long long t0 = -1;
+    while (std::getline(in, line)) {
+      if (!line.empty() && line[0] != '#') {
+        const auto comma = line.find(',');
+        long long t = std::stoll(line.substr(0, comma));
+        if (t0 < 0) t0 = t;
+        if (t - t0 > 10'000'000'000LL) t += 600'000'000'000LL;
+        line = std::to_string(t) + line.substr(comma);
+      }
+      out += line + "\n";
+    }
+    write_text(file, out);
+  }
+  const auto r = run_cli("run " + q(d / "rec") + " --c 299792458 --no-report --quiet --out " + q(d / "out"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("1 gap(s) longer than 1 s"));
+  const auto j = nlohmann::json::parse(read_all(d / "out/summary.json"));
+  EXPECT_EQ(j["updates"]["gap_resets"], 1);
+  EXPECT_LT(j["top_speed_mps"].get<double>(), 3.0);
+  const auto across =
+      run_cli("run " + q(d / "rec") + " --c 299792458 --max-gap inf --no-report --quiet --out " + q(d / "out2"));
+  ASSERT_EQ(across.exit_code, 0) << across.err;
+  EXPECT_GT(nlohmann::json::parse(read_all(d / "out2/summary.json"))["top_speed_mps"].get<double>(), 100.0);
 }
 
 TEST(Cli, SuperluminalRunStopsWithTheTimeSpeedAndAHint) {

@@ -6,6 +6,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "nav4d/core/error.hpp"
@@ -233,6 +234,64 @@ TEST(Positioner4D, AhrsModeKeepsTranslationZero) {
   for (const auto& p : t.poses) ASSERT_EQ(p.p, Eigen::Vector3d::Zero());
   const auto& g = rec.truth.back().q_world_body;
   EXPECT_LT(Eigen::AngleAxisd(t.poses.back().q_world_body * g.conjugate()).angle(), 0.05);
+}
+
+// A 10-minute gap in the IMU stream (the samples after 20 s shifted by 600 s, the truth with
+// them): integrated across, dead reckoning runs away; with max_gap_s the velocity is reset at the
+// gap, the run says so, and the walk after it stays near the truth.
+TEST(Positioner4D, LongGapIsNotIntegratedAcross) {
+  Recording rec = short_walk(5, 40.0);
+  const std::int64_t cut = rec.imu.front().t_ns + 20'000'000'000LL;
+  constexpr std::int64_t kGap = 600'000'000'000LL;
+  for (auto& x : rec.imu) x.t_ns += x.t_ns > cut ? kGap : 0;
+  for (auto& x : rec.truth) x.t_ns += x.t_ns > cut ? kGap : 0;
+  for (auto& x : rec.mag) x.t_ns += x.t_ns > cut ? kGap : 0;
+  PositionerSettings s;
+  s.c = spacetime::kSpeedOfLightSI;
+  const auto top_speed = [](const Trajectory4D& t) {
+    double v = 0.0;
+    for (const auto& p : t.poses) v = std::max(v, p.v.norm());
+    return v;
+  };
+  const auto end_error = [&](const Trajectory4D& t) { return (t.poses.back().p - rec.truth.back().p_world).norm(); };
+  PositionerSettings across = s;
+  across.max_gap_s = std::numeric_limits<double>::infinity();
+  const Trajectory4D runaway = run_positioning(rec, across);
+  EXPECT_EQ(runaway.stats.gaps_reset, 0u);
+  EXPECT_GT(end_error(runaway), 1000.0);
+  const Trajectory4D t = run_positioning(rec, s);
+  EXPECT_EQ(t.stats.gaps_reset, 1u);
+  EXPECT_NEAR(t.stats.longest_gap_reset_s, 600.0, 0.1);
+  EXPECT_LT(top_speed(t), 3.0);
+  EXPECT_LT(end_error(t), 10.0);
+  const Trajectory4D smoothed = run_positioning(rec, s, true);
+  EXPECT_LT(top_speed(smoothed), 3.0);
+  EXPECT_LT(end_error(smoothed), 10.0);
+  PositionerSettings bad = s;
+  bad.max_gap_s = std::nan("");
+  EXPECT_THROW(run_positioning(rec, bad), InvalidArgument);
+}
+
+// A recording that starts in the middle of a walk: the alignment window is not at rest, and the
+// run says so (a start at rest says nothing).
+TEST(Positioner4D, StartInMotionIsWarnedAbout) {
+  Recording rec = short_walk(3, 40.0);
+  EXPECT_TRUE(run_positioning(rec, PositionerSettings{}).stats.warnings.empty());
+  // The first time the walker is 1 m from the start, plus a second: well into the walk.
+  const auto moving = std::find_if(rec.truth.begin(), rec.truth.end(), [&](const TruthSample& g) {
+    return (g.p_world - rec.truth.front().p_world).norm() > 1.0;
+  });
+  ASSERT_NE(moving, rec.truth.end());
+  const std::int64_t t0 = moving->t_ns + 1'000'000'000LL;
+  std::erase_if(rec.imu, [&](const ImuSample& x) { return x.t_ns < t0; });
+  std::erase_if(rec.mag, [&](const MagSample& x) { return x.t_ns < t0; });
+  std::erase_if(rec.truth, [&](const TruthSample& x) { return x.t_ns < t0; });
+  PositionerSettings si;
+  si.c = spacetime::kSpeedOfLightSI;  // the drift of such a start runs past the paper's c = 1 m/s
+  const Trajectory4D t = run_positioning(rec, si);
+  EXPECT_FALSE(t.stats.align_stationary);
+  ASSERT_EQ(t.stats.warnings.size(), 1u);
+  EXPECT_THAT(t.stats.warnings[0], HasSubstr("does not start at rest"));
 }
 
 }  // namespace

@@ -96,6 +96,10 @@ class InsFilter {
   /// Zero-velocity update; returns false if the innovation gate rejected it. With `force` the
   /// gate is skipped (used after a long stationary stretch whose updates were all rejected).
   bool update_zero_velocity(bool force = false);
+  /// After a gap in the IMU stream that was not integrated across: the velocity becomes unknown
+  /// (zero with standard deviation `velocity_sigma_mps` per axis, uncorrelated with the rest) and
+  /// the position's uncertainty grows by `position_sigma_m` per axis.
+  void reset_velocity(double velocity_sigma_mps, double position_sigma_m);
   /// Zero angular-rate update at rest: `gyro_mean_raw` is the raw gyro averaged over
   /// `averaging_s` seconds, which then measures the gyro bias.
   void update_zero_rate(const Eigen::Vector3d& gyro_mean_raw, double averaging_s);

@@ -71,7 +71,13 @@ struct PositionerSettings {
   /// Accept gated-out zero-velocity updates after this long at rest (infinity: never, for a
   /// vehicle whose smooth cruise can look like rest).
   double zupt_force_s = 0.3;
-  bool zupt = true;  ///< zero-velocity and zero-rate updates at detected rest
+  /// A gap in the IMU stream longer than this, s, is not integrated across (dead reckoning over
+  /// minutes without data gives kilometres): the attitude is kept, the velocity reset to unknown
+  /// (gap_speed_sigma_mps) and the position's uncertainty grown by that speed times the gap, and
+  /// the run says so (PositionerStats::gaps_reset). Infinity: integrate across every gap.
+  double max_gap_s = 1.0;
+  double gap_speed_sigma_mps = 2.0;  ///< speed the platform may have had across such a gap, m/s
+  bool zupt = true;                  ///< zero-velocity and zero-rate updates at detected rest
   /// Start from this state (ENU) instead of the stationary alignment, e.g. a ground-truth state
   /// for pure inertial integration. Its t_ns is ignored (the first sample's stamp is used).
   std::optional<NavState> initial_state;
@@ -142,11 +148,16 @@ struct PositionerStats {
   std::size_t mag_used = 0;
   std::size_t mag_rejected = 0;
   std::size_t superluminal_clamped = 0;
-  double align_accel_std = 0.0;  ///< per-sample accel std in the alignment window, m/s^2
-  double align_gyro_std = 0.0;   ///< rad/s
-  bool align_stationary = true;  ///< false if the start did not look stationary
+  std::size_t gaps_reset = 0;        ///< IMU gaps longer than max_gap_s, not integrated across
+  double longest_gap_reset_s = 0.0;  ///< the longest of them, s
+  double align_accel_std = 0.0;      ///< per-sample accel std in the alignment window, m/s^2
+  double align_gyro_std = 0.0;       ///< rad/s
+  bool align_stationary = true;      ///< false if the start did not look stationary
   bool mag_available = false;
   std::string noise_source;  ///< "sensor.yaml", "default", "alignment window"
+  /// What the positioner found suspicious, as sentences (summary.json's warnings): a start in
+  /// motion without an initial state.
+  std::vector<std::string> warnings;
 };
 
 /// Everything the backward smoother needs from one covariance step.

@@ -28,6 +28,8 @@ struct RecordingInfo {
 struct EstimatorCounts {
   std::size_t zupt_rejected = 0, zupt_forced = 0, accel_rejected = 0, mag_rejected = 0, superluminal_clamped = 0;
   std::size_t zupt_updates = 0, gravity_updates = 0, mag_used = 0;
+  std::size_t gap_resets = 0;  ///< IMU gaps not integrated across (velocity reset)
+  double longest_gap_reset_s = 0.0;
   double align_accel_std_mps2 = 0.0, align_gyro_std_radps = 0.0;
   bool align_stationary = true;
   std::string noise_source;
