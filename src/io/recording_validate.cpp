@@ -58,6 +58,48 @@ std::size_t clipped(const std::vector<imu::ImuSample>& v, bool gyro, int axis, d
   return n;
 }
 
+/// Values no IMU gives (a 1e308, a misplaced column of stamps): an error naming the sample.
+/// Shock accelerometers reach 10^4 g, gyros 10^2 rad/s, a magnet on a magnetometer 10^4 uT.
+void check_ranges(const imu::Recording& rec, const std::string& file) {
+  constexpr double kMaxAccel = 1e5, kMaxGyro = 1e3, kMaxField = 1e5;
+  const auto at = [&](std::size_t i, std::int64_t t_ns) {
+    return "sample " + std::to_string(i + 1) +
+           " (t = " + fmt_num(static_cast<double>(t_ns - rec.imu.front().t_ns) * 1e-9) + " s after the first)";
+  };
+  for (std::size_t i = 0; i < rec.imu.size(); ++i) {
+    const auto& s = rec.imu[i];
+    if (!(s.accel_mps2.cwiseAbs().maxCoeff() <= kMaxAccel)) {
+      throw ParseError(file, 0, "accelerometer",
+                       at(i, s.t_ns) + ": " + fmt_num(s.accel_mps2.cwiseAbs().maxCoeff()) +
+                           " m/s^2 is beyond any accelerometer's range (|a| <= 1e5 m/s^2 per axis expected)");
+    }
+    if (!(s.gyro_radps.cwiseAbs().maxCoeff() <= kMaxGyro)) {
+      throw ParseError(file, 0, "gyroscope",
+                       at(i, s.t_ns) + ": " + fmt_num(s.gyro_radps.cwiseAbs().maxCoeff()) +
+                           " rad/s is beyond any gyroscope's range (|w| <= 1000 rad/s per axis expected)");
+    }
+  }
+  for (std::size_t i = 0; i < rec.mag.size(); ++i) {
+    if (!(rec.mag[i].field_ut.cwiseAbs().maxCoeff() <= kMaxField)) {
+      throw ParseError(file, 0, "magnetometer",
+                       "sample " + std::to_string(i + 1) + ": " + fmt_num(rec.mag[i].field_ut.cwiseAbs().maxCoeff()) +
+                           " uT is beyond any magnetometer's range (|B| <= 1e5 uT per axis expected)");
+    }
+  }
+}
+
+/// An accelerometer whose every sample is zero is dead (no data): an error, as nothing can be
+/// positioned from it.
+void check_alive(const imu::Recording& rec, const std::string& file) {
+  const bool dead =
+      std::all_of(rec.imu.begin(), rec.imu.end(), [](const imu::ImuSample& s) { return s.accel_mps2.isZero(0.0); });
+  if (dead) {
+    throw ParseError(file, 0, "accelerometer",
+                     "every one of the " + std::to_string(rec.imu.size()) +
+                         " samples is zero: the sensor gave no data (a dead or unconnected accelerometer)");
+  }
+}
+
 /// Units and ranges that would give a silently wrong attitude: an accelerometer in g (an
 /// error), clipped axes and a constant magnetometer (warnings; the magnetometer is dropped).
 void check_sensors(imu::Recording& rec, const std::string& file) {
@@ -126,6 +168,8 @@ void finish_recording(imu::Recording& rec, const std::string& file) {
       rec.repairs.longest_gap_s = std::max(rec.repairs.longest_gap_s, static_cast<double>(st) * 1e-9);
     }
   }
+  check_ranges(rec, file);
+  check_alive(rec, file);
   check_sensors(rec, file);
   // Magnetometer samples outside the IMU time span carry no usable information.
   const auto t0 = rec.imu.front().t_ns;

@@ -78,7 +78,7 @@ StereoResult stereo(const StereoOptions& o) {
       if (!next) break;
       if (!next->unreadable.empty()) {
         // A corrupt or truncated image: skip the pair, name it in summary.json.
-        unreadable.push_back("cannot decode image '" + next->unreadable.string() + "' (unreadable or truncated)");
+        unreadable.push_back(next->problem);
         continue;
       }
       folder.add(next->t_ns, next->rectified, matcher.match(next->rectified.left, next->rectified.right));

@@ -100,7 +100,19 @@ PairReader::Pair PairReader::read(std::size_t i) const {
   const cv::Mat r = cv::imread(f.right.string(), cv::IMREAD_GRAYSCALE);
   if (l.empty() || r.empty()) {
     p.unreadable = l.empty() ? f.left : f.right;
+    p.problem = "cannot decode image '" + p.unreadable.string() + "' (unreadable or truncated)";
     return p;
+  }
+  // A frame of another size (a camera swapped or re-configured mid-recording) is skipped like an
+  // unreadable one rather than stopping the run.
+  for (const auto& [img, path] : {std::pair{&l, &f.left}, std::pair{&r, &f.right}}) {
+    if (img->size() != rect_.size()) {
+      p.unreadable = *path;
+      p.problem = "image '" + path->string() + "' is " + std::to_string(img->cols) + "x" + std::to_string(img->rows) +
+                  " but the calibration is for " + std::to_string(rect_.size().width) + "x" +
+                  std::to_string(rect_.size().height);
+      return p;
+    }
   }
   p.rectified = rect_.rectify(l, r);
   return p;

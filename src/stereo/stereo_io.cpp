@@ -97,9 +97,9 @@ StereoPair read_pair(const fs::path& left, const fs::path& right, const std::opt
     if (img->empty()) throw IoError("cannot decode image '" + path.string() + "' (unreadable or truncated)");
   }
   if (p.left.size() != p.right.size()) {
-    throw InvalidArgument("left image " + left.string() + " is " + std::to_string(p.left.cols) + "x" +
-                          std::to_string(p.left.rows) + " but right image " + right.string() + " is " +
-                          std::to_string(p.right.cols) + "x" + std::to_string(p.right.rows));
+    throw IoError("left image " + left.string() + " is " + std::to_string(p.left.cols) + "x" +
+                  std::to_string(p.left.rows) + " but right image " + right.string() + " is " +
+                  std::to_string(p.right.cols) + "x" + std::to_string(p.right.rows));
   }
   if (calib) p.calib = read_middlebury_calib(*calib);
   return p;

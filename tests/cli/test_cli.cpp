@@ -114,6 +114,24 @@ TEST(Cli, ACsvLogWithARepeatedColumnIsRefused) {
   EXPECT_FALSE(fs::exists(d / "out" / "trajectory4d.csv"));
 }
 
+// Issue 24, items 3 and 9: values no IMU gives and a dead accelerometer are data errors (exit 1)
+// naming the file, the sensor and the sample.
+TEST(Cli, ImpossibleImuValuesAndADeadAccelerometerAreDataErrors) {
+  const auto d = fresh_dir();
+  const std::string header =
+      "Time (s),Gyroscope X (rad/s),Gyroscope Y (rad/s),Gyroscope Z (rad/s),Accelerometer X (m/s^2),"
+      "Accelerometer Y (m/s^2),Accelerometer Z (m/s^2)\n";
+  write_text(d / "huge.csv", header + "0,0,0,0,0,0,9.8\n0.01,0,0,0,0,0,1e308\n0.02,0,0,0,0,0,9.8\n");
+  const auto r = run_cli("run " + q(d / "huge.csv") + " --quiet --out " + q(d / "out"));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.err, HasSubstr("huge.csv: field 'accelerometer': sample 2 (t = 0.01 s after the first)"));
+  write_text(d / "dead.csv", header + "0,0,0,0,0,0,0\n0.01,0,0,0,0,0,0\n0.02,0,0,0,0,0,0\n");
+  const auto z = run_cli("run " + q(d / "dead.csv") + " --quiet --out " + q(d / "out"));
+  EXPECT_EQ(z.exit_code, 1);
+  EXPECT_THAT(z.err, HasSubstr("dead.csv: field 'accelerometer': every one of the 3 samples is zero"));
+  EXPECT_FALSE(fs::exists(d / "out"));
+}
+
 TEST(Cli, DefaultRunWritesTheThreeOutputs) {
   const auto d = fresh_dir();
   const auto r = run_cli("run --duration 30 --out " + q(d));

@@ -518,13 +518,21 @@ TEST(PairReader, GivesThePairsInOrderRectifiedAndNamesAnUnreadableImage) {
     cv::imwrite(r.string(), img);
     frames.push_back({1000 * (i + 1), l, r});
   }
-  write_text(frames[2].right, "not a png");  // truncated or corrupt
+  write_text(frames[2].right, "not a png");                                     // truncated or corrupt
+  cv::imwrite(frames[3].left.string(), cv::Mat(48, 64, CV_8U, cv::Scalar(9)));  // of another size
   PairReader reader(rect, frames);
   std::vector<std::int64_t> order;
   while (const auto p = reader.next()) {
     order.push_back(p->t_ns);
     if (p->t_ns == 3000) {
       EXPECT_EQ(p->unreadable, frames[2].right);
+      EXPECT_THAT(p->problem, ::testing::HasSubstr("cannot decode"));
+      EXPECT_TRUE(p->rectified.left.empty());
+      continue;
+    }
+    if (p->t_ns == 4000) {
+      EXPECT_EQ(p->unreadable, frames[3].left);
+      EXPECT_THAT(p->problem, ::testing::HasSubstr("is 64x48 but the calibration is for 320x240"));
       EXPECT_TRUE(p->rectified.left.empty());
       continue;
     }
@@ -538,6 +546,20 @@ TEST(PairReader, GivesThePairsInOrderRectifiedAndNamesAnUnreadableImage) {
   // A reader dropped with a pair still being read waits for it.
   PairReader early(rect, frames);
   EXPECT_TRUE(early.next().has_value());
+}
+
+// Issue 24, item 9: a pair of two sizes is bad data (IoError, exit 1), naming both files.
+TEST(StereoIo, APairOfTwoSizesIsADataErrorNamingBothImages) {
+  const auto d = test::fresh_dir();
+  cv::imwrite((d / "l.png").string(), cv::Mat(40, 60, CV_8U, cv::Scalar(1)));
+  cv::imwrite((d / "r.png").string(), cv::Mat(40, 50, CV_8U, cv::Scalar(1)));
+  try {
+    (void)read_pair(d / "l.png", d / "r.png");
+    FAIL() << "no error";
+  } catch (const IoError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("l.png is 60x40 but right image"));
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("r.png is 50x40"));
+  }
 }
 
 TEST(RealMiddlebury, TeddyQuarterBad2BelowTenPercent) {

@@ -10,6 +10,7 @@
 #include <future>
 #include <opencv2/core.hpp>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "nav4d/io/camera_io.hpp"
@@ -51,7 +52,8 @@ class PairReader {
   struct Pair {
     std::int64_t t_ns = 0;
     StereoPair rectified;              ///< empty images when `unreadable` is set
-    std::filesystem::path unreadable;  ///< the image that could not be decoded, if any
+    std::filesystem::path unreadable;  ///< the image that could not be decoded or has the wrong size, if any
+    std::string problem;               ///< what is wrong with it, a sentence naming it
   };
   PairReader(const Rectifier& rect, std::vector<Frame> frames);
   /// Waits for the pair being read.
