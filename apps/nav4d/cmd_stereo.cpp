@@ -90,8 +90,12 @@ void add_stereo(CLI::App& app, Registry& registry) {
                 << 100.0 * s["valid_share"].get<double>() << " %\n";
     } else {
       std::cout << s["width"].get<int>() << "x" << s["height"].get<int>() << ", valid " << std::fixed
-                << std::setprecision(1) << 100.0 * s["valid_share"].get<double>() << " %, "
-                << s["compute_ms"].get<double>() << " ms\n";
+                << std::setprecision(1) << 100.0 * s["valid_share"].get<double>() << " %, ";
+      if (s.contains("depth_valid_share"))
+        std::cout << "depth " << 100.0 * s["depth_valid_share"].get<double>() << " %, ";
+      std::cout << s["compute_ms"].get<double>() << " ms\n";
+      if (s.contains("warnings"))
+        for (const auto& w : s["warnings"]) std::cerr << "nav4d: warning: " << w.get<std::string>() << "\n";
     }
     std::cout << "wrote " << r.summary_json.parent_path().string() << "/\n";
     return 0;

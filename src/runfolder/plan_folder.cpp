@@ -69,9 +69,13 @@ json write_plan_files(const fs::path& dir, const planning::Scenario& scenario, c
   const auto& p = plan;
   write_file_atomically(dir / plan_files::kPlanCsv, [&](std::ostream& os) {
     os << "# nav4d plan: t [s], zeta = c t [m] (c = " << sc.c << " m/s), x [m], y [m], speed [m/s]\n";
-    os << "t,zeta,x,y,speed\n" << std::setprecision(10);
-    for (const auto& s : p.trajectory)
-      os << s.t << ',' << sc.c * s.t << ',' << s.p.x() << ',' << s.p.y() << ',' << s.v.norm() << '\n';
+    os << "t,zeta,x,y,speed\n";
+    // Times (and zeta) to the microsecond whatever the clock's origin: a Unix start_time of 1.7e9 s
+    // with 10 significant digits would give many rows one time.
+    for (const auto& s : p.trajectory) {
+      os << std::fixed << std::setprecision(6) << s.t << ',' << sc.c * s.t << ',' << std::defaultfloat
+         << std::setprecision(10) << s.p.x() << ',' << s.p.y() << ',' << s.v.norm() << '\n';
+    }
   });
   // Pictures and a report of the plan (timeline marker on the robot).
   std::vector<std::size_t> samples;

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "nav4d/core/atomic_file.hpp"
+#include "nav4d/core/format.hpp"
 #include "nav4d/runfolder/layout.hpp"
 
 namespace nav4d::runfolder {
@@ -71,6 +72,15 @@ json write_stereo_outputs(const fs::path& dir, const stereo::StereoPair& pair, c
     j["files"].push_back(sf::kDepthPreview.name);
     j["depth_min_m"] = zmin;
     j["depth_p99_m"] = zmax;
+    // Depth exists where d + doffs > 0: a doffs below minus the disparities leaves none.
+    const double depth_share = static_cast<double>(cv::countNonZero(depth != std::numeric_limits<float>::infinity())) /
+                               static_cast<double>(std::max(1, depth.rows * depth.cols));
+    j["depth_valid_share"] = depth_share;
+    if (result.valid_share > 0.0 && depth_share < 0.5 * result.valid_share) {
+      j["warnings"] = {"calibration: doffs = " + fmt_num(pair.calib->doffs) + " px leaves d + doffs <= 0 at " +
+                       fmt_num(100.0 * (1.0 - depth_share / result.valid_share), 3) +
+                       " % of the matched pixels, which get no depth (depth.png 0 there): check doffs in calib.txt"};
+    }
     if (cloud) {
       j["cloud_points"] = stereo::write_ply(dir / sf::kCloud, depth, pair.left, *pair.calib);
       j["files"].push_back(sf::kCloud.name);

@@ -3,6 +3,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -130,6 +131,28 @@ TEST(Cli, ImpossibleImuValuesAndADeadAccelerometerAreDataErrors) {
   EXPECT_EQ(z.exit_code, 1);
   EXPECT_THAT(z.err, HasSubstr("dead.csv: field 'accelerometer': every one of the 3 samples is zero"));
   EXPECT_FALSE(fs::exists(d / "out"));
+}
+
+// Issue 24, item 10: a scenario on a Unix clock (start_time 1.7e9 s) keeps every plan.csv time
+// distinct (microseconds whatever the origin).
+TEST(Cli, PlanOnAUnixClockKeepsItsTimesApart) {
+  const auto d = fresh_dir();
+  std::string grid = "[";
+  for (int r = 0; r < 20; ++r) grid += std::string(r ? "," : "") + "\"" + std::string(40, '.') + "\"";
+  write_text(d / "unix.json", R"({"map": {"resolution": 0.5, "grid": )" + grid +
+                                  R"(]}, "start": [1, 1], "goal": [18, 8], "start_time": 1.7e9})");
+  const auto r = run_cli("plan " + q(d / "unix.json") + " --out " + q(d / "plan"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::istringstream in(read_all(d / "plan/plan.csv"));
+  std::string line;
+  std::vector<std::string> times;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#' || line[0] == 't') continue;
+    times.push_back(line.substr(0, line.find(',')));
+  }
+  ASSERT_GT(times.size(), 50u);
+  EXPECT_EQ(times.front(), "1700000000.000000");
+  EXPECT_EQ(std::adjacent_find(times.begin(), times.end()), times.end());
 }
 
 TEST(Cli, DefaultRunWritesTheThreeOutputs) {

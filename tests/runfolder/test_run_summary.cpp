@@ -9,6 +9,7 @@
 #include "nav4d/core/error.hpp"
 #include "nav4d/jobs/jobs.hpp"
 #include "nav4d/runfolder/layout.hpp"
+#include "nav4d/runfolder/stereo_folder.hpp"
 #include "support/temp_dir.hpp"
 
 namespace nav4d::test {
@@ -89,6 +90,28 @@ TEST(RunFolder, EachFileIsNamedOnceAndJoinsAFolder) {
     EXPECT_FALSE(top[i].caption.empty()) << top[i].name;
     for (std::size_t k = i + 1; k < top.size(); ++k) EXPECT_NE(top[i].name, top[k].name);
   }
+}
+
+// Issue 24, item 10: a calibration whose doffs leaves d + doffs <= 0 gives no depth; the summary
+// says how much depth there is and warns, rather than reporting the disparity's share alone.
+TEST(StereoFolder, ADoffsThatLeavesNoDepthIsWarnedAbout) {
+  const auto d = fresh_dir();
+  stereo::StereoPair pair;
+  pair.left = cv::Mat(20, 30, CV_8U, cv::Scalar(100));
+  pair.right = pair.left.clone();
+  stereo::DisparityResult res;
+  res.disparity = cv::Mat(20, 30, CV_32F, cv::Scalar(12.0f));
+  res.valid_share = 1.0;
+  stereo::SgmSettings st;
+  pair.calib = stereo::StereoCalib{100.0, 15.0, 10.0, 0.0, 0.1, 0};
+  const auto good = runfolder::write_stereo_outputs(d / "good", pair, res, st, false);
+  EXPECT_DOUBLE_EQ(good["depth_valid_share"].get<double>(), 1.0);
+  EXPECT_FALSE(good.contains("warnings"));
+  pair.calib->doffs = -50.0;
+  const auto bad = runfolder::write_stereo_outputs(d / "bad", pair, res, st, false);
+  EXPECT_DOUBLE_EQ(bad["depth_valid_share"].get<double>(), 0.0);
+  ASSERT_TRUE(bad.contains("warnings"));
+  EXPECT_THAT(bad["warnings"][0].get<std::string>(), HasSubstr("doffs = -50 px"));
 }
 
 }  // namespace
