@@ -494,10 +494,37 @@ Picture draw_time_series(const std::vector<imu::Pose4D>& poses, const std::vecto
   return pic;
 }
 
+namespace {
+
+/// The obstacles a plan's pictures draw: the kPlanObstaclesDrawn nearest the robot, in scenario order.
+std::vector<const planning::MovingObstacle*> drawn_obstacles(const planning::Scenario& sc, const planning::Plan& plan) {
+  std::vector<std::size_t> idx(sc.obstacles.size());
+  for (std::size_t i = 0; i < idx.size(); ++i) idx[i] = i;
+  if (idx.size() > kPlanObstaclesDrawn) {
+    const auto clearance = [&](std::size_t i) {
+      return i < plan.min_clearance_m.size() ? plan.min_clearance_m[i] : std::numeric_limits<double>::infinity();
+    };
+    std::nth_element(idx.begin(), idx.begin() + static_cast<std::ptrdiff_t>(kPlanObstaclesDrawn), idx.end(),
+                     [&](std::size_t a, std::size_t b) { return clearance(a) < clearance(b); });
+    idx.resize(kPlanObstaclesDrawn);
+    std::sort(idx.begin(), idx.end());
+  }
+  std::vector<const planning::MovingObstacle*> out;
+  for (const std::size_t i : idx) out.push_back(&sc.obstacles[i]);
+  return out;
+}
+
+}  // namespace
+
 std::vector<Picture> draw_plan(const planning::Scenario& sc, const planning::Plan& plan,
                                const std::vector<std::size_t>& samples, const std::filesystem::path& file_xy,
                                const std::filesystem::path& file_xt) {
   std::vector<Picture> out;
+  const std::vector<const planning::MovingObstacle*> drawn = drawn_obstacles(sc, plan);
+  const std::string left_out = drawn.size() < sc.obstacles.size()
+                                   ? " (the " + std::to_string(drawn.size()) + " nearest of " +
+                                         std::to_string(sc.obstacles.size()) + " obstacles)"
+                                   : "";
   const auto& m = sc.map;
   const double t0 = sc.start_time, t1 = std::max(t0 + 1e-6, plan.arrival_time);
   const Eigen::Vector2d lo = m.origin, hi = m.origin + m.resolution * Eigen::Vector2d(m.width, m.height);
@@ -514,9 +541,10 @@ std::vector<Picture> draw_plan(const planning::Scenario& sc, const planning::Pla
         }
       }
     }
-    ax.draw(cv, "x [m]", "y [m]", "Plan among moving obstacles (colour = time)");
+    ax.draw(cv, "x [m]", "y [m]", "Plan among moving obstacles (colour = time)" + left_out);
     // Obstacles: their paths over the plan's time, coloured by time, with tubes (circles) at a few times.
-    for (const auto& o : sc.obstacles) {
+    for (const planning::MovingObstacle* op : drawn) {
+      const planning::MovingObstacle& o = *op;
       const int n = 40;
       for (int k = 0; k < n; ++k) {
         const double ta = t0 + (t1 - t0) * k / n, tb = t0 + (t1 - t0) * (k + 1) / n;
@@ -557,8 +585,9 @@ std::vector<Picture> draw_plan(const planning::Scenario& sc, const planning::Pla
       const Axes ax(Eigen::Vector4d(80, top, W - 40, top + 210), {t0, t1},
                     {k == 0 ? lo.x() : lo.y(), k == 0 ? hi.x() : hi.y()});
       ax.draw(cv, k == 1 ? "t [s]" : "", k == 0 ? "x [m]" : "y [m]",
-              k == 0 ? "World lines: x over t (obstacle tubes shaded)" : "y over t");
-      for (const auto& o : sc.obstacles) {
+              k == 0 ? "World lines: x over t (obstacle tubes shaded)" + left_out : std::string("y over t"));
+      for (const planning::MovingObstacle* op : drawn) {
+        const planning::MovingObstacle& o = *op;
         std::vector<Eigen::Vector2d> up, dn;
         for (int j = 0; j <= 60; ++j) {
           const double t = t0 + (t1 - t0) * j / 60.0;

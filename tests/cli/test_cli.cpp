@@ -155,6 +155,25 @@ TEST(Cli, PlanOnAUnixClockKeepsItsTimesApart) {
   EXPECT_EQ(std::adjacent_find(times.begin(), times.end()), times.end());
 }
 
+// Issue 24: a crowd of obstacles keeps the plan's pictures and report small (the nearest
+// viz::kPlanObstaclesDrawn drawn, the rest counted).
+TEST(Cli, ACrowdOfObstaclesKeepsThePlanReportSmall) {
+  const auto d = fresh_dir();
+  std::string grid = "[", obstacles = "[";
+  for (int r = 0; r < 20; ++r) grid += std::string(r ? "," : "") + "\"" + std::string(40, '.') + "\"";
+  // 5000 small standing obstacles in a row along the top edge, away from the robot's path.
+  for (int i = 0; i < 5000; ++i) {
+    obstacles += std::string(i ? "," : "") + R"({"radius": 0.01, "waypoints": [[0, )" +
+                 std::to_string(0.2 + 0.00096 * i) + R"(, 9.5]]})";
+  }
+  write_text(d / "crowd.json", R"({"map": {"resolution": 0.5, "grid": )" + grid +
+                                   R"(]}, "start": [1, 1], "goal": [18, 8], "obstacles": )" + obstacles + "]}");
+  const auto r = run_cli("plan " + q(d / "crowd.json") + " --out " + q(d / "plan"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  // All 5000 drawn made a 74 MB report; the nearest kPlanObstaclesDrawn about 2 MB.
+  EXPECT_LT(fs::file_size(d / "plan/report.html"), 5'000'000u);
+}
+
 TEST(Cli, DefaultRunWritesTheThreeOutputs) {
   const auto d = fresh_dir();
   const auto r = run_cli("run --duration 30 --out " + q(d));

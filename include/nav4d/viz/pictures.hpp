@@ -75,7 +75,10 @@ Picture draw_gnss(const std::vector<imu::Pose4D>& poses, const std::vector<FixMa
                   const std::filesystem::path& file);
 
 /// A plan among the obstacles' space-time tubes: x-y with time as colour (`file_xy`) and the
-/// x-t / y-t view (`file_xt`); markers at the trajectory samples `samples` (indices).
+/// x-t / y-t view (`file_xt`); markers at the trajectory samples `samples` (indices). At most
+/// kPlanObstaclesDrawn obstacles are drawn, those that come nearest the robot (the rest are counted
+/// in the titles), so that a crowd of 100 000 keeps the pictures and the report small.
+inline constexpr std::size_t kPlanObstaclesDrawn = 100;
 std::vector<Picture> draw_plan(const planning::Scenario& scenario, const planning::Plan& plan,
                                const std::vector<std::size_t>& samples, const std::filesystem::path& file_xy,
                                const std::filesystem::path& file_xt);
