@@ -67,8 +67,11 @@ PlanOutcome plan(const Scenario& sc, const PlannerSettings& st) {
   Lattice L;
   const double dt = m.resolution / v_lat / st.steps_per_cell;  // a straight move takes n steps
   if (sc.horizon_s / dt > 1e8) {
-    throw InvalidArgument("the horizon of " + fmt_num(sc.horizon_s) + " s holds more than 1e8 lattice steps of " +
-                          fmt_num(dt * 1e3, 3) + " ms: use fewer steps_per_cell or a shorter horizon");
+    // The scenario's value, so a data error (exit 1) naming its file and field.
+    throw ParseError(sc.source, 0, "horizon_s",
+                     "= " + fmt_num(sc.horizon_s) + " s holds more than 1e8 lattice steps of " + fmt_num(dt * 1e3, 3) +
+                         " ms: shorten horizon_s or use fewer --steps-per-cell (now " +
+                         std::to_string(st.steps_per_cell) + ")");
   }
   L.m_straight = st.steps_per_cell;
   L.m_diag = static_cast<int>(std::ceil(std::sqrt(2.0) * st.steps_per_cell - 1e-9));

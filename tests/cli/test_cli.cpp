@@ -174,6 +174,18 @@ TEST(Cli, ACrowdOfObstaclesKeepsThePlanReportSmall) {
   EXPECT_LT(fs::file_size(d / "plan/report.html"), 5'000'000u);
 }
 
+// Issue 24, item 9: a scenario's horizon too long for the lattice is a data error (exit 1) naming
+// the file and field, with what to change.
+TEST(Cli, AHorizonTooLongForTheLatticeNamesTheScenarioField) {
+  const auto d = fresh_dir();
+  write_text(d / "long.json", R"({"map": {"resolution": 0.5, "grid": ["....", "...."]}, "start": [0.25, 0.25],
+                                  "goal": [1.75, 0.75], "horizon_s": 1e12})");
+  const auto r = run_cli("plan " + q(d / "long.json") + " --out " + q(d / "plan"));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.err, HasSubstr("long.json: field 'horizon_s': = 1e+12 s holds more than 1e8 lattice steps"));
+  EXPECT_THAT(r.err, HasSubstr("--steps-per-cell"));
+}
+
 TEST(Cli, DefaultRunWritesTheThreeOutputs) {
   const auto d = fresh_dir();
   const auto r = run_cli("run --duration 30 --out " + q(d));
