@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <optional>
 
 #include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
@@ -23,6 +24,16 @@ namespace {
 constexpr const char* kFormat = "nav4d-magmap";
 constexpr int kVersion = 1;
 
+/// The row-major index of the cell holding `p` in a grid of nx x ny cells of cell_m from the
+/// origin; nullopt outside it (the far edges belong to the last cells).
+std::optional<std::size_t> cell_index(Eigen::Vector2d p, double width_m, double height_m, double cell_m, int nx,
+                                      int ny) {
+  if (!(p.x() >= 0 && p.y() >= 0 && p.x() < width_m && p.y() < height_m)) return std::nullopt;
+  const int ix = std::min(nx - 1, static_cast<int>(p.x() / cell_m));
+  const int iy = std::min(ny - 1, static_cast<int>(p.y() / cell_m));
+  return static_cast<std::size_t>(iy) * static_cast<std::size_t>(nx) + static_cast<std::size_t>(ix);
+}
+
 }  // namespace
 
 void MapSettings::validate() const {
@@ -34,10 +45,8 @@ void MapSettings::validate() const {
 }
 
 bool FloorMask::is_walkable(Eigen::Vector2d p) const {
-  if (!(p.x() >= 0 && p.y() >= 0 && p.x() < width_m && p.y() < height_m)) return false;
-  const int ix = std::min(nx - 1, static_cast<int>(p.x() / cell_m));
-  const int iy = std::min(ny - 1, static_cast<int>(p.y() / cell_m));
-  return walkable[static_cast<std::size_t>(iy) * static_cast<std::size_t>(nx) + static_cast<std::size_t>(ix)] != 0;
+  const auto i = cell_index(p, width_m, height_m, cell_m, nx, ny);
+  return i && walkable[*i] != 0;
 }
 
 FloorMask floor_mask(const io::FloorInfo& floor, double cell_m) {
@@ -210,11 +219,8 @@ MagneticMap build_magnetic_map(const std::vector<const PreparedWalk*>& walks, co
 }
 
 bool MagneticMap::has_data(Eigen::Vector2d p) const {
-  if (!(p.x() >= 0 && p.y() >= 0 && p.x() < width_m && p.y() < height_m)) return false;
-  const int ix = std::min(nx - 1, static_cast<int>(p.x() / cell_m));
-  const int iy = std::min(ny - 1, static_cast<int>(p.y() / cell_m));
-  return weight[static_cast<std::size_t>(iy) * static_cast<std::size_t>(nx) + static_cast<std::size_t>(ix)] >=
-         static_cast<float>(min_weight);
+  const auto i = cell_index(p, width_m, height_m, cell_m, nx, ny);
+  return i && weight[*i] >= static_cast<float>(min_weight);
 }
 
 MagneticMap::Query MagneticMap::at(Eigen::Vector2d p) const {
