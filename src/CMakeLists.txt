@@ -71,7 +71,7 @@ nav4d_module(planning
   PRIVATE_DEPS yaml-cpp nlohmann_json::nlohmann_json)
 
 nav4d_module(viz
-  SOURCES viz/canvas.cpp viz/pictures.cpp viz/report.cpp
+  SOURCES viz/canvas.cpp viz/pictures.cpp viz/plan_pictures.cpp viz/report.cpp
   PUBLIC_DEPS nav4d::imu nav4d::planning
   PRIVATE_DEPS PkgConfig::Cairo nlohmann_json::nlohmann_json)
 
