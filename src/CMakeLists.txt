@@ -16,11 +16,11 @@ nav4d_module(geo
   PRIVATE_DEPS PkgConfig::GeographicLib)
 
 nav4d_module(imu
-  SOURCES imu/imu_types.cpp imu/stationary_detector.cpp imu/ins_filter.cpp imu/pose4d.cpp imu/positioner4d.cpp
+  SOURCES imu/imu_types.cpp imu/recording_source.cpp imu/stationary_detector.cpp imu/ins_filter.cpp imu/pose4d.cpp imu/trajectory_digest.cpp imu/positioner4d.cpp
   PUBLIC_DEPS nav4d::spacetime)
 
 nav4d_module(eval
-  SOURCES eval/trajectory_metrics.cpp eval/error_table.cpp
+  SOURCES eval/trajectory_metrics.cpp eval/error_table.cpp eval/run_scorer.cpp
   PUBLIC_DEPS nav4d::core)
 
 nav4d_module(io
@@ -78,6 +78,7 @@ nav4d_module(viz
 nav4d_module(runfolder
   SOURCES runfolder/run_summary.cpp runfolder/summary_of.cpp runfolder/stereo_folder.cpp
           runfolder/perception_folder.cpp runfolder/plan_folder.cpp runfolder/report_contents.cpp
+          runfolder/trajectory_folder.cpp
   PUBLIC_DEPS nav4d::io nav4d::eval nav4d::stereo nav4d::vio nav4d::gnss nav4d::indoor nav4d::perception
               nav4d::planning nav4d::viz nlohmann_json::nlohmann_json)
 

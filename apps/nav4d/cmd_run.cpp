@@ -143,6 +143,7 @@ void add_run(CLI::App& app, Registry& registry) {
     if (!a->magmap.empty()) o.magmap = a->magmap;
     o.use_gnss = !a->no_gnss;
     o.gnss.use_speed = !a->no_speed;
+    o.keep_poses = false;  // the files hold them: memory stays bounded however long the recording
     const jobs::RunResult r = jobs::run(o);
     const auto& s = r.summary;
     for (const auto& w : s.warnings) std::cerr << "nav4d: warning: " << w << "\n";

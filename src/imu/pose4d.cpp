@@ -7,6 +7,7 @@
 
 #include "nav4d/core/error.hpp"
 #include "nav4d/core/memory.hpp"
+#include "nav4d/imu/trajectory_digest.hpp"
 
 namespace nav4d::imu {
 
@@ -37,34 +38,28 @@ std::vector<Pose4D> poses_of(const std::vector<TruthSample>& truth) {
 }
 
 TrajectoryFigures figures_of(const std::vector<Pose4D>& p) {
-  TrajectoryFigures f;
-  if (p.empty()) return f;
-  f.gamma_min = f.gamma_max = p[0].gamma;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    if (i > 0) f.distance_m += (p[i].p - p[i - 1].p).norm();
-    if (p[i].speed > f.top_speed_mps) {
-      f.top_speed_mps = p[i].speed;
-      f.top_speed_t_s = static_cast<double>(p[i].t_ns - p[0].t_ns) * 1e-9;
-    }
-    f.gamma_min = std::min(f.gamma_min, p[i].gamma);
-    f.gamma_max = std::max(f.gamma_max, p[i].gamma);
-  }
-  if (p.size() > 1) f.duration_s = static_cast<double>(p[p.size() - 1].t_ns - p[0].t_ns) * 1e-9;
-  return f;
+  FiguresAccumulator acc;
+  for (const auto& pose : p) acc.add(pose);
+  return acc.figures();
 }
 
 ReferenceTrajectory reference_trajectory(const Recording& rec, WorldFrame frame) {
+  return reference_trajectory(rec.truth, rec.truth_frame, frame);
+}
+
+ReferenceTrajectory reference_trajectory(const std::vector<TruthSample>& truth, std::optional<WorldFrame> truth_frame,
+                                         WorldFrame frame) {
   ReferenceTrajectory r;
   // Geographic references (ENU, NED, NWU) are expressed in the output frame.
   const Eigen::Matrix3d r_out_truth =
-      rec.truth_frame ? Eigen::Matrix3d(rotation_from_enu(frame) * rotation_from_enu(*rec.truth_frame).transpose())
-                      : Eigen::Matrix3d::Identity();
-  reserve_large(r.all, rec.truth.size());
-  reserve_large(r.complete, rec.truth.size());
-  r.scored.reserve(rec.truth.size());
-  for (const auto& g : rec.truth) {
+      truth_frame ? Eigen::Matrix3d(rotation_from_enu(frame) * rotation_from_enu(*truth_frame).transpose())
+                  : Eigen::Matrix3d::Identity();
+  reserve_large(r.all, truth.size());
+  reserve_large(r.complete, truth.size());
+  r.scored.reserve(truth.size());
+  for (const auto& g : truth) {
     StampedPose sp{g.t_ns, g.p_world, g.q_world_body};
-    if (rec.truth_frame) {
+    if (truth_frame) {
       sp.p = r_out_truth * g.p_world;
       sp.q = Eigen::Quaterniond(r_out_truth * g.q_world_body.toRotationMatrix());
     }

@@ -6,7 +6,11 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <deque>
+#include <iterator>
+#include <limits>
 #include <sstream>
+#include <utility>
 
 #include "nav4d/core/check.hpp"
 #include "nav4d/core/error.hpp"
@@ -406,46 +410,107 @@ void Positioner4D::process(const ImuSample& s) {
   ++sample_index_;
 }
 
-// ---------------------------------------------------------------------------------------------
-namespace {
-
-/// Rauch-Tung-Striebel pass over the error state; returns smoothed per-sample states.
-std::vector<NavState> smooth_states(const std::vector<NavState>& fwd, const std::vector<SmootherLogEntry>& log) {
-  std::vector<NavState> out = fwd;
-  if (log.size() < 2) return out;
-  const std::size_t k_n = log.size();
-  std::vector<NavState> xs(k_n);
-  xs[k_n - 1] = log[k_n - 1].posterior;
-  const StateCov reg = StateCov::Identity() * 1e-15;
-  for (std::size_t k = k_n - 1; k-- > 0;) {
-    const StateCov& pp = log[k].p_posterior;
-    const StateCov& pr = log[k + 1].p_prior;
-    const StateCov& phi = log[k + 1].phi;
-    // C = P_k|k Phi^T P_k+1|k^-1, computed as (P_k+1|k^-1 Phi P_k|k)^T.
-    const StateCov c = (pr + reg).ldlt().solve(phi * pp).transpose();
-    const ErrorState d = c * boxminus(xs[k + 1], log[k + 1].prior);
-    xs[k] = boxplus(log[k].posterior, d);
-  }
-  // Per-sample: interpolate the correction across each step.
-  std::size_t start = 0;
-  for (std::size_t k = 0; k < k_n; ++k) {
-    const std::size_t end = log[k].last_sample;
-    const ErrorState d_end = boxminus(xs[k], log[k].prior);
-    const ErrorState d_start = k == 0 ? d_end : boxminus(xs[k - 1], log[k - 1].posterior);
-    const std::size_t first = k == 0 ? 0 : start;
-    const double span = static_cast<double>(end + 1 - first);
-    for (std::size_t j = first; j < end; ++j) {
-      const double w = static_cast<double>(j + 1 - first) / span;
-      out[j] = boxplus(fwd[j], (1.0 - w) * d_start + w * d_end);
-    }
-    out[end] = xs[k];
-    out[end].t_ns = fwd[end].t_ns;
-    start = end + 1;
-  }
-  return out;
+void Positioner4D::drain_history(SmootherHistory& out) {
+  out.states = std::move(states_);
+  out.flags = std::move(flags_);
+  out.statistics = std::move(stats_hist_);
+  out.log = std::move(log_);
+  states_.clear();
+  flags_.clear();
+  stats_hist_.clear();
+  log_.clear();
 }
 
-}  // namespace
+// ---------------------------------------------------------------------------------------------
+WindowedSmoother::WindowedSmoother(const PositionerSettings& settings, std::size_t window_steps,
+                                   std::size_t overlap_steps)
+    : builder_(settings), window_(window_steps), overlap_(overlap_steps) {
+  if (window_ < 1) throw InvalidArgument("the smoothing window must hold at least 1 step");
+}
+
+void WindowedSmoother::add(SmootherHistory&& h, std::vector<Pose4D>& out) {
+  if (buf_.states.empty() && buf_.log.empty()) {
+    const std::size_t base = base_sample_;
+    buf_ = std::move(h);
+    base_sample_ = base;
+  } else {
+    buf_.states.insert(buf_.states.end(), h.states.begin(), h.states.end());
+    buf_.flags.insert(buf_.flags.end(), h.flags.begin(), h.flags.end());
+    buf_.statistics.insert(buf_.statistics.end(), h.statistics.begin(), h.statistics.end());
+    buf_.log.insert(buf_.log.end(), std::make_move_iterator(h.log.begin()), std::make_move_iterator(h.log.end()));
+  }
+  while (window_ != std::numeric_limits<std::size_t>::max() && buf_.log.size() >= window_ + overlap_) {
+    smooth_window(false, out);
+  }
+}
+
+void WindowedSmoother::finish(std::vector<Pose4D>& out) { smooth_window(true, out); }
+
+/// The backward pass over the buffered steps (from the newest, whose smoothed state is its
+/// filtered one), then the per-sample states: each step's correction interpolated across its
+/// samples. Final: everything; otherwise the oldest window_ steps and their samples.
+void WindowedSmoother::smooth_window(bool final, std::vector<Pose4D>& out) {
+  const auto& log = buf_.log;
+  const std::size_t k_n = log.size();
+  const std::size_t emit = final ? k_n : std::min(window_, k_n);
+  std::vector<NavState> xs(k_n);
+  if (k_n > 0) xs[k_n - 1] = log[k_n - 1].posterior;
+  const StateCov reg = StateCov::Identity() * 1e-15;
+  for (std::size_t k = k_n; k-- > 1;) {
+    const StateCov& pp = log[k - 1].p_posterior;
+    const StateCov& pr = log[k].p_prior;
+    const StateCov& phi = log[k].phi;
+    // C = P_k|k Phi^T P_k+1|k^-1, computed as (P_k+1|k^-1 Phi P_k|k)^T.
+    const StateCov c = (pr + reg).ldlt().solve(phi * pp).transpose();
+    const ErrorState d = c * boxminus(xs[k], log[k].prior);
+    xs[k - 1] = boxplus(log[k - 1].posterior, d);
+  }
+  // A history of one step is the filter's own (as a one-pass smoother leaves it).
+  const bool pass_through = !prev_ && k_n < 2 && final;
+  std::size_t next = base_sample_;  // global index of the next sample to give out
+  const auto emit_state = [&](const NavState& x, std::size_t global) {
+    const std::size_t j = global - base_sample_;
+    out.push_back(builder_.next(x, buf_.flags[j], buf_.statistics[j]));
+  };
+  if (!pass_through) {
+    for (std::size_t k = 0; k < emit; ++k) {
+      const std::size_t end = log[k].last_sample;
+      const ErrorState d_end = boxminus(xs[k], log[k].prior);
+      ErrorState d_start = d_end;
+      if (k > 0) {
+        d_start = boxminus(xs[k - 1], log[k - 1].posterior);
+      } else if (prev_) {
+        d_start = boxminus(prev_->smoothed, prev_->posterior);
+      }
+      const std::size_t first = next;
+      const double span = static_cast<double>(end + 1 - first);
+      for (std::size_t g = first; g < end; ++g) {
+        const double w = static_cast<double>(g + 1 - first) / span;
+        emit_state(boxplus(buf_.states[g - base_sample_], (1.0 - w) * d_start + w * d_end), g);
+      }
+      NavState x_end = xs[k];
+      x_end.t_ns = buf_.states[end - base_sample_].t_ns;
+      emit_state(x_end, end);
+      next = end + 1;
+    }
+  }
+  if (final) {
+    // Samples after the last step keep their forward states.
+    for (std::size_t g = next; g < base_sample_ + buf_.states.size(); ++g) emit_state(buf_.states[g - base_sample_], g);
+    base_sample_ += buf_.states.size();
+    buf_ = SmootherHistory{};
+    ++windows_;
+    return;
+  }
+  prev_ = Previous{log[emit - 1].posterior, xs[emit - 1]};
+  const std::size_t drop = next - base_sample_;
+  buf_.states.erase(buf_.states.begin(), buf_.states.begin() + static_cast<std::ptrdiff_t>(drop));
+  buf_.flags.erase(buf_.flags.begin(), buf_.flags.begin() + static_cast<std::ptrdiff_t>(drop));
+  buf_.statistics.erase(buf_.statistics.begin(), buf_.statistics.begin() + static_cast<std::ptrdiff_t>(drop));
+  buf_.log.erase(buf_.log.begin(), buf_.log.begin() + static_cast<std::ptrdiff_t>(emit));
+  base_sample_ = next;
+  ++windows_;
+}
 
 Trajectory4D run_positioning(const Recording& rec, const PositionerSettings& settings, bool smooth,
                              const ProgressFn& progress, const BeforeSampleFn& before_sample) {
@@ -472,16 +537,92 @@ Trajectory4D run_positioning(const Recording& rec, const PositionerSettings& set
   pos.drain(traj.poses);
   traj.stats = pos.stats();
   if (smooth) {
-    const auto states = smooth_states(pos.state_history(), pos.smoother_log());
-    Pose4DBuilder builder(pos.settings());
+    WindowedSmoother smoother(pos.settings(), std::numeric_limits<std::size_t>::max(), 0);
+    SmootherHistory history;
+    pos.drain_history(history);
+    const std::size_t n_poses = traj.poses.size();
     traj.poses.clear();
-    for (std::size_t i = 0; i < states.size(); ++i) {
-      traj.poses.push_back(builder.next(states[i], pos.flag_history()[i], pos.statistic_history()[i]));
-    }
+    reserve_large(traj.poses, n_poses);
+    smoother.add(std::move(history), traj.poses);
+    smoother.finish(traj.poses);
     traj.smoothed = true;
   }
   if (progress) progress(1.0);
   return traj;
+}
+
+StreamRun run_positioning(RecordingSource& source, const PositionerSettings& settings, bool smooth,
+                          const StreamSinks& sinks, const ProgressFn& progress, const StreamSmoothing& smoothing) {
+  Recording chunk;
+  StreamRun run;
+  std::optional<Positioner4D> pos;
+  std::optional<WindowedSmoother> smoother;
+  std::deque<MagSample> mags;  // magnetometer samples after the chunk's last IMU sample wait for the next
+  std::vector<Pose4D> poses;
+  SmootherHistory history;
+  const auto hand_on = [&] {
+    if (poses.empty()) return;
+    run.poses += poses.size();
+    if (sinks.poses) sinks.poses(poses);
+    poses.clear();
+  };
+  while (source.next(chunk)) {
+    if (!pos) {
+      double rate = chunk.imu_rate_hz();
+      if (!(rate > 0) && chunk.imu.size() < 2) {
+        // A first chunk of one sample: the rate needs the next.
+        Recording more;
+        if (source.next(more)) {
+          chunk.imu.insert(chunk.imu.end(), more.imu.begin(), more.imu.end());
+          chunk.mag.insert(chunk.mag.end(), more.mag.begin(), more.mag.end());
+          chunk.truth.insert(chunk.truth.end(), more.truth.begin(), more.truth.end());
+        }
+        rate = chunk.imu_rate_hz();
+      }
+      if (chunk.imu.size() < 2) break;
+      pos.emplace(settings, rate, source.info().noise);
+      pos->keep_history(smooth);
+      if (smooth) smoother.emplace(pos->settings(), smoothing.window_steps, smoothing.overlap_steps);
+    }
+    run.imu_samples += chunk.imu.size();
+    run.mag_samples += chunk.mag.size();
+    run.truth_samples += chunk.truth.size();
+    if (sinks.chunk) sinks.chunk(chunk);
+    mags.insert(mags.end(), chunk.mag.begin(), chunk.mag.end());
+    for (const auto& s : chunk.imu) {
+      while (!mags.empty() && mags.front().t_ns <= s.t_ns) {
+        pos->push_mag(mags.front());
+        mags.pop_front();
+      }
+      pos->push_imu(s);
+    }
+    pos->drain(poses);
+    if (smooth) {
+      poses.clear();
+      pos->drain_history(history);
+      smoother->add(std::move(history), poses);
+    }
+    hand_on();
+    if (progress) progress(source.progress());
+  }
+  if (!pos || run.imu_samples < 2) {
+    throw InvalidArgument("recording '" + source.info().source + "' has " + std::to_string(run.imu_samples) +
+                          " IMU samples; at least 2 are needed");
+  }
+  pos->finish();
+  pos->drain(poses);
+  if (smooth) {
+    poses.clear();
+    pos->drain_history(history);
+    smoother->add(std::move(history), poses);
+    smoother->finish(poses);
+    run.smoothed = true;
+    run.smoothing_windows = smoother->windows();
+  }
+  hand_on();
+  run.stats = pos->stats();
+  if (progress) progress(1.0);
+  return run;
 }
 
 }  // namespace nav4d::imu

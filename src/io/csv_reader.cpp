@@ -29,6 +29,7 @@ bool LineReader::refill() {
   in_.read(buf_.data() + old, static_cast<std::streamsize>(kBlock));
   const auto got = static_cast<std::size_t>(in_.gcount());
   buf_.resize(old + got);
+  read_ += got;
   if (in_.bad()) throw IoError("error reading '" + name_ + "' after line " + std::to_string(line_no_));
   if (got < kBlock) eof_ = true;
   return got > 0;

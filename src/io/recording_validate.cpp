@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "nav4d/core/error.hpp"
 #include "nav4d/core/format.hpp"
@@ -60,11 +61,15 @@ std::size_t clipped(const std::vector<imu::ImuSample>& v, bool gyro, int axis, d
 
 /// Values no IMU gives (a 1e308, a misplaced column of stamps): an error naming the sample.
 /// Shock accelerometers reach 10^4 g, gyros 10^2 rad/s, a magnet on a magnetometer 10^4 uT.
-void check_ranges(const imu::Recording& rec, const std::string& file) {
+/// `first_imu`, `first_mag`: the samples before this part of a recording read in chunks; t0_ns its
+/// first IMU stamp.
+void check_ranges(const imu::Recording& rec, const std::string& file, std::size_t first_imu = 0,
+                  std::size_t first_mag = 0, std::optional<std::int64_t> t0_ns = std::nullopt) {
   constexpr double kMaxAccel = 1e5, kMaxGyro = 1e3, kMaxField = 1e5;
+  const std::int64_t t0 = t0_ns.value_or(rec.imu.empty() ? 0 : rec.imu.front().t_ns);
   const auto at = [&](std::size_t i, std::int64_t t_ns) {
-    return "sample " + std::to_string(i + 1) +
-           " (t = " + fmt_num(static_cast<double>(t_ns - rec.imu.front().t_ns) * 1e-9) + " s after the first)";
+    return "sample " + std::to_string(first_imu + i + 1) + " (t = " + fmt_num(static_cast<double>(t_ns - t0) * 1e-9) +
+           " s after the first)";
   };
   for (std::size_t i = 0; i < rec.imu.size(); ++i) {
     const auto& s = rec.imu[i];
@@ -82,7 +87,8 @@ void check_ranges(const imu::Recording& rec, const std::string& file) {
   for (std::size_t i = 0; i < rec.mag.size(); ++i) {
     if (!(rec.mag[i].field_ut.cwiseAbs().maxCoeff() <= kMaxField)) {
       throw ParseError(file, 0, "magnetometer",
-                       "sample " + std::to_string(i + 1) + ": " + fmt_num(rec.mag[i].field_ut.cwiseAbs().maxCoeff()) +
+                       "sample " + std::to_string(first_mag + i + 1) + ": " +
+                           fmt_num(rec.mag[i].field_ut.cwiseAbs().maxCoeff()) +
                            " uT is beyond any magnetometer's range (|B| <= 1e5 uT per axis expected)");
     }
   }
@@ -177,6 +183,46 @@ void finish_recording(imu::Recording& rec, const std::string& file) {
   const auto before = rec.mag.size();
   std::erase_if(rec.mag, [&](const imu::MagSample& m) { return m.t_ns < t0 || m.t_ns > t1; });
   rec.repairs.mag_samples_dropped += before - rec.mag.size();
+}
+
+ChunkCheck ChunkCheck::after_head(const imu::Recording& head) {
+  ChunkCheck c;
+  std::vector<std::int64_t> steps;
+  steps.reserve(head.imu.size() - 1);
+  for (std::size_t i = 1; i < head.imu.size(); ++i) steps.push_back(head.imu[i].t_ns - head.imu[i - 1].t_ns);
+  std::nth_element(steps.begin(), steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2), steps.end());
+  c.median_step_ns = steps[steps.size() / 2];
+  c.t0_ns = head.imu.front().t_ns;
+  c.last_t_ns = head.imu.back().t_ns;
+  c.imu_samples = head.imu.size();
+  c.mag_samples = head.mag.size();
+  return c;
+}
+
+void check_chunk(imu::Recording& chunk, const std::string& file, ChunkCheck& c) {
+  if (chunk.imu.empty()) return;
+  check_ranges(chunk, file, c.imu_samples, c.mag_samples, c.t0_ns);
+  std::int64_t prev = c.last_t_ns;
+  for (const auto& s : chunk.imu) {
+    const std::int64_t st = s.t_ns - prev;
+    if (static_cast<double>(st) > 5.0 * static_cast<double>(c.median_step_ns)) {
+      ++chunk.repairs.gaps;
+      chunk.repairs.longest_gap_s = std::max(chunk.repairs.longest_gap_s, static_cast<double>(st) * 1e-9);
+    }
+    prev = s.t_ns;
+  }
+  c.last_t_ns = prev;
+  c.imu_samples += chunk.imu.size();
+  c.mag_samples += chunk.mag.size();
+}
+
+void add_repairs(imu::RepairCounts& total, const imu::RepairCounts& r) {
+  total.exact_duplicates_dropped += r.exact_duplicates_dropped;
+  total.gaps += r.gaps;
+  total.longest_gap_s = std::max(total.longest_gap_s, r.longest_gap_s);
+  total.mag_samples_dropped += r.mag_samples_dropped;
+  total.junk_rows_skipped += r.junk_rows_skipped;
+  total.gnss_fixes_skipped += r.gnss_fixes_skipped;
 }
 
 }  // namespace nav4d::io::detail

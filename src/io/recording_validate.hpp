@@ -2,6 +2,7 @@
 /// @brief Private helpers shared by the recording readers.
 #pragma once
 
+#include <cstdint>
 #include <string>
 
 #include "nav4d/imu/imu_types.hpp"
@@ -18,4 +19,20 @@ void append_mag(imu::Recording& rec, const imu::MagSample& m, const std::string&
 /// Counts gaps (> 5x the median step) and checks the recording is usable (>= 2 IMU samples).
 void finish_recording(imu::Recording& rec, const std::string& file);
 
+/// What the later chunks of a recording read in chunks are checked against: the head's median
+/// step (gaps), the recording's first stamp and the samples before the chunk (sample numbers).
+struct ChunkCheck {
+  std::int64_t median_step_ns = 0;
+  std::int64_t t0_ns = 0;
+  std::int64_t last_t_ns = 0;  ///< the previous chunk's last IMU stamp
+  std::size_t imu_samples = 0, mag_samples = 0;
+  /// After the head (checked with finish_recording: at least 2 samples).
+  static ChunkCheck after_head(const imu::Recording& head);
+};
+/// A later chunk: its values' ranges (errors name the sample's number in the whole recording)
+/// and its gaps (counted into chunk.repairs, against the head's median step; the step from the
+/// previous chunk included).
+void check_chunk(imu::Recording& chunk, const std::string& file, ChunkCheck& check);
+/// total += r (counts added, the longest gap the larger).
+void add_repairs(imu::RepairCounts& total, const imu::RepairCounts& r);
 }  // namespace nav4d::io::detail

@@ -167,29 +167,66 @@ StampedTrajectory to_stamped(const std::vector<imu::Pose4D>& poses) {
   return out;
 }
 
+namespace {
+
+void append_tum_row(std::string& buf, const StampedPose& p) {
+  put_seconds(buf, p.t_ns);
+  for (double v : {p.p.x(), p.p.y(), p.p.z(), p.q.x(), p.q.y(), p.q.z(), p.q.w()}) {
+    buf += ' ';
+    put(buf, v, 6);
+  }
+  buf += '\n';
+}
+
+void append_trajectory4d_row(std::string& buf, const imu::Pose4D& p) {
+  put_seconds(buf, p.t_ns);
+  const auto& a = p.angles;
+  for (double v : {p.zeta,
+                   p.p.x(),
+                   p.p.y(),
+                   p.p.z(),
+                   a.psi,
+                   a.theta,
+                   a.phi,
+                   a.psi_p,
+                   a.theta_p,
+                   a.phi_p,
+                   p.speed,
+                   p.gamma,
+                   p.tau,
+                   p.t_zeta,
+                   p.zeta_temporal,
+                   p.q_world_body.w(),
+                   p.q_world_body.x(),
+                   p.q_world_body.y(),
+                   p.q_world_body.z(),
+                   p.v.x(),
+                   p.v.y(),
+                   p.v.z(),
+                   p.rest_statistic}) {
+    buf += ',';
+    put(buf, v, 6);
+  }
+  buf += ',';
+  buf += std::to_string(p.flags);
+  buf += '\n';
+}
+
+constexpr const char* kTumHeader = "# timestamp x y z qx qy qz qw (nav4d; body-to-world orientation)\n";
+constexpr std::size_t kWriteBlock = std::size_t{1} << 20;
+
+}  // namespace
+
 void write_tum(const std::filesystem::path& file, const StampedTrajectory& poses) {
-  write_file_atomically(file, [&](std::ostream& os) {
-    std::string buf;
-    buf.reserve(1 << 20);
-    buf += "# timestamp x y z qx qy qz qw (nav4d; body-to-world orientation)\n";
-    for (const auto& p : poses) {
-      put_seconds(buf, p.t_ns);
-      for (double v : {p.p.x(), p.p.y(), p.p.z(), p.q.x(), p.q.y(), p.q.z(), p.q.w()}) {
-        buf += ' ';
-        put(buf, v, 6);
-      }
-      buf += '\n';
-      if (buf.size() > (1 << 20) - 256) {
-        os << buf;
-        buf.clear();
-      }
-    }
-    os << buf;
-  });
+  TrajectoryWriter w(file, TrajectoryWriter::Format::kTum);
+  for (const auto& p : poses) w.add(p);
+  w.commit();
 }
 
 void write_tum(const std::filesystem::path& file, const std::vector<imu::Pose4D>& poses) {
-  write_tum(file, to_stamped(poses));
+  TrajectoryWriter w(file, TrajectoryWriter::Format::kTum);
+  for (const auto& p : poses) w.add(p);
+  w.commit();
 }
 
 const char* trajectory4d_header() {
@@ -199,59 +236,60 @@ const char* trajectory4d_header() {
 }
 
 void write_trajectory4d(const std::filesystem::path& file, const std::vector<imu::Pose4D>& poses) {
-  write_file_atomically(file, [&](std::ostream& os) {
-    std::string buf;
-    buf.reserve(1 << 20);
-    buf += trajectory4d_header();
-    buf += '\n';
-    for (const auto& p : poses) {
-      put_seconds(buf, p.t_ns);
-      const auto& a = p.angles;
-      for (double v : {p.zeta,
-                       p.p.x(),
-                       p.p.y(),
-                       p.p.z(),
-                       a.psi,
-                       a.theta,
-                       a.phi,
-                       a.psi_p,
-                       a.theta_p,
-                       a.phi_p,
-                       p.speed,
-                       p.gamma,
-                       p.tau,
-                       p.t_zeta,
-                       p.zeta_temporal,
-                       p.q_world_body.w(),
-                       p.q_world_body.x(),
-                       p.q_world_body.y(),
-                       p.q_world_body.z(),
-                       p.v.x(),
-                       p.v.y(),
-                       p.v.z(),
-                       p.rest_statistic}) {
-        buf += ',';
-        put(buf, v, 6);
-      }
-      buf += ',';
-      buf += std::to_string(p.flags);
-      buf += '\n';
-      if (buf.size() > (1 << 20) - 1024) {
-        os << buf;
-        buf.clear();
-      }
-    }
-    os << buf;
-  });
+  TrajectoryWriter w(file, TrajectoryWriter::Format::kTrajectory4d);
+  for (const auto& p : poses) w.add(p);
+  w.commit();
+}
+
+TrajectoryWriter::TrajectoryWriter(const std::filesystem::path& file, Format format) : file_(file), format_(format) {
+  buf_.reserve(kWriteBlock);
+  if (format_ == Format::kTum) {
+    buf_ += kTumHeader;
+  } else {
+    buf_ += trajectory4d_header();
+    buf_ += '\n';
+  }
+}
+
+void TrajectoryWriter::add(const imu::Pose4D& p) {
+  if (format_ == Format::kTum) {
+    append_tum_row(buf_, StampedPose{p.t_ns, p.p, p.q_world_body});
+  } else {
+    append_trajectory4d_row(buf_, p);
+  }
+  flush_if_full();
+}
+
+void TrajectoryWriter::add(const StampedPose& p) {
+  if (format_ != Format::kTum) throw InvalidArgument("trajectory4d.csv rows need the 4D pose, not an SE(3) pose");
+  append_tum_row(buf_, p);
+  flush_if_full();
+}
+
+void TrajectoryWriter::flush_if_full() {
+  if (buf_.size() < kWriteBlock - 1024) return;
+  file_.write(buf_);
+  buf_.clear();
+}
+
+void TrajectoryWriter::commit() {
+  file_.write(buf_);
+  buf_.clear();
+  file_.commit();
 }
 
 std::vector<imu::Pose4D> read_trajectory4d(const std::filesystem::path& file) {
+  std::vector<imu::Pose4D> out;
+  read_trajectory4d(file, [&](const imu::Pose4D& p) { out.push_back(p); });
+  return out;
+}
+
+void read_trajectory4d(const std::filesystem::path& file, const std::function<void(const imu::Pose4D&)>& each) {
   LineReader reader(file);
   std::string line;
   if (!reader.next(line) || trim(line) != trajectory4d_header()) {
     throw ParseError(reader.name(), 1, "", "expected the trajectory4d.csv header");
   }
-  std::vector<imu::Pose4D> out;
   while (reader.next(line)) {
     CsvRow row(reader, line);
     row.require_fields(25, "trajectory4d.csv");
@@ -275,9 +313,8 @@ std::vector<imu::Pose4D> read_trajectory4d(const std::filesystem::path& file) {
     const auto f = parse_int64(row.field(24));
     if (!f || *f < 0) throw ParseError(reader.name(), reader.line_number(), "flags", "not a flag set");
     p.flags = static_cast<std::uint32_t>(*f);
-    out.push_back(p);
+    each(p);
   }
-  return out;
 }
 
 std::vector<imu::TruthSample> read_truth(const std::filesystem::path& file, const Eigen::Isometry3d& t_body_sensor) {

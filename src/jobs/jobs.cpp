@@ -3,7 +3,7 @@
 #include "nav4d/jobs/jobs.hpp"
 
 #include <chrono>
-#include <future>
+#include <memory>
 
 #include "nav4d/core/atomic_file.hpp"
 #include "nav4d/core/error.hpp"
@@ -16,6 +16,7 @@
 #include "nav4d/jobs/stereo_job.hpp"
 #include "nav4d/runfolder/layout.hpp"
 #include "nav4d/runfolder/summary_of.hpp"
+#include "nav4d/runfolder/trajectory_folder.hpp"
 #include "nav4d/viz/canvas.hpp"
 
 namespace nav4d::jobs {
@@ -23,30 +24,48 @@ namespace fs = std::filesystem;
 namespace run_files = runfolder::run_files;
 using runfolder::RunSummary;
 
+namespace {
+
+/// The built-in perception renders frames at 2.5 .. 6.5 s: the run keeps its first 10 s.
+constexpr std::int64_t kSimulatedPerceptionHeadNs = 10'000'000'000LL;
+
+}  // namespace
+
 RunResult run(const RunOptions& options) {
   const auto t_start = std::chrono::steady_clock::now();
   options.settings.validate();
   if (options.report) (void)viz::pdf_creation_date();  // a malformed SOURCE_DATE_EPOCH stops here
   options.gnss.validate();
+  // The recording: the built-in walk is generated and an ASL folder read as the run goes, unless
+  // a reference needs all of it at once (cameras, GNSS, a truth file); other formats are read whole.
+  std::unique_ptr<imu::RecordingSource> stream;
   imu::Recording rec;
   std::optional<io::IndoorTrace> trace;  // an indoor phone walk (docs/indoor.md)
+  std::optional<fs::path> stereo_root;   // the stereo rig of an ASL folder, if it has one
+  const bool whole = options.groundtruth || options.gnss_file;
   if (options.recording) {
     io::ReadOptions read = options.read;
     if (options.gnss.origin) read.datum = options.gnss.origin;
-    if (!fs::is_directory(*options.recording) && io::is_indoor_trace(*options.recording)) {
-      trace = io::read_indoor_trace(*options.recording);
+    const fs::path& path = *options.recording;
+    const bool folder = fs::is_directory(path);
+    if (folder) stereo_root = io::stereo_root_of(path);
+    if (!folder && io::is_indoor_trace(path)) {
+      trace = io::read_indoor_trace(path);
       rec = trace->rec;
+    } else if (folder && !whole && !io::find_comma_segment(path) &&
+               !(stereo_root && (options.vision || options.perception))) {
+      stream = std::make_unique<io::AslSource>(path, read);
     } else {
-      rec = io::read_recording(*options.recording, read);
+      rec = io::read_recording(path, read);
     }
+  } else if (options.default_motion) {
+    rec = sim::simulate_motion(*options.default_motion);
+  } else if (whole) {
+    rec = sim::simulate_walk(options.default_walk);
   } else {
-    rec = options.default_motion ? sim::simulate_motion(*options.default_motion)
-                                 : sim::simulate_walk(options.default_walk);
+    stream = std::make_unique<sim::WalkSource>(options.default_walk);
   }
-  // The stereo rig of an ASL folder, if it has one.
-  std::optional<fs::path> stereo_root;
-  if (options.recording && rec.format == imu::RecordingFormat::kAsl)
-    stereo_root = io::stereo_root_of(*options.recording);
+  if (!stream && rec.format != imu::RecordingFormat::kAsl) stereo_root.reset();
   if ((options.floor_dir || options.magmap) && !trace) {
     throw InvalidArgument(
         "--floor and --magmap are for indoor phone walks (traces of the Indoor Location Competition "
@@ -64,6 +83,8 @@ RunResult run(const RunOptions& options) {
   }
   const auto t_read = std::chrono::steady_clock::now();
   ensure_directory(options.out_dir);
+  // References that need the whole recording (visual fixed points, GNSS, an indoor walk) run on it
+  // in memory; IMU-only positioning runs chunk by chunk.
   std::optional<vio::VioResult> visual;
   if (options.vision && stereo_root) {
     vio::VioSettings vs = options.vio;
@@ -82,75 +103,98 @@ RunResult run(const RunOptions& options) {
     indoors = indoor::run_indoor(std::move(*trace), options.settings, io_options);
   }
   std::optional<gnss::GnssResult> geo_ref;
-  if (!visual && !indoors && options.use_gnss && rec.gnss.size() >= 2) {
+  if (!stream && !visual && !indoors && options.use_gnss && rec.gnss.size() >= 2) {
     geo_ref = gnss::run_gnss_inertial(rec, options.settings, options.gnss, options.smooth, options.progress);
   }
-  imu::Trajectory4D traj = visual    ? std::move(visual->trajectory)
-                           : geo_ref ? std::move(geo_ref->trajectory)
-                           : indoors ? imu::Trajectory4D{std::move(indoors->poses), indoors->attitude_stats, false}
-                                     : imu::run_positioning(rec, options.settings, options.smooth, options.progress);
-  const auto t_est = std::chrono::steady_clock::now();
+  std::optional<imu::Trajectory4D> traj;  // a run on the whole recording
+  if (visual) {
+    traj = std::move(visual->trajectory);
+  } else if (geo_ref) {
+    traj = std::move(geo_ref->trajectory);
+  } else if (indoors) {
+    traj = imu::Trajectory4D{std::move(indoors->poses), indoors->attitude_stats, false};
+  }
+  // The perception of a recording with stereo cameras needs the poses over the frames' span.
+  const bool asl_perception = options.perception && stereo_root.has_value();
+  const bool simulated_perception = !options.recording && options.default_stereo && !options.default_motion;
 
   RunResult r;
   r.trajectory_tum = options.out_dir / run_files::kTrajectoryTum;
   r.trajectory4d_csv = options.out_dir / run_files::kTrajectory4d;
   r.summary_json = options.out_dir / run_files::kSummary;
-  // The output files are written on their own threads while the summary and the scores are made.
-  // Everything a writer thread reads is declared before `writes`, whose futures wait for their
-  // threads when destroyed, also when an exception unwinds this function.
-  const StampedTrajectory est = io::to_stamped(traj.poses);
-  ReferenceTrajectory ref;  // ground truth in the output frame
-  std::vector<std::future<void>> writes;
-  writes.push_back(std::async(std::launch::async, [&] { io::write_tum(r.trajectory_tum, est); }));
-  writes.push_back(std::async(std::launch::async, [&] { io::write_trajectory4d(r.trajectory4d_csv, traj.poses); }));
-
-  RunSummary summary = runfolder::summary_of(rec, traj, options.settings, options.smooth);
+  runfolder::TrajectoryFolderOptions fo;
+  fo.frame = options.settings.frame;
+  fo.keep_poses = options.keep_poses || asl_perception || traj.has_value();
+  fo.head_ns = simulated_perception ? kSimulatedPerceptionHeadNs : 0;
+  fo.truth_frame = stream ? stream->info().truth_frame : rec.truth_frame;
+  runfolder::TrajectoryFolder folder(options.out_dir, fo);
+  const imu::Recording* info = &rec;  // the recording's description (a stream's samples are counted, not kept)
+  std::unique_ptr<imu::RecordingSource> source;
+  runfolder::SampleCounts counts;
+  imu::PositionerStats stats;
+  bool smoothed = false;
+  if (traj) {
+    folder.add_truth(rec.truth);
+    folder.add_poses(traj->poses);
+    counts = {rec.imu.size(), rec.mag.size(), rec.truth.size()};
+    stats = traj->stats;
+    smoothed = traj->smoothed;
+  } else {
+    source = stream ? std::move(stream) : std::make_unique<imu::MemorySource>(std::move(rec));
+    imu::StreamSinks sinks;
+    sinks.chunk = [&](const imu::Recording& chunk) { folder.add_truth(chunk.truth); };
+    sinks.poses = [&](const std::vector<imu::Pose4D>& poses) { folder.add_poses(poses); };
+    const imu::StreamRun run = imu::run_positioning(*source, options.settings, options.smooth, sinks, options.progress);
+    info = &source->info();
+    counts = {run.imu_samples, run.mag_samples, run.truth_samples};
+    stats = run.stats;
+    smoothed = run.smoothed;
+  }
+  const auto t_est = std::chrono::steady_clock::now();
+  r.groundtruth_tum = folder.commit();
+  RunSummary summary = runfolder::summary_of(*info, counts, folder.figures(), folder.poses(), stats, smoothed,
+                                             options.settings, options.smooth);
   if (visual) {
     r.landmarks_ply = options.out_dir / run_files::kLandmarks;
     vio::write_landmarks_ply(*r.landmarks_ply, visual->landmarks, options.settings, rec.imu.front().t_ns);
     summary.vio = runfolder::vio_info(visual->stats, rec.imu.front().t_ns);
   }
   if (geo_ref) {
-    r.geodetic_csv = runfolder::write_gnss_files(options.out_dir, traj.poses, options.settings.frame, *geo_ref,
+    r.geodetic_csv = runfolder::write_gnss_files(options.out_dir, traj->poses, options.settings.frame, *geo_ref,
                                                  "nav4d: " + rec.source);
-    summary.gnss = runfolder::gnss_info(*geo_ref, rec, traj, options.settings.frame, options.gnss.outages);
+    summary.gnss = runfolder::gnss_info(*geo_ref, rec, *traj, options.settings.frame, options.gnss.outages);
   }
   if (indoors) {
     summary.indoor = runfolder::indoor_info(*indoors, {options.floor_dir, options.magmap, options.localise.particles});
   }
-  // Ground truth present (simulated, EuRoC, BROAD): write it next to the estimate and score it.
-  if (!rec.truth.empty()) {
-    ref = imu::reference_trajectory(rec, options.settings.frame);
-    if (ref.complete.size() >= 3) {
-      r.groundtruth_tum = options.out_dir / run_files::kGroundTruthTum;
-      writes.push_back(std::async(std::launch::async, [&] { io::write_tum(*r.groundtruth_tum, ref.complete); }));
-    }
-    summary.accuracy =
-        runfolder::accuracy_info(eval::score_run(ref, est, options.settings.mode == imu::EstimatorMode::kIns));
-  }
-  for (auto& w : writes) {
-    if (w.valid()) w.get();
+  // Ground truth present (simulated, EuRoC, BROAD): scored.
+  if (const auto score = folder.score(options.settings.mode == imu::EstimatorMode::kIns)) {
+    summary.accuracy = runfolder::accuracy_info(*score);
+    if (folder.score_grid_s() > 0) summary.accuracy->scored_every_s = folder.score_grid_s();
   }
   // The built-in default also shows depth: a rendered stereo pair of the simulator's scene.
-  if (!options.recording && options.default_stereo && !options.default_motion) {
+  if (simulated_perception) {
     summary.stereo = simulated_stereo(options.out_dir / run_files::kStereo);
     PerceptionOptions po;
     po.settings.c = options.settings.c;
-    summary.perception = perceive_simulated(rec, traj.poses, options.out_dir / run_files::kPerception, po);
-  } else if (options.perception && stereo_root) {
+    imu::Recording head;
+    head.truth = folder.head_truth();
+    summary.perception = perceive_simulated(head, folder.head_poses(), options.out_dir / run_files::kPerception, po);
+  } else if (asl_perception) {
     // A recording with stereo cameras: depth, dynamic depth and sensor maps, the 4D cloud.
     PerceptionOptions po;
     po.settings.c = options.settings.c;
     po.time_offset_s = options.camera_time_offset_s;
-    summary.perception = perceive_asl(*options.recording, traj.poses, options.out_dir / run_files::kPerception, po);
+    summary.perception =
+        perceive_asl(*options.recording, folder.all_poses(), options.out_dir / run_files::kPerception, po);
   }
   const auto t_end = std::chrono::steady_clock::now();
   const auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
   summary.timing = {ms(t_start, t_read), ms(t_read, t_est), ms(t_est, t_end), ms(t_start, t_end)};
   write_json(r.summary_json, runfolder::to_json(summary));
   r.summary = std::move(summary);
-  if (options.report) r.report_html = report(options.out_dir, traj.poses, r.summary);
-  r.poses = std::move(traj.poses);
+  if (options.report) r.report_html = report(options.out_dir, folder.picture_poses(), r.summary);
+  if (options.keep_poses) r.poses = std::move(folder.all_poses());
   return r;
 }
 

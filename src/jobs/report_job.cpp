@@ -7,6 +7,7 @@
 #include "nav4d/core/error.hpp"
 #include "nav4d/core/format.hpp"
 #include "nav4d/core/json_file.hpp"
+#include "nav4d/imu/trajectory_digest.hpp"
 #include "nav4d/io/trajectory_io.hpp"
 #include "nav4d/runfolder/layout.hpp"
 #include "nav4d/runfolder/report_contents.hpp"
@@ -24,7 +25,10 @@ fs::path report(const fs::path& dir, double azimuth_deg, double elevation_deg) {
   const fs::path traj = dir / run_files::kTrajectory4d;
   if (!is_run_folder(dir))
     throw IoError("'" + dir.string() + "' holds no trajectory4d.csv: is it the --out folder of nav4d run?");
-  const std::vector<imu::Pose4D> poses = io::read_trajectory4d(traj);
+  // A long run's file is read pose by pose into the same decimated copy the run draws from.
+  imu::TrajectoryDecimator copy;
+  io::read_trajectory4d(traj, [&](const imu::Pose4D& p) { copy.add(p); });
+  const std::vector<imu::Pose4D> poses = copy.poses();
   if (poses.size() < 2) throw InvalidArgument(traj.string() + " has fewer than 2 poses: nothing to draw");
   const fs::path summary_file = dir / run_files::kSummary;
   const RunSummary summary = fs::exists(summary_file)

@@ -76,6 +76,7 @@ json accuracy_json(const AccuracyInfo& a) {
                               {"scored_samples", a.orientation->total_deg.count}};
   }
   if (a.orientation_error) acc["orientation_error"] = *a.orientation_error;
+  if (a.scored_every_s) acc["scored_every_s"] = *a.scored_every_s;
   return acc;
 }
 
@@ -125,6 +126,7 @@ AccuracyInfo accuracy_from(const Fields& f, const std::string& file) {
     a.orientation = e;
   }
   f.get("orientation_error", a.orientation_error);
+  f.get("scored_every_s", a.scored_every_s);
   return a;
 }
 

@@ -153,23 +153,27 @@ IndoorInfo indoor_info(const indoor::IndoorRun& r, const IndoorSources& sources)
 
 RunSummary summary_of(const imu::Recording& rec, const imu::Trajectory4D& traj, const imu::PositionerSettings& settings,
                       bool smooth) {
-  const auto& p = traj.poses;
-  const auto& st = traj.stats;
-  const imu::TrajectoryFigures fig = imu::figures_of(p);
+  return summary_of(rec, {rec.imu.size(), rec.mag.size(), rec.truth.size()}, imu::figures_of(traj.poses),
+                    traj.poses.size(), traj.stats, traj.smoothed, settings, smooth);
+}
+
+RunSummary summary_of(const imu::Recording& info, const SampleCounts& counts, const imu::TrajectoryFigures& fig,
+                      std::size_t poses, const imu::PositionerStats& st, bool smoothed,
+                      const imu::PositionerSettings& settings, bool smooth) {
+  const imu::Recording& rec = info;
   RunSummary s;
   s.nav4d_version = version();
-  s.recording = {rec.source,     std::string(imu::to_string(rec.format)),
-                 st.imu_rate_hz, rec.imu.size(),
-                 rec.mag.size(), rec.truth.size()};
+  s.recording = {rec.source,  std::string(imu::to_string(rec.format)), st.imu_rate_hz, counts.imu, counts.mag,
+                 counts.truth};
   s.warnings = rec.warnings;
   s.duration_s = fig.duration_s;
-  s.samples = p.size();
+  s.samples = poses;
   s.distance_m = fig.distance_m;
   s.top_speed_mps = fig.top_speed_mps;
   s.top_speed_t_s = fig.top_speed_t_s;
   s.gamma_min = fig.gamma_min;
   s.gamma_max = fig.gamma_max;
-  s.share_at_rest = p.empty() ? 0.0 : static_cast<double>(st.rest_samples) / static_cast<double>(p.size());
+  s.share_at_rest = poses == 0 ? 0.0 : static_cast<double>(st.rest_samples) / static_cast<double>(poses);
   s.repairs = rec.repairs;
   EstimatorCounts& e = s.estimator;
   e.zupt_rejected = st.zupt_rejected;
@@ -196,7 +200,7 @@ RunSummary summary_of(const imu::Recording& rec, const imu::Trajectory4D& traj, 
   e.noise_source = st.noise_source;
   e.magnetometer = st.mag_available && settings.use_mag;
   s.settings = run_settings(settings, smooth);
-  s.smoothed = traj.smoothed;
+  s.smoothed = smoothed;
   return s;
 }
 

@@ -52,6 +52,62 @@ TEST(AslReader, RoundTripOfSimulatedRecording) {
   EXPECT_EQ(read_asl(d / "mav0").imu.size(), rec.imu.size());
 }
 
+TEST(AslSource, ChunksAreTheFolderAndLaterChunksAreChecked) {
+  sim::WalkSettings w;
+  w.duration_s = 20;
+  const auto rec = sim::simulate_walk(w);
+  const auto d = fresh_dir();
+  write_asl(rec, d);
+  const auto whole = read_asl(d);
+  for (const std::size_t chunk : {std::size_t{2}, std::size_t{333}, std::size_t{4000}, std::size_t{1} << 16}) {
+    AslSource source(d, {}, chunk);
+    imu::Recording c;
+    std::size_t imu = 0, mag = 0, truth = 0, chunks = 0;
+    while (source.next(c)) {
+      ++chunks;
+      ASSERT_FALSE(c.imu.empty());
+      ASSERT_LE(c.imu.size(), chunk);
+      for (const auto& s : c.imu) {
+        ASSERT_EQ(s.t_ns, whole.imu[imu].t_ns) << "chunk size " << chunk << ", sample " << imu;
+        ASSERT_EQ(s.accel_mps2, whole.imu[imu++].accel_mps2);
+      }
+      for (const auto& m : c.mag) {
+        ASSERT_LE(m.t_ns, c.imu.back().t_ns) << "a chunk's magnetometer samples end at its last IMU stamp";
+        ASSERT_EQ(m.t_ns, whole.mag[mag++].t_ns);
+      }
+      for (const auto& g : c.truth) ASSERT_EQ(g.p_world, whole.truth[truth++].p_world);
+    }
+    EXPECT_EQ(imu, whole.imu.size()) << chunk;
+    EXPECT_EQ(mag, whole.mag.size()) << chunk;
+    EXPECT_EQ(truth, whole.truth.size()) << chunk;
+    EXPECT_EQ(chunks, (whole.imu.size() + chunk - 1) / chunk);
+    EXPECT_EQ(source.info().repairs.mag_samples_dropped, whole.repairs.mag_samples_dropped);
+    ASSERT_TRUE(source.info().noise.has_value());
+  }
+  // Later chunks: a gap across a chunk boundary is counted; a value out of range names its sample
+  // in the whole recording.
+  const auto rows = [](bool bad) {
+    std::string text;
+    for (int i = 0; i < 100; ++i) {
+      const long long t = 1'000'000'000LL + i * 5'000'000LL + (i >= 50 ? 2'000'000'000LL : 0);
+      text += std::to_string(t) + ",0.01,0,0,0,0," + (bad && i == 90 ? "1e7" : "9.81") + "\n";
+    }
+    return text;
+  };
+  AslSource gaps(asl_with_imu(rows(false)), {}, 50);
+  imu::Recording c;
+  ASSERT_TRUE(gaps.next(c));
+  EXPECT_EQ(gaps.info().repairs.gaps, 0u);
+  ASSERT_TRUE(gaps.next(c));
+  EXPECT_EQ(gaps.info().repairs.gaps, 1u) << "the 2 s step between the chunks";
+  EXPECT_NEAR(gaps.info().repairs.longest_gap_s, 2.005, 1e-9);
+  EXPECT_FALSE(gaps.next(c));
+  AslSource bad(asl_with_imu(rows(true)), {}, 50);
+  ASSERT_TRUE(bad.next(c));
+  EXPECT_THAT([&] { (void)bad.next(c); }, ::testing::ThrowsMessage<ParseError>(
+                                              ::testing::AllOf(HasSubstr("sample 91"), HasSubstr("accelerometer"))));
+}
+
 TEST(AslReader, ErrorsNameFileLineAndField) {
   EXPECT_THAT([] { (void)read_asl(asl_with_imu("1000,0,0,0,0,0,9.8\n2000,0,0,0,0,9.8\n")); },
               ::testing::ThrowsMessage<ParseError>(

@@ -69,6 +69,41 @@ TEST(Trajectory4d, RoundTrip) {
   EXPECT_EQ(back[1].flags, poses[1].flags);
 }
 
+TEST(TrajectoryWriter, WritesAsItGoesAndOnlyCommittedFilesAppear) {
+  const auto d = test::fresh_dir();
+  std::vector<imu::Pose4D> poses(20000);  // more than one 1 MiB block of rows
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    poses[i].t_ns = 1'000'000'000LL + static_cast<std::int64_t>(i) * 5'000'000LL;
+    poses[i].p = {0.001 * static_cast<double>(i), -0.5, 1e6};
+    poses[i].zeta = 1e9 * static_cast<double>(i);
+    poses[i].flags = static_cast<std::uint32_t>(i % 7);
+  }
+  write_trajectory4d(d / "batch.csv", poses);
+  write_tum(d / "batch.tum", poses);
+  {
+    TrajectoryWriter csv(d / "stream.csv", TrajectoryWriter::Format::kTrajectory4d);
+    TrajectoryWriter tum(d / "stream.tum", TrajectoryWriter::Format::kTum);
+    for (const auto& p : poses) {
+      csv.add(p);
+      tum.add(StampedPose{p.t_ns, p.p, p.q_world_body});
+    }
+    EXPECT_FALSE(std::filesystem::exists(d / "stream.csv")) << "no file under the name before commit";
+    csv.commit();
+    tum.commit();
+  }
+  EXPECT_EQ(test::read_text(d / "stream.csv"), test::read_text(d / "batch.csv"));
+  EXPECT_EQ(test::read_text(d / "stream.tum"), test::read_text(d / "batch.tum"));
+  {
+    TrajectoryWriter abandoned(d / "abandoned.csv", TrajectoryWriter::Format::kTrajectory4d);
+    for (const auto& p : poses) abandoned.add(p);
+  }  // destroyed without commit (a run that failed): nothing is left
+  for (const auto& e : std::filesystem::directory_iterator(d)) {
+    EXPECT_EQ(e.path().string().find("abandoned"), std::string::npos) << e.path();
+  }
+  TrajectoryWriter tum_only(d / "x.csv", TrajectoryWriter::Format::kTrajectory4d);
+  EXPECT_THROW(tum_only.add(StampedPose{}), InvalidArgument);
+}
+
 TEST(Trajectory4d, NumbersKeepSixDecimalsAndStampsStayExact) {
   const auto d = test::fresh_dir();
   std::mt19937_64 rng(7);

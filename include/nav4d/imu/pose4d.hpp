@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "nav4d/core/frames.hpp"
@@ -68,5 +69,8 @@ struct TrajectoryFigures {
 /// A recording's ground truth as the metrics use it, in world frame `frame` when the truth's own
 /// frame is known (Recording::truth_frame), as it is otherwise.
 [[nodiscard]] ReferenceTrajectory reference_trajectory(const Recording& rec, WorldFrame frame);
+/// The same for truth samples whose world frame is `truth_frame` (a chunk of a recording).
+[[nodiscard]] ReferenceTrajectory reference_trajectory(const std::vector<TruthSample>& truth,
+                                                       std::optional<WorldFrame> truth_frame, WorldFrame frame);
 
 }  // namespace nav4d::imu

@@ -22,6 +22,7 @@
 #include "nav4d/imu/imu_types.hpp"
 #include "nav4d/imu/ins_filter.hpp"
 #include "nav4d/imu/pose4d.hpp"
+#include "nav4d/imu/recording_source.hpp"
 #include "nav4d/imu/stationary_detector.hpp"
 #include "nav4d/spacetime/metric.hpp"
 #include "nav4d/spacetime/rotation4.hpp"
@@ -170,6 +171,46 @@ struct SmootherLogEntry {
   StateCov phi;  ///< transition from the previous step to this one
 };
 
+/// The per-sample forward states and the per-step filter log a backward pass smooths.
+struct SmootherHistory {
+  std::vector<NavState> states;       ///< per sample, ENU
+  std::vector<std::uint32_t> flags;   ///< per sample
+  std::vector<double> statistics;     ///< per sample: the rest detector's statistic
+  std::vector<SmootherLogEntry> log;  ///< per covariance step (last_sample: global sample index)
+};
+
+/// Rauch-Tung-Striebel smoothing of a positioner's history as it comes, in windows: whenever
+/// window + overlap steps are buffered, the backward pass runs from the newest step and the
+/// oldest `window` steps' samples are smoothed and given out; the overlap's steps stay for the
+/// next window, so each sample's smoothed state sees at least `overlap` steps of its future.
+/// A history that fits one window (window + overlap steps) is smoothed exactly as one pass over
+/// all of it; memory is bounded by window + overlap steps whatever the length.
+class WindowedSmoother {
+ public:
+  /// window_steps >= 1; overlap_steps >= 0 (SIZE_MAX window: one pass at the end).
+  WindowedSmoother(const PositionerSettings& settings, std::size_t window_steps, std::size_t overlap_steps);
+  /// Takes the positioner's new history (consecutive with what came before); appends the 4D poses
+  /// of the samples it has finished to `out`.
+  void add(SmootherHistory&& history, std::vector<Pose4D>& out);
+  /// Smooths what is left and appends it to `out`.
+  void finish(std::vector<Pose4D>& out);
+  /// Windows smoothed so far (1 for a history that fitted one window).
+  [[nodiscard]] std::size_t windows() const { return windows_; }
+
+ private:
+  void smooth_window(bool final, std::vector<Pose4D>& out);
+  Pose4DBuilder builder_;
+  std::size_t window_, overlap_;
+  SmootherHistory buf_;
+  std::size_t base_sample_ = 0;  ///< global index of buf_.states[0]
+  struct Previous {
+    NavState posterior;
+    NavState smoothed;
+  };
+  std::optional<Previous> prev_;  ///< the last step given out, for the next window's first samples
+  std::size_t windows_ = 0;
+};
+
 /// Streaming 4D positioner.
 class Positioner4D {
  public:
@@ -196,6 +237,8 @@ class Positioner4D {
   [[nodiscard]] const std::vector<std::uint32_t>& flag_history() const { return flags_; }
   [[nodiscard]] const std::vector<double>& statistic_history() const { return stats_hist_; }
   [[nodiscard]] const std::vector<SmootherLogEntry>& smoother_log() const { return log_; }
+  /// Moves the history kept so far out (for a smoother that works as the run goes).
+  void drain_history(SmootherHistory& out);
   [[nodiscard]] const PositionerStats& stats() const { return stats_; }
   [[nodiscard]] const PositionerSettings& settings() const { return s_; }
 
@@ -266,5 +309,37 @@ using BeforeSampleFn = std::function<void(Positioner4D& positioner, std::int64_t
 [[nodiscard]] Trajectory4D run_positioning(const Recording& rec, const PositionerSettings& settings,
                                            bool smooth = false, const ProgressFn& progress = {},
                                            const BeforeSampleFn& before_sample = {});
+
+/// The smoothing windows of a streaming run (run_positioning over a RecordingSource), in
+/// covariance steps: 16384 steps (11 minutes at 200 Hz with cov_block 8) given out per window,
+/// each seeing 4096 more (2.7 minutes) of its future.
+struct StreamSmoothing {
+  std::size_t window_steps = 16384;
+  std::size_t overlap_steps = 4096;
+};
+
+/// What a streaming run hands on as it goes: each chunk of the recording (its truth, for the
+/// scores) and each batch of finished 4D poses, in time order.
+struct StreamSinks {
+  std::function<void(const Recording& chunk)> chunk;
+  std::function<void(const std::vector<Pose4D>& poses)> poses;
+};
+/// The result of a streaming run: the positioner's statistics and the totals of what was read.
+struct StreamRun {
+  PositionerStats stats;
+  bool smoothed = false;
+  std::size_t smoothing_windows = 0;  ///< 1: smoothed as one pass over the whole recording
+  std::size_t imu_samples = 0;
+  std::size_t mag_samples = 0;
+  std::size_t truth_samples = 0;
+  std::size_t poses = 0;
+};
+/// Runs the positioner over a recording chunk by chunk, in memory bounded by the chunk, the
+/// smoothing window and what the sinks keep. The poses are those of the batch run over the same
+/// samples (with `smooth`, exactly so while the recording fits one smoothing window). The IMU rate
+/// is the first chunk's. Throws InvalidArgument for fewer than 2 IMU samples.
+[[nodiscard]] StreamRun run_positioning(RecordingSource& source, const PositionerSettings& settings, bool smooth,
+                                        const StreamSinks& sinks, const ProgressFn& progress = {},
+                                        const StreamSmoothing& smoothing = {});
 
 }  // namespace nav4d::imu

@@ -22,6 +22,8 @@ class LineReader {
   [[nodiscard]] const std::string& name() const { return name_; }
   /// Size of the file in bytes (to reserve: rows <= size / shortest row).
   [[nodiscard]] std::uintmax_t size_bytes() const { return size_; }
+  /// Bytes of the file consumed so far (up to the end of the last line returned).
+  [[nodiscard]] std::uintmax_t bytes_consumed() const { return read_ - (buf_.size() - pos_); }
 
  private:
   /// Moves the unread rest to the front of the buffer and appends the next block; false at EOF.
@@ -29,6 +31,7 @@ class LineReader {
   std::ifstream in_;
   std::string name_;
   std::uintmax_t size_ = 0;
+  std::uintmax_t read_ = 0;  ///< bytes read into the buffer so far
   std::size_t line_no_ = 0;
   std::string buf_;
   std::size_t pos_ = 0;

@@ -5,9 +5,11 @@
 #pragma once
 
 #include <filesystem>
+#include <memory>
 #include <optional>
 
 #include "nav4d/imu/imu_types.hpp"
+#include "nav4d/imu/recording_source.hpp"
 
 namespace nav4d::io {
 
@@ -31,6 +33,27 @@ struct ReadOptions {
 /// truth (state_groundtruth_estimate0/ or gt0/).
 [[nodiscard]] imu::Recording read_asl(const std::filesystem::path& path, const ReadOptions& options = {});
 
+/// An ASL/EuRoC folder read chunk by chunk (read_asl's folders and checks): chunk_samples IMU
+/// samples per chunk with the magnetometer and truth samples up to the chunk's last stamp, in
+/// memory bounded by the chunk however long the files. The first chunk is checked as a whole
+/// recording is (units, ranges, a dead or g-scaled accelerometer, clipped axes, a constant
+/// magnetometer); later chunks for their values' ranges and gaps. A recording of at most
+/// chunk_samples IMU samples is read exactly as read_asl reads it.
+class AslSource final : public imu::RecordingSource {
+ public:
+  explicit AslSource(const std::filesystem::path& path, const ReadOptions& options = {},
+                     std::size_t chunk_samples = std::size_t{1} << 16);
+  ~AslSource() override;
+  AslSource(const AslSource&) = delete;
+  AslSource& operator=(const AslSource&) = delete;
+  bool next(imu::Recording& chunk) override;
+  [[nodiscard]] const imu::Recording& info() const override;
+  [[nodiscard]] double progress() const override;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 /// Single-file CSV log with a header naming columns and units: `Time (s)` (or ms, us, ns),
 /// `Gyroscope X (deg/s|rad/s)`, `Accelerometer X (g|m/s^2)`, optional `Magnetometer X (uT|G|nT)`.
 /// Without a time column, options.rate_hz is required (t = i / rate).

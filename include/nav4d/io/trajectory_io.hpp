@@ -4,9 +4,12 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <optional>
+#include <string>
 #include <vector>
 
+#include "nav4d/core/atomic_file.hpp"
 #include "nav4d/core/enum_names.hpp"
 #include "nav4d/core/stamped_pose.hpp"
 #include "nav4d/imu/positioner4d.hpp"
@@ -39,8 +42,28 @@ void write_tum(const std::filesystem::path& file, const StampedTrajectory& poses
 [[nodiscard]] const char* trajectory4d_header();
 /// Writes trajectory4d.csv, atomically.
 void write_trajectory4d(const std::filesystem::path& file, const std::vector<imu::Pose4D>& poses);
+/// A TUM file or trajectory4d.csv written pose by pose as a run produces them (the same text as
+/// write_tum and write_trajectory4d), atomically: nothing appears under the file's name until
+/// commit(); destroyed without it, the partial file is removed.
+class TrajectoryWriter {
+ public:
+  enum class Format { kTum, kTrajectory4d };
+  TrajectoryWriter(const std::filesystem::path& file, Format format);
+  void add(const imu::Pose4D& p);
+  /// TUM only (an SE(3) pose has no 4D quantities).
+  void add(const StampedPose& p);
+  void commit();
+
+ private:
+  void flush_if_full();
+  AtomicFile file_;
+  Format format_;
+  std::string buf_;
+};
 /// Reads trajectory4d.csv back (for `nav4d report` and round-trip tests).
 [[nodiscard]] std::vector<imu::Pose4D> read_trajectory4d(const std::filesystem::path& file);
+/// The same pose by pose (a file of any length in bounded memory).
+void read_trajectory4d(const std::filesystem::path& file, const std::function<void(const imu::Pose4D&)>& each);
 
 /// Converts Pose4D samples to stamped SE(3) poses.
 [[nodiscard]] StampedTrajectory to_stamped(const std::vector<imu::Pose4D>& poses);

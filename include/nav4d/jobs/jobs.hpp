@@ -62,6 +62,9 @@ struct RunOptions {
   std::optional<std::filesystem::path> magmap;
   indoor::LocaliseSettings localise;
   std::function<void(double)> progress;  ///< fraction done, optional
+  /// Return every pose in RunResult::poses. Off, a run on the IMU alone keeps memory bounded
+  /// however long the recording (the files are written as the poses come); the CLI turns it off.
+  bool keep_poses = true;
 };
 
 struct RunResult {
@@ -73,7 +76,7 @@ struct RunResult {
   std::optional<std::filesystem::path> geodetic_csv;   ///< with GNSS: trajectory_geodetic.csv (and track.*)
   std::optional<std::filesystem::path> report_html;    ///< pictures and report (unless options.report is off)
   runfolder::RunSummary summary;                       ///< what summary.json holds
-  std::vector<imu::Pose4D> poses;                      ///< the 4D trajectory trajectory4d.csv holds
+  std::vector<imu::Pose4D> poses;                      ///< the 4D trajectory trajectory4d.csv holds (keep_poses)
 };
 
 /// `nav4d run`: reads (or simulates) a recording, runs the 4D positioning, writes

@@ -135,6 +135,9 @@ struct AccuracyInfo {
   std::optional<std::string> error;
   std::optional<eval::OrientationErrors> orientation;  ///< rmse and count of each part are written
   std::optional<std::string> orientation_error;
+  /// A run too long to score every pose: the time grid its poses were scored on, s
+  /// (eval::RunScorer); absent: every pose was scored.
+  std::optional<double> scored_every_s;
 };
 [[nodiscard]] AccuracyInfo accuracy_info(const eval::RunAccuracy& accuracy);
 

@@ -20,6 +20,16 @@ namespace nav4d::runfolder {
 /// (without the references, accuracy, depth, perception and timing).
 [[nodiscard]] RunSummary summary_of(const imu::Recording& rec, const imu::Trajectory4D& traj,
                                     const imu::PositionerSettings& settings, bool smooth);
+/// How many samples of each stream a recording had.
+struct SampleCounts {
+  std::size_t imu = 0, mag = 0, truth = 0;
+};
+/// The same from what a streaming run keeps: the recording's description without its samples
+/// (RecordingSource::info), the counts, the trajectory's figures and pose count.
+[[nodiscard]] RunSummary summary_of(const imu::Recording& info, const SampleCounts& counts,
+                                    const imu::TrajectoryFigures& figures, std::size_t poses,
+                                    const imu::PositionerStats& stats, bool smoothed,
+                                    const imu::PositionerSettings& settings, bool smooth);
 
 /// summary.json's "vio"; `t0_ns` is the recording's first IMU sample (the spans are after it).
 [[nodiscard]] VioInfo vio_info(const vio::VioStats& stats, std::int64_t t0_ns);

@@ -5,8 +5,10 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 
 #include "nav4d/imu/imu_types.hpp"
+#include "nav4d/imu/recording_source.hpp"
 
 namespace nav4d::sim {
 
@@ -35,6 +37,23 @@ struct WalkSettings {
   Eigen::Vector3d mag_field_enu_ut{0.0, 20.0, -43.0};  ///< Earth field, ENU, uT
   bool with_mag = true;
   void validate() const;
+};
+
+/// The walk generated chunk by chunk (chunk_s of IMU samples each, with their magnetometer
+/// samples and truth): the same samples as simulate_walk, in bounded memory however long the walk.
+class WalkSource final : public imu::RecordingSource {
+ public:
+  explicit WalkSource(const WalkSettings& settings, double chunk_s = 60.0);
+  ~WalkSource() override;
+  WalkSource(const WalkSource&) = delete;
+  WalkSource& operator=(const WalkSource&) = delete;
+  bool next(imu::Recording& chunk) override;
+  [[nodiscard]] const imu::Recording& info() const override;
+  [[nodiscard]] double progress() const override;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
 };
 
 /// Simulates the walk. The recording's truth has position, orientation, velocity and biases at

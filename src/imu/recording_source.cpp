@@ -1,0 +1,57 @@
+/// @file
+/// @brief Recordings in chunks.
+#include "nav4d/imu/recording_source.hpp"
+
+#include <utility>
+
+namespace nav4d::imu {
+
+MemorySource::MemorySource(Recording rec) : info_(std::move(rec)) {
+  samples_.imu = std::move(info_.imu);
+  samples_.mag = std::move(info_.mag);
+  samples_.truth = std::move(info_.truth);
+  info_.imu.clear();
+  info_.mag.clear();
+  info_.truth.clear();
+}
+
+bool MemorySource::next(Recording& chunk) {
+  chunk.imu.clear();
+  chunk.mag.clear();
+  chunk.truth.clear();
+  if (done_) return false;
+  done_ = true;
+  chunk.imu = std::move(samples_.imu);
+  chunk.mag = std::move(samples_.mag);
+  chunk.truth = std::move(samples_.truth);
+  return !chunk.imu.empty();
+}
+
+Recording read_all(RecordingSource& source) {
+  Recording chunk;
+  Recording out;
+  bool first = true;
+  while (source.next(chunk)) {
+    if (first) {
+      out.imu = std::move(chunk.imu);
+      out.mag = std::move(chunk.mag);
+      out.truth = std::move(chunk.truth);
+      chunk = Recording{};
+      first = false;
+      continue;
+    }
+    out.imu.insert(out.imu.end(), chunk.imu.begin(), chunk.imu.end());
+    out.mag.insert(out.mag.end(), chunk.mag.begin(), chunk.mag.end());
+    out.truth.insert(out.truth.end(), chunk.truth.begin(), chunk.truth.end());
+  }
+  std::vector<ImuSample> imu = std::move(out.imu);
+  std::vector<MagSample> mag = std::move(out.mag);
+  std::vector<TruthSample> truth = std::move(out.truth);
+  out = source.info();
+  out.imu = std::move(imu);
+  out.mag = std::move(mag);
+  out.truth = std::move(truth);
+  return out;
+}
+
+}  // namespace nav4d::imu
