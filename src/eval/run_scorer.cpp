@@ -10,11 +10,17 @@
 namespace nav4d::eval {
 namespace {
 constexpr std::int64_t kFirstSlotNs = 1'953'125;  // 1/512 s: doubling it reaches 1 s exactly
-constexpr std::int64_t kKeepNs = 10'000'000;      // reference kept within 10 ms of a kept estimate
+constexpr std::int64_t kKeepNs = 5'000'000;       // reference kept within 5 ms of a kept estimate
 }  // namespace
 
 RunScorer::RunScorer(std::size_t max_poses) : max_(max_poses) {
   if (max_ < 16) throw InvalidArgument("a run's score needs room for at least 16 poses");
+}
+
+void RunScorer::release() {
+  std::vector<StampedPose>().swap(est_);
+  std::vector<Ref>().swap(ref_);
+  ref_checked_ = ref_after_prune_ = 0;
 }
 
 void RunScorer::add_reference(const ReferenceTrajectory& chunk) {
@@ -26,7 +32,8 @@ void RunScorer::add_reference(const ReferenceTrajectory& chunk) {
     ref_.push_back({complete ? chunk.complete[c] : p, i < chunk.scored.size() && chunk.scored[i], complete});
     if (complete) ++c;
   }
-  if (slot_ns_ > 0 && ref_.size() > 4 * max_) prune_reference();
+  // Pruned whenever max_ / 2 samples came since the last time (amortised O(1) per sample).
+  if (slot_ns_ > 0 && ref_.size() > ref_after_prune_ + max_ / 2) prune_reference();
 }
 
 void RunScorer::add_estimate(const StampedPose& p) {
@@ -38,6 +45,7 @@ void RunScorer::add_estimate(const StampedPose& p) {
     if (p.t_ns < next_ns_) return;
     next_ns_ = t0_ns_ + ((p.t_ns - t0_ns_) / slot_ns_ + 1) * slot_ns_;
   }
+  if (est_.empty()) est_.reserve(max_ + 1);
   est_.push_back(p);
   if (est_.size() > max_) coarsen();
 }
@@ -45,15 +53,15 @@ void RunScorer::add_estimate(const StampedPose& p) {
 void RunScorer::coarsen() {
   while (est_.size() > max_) {
     slot_ns_ = slot_ns_ == 0 ? kFirstSlotNs : 2 * slot_ns_;
-    std::vector<StampedPose> kept;
-    kept.reserve(est_.size() / 2 + 1);
+    // In place: the kept poses move to the front.
+    std::size_t w = 0;
     std::int64_t next = t0_ns_;
-    for (const auto& e : est_) {
-      if (e.t_ns < next) continue;
-      kept.push_back(e);
-      next = t0_ns_ + ((e.t_ns - t0_ns_) / slot_ns_ + 1) * slot_ns_;
+    for (std::size_t i = 0; i < est_.size(); ++i) {
+      if (est_[i].t_ns < next) continue;
+      next = t0_ns_ + ((est_[i].t_ns - t0_ns_) / slot_ns_ + 1) * slot_ns_;
+      est_[w++] = est_[i];
     }
-    est_ = std::move(kept);
+    est_.resize(w);
     next_ns_ = next;
   }
   ref_checked_ = 0;
@@ -64,21 +72,21 @@ void RunScorer::prune_reference() {
   if (est_.empty()) return;
   // Reference samples later than the newest estimate wait: their estimate may still come.
   const std::int64_t decided = est_.back().t_ns - kKeepNs;
-  std::vector<Ref> kept;
-  kept.reserve(ref_.size());
+  // In place: the kept samples move to the front.
+  std::size_t w = 0;
   std::size_t j = 0;
   for (std::size_t i = 0; i < ref_.size(); ++i) {
-    const Ref& r = ref_[i];
-    if (i < ref_checked_ || r.pose.t_ns > decided) {
-      kept.push_back(r);
-      continue;
+    const Ref r = ref_[i];
+    bool keep = i < ref_checked_ || r.pose.t_ns > decided;
+    if (!keep) {
+      while (j + 1 < est_.size() && est_[j + 1].t_ns <= r.pose.t_ns) ++j;
+      keep = std::llabs(est_[j].t_ns - r.pose.t_ns) <= kKeepNs ||
+             (j + 1 < est_.size() && std::llabs(est_[j + 1].t_ns - r.pose.t_ns) <= kKeepNs);
     }
-    while (j + 1 < est_.size() && est_[j + 1].t_ns <= r.pose.t_ns) ++j;
-    const bool near = std::llabs(est_[j].t_ns - r.pose.t_ns) <= kKeepNs ||
-                      (j + 1 < est_.size() && std::llabs(est_[j + 1].t_ns - r.pose.t_ns) <= kKeepNs);
-    if (near) kept.push_back(r);
+    if (keep) ref_[w++] = r;
   }
-  ref_ = std::move(kept);
+  ref_.resize(w);
+  ref_after_prune_ = ref_.size();
   // Everything up to `decided` is final now.
   ref_checked_ =
       static_cast<std::size_t>(std::upper_bound(ref_.begin(), ref_.end(), decided,

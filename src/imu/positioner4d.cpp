@@ -429,7 +429,12 @@ WindowedSmoother::WindowedSmoother(const PositionerSettings& settings, std::size
 }
 
 void WindowedSmoother::add(SmootherHistory&& h, std::vector<Pose4D>& out) {
-  if (buf_.states.empty() && buf_.log.empty()) {
+  const bool windowed = window_ != std::numeric_limits<std::size_t>::max();
+  if (windowed && buf_.log.capacity() < window_ + overlap_) {
+    // The log's room once, for a window and its overlap (and a chunk's steps beyond them).
+    buf_.log.reserve(window_ + overlap_ + std::max<std::size_t>(h.log.size(), 2048));
+  }
+  if (buf_.states.empty() && buf_.log.empty() && !windowed) {
     const std::size_t base = base_sample_;
     buf_ = std::move(h);
     base_sample_ = base;
@@ -439,7 +444,7 @@ void WindowedSmoother::add(SmootherHistory&& h, std::vector<Pose4D>& out) {
     buf_.statistics.insert(buf_.statistics.end(), h.statistics.begin(), h.statistics.end());
     buf_.log.insert(buf_.log.end(), std::make_move_iterator(h.log.begin()), std::make_move_iterator(h.log.end()));
   }
-  while (window_ != std::numeric_limits<std::size_t>::max() && buf_.log.size() >= window_ + overlap_) {
+  while (windowed && buf_.log.size() >= window_ + overlap_) {
     smooth_window(false, out);
   }
 }

@@ -53,6 +53,7 @@ void TrajectoryDecimator::add(const Pose4D& p) {
   constexpr std::uint32_t kEventFlags = kFlagSuperluminal;
   if ((p.flags & kEventFlags) != 0 && events_.size() < 64) events_.push_back({n_, p});
   if (n_ % stride_ == 0) {
+    if (kept_.empty()) kept_.reserve(capacity_ + 1);
     kept_.push_back({n_, p});
     if (kept_.size() > capacity_) {
       stride_ *= 2;
@@ -61,6 +62,11 @@ void TrajectoryDecimator::add(const Pose4D& p) {
   }
   ++n_;
   current_ = nullptr;
+}
+
+void TrajectoryDecimator::release() {
+  std::vector<Kept>().swap(kept_);
+  std::vector<Kept>().swap(events_);
 }
 
 std::vector<Pose4D> TrajectoryDecimator::poses() const {

@@ -152,6 +152,11 @@ RunResult run(const RunOptions& options) {
   }
   const auto t_est = std::chrono::steady_clock::now();
   r.groundtruth_tum = folder.commit();
+  // Ground truth present (simulated, EuRoC, BROAD): scored. The samples kept for the score and the
+  // pictures are freed before the perception and pictures need their memory.
+  const std::optional<eval::RunAccuracy> score = folder.score(options.settings.mode == imu::EstimatorMode::kIns);
+  const std::vector<imu::Pose4D> picture_poses = options.report ? folder.picture_poses() : std::vector<imu::Pose4D>{};
+  folder.release();
   RunSummary summary = runfolder::summary_of(*info, counts, folder.figures(), folder.poses(), stats, smoothed,
                                              options.settings, options.smooth);
   if (visual) {
@@ -167,8 +172,7 @@ RunResult run(const RunOptions& options) {
   if (indoors) {
     summary.indoor = runfolder::indoor_info(*indoors, {options.floor_dir, options.magmap, options.localise.particles});
   }
-  // Ground truth present (simulated, EuRoC, BROAD): scored.
-  if (const auto score = folder.score(options.settings.mode == imu::EstimatorMode::kIns)) {
+  if (score) {
     summary.accuracy = runfolder::accuracy_info(*score);
     if (folder.score_grid_s() > 0) summary.accuracy->scored_every_s = folder.score_grid_s();
   }
@@ -193,7 +197,7 @@ RunResult run(const RunOptions& options) {
   summary.timing = {ms(t_start, t_read), ms(t_read, t_est), ms(t_est, t_end), ms(t_start, t_end)};
   write_json(r.summary_json, runfolder::to_json(summary));
   r.summary = std::move(summary);
-  if (options.report) r.report_html = report(options.out_dir, folder.picture_poses(), r.summary);
+  if (options.report) r.report_html = report(options.out_dir, picture_poses, r.summary);
   if (options.keep_poses) r.poses = std::move(folder.all_poses());
   return r;
 }

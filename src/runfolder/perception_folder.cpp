@@ -26,7 +26,7 @@ json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 double median(const std::vector<double>& v) { return upper_median(v).value_or(0.0); }
 
 /// regions.json: every moving region of every frame (world frame, t from the first frame).
-void write_regions(const fs::path& file, const std::vector<perception::FrameResult>& frames, double c) {
+void write_regions(const fs::path& file, const std::vector<PerceptionFolder::FrameDigest>& frames, double c) {
   json regions = json::array();
   for (const auto& f : frames) {
     for (const auto& reg : f.regions) {
@@ -66,7 +66,7 @@ void write_perception_frame(const fs::path& d, const perception::FrameResult& r,
   perception::write_flow_picture(d / pe::kSensorMapUnexplained, unexplained_cam, 1.0, "not explained by ego-motion");
 }
 
-json perception_summary(const perception::Perceiver& p, const std::vector<perception::FrameResult>& frames,
+json perception_summary(const perception::Perceiver& p, const std::vector<PerceptionFolder::FrameDigest>& frames,
                         const fs::path& dir, double c, double stereo_total_ms, double total_ms) {
   std::vector<planning::MovingObstacle> obstacles;
   for (const auto& t : p.tracks()) {
@@ -123,8 +123,9 @@ const perception::FrameResult& PerceptionFolder::push(std::int64_t t_ns, std::in
     write_perception_frame(dir_ / pe::kFrames / std::to_string(k), r, left);
     written_.push_back({{"frame", k}, {"t_ns", t_trajectory_ns}});
   }
-  frames_.push_back(std::move(r));
-  return frames_.back();
+  frames_.push_back({r.t_ns, r.has_previous, r.moving_share, r.median_abs_residual_m, r.regions});
+  last_ = std::move(r);  // the images of one frame only: a long sequence's memory stays flat
+  return last_;
 }
 
 json PerceptionFolder::finish(double c) {

@@ -17,7 +17,7 @@ namespace nav4d::eval {
 /// poses everything is kept and the score is score_run's over all of them. Beyond, the estimate is
 /// kept on a time grid (the first pose at or after each multiple of the grid step after the first
 /// pose; the step is 1/512 s doubled until the poses fit: a divisor of the 1 s RPE interval up to
-/// 1 s) and the reference around the kept poses (within 10 ms, wider than the association's
+/// 1 s) and the reference around the kept poses (within 5 ms, wider than the association's
 /// 3 ms); the errors are then those of the grid's poses: the ATE and RPE statistics of an evenly
 /// spaced sample of the poses, the travelled distance that of the sampled reference.
 class RunScorer {
@@ -32,6 +32,8 @@ class RunScorer {
   [[nodiscard]] double grid_s() const { return static_cast<double>(slot_ns_) * 1e-9; }
   [[nodiscard]] std::size_t estimate_kept() const { return est_.size(); }
   [[nodiscard]] std::size_t reference_kept() const { return ref_.size(); }
+  /// Frees what is kept (after score()).
+  void release();
 
  private:
   struct Ref {
@@ -48,7 +50,8 @@ class RunScorer {
   bool have_t0_ = false;
   std::vector<StampedPose> est_;
   std::vector<Ref> ref_;
-  std::size_t ref_checked_ = 0;  ///< ref_[0, ref_checked_) is pruned against est_ already
+  std::size_t ref_checked_ = 0;
+  std::size_t ref_after_prune_ = 0;  ///< ref_[0, ref_checked_) is pruned against est_ already
 };
 
 }  // namespace nav4d::eval

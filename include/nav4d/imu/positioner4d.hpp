@@ -311,11 +311,11 @@ using BeforeSampleFn = std::function<void(Positioner4D& positioner, std::int64_t
                                            const BeforeSampleFn& before_sample = {});
 
 /// The smoothing windows of a streaming run (run_positioning over a RecordingSource), in
-/// covariance steps: 16384 steps (11 minutes at 200 Hz with cov_block 8) given out per window,
-/// each seeing 4096 more (2.7 minutes) of its future.
+/// covariance steps: 4096 steps (2.7 minutes at 200 Hz with cov_block 8) given out per window,
+/// each seeing 1024 more (41 s) of its future; about 40 MB of filter log.
 struct StreamSmoothing {
-  std::size_t window_steps = 16384;
-  std::size_t overlap_steps = 4096;
+  std::size_t window_steps = 4096;
+  std::size_t overlap_steps = 1024;
 };
 
 /// What a streaming run hands on as it goes: each chunk of the recording (its truth, for the

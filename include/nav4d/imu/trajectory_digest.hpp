@@ -31,13 +31,15 @@ class FiguresAccumulator {
 /// `capacity` poses is kept whole.
 class TrajectoryDecimator {
  public:
-  explicit TrajectoryDecimator(std::size_t capacity = std::size_t{1} << 16);
+  explicit TrajectoryDecimator(std::size_t capacity = std::size_t{1} << 15);
   void add(const Pose4D& p);
   /// The kept poses in time order.
   [[nodiscard]] std::vector<Pose4D> poses() const;
   /// The stride in samples (1 while the whole trajectory is kept).
   [[nodiscard]] std::size_t stride() const { return stride_; }
   [[nodiscard]] std::size_t seen() const { return n_; }
+  /// Frees the kept poses (after poses()).
+  void release();
 
  private:
   struct Kept {

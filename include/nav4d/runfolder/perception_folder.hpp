@@ -32,6 +32,14 @@ class PerceptionFolder {
                                       const cv::Mat& right, const Eigen::Isometry3d& t_world_cam,
                                       const Eigen::Vector3d& v_world);
   [[nodiscard]] std::size_t frames() const { return frames_.size(); }
+  /// What the summary and regions.json keep of each frame (its images are written and let go).
+  struct FrameDigest {
+    std::int64_t t_ns = 0;
+    bool has_previous = false;
+    double moving_share = 0.0;
+    double median_abs_residual_m = 0.0;
+    std::vector<perception::Region> regions;
+  };
   /// Writes frames.json, obstacles.json, regions.json and map4d.ply; returns the summary.
   [[nodiscard]] nlohmann::json finish(double c);
 
@@ -39,7 +47,8 @@ class PerceptionFolder {
   std::filesystem::path dir_;
   perception::Perceiver& perceiver_;
   std::size_t every_;
-  std::vector<perception::FrameResult> frames_;
+  std::vector<FrameDigest> frames_;
+  perception::FrameResult last_;
   nlohmann::json written_ = nlohmann::json::array();  ///< the frames with pictures
   double stereo_ms_ = 0.0, total_ms_ = 0.0;
 };

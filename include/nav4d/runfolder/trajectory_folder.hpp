@@ -21,7 +21,7 @@ struct TrajectoryFolderOptions {
   std::optional<WorldFrame> truth_frame;             ///< the truth's own (Recording::truth_frame)
   bool keep_poses = false;                           ///< also keep every pose (all_poses())
   std::int64_t head_ns = 0;                          ///< keep the poses and truth of the run's first head_ns
-  std::size_t picture_poses = std::size_t{1} << 16;  ///< the decimated copy's capacity
+  std::size_t picture_poses = std::size_t{1} << 15;  ///< the decimated copy's capacity
 };
 
 /// Writes a positioned recording's trajectory files as its poses and truth come (in time order,
@@ -43,6 +43,11 @@ class TrajectoryFolder {
   [[nodiscard]] std::optional<eval::RunAccuracy> score(bool positions) const;
   /// The grid the score was taken on, s (0: every pose).
   [[nodiscard]] double score_grid_s() const { return scorer_.grid_s(); }
+  /// Frees the score's samples and the decimated copy (once score() and picture_poses() are taken).
+  void release() {
+    scorer_.release();
+    decimator_.release();
+  }
   /// Every pose (keep_poses) and the head (head_ns) of poses and truth.
   [[nodiscard]] std::vector<imu::Pose4D>& all_poses() { return all_; }
   [[nodiscard]] const std::vector<imu::Pose4D>& head_poses() const { return head_; }
