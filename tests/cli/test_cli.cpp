@@ -340,6 +340,40 @@ TEST(Cli, SimulateRunEvalRoundTrip) {
 // A 10-minute gap in a recording's IMU stream (every file's rows after 10 s shifted by 600 s):
 // not integrated across, said on the terminal and in summary.json; --max-gap inf integrates it and
 // runs away.
+// A run longer than the score's pose limit and the smoother's window, and an ASL folder longer
+// than one read chunk: every row written, the score taken on a time grid and said so, the
+// smoothing windowed, the report drawn (from the decimated copy), and `nav4d report` on the folder.
+TEST(Cli, LongRunsStreamWithTheScoreOnAGrid) {
+  const auto d = fresh_dir();
+  const auto r = run_cli("run --duration 700 --c 299792458 --smooth --no-perception --quiet --out " + q(d / "out"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(read_all(d / "out/summary.json"));
+  EXPECT_EQ(j["samples"], 140001);
+  EXPECT_DOUBLE_EQ(j["accuracy"]["scored_every_s"].get<double>(), 1.0 / 128.0);  // 1/512 s doubled twice
+  EXPECT_GT(j["accuracy"]["matched_poses"].get<int>(), 89000);
+  EXPECT_LT(j["accuracy"]["ate_percent_of_distance"].get<double>(), 2.0);
+  EXPECT_TRUE(j["smoothed"].get<bool>());
+  std::istringstream rows(read_all(d / "out/trajectory4d.csv"));
+  std::size_t lines = 0;
+  for (std::string line; std::getline(rows, line);) ++lines;
+  EXPECT_EQ(lines, 140002u);  // header and every pose
+  EXPECT_TRUE(fs::exists(d / "out/report.html"));
+  ASSERT_EQ(run_cli("report " + q(d / "out")).exit_code, 0);
+  // An ASL folder of 80 001 samples: two read chunks, the same trajectory as the built-in run of
+  // the same walk.
+  ASSERT_EQ(run_cli("simulate --duration 400 --seed 3 --out " + q(d / "rec")).exit_code, 0);
+  ASSERT_EQ(run_cli("run " + q(d / "rec") + " --c 299792458 --no-report --quiet --out " + q(d / "asl")).exit_code, 0);
+  ASSERT_EQ(
+      run_cli("run --duration 400 --seed 3 --c 299792458 --no-perception --no-report --quiet --out " + q(d / "walk"))
+          .exit_code,
+      0);
+  const auto a = nlohmann::json::parse(read_all(d / "asl/summary.json"));
+  const auto w = nlohmann::json::parse(read_all(d / "walk/summary.json"));
+  EXPECT_EQ(a["recording"]["imu_samples"], 80001);
+  EXPECT_EQ(a["recording"]["mag_samples"], w["recording"]["mag_samples"]);
+  EXPECT_NEAR(a["distance_m"].get<double>(), w["distance_m"].get<double>(), 1e-3);
+}
+
 TEST(Cli, LongImuGapIsResetAndReported) {
   const auto d = fresh_dir();
   ASSERT_EQ(run_cli("simulate --seed 2 --duration 30 --out " + q(d / "rec")).exit_code, 0);
