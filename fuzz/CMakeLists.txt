@@ -2,8 +2,8 @@
 # Each links only the module it fuzzes; the stereo readers are built from their one source file
 # (the matcher's vector kernels are GCC-only), with OpenCV.
 set(nav4d_fuzz_targets
-  csv_log=io asl_imu=io sensor_yaml=io indoor_trace=io floor_info=io gnss=io trajectory=io
-  pfm=stereo_io middlebury_calib=stereo_io scenario=planning ros_map=planning magmap=indoor)
+  csv_log=io asl_imu=io sensor_yaml=io indoor_trace=io floor_info=io gnss=io trajectory=io broad_hdf5=io
+  pfm=stereo_io middlebury_calib=stereo_io png=stereo_io scenario=planning ros_map=planning magmap=indoor)
 add_custom_target(nav4d_fuzzers)
 foreach(entry IN LISTS nav4d_fuzz_targets)
   string(REPLACE "=" ";" parts "${entry}")

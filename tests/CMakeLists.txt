@@ -31,8 +31,9 @@ nav4d_test(test_imu
   SOURCES imu/test_ins_filter.cpp imu/test_stationary_detector.cpp imu/test_positioner4d.cpp imu/test_pose4d.cpp
   DEPS nav4d::imu nav4d::sim nav4d::io nav4d::eval)
 nav4d_test(test_sim SOURCES sim/test_walk_simulator.cpp sim/test_motion_simulator.cpp DEPS nav4d::sim)
-nav4d_test(test_io SOURCES io/test_recording_io.cpp io/test_trajectory_io.cpp DEPS nav4d::io nav4d::sim)
-nav4d_test(test_fuzz_findings SOURCES fuzz/test_fuzz_findings.cpp DEPS nav4d::io nav4d::stereo nav4d::planning)
+# hdf5: the tests write small BROAD trials (support/broad_file.hpp).
+nav4d_test(test_io SOURCES io/test_recording_io.cpp io/test_trajectory_io.cpp DEPS nav4d::io nav4d::sim hdf5::hdf5)
+nav4d_test(test_fuzz_findings SOURCES fuzz/test_fuzz_findings.cpp DEPS nav4d::io nav4d::stereo nav4d::planning hdf5::hdf5)
 nav4d_test(test_indoor SOURCES indoor/test_indoor.cpp DEPS nav4d::indoor)
 nav4d_test(test_eval SOURCES eval/test_trajectory_metrics.cpp DEPS nav4d::eval)
 nav4d_test(test_real_data SOURCES real/test_real_positioning.cpp DEPS nav4d::jobs)

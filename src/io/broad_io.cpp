@@ -2,10 +2,14 @@
 /// @brief BROAD benchmark trials (HDF5, libhdf5 C API).
 #include <hdf5.h>
 
+#include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <memory>
+#include <span>
+#include <string>
 #include <vector>
 
 #include "nav4d/core/error.hpp"
@@ -24,6 +28,80 @@ struct H5Handle {
   }
 };
 
+/// Deflate's largest expansion: n compressed bytes inflate to at most about 1032 n.
+constexpr double kMaxInflation = 1032.0;
+
+/// Refuses a dataset whose storage cannot hold what it declares, before anything is allocated or
+/// read for it: a corrupt extent asks for terabytes, and libhdf5 1.10 reads past the end of a
+/// compact dataset's bytes or of a chunk stored smaller than its shape. Unfiltered data is in the
+/// file as it is; filtered (compressed) data inflates at most kMaxInflation times, whatever its
+/// filters; no stored size counts beyond the file's. A chunk is at most the dataset's maximum
+/// extent on each axis (libhdf5's own rule when it writes one).
+void check_storage(hid_t file, hid_t ds, hid_t space, const std::string& fname, const char* name) {
+  const H5Handle ftype{H5Dget_type(ds), H5Tclose};
+  const std::size_t element = ftype.id < 0 ? 0 : H5Tget_size(ftype.id);
+  const H5Handle dcpl{H5Dget_create_plist(ds), H5Pclose};
+  const int filters = dcpl.id < 0 ? -1 : H5Pget_nfilters(dcpl.id);
+  const int rank = H5Sget_simple_extent_ndims(space);
+  hsize_t dims[H5S_MAX_RANK] = {};
+  hsize_t maxdims[H5S_MAX_RANK] = {};
+  hsize_t file_size = 0;
+  if (element == 0 || filters < 0 || rank < 0 || H5Sget_simple_extent_dims(space, dims, maxdims) < 0 ||
+      H5Fget_filesize(file, &file_size) < 0) {
+    throw ParseError(fname, 0, name, "cannot read the dataset's type or storage");
+  }
+  const double inflation = filters > 0 ? kMaxInflation : 1.0;
+  const auto bytes = [&](const hsize_t* extent) {
+    double b = static_cast<double>(element);
+    for (int u = 0; u < rank; ++u) b *= static_cast<double>(extent[u]);
+    return b;
+  };
+  const double declared = bytes(dims);
+  const double stored = static_cast<double>(std::min<hsize_t>(H5Dget_storage_size(ds), file_size));
+  if (declared > inflation * stored) {
+    std::string shape;
+    for (int u = 0; u < rank; ++u) shape += (u ? " x " : "") + std::to_string(dims[u]);
+    throw ParseError(fname, 0, name,
+                     "declares " + shape + " values of " + std::to_string(element) + " bytes, but the file holds " +
+                         std::to_string(static_cast<std::uint64_t>(stored)) + " bytes of it" +
+                         (filters > 0 ? " compressed" : ""));
+  }
+  if (H5Pget_layout(dcpl.id) != H5D_CHUNKED) return;
+  hsize_t chunk[H5S_MAX_RANK] = {};
+  if (H5Pget_chunk(dcpl.id, H5S_MAX_RANK, chunk) != rank) throw ParseError(fname, 0, name, "chunks of another rank");
+  for (int u = 0; u < rank; ++u) {
+    if (chunk[u] == 0 || (maxdims[u] != H5S_UNLIMITED && chunk[u] > maxdims[u])) {
+      throw ParseError(fname, 0, name,
+                       "chunks of " + std::to_string(chunk[u]) + " along axis " + std::to_string(u) +
+                           " exceed the dataset's " + std::to_string(maxdims[u]));
+    }
+  }
+  const double chunk_bytes = bytes(chunk);
+  hsize_t chunks = 0;
+  if (H5Dget_num_chunks(ds, space, &chunks) < 0) throw ParseError(fname, 0, name, "cannot read the chunk index");
+  const unsigned all_skipped = (1U << std::min(filters, 31)) - 1U;  // the filter mask of a chunk stored raw
+  // Each chunk's stored size against its shape; the first kCheckedChunks only, since libhdf5 1.10
+  // finds the i-th chunk by walking its index (BROAD's datasets are one chunk each).
+  constexpr hsize_t kCheckedChunks = 4096;
+  for (hsize_t i = 0; i < std::min(chunks, kCheckedChunks); ++i) {
+    hsize_t offset[H5S_MAX_RANK] = {};
+    unsigned mask = 0;
+    haddr_t addr = 0;
+    hsize_t size = 0;
+    if (H5Dget_chunk_info(ds, space, i, offset, &mask, &addr, &size) < 0) {
+      throw ParseError(fname, 0, name, "cannot read chunk " + std::to_string(i));
+    }
+    const bool raw = filters == 0 || (mask & all_skipped) == all_skipped;
+    const double held = static_cast<double>(size);
+    if (size > file_size || (raw ? held < chunk_bytes : chunk_bytes > kMaxInflation * held)) {
+      throw ParseError(fname, 0, name,
+                       "chunk " + std::to_string(i) + " is stored in " + std::to_string(size) + " bytes" +
+                           (raw ? " uncompressed" : " compressed") + " for " +
+                           std::to_string(static_cast<std::uint64_t>(chunk_bytes)) + " bytes of data");
+    }
+  }
+}
+
 std::vector<double> read_matrix(hid_t file, const std::string& fname, const char* name, std::size_t cols,
                                 std::size_t& rows) {
   if (H5Lexists(file, name, H5P_DEFAULT) <= 0) {
@@ -33,8 +111,11 @@ std::vector<double> read_matrix(hid_t file, const std::string& fname, const char
   if (ds.id < 0) throw ParseError(fname, 0, name, "cannot open dataset");
   H5Handle space{H5Dget_space(ds.id), H5Sclose};
   const int rank = H5Sget_simple_extent_ndims(space.id);
-  hsize_t dims[2] = {0, 0};
-  H5Sget_simple_extent_dims(space.id, dims, nullptr);
+  // The rank first: H5Sget_simple_extent_dims writes one extent per dimension, up to H5S_MAX_RANK.
+  hsize_t dims[H5S_MAX_RANK] = {};
+  if (rank >= 1 && rank <= 2 && H5Sget_simple_extent_dims(space.id, dims, nullptr) < 0) {
+    throw ParseError(fname, 0, name, "cannot read the dataset's shape");
+  }
   const std::size_t c = rank == 1 ? 1 : static_cast<std::size_t>(dims[1]);
   if ((rank != 1 && rank != 2) || c != cols) {
     throw ParseError(fname, 0, name,
@@ -42,6 +123,23 @@ std::vector<double> read_matrix(hid_t file, const std::string& fname, const char
                          std::to_string(c) + " columns");
   }
   rows = static_cast<std::size_t>(dims[0]);
+  {
+    // Numbers of at most 8 bytes (BROAD's are float64). A corrupt element size (1544 bytes, say)
+    // made libhdf5 1.10 copy that much per value out of the shorter chunk it had decompressed.
+    const H5Handle ftype{H5Dget_type(ds.id), H5Tclose};
+    const H5T_class_t cls = H5Tget_class(ftype.id);
+    const std::size_t size = H5Tget_size(ftype.id);
+    if ((cls != H5T_FLOAT && cls != H5T_INTEGER) || size == 0 || size > 8) {
+      const std::string kind = cls == H5T_FLOAT     ? "floats"
+                               : cls == H5T_INTEGER ? "integers"
+                               : cls == H5T_STRING
+                                   ? "strings"
+                                   : "values of HDF5 type class " + std::to_string(static_cast<int>(cls));
+      throw ParseError(fname, 0, name,
+                       "expected numbers (float64), got " + kind + " of " + std::to_string(size) + " bytes");
+    }
+  }
+  check_storage(file, ds.id, space.id, fname, name);
   std::vector<double> data(rows * cols);
   if (H5Dread(ds.id, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()) < 0) {
     throw ParseError(fname, 0, name, "cannot read as float64");
@@ -54,12 +152,21 @@ std::vector<double> read_mask(hid_t file, const std::string& fname, const char* 
   H5Handle ds{H5Dopen2(file, name, H5P_DEFAULT), H5Dclose};
   if (ds.id < 0) throw ParseError(fname, 0, name, "cannot open dataset");
   H5Handle space{H5Dget_space(ds.id), H5Sclose};
-  hsize_t dims[2] = {0, 0};
   const int rank = H5Sget_simple_extent_ndims(space.id);
-  H5Sget_simple_extent_dims(space.id, dims, nullptr);
+  hsize_t dims[H5S_MAX_RANK] = {};  // see read_matrix
+  if (rank >= 1 && rank <= 2 && H5Sget_simple_extent_dims(space.id, dims, nullptr) < 0) {
+    throw ParseError(fname, 0, name, "cannot read the dataset's shape");
+  }
   if (rank != 1 && !(rank == 2 && dims[1] == 1)) throw ParseError(fname, 0, name, "expected shape N");
   rows = static_cast<std::size_t>(dims[0]);
   H5Handle ftype{H5Dget_type(ds.id), H5Tclose};
+  // An integer or enum; another class (a variable-length string, say) would be read as raw bytes,
+  // and what libhdf5 allocates for variable-length data would never be freed.
+  const H5T_class_t cls = H5Tget_class(ftype.id);
+  if ((cls != H5T_INTEGER && cls != H5T_ENUM) || H5Tget_size(ftype.id) > 8) {
+    throw ParseError(fname, 0, name, "expected an integer or enum dataset");
+  }
+  check_storage(file, ds.id, space.id, fname, name);
   H5Handle mtype{H5Tget_native_type(ftype.id, H5T_DIR_ASCEND), H5Tclose};
   const std::size_t size = H5Tget_size(mtype.id);
   if (size != 1 && size != 2 && size != 4 && size != 8) throw ParseError(fname, 0, name, "unsupported element size");
@@ -101,46 +208,46 @@ std::vector<double> read_mask(hid_t file, const std::string& fname, const char* 
   return out;
 }
 
-}  // namespace
-
-imu::Recording read_broad(const std::filesystem::path& path, const ReadOptions& options) {
-  const std::string fname = path.string();
-  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // errors are reported by us, not printed
-  H5Handle file{H5Fopen(fname.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose};
-  if (file.id < 0) throw IoError("cannot open '" + fname + "' as HDF5");
+/// The trial in an open file; `fname` names it in errors and in Recording::source.
+imu::Recording read_trial(hid_t file, const std::string& fname, const ReadOptions& options) {
   double rate = 0.0;
   {
-    if (H5Aexists(file.id, "sampling_rate") <= 0) {
+    if (H5Aexists(file, "sampling_rate") <= 0) {
       throw ParseError(fname, 0, "sampling_rate", "root attribute 'sampling_rate' is missing");
     }
-    H5Handle attr{H5Aopen(file.id, "sampling_rate", H5P_DEFAULT), H5Aclose};
+    H5Handle attr{H5Aopen(file, "sampling_rate", H5P_DEFAULT), H5Aclose};
+    // One number: H5Aread writes every element of the attribute to `rate`.
+    const H5Handle space{H5Aget_space(attr.id), H5Sclose};
+    if (H5Sget_simple_extent_npoints(space.id) != 1) {
+      throw ParseError(fname, 0, "sampling_rate", "expected one number");
+    }
     if (H5Aread(attr.id, H5T_NATIVE_DOUBLE, &rate) < 0 || !(rate > 0) || !std::isfinite(rate)) {
       throw ParseError(fname, 0, "sampling_rate", "must be a finite number > 0");
     }
   }
   std::size_t n = 0;
   std::size_t n2 = 0;
-  const auto gyr = read_matrix(file.id, fname, "imu_gyr", 3, n);
-  const auto acc = read_matrix(file.id, fname, "imu_acc", 3, n2);
+  const auto gyr = read_matrix(file, fname, "imu_gyr", 3, n);
+  const auto acc = read_matrix(file, fname, "imu_acc", 3, n2);
   if (n2 != n) throw ParseError(fname, 0, "imu_acc", "row count differs from imu_gyr");
   std::vector<double> mag;
-  if (H5Lexists(file.id, "imu_mag", H5P_DEFAULT) > 0) {
-    mag = read_matrix(file.id, fname, "imu_mag", 3, n2);
+  if (H5Lexists(file, "imu_mag", H5P_DEFAULT) > 0) {
+    mag = read_matrix(file, fname, "imu_mag", 3, n2);
     if (n2 != n) throw ParseError(fname, 0, "imu_mag", "row count differs from imu_gyr");
   }
   std::vector<double> quat;
   std::vector<double> pos;
   std::vector<double> movement;
-  if (H5Lexists(file.id, "opt_quat", H5P_DEFAULT) > 0) {
-    quat = read_matrix(file.id, fname, "opt_quat", 4, n2);
+  if (H5Lexists(file, "opt_quat", H5P_DEFAULT) > 0) {
+    quat = read_matrix(file, fname, "opt_quat", 4, n2);
     if (n2 != n) throw ParseError(fname, 0, "opt_quat", "row count differs from imu_gyr");
   }
-  if (H5Lexists(file.id, "opt_pos", H5P_DEFAULT) > 0) {
-    pos = read_matrix(file.id, fname, "opt_pos", 3, n2);
+  if (H5Lexists(file, "opt_pos", H5P_DEFAULT) > 0) {
+    pos = read_matrix(file, fname, "opt_pos", 3, n2);
     if (n2 != n) throw ParseError(fname, 0, "opt_pos", "row count differs from imu_gyr");
   }
-  if (H5Lexists(file.id, "movement", H5P_DEFAULT) > 0) {
-    movement = read_mask(file.id, fname, "movement", n2);
+  if (H5Lexists(file, "movement", H5P_DEFAULT) > 0) {
+    movement = read_mask(file, fname, "movement", n2);
     if (n2 != n) throw ParseError(fname, 0, "movement", "row count differs from imu_gyr");
   }
   imu::Recording rec;
@@ -181,6 +288,34 @@ imu::Recording read_broad(const std::filesystem::path& path, const ReadOptions& 
   }
   detail::finish_recording(rec, fname);
   return rec;
+}
+
+}  // namespace
+
+imu::Recording read_broad(const std::filesystem::path& path, const ReadOptions& options) {
+  const std::string fname = path.string();
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // errors are reported by us, not printed
+  const H5Handle file{H5Fopen(fname.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose};
+  if (file.id < 0) throw IoError("cannot open '" + fname + "' as HDF5");
+  return read_trial(file.id, fname, options);
+}
+
+imu::Recording read_broad(std::span<const std::byte> image, const std::string& name, const ReadOptions& options) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  if (image.empty()) throw IoError("cannot open '" + name + "' as HDF5: it is empty");
+  // The core driver without a backing store, given the image (libhdf5 copies it). On open it
+  // refuses a name that exists on disk, and takes two open files of one name for one file: each
+  // image gets a name of its own under a folder that does not exist.
+  static std::atomic<unsigned long long> images{0};
+  const std::string h5name = "nav4d-hdf5-image.absent/" + std::to_string(images++);
+  const H5Handle fapl{H5Pcreate(H5P_FILE_ACCESS), H5Pclose};
+  void* bytes = const_cast<std::byte*>(image.data());
+  if (fapl.id < 0 || H5Pset_fapl_core(fapl.id, 1 << 16, 0) < 0 || H5Pset_file_image(fapl.id, bytes, image.size()) < 0) {
+    throw IoError("cannot open '" + name + "' as HDF5: libhdf5 refused the in-memory image");
+  }
+  const H5Handle file{H5Fopen(h5name.c_str(), H5F_ACC_RDONLY, fapl.id), H5Fclose};
+  if (file.id < 0) throw IoError("cannot open '" + name + "' as HDF5");
+  return read_trial(file.id, name, options);
 }
 
 }  // namespace nav4d::io

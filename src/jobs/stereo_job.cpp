@@ -125,9 +125,7 @@ stereo::StereoMetrics stereo_evaluate(const StereoEvalOptions& o) {
   const cv::Mat gt = stereo::read_disparity(o.ground_truth, o.gt_scale);
   cv::Mat mask;
   if (o.mask) {
-    if (!fs::exists(*o.mask)) throw IoError("mask '" + o.mask->string() + "' does not exist");
-    mask = cv::imread(o.mask->string(), cv::IMREAD_GRAYSCALE);
-    if (mask.empty()) throw IoError("cannot decode mask '" + o.mask->string() + "'");
+    mask = stereo::read_image(*o.mask, cv::IMREAD_GRAYSCALE, "mask");
   }
   if (est.size() != gt.size()) {
     throw InvalidArgument("estimate " + o.estimate.string() + " is " + std::to_string(est.cols) + "x" +

@@ -12,6 +12,7 @@
 
 #include "nav4d/core/error.hpp"
 #include "nav4d/core/format.hpp"
+#include "nav4d/stereo/stereo_io.hpp"
 
 namespace nav4d::stereo {
 namespace {
@@ -96,12 +97,15 @@ PairReader::Pair PairReader::read(std::size_t i) const {
   const Frame& f = frames_[i];
   Pair p;
   p.t_ns = f.t_ns;
-  const cv::Mat l = cv::imread(f.left.string(), cv::IMREAD_GRAYSCALE);
-  const cv::Mat r = cv::imread(f.right.string(), cv::IMREAD_GRAYSCALE);
-  if (l.empty() || r.empty()) {
-    p.unreadable = l.empty() ? f.left : f.right;
-    p.problem = "cannot decode image '" + p.unreadable.string() + "' (unreadable or truncated)";
-    return p;
+  cv::Mat l, r;
+  for (const auto& [img, path] : {std::pair{&l, &f.left}, std::pair{&r, &f.right}}) {
+    try {
+      *img = read_image(*path, cv::IMREAD_GRAYSCALE);
+    } catch (const IoError& e) {
+      p.unreadable = *path;
+      p.problem = e.what();
+      return p;
+    }
   }
   // A frame of another size (a camera swapped or re-configured mid-recording) is skipped like an
   // unreadable one rather than stopping the run.

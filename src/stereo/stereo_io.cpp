@@ -89,12 +89,22 @@ StereoCalib read_middlebury_calib(const fs::path& file) {
   return c;
 }
 
+cv::Mat read_image(const fs::path& file, int flags, const std::string& what) {
+  if (!fs::exists(file)) throw IoError(what + " '" + file.string() + "' does not exist");
+  cv::Mat image;
+  try {
+    image = cv::imread(file.string(), flags);
+  } catch (const cv::Exception& e) {  // a header beyond OpenCV's size limits, or no memory for it
+    throw IoError("cannot decode " + what + " '" + file.string() + "' (OpenCV refused it: " + e.err + ")");
+  }
+  if (image.empty()) throw IoError("cannot decode " + what + " '" + file.string() + "' (unreadable or truncated)");
+  return image;
+}
+
 StereoPair read_pair(const fs::path& left, const fs::path& right, const std::optional<fs::path>& calib) {
   StereoPair p;
   for (const auto& [path, img] : {std::pair{left, &p.left}, std::pair{right, &p.right}}) {
-    if (!fs::exists(path)) throw IoError("image '" + path.string() + "' does not exist");
-    *img = cv::imread(path.string(), cv::IMREAD_COLOR);  // palette PNGs decode through the palette
-    if (img->empty()) throw IoError("cannot decode image '" + path.string() + "' (unreadable or truncated)");
+    *img = read_image(path, cv::IMREAD_COLOR);  // palette PNGs decode through the palette
   }
   if (p.left.size() != p.right.size()) {
     throw IoError("left image " + left.string() + " is " + std::to_string(p.left.cols) + "x" +
@@ -161,8 +171,7 @@ cv::Mat read_pfm(const fs::path& file) {
 
 cv::Mat read_disparity(const fs::path& file, double scale) {
   if (file.extension() == ".pfm") return read_pfm(file);
-  const cv::Mat raw = cv::imread(file.string(), cv::IMREAD_ANYDEPTH | cv::IMREAD_GRAYSCALE);
-  if (raw.empty()) throw IoError("cannot decode disparity image '" + file.string() + "'");
+  const cv::Mat raw = read_image(file, cv::IMREAD_ANYDEPTH | cv::IMREAD_GRAYSCALE, "disparity image");
   if (!(scale > 0)) throw InvalidArgument("ground-truth scale = " + fmt_num(scale) + " must be > 0");
   cv::Mat d;
   raw.convertTo(d, CV_32F, 1.0 / scale);

@@ -8,11 +8,13 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <span>
 
 #include "nav4d/core/error.hpp"
 #include "nav4d/core/format.hpp"
 #include "nav4d/io/camera_io.hpp"
 #include "nav4d/sim/walk_simulator.hpp"
+#include "support/broad_file.hpp"
 #include "support/data_dir.hpp"
 #include "support/temp_dir.hpp"
 
@@ -309,6 +311,119 @@ TEST(CameraYaml, LineNumbersAreTheFilesAfterTheYamlDirective) {
     FAIL();
   } catch (const ParseError& e) {
     EXPECT_EQ(e.line(), 4U);  // intrinsics is on line 4 of the file
+  }
+}
+
+// The BROAD reader from a file and from the file's bytes in memory (the fuzz harness's way in):
+// one recording, only the name it goes by differs.
+TEST(BroadIo, ReadsTheSameFromTheFileAndFromItsBytes) {
+  const auto d = fresh_dir();
+  const auto path = d / "trial.hdf5";
+  test::write_broad(path, 16);
+  const imu::Recording a = read_recording(path);
+  const std::vector<std::byte> bytes = test::file_bytes(path);
+  const imu::Recording b = read_broad(std::span(bytes), "memory:trial.hdf5");
+  EXPECT_EQ(a.source, path.string());
+  EXPECT_EQ(b.source, "memory:trial.hdf5");
+  for (const auto* r : {&a, &b}) {
+    EXPECT_EQ(r->format, imu::RecordingFormat::kBroad);
+    EXPECT_EQ(r->truth_frame, WorldFrame::kEnu);
+  }
+  ASSERT_EQ(a.imu.size(), 16U);
+  ASSERT_EQ(b.imu.size(), a.imu.size());
+  ASSERT_EQ(b.mag.size(), a.mag.size());
+  ASSERT_EQ(b.truth.size(), a.truth.size());
+  for (std::size_t i = 0; i < a.imu.size(); ++i) {
+    EXPECT_EQ(b.imu[i].t_ns, a.imu[i].t_ns);
+    EXPECT_EQ(b.imu[i].gyro_radps, a.imu[i].gyro_radps);
+    EXPECT_EQ(b.imu[i].accel_mps2, a.imu[i].accel_mps2);
+    EXPECT_EQ(b.mag[i].field_ut, a.mag[i].field_ut);
+    EXPECT_EQ(b.truth[i].t_ns, a.truth[i].t_ns);
+    EXPECT_EQ(b.truth[i].orientation_valid, a.truth[i].orientation_valid);
+    EXPECT_EQ(b.truth[i].q_world_body.coeffs(), a.truth[i].q_world_body.coeffs());
+    EXPECT_EQ(b.truth[i].position_valid, a.truth[i].position_valid);
+    EXPECT_EQ(b.truth[i].p_world, a.truth[i].p_world);
+    EXPECT_EQ(b.truth[i].scored, a.truth[i].scored);
+  }
+  // What the file holds: t = i / 285.714 Hz, the NaN reference rows invalid, the mask 4..11.
+  EXPECT_EQ(a.imu[1].t_ns, 3500004);
+  EXPECT_FALSE(a.truth[5].orientation_valid);
+  EXPECT_FALSE(a.truth[6].position_valid);
+  EXPECT_TRUE(a.truth[6].orientation_valid);
+  EXPECT_EQ(std::count_if(a.truth.begin(), a.truth.end(), [](const auto& g) { return g.scored; }), 8);
+  // Again from the same bytes (libhdf5 sees a file of another name each time).
+  EXPECT_EQ(read_broad(std::span(bytes), "again").imu.size(), 16U);
+}
+
+TEST(BroadIo, BytesThatAreNoHdf5FileAreAnIoErrorNamingThem) {
+  EXPECT_THAT([] { (void)read_broad(std::span<const std::byte>(), "empty.hdf5"); },
+              ::testing::ThrowsMessage<IoError>(HasSubstr("'empty.hdf5'")));
+  const std::string text = "not an HDF5 file";
+  EXPECT_THAT([&] { (void)read_broad(std::as_bytes(std::span(text)), "text.hdf5"); },
+              ::testing::ThrowsMessage<IoError>(HasSubstr("cannot open 'text.hdf5' as HDF5")));
+  const auto d = fresh_dir();
+  test::write_broad(d / "trial.hdf5", 16);
+  std::vector<std::byte> bytes = test::file_bytes(d / "trial.hdf5");
+  bytes.resize(bytes.size() / 2);
+  EXPECT_THAT([&] { (void)read_broad(std::span(bytes), "half.hdf5"); },
+              ::testing::ThrowsMessage<Error>(HasSubstr("half.hdf5")));
+}
+
+// Found reading the reader for its fuzz harness: a dataset of rank 3 had its three extents written
+// into an array of two (before the rank was checked).
+TEST(BroadIo, ADatasetOfRankThreeIsRefusedNamingIt) {
+  const auto d = fresh_dir();
+  {
+    const test::H5Out f(d / "rank3.hdf5");
+    test::write_broad_datasets(f.id(), 16, {"imu_gyr"});
+    const std::vector<double> v(16 * 3 * 2, 0.0);
+    test::h5_dataset(f.id(), "imu_gyr", H5T_IEEE_F64LE, {16, 3, 2}, v.data(), H5T_NATIVE_DOUBLE);
+  }
+  try {
+    (void)read_recording(d / "rank3.hdf5");
+    FAIL() << "no error";
+  } catch (const ParseError& e) {
+    EXPECT_EQ(e.field(), "imu_gyr");
+    EXPECT_THAT(e.what(), HasSubstr("got rank 3"));
+  }
+}
+
+// Likewise: libhdf5 writes every value of the attribute, four doubles into one.
+TEST(BroadIo, ASamplingRateOfSeveralValuesIsRefused) {
+  const auto d = fresh_dir();
+  {
+    const test::H5Out f(d / "rates.hdf5");
+    test::write_broad_datasets(f.id(), 16, {"sampling_rate"});
+    test::h5_attribute(f.id(), "sampling_rate", {285.714, 100.0, 200.0, 300.0});
+  }
+  try {
+    (void)read_recording(d / "rates.hdf5");
+    FAIL() << "no error";
+  } catch (const ParseError& e) {
+    EXPECT_EQ(e.field(), "sampling_rate");
+    EXPECT_THAT(e.what(), HasSubstr("expected one number"));
+  }
+}
+
+// Likewise: a mask of variable-length strings was read as raw bytes (pointers), and the strings
+// libhdf5 allocated for it were never freed.
+TEST(BroadIo, AMovementMaskOfStringsIsRefused) {
+  const auto d = fresh_dir();
+  {
+    const test::H5Out f(d / "strings.hdf5");
+    test::write_broad_datasets(f.id(), 16, {"movement"});
+    const hid_t str = H5Tcopy(H5T_C_S1);
+    H5Tset_size(str, H5T_VARIABLE);
+    const std::vector<const char*> v(16, "TRUE");
+    test::h5_dataset(f.id(), "movement", str, {16}, v.data(), str);
+    H5Tclose(str);
+  }
+  try {
+    (void)read_recording(d / "strings.hdf5");
+    FAIL() << "no error";
+  } catch (const ParseError& e) {
+    EXPECT_EQ(e.field(), "movement");
+    EXPECT_THAT(e.what(), HasSubstr("expected an integer or enum dataset"));
   }
 }
 

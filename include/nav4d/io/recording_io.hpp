@@ -4,8 +4,11 @@
 /// throws nav4d::ParseError ("file:line: field 'name': ...") or nav4d::IoError.
 #pragma once
 
+#include <cstddef>
 #include <filesystem>
 #include <optional>
+#include <span>
+#include <string>
 
 #include "nav4d/imu/imu_types.hpp"
 
@@ -39,6 +42,10 @@ struct ReadOptions {
 /// BROAD benchmark trial (HDF5): imu_gyr, imu_acc, imu_mag, opt_quat (w first), opt_pos,
 /// movement; attribute sampling_rate; t = i / sampling_rate.
 [[nodiscard]] imu::Recording read_broad(const std::filesystem::path& path, const ReadOptions& options = {});
+/// The same from the bytes of a BROAD file in memory (libhdf5's file image, nothing written to
+/// disk); `name` stands for the file in errors and in Recording::source.
+[[nodiscard]] imu::Recording read_broad(std::span<const std::byte> image, const std::string& name,
+                                        const ReadOptions& options = {});
 
 /// A comma2k19 segment (the folder holding processed_log/ and global_pose/, or a folder above
 /// it holding exactly one): the phone IMU (axes forward, right, down) and magnetometer (uT), the

@@ -27,6 +27,12 @@ struct StereoCalib {
 /// tolerated). Throws ParseError naming file:line and the key.
 [[nodiscard]] StereoCalib read_middlebury_calib(const std::filesystem::path& file);
 
+/// Decodes an image file as cv::imread(file, flags) does (the decoder chosen by the content, not
+/// the name); `what` names the file in errors ("image", "mask"). Throws IoError naming the file
+/// if it does not exist or cannot be decoded, also when its header declares a size OpenCV refuses
+/// (for those cv::imread throws rather than returning an empty image).
+[[nodiscard]] cv::Mat read_image(const std::filesystem::path& file, int flags, const std::string& what = "image");
+
 /// A stereo pair on disk.
 struct StereoPair {
   cv::Mat left;
