@@ -571,6 +571,18 @@ StreamRun run_positioning(RecordingSource& source, const PositionerSettings& set
     if (sinks.poses) sinks.poses(poses);
     poses.clear();
   };
+  // The poses (and the smoother's history) are handed on every kFlushEvery samples, whatever the
+  // chunk's size: what is held between hand-offs stays small.
+  constexpr std::size_t kFlushEvery = 4096;
+  const auto flush = [&] {
+    pos->drain(poses);
+    if (smooth) {
+      poses.clear();
+      pos->drain_history(history);
+      smoother->add(std::move(history), poses);
+    }
+    hand_on();
+  };
   while (source.next(chunk)) {
     if (!pos) {
       double rate = chunk.imu_rate_hz();
@@ -594,20 +606,19 @@ StreamRun run_positioning(RecordingSource& source, const PositionerSettings& set
     run.truth_samples += chunk.truth.size();
     if (sinks.chunk) sinks.chunk(chunk);
     mags.insert(mags.end(), chunk.mag.begin(), chunk.mag.end());
+    std::size_t since_flush = 0;
     for (const auto& s : chunk.imu) {
       while (!mags.empty() && mags.front().t_ns <= s.t_ns) {
         pos->push_mag(mags.front());
         mags.pop_front();
       }
       pos->push_imu(s);
+      if (++since_flush == kFlushEvery) {
+        flush();
+        since_flush = 0;
+      }
     }
-    pos->drain(poses);
-    if (smooth) {
-      poses.clear();
-      pos->drain_history(history);
-      smoother->add(std::move(history), poses);
-    }
-    hand_on();
+    flush();
     if (progress) progress(source.progress());
   }
   if (!pos || run.imu_samples < 2) {

@@ -355,57 +355,72 @@ imu::Recording read_asl(const fs::path& path, const ReadOptions& options) {
   return imu::read_all(source);
 }
 
-void write_asl(const imu::Recording& rec, const fs::path& dir) {
-  const fs::path root = dir / "mav0";
-  ensure_directory(root / "imu0");
-  write_file_atomically(root / "imu0" / "data.csv", [&](std::ostream& os) {
-    os << "#timestamp [ns],w_RS_S_x [rad s^-1],w_RS_S_y [rad s^-1],w_RS_S_z [rad s^-1],"
-          "a_RS_S_x [m s^-2],a_RS_S_y [m s^-2],a_RS_S_z [m s^-2]\n";
-    os << std::setprecision(12);
-    for (const auto& s : rec.imu) {
-      os << s.t_ns << ',' << s.gyro_radps.x() << ',' << s.gyro_radps.y() << ',' << s.gyro_radps.z() << ','
-         << s.accel_mps2.x() << ',' << s.accel_mps2.y() << ',' << s.accel_mps2.z() << '\n';
-    }
-  });
-  const imu::ImuNoise n = rec.noise.value_or(imu::ImuNoise{});
-  write_file_atomically(root / "imu0" / "sensor.yaml", [&](std::ostream& os) {
-    os << "%YAML:1.0\nsensor_type: imu\ncomment: " << rec.source << "\n"
+AslWriter::AslWriter(const fs::path& dir, const imu::Recording& info)
+    : root_(dir / "mav0"), source_(info.source), noise_(info.noise.value_or(imu::ImuNoise{})) {
+  ensure_directory(root_ / "imu0");
+  imu_.emplace(root_ / "imu0" / "data.csv");
+  imu_->stream() << "#timestamp [ns],w_RS_S_x [rad s^-1],w_RS_S_y [rad s^-1],w_RS_S_z [rad s^-1],"
+                    "a_RS_S_x [m s^-2],a_RS_S_y [m s^-2],a_RS_S_z [m s^-2]\n"
+                 << std::setprecision(12);
+}
+
+AslWriter::~AslWriter() = default;
+
+void AslWriter::add(const imu::Recording& chunk) {
+  if (rate_hz_ == 0.0) rate_hz_ = chunk.imu_rate_hz();
+  std::ostream& os = imu_->stream();
+  for (const auto& s : chunk.imu) {
+    os << s.t_ns << ',' << s.gyro_radps.x() << ',' << s.gyro_radps.y() << ',' << s.gyro_radps.z() << ','
+       << s.accel_mps2.x() << ',' << s.accel_mps2.y() << ',' << s.accel_mps2.z() << '\n';
+  }
+  if (!chunk.mag.empty() && !mag_) {
+    ensure_directory(root_ / "mag0");
+    mag_.emplace(root_ / "mag0" / "data.csv");
+    mag_->stream() << "#timestamp [ns],m_x [uT],m_y [uT],m_z [uT]\n" << std::setprecision(10);
+  }
+  for (const auto& m : chunk.mag) {
+    mag_->stream() << m.t_ns << ',' << m.field_ut.x() << ',' << m.field_ut.y() << ',' << m.field_ut.z() << '\n';
+  }
+  if (!chunk.truth.empty() && !truth_) {
+    ensure_directory(root_ / "state_groundtruth_estimate0");
+    truth_.emplace(root_ / "state_groundtruth_estimate0" / "data.csv");
+    truth_->stream() << "#timestamp, p_RS_R_x [m], p_RS_R_y [m], p_RS_R_z [m], q_RS_w [], q_RS_x [], q_RS_y [], "
+                        "q_RS_z [], v_RS_R_x [m s^-1], v_RS_R_y [m s^-1], v_RS_R_z [m s^-1], "
+                        "b_w_RS_S_x [rad s^-1], b_w_RS_S_y [rad s^-1], b_w_RS_S_z [rad s^-1], "
+                        "b_a_RS_S_x [m s^-2], b_a_RS_S_y [m s^-2], b_a_RS_S_z [m s^-2]\n"
+                     << std::setprecision(10);
+  }
+  for (const auto& g : chunk.truth) {
+    const Eigen::Vector3d v = g.v_world.value_or(Eigen::Vector3d::Zero());
+    const Eigen::Vector3d bw = g.gyro_bias.value_or(Eigen::Vector3d::Zero());
+    const Eigen::Vector3d ba = g.accel_bias.value_or(Eigen::Vector3d::Zero());
+    truth_->stream() << g.t_ns << ',' << g.p_world.x() << ',' << g.p_world.y() << ',' << g.p_world.z() << ','
+                     << g.q_world_body.w() << ',' << g.q_world_body.x() << ',' << g.q_world_body.y() << ','
+                     << g.q_world_body.z() << ',' << v.x() << ',' << v.y() << ',' << v.z() << ',' << bw.x() << ','
+                     << bw.y() << ',' << bw.z() << ',' << ba.x() << ',' << ba.y() << ',' << ba.z() << '\n';
+  }
+}
+
+void AslWriter::commit() {
+  imu_->commit();
+  write_file_atomically(root_ / "imu0" / "sensor.yaml", [&](std::ostream& os) {
+    os << "%YAML:1.0\nsensor_type: imu\ncomment: " << source_ << "\n"
        << "T_BS:\n  cols: 4\n  rows: 4\n  data: [1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0,\n"
        << "         0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0]\n"
-       << "rate_hz: " << rec.imu_rate_hz() << "\n"
-       << std::setprecision(6) << "gyroscope_noise_density: " << n.gyro_noise_density
-       << "\ngyroscope_random_walk: " << n.gyro_random_walk
-       << "\naccelerometer_noise_density: " << n.accel_noise_density
-       << "\naccelerometer_random_walk: " << n.accel_random_walk << "\n";
+       << "rate_hz: " << rate_hz_ << "\n"
+       << std::setprecision(6) << "gyroscope_noise_density: " << noise_.gyro_noise_density
+       << "\ngyroscope_random_walk: " << noise_.gyro_random_walk
+       << "\naccelerometer_noise_density: " << noise_.accel_noise_density
+       << "\naccelerometer_random_walk: " << noise_.accel_random_walk << "\n";
   });
-  if (!rec.mag.empty()) {
-    ensure_directory(root / "mag0");
-    write_file_atomically(root / "mag0" / "data.csv", [&](std::ostream& os) {
-      os << "#timestamp [ns],m_x [uT],m_y [uT],m_z [uT]\n" << std::setprecision(10);
-      for (const auto& m : rec.mag) {
-        os << m.t_ns << ',' << m.field_ut.x() << ',' << m.field_ut.y() << ',' << m.field_ut.z() << '\n';
-      }
-    });
-  }
-  if (!rec.truth.empty()) {
-    ensure_directory(root / "state_groundtruth_estimate0");
-    write_file_atomically(root / "state_groundtruth_estimate0" / "data.csv", [&](std::ostream& os) {
-      os << "#timestamp, p_RS_R_x [m], p_RS_R_y [m], p_RS_R_z [m], q_RS_w [], q_RS_x [], q_RS_y [], "
-            "q_RS_z [], v_RS_R_x [m s^-1], v_RS_R_y [m s^-1], v_RS_R_z [m s^-1], "
-            "b_w_RS_S_x [rad s^-1], b_w_RS_S_y [rad s^-1], b_w_RS_S_z [rad s^-1], "
-            "b_a_RS_S_x [m s^-2], b_a_RS_S_y [m s^-2], b_a_RS_S_z [m s^-2]\n"
-         << std::setprecision(10);
-      for (const auto& g : rec.truth) {
-        const Eigen::Vector3d v = g.v_world.value_or(Eigen::Vector3d::Zero());
-        const Eigen::Vector3d bw = g.gyro_bias.value_or(Eigen::Vector3d::Zero());
-        const Eigen::Vector3d ba = g.accel_bias.value_or(Eigen::Vector3d::Zero());
-        os << g.t_ns << ',' << g.p_world.x() << ',' << g.p_world.y() << ',' << g.p_world.z() << ','
-           << g.q_world_body.w() << ',' << g.q_world_body.x() << ',' << g.q_world_body.y() << ',' << g.q_world_body.z()
-           << ',' << v.x() << ',' << v.y() << ',' << v.z() << ',' << bw.x() << ',' << bw.y() << ',' << bw.z() << ','
-           << ba.x() << ',' << ba.y() << ',' << ba.z() << '\n';
-      }
-    });
-  }
+  if (mag_) mag_->commit();
+  if (truth_) truth_->commit();
+}
+
+void write_asl(const imu::Recording& rec, const fs::path& dir) {
+  AslWriter writer(dir, rec);
+  writer.add(rec);
+  writer.commit();
 }
 
 imu::Recording read_recording(const fs::path& path, const ReadOptions& options) {

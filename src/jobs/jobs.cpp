@@ -215,8 +215,12 @@ fs::path simulate(const SimulateOptions& options) {
     stereo::write_asl_cameras(sim::motion_stereo_sequence(rec, *options.motion), options.out_dir / "mav0");
     return options.out_dir;
   }
-  const imu::Recording rec = sim::simulate_walk(options.walk);
-  io::write_asl(rec, options.out_dir);
+  // The walk is generated and written chunk by chunk: a day-long recording in bounded memory.
+  sim::WalkSource source(options.walk);
+  io::AslWriter writer(options.out_dir, source.info());
+  imu::Recording chunk;
+  while (source.next(chunk)) writer.add(chunk);
+  writer.commit();
   return options.out_dir;
 }
 

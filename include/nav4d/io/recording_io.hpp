@@ -11,6 +11,7 @@
 #include <span>
 #include <string>
 
+#include "nav4d/core/atomic_file.hpp"
 #include "nav4d/imu/imu_types.hpp"
 #include "nav4d/imu/recording_source.hpp"
 
@@ -79,6 +80,26 @@ class AslSource final : public imu::RecordingSource {
 [[nodiscard]] imu::Recording read_comma2k19(const std::filesystem::path& path, const ReadOptions& options = {});
 /// The comma2k19 segment folder at or below `path` (up to four levels), if there is exactly one.
 [[nodiscard]] std::optional<std::filesystem::path> find_comma_segment(const std::filesystem::path& path);
+/// A recording written in the ASL layout chunk by chunk (write_asl's files and text): the data
+/// files grow as chunks come, sensor.yaml (with the first chunk's rate) is written at commit();
+/// nothing appears under the files' names before it.
+class AslWriter {
+ public:
+  /// `info`: the recording's source (sensor.yaml's comment) and noise model.
+  AslWriter(const std::filesystem::path& dir, const imu::Recording& info);
+  ~AslWriter();
+  AslWriter(const AslWriter&) = delete;
+  AslWriter& operator=(const AslWriter&) = delete;
+  void add(const imu::Recording& chunk);
+  void commit();
+
+ private:
+  std::filesystem::path root_;
+  std::string source_;
+  imu::ImuNoise noise_;
+  double rate_hz_ = 0.0;
+  std::optional<AtomicFile> imu_, mag_, truth_;
+};
 /// Writes a recording in the ASL layout under `dir` (dir/mav0/imu0/data.csv, sensor.yaml,
 /// mag0/data.csv, state_groundtruth_estimate0/data.csv). Files are written atomically.
 void write_asl(const imu::Recording& rec, const std::filesystem::path& dir);
