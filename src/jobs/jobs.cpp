@@ -124,7 +124,7 @@ RunResult run(const RunOptions& options) {
   r.summary_json = options.out_dir / run_files::kSummary;
   runfolder::TrajectoryFolderOptions fo;
   fo.frame = options.settings.frame;
-  fo.keep_poses = options.keep_poses || asl_perception || traj.has_value();
+  fo.keep_poses = !traj && (options.keep_poses || asl_perception);  // a whole-recording run has them already
   fo.head_ns = simulated_perception ? kSimulatedPerceptionHeadNs : 0;
   fo.truth_frame = stream ? stream->info().truth_frame : rec.truth_frame;
   runfolder::TrajectoryFolder folder(options.out_dir, fo);
@@ -189,8 +189,8 @@ RunResult run(const RunOptions& options) {
     PerceptionOptions po;
     po.settings.c = options.settings.c;
     po.time_offset_s = options.camera_time_offset_s;
-    summary.perception =
-        perceive_asl(*options.recording, folder.all_poses(), options.out_dir / run_files::kPerception, po);
+    summary.perception = perceive_asl(*options.recording, traj ? traj->poses : folder.all_poses(),
+                                      options.out_dir / run_files::kPerception, po);
   }
   const auto t_end = std::chrono::steady_clock::now();
   const auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
@@ -198,7 +198,7 @@ RunResult run(const RunOptions& options) {
   write_json(r.summary_json, runfolder::to_json(summary));
   r.summary = std::move(summary);
   if (options.report) r.report_html = report(options.out_dir, picture_poses, r.summary);
-  if (options.keep_poses) r.poses = std::move(folder.all_poses());
+  if (options.keep_poses) r.poses = traj ? std::move(traj->poses) : std::move(folder.all_poses());
   return r;
 }
 

@@ -151,12 +151,6 @@ IndoorInfo indoor_info(const indoor::IndoorRun& r, const IndoorSources& sources)
   return i;
 }
 
-RunSummary summary_of(const imu::Recording& rec, const imu::Trajectory4D& traj, const imu::PositionerSettings& settings,
-                      bool smooth) {
-  return summary_of(rec, {rec.imu.size(), rec.mag.size(), rec.truth.size()}, imu::figures_of(traj.poses),
-                    traj.poses.size(), traj.stats, traj.smoothed, settings, smooth);
-}
-
 RunSummary summary_of(const imu::Recording& info, const SampleCounts& counts, const imu::TrajectoryFigures& fig,
                       std::size_t poses, const imu::PositionerStats& st, bool smoothed,
                       const imu::PositionerSettings& settings, bool smooth) {

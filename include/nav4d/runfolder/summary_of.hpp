@@ -16,16 +16,14 @@
 
 namespace nav4d::runfolder {
 
-/// The summary of a positioned recording: its figures, the estimator's counts and the settings
-/// (without the references, accuracy, depth, perception and timing).
-[[nodiscard]] RunSummary summary_of(const imu::Recording& rec, const imu::Trajectory4D& traj,
-                                    const imu::PositionerSettings& settings, bool smooth);
 /// How many samples of each stream a recording had.
 struct SampleCounts {
   std::size_t imu = 0, mag = 0, truth = 0;
 };
-/// The same from what a streaming run keeps: the recording's description without its samples
-/// (RecordingSource::info), the counts, the trajectory's figures and pose count.
+/// The summary of a positioned recording: its figures, the estimator's counts and the settings
+/// (without the references, accuracy, depth, perception and timing), from what a run keeps: the
+/// recording's description without its samples (RecordingSource::info), the counts, the
+/// trajectory's figures and pose count.
 [[nodiscard]] RunSummary summary_of(const imu::Recording& info, const SampleCounts& counts,
                                     const imu::TrajectoryFigures& figures, std::size_t poses,
                                     const imu::PositionerStats& stats, bool smoothed,
