@@ -4,13 +4,18 @@
 /// (must agree: same lattice) and the minimum clearance of every plan.
 /// Usage: plan_random [--seeds N] [--repeat N] [--obstacles N] [--size N] [--resolution M] [--steps-per-cell N]
 /// [--no-astar]
-///        [--heuristic true-distance|octile]  (the same heuristic for both planners)
+///        [--heuristic true-distance|octile]  (the same heuristic for both planners) [--cold]
+/// --cold: also the cold figure: `nav4d plan --random` on each seed's scenario as a user calls it,
+/// a fresh process per seed (plan.json's planning_ms, and the process's wall time with its
+/// pictures and report). NAV4D_CLI overrides the nav4d executable.
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <string>
 #include <vector>
 
+#include "cold_calls.hpp"
 #include "nav4d/core/memory.hpp"
 #include "nav4d/core/statistics.hpp"
 #include "nav4d/planning/planner.hpp"
@@ -24,7 +29,7 @@ double median(const std::vector<double>& v) { return nav4d::median(v).value_or(0
 static int run(int argc, char** argv) {
   int seeds = 50, obstacles = 100, size = 256, spc = nav4d::planning::PlannerSettings{}.steps_per_cell, repeat = 1;
   double resolution = 0.25;
-  bool astar = true;
+  bool astar = true, cold = false;
   planning::Heuristic heuristic = planning::Heuristic::kTrueDistance;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -41,6 +46,8 @@ static int run(int argc, char** argv) {
       spc = next();
     else if (a == "--no-astar")
       astar = false;
+    else if (a == "--cold")
+      cold = true;
     else if (a == "--heuristic" && i + 1 < argc) {
       const std::string v = argv[++i];
       if (v != "true-distance" && v != "octile") {
@@ -53,6 +60,7 @@ static int run(int argc, char** argv) {
   }
   std::printf("%5s %9s %10s %10s %12s %10s %8s %10s %8s %10s %9s\n", "seed", "sipp_ms", "sipp_exp", "astar_ms",
               "astar_exp", "ratio", "arr_s", "arr_astar", "delay_s", "clear_m", "safety");
+  std::vector<double> t_cold, t_cold_wall;
   std::vector<double> t_sipp, t_astar, e_ratio, e_sipp, e_astar, s_sipp, s_astar, delays;
   int mismatches = 0, unsafe = 0, repaired_differently = 0;
   double steps_per_s = 0;  // of the lattice (the same for every seed)
@@ -78,6 +86,20 @@ static int run(int argc, char** argv) {
     };
     const auto s = best_of(ps);
     if (!s.plan) continue;
+    if (cold) {
+      const auto out = std::filesystem::temp_directory_path() / "nav4d_plan_cold";
+      std::filesystem::remove_all(out);
+      const auto wall = bench::run_process(
+          bench::quoted(bench::nav4d_cli()) + " plan --random " + std::to_string(obstacles) + " --seed " +
+          std::to_string(seed) + " --size " + std::to_string(size) + " --resolution " + std::to_string(resolution) +
+          " --steps-per-cell " + std::to_string(spc) + " --heuristic " +
+          (heuristic == planning::Heuristic::kOctile ? "octile" : "true-distance") + " --out " + bench::quoted(out));
+      const auto ms = bench::json_number(out / "plan.json", "planning_ms");
+      if (!wall || !ms) return 1;
+      t_cold.push_back(*ms);
+      t_cold_wall.push_back(*wall);
+      std::filesystem::remove_all(out);
+    }
     // The delay the moving obstacles force: arrival against the same lattice without them. A*
     // expands a cell at every step of its slack (up to this delay), SIPP once per safe interval,
     // so the expansion ratio follows this delay in steps.
@@ -130,6 +152,13 @@ static int run(int argc, char** argv) {
   std::printf(
       "; median delay by the moving obstacles %.1f s (%.0f lattice steps); plans below the safety distance: %d\n",
       median(delays), median(delays) * steps_per_s, unsafe);
+  if (cold) {
+    std::printf(
+        "cold: `nav4d plan --random %d` per seed, a fresh process each: planning_ms median %.2f ms (max %.2f), "
+        "process wall median %.0f ms (%s)\n",
+        obstacles, median(t_cold), t_cold.empty() ? 0.0 : *std::max_element(t_cold.begin(), t_cold.end()),
+        median(t_cold_wall), bench::nav4d_cli().c_str());
+  }
   return 0;
 }
 

@@ -4,7 +4,10 @@
 /// the MiddEval3 quarter-size training scenes, both in this process with 2 threads.
 /// Usage: stereo_middlebury [DATA_DIR] [--repeat N] [--paths 4|8] [--levels L] [--band B] [--keep-band-edges]
 /// [--speckle N] [--median 0|3|5] [--p1 N] [--p2 N]
-///        [--uniq N] [--right-view search|left]
+///        [--uniq N] [--right-view search|left] [--cold N]
+/// --cold N: also the cold figure, per scene: `nav4d stereo` as a user calls it on the pair, N fresh
+/// processes (the matcher's compute_ms of summary.json and the process's wall time, medians),
+/// against SGBM's warm median in this process. NAV4D_CLI overrides the nav4d executable.
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -18,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "cold_calls.hpp"
 #include "nav4d/core/memory.hpp"
 #include "nav4d/stereo/sgm_matcher.hpp"
 #include "nav4d/stereo/stereo_io.hpp"
@@ -30,11 +34,14 @@ int main(int argc, char** argv) {
   nav4d::keep_freed_memory();  // as the nav4d tool does
   fs::path data = "../shared/data";
   int repeat = 3;
+  int cold = 0;
   SgmSettings base;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--repeat" && i + 1 < argc)
       repeat = std::atoi(argv[++i]);
+    else if (a == "--cold" && i + 1 < argc)
+      cold = std::atoi(argv[++i]);
     else if (a == "--paths" && i + 1 < argc)
       base.paths = std::atoi(argv[++i]);
     else if (a == "--coarse-paths" && i + 1 < argc)
@@ -76,6 +83,8 @@ int main(int argc, char** argv) {
   std::printf("%-11s %6s | %8s %8s %8s | %8s %8s %8s | %8s %8s %7s\n", "scene", "ndisp", "sgbm_b2", "sgbm_fb2",
               "sgbm_ms", "ours_b2", "ours_fb2", "ours_ms", "ratio_b2", "ratio_fb2", "speedup");
   double sum_sgbm = 0, sum_ours = 0, sum_sgbm_f = 0, sum_ours_f = 0, t_sgbm = 0, t_ours = 0;
+  double t_sgbm_median = 0, t_cold = 0, t_cold_wall = 0;
+  std::vector<std::string> cold_rows;
   for (const auto& s : scenes) {
     const fs::path d = root / "MiddEval3/trainingQ" / s;
     const StereoPair p = read_pair(d / "im0.png", d / "im1.png", d / "calib.txt");
@@ -87,6 +96,7 @@ int main(int argc, char** argv) {
         cv::StereoSGBM::create(0, nd, 5, 8 * 5 * 5, 32 * 5 * 5, 1, 63, 10, 0, 0, cv::StereoSGBM::MODE_SGBM_3WAY);
     cv::Mat raw;
     double best_sgbm = 1e9;
+    std::vector<double> sgbm_ms;
     SgmSettings st = base;
     st.num_disparities = nd;
     SgmMatcher m(st);
@@ -97,8 +107,8 @@ int main(int argc, char** argv) {
     for (int r = 0; r < repeat; ++r) {
       const auto t0 = std::chrono::steady_clock::now();
       sgbm->compute(p.left, p.right, raw);
-      best_sgbm =
-          std::min(best_sgbm, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+      sgbm_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+      best_sgbm = std::min(best_sgbm, sgbm_ms.back());
       res = m.match(p.left, p.right);
       if (res.compute_ms < best_ours) fastest = res;
       best_ours = std::min(best_ours, res.compute_ms);
@@ -118,6 +128,37 @@ int main(int argc, char** argv) {
                 best_sgbm / best_ours);
     std::printf("%-11s stages ms: cost %.1f, aggregate %.1f, select %.1f, filter %.1f\n", "", fastest.cost_ms,
                 fastest.aggregate_ms, fastest.select_ms, fastest.filter_ms);
+    if (cold > 0) {
+      // A fresh process per call, as a user runs it; between the SGBM runs of this scene.
+      const fs::path out = fs::temp_directory_path() / "nav4d_stereo_cold";
+      const std::string cmd = nav4d::bench::quoted(nav4d::bench::nav4d_cli()) + " stereo --quiet --left " +
+                              nav4d::bench::quoted(d / "im0.png") + " --right " + nav4d::bench::quoted(d / "im1.png") +
+                              " --calib " + nav4d::bench::quoted(d / "calib.txt") + " --max-disp " +
+                              std::to_string(nd) + " --threads " + std::to_string(st.threads) + " --out " +
+                              nav4d::bench::quoted(out);
+      std::vector<double> compute, wall;
+      for (int r = 0; r < cold; ++r) {
+        fs::remove_all(out);
+        const auto ms = nav4d::bench::run_process(cmd);
+        const auto c = nav4d::bench::json_number(out / "summary.json", "compute_ms");
+        if (!ms || !c) return 1;
+        wall.push_back(*ms);
+        compute.push_back(*c);
+        const auto t0 = std::chrono::steady_clock::now();
+        sgbm->compute(p.left, p.right, raw);
+        sgbm_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+      }
+      fs::remove_all(out);
+      const double sgbm_median = *nav4d::median(sgbm_ms), cold_median = *nav4d::median(compute);
+      const double wall_median = *nav4d::median(wall);
+      t_sgbm_median += sgbm_median;
+      t_cold += cold_median;
+      t_cold_wall += wall_median;
+      char row[200];
+      std::snprintf(row, sizeof row, "%-11s %6d | %12.1f | %13.1f %13.1f | %9.2fx", s.c_str(), nd, sgbm_median,
+                    cold_median, wall_median, sgbm_median / cold_median);
+      cold_rows.emplace_back(row);
+    }
     sum_sgbm += es.bad2;
     sum_ours += eo.bad2;
     sum_sgbm_f += esf.bad2;
@@ -176,5 +217,14 @@ int main(int argc, char** argv) {
   std::printf("total time: SGBM %.1f ms, nav4d %.1f ms, speed-up %.2fx (AVX2 kernels: %s, AVX-512 popcount: %s)\n",
               t_sgbm, t_ours, t_sgbm / t_ours, SgmMatcher::uses_avx2() ? "yes" : "no",
               SgmMatcher::uses_vector_popcount() ? "yes" : "no");
+  if (cold > 0) {
+    std::printf("\ncold: `nav4d stereo` on each pair, %d fresh processes (medians), against SGBM's warm median\n",
+                cold);
+    std::printf("%-11s %6s | %12s | %13s %13s | %10s\n", "scene", "ndisp", "sgbm_warm_ms", "cold_compute",
+                "cold_wall_ms", "speedup");
+    for (const auto& r : cold_rows) std::printf("%s\n", r.c_str());
+    std::printf("cold total: SGBM warm %.1f ms, nav4d compute %.1f ms (speed-up %.2fx), process wall %.1f ms (%s)\n",
+                t_sgbm_median, t_cold, t_sgbm_median / t_cold, t_cold_wall, nav4d::bench::nav4d_cli().c_str());
+  }
   return 0;
 }

@@ -1,7 +1,6 @@
 /// @file
-/// @brief libFuzzer harness: an image file as the stereo readers decode it through OpenCV
-/// (stereo::read_disparity: 8/16-bit grey; stereo::read_pair: colour). The seeds are PNGs, but
-/// cv::imread picks its decoder by the content, not the name.
+/// @brief libFuzzer harness: an image file as the stereo readers decode it (image::read_png on
+/// libpng; stereo::read_disparity: 8/16-bit grey; stereo::read_pair: colour).
 #include "fuzz_input.hpp"
 #include "nav4d/core/error.hpp"
 #include "nav4d/stereo/stereo_io.hpp"

@@ -12,6 +12,7 @@ packages=(
   libyaml-cpp-dev        # ASL/EuRoC sensor.yaml
   libhdf5-dev            # BROAD .hdf5 trials
   libopencv-dev          # stereo: images, rectification, StereoSGBM baseline
+  libpng-dev             # image: PNG files (not OpenCV's imgcodecs, which loads ~120 libraries)
   libgeographiclib-dev   # geo: WGS84 ECEF <-> geodetic <-> local ENU, normal gravity
   gpsbabel               # tests: GPX and KML outputs validated by an independent reader
   libabsl-dev            # perception: the 4D cloud's flat hash map (absl::flat_hash_map)

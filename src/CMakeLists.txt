@@ -30,11 +30,17 @@ nav4d_module(io
   PUBLIC_DEPS nav4d::imu nav4d::geo
   PRIVATE_DEPS yaml-cpp hdf5::hdf5)
 
+nav4d_module(image
+  SOURCES image/png.cpp
+  PUBLIC_DEPS nav4d::core opencv_core
+  PRIVATE_DEPS PNG::PNG)
+target_include_directories(nav4d_image SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+
 nav4d_module(stereo
   SOURCES stereo/sgm_matcher.cpp stereo/sgm/aggregate.cpp stereo/sgm/bands.cpp stereo/sgm/census.cpp
           stereo/sgm/cost.cpp stereo/sgm/filters.cpp stereo/sgm/select.cpp stereo/stereo_io.cpp stereo/stereo_metrics.cpp stereo/stereo_sequence.cpp
           stereo/rectification.cpp
-  PUBLIC_DEPS nav4d::io opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d)
+  PUBLIC_DEPS nav4d::io nav4d::image opencv_core opencv_imgproc opencv_calib3d)
 target_include_directories(nav4d_stereo SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 
 nav4d_module(sim
@@ -61,7 +67,7 @@ nav4d_module(gnss
 nav4d_module(indoor
   SOURCES indoor/pdr.cpp indoor/magnetic_map.cpp indoor/localiser.cpp indoor/indoor_run.cpp indoor/evaluation.cpp
   PUBLIC_DEPS nav4d::io nav4d::imu
-  PRIVATE_DEPS opencv_core opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS nav4d::image opencv_core opencv_imgproc nlohmann_json::nlohmann_json)
 target_include_directories(nav4d_indoor SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 nav4d_module(planning

@@ -38,7 +38,8 @@ nav4d_test(test_fuzz_findings SOURCES fuzz/test_fuzz_findings.cpp DEPS nav4d::io
 nav4d_test(test_indoor SOURCES indoor/test_indoor.cpp DEPS nav4d::indoor)
 nav4d_test(test_eval SOURCES eval/test_trajectory_metrics.cpp eval/test_run_scorer.cpp DEPS nav4d::eval)
 nav4d_test(test_real_data SOURCES real/test_real_positioning.cpp DEPS nav4d::jobs)
-nav4d_test(test_stereo SOURCES stereo/test_stereo.cpp DEPS nav4d::stereo nav4d::sim)
+nav4d_test(test_image SOURCES image/test_png.cpp DEPS nav4d::image opencv_imgcodecs PNG::PNG)
+nav4d_test(test_stereo SOURCES stereo/test_stereo.cpp DEPS nav4d::stereo nav4d::sim opencv_imgcodecs)
 # The matcher's private stages against their scalar definitions (src/stereo/sgm/*.hpp).
 nav4d_test(test_sgm_stages SOURCES stereo/test_sgm_stages.cpp DEPS nav4d::stereo)
 target_include_directories(test_sgm_stages PRIVATE ${PROJECT_SOURCE_DIR}/src/stereo)

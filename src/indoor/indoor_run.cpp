@@ -5,11 +5,11 @@
 #include <chrono>
 #include <cmath>
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "nav4d/core/atomic_file.hpp"
 #include "nav4d/core/error.hpp"
+#include "nav4d/image/png.hpp"
 #include "nav4d/indoor/localiser.hpp"
 
 namespace nav4d::indoor {
@@ -22,8 +22,8 @@ void write_map_picture(const MagneticMap& map, const io::FloorInfo& floor, const
   const int height = std::max(1, static_cast<int>(std::lround(width * map.height_m / map.width_m)));
   cv::Mat canvas(height, width, CV_8UC3, cv::Scalar(255, 255, 255));
   if (!floor.image.empty()) {
-    const cv::Mat im = cv::imread(floor.image.string(), cv::IMREAD_UNCHANGED);
-    if (!im.empty() && im.depth() == CV_8U && (im.channels() == 3 || im.channels() == 4)) {
+    const cv::Mat im = image::read_png(floor.image, image::PngPixels::kAsStored, "floor image");
+    if (im.depth() == CV_8U && (im.channels() == 3 || im.channels() == 4)) {
       cv::Mat scaled;
       cv::resize(im, scaled, canvas.size(), 0, 0, cv::INTER_AREA);
       for (int r = 0; r < height; ++r) {
@@ -69,14 +69,7 @@ void write_map_picture(const MagneticMap& map, const io::FloorInfo& floor, const
                                std::to_string(map.walks) + " walks";
     cv::putText(canvas, legend, cv::Point(10, 24), cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   }
-  std::vector<std::uint8_t> png;
-  if (!cv::imencode(".png", canvas, png)) throw IoError("cannot encode the map picture '" + file.string() + "'");
-  write_file_atomically(
-      file,
-      [&](std::ostream& out) {
-        out.write(reinterpret_cast<const char*>(png.data()), static_cast<std::streamsize>(png.size()));
-      },
-      true);
+  image::write_png(file, canvas);
 }
 
 /// Trace files: each path a file, or a folder whose *.txt (or path_data_files/*.txt) are traces.

@@ -10,12 +10,12 @@
 
 #include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 
 #include "nav4d/core/atomic_file.hpp"
 #include "nav4d/core/check.hpp"
 #include "nav4d/core/error.hpp"
 #include "nav4d/core/json_file.hpp"
+#include "nav4d/image/png.hpp"
 
 namespace nav4d::indoor {
 namespace fs = std::filesystem;
@@ -52,8 +52,8 @@ bool FloorMask::is_walkable(Eigen::Vector2d p) const {
 FloorMask floor_mask(const io::FloorInfo& floor, double cell_m) {
   require_in_range("cell_m", cell_m, 0.05, 10.0);
   if (floor.image.empty()) throw IoError("floor folder '" + floor.dir.string() + "' has no floor_image.png");
-  const cv::Mat im = cv::imread(floor.image.string(), cv::IMREAD_UNCHANGED);
-  if (im.empty() || im.depth() != CV_8U || (im.channels() != 3 && im.channels() != 4)) {
+  const cv::Mat im = image::read_png(floor.image, image::PngPixels::kAsStored, "floor image");
+  if (im.depth() != CV_8U || (im.channels() != 3 && im.channels() != 4)) {
     throw IoError("floor image '" + floor.image.string() + "' is not an 8-bit RGB or RGBA PNG");
   }
   FloorMask m;

@@ -3,7 +3,6 @@
 #include "nav4d/jobs/perception_job.hpp"
 
 #include <algorithm>
-#include <opencv2/imgcodecs.hpp>
 
 #include "nav4d/core/atomic_file.hpp"
 #include "nav4d/core/error.hpp"

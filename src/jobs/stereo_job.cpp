@@ -3,11 +3,11 @@
 #include "nav4d/jobs/stereo_job.hpp"
 
 #include <algorithm>
-#include <opencv2/imgcodecs.hpp>
 
 #include "nav4d/core/atomic_file.hpp"
 #include "nav4d/core/error.hpp"
 #include "nav4d/core/version.hpp"
+#include "nav4d/image/png.hpp"
 #include "nav4d/io/camera_io.hpp"
 #include "nav4d/jobs/jobs.hpp"
 #include "nav4d/runfolder/layout.hpp"
@@ -110,8 +110,8 @@ json simulated_stereo(const fs::path& dir) {
   stereo::SgmMatcher matcher(st);
   const auto res = matcher.match(pair.left, pair.right);
   json j = write_stereo_outputs(dir, pair, res, st, true);
-  stereo::write_png(dir / sf::kLeft, rp.left);
-  stereo::write_png(dir / sf::kRight, rp.right);
+  image::write_png(dir / sf::kLeft, rp.left);
+  image::write_png(dir / sf::kRight, rp.right);
   stereo::write_depth_png(dir / sf::kDepthTruth, rp.depth);
   const stereo::DepthErrors e = stereo::depth_errors(res.disparity, rp.depth, *pair.calib);
   j["source"] = "simulated textured room (sim::StereoScene::default_scene)";
@@ -125,7 +125,7 @@ stereo::StereoMetrics stereo_evaluate(const StereoEvalOptions& o) {
   const cv::Mat gt = stereo::read_disparity(o.ground_truth, o.gt_scale);
   cv::Mat mask;
   if (o.mask) {
-    mask = stereo::read_image(*o.mask, cv::IMREAD_GRAYSCALE, "mask");
+    mask = image::read_png(*o.mask, image::PngPixels::kGray8, "mask");
   }
   if (est.size() != gt.size()) {
     throw InvalidArgument("estimate " + o.estimate.string() + " is " + std::to_string(est.cols) + "x" +

@@ -2,7 +2,6 @@
 /// @brief The colour-wheel picture of a 3-D flow field (perception's sensor maps).
 #include <algorithm>
 #include <cmath>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 #include <string>
@@ -10,6 +9,7 @@
 #include "nav4d/core/atomic_file.hpp"
 #include "nav4d/core/error.hpp"
 #include "nav4d/core/format.hpp"
+#include "nav4d/image/png.hpp"
 #include "nav4d/perception/perceiver.hpp"
 
 namespace nav4d::perception {
@@ -57,7 +57,7 @@ void write_flow_picture(const std::filesystem::path& file, const cv::Mat& flow, 
               cv::LINE_AA);
   cv::putText(canvas, "wheel edge = " + fmt_num(vmax, 2) + " m/s", cv::Point(95, H + 62), cv::FONT_HERSHEY_SIMPLEX, 0.4,
               cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  stereo::write_png(file, canvas);
+  image::write_png(file, canvas);
 }
 
 }  // namespace nav4d::perception

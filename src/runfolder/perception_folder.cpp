@@ -10,6 +10,7 @@
 #include "nav4d/core/atomic_file.hpp"
 #include "nav4d/core/json_file.hpp"
 #include "nav4d/core/statistics.hpp"
+#include "nav4d/image/png.hpp"
 #include "nav4d/planning/scenario.hpp"
 #include "nav4d/runfolder/layout.hpp"
 
@@ -46,14 +47,14 @@ void write_regions(const fs::path& file, const std::vector<PerceptionFolder::Fra
 
 void write_perception_frame(const fs::path& d, const perception::FrameResult& r, const cv::Mat& left) {
   ensure_directory(d);
-  stereo::write_png(d / pe::kLeft, left);
+  image::write_png(d / pe::kLeft, left);
   stereo::write_preview(d / pe::kDepth, r.depth, 0.0, 8.0, "m");
   if (!r.has_previous) return;
   stereo::write_preview(d / pe::kPredictedDepth, r.predicted_depth, 0.0, 8.0, "m");
   cv::Mat res = r.residual.clone();
   res.setTo(std::numeric_limits<float>::infinity(), res != res);  // NaN -> invalid (black)
   stereo::write_preview(d / pe::kResidual, res, -0.5, 0.5, "m (measured - predicted)");
-  stereo::write_png(d / pe::kMovingMask, r.moving);
+  image::write_png(d / pe::kMovingMask, r.moving);
   perception::write_flow_picture(d / pe::kSensorMap, r.sensor_flow, 2.0, "relative to the sensor");
   // The unexplained change is kept in the world frame; drawn in the camera's axes like the other.
   cv::Mat unexplained_cam = r.unexplained_flow.clone();

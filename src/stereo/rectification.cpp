@@ -5,13 +5,13 @@
 #include <algorithm>
 #include <map>
 #include <opencv2/calib3d.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <string>
 #include <utility>
 
 #include "nav4d/core/error.hpp"
 #include "nav4d/core/format.hpp"
+#include "nav4d/image/png.hpp"
 #include "nav4d/stereo/stereo_io.hpp"
 
 namespace nav4d::stereo {
@@ -100,7 +100,7 @@ PairReader::Pair PairReader::read(std::size_t i) const {
   cv::Mat l, r;
   for (const auto& [img, path] : {std::pair{&l, &f.left}, std::pair{&r, &f.right}}) {
     try {
-      *img = read_image(*path, cv::IMREAD_GRAYSCALE);
+      *img = image::read_png(*path, image::PngPixels::kGray8);
     } catch (const IoError& e) {
       p.unreadable = *path;
       p.problem = e.what();

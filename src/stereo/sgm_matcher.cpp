@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <limits>
 #include <memory>
+#include <new>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 #include <utility>
@@ -78,15 +79,21 @@ struct SgmMatcher::Impl {
   /// [dmin, dmin + dn), all of them (band 0) or the band of `band` from base_[pixel].
   cv::Mat match_level(const SgmSettings& s, const cv::Mat& gl, const cv::Mat& gr, int dmin, int dn, int band, int paths,
                       Stages& t);
+  /// The volumes of at least `vol` entries each (kept while large enough).
+  void reserve_volumes(std::size_t vol);
   /// The final filters and the result's figures.
   DisparityResult finish(const SgmSettings& s, cv::Mat disp, const Stages& st,
                          std::chrono::steady_clock::time_point t0) const;
-  std::size_t capacity_ = 0;                // entries of each volume below
-  std::unique_ptr<std::uint8_t[]> cost_;    // H x W x D
-  std::unique_ptr<std::uint16_t[]> sum_a_;  // H x W x D, forward pass
-  std::unique_ptr<std::uint16_t[]> sum_b_;  // H x W x D, backward pass
-  std::vector<std::int16_t> base_;          // first disparity of each pixel's band
-  std::unique_ptr<WorkerPool> pool_;        // settings.threads threads, started once
+  struct Free {
+    void operator()(std::uint8_t* p) const noexcept { std::free(p); }
+  };
+  std::size_t capacity_ = 0;                   // entries of each volume below
+  std::unique_ptr<std::uint8_t, Free> block_;  // the three volumes, in whole 2 MiB pages
+  std::uint8_t* cost_ = nullptr;               // H x W x D
+  std::uint16_t* sum_a_ = nullptr;             // H x W x D, forward pass
+  std::uint16_t* sum_b_ = nullptr;             // H x W x D, backward pass
+  std::vector<std::int16_t> base_;             // first disparity of each pixel's band
+  std::unique_ptr<WorkerPool> pool_;           // settings.threads threads, started once
 };
 
 SgmMatcher::SgmMatcher(SgmSettings settings) : s_(settings), impl_(std::make_unique<Impl>(settings.threads)) {}
@@ -120,19 +127,7 @@ cv::Mat SgmMatcher::Impl::match_level(const SgmSettings& s, const cv::Mat& gl, c
   const int dp = banded ? band : span;      // entries per pixel in the volumes
   const int lanes = banded ? band : dn;     // of which real disparities
   const std::int16_t* base = banded ? base_.data() : nullptr;
-  const std::size_t vol = cells * static_cast<std::size_t>(dp);
-  if (capacity_ < vol) {
-    // Uninitialised (every entry is written before it is read) and advised as huge pages: the
-    // volumes are 100+ MB, and zeroing or first-touching them in 4 KiB pages would cost more
-    // than matching.
-    cost_ = std::make_unique_for_overwrite<std::uint8_t[]>(vol);
-    sum_a_ = std::make_unique_for_overwrite<std::uint16_t[]>(vol);
-    sum_b_ = std::make_unique_for_overwrite<std::uint16_t[]>(vol);
-    advise_huge_pages(cost_.get(), vol);
-    advise_huge_pages(sum_a_.get(), vol * sizeof(std::uint16_t));
-    advise_huge_pages(sum_b_.get(), vol * sizeof(std::uint16_t));
-    capacity_ = vol;
-  }
+  reserve_volumes(cells * static_cast<std::size_t>(dp));
   // Matching cost: Hamming distance of census codes (9x7 window), left x matches right x - d.
   // Each row's codes are computed where its costs are, into the thread's row buffers: no code
   // image is written to memory and read back.
@@ -145,7 +140,7 @@ cv::Mat SgmMatcher::Impl::match_level(const SgmSettings& s, const cv::Mat& gl, c
       census_row(census_rows(padded_l, y).data(), w, codes_l.data());
       census_row(census_rows(padded_r, y).data(), w, codes_r.data());
       cost_row(codes_l.data(), codes_r.data(), w, dp, dmin, span, base != nullptr ? base + row : nullptr, rev.data(),
-               cost_.get() + row * static_cast<std::size_t>(dp));
+               cost_ + row * static_cast<std::size_t>(dp));
     }
   });
   const auto t1 = Clock::now();
@@ -174,14 +169,14 @@ cv::Mat SgmMatcher::Impl::match_level(const SgmSettings& s, const cv::Mat& gl, c
   // The forward sweep and the backward one, on two threads when there are two; each row is
   // selected by the sweep that finishes it second (RowHandoff), so the selection runs within the
   // sweeps. The stage times split the sweeps' time by the longer of the two threads' selections.
-  RowHandoff handoff(sp, h, {sum_a_.get(), sum_b_.get()}, base, disp);
+  RowHandoff handoff(sp, h, {sum_a_, sum_b_}, base, disp);
   std::array<double, 2> select_ms{};
   pool_->chunks(2, [&](int first, int last) {
     for (int i = first; i < last; ++i) {
       RowHandoff::Sweep hs(sp);
       handoff.start(i);
       try {
-        sweep(cost_.get(), handoff, hs, gl, w, h, dn, dp, base, i == 0 ? fwd : bwd, i == 0, s);
+        sweep(cost_, handoff, hs, gl, w, h, dn, dp, base, i == 0 ? fwd : bwd, i == 0, s);
       } catch (...) {
         handoff.finish(i, hs);  // (the other sweep's rows)
         throw;
@@ -226,12 +221,32 @@ DisparityResult SgmMatcher::match_in_bands(const cv::Mat& left, const cv::Mat& r
   return impl_->match_in_bands(s_, left, right, bases);
 }
 
+void SgmMatcher::Impl::reserve_volumes(std::size_t vol) {
+  if (capacity_ >= vol) return;
+  // Uninitialised (every entry is written before it is read), one block of whole 2 MiB pages
+  // advised as huge pages: first-touching the volumes in 4 KiB pages costs more than matching
+  // (100+ MB at full search; on a VM a 4 KiB fault costs about 10 us), and three separate
+  // blocks would leave the unaligned ends of each in small pages (most of a small volume).
+  constexpr std::size_t kHuge = std::size_t{2} << 20;
+  const std::size_t cost_bytes = (vol + 63) / 64 * 64;
+  const std::size_t sum_bytes = (vol * sizeof(std::uint16_t) + 63) / 64 * 64;
+  const std::size_t total = (cost_bytes + 2 * sum_bytes + kHuge - 1) / kHuge * kHuge;
+  block_.reset();
+  block_.reset(static_cast<std::uint8_t*>(std::aligned_alloc(kHuge, total)));
+  if (!block_) throw std::bad_alloc();
+  advise_huge_pages(block_.get(), total);
+  cost_ = block_.get();
+  sum_a_ = reinterpret_cast<std::uint16_t*>(block_.get() + cost_bytes);
+  sum_b_ = reinterpret_cast<std::uint16_t*>(block_.get() + cost_bytes + sum_bytes);
+  capacity_ = vol;
+}
+
 DisparityResult SgmMatcher::Impl::match(const SgmSettings& s, const cv::Mat& left, const cv::Mat& right) {
   const auto t0 = std::chrono::steady_clock::now();
   const int dn = s.num_disparities;
   const int dmin = s.min_disparity;
   // The pyramid: level i is 1/2^i of the size and searches [dmin >> i, ceil((dmin + dn) / 2^i)).
-  std::vector<cv::Mat> pl{to_gray(left)}, pr{to_gray(right)};
+  std::vector<cv::Mat> pl{to_gray(left, *pool_)}, pr{to_gray(right, *pool_)};
   const auto range_at = [&](int i) {
     const int lo = dmin >> i;
     const int hi = (dmin + dn + (1 << i) - 1) >> i;
@@ -248,6 +263,14 @@ DisparityResult SgmMatcher::Impl::match(const SgmSettings& s, const cv::Mat& lef
     pr.push_back(half_size(pr.back(), *pool_));
     ++top;
   }
+  // The volumes once, for the level that needs most (the first call of a matcher otherwise
+  // allocates and first-touches them once per level, the finest level's being the largest).
+  std::size_t most = 0;
+  for (int i = top; i >= 0; --i) {
+    const int dp = i == top ? padded_disparities(range_at(i).second) : s.band;
+    most = std::max(most, pl[static_cast<std::size_t>(i)].total() * static_cast<std::size_t>(dp));
+  }
+  reserve_volumes(most);
   Stages st;
   st.cost = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   cv::Mat disp;
@@ -304,7 +327,8 @@ DisparityResult SgmMatcher::Impl::match_in_bands(const SgmSettings& s, const cv:
                 bases.ptr<std::int16_t>(y), static_cast<std::size_t>(bases.cols) * sizeof(std::int16_t));
   }
   Stages st;
-  cv::Mat disp = match_level(s, to_gray(left), to_gray(right), s.min_disparity, s.num_disparities, s.band, s.paths, st);
+  cv::Mat disp = match_level(s, to_gray(left, *pool_), to_gray(right, *pool_), s.min_disparity, s.num_disparities,
+                             s.band, s.paths, st);
   return finish(s, std::move(disp), st, t0);
 }
 

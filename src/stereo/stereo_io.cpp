@@ -6,7 +6,6 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
@@ -14,6 +13,7 @@
 #include "nav4d/core/error.hpp"
 #include "nav4d/core/format.hpp"
 #include "nav4d/core/parse.hpp"
+#include "nav4d/image/png.hpp"
 
 namespace nav4d::stereo {
 namespace fs = std::filesystem;
@@ -89,22 +89,10 @@ StereoCalib read_middlebury_calib(const fs::path& file) {
   return c;
 }
 
-cv::Mat read_image(const fs::path& file, int flags, const std::string& what) {
-  if (!fs::exists(file)) throw IoError(what + " '" + file.string() + "' does not exist");
-  cv::Mat image;
-  try {
-    image = cv::imread(file.string(), flags);
-  } catch (const cv::Exception& e) {  // a header beyond OpenCV's size limits, or no memory for it
-    throw IoError("cannot decode " + what + " '" + file.string() + "' (OpenCV refused it: " + e.err + ")");
-  }
-  if (image.empty()) throw IoError("cannot decode " + what + " '" + file.string() + "' (unreadable or truncated)");
-  return image;
-}
-
 StereoPair read_pair(const fs::path& left, const fs::path& right, const std::optional<fs::path>& calib) {
   StereoPair p;
   for (const auto& [path, img] : {std::pair{left, &p.left}, std::pair{right, &p.right}}) {
-    *img = read_image(path, cv::IMREAD_COLOR);  // palette PNGs decode through the palette
+    *img = image::read_png(path, image::PngPixels::kBgr8);
   }
   if (p.left.size() != p.right.size()) {
     throw IoError("left image " + left.string() + " is " + std::to_string(p.left.cols) + "x" +
@@ -171,7 +159,7 @@ cv::Mat read_pfm(const fs::path& file) {
 
 cv::Mat read_disparity(const fs::path& file, double scale) {
   if (file.extension() == ".pfm") return read_pfm(file);
-  const cv::Mat raw = read_image(file, cv::IMREAD_ANYDEPTH | cv::IMREAD_GRAYSCALE, "disparity image");
+  const cv::Mat raw = image::read_png(file, image::PngPixels::kGrayAnyDepth, "disparity image");
   if (!(scale > 0)) throw InvalidArgument("ground-truth scale = " + fmt_num(scale) + " must be > 0");
   cv::Mat d;
   raw.convertTo(d, CV_32F, 1.0 / scale);
@@ -194,17 +182,6 @@ cv::Mat depth_from_disparity(const cv::Mat& disparity, const StereoCalib& calib)
   return depth;
 }
 
-void write_png(const fs::path& file, const cv::Mat& image) {
-  std::vector<uchar> buf;
-  if (!cv::imencode(".png", image, buf)) throw IoError("cannot encode '" + file.string() + "' as PNG");
-  write_file_atomically(
-      file,
-      [&](std::ostream& os) {
-        os.write(reinterpret_cast<const char*>(buf.data()), static_cast<std::streamsize>(buf.size()));
-      },
-      true);
-}
-
 void write_depth_png(const fs::path& file, const cv::Mat& depth_m) {
   cv::Mat mm(depth_m.size(), CV_16U, cv::Scalar(0));
   for (int y = 0; y < depth_m.rows; ++y) {
@@ -215,7 +192,7 @@ void write_depth_png(const fs::path& file, const cv::Mat& depth_m) {
         o[x] = static_cast<std::uint16_t>(std::lround(d[x] * 1000.0f));
     }
   }
-  write_png(file, mm);
+  image::write_png(file, mm);
 }
 
 void write_preview(const fs::path& file, const cv::Mat& values, double vmin, double vmax, const std::string& unit) {
@@ -260,7 +237,7 @@ void write_preview(const fs::path& file, const cv::Mat& values, double vmin, dou
   const std::string hi = label(vmax);
   cv::putText(canvas, hi, cv::Point(std::max(0, color.cols - 8 * static_cast<int>(hi.size())), color.rows + 34),
               cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  write_png(file, canvas);
+  image::write_png(file, canvas);
 }
 
 std::size_t write_ply(const fs::path& file, const cv::Mat& depth_m, const cv::Mat& color, const StereoCalib& calib) {

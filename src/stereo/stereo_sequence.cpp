@@ -9,6 +9,7 @@
 
 #include "nav4d/core/atomic_file.hpp"
 #include "nav4d/core/error.hpp"
+#include "nav4d/image/png.hpp"
 #include "nav4d/io/camera_io.hpp"
 #include "nav4d/stereo/rectification.hpp"
 
@@ -77,7 +78,7 @@ void write_asl_cameras(const StereoSequence& seq, const std::filesystem::path& r
     const std::string name = std::to_string(seq.stamps_ns[i]) + ".png";
     for (const auto& [cam, image] : {std::pair{"cam0", &p.left}, std::pair{"cam1", &p.right}}) {
       ensure_directory(root / cam / "data");
-      write_png(root / cam / "data" / name, *image);
+      image::write_png(root / cam / "data" / name, *image);
     }
     rows += std::to_string(seq.stamps_ns[i]) + "," + name + "\n";
   }

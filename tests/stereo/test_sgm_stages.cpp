@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <limits>
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 #include <random>
 #include <sstream>
 #include <string>
@@ -170,6 +171,27 @@ TEST(SgmStages, HammingCostsOfTheVpopcntKernelEqualPopcounts) { expect_costs_equ
 TEST(SgmStages, HammingKernelOfTheMatcherIsOneThisCpuRuns) {
   EXPECT_TRUE(hamming_kernel_runs(hamming_kernel()));
   EXPECT_TRUE(hamming_kernel_runs(HammingKernel::kPortable));
+}
+
+TEST(SgmStages, GreyIsExactlyOpenCvsBgrToGray) {
+  // Every value of each channel against the two others at random, BGR and BGRA, odd widths.
+  std::mt19937 rng(5);
+  WorkerPool pool(2);
+  for (const int type : {CV_8UC3, CV_8UC4}) {
+    cv::Mat img(67, 257, type);
+    for (int y = 0; y < img.rows; ++y) {
+      auto* p = img.ptr<std::uint8_t>(y);
+      for (int x = 0; x < img.cols * img.channels(); ++x) {
+        p[x] = static_cast<std::uint8_t>(x % img.channels() == y % 3 ? static_cast<unsigned>(x / img.channels()) % 256U
+                                                                     : rng() % 256U);
+      }
+    }
+    cv::Mat expected;
+    cv::cvtColor(img, expected, type == CV_8UC3 ? cv::COLOR_BGR2GRAY : cv::COLOR_BGRA2GRAY);
+    const cv::Mat grey = to_gray(img, pool);
+    ASSERT_EQ(grey.type(), CV_8UC1);
+    EXPECT_EQ(cv::norm(grey, expected, cv::NORM_INF), 0.0) << "channels " << img.channels();
+  }
 }
 
 TEST(SgmStages, HalfSizeIsTheRounded2x2Mean) {

@@ -562,42 +562,30 @@ TEST(StereoIo, APairOfTwoSizesIsADataErrorNamingBothImages) {
   }
 }
 
-// Found writing fuzz_png: cv::imread throws cv::Exception, rather than returning an empty image,
-// for a header declaring more than OpenCV's size limits (2^20 pixels wide); the decoder is chosen
-// by the content, so a 70-byte BMP header named .png is enough. Every reader of an image file
-// refuses it with an IoError naming the file; a camera frame is skipped as unreadable.
-TEST(StereoIo, AnImageDeclaringASizeBeyondOpenCvsLimitsIsAnIoError) {
+// Found writing fuzz_png (then through cv::imread, which threw cv::Exception for a header beyond
+// its size limits, and decoded any format named .png): every reader of an image file refuses a
+// file that is not a PNG with an IoError naming the file; a camera frame is skipped as unreadable.
+TEST(StereoIo, AnImageThatIsNotAPngIsAnIoErrorNamingTheFile) {
   const auto d = test::fresh_dir();
   std::string bmp(70, '\0');
-  const auto put = [&](std::size_t at, std::uint32_t v, std::size_t n) {  // little-endian
-    for (std::size_t k = 0; k < n; ++k) bmp[at + k] = static_cast<char>((v >> (8 * k)) & 0xFFU);
-  };
   bmp[0] = 'B';
   bmp[1] = 'M';
-  put(2, 70, 4);         // file size
-  put(10, 54, 4);        // pixel data offset
-  put(14, 40, 4);        // BITMAPINFOHEADER
-  put(18, 1U << 21, 4);  // width
-  put(22, 1, 4);         // height
-  put(26, 1, 2);         // planes
-  put(28, 24, 2);        // bits per pixel
-  write_text(d / "wide.png", bmp);
+  write_text(d / "bmp.png", bmp);
   const auto refused = [](const std::string& file) {
     return ::testing::ThrowsMessage<IoError>(
-        ::testing::AllOf(::testing::HasSubstr("cannot decode"), ::testing::HasSubstr(file)));
+        ::testing::AllOf(::testing::HasSubstr("not a PNG file"), ::testing::HasSubstr(file)));
   };
-  const auto wide = d / "wide.png";
-  EXPECT_THAT([&] { (void)read_pair(wide, wide); }, refused("wide.png' (OpenCV refused it"));
-  EXPECT_THAT([&] { (void)read_disparity(wide, 4.0); }, refused("disparity image '" + wide.string()));
-  EXPECT_THAT([&] { (void)read_image(wide, cv::IMREAD_UNCHANGED, "mask"); }, refused("mask '" + wide.string()));
+  const auto bad = d / "bmp.png";
+  EXPECT_THAT([&] { (void)read_pair(bad, bad); }, refused("image: cannot decode '" + bad.string()));
+  EXPECT_THAT([&] { (void)read_disparity(bad, 4.0); }, refused("disparity image: cannot decode '" + bad.string()));
   const auto [c0, c1] = known_rig(0.0);
   const Rectifier rect(c0, c1);
   cv::imwrite((d / "r.png").string(), cv::Mat(240, 320, CV_8U, cv::Scalar(40)));
-  PairReader reader(rect, {{1000, wide, d / "r.png"}});
+  PairReader reader(rect, {{1000, bad, d / "r.png"}});
   const auto p = reader.next();
   ASSERT_TRUE(p.has_value());
-  EXPECT_EQ(p->unreadable, wide);
-  EXPECT_THAT(p->problem, ::testing::HasSubstr("cannot decode image"));
+  EXPECT_EQ(p->unreadable, bad);
+  EXPECT_THAT(p->problem, ::testing::HasSubstr("cannot decode"));
   EXPECT_TRUE(p->rectified.left.empty());
 }
 

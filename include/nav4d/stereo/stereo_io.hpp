@@ -27,12 +27,6 @@ struct StereoCalib {
 /// tolerated). Throws ParseError naming file:line and the key.
 [[nodiscard]] StereoCalib read_middlebury_calib(const std::filesystem::path& file);
 
-/// Decodes an image file as cv::imread(file, flags) does (the decoder chosen by the content, not
-/// the name); `what` names the file in errors ("image", "mask"). Throws IoError naming the file
-/// if it does not exist or cannot be decoded, also when its header declares a size OpenCV refuses
-/// (for those cv::imread throws rather than returning an empty image).
-[[nodiscard]] cv::Mat read_image(const std::filesystem::path& file, int flags, const std::string& what = "image");
-
 /// A stereo pair on disk.
 struct StereoPair {
   cv::Mat left;
@@ -40,7 +34,7 @@ struct StereoPair {
   std::optional<StereoCalib> calib;
 };
 
-/// Reads a left/right pair (8-bit, gray or colour, palette PNGs decoded to colour). Throws IoError
+/// Reads a left/right pair of PNGs (as BGR: grey replicated, palettes expanded, 16 bits cut to 8). Throws IoError
 /// if a file is unreadable, InvalidArgument if sizes or channels differ.
 [[nodiscard]] StereoPair read_pair(const std::filesystem::path& left, const std::filesystem::path& right,
                                    const std::optional<std::filesystem::path>& calib = std::nullopt);
@@ -50,14 +44,12 @@ struct StereoPair {
 void write_pfm(const std::filesystem::path& file, const cv::Mat& disparity);
 [[nodiscard]] cv::Mat read_pfm(const std::filesystem::path& file);
 
-/// Reads a ground-truth disparity: PFM, or an 8/16-bit PNG divided by `scale` (0 = unknown).
+/// Reads a ground-truth disparity: PFM, or an 8/16-bit PNG (colour as grey) divided by `scale`
+/// (0 = unknown).
 [[nodiscard]] cv::Mat read_disparity(const std::filesystem::path& file, double scale = 1.0);
 
 /// Depth in metres (CV_32F, +inf where the disparity is invalid or d + doffs <= 0).
 [[nodiscard]] cv::Mat depth_from_disparity(const cv::Mat& disparity, const StereoCalib& calib);
-
-/// Any 8- or 16-bit image as PNG, atomically. Throws IoError naming the file.
-void write_png(const std::filesystem::path& file, const cv::Mat& image);
 
 /// 16-bit PNG depth in millimetres, 0 = invalid (or beyond 65.535 m).
 void write_depth_png(const std::filesystem::path& file, const cv::Mat& depth_m);

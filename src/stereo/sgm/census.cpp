@@ -151,7 +151,25 @@ cv::Mat half_size(const cv::Mat& g, WorkerPool& pool) {
   return out;
 }
 
-cv::Mat to_gray(const cv::Mat& img) {
+void gray_row(const std::uint8_t* bgr, int channels, int w, std::uint8_t* out) {
+  constexpr int kB = 3735, kG = 19235, kR = 9798, kShift = 15;  // the weights 0.114, 0.587, 0.299 in 2^-15
+  const auto c = static_cast<std::size_t>(channels);
+  for (std::size_t x = 0; x < static_cast<std::size_t>(w); ++x) {
+    const std::uint8_t* p = bgr + c * x;
+    out[x] = static_cast<std::uint8_t>((kB * p[0] + kG * p[1] + kR * p[2] + (1 << (kShift - 1))) >> kShift);
+  }
+}
+
+cv::Mat to_gray(const cv::Mat& img, WorkerPool& pool) {
+  if (img.depth() == CV_8U && (img.channels() == 3 || img.channels() == 4)) {
+    cv::Mat g(img.rows, img.cols, CV_8U);
+    pool.chunks(img.rows, [&](int r_start, int r_end) {
+      for (int y = r_start; y < r_end; ++y) {
+        gray_row(img.ptr<std::uint8_t>(y), img.channels(), img.cols, g.ptr<std::uint8_t>(y));
+      }
+    });
+    return g;
+  }
   cv::Mat g;
   if (img.channels() == 3) {
     cv::cvtColor(img, g, cv::COLOR_BGR2GRAY);
