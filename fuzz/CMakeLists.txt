@@ -3,7 +3,7 @@
 # (the matcher's vector kernels are GCC-only), with OpenCV.
 set(nav4d_fuzz_targets
   csv_log=io asl_imu=io sensor_yaml=io indoor_trace=io floor_info=io gnss=io trajectory=io broad_hdf5=io
-  pfm=stereo_io middlebury_calib=stereo_io png=stereo_io scenario=planning ros_map=planning magmap=indoor)
+  pfm=stereo_io middlebury_calib=stereo_io png=stereo_io scenario=planning ros_map=planning magmap=indoor geoid=geo)
 add_custom_target(nav4d_fuzzers)
 foreach(entry IN LISTS nav4d_fuzz_targets)
   string(REPLACE "=" ";" parts "${entry}")

@@ -15,6 +15,7 @@ packages=(
   libpng-dev             # image: PNG files (not OpenCV's imgcodecs, which loads ~120 libraries)
   libgeographiclib-dev   # geo: WGS84 ECEF <-> geodetic <-> local ENU, normal gravity
   gpsbabel               # tests: GPX and KML outputs validated by an independent reader
+  proj-data              # the EGM96 geoid grid (egm96_15.gtx) for nav4d run --geoid and its tests
   libabsl-dev            # perception: the 4D cloud's flat hash map (absl::flat_hash_map)
   libcairo2-dev fonts-dejavu-core  # viz: SVG, PDF and PNG pictures
   chromium               # report test: headless browser (tests/viz)

@@ -11,7 +11,7 @@ nav4d_module(spacetime
   PUBLIC_DEPS nav4d::core)
 
 nav4d_module(geo
-  SOURCES geo/geodesy.cpp geo/track_files.cpp
+  SOURCES geo/geodesy.cpp geo/geoid.cpp geo/track_files.cpp
   PUBLIC_DEPS nav4d::core
   PRIVATE_DEPS PkgConfig::GeographicLib)
 

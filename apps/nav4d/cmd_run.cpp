@@ -35,7 +35,7 @@ void add_run(CLI::App& app, Registry& registry) {
     std::string motion = "walk";
     std::string preset = "default";
     std::optional<double> zupt_window, zupt_threshold;  // unset: the preset's
-    std::string gnss_file, origin, lever;
+    std::string gnss_file, origin, lever, geoid;
     std::vector<std::string> outages;
     double gnss_latency = std::numeric_limits<double>::quiet_NaN();
     bool no_gnss = false, no_speed = false;
@@ -104,6 +104,9 @@ void add_run(CLI::App& app, Registry& registry) {
   sub->add_option("--gnss-lever", a->lever, "GNSS antenna in the body frame, X,Y,Z metres");
   sub->add_option("--gnss-outage", a->outages, "drop fixes in START:DURATION seconds after the start (repeatable)");
   sub->add_option("--origin", a->origin, "datum of the ENU world frame, LAT,LON,H (default: the first fix)");
+  sub->add_option("--geoid", a->geoid,
+                  "geoid grid (GTX, e.g. /usr/share/proj/egm96_15.gtx from proj-data): track.kml and track.gpx "
+                  "heights above it instead of the WGS84 ellipsoid");
   sub->add_flag("--no-gnss", a->no_gnss, "ignore GNSS fixes (IMU only)");
   sub->add_flag("--no-speed", a->no_speed, "ignore the vehicle speed (CAN) of a recording");
   sub->add_option("--floor", a->floor, "indoor walks: the floor folder (floor_info.json, floor_image.png)");
@@ -134,6 +137,7 @@ void add_run(CLI::App& app, Registry& registry) {
     if (!a->gnss_file.empty()) o.gnss_file = a->gnss_file;
     if (!std::isnan(a->gnss_latency)) o.gnss.latency_s = a->gnss_latency;
     if (!a->origin.empty()) o.gnss.origin = geo::parse_geodetic(a->origin);
+    if (!a->geoid.empty()) o.geoid = a->geoid;
     if (!a->lever.empty()) {
       const auto l = parse_number_list(a->lever, 3, "--gnss-lever");
       o.gnss.lever_arm_m = {l[0], l[1], l[2]};

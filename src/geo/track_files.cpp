@@ -60,6 +60,15 @@ std::string iso_utc(double utc_s) {
   return o.str();
 }
 
+/// What the KML and GPX heights are, and the height of a point in them.
+std::string height_kind(const TrackFileOptions& o) {
+  return o.geoid ? "above the geoid of " + o.geoid->file().filename().string() : "above the WGS84 ellipsoid";
+}
+
+double map_height(const TrackFileOptions& o, const TrackPoint& p) {
+  return o.geoid ? p.g.h_m - o.geoid->undulation_m(p.g.lat_deg, p.g.lon_deg) : p.g.h_m;
+}
+
 std::string deg(double v) { return fmt_num(v, 9); }
 std::string metres(double v) { return fmt_num(v, 3); }
 
@@ -97,9 +106,11 @@ void write_kml(const std::filesystem::path& file, const std::vector<TrackPoint>&
   write_file_atomically(file, [&](std::ostream& o) {
     o << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<kml xmlns=\"http://www.opengis.net/kml/2.2\">\n<Document>\n"
       << "<name>" << xml_escape(options.name) << "</name>\n<Placemark>\n<name>" << xml_escape(options.name)
-      << "</name>\n<description>heights above the WGS84 ellipsoid</description>\n"
+      << "</name>\n<description>heights " << xml_escape(height_kind(options)) << "</description>\n"
       << "<LineString>\n<altitudeMode>absolute</altitudeMode>\n<coordinates>\n";
-    for (const auto* p : pts) o << deg(p->g.lon_deg) << ',' << deg(p->g.lat_deg) << ',' << metres(p->g.h_m) << '\n';
+    for (const auto* p : pts) {
+      o << deg(p->g.lon_deg) << ',' << deg(p->g.lat_deg) << ',' << metres(map_height(options, *p)) << '\n';
+    }
     o << "</coordinates>\n</LineString>\n</Placemark>\n</Document>\n</kml>\n";
   });
 }
@@ -111,10 +122,10 @@ void write_gpx(const std::filesystem::path& file, const std::vector<TrackPoint>&
     o << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
       << "<gpx version=\"1.1\" creator=\"nav4d\" xmlns=\"http://www.topografix.com/GPX/1/1\">\n"
       << "<trk>\n<name>" << xml_escape(options.name) << "</name>\n"
-      << "<desc>ele: height above the WGS84 ellipsoid, m</desc>\n<trkseg>\n";
+      << "<desc>ele: height " << xml_escape(height_kind(options)) << ", m</desc>\n<trkseg>\n";
     for (const auto* p : pts) {
-      o << "<trkpt lat=\"" << deg(p->g.lat_deg) << "\" lon=\"" << deg(p->g.lon_deg) << "\"><ele>" << metres(p->g.h_m)
-        << "</ele>";
+      o << "<trkpt lat=\"" << deg(p->g.lat_deg) << "\" lon=\"" << deg(p->g.lon_deg) << "\"><ele>"
+        << metres(map_height(options, *p)) << "</ele>";
       if (options.utc_at_clock_zero_s) o << "<time>" << iso_utc(*options.utc_at_clock_zero_s + p->t_s) << "</time>";
       o << "</trkpt>\n";
     }

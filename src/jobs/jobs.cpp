@@ -7,6 +7,7 @@
 
 #include "nav4d/core/atomic_file.hpp"
 #include "nav4d/core/error.hpp"
+#include "nav4d/geo/geoid.hpp"
 #include "nav4d/io/camera_io.hpp"
 #include "nav4d/io/gnss_io.hpp"
 #include "nav4d/io/indoor_io.hpp"
@@ -81,6 +82,14 @@ RunResult run(const RunOptions& options) {
     rec.gnss = log.fixes;
     rec.repairs.gnss_fixes_skipped += log.skipped;
   }
+  std::shared_ptr<const geo::GeoidGrid> geoid;
+  if (options.geoid) {
+    if (!options.use_gnss || rec.gnss.size() < 2) {
+      throw InvalidArgument("--geoid gives the heights of the GNSS track files, but this run has no GNSS fixes" +
+                            std::string(options.use_gnss ? "" : " (--no-gnss)"));
+    }
+    geoid = std::make_shared<const geo::GeoidGrid>(geo::GeoidGrid::read_gtx(*options.geoid));
+  }
   const auto t_read = std::chrono::steady_clock::now();
   ensure_directory(options.out_dir);
   // References that need the whole recording (visual fixed points, GNSS, an indoor walk) run on it
@@ -105,6 +114,11 @@ RunResult run(const RunOptions& options) {
   std::optional<gnss::GnssResult> geo_ref;
   if (!stream && !visual && !indoors && options.use_gnss && rec.gnss.size() >= 2) {
     geo_ref = gnss::run_gnss_inertial(rec, options.settings, options.gnss, options.smooth, options.progress);
+  }
+  if (geoid && !geo_ref) {
+    throw InvalidArgument(
+        "--geoid gives the heights of the GNSS track files, but this run does not use its GNSS "
+        "fixes (the cameras or the indoor walk are its reference)");
   }
   std::optional<imu::Trajectory4D> traj;  // a run on the whole recording
   if (visual) {
@@ -166,8 +180,12 @@ RunResult run(const RunOptions& options) {
   }
   if (geo_ref) {
     r.geodetic_csv = runfolder::write_gnss_files(options.out_dir, traj->poses, options.settings.frame, *geo_ref,
-                                                 "nav4d: " + rec.source);
+                                                 "nav4d: " + rec.source, geoid);
     summary.gnss = runfolder::gnss_info(*geo_ref, rec, *traj, options.settings.frame, options.gnss.outages);
+    if (geoid) {
+      summary.gnss->heights = "track.kml and track.gpx: above the geoid of " + geoid->file().string() +
+                              "; trajectory_geodetic.csv and track.geojson: ellipsoidal (WGS84)";
+    }
   }
   if (indoors) {
     summary.indoor = runfolder::indoor_info(*indoors, {options.floor_dir, options.magmap, options.localise.particles});

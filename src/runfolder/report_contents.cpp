@@ -10,6 +10,7 @@
 #include "nav4d/gnss/gnss_inertial.hpp"
 #include "nav4d/io/trajectory_io.hpp"
 #include "nav4d/runfolder/layout.hpp"
+#include "nav4d/vio/vio.hpp"
 #include "nav4d/viz/pictures.hpp"
 
 namespace nav4d::runfolder {
@@ -127,6 +128,12 @@ viz::ReportInput report_input(const fs::path& dir, const std::vector<imu::Pose4D
   for (const std::size_t i : samples) {
     in.times.push_back(static_cast<double>(poses[i].t_ns - poses.front().t_ns) * 1e-9);
     in.positions.push_back(poses[i].p);
+  }
+  // With vision: the visual fixed points in the 3-D view (at most 20 000 of them, evenly).
+  if (const fs::path lm = dir / run_files::kLandmarks; fs::exists(lm)) {
+    const std::vector<Eigen::Vector3d> all = vio::read_landmark_positions(lm);
+    const std::size_t step = all.size() / 20000 + 1;
+    for (std::size_t i = 0; i < all.size(); i += step) in.landmarks.push_back(all[i]);
   }
   viz::ImageSection depth{"Depth", {}};
   for (const RunFile& f : {stereo_files::kLeft, stereo_files::kDisparityPng, stereo_files::kDepthPreview}) {

@@ -106,10 +106,12 @@ GnssInfo gnss_info(const gnss::GnssResult& g, const imu::Recording& rec, const i
 }
 
 std::filesystem::path write_gnss_files(const std::filesystem::path& dir, const std::vector<imu::Pose4D>& poses,
-                                       WorldFrame frame, const gnss::GnssResult& g, const std::string& name) {
+                                       WorldFrame frame, const gnss::GnssResult& g, const std::string& name,
+                                       std::shared_ptr<const geo::GeoidGrid> geoid) {
   const auto track = gnss::geodetic_track(poses, frame, g.stats.datum, g.sigma);
   geo::TrackFileOptions to;
   to.name = name;
+  to.geoid = std::move(geoid);
   const std::filesystem::path csv = dir / run_files::kGeodetic;
   geo::write_geodetic_csv(csv, track);
   geo::write_geojson(dir / run_files::kTrackGeojson, track, to);

@@ -77,6 +77,15 @@ const char* kScript = R"JS(
   var yaw = -0.8, pitch = 0.5, zoom = 1.0, idx = 0, drag = null;
   var lo = [1e300,1e300,1e300], hi = [-1e300,-1e300,-1e300];
   R.p.forEach(function(p){ for (var k = 0; k < 3; k++) { lo[k] = Math.min(lo[k], p[k]); hi[k] = Math.max(hi[k], p[k]); } });
+  // The visual fixed points widen the view to the middle 90 % of them on each axis (the far few
+  // would shrink the trajectory to a dot).
+  if (R.l.length) {
+    for (var k = 0; k < 3; k++) {
+      var c = R.l.map(function(p){ return p[k]; }).sort(function(a, b){ return a - b; });
+      lo[k] = Math.min(lo[k], c[Math.floor(0.05 * (c.length - 1))]);
+      hi[k] = Math.max(hi[k], c[Math.ceil(0.95 * (c.length - 1))]);
+    }
+  }
   var ctr = [0,1,2].map(function(k){ return 0.5 * (lo[k] + hi[k]); });
   var span = Math.max(1e-6, hi[0]-lo[0], hi[1]-lo[1], hi[2]-lo[2]);
   function project(p){
@@ -96,6 +105,8 @@ const char* kScript = R"JS(
       ctx.strokeStyle = a[2]; ctx.beginPath(); ctx.moveTo(o[0], o[1]); ctx.lineTo(q[0], q[1]); ctx.stroke();
       ctx.fillStyle = a[2]; ctx.fillText(a[1] + ' [m]', q[0]+4, q[1]);
     });
+    ctx.fillStyle = 'rgba(40,90,200,0.55)';
+    R.l.forEach(function(p){ var q = project(p); ctx.fillRect(q[0] - 1, q[1] - 1, 2, 2); });
     ctx.strokeStyle = '#d22'; ctx.lineWidth = 1.5; ctx.beginPath();
     R.p.forEach(function(p, i){ var q = project(p); if (i) ctx.lineTo(q[0], q[1]); else ctx.moveTo(q[0], q[1]); });
     ctx.stroke(); ctx.lineWidth = 1;
@@ -141,57 +152,65 @@ const char* kScript = R"JS(
 }  // namespace
 
 void write_report(const fs::path& file, const ReportInput& in) {
-  json data = {{"t", in.times}, {"p", json::array()}, {"views", json::array()}};
-  for (const auto& p : in.positions) data["p"].push_back({p.x(), p.y(), p.z()});
-  std::ostringstream body;
-  body << "<section><h2>Summary</h2><table>";
-  for (const auto& [k, v] : in.figures) body << "<tr><td>" << escape(k) << "</td><td>" << escape(v) << "</td></tr>";
-  body << "</table></section>\n";
-  body << "<section><h2>3-D trajectory</h2><canvas id=\"view3d\" width=\"820\" height=\"520\"></canvas></section>\n";
-  int k = 0;
-  for (const auto& pic : in.pictures) {
-    std::string id = std::to_string(k++);
-    id.insert(0, 1, 'v');
-    json m = json::array();
-    for (const auto& q : pic.marker_px) m.push_back({q.x(), q.y()});
-    data["views"].push_back({{"id", id}, {"w", pic.width}, {"h", pic.height}, {"m", m}});
-    body << "<section><h2>" << escape(pic.title) << "</h2><div class=\"pic\"><img alt=\"" << escape(pic.title)
-         << "\" src=\"" << data_uri(pic.file) << "\" width=\"" << pic.width << "\" height=\"" << pic.height << "\">";
-    if (!pic.marker_px.empty()) body << "<div class=\"marker\" id=\"" << id << "-marker\"></div>";
-    body << "</div></section>\n";
-  }
-  data["timed"] = json::array();
-  if (!in.timed.empty()) {
-    body << "<section><h2>Perception at the timeline's time <span id=\"timed-label\"></span></h2><div class=\"grid\">";
-    for (std::size_t i = 0; i < in.timed_titles.size(); ++i) {
-      body << "<figure><img id=\"timed-" << i << "\" alt=\"" << escape(in.timed_titles[i]) << "\"><figcaption>"
-           << escape(in.timed_titles[i]) << "</figcaption></figure>";
-    }
-    body << "</div></section>\n";
-    for (const auto& [t, files] : in.timed) {
-      json imgs = json::array();
-      for (const auto& f : files) imgs.push_back(fs::exists(f) ? data_uri(f) : std::string());
-      data["timed"].push_back({{"t", t}, {"img", imgs}});
-    }
-  }
-  for (const auto& section : in.image_sections) {
-    if (section.images.empty()) continue;
-    body << "<section><h2>" << escape(section.heading) << "</h2><div class=\"grid\">";
-    for (const auto& [title, f] : section.images) {
-      body << "<figure><img alt=\"" << escape(title) << "\" src=\"" << data_uri(f) << "\"><figcaption>" << escape(title)
-           << "</figcaption></figure>";
-    }
-    body << "</div></section>\n";
-  }
-  std::ostringstream html;
-  html << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" << escape(in.title)
+  // Written as it is made: the pictures' data URIs (tens of MB with perception frames) go straight
+  // to the file, none of them copied into a page-sized string or escaped as a JSON string (base64
+  // needs no escaping).
+  write_file_atomically(file, [&](std::ostream& os) {
+    os << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" << escape(in.title)
        << "</title><style>" << kStyle << "</style></head><body>\n<header><h1>" << escape(in.title)
        << "</h1><label>timeline <input type=\"range\" id=\"timeline\" min=\"0\" max=\"0\" value=\"0\" "
-          "step=\"1\"></label><span id=\"tlabel\"></span></header>\n<main>\n"
-       << body.str() << "</main>\n<script type=\"application/json\" id=\"nav4d-data\">" << data.dump()
-       << "</script>\n<script>" << kScript << "</script>\n</body></html>\n";
-  const std::string text = html.str();
-  write_file_atomically(file, [&](std::ostream& os) { os << text; });
+          "step=\"1\"></label><span id=\"tlabel\"></span></header>\n<main>\n";
+    json data = {{"t", in.times}, {"p", json::array()}, {"views", json::array()}, {"l", json::array()}};
+    for (const auto& p : in.positions) data["p"].push_back({p.x(), p.y(), p.z()});
+    for (const auto& p : in.landmarks) data["l"].push_back({p.x(), p.y(), p.z()});
+    os << "<section><h2>Summary</h2><table>";
+    for (const auto& [k, v] : in.figures) os << "<tr><td>" << escape(k) << "</td><td>" << escape(v) << "</td></tr>";
+    os << "</table></section>\n";
+    os << "<section><h2>3-D trajectory" << (in.landmarks.empty() ? "" : " and visual fixed points")
+       << "</h2><canvas id=\"view3d\" width=\"820\" height=\"520\"></canvas></section>\n";
+    int k = 0;
+    for (const auto& pic : in.pictures) {
+      std::string id = std::to_string(k++);
+      id.insert(0, 1, 'v');
+      json m = json::array();
+      for (const auto& q : pic.marker_px) m.push_back({q.x(), q.y()});
+      data["views"].push_back({{"id", id}, {"w", pic.width}, {"h", pic.height}, {"m", m}});
+      os << "<section><h2>" << escape(pic.title) << "</h2><div class=\"pic\"><img alt=\"" << escape(pic.title)
+         << "\" src=\"" << data_uri(pic.file) << "\" width=\"" << pic.width << "\" height=\"" << pic.height << "\">";
+      if (!pic.marker_px.empty()) os << "<div class=\"marker\" id=\"" << id << "-marker\"></div>";
+      os << "</div></section>\n";
+    }
+    if (!in.timed.empty()) {
+      os << "<section><h2>Perception at the timeline's time <span id=\"timed-label\"></span></h2><div class=\"grid\">";
+      for (std::size_t i = 0; i < in.timed_titles.size(); ++i) {
+        os << "<figure><img id=\"timed-" << i << "\" alt=\"" << escape(in.timed_titles[i]) << "\"><figcaption>"
+           << escape(in.timed_titles[i]) << "</figcaption></figure>";
+      }
+      os << "</div></section>\n";
+    }
+    for (const auto& section : in.image_sections) {
+      if (section.images.empty()) continue;
+      os << "<section><h2>" << escape(section.heading) << "</h2><div class=\"grid\">";
+      for (const auto& [title, f] : section.images) {
+        os << "<figure><img alt=\"" << escape(title) << "\" src=\"" << data_uri(f) << "\"><figcaption>" << escape(title)
+           << "</figcaption></figure>";
+      }
+      os << "</div></section>\n";
+    }
+    // The data: the small parts through JSON, then the timed pictures' URIs one by one.
+    std::string head = data.dump();
+    head.pop_back();  // the closing brace
+    os << "</main>\n<script type=\"application/json\" id=\"nav4d-data\">" << head << ",\"timed\":[";
+    for (std::size_t i = 0; i < in.timed.size(); ++i) {
+      const auto& [t, files] = in.timed[i];
+      os << (i ? "," : "") << "{\"t\":" << json(t).dump() << ",\"img\":[";
+      for (std::size_t n = 0; n < files.size(); ++n) {
+        os << (n ? ",\"" : "\"") << (fs::exists(files[n]) ? data_uri(files[n]) : std::string()) << '"';
+      }
+      os << "]}";
+    }
+    os << "]}</script>\n<script>" << kScript << "</script>\n</body></html>\n";
+  });
 }
 
 }  // namespace nav4d::viz

@@ -480,6 +480,11 @@ TEST(Cli, RunWithCamerasUsesVisualFixedPointsAndScoresAgainstTheOrbSlamGroundTru
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr("ATE (SE3)"));
   EXPECT_TRUE(fs::exists(d / "landmarks.ply"));
+  // The report draws them in its 3-D view.
+  ASSERT_EQ(run_cli("report " + q(d)).exit_code, 0);
+  const std::string html = read_all(d / "report.html");
+  EXPECT_THAT(html, HasSubstr("3-D trajectory and visual fixed points"));
+  EXPECT_THAT(html, HasSubstr("\"l\":[["));
   const auto s = nlohmann::json::parse(read_all(d / "summary.json"));
   EXPECT_GT(s["vio"]["frames_used"].get<int>(), 100);
   EXPECT_LT(s["accuracy"]["ate_m"]["rmse"].get<double>(), 0.03);
@@ -654,11 +659,60 @@ TEST(Cli, GnssRunOnComma2k19WritesTheTrackFiles) {
   }
 }
 
+// --geoid: the map formats' heights above EGM96 (Debian's proj-data), the others ellipsoidal. In
+// the San Francisco Bay Area EGM96 lies about 32.4 m below the ellipsoid.
+TEST(Cli, GeoidGivesTheMapTracksHeightsAboveIt) {
+  const fs::path rec = dataset("comma2k19-example");
+  NAV4D_REQUIRE_DATASET(rec);
+  const fs::path geoid = "/usr/share/proj/egm96_15.gtx";
+  if (!fs::exists(geoid)) GTEST_SKIP() << geoid << " not found (Debian package proj-data)";
+  const fs::path out = fresh_dir();
+  const auto r =
+      run_cli("run " + q(rec) + " --c 299792458 --quiet --no-report --geoid " + q(geoid) + " --out " + q(out));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string gpx = read_all(out / "track.gpx");
+  EXPECT_THAT(gpx, HasSubstr("height above the geoid of egm96_15.gtx"));
+  EXPECT_THAT(read_all(out / "track.kml"), HasSubstr("heights above the geoid of egm96_15.gtx"));
+  // The first point: its ellipsoidal height in trajectory_geodetic.csv, its map height in the GPX.
+  std::istringstream csv(read_all(out / "trajectory_geodetic.csv"));
+  std::string header, row;
+  std::getline(csv, header);
+  std::getline(csv, row);
+  std::vector<std::string> cols;
+  std::stringstream rs(row);
+  for (std::string c; std::getline(rs, c, ',');) cols.push_back(c);
+  ASSERT_GE(cols.size(), 4u);
+  const std::size_t at = gpx.find("<ele>");
+  ASSERT_NE(at, std::string::npos);
+  const double ele = std::stod(gpx.substr(at + 5));
+  EXPECT_NEAR(ele - std::stod(cols[3]), 32.4, 1.0);
+  const auto j = nlohmann::json::parse(read_all(out / "summary.json"));
+  EXPECT_THAT(j.at("gnss").at("heights").get<std::string>(), HasSubstr("above the geoid of " + geoid.string()));
+  if (std::system("command -v gpsbabel > /dev/null 2>&1") == 0) {
+    const std::string cmd = "gpsbabel -t -i gpx -f " + q(out / "track.gpx") + " -o unicsv -F " + q(out / "t.csv");
+    EXPECT_EQ(std::system(cmd.c_str()), 0);
+  }
+}
+
 TEST(Cli, GnssBadInputsSayWhatIsWrong) {
   const fs::path dir = fresh_dir();
+  const auto no_fixes = run_cli("run --geoid " + q(dir / "g.gtx") + " --quiet --no-report --out " + q(dir / "g"));
+  EXPECT_EQ(no_fixes.exit_code, 2);
+  EXPECT_THAT(no_fixes.err, HasSubstr("--geoid gives the heights of the GNSS track files"));
+  EXPECT_FALSE(fs::exists(dir / "g"));
   const auto origin = run_cli("run --origin 95,0,0 --quiet --no-report --out " + q(dir / "a"));
   EXPECT_EQ(origin.exit_code, 2);
   EXPECT_THAT(origin.err, HasSubstr("latitude = 95"));
+  const fs::path comma = dataset("comma2k19-example");
+  if (fs::exists(comma)) {
+    std::ofstream(dir / "bad.gtx") << "not a grid";
+    const auto bad_grid =
+        run_cli("run " + q(comma) + " --geoid " + q(dir / "bad.gtx") + " --quiet --no-report --out " + q(dir / "h"));
+    EXPECT_EQ(bad_grid.exit_code, 1);
+    EXPECT_THAT(bad_grid.err, HasSubstr("bad.gtx"));
+    EXPECT_THAT(bad_grid.err, HasSubstr("40-byte header"));
+    EXPECT_FALSE(fs::exists(dir / "h"));
+  }
   const auto missing = run_cli("run --gnss " + q(dir / "none.csv") + " --quiet --no-report --out " + q(dir / "b"));
   EXPECT_EQ(missing.exit_code, 1);
   EXPECT_THAT(missing.err, HasSubstr("none.csv"));

@@ -2,12 +2,18 @@
 /// @brief Geodesy against closed forms and round trips; the track files against their formats.
 #include <gtest/gtest.h>
 
+#include <gmock/gmock.h>
+
 #include <Eigen/Dense>
+#include <bit>
+#include <cmath>
 #include <fstream>
+#include <functional>
 #include <sstream>
 
 #include "nav4d/core/error.hpp"
 #include "nav4d/geo/geodesy.hpp"
+#include "nav4d/geo/geoid.hpp"
 #include "nav4d/geo/track_files.hpp"
 #include "support/temp_dir.hpp"
 
@@ -140,6 +146,91 @@ TEST(TrackFiles, GpsbabelReadsGpxAndKml) {
     EXPECT_GE(std::count(csv.begin(), csv.end(), '\n'), 20) << fmt << ":\n" << csv;
     EXPECT_NE(csv.find("37.721"), std::string::npos) << csv;
   }
+}
+
+}  // namespace
+}  // namespace nav4d
+
+namespace nav4d {
+namespace {
+
+/// A GTX grid file: the header big-endian, then the values row by row from the south-west.
+void write_gtx(const std::filesystem::path& file, double lat0, double lon0, double dlat, double dlon, int rows,
+               int cols, const std::function<float(int, int)>& value, std::size_t drop_bytes = 0) {
+  std::string bytes;
+  const auto put = [&](std::uint64_t v, int n) {
+    for (int k = n - 1; k >= 0; --k) bytes += static_cast<char>((v >> (8 * k)) & 0xFFU);
+  };
+  for (const double d : {lat0, lon0, dlat, dlon}) put(std::bit_cast<std::uint64_t>(d), 8);
+  put(static_cast<std::uint32_t>(rows), 4);
+  put(static_cast<std::uint32_t>(cols), 4);
+  for (int r = 0; r < rows; ++r) {
+    for (int c = 0; c < cols; ++c) put(std::bit_cast<std::uint32_t>(value(r, c)), 4);
+  }
+  bytes.resize(bytes.size() - drop_bytes);
+  std::ofstream(file, std::ios::binary) << bytes;
+}
+
+TEST(Geoid, BilinearBetweenGridPointsIsExactForAPlane) {
+  const auto d = test::fresh_dir();
+  // N = 1 + 2 lat - 0.5 lon on a 1-degree grid from (10 N, 20 E): bilinear interpolation of a
+  // plane is the plane.
+  const auto plane = [](double lat, double lon) { return 1.0 + 2.0 * lat - 0.5 * lon; };
+  write_gtx(d / "g.gtx", 10, 20, 1, 1, 3, 4, [&](int r, int c) { return static_cast<float>(plane(10 + r, 20 + c)); });
+  const auto g = geo::GeoidGrid::read_gtx(d / "g.gtx");
+  for (const auto& [lat, lon] : {std::pair{10.0, 20.0}, {10.25, 21.5}, {11.9, 22.1}, {12.0, 23.0}}) {
+    EXPECT_NEAR(g.undulation_m(lat, lon), plane(lat, lon), 1e-4) << lat << ", " << lon;
+  }
+  EXPECT_NEAR(g.undulation_m(11.0, 21.0 - 360.0), plane(11, 21), 1e-4);  // longitudes wrap
+  EXPECT_THROW((void)g.undulation_m(9.5, 21.0), InvalidArgument);
+  EXPECT_THROW((void)g.undulation_m(11.0, 23.5), InvalidArgument);  // east of a grid that does not go round
+}
+
+TEST(Geoid, AGlobalGridInterpolatesAcrossTheAntimeridian) {
+  const auto d = test::fresh_dir();
+  // 4 columns of 90 degrees from -180: column 3 is 90 E, column 0 is 180 W = 180 E.
+  write_gtx(d / "w.gtx", -90, -180, 90, 90, 3, 4, [](int, int c) { return c == 3 ? 10.0f : c == 0 ? 20.0f : 0.0f; });
+  const auto g = geo::GeoidGrid::read_gtx(d / "w.gtx");
+  EXPECT_NEAR(g.undulation_m(0.0, 135.0), 15.0, 1e-5);  // halfway between 90 E and 180
+  EXPECT_NEAR(g.undulation_m(0.0, -180.0), 20.0, 1e-5);
+  EXPECT_NEAR(g.undulation_m(0.0, 180.0), 20.0, 1e-5);
+}
+
+TEST(Geoid, BadGridsAreRefusedNamingTheFileAndField) {
+  const auto d = test::fresh_dir();
+  const auto ones = [](int, int) { return 1.0f; };
+  const auto refused = [](const std::string& field) {
+    return ::testing::Throws<ParseError>(::testing::Property(&ParseError::field, field));
+  };
+  write_gtx(d / "short.gtx", 0, 0, 1, 1, 3, 3, ones, 4);
+  EXPECT_THAT([&] { (void)geo::GeoidGrid::read_gtx(d / "short.gtx"); }, refused("size"));
+  write_gtx(d / "zero.gtx", 0, 0, 0, 1, 3, 3, ones);
+  EXPECT_THAT([&] { (void)geo::GeoidGrid::read_gtx(d / "zero.gtx"); }, refused("spacing"));
+  write_gtx(d / "north.gtx", 80, 0, 10, 1, 3, 3, ones);  // rows up to 100 N
+  EXPECT_THAT([&] { (void)geo::GeoidGrid::read_gtx(d / "north.gtx"); }, refused("lower-left corner"));
+  write_gtx(d / "nan.gtx", 0, 0, 1, 1, 2, 2, [](int r, int) { return r ? std::nanf("") : 1.0f; });
+  EXPECT_THAT([&] { (void)geo::GeoidGrid::read_gtx(d / "nan.gtx"); }, refused("value"));
+  std::ofstream(d / "tiny.gtx") << "GTX?";
+  EXPECT_THAT([&] { (void)geo::GeoidGrid::read_gtx(d / "tiny.gtx"); }, refused("header"));
+  EXPECT_THROW((void)geo::GeoidGrid::read_gtx(d / "absent.gtx"), IoError);
+  // A cell without a value (VDatum's -88.8888) is refused where it is needed, not elsewhere.
+  write_gtx(d / "hole.gtx", 0, 0, 1, 1, 3, 3, [](int r, int c) { return r == 2 && c == 2 ? -88.8888f : 5.0f; });
+  const auto g = geo::GeoidGrid::read_gtx(d / "hole.gtx");
+  EXPECT_NEAR(g.undulation_m(0.5, 0.5), 5.0, 1e-6);
+  EXPECT_THROW((void)g.undulation_m(1.5, 1.5), InvalidArgument);
+}
+
+// Debian's proj-data: EGM96 on a 15' grid. Reference values of EGM96: about +17.2 m at (0, 0),
+// the Indian Ocean low of about -106 m near (4.7 N, 78.8 E), about -32 m in the San Francisco Bay
+// Area (where the comma2k19 drive is).
+TEST(Geoid, Egm96OfProjDataHasTheKnownUndulations) {
+  const std::filesystem::path file = "/usr/share/proj/egm96_15.gtx";
+  if (!std::filesystem::exists(file)) GTEST_SKIP() << file << " not found (Debian package proj-data)";
+  const auto g = geo::GeoidGrid::read_gtx(file);
+  EXPECT_NEAR(g.undulation_m(0.0, 0.0), 17.2, 0.5);
+  EXPECT_LT(g.undulation_m(4.7, 78.8), -100.0);
+  EXPECT_NEAR(g.undulation_m(37.4, -122.1), -32.0, 3.0);
+  EXPECT_NEAR(g.undulation_m(0.0, 180.0), g.undulation_m(0.0, -180.0), 1e-9);
 }
 
 }  // namespace

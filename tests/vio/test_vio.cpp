@@ -273,13 +273,36 @@ TEST(RealEurocVio, Mh01WindowHoldsTheTrajectoryFromAMovingStart) {
   const auto s = runfolder::to_json(r.summary);
   ASSERT_TRUE(s.contains("vio"));
   EXPECT_GE(s["vio"]["frames_used"].get<int>(), 110);
-  EXPECT_TRUE(r.landmarks_ply && std::filesystem::exists(*r.landmarks_ply));
+  ASSERT_TRUE(r.landmarks_ply && std::filesystem::exists(*r.landmarks_ply));
+  EXPECT_GT(vio::read_landmark_positions(*r.landmarks_ply).size(), 100u);
   const double gt_len = s["accuracy"]["gt_length_m"].get<double>();
   EXPECT_NEAR(gt_len, 3.04, 0.05);
   // The bounds: ATE (SE(3)) <= 1 % of the path, roll and pitch within 1 deg.
   EXPECT_LT(s["accuracy"]["ate_percent_of_distance"].get<double>(), 1.0);
   EXPECT_LT(s["accuracy"]["orientation_deg"]["inclination_rmse"].get<double>(), 1.0);
   EXPECT_LT(s["top_speed_mps"].get<double>(), 1.5);  // the hand-carried rig, never diverging
+}
+
+TEST(Landmarks, PlyRoundTripsItsPositionsAndABadFileNamesLineAndField) {
+  const auto d = fresh_dir();
+  std::vector<vio::Landmark> lms(3);
+  for (std::size_t i = 0; i < lms.size(); ++i) {
+    lms[i].id = i;
+    lms[i].p_world = Eigen::Vector3d(1.5 * static_cast<double>(i), -2.25, 0.125 + static_cast<double>(i));
+  }
+  imu::PositionerSettings ps;  // ENU world: written as they are
+  vio::write_landmarks_ply(d / "l.ply", lms, ps, 0);
+  const auto back = vio::read_landmark_positions(d / "l.ply");
+  ASSERT_EQ(back.size(), lms.size());
+  for (std::size_t i = 0; i < lms.size(); ++i) EXPECT_LT((back[i] - lms[i].p_world).norm(), 1e-9);
+  write_text(d / "short.ply", "ply\nformat ascii 1.0\nelement vertex 2\nproperty double x\nend_header\n1 2 3\n");
+  EXPECT_THAT([&] { (void)vio::read_landmark_positions(d / "short.ply"); },
+              ::testing::ThrowsMessage<ParseError>(::testing::HasSubstr("announces 2 vertices, the file has 1")));
+  write_text(d / "nan.ply", "ply\nformat ascii 1.0\nelement vertex 1\nend_header\n1 nan 3\n");
+  EXPECT_THAT([&] { (void)vio::read_landmark_positions(d / "nan.ply"); },
+              ::testing::Throws<ParseError>(::testing::Property(&ParseError::field, "y")));
+  write_text(d / "bin.ply", "ply\nformat binary_little_endian 1.0\n");
+  EXPECT_THROW((void)vio::read_landmark_positions(d / "bin.ply"), ParseError);
 }
 
 }  // namespace

@@ -52,6 +52,9 @@ struct RunOptions {
   /// false: IMU only.
   bool use_gnss = true;
   gnss::GnssSettings gnss;
+  /// A geoid grid (GTX, e.g. /usr/share/proj/egm96_15.gtx of Debian's proj-data): track.kml and
+  /// track.gpx then give heights above it; without it, ellipsoidal heights (stated in the files).
+  std::optional<std::filesystem::path> geoid;
   /// Ground truth from a file (TUM, EuRoC csv, ORB-SLAM3 camera file) instead of the recording's.
   std::optional<std::filesystem::path> groundtruth;
   /// The ground-truth file's poses are of the body (IMU) or of cam0 (converted with cam0's T_BS).

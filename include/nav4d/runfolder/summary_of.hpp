@@ -4,10 +4,12 @@
 #pragma once
 
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "nav4d/geo/geoid.hpp"
 #include "nav4d/gnss/gnss_inertial.hpp"
 #include "nav4d/imu/positioner4d.hpp"
 #include "nav4d/indoor/localiser.hpp"
@@ -39,9 +41,10 @@ struct SampleCounts {
 
 /// GPS as the reference: writes the track in WGS84/ECEF (trajectory_geodetic.csv) and in the map
 /// formats (track.geojson, .kml, .gpx, each named `name`) and gnss_fixes.csv into DIR; returns
-/// the path of trajectory_geodetic.csv.
+/// the path of trajectory_geodetic.csv. With a geoid, the KML and GPX heights are above it.
 std::filesystem::path write_gnss_files(const std::filesystem::path& dir, const std::vector<imu::Pose4D>& poses,
-                                       WorldFrame frame, const gnss::GnssResult& g, const std::string& name);
+                                       WorldFrame frame, const gnss::GnssResult& g, const std::string& name,
+                                       std::shared_ptr<const geo::GeoidGrid> geoid = nullptr);
 
 /// Where an indoor run's floor and map came from, as summary.json names them.
 struct IndoorSources {

@@ -88,4 +88,9 @@ struct DynamicInit {
 void write_landmarks_ply(const std::filesystem::path& file, const std::vector<Landmark>& landmarks,
                          const imu::PositionerSettings& settings, std::int64_t t0_ns);
 
+/// The landmark positions of a landmarks.ply (its first three properties, x y z in the run's world
+/// frame), for the report. Throws IoError when the file cannot be read and ParseError naming the
+/// file, line and field when it is not an ASCII PLY of write_landmarks_ply's layout.
+[[nodiscard]] std::vector<Eigen::Vector3d> read_landmark_positions(const std::filesystem::path& file);
+
 }  // namespace nav4d::vio

@@ -25,6 +25,7 @@ struct ReportInput {
   std::vector<std::pair<std::string, std::string>> figures;  ///< key figures (label, value with unit), a table
   std::vector<double> times;                                 ///< report times, s since start
   std::vector<Eigen::Vector3d> positions;                    ///< pose at each report time (3-D view)
+  std::vector<Eigen::Vector3d> landmarks;                    ///< visual fixed points (3-D view), world frame
   std::vector<Picture> pictures;                             ///< with marker_px per report time (or none)
   std::vector<ImageSection> image_sections;                  ///< more pictures without marker, a section each
   /// Pictures that change with the timeline: per time (s since start, as `times`) one picture
