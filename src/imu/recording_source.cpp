@@ -27,6 +27,18 @@ bool MemorySource::next(Recording& chunk) {
   return !chunk.imu.empty();
 }
 
+PeekedSource::PeekedSource(std::unique_ptr<RecordingSource> inner) : inner_(std::move(inner)) {
+  has_head_ = inner_->next(head_);
+}
+
+bool PeekedSource::next(Recording& chunk) {
+  if (!has_head_) return inner_->next(chunk);
+  has_head_ = false;
+  chunk = std::move(head_);
+  head_ = Recording{};
+  return true;
+}
+
 Recording read_all(RecordingSource& source) {
   Recording chunk;
   Recording out;

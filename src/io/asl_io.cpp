@@ -435,4 +435,11 @@ imu::Recording read_recording(const fs::path& path, const ReadOptions& options) 
   return read_csv_log(path, options);
 }
 
+bool is_csv_log(const fs::path& path) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) return false;
+  const std::string ext = path.extension().string();
+  return ext != ".hdf5" && ext != ".h5" && !is_indoor_trace(path);
+}
+
 }  // namespace nav4d::io

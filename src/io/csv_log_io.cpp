@@ -1,6 +1,9 @@
 /// @file
 /// @brief Single-file CSV IMU logs with units in the header (x-io style).
+#include <algorithm>
 #include <cmath>
+#include <limits>
+#include <memory>
 #include <optional>
 
 #include "nav4d/core/error.hpp"
@@ -70,10 +73,23 @@ int axis_of(const std::string& name) {
   return -1;
 }
 
-}  // namespace
+/// The header's columns: which holds what, in which unit.
+struct CsvLayout {
+  Column time;
+  Column gyro[3];
+  Column accel[3];
+  Column mag[3];
+  bool has_mag = false;
+  std::size_t needed = 0;  ///< fields a row must have
+};
 
-imu::Recording read_csv_log(const std::filesystem::path& path, const ReadOptions& options) {
-  LineReader reader(path);
+/// Reads and checks the header line (the reader then stands at the first row).
+CsvLayout read_header(LineReader& reader, const ReadOptions& options) {
+  CsvLayout l;
+  Column& time = l.time;
+  Column* gyro = l.gyro;
+  Column* accel = l.accel;
+  Column* mag = l.mag;
   std::string line;
   if (!reader.next(line)) throw ParseError(reader.name(), 1, "", "file is empty; expected a header line");
   if (line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);  // a UTF-8 byte-order mark (spreadsheet exports)
@@ -84,10 +100,6 @@ imu::Recording read_csv_log(const std::filesystem::path& path, const ReadOptions
                                ? " (the header is separated by tabs; nav4d reads comma-separated values)"
                                : "";
   CsvRow header(reader, line);
-  Column time;
-  Column gyro[3];
-  Column accel[3];
-  Column mag[3];
   for (std::size_t i = 0; i < header.size(); ++i) {
     std::string name;
     std::string unit;
@@ -139,7 +151,8 @@ imu::Recording read_csv_log(const std::filesystem::path& path, const ReadOptions
                        std::string("missing column 'Accelerometer ") + axn[a] + " (g|m/s^2)'" + hint);
     }
   }
-  const bool has_mag = mag[0].index >= 0 && mag[1].index >= 0 && mag[2].index >= 0;
+  l.has_mag = mag[0].index >= 0 && mag[1].index >= 0 && mag[2].index >= 0;
+  const bool has_mag = l.has_mag;
   if (time.index < 0 && !options.rate_hz) {
     throw ParseError(reader.name(), 1, "", "no time column ('Time (s)'); give the sample rate (--rate HZ)");
   }
@@ -147,47 +160,132 @@ imu::Recording read_csv_log(const std::filesystem::path& path, const ReadOptions
   if (options.rate_hz && !(*options.rate_hz >= 1e-3 && *options.rate_hz <= 1e9)) {
     throw InvalidArgument("rate = " + fmt_num(*options.rate_hz) + " Hz must be in [0.001, 1e9]");
   }
-  imu::Recording rec;
-  rec.source = path.string();
-  rec.format = imu::RecordingFormat::kCsv;
-  std::size_t needed = 0;
+  std::size_t& needed = l.needed;
   for (int a = 0; a < 3; ++a) {
     needed =
         std::max({needed, static_cast<std::size_t>(gyro[a].index + 1), static_cast<std::size_t>(accel[a].index + 1),
                   has_mag ? static_cast<std::size_t>(mag[a].index + 1) : 0});
   }
   needed = std::max(needed, static_cast<std::size_t>(time.index + 1));
-  std::size_t i = 0;
+  return l;
+}
+
+}  // namespace
+
+/// The rows after the header, chunk by chunk: the previous chunk's last IMU and magnetometer
+/// samples stay in `work` (as the order checks' predecessors) and are not given out again.
+struct CsvLogSource::Impl {
+  LineReader reader;
+  ReadOptions options;
+  CsvLayout layout;
+  std::size_t chunk_samples;
+  imu::Recording info;
+  imu::Recording work;
+  std::size_t rows = 0;  ///< rows read (the sample index of a log without a time column)
   std::optional<Eigen::Vector3d> last_mag;
-  while (reader.next(line)) {
+  bool done = false, head_done = false;
+  detail::ChunkCheck check;
+
+  Impl(const std::filesystem::path& path, const ReadOptions& o, std::size_t chunk)
+      : reader(path), options(o), layout(read_header(reader, o)), chunk_samples(chunk) {
+    info.source = path.string();
+    info.format = imu::RecordingFormat::kCsv;
+  }
+
+  /// Reads one row into `work`.
+  void add_row(const std::string& line) {
+    const CsvLayout& l = layout;
     CsvRow row(reader, line);
-    row.require_fields(needed, "as many as the header's IMU columns");
+    row.require_fields(l.needed, "as many as the header's IMU columns");
     imu::ImuSample s;
-    if (time.index >= 0) {
-      const double tv = row.number(static_cast<std::size_t>(time.index), time.name);
-      s.t_ns = static_cast<std::int64_t>(std::llround(tv * time.scale));
+    if (l.time.index >= 0) {
+      const double tv = row.number(static_cast<std::size_t>(l.time.index), l.time.name);
+      s.t_ns = static_cast<std::int64_t>(std::llround(tv * l.time.scale));
     } else {
-      s.t_ns = static_cast<std::int64_t>(std::llround(static_cast<double>(i) * 1e9 / *options.rate_hz));
+      s.t_ns = static_cast<std::int64_t>(std::llround(static_cast<double>(rows) * 1e9 / *options.rate_hz));
     }
     for (int a = 0; a < 3; ++a) {
-      s.gyro_radps(a) = row.number(static_cast<std::size_t>(gyro[a].index), gyro[a].name) * gyro[a].scale;
-      s.accel_mps2(a) = row.number(static_cast<std::size_t>(accel[a].index), accel[a].name) * accel[a].scale;
+      s.gyro_radps(a) = row.number(static_cast<std::size_t>(l.gyro[a].index), l.gyro[a].name) * l.gyro[a].scale;
+      s.accel_mps2(a) = row.number(static_cast<std::size_t>(l.accel[a].index), l.accel[a].name) * l.accel[a].scale;
     }
-    const std::size_t before = rec.imu.size();
-    detail::append_imu(rec, s, reader.name(), reader.line_number(), options.drop_exact_duplicates);
-    if (has_mag && rec.imu.size() > before) {
+    const std::size_t before = work.imu.size();
+    detail::append_imu(work, s, reader.name(), reader.line_number(), options.drop_exact_duplicates);
+    if (l.has_mag && work.imu.size() > before) {
       Eigen::Vector3d m;
-      for (int a = 0; a < 3; ++a) m(a) = row.number(static_cast<std::size_t>(mag[a].index), mag[a].name) * mag[a].scale;
+      for (int a = 0; a < 3; ++a) {
+        m(a) = row.number(static_cast<std::size_t>(l.mag[a].index), l.mag[a].name) * l.mag[a].scale;
+      }
       // A held (repeated) magnetometer value is not a new measurement.
       if (!last_mag || m != *last_mag) {
-        detail::append_mag(rec, {s.t_ns, m}, reader.name(), reader.line_number());
+        detail::append_mag(work, {s.t_ns, m}, reader.name(), reader.line_number());
         last_mag = m;
       }
     }
-    ++i;
+    ++rows;
   }
-  detail::finish_recording(rec, reader.name());
-  return rec;
+
+  /// The samples of `from` after its first `kept` into `to` (moved where none is kept: a whole
+  /// read is not copied); `from` keeps the last one given out.
+  template <class T>
+  static void hand_on(std::vector<T>& from, std::size_t kept, std::vector<T>& to) {
+    if (kept == 0) {
+      to = std::move(from);
+      from.clear();
+    } else {
+      to.assign(from.begin() + static_cast<std::ptrdiff_t>(kept), from.end());
+      from.erase(from.begin(), from.end() - 1);
+    }
+    if (kept == 0 && !to.empty()) from.push_back(to.back());
+  }
+
+  bool next(imu::Recording& chunk) {
+    chunk = imu::Recording{};
+    chunk.source = info.source;
+    chunk.format = info.format;
+    const std::size_t imu_kept = work.imu.empty() ? 0 : 1, mag_kept = work.mag.empty() ? 0 : 1;
+    std::string line;
+    while (!done && work.imu.size() - imu_kept < chunk_samples) {
+      if (!reader.next(line))
+        done = true;
+      else
+        add_row(line);
+    }
+    hand_on(work.imu, imu_kept, chunk.imu);
+    hand_on(work.mag, mag_kept, chunk.mag);
+    chunk.repairs = work.repairs;
+    work.repairs = {};
+    if (!head_done) {
+      head_done = true;
+      detail::finish_recording(chunk, reader.name());  // throws for fewer than 2 samples
+      info.repairs = chunk.repairs;
+      info.warnings = chunk.warnings;
+      check = detail::ChunkCheck::after_head(chunk);
+      return true;
+    }
+    if (chunk.imu.empty()) {
+      detail::add_repairs(info.repairs, chunk.repairs);
+      return false;
+    }
+    detail::check_chunk(chunk, reader.name(), check);
+    detail::add_repairs(info.repairs, chunk.repairs);
+    return true;
+  }
+};
+
+CsvLogSource::CsvLogSource(const std::filesystem::path& path, const ReadOptions& options, std::size_t chunk_samples)
+    : impl_(std::make_unique<Impl>(path, options, std::max<std::size_t>(2, chunk_samples))) {}
+CsvLogSource::~CsvLogSource() = default;
+bool CsvLogSource::next(imu::Recording& chunk) { return impl_->next(chunk); }
+const imu::Recording& CsvLogSource::info() const { return impl_->info; }
+double CsvLogSource::progress() const {
+  const auto size = impl_->reader.size_bytes();
+  return impl_->done || size == 0 ? 1.0
+                                  : static_cast<double>(impl_->reader.bytes_consumed()) / static_cast<double>(size);
+}
+
+imu::Recording read_csv_log(const std::filesystem::path& path, const ReadOptions& options) {
+  CsvLogSource source(path, options, std::numeric_limits<std::size_t>::max() / 2);
+  return imu::read_all(source);
 }
 
 }  // namespace nav4d::io

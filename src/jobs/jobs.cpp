@@ -37,8 +37,9 @@ RunResult run(const RunOptions& options) {
   options.settings.validate();
   if (options.report) (void)viz::pdf_creation_date();  // a malformed SOURCE_DATE_EPOCH stops here
   options.gnss.validate();
-  // The recording: the built-in walk is generated and an ASL folder read as the run goes, unless
-  // a reference needs all of it at once (cameras, GNSS, a truth file); other formats are read whole.
+  // The recording: the built-in walk is generated and an ASL folder or a CSV log read as the run
+  // goes, unless a reference needs all of it at once (cameras, GNSS, a truth file); other formats
+  // are read whole.
   std::unique_ptr<imu::RecordingSource> stream;
   imu::Recording rec;
   std::optional<io::IndoorTrace> trace;  // an indoor phone walk (docs/indoor.md)
@@ -55,7 +56,10 @@ RunResult run(const RunOptions& options) {
       rec = trace->rec;
     } else if (folder && !whole && !io::find_comma_segment(path) &&
                !(stereo_root && (options.vision || options.perception))) {
-      stream = std::make_unique<io::AslSource>(path, read);
+      // The head read now: a recording that fails its checks leaves no output folder behind.
+      stream = std::make_unique<imu::PeekedSource>(std::make_unique<io::AslSource>(path, read));
+    } else if (!folder && !whole && io::is_csv_log(path)) {
+      stream = std::make_unique<imu::PeekedSource>(std::make_unique<io::CsvLogSource>(path, read));
     } else {
       rec = io::read_recording(path, read);
     }

@@ -42,9 +42,14 @@ Rows run_figures(const RunSummary& s) {
   if (s.accuracy && s.accuracy->se3) {
     rows.emplace_back("ATE RMSE (SE3 aligned)", figure(s.accuracy->se3->ate_m.rmse, 4, " m"));
     rows.emplace_back("ATE / distance", figure(s.accuracy->se3->ate_percent_of_distance(), 3, " %"));
+    rows.emplace_back("orientation RMSE (SE3 aligned)", figure(s.accuracy->se3->ate_rot_deg.rmse, 3, " °"));
   }
-  if (s.accuracy && s.accuracy->orientation)
-    rows.emplace_back("orientation RMSE", figure(s.accuracy->orientation->total_deg.rmse, 3, " °"));
+  // Unaligned: the reference's world frame taken as the run's (right for simulated runs and
+  // BROAD's protocol; a ground-truth file in a frame of its own differs in heading by its yaw).
+  if (s.accuracy && s.accuracy->orientation) {
+    rows.emplace_back("inclination RMSE (unaligned)", figure(s.accuracy->orientation->inclination_deg.rmse, 3, " °"));
+    rows.emplace_back("orientation RMSE (unaligned)", figure(s.accuracy->orientation->total_deg.rmse, 3, " °"));
+  }
   if (s.gnss) {
     rows.emplace_back("GNSS fixes used", figure(static_cast<double>(s.gnss->used), 8) + " of " +
                                              figure(static_cast<double>(s.gnss->fixes), 8));

@@ -65,6 +65,28 @@ TEST(WalkSource, ChunksAreTheWholeWalk) {
   }
 }
 
+TEST(PeekedSource, GivesTheHeadItReadFirstThenTheRest) {
+  const Recording whole = sim::simulate_walk(walk(10.0));
+  PeekedSource peeked(std::make_unique<sim::WalkSource>(walk(10.0), 0.73));
+  Recording chunk;
+  std::size_t imu = 0, chunks = 0;
+  while (peeked.next(chunk)) {
+    ++chunks;
+    for (const auto& s : chunk.imu) ASSERT_EQ(s.t_ns, whole.imu[imu++].t_ns);
+  }
+  EXPECT_EQ(imu, whole.imu.size());
+  EXPECT_GE(chunks, 13u);
+  EXPECT_FALSE(peeked.next(chunk));
+  EXPECT_DOUBLE_EQ(peeked.progress(), 1.0);
+  // A source that fails on its first chunk fails at construction.
+  struct Failing final : RecordingSource {
+    Recording info_;
+    bool next(Recording&) override { throw IoError("unreadable"); }
+    [[nodiscard]] const Recording& info() const override { return info_; }
+  };
+  EXPECT_THROW(PeekedSource(std::make_unique<Failing>()), IoError);
+}
+
 TEST(StreamingRun, GivesTheBatchRunsPoses) {
   const Recording whole = sim::simulate_walk(walk(60.0));
   PositionerSettings s;

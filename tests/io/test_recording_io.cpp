@@ -110,6 +110,72 @@ TEST(AslSource, ChunksAreTheFolderAndLaterChunksAreChecked) {
                                               ::testing::AllOf(HasSubstr("sample 91"), HasSubstr("accelerometer"))));
 }
 
+/// A CSV log with magnetometer columns: 1 kHz, the magnetometer held for 4 rows at a time, an
+/// exact duplicate row at 333, a 2 s gap before row 700.
+std::string csv_log_text(int bad_row = -1) {
+  std::string text =
+      "Time (s),Gyroscope X (deg/s),Gyroscope Y (deg/s),Gyroscope Z (deg/s),Accelerometer X (g),"
+      "Accelerometer Y (g),Accelerometer Z (g),Magnetometer X (uT),Magnetometer Y (uT),"
+      "Magnetometer Z (uT)\n";
+  for (int i = 0; i < 1000; ++i) {
+    const double t = 0.001 * i + (i >= 700 ? 2.0 : 0.0);
+    const std::string row = fmt_num(t, 12) + "," + std::to_string(0.1 * (i % 7)) + ",0,0,0.01,0," +
+                            (i == bad_row ? "20000" : "1") + "," + std::to_string(20 + (i / 4) % 9) + ",5,-40\n";
+    text += row;
+    if (i == 333) text += row;
+  }
+  return text;
+}
+
+TEST(CsvLogSource, ChunksAreTheLogAndLaterChunksAreChecked) {
+  const auto d = fresh_dir();
+  write_text(d / "log.csv", csv_log_text());
+  const auto whole = read_csv_log(d / "log.csv");
+  ASSERT_EQ(whole.imu.size(), 1000u);
+  EXPECT_EQ(whole.repairs.exact_duplicates_dropped, 1u);
+  EXPECT_EQ(whole.repairs.gaps, 1u);
+  for (const std::size_t chunk : {std::size_t{2}, std::size_t{7}, std::size_t{300}, std::size_t{1} << 16}) {
+    CsvLogSource source(d / "log.csv", {}, chunk);
+    imu::Recording c;
+    std::size_t imu = 0, mag = 0, chunks = 0;
+    while (source.next(c)) {
+      ++chunks;
+      ASSERT_FALSE(c.imu.empty());
+      ASSERT_LE(c.imu.size(), chunk);
+      for (const auto& s : c.imu) {
+        ASSERT_EQ(s.t_ns, whole.imu[imu].t_ns) << "chunk size " << chunk << ", sample " << imu;
+        ASSERT_EQ(s.gyro_radps, whole.imu[imu++].gyro_radps);
+      }
+      for (const auto& m : c.mag) {
+        ASSERT_EQ(m.t_ns, whole.mag[mag].t_ns) << "chunk size " << chunk << ", magnetometer sample " << mag;
+        ASSERT_EQ(m.field_ut, whole.mag[mag++].field_ut);
+      }
+    }
+    EXPECT_EQ(imu, whole.imu.size()) << chunk;
+    EXPECT_EQ(mag, whole.mag.size()) << chunk;
+    EXPECT_EQ(chunks, (whole.imu.size() + chunk - 1) / chunk);
+    EXPECT_EQ(source.info().repairs.exact_duplicates_dropped, 1u) << chunk;
+    EXPECT_EQ(source.info().repairs.gaps, 1u) << chunk;
+    EXPECT_NEAR(source.info().repairs.longest_gap_s, 2.001, 1e-6) << chunk;
+    EXPECT_DOUBLE_EQ(source.progress(), 1.0);
+  }
+  // A value out of range in a later chunk names its sample in the whole log; the header is
+  // checked before any chunk.
+  write_text(d / "bad.csv", csv_log_text(900));
+  CsvLogSource bad(d / "bad.csv", {}, 300);
+  imu::Recording c;
+  ASSERT_TRUE(bad.next(c));
+  EXPECT_THAT(
+      [&] {
+        while (bad.next(c)) {
+        }
+      },
+      ::testing::ThrowsMessage<ParseError>(::testing::AllOf(HasSubstr("sample 901"), HasSubstr("accelerometer"))));
+  write_text(d / "nohead.csv", "a,b,c\n1,2,3\n");
+  EXPECT_THAT([&] { CsvLogSource s(d / "nohead.csv"); },
+              ::testing::ThrowsMessage<ParseError>(HasSubstr("Gyroscope X")));
+}
+
 TEST(AslReader, ErrorsNameFileLineAndField) {
   EXPECT_THAT([] { (void)read_asl(asl_with_imu("1000,0,0,0,0,0,9.8\n2000,0,0,0,0,9.8\n")); },
               ::testing::ThrowsMessage<ParseError>(

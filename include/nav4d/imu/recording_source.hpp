@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstddef>
+#include <memory>
 
 #include "nav4d/imu/imu_types.hpp"
 
@@ -38,6 +39,22 @@ class MemorySource final : public RecordingSource {
   Recording info_;
   Recording samples_;
   bool done_ = false;
+};
+
+/// A source whose first chunk is read at construction (so that a recording that cannot be read,
+/// or fails the readers' checks of its head, throws before the caller creates any output) and
+/// given out first, then the rest of the inner source.
+class PeekedSource final : public RecordingSource {
+ public:
+  explicit PeekedSource(std::unique_ptr<RecordingSource> inner);
+  bool next(Recording& chunk) override;
+  [[nodiscard]] const Recording& info() const override { return inner_->info(); }
+  [[nodiscard]] double progress() const override { return inner_->progress(); }
+
+ private:
+  std::unique_ptr<RecordingSource> inner_;
+  Recording head_;
+  bool has_head_ = false;
 };
 
 /// Reads a whole source into one recording (the batch readers' result).

@@ -63,6 +63,30 @@ class AslSource final : public imu::RecordingSource {
 /// Without a time column, options.rate_hz is required (t = i / rate).
 [[nodiscard]] imu::Recording read_csv_log(const std::filesystem::path& path, const ReadOptions& options = {});
 
+/// A CSV log read chunk by chunk (read_csv_log's header, rows and checks), in memory bounded by
+/// the chunk however long the file: the header is read and checked at construction, the first
+/// chunk is checked as a whole recording is, later chunks for their values' ranges and gaps (as
+/// AslSource's). read_csv_log is this source with one chunk.
+class CsvLogSource final : public imu::RecordingSource {
+ public:
+  explicit CsvLogSource(const std::filesystem::path& path, const ReadOptions& options = {},
+                        std::size_t chunk_samples = std::size_t{1} << 16);
+  ~CsvLogSource() override;
+  CsvLogSource(const CsvLogSource&) = delete;
+  CsvLogSource& operator=(const CsvLogSource&) = delete;
+  bool next(imu::Recording& chunk) override;
+  [[nodiscard]] const imu::Recording& info() const override;
+  [[nodiscard]] double progress() const override;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Whether read_recording reads `path` as a CSV log (a file that is neither BROAD HDF5 nor an
+/// indoor trace).
+[[nodiscard]] bool is_csv_log(const std::filesystem::path& path);
+
 /// BROAD benchmark trial (HDF5): imu_gyr, imu_acc, imu_mag, opt_quat (w first), opt_pos,
 /// movement; attribute sampling_rate; t = i / sampling_rate.
 [[nodiscard]] imu::Recording read_broad(const std::filesystem::path& path, const ReadOptions& options = {});
