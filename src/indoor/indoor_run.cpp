@@ -16,8 +16,11 @@ namespace nav4d::indoor {
 namespace fs = std::filesystem;
 namespace {
 
-/// The field magnitude over the floor image: cells with data coloured (blue low, red high).
-void write_map_picture(const MagneticMap& map, const io::FloorInfo& floor, const fs::path& file) {
+/// The field magnitude over the floor image: cells with data coloured (blue low, red high); a
+/// run's track and waypoints over it where given.
+void write_map_picture(const MagneticMap& map, const io::FloorInfo& floor, const fs::path& file,
+                       const std::vector<Eigen::Vector2d>& track = {},
+                       const std::vector<Eigen::Vector2d>& waypoints = {}) {
   const int width = 1000;
   const int height = std::max(1, static_cast<int>(std::lround(width * map.height_m / map.width_m)));
   cv::Mat canvas(height, width, CV_8UC3, cv::Scalar(255, 255, 255));
@@ -69,6 +72,20 @@ void write_map_picture(const MagneticMap& map, const io::FloorInfo& floor, const
                                std::to_string(map.walks) + " walks";
     cv::putText(canvas, legend, cv::Point(10, 24), cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   }
+  const double scale = width / map.width_m;
+  const auto px = [&](const Eigen::Vector2d& p) {
+    return cv::Point(static_cast<int>(std::lround(p.x() * scale)),
+                     static_cast<int>(std::lround(height - p.y() * scale)));
+  };
+  if (track.size() >= 2) {
+    std::vector<cv::Point> line;
+    const std::size_t step = track.size() / 20000 + 1;  // a day-long walk stays a picture
+    for (std::size_t i = 0; i < track.size(); i += step) line.push_back(px(track[i]));
+    line.push_back(px(track.back()));
+    cv::polylines(canvas, line, false, cv::Scalar(0, 0, 220), 2, cv::LINE_AA);
+    cv::circle(canvas, px(track.front()), 6, cv::Scalar(0, 160, 0), cv::FILLED, cv::LINE_AA);
+  }
+  for (const auto& w : waypoints) cv::circle(canvas, px(w), 5, cv::Scalar(0, 0, 0), 2, cv::LINE_AA);
   image::write_png(file, canvas);
 }
 
@@ -117,6 +134,7 @@ IndoorRun run_indoor(io::IndoorTrace trace, const imu::PositionerSettings& setti
   }
   const PreparedWalk walk = prepare_walk(std::move(trace), settings, options.steps);
   const auto& wp = walk.trace.waypoints;
+  for (const auto& w : wp) r.waypoint_xy.push_back(w.p);
   if (!wp.empty()) {
     r.start = {wp.front().p, wp.front().t_ns, "first waypoint"};
   } else {
@@ -165,7 +183,17 @@ IndoorRun run_indoor(io::IndoorTrace trace, const imu::PositionerSettings& setti
   }
   r.poses = indoor_trajectory(walk, track, r.start, r.heading_offset_rad, settings);
   r.attitude_stats = walk.attitude_stats;
+  r.map = std::move(map);
+  r.floor = std::move(floor);
   return r;
+}
+
+void write_run_map_picture(const IndoorRun& run, const std::vector<imu::Pose4D>& poses, const fs::path& file) {
+  if (!run.map) throw InvalidArgument("the run has no magnetic map to draw");
+  std::vector<Eigen::Vector2d> track;
+  track.reserve(poses.size());
+  for (const auto& p : poses) track.emplace_back(p.p.x(), p.p.y());
+  write_map_picture(*run.map, run.floor.value_or(io::FloorInfo{}), file, track, run.waypoint_xy);
 }
 
 MagmapBuildResult build_magmap(const std::vector<fs::path>& walks, const fs::path& floor_dir, const fs::path& out,

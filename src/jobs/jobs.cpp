@@ -191,6 +191,11 @@ RunResult run(const RunOptions& options) {
                               "; trajectory_geodetic.csv and track.geojson: ellipsoidal (WGS84)";
     }
   }
+  if (indoors && indoors->map && options.report) {
+    ensure_directory(options.out_dir / run_files::kPictures);
+    indoor::write_run_map_picture(*indoors, traj->poses,
+                                  options.out_dir / run_files::kPictures / runfolder::picture_files::kMagmap);
+  }
   if (indoors) {
     summary.indoor = runfolder::indoor_info(*indoors, {options.floor_dir, options.magmap, options.localise.particles});
   }

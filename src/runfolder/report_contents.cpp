@@ -140,6 +140,9 @@ viz::ReportInput report_input(const fs::path& dir, const std::vector<imu::Pose4D
     const std::size_t step = all.size() / 20000 + 1;
     for (std::size_t i = 0; i < all.size(); i += step) in.landmarks.push_back(all[i]);
   }
+  if (const fs::path magmap = pics / pf::kMagmap; fs::exists(magmap)) {
+    in.image_sections.push_back({"Magnetic map", {{std::string(pf::kMagmap.caption), magmap}}});
+  }
   viz::ImageSection depth{"Depth", {}};
   for (const RunFile& f : {stereo_files::kLeft, stereo_files::kDisparityPng, stereo_files::kDepthPreview}) {
     const fs::path file = dir / run_files::kStereo / f;

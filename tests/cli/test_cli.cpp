@@ -761,6 +761,12 @@ TEST(Cli, MagneticMapBuildAndIndoorRun) {
   EXPECT_LT(s["indoor"]["mean_error_m"].get<double>(), 3.0);
   EXPECT_TRUE(s["indoor"].contains("pdr_mean_error_m"));
   EXPECT_TRUE(fs::exists(d / "run" / "trajectory4d.csv"));
+  // With the report: the map's picture with the run's track over it, in the report.
+  r = run_cli("run " + q(walk) + " --floor " + q(d / "floor") + " --magmap " + q(d / "maps" / "f.json") +
+              " --c 299792458 --quiet --out " + q(d / "rep"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(d / "rep" / "pictures" / "magmap.png"));
+  EXPECT_THAT(read_all(d / "rep" / "report.html"), HasSubstr("<h2>Magnetic map</h2>"));
 
   r = run_cli("run " + q(walk) + " --floor " + q(d / "floor") + " --c 299792458 --quiet --no-report --out " +
               q(d / "pdr"));

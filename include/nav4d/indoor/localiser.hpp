@@ -97,6 +97,9 @@ struct IndoorRun {
   std::vector<std::string> notes;                    ///< fallbacks and choices, one sentence each
   std::map<std::string, std::size_t> skipped_records;
   std::size_t waypoints = 0;
+  std::optional<MagneticMap> map;            ///< the map localised on (with options.magmap)
+  std::optional<io::FloorInfo> floor;        ///< the floor (with options.floor_dir)
+  std::vector<Eigen::Vector2d> waypoint_xy;  ///< the walk's waypoints, floor metres
 };
 
 /// Reads nothing but the given trace and files: prepares the walk, loads the map (checking it is of
@@ -104,6 +107,13 @@ struct IndoorRun {
 /// waypoints. Throws InvalidArgument for a map of another floor, IoError/ParseError for bad files.
 [[nodiscard]] IndoorRun run_indoor(io::IndoorTrace trace, const imu::PositionerSettings& settings,
                                    const IndoorRunOptions& options);
+
+/// A run on a map: the map's picture (the field magnitude over the floor image, as `nav4d magmap
+/// build` draws it) with the run's track (red, its start a green dot) and the walk's waypoints
+/// (black rings) over it, as PNG; `poses` are the run's (IndoorRun::poses, or where the caller
+/// moved them). Throws InvalidArgument for a run without a map.
+void write_run_map_picture(const IndoorRun& run, const std::vector<imu::Pose4D>& poses,
+                           const std::filesystem::path& file);
 
 /// `nav4d magmap build`: the map of the walks (trace files, or folders of them) on a floor,
 /// written to `out` (JSON) with a picture beside it (`out` with .png: the field magnitude over the

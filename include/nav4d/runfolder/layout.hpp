@@ -44,6 +44,8 @@ inline constexpr RunFile kTop{"top.svg", "trajectory, top view"};
 inline constexpr RunFile kSide{"side.svg", "trajectory, side view"};
 inline constexpr RunFile kTimeSeries{"timeseries.svg", "time series"};
 inline constexpr RunFile kGnss{"gnss.svg", "GPS: the fused track over the fixes"};
+inline constexpr RunFile kMagmap{"magmap.png",
+                                 "magnetic map: the field over the floor, the run's track (red) and waypoints"};
 }  // namespace picture_files
 
 /// The files of a stereo output folder (`nav4d stereo --out DIR`, each frame of a dataset, and a
