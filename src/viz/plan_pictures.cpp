@@ -50,31 +50,49 @@ std::vector<Picture> draw_plan(const planning::Scenario& sc, const planning::Pla
     Canvas cv(W, H);
     Picture pic = picture(file_xy, "Plan (x-y, time as colour)", W, H);
     const Axes ax = Axes::equal(Eigen::Vector4d(70, 60, W - 120, H - 60), {lo.x(), hi.x()}, {lo.y(), hi.y()});
+    // Occupied cells as one rectangle per run of a row (a 256 x 256 map holds thousands of cells:
+    // one element each made the SVG megabytes).
     for (int iy = 0; iy < m.height; ++iy) {
-      for (int ix = 0; ix < m.width; ++ix) {
-        if (m.occ(ix, iy)) {
-          cv.rect(ax.px(m.origin + m.resolution * Eigen::Vector2d(ix, iy)),
-                  ax.px(m.origin + m.resolution * Eigen::Vector2d(ix + 1, iy + 1)), colors::kGrey, 1.0);
+      for (int ix = 0; ix < m.width;) {
+        if (!m.occ(ix, iy)) {
+          ++ix;
+          continue;
         }
+        int end = ix + 1;
+        while (end < m.width && m.occ(end, iy)) ++end;
+        // Overlapping the next row by a fraction of a pixel: no antialiased seam between rows.
+        const Eigen::Vector2d pad(0.0, 0.35);
+        cv.rect(ax.px(m.origin + m.resolution * Eigen::Vector2d(ix, iy)) + pad,
+                ax.px(m.origin + m.resolution * Eigen::Vector2d(end, iy + 1)) - pad, colors::kGrey, 1.0);
+        ix = end;
       }
     }
     ax.draw(cv, "x [m]", "y [m]", "Plan among moving obstacles (colour = time)" + left_out);
     // Obstacles: their paths over the plan's time, coloured by time, with tubes (circles) at a few times.
     for (const planning::MovingObstacle* op : drawn) {
       const planning::MovingObstacle& o = *op;
-      const int n = 40;
-      for (int k = 0; k < n; ++k) {
-        const double ta = t0 + (t1 - t0) * k / n, tb = t0 + (t1 - t0) * (k + 1) / n;
-        cv.segment(ax.px(o.position(ta)), ax.px(o.position(tb)), colormap((ta - t0) / (t1 - t0)), 1.0);
+      // 40 steps of the path in 10 pieces of one colour each.
+      const int n = 40, per_piece = 4;
+      for (int k = 0; k < n; k += per_piece) {
+        std::vector<Eigen::Vector2d> line;
+        for (int j = k; j <= k + per_piece; ++j) line.push_back(ax.px(o.position(t0 + (t1 - t0) * j / n)));
+        cv.line(line, colormap((k + 0.5 * per_piece) / n), 1.0);
       }
       for (int k = 0; k <= 4; ++k) {
         const double t = t0 + (t1 - t0) * k / 4.0;
         cv.circle(ax.px(o.position(t)), o.radius * ax.sx(), colormap((t - t0) / (t1 - t0)), 0.6, 0.15);
       }
     }
+    // The robot's path in at most 200 pieces, each in the colour of its middle time (a sample
+    // every few milliseconds made tens of thousands of segments).
     const auto& tr = plan.trajectory;
-    for (std::size_t i = 1; i < tr.size(); ++i)
-      cv.segment(ax.px(tr[i - 1].p), ax.px(tr[i].p), colormap((tr[i].t - t0) / (t1 - t0)), 3.0);
+    const std::size_t piece = std::max<std::size_t>(1, (tr.size() + 199) / 200);
+    for (std::size_t a = 0; a + 1 < tr.size(); a += piece) {
+      const std::size_t b = std::min(tr.size() - 1, a + piece);
+      std::vector<Eigen::Vector2d> line;
+      for (std::size_t i = a; i <= b; ++i) line.push_back(ax.px(tr[i].p));
+      cv.line(line, colormap((0.5 * (tr[a].t + tr[b].t) - t0) / (t1 - t0)), 3.0);
+    }
     cv.dot(ax.px(sc.start), 5, colors::kGreen);
     cv.dot(ax.px(sc.goal), 5, colors::kBlack);
     // Colour bar for time.
