@@ -322,24 +322,9 @@ struct AslSource::Impl {
     }
     chunk.repairs.exact_duplicates_dropped += mag_work.repairs.exact_duplicates_dropped;
     mag_work.repairs = {};
-    if (!head_done) {
-      head_done = true;
-      chunk.warnings.clear();
-      detail::finish_recording(chunk, imu_file);  // throws for fewer than 2 samples
-      chunk.repairs.mag_samples_dropped += mag_after_end;
-      info.repairs = chunk.repairs;
-      info.warnings = chunk.warnings;
-      check = detail::ChunkCheck::after_head(chunk);
-      return true;
-    }
+    if (!head_done) chunk.warnings.clear();
     chunk.repairs.mag_samples_dropped += mag_after_end;
-    if (chunk.imu.empty()) {
-      detail::add_repairs(info.repairs, chunk.repairs);
-      return false;
-    }
-    detail::check_chunk(chunk, imu_file, check);
-    detail::add_repairs(info.repairs, chunk.repairs);
-    return true;
+    return detail::check_next_chunk(chunk, imu_file, head_done, check, info);
   }
 };
 

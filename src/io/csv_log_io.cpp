@@ -254,21 +254,7 @@ struct CsvLogSource::Impl {
     hand_on(work.mag, mag_kept, chunk.mag);
     chunk.repairs = work.repairs;
     work.repairs = {};
-    if (!head_done) {
-      head_done = true;
-      detail::finish_recording(chunk, reader.name());  // throws for fewer than 2 samples
-      info.repairs = chunk.repairs;
-      info.warnings = chunk.warnings;
-      check = detail::ChunkCheck::after_head(chunk);
-      return true;
-    }
-    if (chunk.imu.empty()) {
-      detail::add_repairs(info.repairs, chunk.repairs);
-      return false;
-    }
-    detail::check_chunk(chunk, reader.name(), check);
-    detail::add_repairs(info.repairs, chunk.repairs);
-    return true;
+    return detail::check_next_chunk(chunk, reader.name(), head_done, check, info);
   }
 };
 

@@ -108,7 +108,7 @@ void check_alive(const imu::Recording& rec, const std::string& file) {
 
 /// Units and ranges that would give a silently wrong attitude: an accelerometer in g (an
 /// error), clipped axes and a constant magnetometer (warnings; the magnetometer is dropped).
-void check_sensors(imu::Recording& rec, const std::string& file) {
+bool check_sensors(imu::Recording& rec, const std::string& file) {
   std::vector<double> norms;
   norms.reserve(rec.imu.size());
   for (const auto& s : rec.imu) norms.push_back(s.accel_mps2.norm());
@@ -152,13 +152,15 @@ void check_sensors(imu::Recording& rec, const std::string& file) {
                              " (no sensor data): it is not used");
       rec.repairs.mag_samples_dropped += rec.mag.size();
       rec.mag.clear();
+      return true;
     }
   }
+  return false;
 }
 
 }  // namespace
 
-void finish_recording(imu::Recording& rec, const std::string& file) {
+bool finish_recording(imu::Recording& rec, const std::string& file) {
   if (rec.imu.size() < 2) {
     throw ParseError(file, 0, "", "expected at least 2 IMU samples, got " + std::to_string(rec.imu.size()));
   }
@@ -176,17 +178,19 @@ void finish_recording(imu::Recording& rec, const std::string& file) {
   }
   check_ranges(rec, file);
   check_alive(rec, file);
-  check_sensors(rec, file);
+  const bool constant_mag = check_sensors(rec, file);
   // Magnetometer samples outside the IMU time span carry no usable information.
   const auto t0 = rec.imu.front().t_ns;
   const auto t1 = rec.imu.back().t_ns;
   const auto before = rec.mag.size();
   std::erase_if(rec.mag, [&](const imu::MagSample& m) { return m.t_ns < t0 || m.t_ns > t1; });
   rec.repairs.mag_samples_dropped += before - rec.mag.size();
+  return constant_mag;
 }
 
-ChunkCheck ChunkCheck::after_head(const imu::Recording& head) {
+ChunkCheck ChunkCheck::after_head(const imu::Recording& head, bool magnetometer_dropped) {
   ChunkCheck c;
+  c.drop_mag = magnetometer_dropped;
   std::vector<std::int64_t> steps;
   steps.reserve(head.imu.size() - 1);
   for (std::size_t i = 1; i < head.imu.size(); ++i) steps.push_back(head.imu[i].t_ns - head.imu[i - 1].t_ns);
@@ -201,6 +205,10 @@ ChunkCheck ChunkCheck::after_head(const imu::Recording& head) {
 
 void check_chunk(imu::Recording& chunk, const std::string& file, ChunkCheck& c) {
   if (chunk.imu.empty()) return;
+  if (c.drop_mag) {  // the head's magnetometer was constant: dropped for the whole recording
+    chunk.repairs.mag_samples_dropped += chunk.mag.size();
+    chunk.mag.clear();
+  }
   check_ranges(chunk, file, c.imu_samples, c.mag_samples, c.t0_ns);
   std::int64_t prev = c.last_t_ns;
   for (const auto& s : chunk.imu) {
@@ -214,6 +222,25 @@ void check_chunk(imu::Recording& chunk, const std::string& file, ChunkCheck& c) 
   c.last_t_ns = prev;
   c.imu_samples += chunk.imu.size();
   c.mag_samples += chunk.mag.size();
+}
+
+bool check_next_chunk(imu::Recording& chunk, const std::string& file, bool& head_done, ChunkCheck& check,
+                      imu::Recording& info) {
+  if (!head_done) {
+    head_done = true;
+    const bool mag_dropped = finish_recording(chunk, file);  // throws for fewer than 2 samples
+    info.repairs = chunk.repairs;
+    info.warnings = chunk.warnings;
+    check = ChunkCheck::after_head(chunk, mag_dropped);
+    return true;
+  }
+  if (chunk.imu.empty()) {
+    add_repairs(info.repairs, chunk.repairs);
+    return false;
+  }
+  check_chunk(chunk, file, check);
+  add_repairs(info.repairs, chunk.repairs);
+  return true;
 }
 
 void add_repairs(imu::RepairCounts& total, const imu::RepairCounts& r) {

@@ -16,8 +16,9 @@ void append_imu(imu::Recording& rec, const imu::ImuSample& s, const std::string&
                 bool drop_exact_duplicates);
 /// Appends a magnetometer sample with the same rules (duplicates are dropped silently-counted).
 void append_mag(imu::Recording& rec, const imu::MagSample& m, const std::string& file, std::size_t line);
-/// Counts gaps (> 5x the median step) and checks the recording is usable (>= 2 IMU samples).
-void finish_recording(imu::Recording& rec, const std::string& file);
+/// Counts gaps (> 5x the median step) and checks the recording is usable (>= 2 IMU samples);
+/// true when it dropped a constant magnetometer (a warning says so).
+bool finish_recording(imu::Recording& rec, const std::string& file);
 
 /// What the later chunks of a recording read in chunks are checked against: the head's median
 /// step (gaps), the recording's first stamp and the samples before the chunk (sample numbers).
@@ -26,13 +27,21 @@ struct ChunkCheck {
   std::int64_t t0_ns = 0;
   std::int64_t last_t_ns = 0;  ///< the previous chunk's last IMU stamp
   std::size_t imu_samples = 0, mag_samples = 0;
-  /// After the head (checked with finish_recording: at least 2 samples).
-  static ChunkCheck after_head(const imu::Recording& head);
+  bool drop_mag = false;  ///< the head's magnetometer was constant: later chunks' are dropped too
+  /// After the head (checked with finish_recording: at least 2 samples; `magnetometer_dropped`
+  /// what it returned).
+  static ChunkCheck after_head(const imu::Recording& head, bool magnetometer_dropped);
 };
 /// A later chunk: its values' ranges (errors name the sample's number in the whole recording)
 /// and its gaps (counted into chunk.repairs, against the head's median step; the step from the
 /// previous chunk included).
 void check_chunk(imu::Recording& chunk, const std::string& file, ChunkCheck& check);
+/// What every reader that reads in chunks does with a chunk it has made: the head checked as a
+/// whole recording (finish_recording; `info` takes its repairs and warnings, `check` is set up),
+/// a later chunk by check_chunk (its repairs added to info's). False for an empty later chunk:
+/// the recording has ended.
+bool check_next_chunk(imu::Recording& chunk, const std::string& file, bool& head_done, ChunkCheck& check,
+                      imu::Recording& info);
 /// total += r (counts added, the longest gap the larger).
 void add_repairs(imu::RepairCounts& total, const imu::RepairCounts& r);
 }  // namespace nav4d::io::detail

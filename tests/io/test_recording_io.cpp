@@ -477,6 +477,45 @@ TEST(BroadIo, ReadsTheSameFromTheFileAndFromItsBytes) {
   EXPECT_EQ(read_broad(std::span(bytes), "again").imu.size(), 16U);
 }
 
+// BroadSource: chunks of every size give the trial's samples, truth and mask, from the file and
+// from its bytes alike.
+TEST(BroadSource, ChunksAreTheTrial) {
+  const auto d = fresh_dir();
+  const auto path = d / "trial.hdf5";
+  test::write_broad(path, 40);
+  const imu::Recording whole = read_broad(path);
+  ASSERT_EQ(whole.imu.size(), 40U);
+  const std::vector<std::byte> bytes = test::file_bytes(path);
+  for (const std::size_t chunk : {std::size_t{2}, std::size_t{3}, std::size_t{16}, std::size_t{1000}}) {
+    for (const bool from_bytes : {false, true}) {
+      std::unique_ptr<BroadSource> source =
+          from_bytes ? std::make_unique<BroadSource>(std::span(bytes), "m", ReadOptions{}, chunk)
+                     : std::make_unique<BroadSource>(path, ReadOptions{}, chunk);
+      imu::Recording c;
+      std::size_t i = 0, chunks = 0;
+      while (source->next(c)) {
+        ++chunks;
+        ASSERT_LE(c.imu.size(), chunk);
+        ASSERT_EQ(c.truth.size(), c.imu.size());
+        // The fixture's magnetometer is constant: the head drops it, and with it every later chunk's.
+        ASSERT_EQ(c.mag.size(), whole.mag.size()) << "chunk " << chunk;
+        for (std::size_t k = 0; k < c.imu.size(); ++k, ++i) {
+          ASSERT_EQ(c.imu[k].t_ns, whole.imu[i].t_ns) << "chunk " << chunk << ", sample " << i;
+          ASSERT_EQ(c.imu[k].gyro_radps, whole.imu[i].gyro_radps);
+          ASSERT_EQ(c.truth[k].orientation_valid, whole.truth[i].orientation_valid);
+          ASSERT_EQ(c.truth[k].p_world, whole.truth[i].p_world);
+          ASSERT_EQ(c.truth[k].scored, whole.truth[i].scored);
+        }
+      }
+      EXPECT_EQ(i, whole.imu.size()) << chunk;
+      EXPECT_EQ(chunks, (whole.imu.size() + chunk - 1) / chunk);
+      EXPECT_DOUBLE_EQ(source->progress(), 1.0);
+      EXPECT_EQ(source->info().format, imu::RecordingFormat::kBroad);
+      EXPECT_EQ(source->info().repairs.mag_samples_dropped, whole.repairs.mag_samples_dropped) << chunk;
+    }
+  }
+}
+
 TEST(BroadIo, BytesThatAreNoHdf5FileAreAnIoErrorNamingThem) {
   EXPECT_THAT([] { (void)read_broad(std::span<const std::byte>(), "empty.hdf5"); },
               ::testing::ThrowsMessage<IoError>(HasSubstr("'empty.hdf5'")));

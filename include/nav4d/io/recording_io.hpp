@@ -95,6 +95,28 @@ class CsvLogSource final : public imu::RecordingSource {
 [[nodiscard]] imu::Recording read_broad(std::span<const std::byte> image, const std::string& name,
                                         const ReadOptions& options = {});
 
+/// A BROAD trial read chunk by chunk: every dataset opened and checked (shape, element type,
+/// storage against its declared size) at construction, then chunk_samples rows of each per chunk
+/// by HDF5 hyperslabs; the first chunk checked as a whole recording is, later ones as AslSource's.
+/// read_broad is this source with one chunk.
+class BroadSource final : public imu::RecordingSource {
+ public:
+  explicit BroadSource(const std::filesystem::path& path, const ReadOptions& options = {},
+                       std::size_t chunk_samples = std::size_t{1} << 16);
+  BroadSource(std::span<const std::byte> image, const std::string& name, const ReadOptions& options = {},
+              std::size_t chunk_samples = std::size_t{1} << 16);
+  ~BroadSource() override;
+  BroadSource(const BroadSource&) = delete;
+  BroadSource& operator=(const BroadSource&) = delete;
+  bool next(imu::Recording& chunk) override;
+  [[nodiscard]] const imu::Recording& info() const override;
+  [[nodiscard]] double progress() const override;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
 /// A comma2k19 segment (the folder holding processed_log/ and global_pose/, or a folder above
 /// it holding exactly one): the phone IMU (axes forward, right, down) and magnetometer (uT), the
 /// u-blox fixes with their measurement epochs (the fix's UTC stamp on the log's boot clock,
