@@ -110,29 +110,29 @@ bool finish_read(png_structp png, png_infop info, png_bytepp rows) {
   return true;
 }
 
-struct ReadStructs {
+/// libpng's read (kWrite false) or write structs, destroyed with this.
+template <bool kWrite>
+struct PngStructs {
   png_structp png = nullptr;
   png_infop info = nullptr;
-  ReadStructs(const ReadStructs&) = delete;
-  ReadStructs& operator=(const ReadStructs&) = delete;
-  explicit ReadStructs(ErrorText& e) {
-    png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &e, on_error, on_warning);
+  PngStructs(const PngStructs&) = delete;
+  PngStructs& operator=(const PngStructs&) = delete;
+  explicit PngStructs(ErrorText& e) {
+    png = kWrite ? png_create_write_struct(PNG_LIBPNG_VER_STRING, &e, on_error, on_warning)
+                 : png_create_read_struct(PNG_LIBPNG_VER_STRING, &e, on_error, on_warning);
     if (png != nullptr) info = png_create_info_struct(png);
   }
-  ~ReadStructs() { png_destroy_read_struct(&png, info != nullptr ? &info : nullptr, nullptr); }
-};
-
-struct WriteStructs {
-  png_structp png = nullptr;
-  png_infop info = nullptr;
-  WriteStructs(const WriteStructs&) = delete;
-  WriteStructs& operator=(const WriteStructs&) = delete;
-  explicit WriteStructs(ErrorText& e) {
-    png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &e, on_error, on_warning);
-    if (png != nullptr) info = png_create_info_struct(png);
+  ~PngStructs() {
+    png_infopp i = info != nullptr ? &info : nullptr;
+    if constexpr (kWrite) {
+      png_destroy_write_struct(&png, i);
+    } else {
+      png_destroy_read_struct(&png, i, nullptr);
+    }
   }
-  ~WriteStructs() { png_destroy_write_struct(&png, info != nullptr ? &info : nullptr); }
 };
+using ReadStructs = PngStructs<false>;
+using WriteStructs = PngStructs<true>;
 
 /// The encoder's output: a buffer grown by the write callback, which must not throw through
 /// libpng (a failed allocation becomes a libpng error).
@@ -203,7 +203,6 @@ cv::Mat decode_png(std::span<const std::uint8_t> bytes, PngPixels pixels, const 
   }
   const int depth = l.bit_depth == 16 ? CV_16U : CV_8U;
   cv::Mat image(static_cast<int>(l.height), static_cast<int>(l.width), CV_MAKETYPE(depth, l.channels));
-  if (image.step[0] < l.row_bytes) throw failed();  // (cannot happen: the layout is the Mat's)
   std::vector<png_bytep> rows(l.height);
   for (std::size_t y = 0; y < rows.size(); ++y) rows[y] = image.ptr<png_byte>(static_cast<int>(y));
   if (!finish_read(s.png, s.info, rows.data())) throw failed();

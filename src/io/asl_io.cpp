@@ -414,17 +414,19 @@ imu::Recording read_recording(const fs::path& path, const ReadOptions& options) 
     if (find_comma_segment(path)) return read_comma2k19(path, options);
     return read_asl(path, options);
   }
-  const std::string ext = path.extension().string();
-  if (ext == ".hdf5" || ext == ".h5") return read_broad(path, options);
+  if (is_broad_trial(path)) return read_broad(path, options);
   if (is_indoor_trace(path)) return read_indoor_trace(path).rec;
   return read_csv_log(path, options);
 }
 
+bool is_broad_trial(const fs::path& path) {
+  const std::string ext = path.extension().string();
+  return ext == ".hdf5" || ext == ".h5";
+}
+
 bool is_csv_log(const fs::path& path) {
   std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) return false;
-  const std::string ext = path.extension().string();
-  return ext != ".hdf5" && ext != ".h5" && !is_indoor_trace(path);
+  return fs::is_regular_file(path, ec) && !is_broad_trial(path) && !is_indoor_trace(path);
 }
 
 }  // namespace nav4d::io

@@ -341,14 +341,7 @@ struct BroadSource::Impl {
       }
     }
     at += count;
-    if (kept == 0) {  // (a whole read is moved, not copied)
-      chunk.imu = std::move(work.imu);
-      work.imu.clear();
-      if (!chunk.imu.empty()) work.imu.push_back(chunk.imu.back());
-    } else {
-      chunk.imu.assign(work.imu.begin() + 1, work.imu.end());
-      work.imu.erase(work.imu.begin(), work.imu.end() - 1);
-    }
+    detail::hand_on(work.imu, kept, chunk.imu);
     chunk.repairs = work.repairs;
     work.repairs = {};
     // (A later chunk of exact duplicates only is empty, not the end.)

@@ -224,20 +224,6 @@ struct CsvLogSource::Impl {
     ++rows;
   }
 
-  /// The samples of `from` after its first `kept` into `to` (moved where none is kept: a whole
-  /// read is not copied); `from` keeps the last one given out.
-  template <class T>
-  static void hand_on(std::vector<T>& from, std::size_t kept, std::vector<T>& to) {
-    if (kept == 0) {
-      to = std::move(from);
-      from.clear();
-    } else {
-      to.assign(from.begin() + static_cast<std::ptrdiff_t>(kept), from.end());
-      from.erase(from.begin(), from.end() - 1);
-    }
-    if (kept == 0 && !to.empty()) from.push_back(to.back());
-  }
-
   bool next(imu::Recording& chunk) {
     chunk = imu::Recording{};
     chunk.source = info.source;
@@ -250,8 +236,8 @@ struct CsvLogSource::Impl {
       else
         add_row(line);
     }
-    hand_on(work.imu, imu_kept, chunk.imu);
-    hand_on(work.mag, mag_kept, chunk.mag);
+    detail::hand_on(work.imu, imu_kept, chunk.imu);
+    detail::hand_on(work.mag, mag_kept, chunk.mag);
     chunk.repairs = work.repairs;
     work.repairs = {};
     return detail::check_next_chunk(chunk, reader.name(), head_done, check, info);

@@ -2,8 +2,10 @@
 /// @brief Private helpers shared by the recording readers.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "nav4d/imu/imu_types.hpp"
 
@@ -36,6 +38,20 @@ struct ChunkCheck {
 /// and its gaps (counted into chunk.repairs, against the head's median step; the step from the
 /// previous chunk included).
 void check_chunk(imu::Recording& chunk, const std::string& file, ChunkCheck& check);
+/// A chunked reader's hand-over: the samples of `from` after its first `kept` (0 or 1: the
+/// previous chunk's last sample, kept for the order checks) into `to`, moved where none is kept
+/// (a whole read is not copied); `from` then keeps the last sample given out.
+template <class T>
+void hand_on(std::vector<T>& from, std::size_t kept, std::vector<T>& to) {
+  if (kept == 0) {
+    to = std::move(from);
+    from.clear();
+    if (!to.empty()) from.push_back(to.back());
+  } else {
+    to.assign(from.begin() + static_cast<std::ptrdiff_t>(kept), from.end());
+    from.erase(from.begin(), from.end() - 1);
+  }
+}
 /// What every reader that reads in chunks does with a chunk it has made: the head checked as a
 /// whole recording (finish_recording; `info` takes its repairs and warnings, `check` is set up),
 /// a later chunk by check_chunk (its repairs added to info's). False for an empty later chunk:

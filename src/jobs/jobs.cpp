@@ -60,7 +60,7 @@ RunResult run(const RunOptions& options) {
       stream = std::make_unique<imu::PeekedSource>(std::make_unique<io::AslSource>(path, read));
     } else if (!folder && !whole && io::is_csv_log(path)) {
       stream = std::make_unique<imu::PeekedSource>(std::make_unique<io::CsvLogSource>(path, read));
-    } else if (!folder && !whole && (path.extension() == ".hdf5" || path.extension() == ".h5")) {
+    } else if (!folder && !whole && io::is_broad_trial(path)) {
       stream = std::make_unique<imu::PeekedSource>(std::make_unique<io::BroadSource>(path, read));
     } else {
       rec = io::read_recording(path, read);

@@ -83,6 +83,8 @@ class CsvLogSource final : public imu::RecordingSource {
   std::unique_ptr<Impl> impl_;
 };
 
+/// Whether read_recording reads `path` as a BROAD trial (*.hdf5, *.h5).
+[[nodiscard]] bool is_broad_trial(const std::filesystem::path& path);
 /// Whether read_recording reads `path` as a CSV log (a file that is neither BROAD HDF5 nor an
 /// indoor trace).
 [[nodiscard]] bool is_csv_log(const std::filesystem::path& path);
