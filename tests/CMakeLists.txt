@@ -57,7 +57,7 @@ if(TARGET nav4d)
   target_include_directories(test_viz PRIVATE ${OpenCV_INCLUDE_DIRS})
   add_dependencies(test_viz nav4d)
 endif()
-nav4d_test(test_vio SOURCES vio/test_vio.cpp DEPS nav4d::jobs)
+nav4d_test(test_vio SOURCES vio/test_vio.cpp vio/test_time_offset.cpp DEPS nav4d::jobs)
 nav4d_test(test_perception SOURCES perception/test_perceiver.cpp perception/test_region_tracker.cpp
            DEPS nav4d::perception nav4d::sim)
 # The region tracker is private to the module: its test reads src/perception/region_tracker.hpp.

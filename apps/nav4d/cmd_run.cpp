@@ -79,6 +79,8 @@ void add_run(CLI::App& app, Registry& registry) {
   sub->add_flag("--no-perception", a->no_perception, "skip stereo perception (default input or ASL cameras)");
   sub->add_option("--camera-offset", a->camera_offset, "camera time offset: t_imu = t_camera + S, seconds")
       ->capture_default_str();
+  sub->add_flag("--estimate-camera-offset", opt->vio.estimate_time_offset,
+                "estimate the camera time offset online, starting from --camera-offset (reported in summary.json)");
   sub->add_flag("--no-vision", a->no_vision,
                 "ASL recordings with cam0/cam1: IMU only (by default the cameras are visual fixed points)");
   sub->add_option("--groundtruth", a->groundtruth,
@@ -162,6 +164,14 @@ void add_run(CLI::App& app, Registry& registry) {
         if (s.gnss->horizontal_median_m) {
           std::cout << "; horizontal error median " << *s.gnss->horizontal_median_m << " m, p95 "
                     << *s.gnss->horizontal_p95_m << " m";
+        }
+        std::cout << "\n";
+      }
+      if (s.vio) {
+        std::cout << "vision: " << s.vio->frames_used << " of " << s.vio->frames << " frames, " << s.vio->landmarks
+                  << " landmarks; camera time offset " << s.vio->camera_time_offset_s << " s";
+        if (s.vio->camera_time_offset_estimated) {
+          std::cout << " (estimated online, sigma " << s.vio->camera_time_offset_sigma_s << " s)";
         }
         std::cout << "\n";
       }

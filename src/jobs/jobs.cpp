@@ -101,13 +101,13 @@ RunResult run(const RunOptions& options) {
   // References that need the whole recording (visual fixed points, GNSS, an indoor walk) run on it
   // in memory; IMU-only positioning runs chunk by chunk.
   std::optional<vio::VioResult> visual;
+  vio::VioSettings vs = options.vio;
+  vs.camera_time_offset_s = options.camera_time_offset_s;
   if (options.vision && stereo_root) {
-    vio::VioSettings vs = options.vio;
-    vs.camera_time_offset_s = options.camera_time_offset_s;
     visual = vio::run_visual_inertial(rec, *stereo_root, options.settings, vs, options.smooth, options.progress);
   } else if (options.vision && !options.recording && options.default_motion) {
     visual = vio::run_visual_inertial(rec, sim::motion_stereo_sequence(rec, *options.default_motion), options.settings,
-                                      options.vio, options.smooth, options.progress);
+                                      vs, options.smooth, options.progress);
   }
   std::optional<indoor::IndoorRun> indoors;
   if (trace) {
@@ -217,7 +217,7 @@ RunResult run(const RunOptions& options) {
     // A recording with stereo cameras: depth, dynamic depth and sensor maps, the 4D cloud.
     PerceptionOptions po;
     po.settings.c = options.settings.c;
-    po.time_offset_s = options.camera_time_offset_s;
+    po.time_offset_s = visual ? visual->stats.time_offset_s : options.camera_time_offset_s;  // estimated or given
     summary.perception = perceive_asl(*options.recording, traj ? traj->poses : folder.all_poses(),
                                       options.out_dir / run_files::kPerception, po);
   }

@@ -273,6 +273,8 @@ json to_json(const RunSummary& s) {
                 {"initialisation", v.initialisation},
                 {"initialised_t_s", v.initialised_t_s},
                 {"camera_time_offset_s", v.camera_time_offset_s},
+                {"camera_time_offset_estimated", v.camera_time_offset_estimated},
+                {"camera_time_offset_sigma_s", v.camera_time_offset_sigma_s},
                 {"ms_per_frame_median", v.ms_per_frame_median},
                 {"ms_stages_median",
                  {{"pyramid", v.ms_pyramid},
@@ -383,6 +385,8 @@ RunSummary run_summary_from_json(const json& j, const std::string& file) {
     g.get("initialisation", v.initialisation);
     g.get("initialised_t_s", v.initialised_t_s);
     g.get("camera_time_offset_s", v.camera_time_offset_s);
+    g.get("camera_time_offset_estimated", v.camera_time_offset_estimated);
+    g.get("camera_time_offset_sigma_s", v.camera_time_offset_sigma_s);
     g.get("ms_per_frame_median", v.ms_per_frame_median);
     const Fields m = g.at("ms_stages_median");
     m.get("pyramid", v.ms_pyramid);

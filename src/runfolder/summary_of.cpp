@@ -51,6 +51,8 @@ VioInfo vio_info(const vio::VioStats& vs, std::int64_t t0_ns) {
   v.initialisation = vs.initialisation;
   v.initialised_t_s = vs.initialised_t_s;
   v.camera_time_offset_s = vs.time_offset_s;
+  v.camera_time_offset_estimated = vs.time_offset_estimated;
+  v.camera_time_offset_sigma_s = vs.time_offset_sigma_s;
   v.ms_per_frame_median = vs.ms_per_frame_median;
   v.ms_pyramid = vs.ms_pyramid;
   v.ms_temporal = vs.ms_temporal;

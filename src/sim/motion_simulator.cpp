@@ -61,6 +61,9 @@ void MotionSettings::validate() const {
   require_positive("imu_rate_hz", imu_rate_hz);
   require_positive("camera_rate_hz", camera_rate_hz);
   if (camera_rate_hz > imu_rate_hz) throw InvalidArgument("camera_rate_hz must not exceed imu_rate_hz");
+  if (!std::isfinite(camera_time_offset_s) || std::abs(camera_time_offset_s) > 1.0) {
+    throw InvalidArgument("camera_time_offset_s must be finite and within +-1 s");
+  }
   require_positive("max_speed_mps", max_speed_mps);
   require_positive("max_yaw_rate_radps", max_yaw_rate_radps);
   noise.validate();
@@ -234,7 +237,8 @@ stereo::StereoSequence motion_stereo_sequence(const imu::Recording& rec, const M
   std::vector<std::size_t> at;
   for (std::size_t i = every; i < rec.truth.size(); i += every) {
     at.push_back(i);
-    seq.stamps_ns.push_back(rec.truth[i].t_ns);
+    seq.stamps_ns.push_back(rec.truth[i].t_ns -
+                            static_cast<std::int64_t>(std::llround(motion.camera_time_offset_s * 1e9)));
   }
   const auto scene = std::make_shared<const StereoScene>(motion_scene());
   const std::int64_t t0 = rec.truth.front().t_ns;

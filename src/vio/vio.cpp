@@ -26,16 +26,12 @@ namespace {
 /// The per-frame figures: the upper median, 0 without frames.
 double median_of(std::vector<double> v) { return upper_median_inplace(v).value_or(0.0); }
 
-/// Body rotation from t0 to t1 integrated from the raw gyro (R_b0_b1), for the tracker's guess.
-Eigen::Matrix3d gyro_rotation(const std::vector<imu::ImuSample>& imu, std::int64_t t0, std::int64_t t1) {
-  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+/// The gyro's reading in force at t (the last sample at or before it).
+Eigen::Vector3d gyro_at(const std::vector<imu::ImuSample>& imu, std::int64_t t) {
   auto it =
-      std::lower_bound(imu.begin(), imu.end(), t0, [](const imu::ImuSample& s, std::int64_t t) { return s.t_ns < t; });
-  for (; it != imu.end() && it + 1 != imu.end() && it->t_ns < t1; ++it) {
-    const double dt = static_cast<double>(std::min((it + 1)->t_ns, t1) - std::max(it->t_ns, t0)) * 1e-9;
-    if (dt > 0) q = (q * spacetime::exp_so3(it->gyro_radps * dt)).normalized();
-  }
-  return q.toRotationMatrix();
+      std::upper_bound(imu.begin(), imu.end(), t, [](std::int64_t v, const imu::ImuSample& s) { return v < s.t_ns; });
+  if (it != imu.begin()) --it;
+  return it == imu.end() ? Eigen::Vector3d::Zero() : it->gyro_radps;
 }
 
 }  // namespace
@@ -91,7 +87,7 @@ std::optional<DynamicInit> initialise_dynamic(const std::vector<TrackedFrame>& f
   double den = 0;
   for (std::size_t i = 1; i < n; ++i) {
     const Eigen::Matrix3d r_vis = t_c0_b[i - 1].linear().transpose() * t_c0_b[i].linear();
-    const Eigen::Matrix3d r_gyr = gyro_rotation(imu, stamps[i - 1], stamps[i]);
+    const Eigen::Matrix3d r_gyr = integrate_gyro(imu, stamps[i - 1], stamps[i]);
     const double dt = static_cast<double>(stamps[i] - stamps[i - 1]) * 1e-9;
     num += spacetime::log_so3(Eigen::Quaterniond(r_gyr.transpose() * r_vis)) * dt;
     den += dt * dt;
@@ -200,6 +196,9 @@ VioResult run_visual_inertial(const imu::Recording& rec, const stereo::StereoSeq
   // Frames are tracked ahead of the filter on demand (the dynamic start looks a second ahead).
   std::deque<std::shared_ptr<TrackedFrame>> ahead;
   std::size_t next_read = 0;
+  std::optional<TimeOffsetEstimator> td_est;
+  if (settings.estimate_time_offset) td_est.emplace(rec.imu, settings.time_offset);
+  std::shared_ptr<TrackedFrame> last_tracked;
   auto track_next = [&]() -> bool {
     while (next_read < frames.size()) {
       const std::int64_t t_frame = frames[next_read].t_ns + offset_ns;
@@ -211,7 +210,7 @@ VioResult run_visual_inertial(const imu::Recording& rec, const stereo::StereoSeq
       }
       const auto t_a = std::chrono::steady_clock::now();
       std::optional<Eigen::Matrix3d> r_cur_prev;
-      if (have_prev) r_cur_prev = r_bc.transpose() * gyro_rotation(rec.imu, prev_frame_t, t_frame).transpose() * r_bc;
+      if (have_prev) r_cur_prev = r_bc.transpose() * integrate_gyro(rec.imu, prev_frame_t, t_frame).transpose() * r_bc;
       auto tracked = std::make_shared<TrackedFrame>(tracker.track(t_frame, pair.left, pair.right, r_cur_prev));
       ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_a).count());
       prev_frame_t = t_frame;
@@ -224,6 +223,12 @@ VioResult run_visual_inertial(const imu::Recording& rec, const stereo::StereoSeq
       stereo_n.push_back(static_cast<double>(tracked->stats.stereo));
       out.stats.lost += tracked->stats.lost;
       out.stats.rejected_ransac += tracked->stats.rejected;
+      if (td_est && last_tracked) {
+        if (const auto r = visual_rotation(*last_tracked, *tracked, seq.calib, seq.t_body_cam)) {
+          td_est->add(last_tracked->t_ns, tracked->t_ns, *r);
+        }
+      }
+      last_tracked = tracked;
       ahead.push_back(std::move(tracked));
       return true;
     }
@@ -237,10 +242,19 @@ VioResult run_visual_inertial(const imu::Recording& rec, const stereo::StereoSeq
   // second of frames, then gyro bias, velocity and gravity from the IMU between them; the filter
   // starts at the first frame. It is preferred to the IMU's stationary alignment even where that
   // looks usable: a rig gliding at constant velocity (a drone) reads as rest to the IMU alone.
-  while (ahead.size() < 21 && track_next()) {
+  // With the online offset, first the frames its first estimate needs (2 s at 20 Hz): the start
+  // then uses it too.
+  const std::size_t lookahead =
+      td_est ? std::max<std::size_t>(21, static_cast<std::size_t>(settings.time_offset.min_pairs) + 1) : 21;
+  while (ahead.size() < lookahead && track_next()) {
   }
+  const double td0 = td_est && td_est->estimate() ? td_est->estimate()->offset_s : 0.0;
   std::vector<TrackedFrame> first;
-  for (const auto& f : ahead) first.push_back(*f);
+  for (const auto& f : ahead) {
+    if (first.size() == 21) break;
+    first.push_back(*f);
+    first.back().t_ns += static_cast<std::int64_t>(std::llround(td0 * 1e9));
+  }
   const auto di = initialise_dynamic(first, rec.imu, seq.calib, seq.t_body_cam, ps.ins.gravity);
   if (!di && !stationary) {
     throw NoResult("the recording starts moving and the first " + std::to_string(first.size()) +
@@ -277,14 +291,16 @@ VioResult run_visual_inertial(const imu::Recording& rec, const stereo::StereoSeq
       if (ahead.front()->t_ns > t_next) return;
       auto tracked = ahead.front();
       ahead.pop_front();
-      pos.push_aiding(tracked->t_ns, [updater, tracked, &ms, &ms_up](imu::InsFilter& f, std::int64_t t_state) {
-        const auto t0 = std::chrono::steady_clock::now();
-        const std::uint32_t flags = updater->apply(f, t_state, *tracked);
-        const double up = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-        ms_up.push_back(up);
-        if (!ms.empty()) ms.back() += up;
-        return flags;
-      });
+      pos.push_aiding(
+          tracked->t_ns, [updater, tracked, &ms, &ms_up, &rec, &td_est](imu::InsFilter& f, std::int64_t t_state) {
+            const auto t0 = std::chrono::steady_clock::now();
+            if (td_est && td_est->estimate()) updater->set_time_offset(td_est->estimate()->offset_s);
+            const std::uint32_t flags = updater->apply(f, t_state, *tracked, gyro_at(rec.imu, t_state));
+            const double up = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+            ms_up.push_back(up);
+            if (!ms.empty()) ms.back() += up;
+            return flags;
+          });
     }
   };
   out.trajectory = imu::run_positioning(span, ps, smooth, progress, before);
@@ -304,6 +320,12 @@ VioResult run_visual_inertial(const imu::Recording& rec, const stereo::StereoSeq
   out.stats.ms_stereo = median_of(ms_st);
   out.stats.ms_update = median_of(ms_up);
   out.stats.initialised_t_s = static_cast<double>(us.first_anchor_t_ns - t_imu0) * 1e-9;
+  out.stats.time_offset_s = settings.camera_time_offset_s + us.time_offset_s;
+  out.stats.time_offset_estimated = settings.estimate_time_offset;
+  if (td_est && td_est->estimate()) {
+    out.stats.time_offset_sigma_s = td_est->estimate()->sigma_s;
+    out.stats.time_offset_pairs = td_est->estimate()->pairs;
+  }
   out.stats.initialisation = init + (us.cold_velocity ? "; velocity from the prior at the first frame (cold)" : "");
   out.landmarks = updater->landmarks();
   return out;

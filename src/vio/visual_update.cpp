@@ -31,11 +31,13 @@ void VisualUpdateSettings::validate() const {
 }
 
 std::optional<StereoProjection> project_stereo(const imu::NavState& x, double dt, const Eigen::Isometry3d& t_body_cam,
-                                               const stereo::StereoCalib& calib, const Eigen::Vector3d& p_world) {
-  const Eigen::Matrix3d r_wb = x.q.toRotationMatrix();
+                                               const stereo::StereoCalib& calib, const Eigen::Vector3d& p_world,
+                                               const Eigen::Vector3d& omega_body) {
+  // The body at the frame's time: moved back by dt along the velocity and the body rate.
+  const Eigen::Matrix3d r_wb = x.q.toRotationMatrix() * spacetime::exp_so3(-omega_body * dt).toRotationMatrix();
   const Eigen::Matrix3d r_cb = t_body_cam.linear().transpose();
   const Eigen::Matrix3d r_cw = r_cb * r_wb.transpose();
-  const Eigen::Vector3d p_wb = x.p - x.v * dt;  // the body at the frame's time
+  const Eigen::Vector3d p_wb = x.p - x.v * dt;
   const Eigen::Vector3d a = p_world - p_wb;
   const Eigen::Vector3d pc = r_cw * a - r_cb * t_body_cam.translation();
   if (!(pc.z() > 0.01)) return std::nullopt;
@@ -111,9 +113,11 @@ void VisualUpdater::anchor(imu::InsFilter& filter, std::int64_t t_ns) {
   live_.clear();
 }
 
-std::uint32_t VisualUpdater::apply(imu::InsFilter& filter, std::int64_t state_t_ns, const TrackedFrame& frame) {
+std::uint32_t VisualUpdater::apply(imu::InsFilter& filter, std::int64_t state_t_ns, const TrackedFrame& frame,
+                                   const Eigen::Vector3d& gyro_raw) {
   ++stats_.frames;
-  const double dt = static_cast<double>(state_t_ns - frame.t_ns) * 1e-9;
+  // The frame was taken td_ later than its stamp says (the online correction; 0 unless estimated).
+  const double dt = static_cast<double>(state_t_ns - frame.t_ns) * 1e-9 - td_;
   // Without a single live landmark the map has nothing to hold: start it (again) at the first
   // frame with enough stereo corners to make one; until then the filter runs on the IMU alone.
   if (live_.empty()) {
@@ -134,11 +138,12 @@ std::uint32_t VisualUpdater::apply(imu::InsFilter& filter, std::int64_t state_t_
   };
   std::vector<Row> rows;
   const imu::NavState x = filter.state();
+  const Eigen::Vector3d omega = gyro_raw - x.bg;
   const bool gated = since_anchor_ >= s_.ungated_frames;
   for (const auto& f : frame.features) {
     auto it = live_.find(f.id);
     if (it == live_.end()) continue;
-    const auto proj = project_stereo(x, dt, t_bc_, calib_, it->second.p_world);
+    const auto proj = project_stereo(x, dt, t_bc_, calib_, it->second.p_world, omega);
     if (!proj) continue;
     Row row{f.id, Eigen::Vector3d::Zero(), proj->h_state, Eigen::Matrix3d::Zero(), f.right_u ? 3 : 2};
     row.y = Eigen::Vector3d(f.left.x(), f.left.y(), f.right_u.value_or(proj->z.z())) - proj->z;
@@ -179,7 +184,8 @@ std::uint32_t VisualUpdater::apply(imu::InsFilter& filter, std::int64_t state_t_
       info.noalias() += ht_rinv * row.h;
       b.noalias() += ht_rinv * row.y;
     }
-    if (filter.update_information(info, b)) {
+    const bool updated = filter.update_information(info, b);
+    if (updated) {
       flags = imu::kFlagVision;
       ++stats_.frames_updated;
       stats_.corners_used += rows.size();
@@ -187,12 +193,16 @@ std::uint32_t VisualUpdater::apply(imu::InsFilter& filter, std::int64_t state_t_
     }
   }
 
-  // Landmarks: new corners with a stereo match are triangulated at the updated pose; young ones
-  // are refined with their next sightings.
+  // Landmarks: new corners with a stereo match are triangulated at the updated pose (at the
+  // frame's time, with the updated offset); young ones are refined with their next sightings.
   const imu::NavState xp = filter.state();
-  const Eigen::Matrix3d r_wb = xp.q.toRotationMatrix();
+  const double dtp = static_cast<double>(state_t_ns - frame.t_ns) * 1e-9 - td_;
+  const Eigen::Vector3d omega_p = gyro_raw - xp.bg;
+  const Eigen::Matrix3d r_wb = xp.q.toRotationMatrix() * spacetime::exp_so3(-omega_p * dtp).toRotationMatrix();
   const Eigen::Matrix3d r_wc = r_wb * t_bc_.linear();
-  const Eigen::Vector3d p_wc = xp.p - xp.v * dt + r_wb * t_bc_.translation();
+  const Eigen::Vector3d p_wb = xp.p - xp.v * dtp;
+  const Eigen::Vector3d p_wc = p_wb + r_wb * t_bc_.translation();
+  const Eigen::Vector3d w_world = r_wb * omega_p;
   std::unordered_map<std::uint64_t, bool> seen;
   seen.reserve(frame.features.size());
   for (const auto& f : frame.features) {
@@ -207,11 +217,13 @@ std::uint32_t VisualUpdater::apply(imu::InsFilter& filter, std::int64_t state_t_
     if (!tri || tri->p_cam.z() < s_.min_depth_m || tri->p_cam.z() > s_.max_depth_m) continue;
     const Eigen::Vector3d pw = r_wc * tri->p_cam + p_wc;
     const Eigen::Matrix3d cw = r_wc * tri->cov * r_wc.transpose();
+    const Eigen::Vector3d dpw = xp.v + w_world.cross(pw - p_wb);  // the point seen from a later frame
     if (it == live_.end()) {
       Landmark l;
       l.id = f.id;
       l.p_world = pw;
       l.cov = cw;
+      l.dp_dtime = dpw;
       l.first_t_ns = l.last_t_ns = frame.t_ns;
       live_.emplace(f.id, l);
       ++stats_.landmarks_made;
@@ -220,6 +232,7 @@ std::uint32_t VisualUpdater::apply(imu::InsFilter& filter, std::int64_t state_t_
       const Eigen::Matrix3d i0 = l.cov.inverse(), i1 = cw.inverse();
       const Eigen::Matrix3d c = (i0 + i1).inverse();
       l.p_world = c * (i0 * l.p_world + i1 * pw);
+      l.dp_dtime = c * (i0 * l.dp_dtime + i1 * dpw);
       l.cov = 0.5 * (c + c.transpose());
     }
   }
@@ -234,6 +247,14 @@ std::uint32_t VisualUpdater::apply(imu::InsFilter& filter, std::int64_t state_t_
   }
   ++since_anchor_;
   return flags;
+}
+
+void VisualUpdater::set_time_offset(double correction_s) {
+  if (!std::isfinite(correction_s)) throw InvalidArgument("time offset correction must be finite");
+  const double d = correction_s - td_;
+  for (auto& [id, l] : live_) l.p_world += l.dp_dtime * d;  // made at the old offset
+  td_ = correction_s;
+  stats_.time_offset_s = td_;
 }
 
 std::vector<Landmark> VisualUpdater::landmarks() const {

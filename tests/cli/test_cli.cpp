@@ -519,6 +519,16 @@ TEST(Cli, SimulatedMotionWithCamerasRunsAsAnAslRecordingWithVisionAndPerception)
   EXPECT_TRUE(regions["regions"].is_array());
   EXPECT_EQ(regions["c"].get<double>(), 299792458.0);
   EXPECT_TRUE(fs::exists(d / "run" / "perception" / "obstacles.json"));
+  // The camera clock estimated online (the simulated one has none): said on the terminal and in
+  // summary.json.
+  r = run_cli("run " + q(d / "rec") + " --c 299792458 --no-report --no-perception --estimate-camera-offset --out " +
+              q(d / "run2"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("(estimated online, sigma"));
+  const auto s2 = nlohmann::json::parse(read_all(d / "run2" / "summary.json"));
+  EXPECT_TRUE(s2["vio"]["camera_time_offset_estimated"].get<bool>());
+  EXPECT_NEAR(s2["vio"]["camera_time_offset_s"].get<double>(), 0.0, 0.003);
+  EXPECT_GT(s2["vio"]["camera_time_offset_sigma_s"].get<double>(), 0.0);
 }
 
 TEST(Cli, PlanRandomThenReplanTheWrittenScenario) {

@@ -15,6 +15,7 @@
 #include "nav4d/imu/ins_filter.hpp"
 #include "nav4d/io/trajectory_io.hpp"
 #include "nav4d/jobs/jobs.hpp"
+#include "nav4d/spacetime/so3.hpp"
 #include "nav4d/vio/stereo_tracker.hpp"
 #include "nav4d/vio/visual_update.hpp"
 #include "support/data_dir.hpp"
@@ -80,6 +81,34 @@ TEST(StereoProjection, JacobiansMatchNumericDerivatives) {
   }
   // Behind the camera: no projection.
   EXPECT_FALSE(vio::project_stereo(x, dt, t_bc, rig(), p_wc - r_wc * Eigen::Vector3d(0, 0, 1)));
+}
+
+TEST(StereoProjection, TheFramesTimeMovesTheBodyAlongItsVelocityAndRateAndTheJacobiansHold) {
+  const imu::NavState x = some_state();
+  const double dt = -0.03;  // the frame 30 ms after the state (an estimated camera offset)
+  const Eigen::Vector3d omega(0.4, -0.9, 0.6);
+  const Eigen::Isometry3d t_bc = body_cam();
+  const Eigen::Vector3d pw = x.p + x.q * (t_bc * Eigen::Vector3d(0.3, 0.2, 3.5));
+  const auto p0 = vio::project_stereo(x, dt, t_bc, rig(), pw, omega);
+  ASSERT_TRUE(p0);
+  // The same as the body moved there explicitly, projected without a time offset.
+  imu::NavState moved = x;
+  moved.p = x.p - x.v * dt;
+  moved.q = (x.q * spacetime::exp_so3(-omega * dt)).normalized();
+  const auto p1 = vio::project_stereo(moved, 0.0, t_bc, rig(), pw);
+  ASSERT_TRUE(p1);
+  EXPECT_LT((p0->z - p1->z).norm(), 1e-9);
+  EXPECT_GT((p0->z - vio::project_stereo(x, dt, t_bc, rig(), pw)->z).norm(), 1.0);  // the rate matters
+  const double h = 1e-6;
+  for (int k = 0; k < imu::kStateDim; ++k) {
+    imu::ErrorState dx = imu::ErrorState::Zero();
+    dx(k) = h;
+    const auto pp = vio::project_stereo(imu::boxplus(x, dx), dt, t_bc, rig(), pw, omega);
+    dx(k) = -h;
+    const auto pm = vio::project_stereo(imu::boxplus(x, dx), dt, t_bc, rig(), pw, omega);
+    const Eigen::Vector3d numeric = (pp->z - pm->z) / (2 * h);
+    EXPECT_LT((numeric - p0->h_state.col(k)).norm(), 1e-4 * (1.0 + numeric.norm())) << "state column " << k;
+  }
 }
 
 TEST(StereoProjection, TriangulationInvertsProjectionAndItsCovarianceMatchesMonteCarlo) {
@@ -256,11 +285,9 @@ TEST(SimulatedVio, ABlackoutFallsBackToTheImuFlagsItAndRecoversWhenCornersReturn
   EXPECT_LT(vmax, 2.0);
 }
 
-TEST(RealEurocVio, Mh01WindowHoldsTheTrajectoryFromAMovingStart) {
-  const auto root = dataset("euroc-mh-01-motion/MachineHall01_reduced");
-  const auto gt = dataset("euroc-mh-01-motion/evaluation/Ground_truth/EuRoC_left_cam/MH01_GT.txt");
-  NAV4D_REQUIRE_DATASET(root);
-  NAV4D_REQUIRE_DATASET(gt);
+/// `nav4d run` on the shared MH_01 window scored against its cam0 ground truth, without
+/// pictures or perception.
+jobs::RunOptions mh01_options(const std::filesystem::path& root, const std::filesystem::path& gt) {
   jobs::RunOptions o;
   o.recording = root;
   o.out_dir = fresh_dir();
@@ -269,7 +296,15 @@ TEST(RealEurocVio, Mh01WindowHoldsTheTrajectoryFromAMovingStart) {
   o.perception = false;
   o.groundtruth = gt;
   o.groundtruth_frame = io::GroundTruthFrame::kCam0;
-  const auto r = jobs::run(o);
+  return o;
+}
+
+TEST(RealEurocVio, Mh01WindowHoldsTheTrajectoryFromAMovingStart) {
+  const auto root = dataset("euroc-mh-01-motion/MachineHall01_reduced");
+  const auto gt = dataset("euroc-mh-01-motion/evaluation/Ground_truth/EuRoC_left_cam/MH01_GT.txt");
+  NAV4D_REQUIRE_DATASET(root);
+  NAV4D_REQUIRE_DATASET(gt);
+  const auto r = jobs::run(mh01_options(root, gt));
   const auto s = runfolder::to_json(r.summary);
   ASSERT_TRUE(s.contains("vio"));
   EXPECT_GE(s["vio"]["frames_used"].get<int>(), 110);
@@ -281,6 +316,25 @@ TEST(RealEurocVio, Mh01WindowHoldsTheTrajectoryFromAMovingStart) {
   EXPECT_LT(s["accuracy"]["ate_percent_of_distance"].get<double>(), 1.0);
   EXPECT_LT(s["accuracy"]["orientation_deg"]["inclination_rmse"].get<double>(), 1.0);
   EXPECT_LT(s["top_speed_mps"].get<double>(), 1.5);  // the hand-carried rig, never diverging
+}
+
+TEST(RealEurocVio, Mh01GivenAWrongCameraOffsetFindsTheRightOneOnline) {
+  const auto root = dataset("euroc-mh-01-motion/MachineHall01_reduced");
+  const auto gt = dataset("euroc-mh-01-motion/evaluation/Ground_truth/EuRoC_left_cam/MH01_GT.txt");
+  NAV4D_REQUIRE_DATASET(root);
+  NAV4D_REQUIRE_DATASET(gt);
+  // EuRoC's cameras and IMU are hardware-synchronised (offset about 0): told 25 ms, the run
+  // must find its way back.
+  jobs::RunOptions o = mh01_options(root, gt);
+  o.camera_time_offset_s = 0.025;
+  const auto wrong = runfolder::to_json(jobs::run(o).summary);
+  o.vio.estimate_time_offset = true;
+  o.out_dir = fresh_dir();
+  const auto s = runfolder::to_json(jobs::run(o).summary);
+  EXPECT_NEAR(s["vio"]["camera_time_offset_s"].get<double>(), 0.0, 0.002);
+  EXPECT_LT(s["accuracy"]["ate_percent_of_distance"].get<double>(), 0.4);
+  EXPECT_GT(wrong["accuracy"]["ate_percent_of_distance"].get<double>(),
+            2 * s["accuracy"]["ate_percent_of_distance"].get<double>());
 }
 
 TEST(Landmarks, PlyRoundTripsItsPositionsAndABadFileNamesLineAndField) {

@@ -57,6 +57,8 @@ struct VioInfo {
   std::size_t tracks_lost = 0, rejected_ransac = 0, rejected_gate = 0, landmarks = 0, anchors = 0;
   std::string initialisation;
   double initialised_t_s = 0.0, camera_time_offset_s = 0.0, ms_per_frame_median = 0.0;
+  bool camera_time_offset_estimated = false;  ///< online (--estimate-camera-offset); else as given
+  double camera_time_offset_sigma_s = 0.0;    ///< the estimate's sigma at the end (0 when given)
   double ms_pyramid = 0.0, ms_temporal = 0.0, ms_detect = 0.0, ms_stereo = 0.0, ms_update = 0.0;
   std::pair<double, double> span_s{0.0, 0.0};  ///< first and last frame, s after the first IMU sample
 };

@@ -37,6 +37,9 @@ struct MotionSettings {
   imu::ImuNoise noise;                ///< EuRoC ADIS16448 by default
   double gyro_bias_sigma = 0.002;
   double accel_bias_sigma = 0.01;
+  /// The camera's clock against the IMU's: t_imu = t_camera + offset (a frame taken at IMU time
+  /// t is stamped t - offset), as `nav4d run --camera-offset` reads it.
+  double camera_time_offset_s = 0.0;
   void validate() const;
 };
 

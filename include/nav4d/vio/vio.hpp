@@ -15,6 +15,7 @@
 #include "nav4d/imu/positioner4d.hpp"
 #include "nav4d/stereo/stereo_sequence.hpp"
 #include "nav4d/vio/stereo_tracker.hpp"
+#include "nav4d/vio/time_offset.hpp"
 #include "nav4d/vio/visual_update.hpp"
 
 namespace nav4d::vio {
@@ -23,7 +24,10 @@ struct VioSettings {
   TrackerSettings tracker;
   VisualUpdateSettings update;
   double camera_time_offset_s = 0.0;  ///< t_imu = t_camera + offset
-  std::size_t max_frames = 0;         ///< 0: all
+  /// Estimate the offset online, starting from camera_time_offset_s (TimeOffsetEstimator).
+  bool estimate_time_offset = false;
+  TimeOffsetSettings time_offset;
+  std::size_t max_frames = 0;  ///< 0: all
   void validate() const;
 };
 
@@ -37,10 +41,13 @@ struct VioStats {
   std::size_t lost = 0, rejected_ransac = 0, gated = 0;
   std::size_t landmarks = 0;
   std::size_t anchors = 0;
-  std::string initialisation;    ///< how the estimator started (see docs/vio.md)
-  double initialised_t_s = 0.0;  ///< first anchor, seconds after the first IMU sample
-  double time_offset_s = 0.0;
-  double ms_per_frame_median = 0.0;  ///< tracking + update, this thread (decoding runs ahead)
+  std::string initialisation;          ///< how the estimator started (see docs/vio.md)
+  double initialised_t_s = 0.0;        ///< first anchor, seconds after the first IMU sample
+  double time_offset_s = 0.0;          ///< the offset used at the end: given, plus the online estimate
+  bool time_offset_estimated = false;  ///< estimated online (VioSettings::estimate_time_offset)
+  double time_offset_sigma_s = 0.0;    ///< its sigma at the end (0 when given or not yet estimated)
+  std::size_t time_offset_pairs = 0;   ///< frame pairs in its last fit (0: no estimate, the given one kept)
+  double ms_per_frame_median = 0.0;    ///< tracking + update, this thread (decoding runs ahead)
   /// Medians of the stages: pyramid, temporal tracking (LK + RANSAC), detection, stereo matching,
   /// the filter update (with landmark upkeep).
   double ms_pyramid = 0, ms_temporal = 0, ms_detect = 0, ms_stereo = 0, ms_update = 0;

@@ -42,11 +42,16 @@ struct Landmark {
   std::int64_t first_t_ns = 0, last_t_ns = 0;
   int sightings = 1;  ///< frames that saw it
   int used = 0;       ///< updates it took part in
+  /// How p_world moves per second of camera-clock offset (the velocity of the camera's view of it
+  /// at the frames that made it); the online time offset shifts the landmark with it.
+  Eigen::Vector3d dp_dtime = Eigen::Vector3d::Zero();
 };
 
 /// The predicted rectified stereo measurement (u_left, v, u_right) of a world point from a state,
 /// and its Jacobians: with respect to the 15-dim error state (position, velocity through the
 /// time offset dt = t_state - t_frame, attitude) and to the world point.
+/// The body at the frame's time is the state moved back by dt: p - v dt, R exp(-omega dt), with
+/// omega the bias-corrected body rate.
 struct StereoProjection {
   Eigen::Vector3d z = Eigen::Vector3d::Zero();
   Eigen::Matrix<double, 3, imu::kStateDim> h_state = Eigen::Matrix<double, 3, imu::kStateDim>::Zero();
@@ -54,10 +59,9 @@ struct StereoProjection {
   double depth = 0.0;  ///< z of the point in the camera
 };
 /// nullopt when the point is behind (or within 1 cm of) the camera.
-[[nodiscard]] std::optional<StereoProjection> project_stereo(const imu::NavState& x, double dt,
-                                                             const Eigen::Isometry3d& t_body_cam,
-                                                             const stereo::StereoCalib& calib,
-                                                             const Eigen::Vector3d& p_world);
+[[nodiscard]] std::optional<StereoProjection> project_stereo(
+    const imu::NavState& x, double dt, const Eigen::Isometry3d& t_body_cam, const stereo::StereoCalib& calib,
+    const Eigen::Vector3d& p_world, const Eigen::Vector3d& omega_body = Eigen::Vector3d::Zero());
 
 /// The camera point (x, y, z) of a rectified stereo measurement (u_left, v, u_right) and its
 /// covariance for pixel noise sigma; nullopt for a disparity <= 0.
@@ -77,6 +81,7 @@ struct VisualUpdateStats {
   std::size_t anchors = 0;  ///< times the map was (re)started
   std::int64_t first_anchor_t_ns = 0;
   bool cold_velocity = false;  ///< the first anchor replaced an unknown velocity by the prior
+  double time_offset_s = 0.0;  ///< the correction to the given camera time offset in use (s)
 };
 
 /// The map of visual fixed points and the update it makes. One per camera rig.
@@ -84,12 +89,18 @@ class VisualUpdater {
  public:
   VisualUpdater(const Eigen::Isometry3d& t_body_cam, const stereo::StereoCalib& calib,
                 const VisualUpdateSettings& settings = {});
-  /// Applies one tracked frame (taken at frame.t_ns) to the filter, whose state is at
-  /// state_t_ns. Returns imu::kFlagVision if corners updated it, imu::kFlagVisionLost otherwise.
-  std::uint32_t apply(imu::InsFilter& filter, std::int64_t state_t_ns, const TrackedFrame& frame);
+  /// Applies one tracked frame (stamped frame.t_ns, plus the set_time_offset correction) to the
+  /// filter, whose state is at state_t_ns; gyro_raw is the gyro's reading there
+  /// (the body's rate between the state and the frame). Returns imu::kFlagVision if corners
+  /// updated it, imu::kFlagVisionLost otherwise.
+  std::uint32_t apply(imu::InsFilter& filter, std::int64_t state_t_ns, const TrackedFrame& frame,
+                      const Eigen::Vector3d& gyro_raw = Eigen::Vector3d::Zero());
   /// Every landmark made so far (live and retired), ordered by id.
   [[nodiscard]] std::vector<Landmark> landmarks() const;
   [[nodiscard]] const VisualUpdateStats& stats() const { return stats_; }
+  /// The correction to the camera time offset from outside (TimeOffsetEstimator): later frames
+  /// are taken as that much later than their stamps, and the live landmarks move with it.
+  void set_time_offset(double correction_s);
 
  private:
   void anchor(imu::InsFilter& filter, std::int64_t t_ns);
@@ -100,6 +111,7 @@ class VisualUpdater {
   std::vector<Landmark> retired_;
   VisualUpdateStats stats_;
   int since_anchor_ = -1;  ///< frames since the map was anchored; -1: never
+  double td_ = 0.0;        ///< set_time_offset's correction
 };
 
 }  // namespace nav4d::vio
