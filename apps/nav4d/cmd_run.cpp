@@ -81,6 +81,9 @@ void add_run(CLI::App& app, Registry& registry) {
       ->capture_default_str();
   sub->add_flag("--estimate-camera-offset", opt->vio.estimate_time_offset,
                 "estimate the camera time offset online, starting from --camera-offset (reported in summary.json)");
+  sub->add_flag(
+      "--warm-start", opt->vio.warm_start,
+      "with cameras: start the filter from --groundtruth at the first frame (separates the start from drift)");
   sub->add_flag("--no-vision", a->no_vision,
                 "ASL recordings with cam0/cam1: IMU only (by default the cameras are visual fixed points)");
   sub->add_option("--groundtruth", a->groundtruth,

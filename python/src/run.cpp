@@ -20,7 +20,7 @@ namespace fs = std::filesystem;
 
 constexpr const char* kRunKeys =
     "smooth, report, perception, vision, use_gnss, use_speed, gnss_file, gnss_latency_s, camera_time_offset_s, "
-    "estimate_camera_offset, groundtruth, rate_hz, seed, duration_s, motion";
+    "estimate_camera_offset, warm_start, groundtruth, rate_hz, seed, duration_s, motion";
 
 /// A folder of its own under the system's temporary directory, removed with this object.
 class TemporaryFolder {
@@ -58,6 +58,7 @@ py::object run(const std::optional<fs::path>& recording, const std::optional<fs:
   if (const auto v = take<double>(k, "gnss_latency_s")) o.gnss.latency_s = *v;
   if (const auto v = take<double>(k, "camera_time_offset_s")) o.camera_time_offset_s = *v;
   if (const auto v = take<bool>(k, "estimate_camera_offset")) o.vio.estimate_time_offset = *v;
+  if (const auto v = take<bool>(k, "warm_start")) o.vio.warm_start = *v;
   if (const auto v = take<std::string>(k, "groundtruth")) o.groundtruth = *v;
   if (const auto v = take<double>(k, "rate_hz")) o.read.rate_hz = *v;
   if (const auto v = take<std::uint64_t>(k, "seed")) o.default_walk.seed = *v;

@@ -51,6 +51,18 @@ RunResult run(const RunOptions& options) {
     const fs::path& path = *options.recording;
     const bool folder = fs::is_directory(path);
     if (folder) stereo_root = io::stereo_root_of(path);
+    if (folder && !stereo_root && (options.vision || options.perception)) {
+      // One camera is not a stereo rig: say so rather than run on the IMU alone.
+      for (const fs::path& cand : {path / "mav0", path}) {
+        for (const auto& [have, missing] : {std::pair{"cam0", "cam1"}, std::pair{"cam1", "cam0"}}) {
+          if (fs::is_directory(cand / have)) {
+            throw DataError("'" + cand.string() + "' has " + have + "/ but no " + missing +
+                            "/: the visual fixed points and the perception need a stereo pair; run with --no-vision "
+                            "--no-perception for the IMU alone");
+          }
+        }
+      }
+    }
     if (!folder && io::is_indoor_trace(path)) {
       trace = io::read_indoor_trace(path);
       rec = trace->rec;

@@ -139,6 +139,39 @@ std::optional<DynamicInit> initialise_dynamic(const std::vector<TrackedFrame>& f
   return out;
 }
 
+imu::NavState truth_state_at(const std::vector<imu::TruthSample>& truth, std::int64_t t_ns) {
+  if (truth.size() < 2 || t_ns < truth.front().t_ns || t_ns > truth.back().t_ns) {
+    throw InvalidArgument("the ground truth (" + std::to_string(truth.size()) +
+                          " samples) does not cover t = " + fmt_num(static_cast<double>(t_ns) * 1e-9) + " s");
+  }
+  const auto pose_at = [&](std::int64_t t) {
+    t = std::clamp(t, truth.front().t_ns, truth.back().t_ns);
+    auto hi = std::lower_bound(truth.begin(), truth.end(), t,
+                               [](const imu::TruthSample& g, std::int64_t v) { return g.t_ns < v; });
+    if (hi == truth.begin()) ++hi;
+    const auto lo = hi - 1;
+    const double u =
+        hi->t_ns == lo->t_ns ? 0.0 : static_cast<double>(t - lo->t_ns) / static_cast<double>(hi->t_ns - lo->t_ns);
+    return std::pair{lo, std::pair{Eigen::Vector3d(lo->p_world + u * (hi->p_world - lo->p_world)),
+                                   lo->q_world_body.slerp(u, hi->q_world_body).normalized()}};
+  };
+  const auto [lo, pose] = pose_at(t_ns);
+  imu::NavState x;
+  x.t_ns = t_ns;
+  x.p = pose.first;
+  x.q = pose.second;
+  if (lo->v_world) {
+    x.v = *lo->v_world;
+  } else {
+    constexpr std::int64_t kHalf = 50'000'000;
+    const std::int64_t t0 = std::max(truth.front().t_ns, t_ns - kHalf), t1 = std::min(truth.back().t_ns, t_ns + kHalf);
+    if (t1 > t0) x.v = (pose_at(t1).second.first - pose_at(t0).second.first) / (static_cast<double>(t1 - t0) * 1e-9);
+  }
+  x.bg = lo->gyro_bias.value_or(Eigen::Vector3d::Zero());
+  x.ba = lo->accel_bias.value_or(Eigen::Vector3d::Zero());
+  return x;
+}
+
 void VioSettings::validate() const {
   tracker.validate();
   update.validate();
@@ -255,8 +288,20 @@ VioResult run_visual_inertial(const imu::Recording& rec, const stereo::StereoSeq
     first.push_back(*f);
     first.back().t_ns += static_cast<std::int64_t>(std::llround(td0 * 1e9));
   }
-  const auto di = initialise_dynamic(first, rec.imu, seq.calib, seq.t_body_cam, ps.ins.gravity);
-  if (!di && !stationary) {
+  const auto di = settings.warm_start ? std::nullopt
+                                      : initialise_dynamic(first, rec.imu, seq.calib, seq.t_body_cam, ps.ins.gravity);
+  if (settings.warm_start) {
+    if (rec.truth.empty()) throw InvalidArgument("--warm-start starts from the ground truth: give --groundtruth");
+    const std::int64_t t_start = frames.front().t_ns + offset_ns + static_cast<std::int64_t>(std::llround(td0 * 1e9));
+    ps.initial_state = truth_state_at(rec.truth, t_start);
+    ps.ins.init_sigma_velocity = 0.02;
+    ps.ins.init_sigma_tilt_rad = 0.005;
+    ps.ins.init_sigma_yaw_rad = 0.005;
+    std::erase_if(span.imu, [&](const imu::ImuSample& s) { return s.t_ns < t_start; });
+    std::erase_if(span.mag, [&](const imu::MagSample& s) { return s.t_ns < t_start; });
+    init = "warm start from the ground truth at the first frame (speed " +
+           fmt_num(std::round(ps.initial_state->v.norm() * 1000) / 1000) + " m/s)";
+  } else if (!di && !stationary) {
     throw NoResult("the recording starts moving and the first " + std::to_string(first.size()) +
                    " stereo frames did not give a visual-inertial start (too few tracked corners, or a gravity "
                    "estimate off by more than 0.5 m/s^2); try --no-vision");

@@ -531,6 +531,33 @@ TEST(Cli, SimulatedMotionWithCamerasRunsAsAnAslRecordingWithVisionAndPerception)
   EXPECT_GT(s2["vio"]["camera_time_offset_sigma_s"].get<double>(), 0.0);
 }
 
+TEST(Cli, AStereoRigThatIsNotOneSaysWhatIsWrong) {
+  // One camera only, or two of different sizes: exit 1 naming the folder or file, never a
+  // silent IMU-only run.
+  const auto d = fresh_dir();
+  auto r = run_cli("simulate --motion handheld --duration 3 --seed 2 --out " + q(d / "rec"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const fs::path yaml = d / "rec" / "mav0" / "cam1" / "sensor.yaml";
+  std::string text = read_all(yaml);
+  const auto at = text.find("resolution: [");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, text.find(']', at) - at + 1, "resolution: [320, 200]");
+  write_text(yaml, text);
+  r = run_cli("run " + q(d / "rec") + " --c 299792458 --no-report --quiet --out " + q(d / "a"));
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("cam1/sensor.yaml': resolution 320x200, but cam0's is 376x240"));
+  fs::remove_all(d / "rec" / "mav0" / "cam1");
+  r = run_cli("run " + q(d / "rec") + " --c 299792458 --no-report --quiet --out " + q(d / "b"));
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("has cam0/ but no cam1/"));
+  EXPECT_THAT(r.err, HasSubstr("--no-vision --no-perception"));
+  EXPECT_FALSE(fs::exists(d / "b" / "summary.json"));
+  // As it says: the IMU alone.
+  r = run_cli("run " + q(d / "rec") + " --c 299792458 --no-report --quiet --no-vision --no-perception --out " +
+              q(d / "c"));
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+}
+
 TEST(Cli, PlanRandomThenReplanTheWrittenScenario) {
   const auto d = fresh_dir();
   auto r = run_cli("plan --random 15 --size 64 --seed 4 --out " + q(d / "a"));

@@ -17,6 +17,7 @@
 #include "nav4d/jobs/jobs.hpp"
 #include "nav4d/spacetime/so3.hpp"
 #include "nav4d/vio/stereo_tracker.hpp"
+#include "nav4d/vio/vio.hpp"
 #include "nav4d/vio/visual_update.hpp"
 #include "support/data_dir.hpp"
 #include "support/temp_dir.hpp"
@@ -285,26 +286,31 @@ TEST(SimulatedVio, ABlackoutFallsBackToTheImuFlagsItAndRecoversWhenCornersReturn
   EXPECT_LT(vmax, 2.0);
 }
 
-/// `nav4d run` on the shared MH_01 window scored against its cam0 ground truth, without
-/// pictures or perception.
-jobs::RunOptions mh01_options(const std::filesystem::path& root, const std::filesystem::path& gt) {
-  jobs::RunOptions o;
-  o.recording = root;
-  o.out_dir = fresh_dir();
-  o.settings.c = 299792458.0;
-  o.report = false;
-  o.perception = false;
-  o.groundtruth = gt;
-  o.groundtruth_frame = io::GroundTruthFrame::kCam0;
-  return o;
-}
+/// The shared MH_01 window and its cam0 ground truth; the tests skip without them.
+class RealEurocVio : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    NAV4D_REQUIRE_DATASET(root_);
+    NAV4D_REQUIRE_DATASET(gt_);
+  }
+  /// `nav4d run` on it scored against the ground truth, without pictures or perception.
+  [[nodiscard]] jobs::RunOptions options() const {
+    jobs::RunOptions o;
+    o.recording = root_;
+    o.out_dir = fresh_dir();
+    o.settings.c = 299792458.0;
+    o.report = false;
+    o.perception = false;
+    o.groundtruth = gt_;
+    o.groundtruth_frame = io::GroundTruthFrame::kCam0;
+    return o;
+  }
+  const std::filesystem::path root_ = dataset("euroc-mh-01-motion/MachineHall01_reduced");
+  const std::filesystem::path gt_ = dataset("euroc-mh-01-motion/evaluation/Ground_truth/EuRoC_left_cam/MH01_GT.txt");
+};
 
-TEST(RealEurocVio, Mh01WindowHoldsTheTrajectoryFromAMovingStart) {
-  const auto root = dataset("euroc-mh-01-motion/MachineHall01_reduced");
-  const auto gt = dataset("euroc-mh-01-motion/evaluation/Ground_truth/EuRoC_left_cam/MH01_GT.txt");
-  NAV4D_REQUIRE_DATASET(root);
-  NAV4D_REQUIRE_DATASET(gt);
-  const auto r = jobs::run(mh01_options(root, gt));
+TEST_F(RealEurocVio, Mh01WindowHoldsTheTrajectoryFromAMovingStart) {
+  const auto r = jobs::run(options());
   const auto s = runfolder::to_json(r.summary);
   ASSERT_TRUE(s.contains("vio"));
   EXPECT_GE(s["vio"]["frames_used"].get<int>(), 110);
@@ -318,14 +324,10 @@ TEST(RealEurocVio, Mh01WindowHoldsTheTrajectoryFromAMovingStart) {
   EXPECT_LT(s["top_speed_mps"].get<double>(), 1.5);  // the hand-carried rig, never diverging
 }
 
-TEST(RealEurocVio, Mh01GivenAWrongCameraOffsetFindsTheRightOneOnline) {
-  const auto root = dataset("euroc-mh-01-motion/MachineHall01_reduced");
-  const auto gt = dataset("euroc-mh-01-motion/evaluation/Ground_truth/EuRoC_left_cam/MH01_GT.txt");
-  NAV4D_REQUIRE_DATASET(root);
-  NAV4D_REQUIRE_DATASET(gt);
+TEST_F(RealEurocVio, Mh01GivenAWrongCameraOffsetFindsTheRightOneOnline) {
   // EuRoC's cameras and IMU are hardware-synchronised (offset about 0): told 25 ms, the run
   // must find its way back.
-  jobs::RunOptions o = mh01_options(root, gt);
+  jobs::RunOptions o = options();
   o.camera_time_offset_s = 0.025;
   const auto wrong = runfolder::to_json(jobs::run(o).summary);
   o.vio.estimate_time_offset = true;
@@ -335,6 +337,38 @@ TEST(RealEurocVio, Mh01GivenAWrongCameraOffsetFindsTheRightOneOnline) {
   EXPECT_LT(s["accuracy"]["ate_percent_of_distance"].get<double>(), 0.4);
   EXPECT_GT(wrong["accuracy"]["ate_percent_of_distance"].get<double>(),
             2 * s["accuracy"]["ate_percent_of_distance"].get<double>());
+}
+
+TEST_F(RealEurocVio, Mh01WarmStartedFromTheGroundTruthDriftsAsTheColdStartDoes) {
+  jobs::RunOptions o = options();
+  o.vio.warm_start = true;
+  const auto s = runfolder::to_json(jobs::run(o).summary);
+  EXPECT_THAT(s["vio"]["initialisation"].get<std::string>(), ::testing::HasSubstr("warm start from the ground truth"));
+  const auto& a = s["accuracy"];
+  EXPECT_LT(a["ate_percent_of_distance"].get<double>(), 1.0);
+  // Started in the ground truth's own world: even the unaligned heading holds.
+  EXPECT_LT(a["orientation_deg"]["heading_rmse"].get<double>(), 2.0);
+  // Without a ground truth there is nothing to start from.
+  o.groundtruth.reset();
+  o.out_dir = fresh_dir();
+  EXPECT_THROW((void)jobs::run(o), InvalidArgument);
+}
+
+TEST(VioTruthState, InterpolatesThePoseAndDifferencesTheVelocity) {
+  std::vector<imu::TruthSample> truth;
+  for (int k = 0; k <= 20; ++k) {
+    imu::TruthSample g;
+    g.t_ns = std::int64_t{k} * 50'000'000;
+    const double t = static_cast<double>(g.t_ns) * 1e-9;
+    g.p_world = Eigen::Vector3d(2.0 * t, -1.0 * t, 0.5);
+    g.q_world_body = Eigen::Quaterniond(Eigen::AngleAxisd(0.3 * t, Eigen::Vector3d::UnitZ()));
+    truth.push_back(g);
+  }
+  const imu::NavState x = vio::truth_state_at(truth, 312'000'000);
+  EXPECT_LT((x.p - Eigen::Vector3d(0.624, -0.312, 0.5)).norm(), 1e-12);
+  EXPECT_LT((x.v - Eigen::Vector3d(2.0, -1.0, 0.0)).norm(), 1e-9);
+  EXPECT_NEAR(Eigen::AngleAxisd(x.q).angle(), 0.3 * 0.312, 1e-9);
+  EXPECT_THROW((void)vio::truth_state_at(truth, 2'000'000'000), InvalidArgument);
 }
 
 TEST(Landmarks, PlyRoundTripsItsPositionsAndABadFileNamesLineAndField) {

@@ -27,6 +27,10 @@ struct VioSettings {
   /// Estimate the offset online, starting from camera_time_offset_s (TimeOffsetEstimator).
   bool estimate_time_offset = false;
   TimeOffsetSettings time_offset;
+  /// Start the filter from the recording's ground truth (rec.truth) at the first frame: its pose,
+  /// its velocity by central differences, its biases where it has them (else zero), instead of
+  /// the visual-inertial or static start. Separates the start from the drift (`--warm-start`).
+  bool warm_start = false;
   std::size_t max_frames = 0;  ///< 0: all
   void validate() const;
 };
@@ -74,6 +78,11 @@ struct DynamicInit {
                                                             const std::vector<imu::ImuSample>& imu,
                                                             const stereo::StereoCalib& calib,
                                                             const Eigen::Isometry3d& t_body_cam, double gravity);
+
+/// The state of the ground truth at t (body frame): pose linearly interpolated (slerp), velocity
+/// from the truth's own or by central differences over +-50 ms, biases where the truth has them.
+/// Throws InvalidArgument when t lies outside the truth or the truth has fewer than 2 samples.
+[[nodiscard]] imu::NavState truth_state_at(const std::vector<imu::TruthSample>& truth, std::int64_t t_ns);
 
 /// The positioner over `rec` with a stereo sequence as visual fixed points (the frames inside the
 /// IMU's span; see the ASL overload for what the result covers).
