@@ -57,7 +57,7 @@ nav4d_module(perception
   PRIVATE_DEPS opencv_video absl::flat_hash_map)
 
 nav4d_module(vio
-  SOURCES vio/stereo_tracker.cpp vio/time_offset.cpp vio/visual_update.cpp vio/vio.cpp
+  SOURCES vio/landmarks_ply.cpp vio/stereo_tracker.cpp vio/time_offset.cpp vio/visual_update.cpp vio/vio.cpp
   PUBLIC_DEPS nav4d::stereo nav4d::imu opencv_video opencv_calib3d)
 
 nav4d_module(gnss

@@ -14,6 +14,7 @@
 #include "nav4d/imu/imu_types.hpp"
 #include "nav4d/imu/positioner4d.hpp"
 #include "nav4d/stereo/stereo_sequence.hpp"
+#include "nav4d/vio/landmarks_ply.hpp"
 #include "nav4d/vio/stereo_tracker.hpp"
 #include "nav4d/vio/time_offset.hpp"
 #include "nav4d/vio/visual_update.hpp"
@@ -98,15 +99,5 @@ struct DynamicInit {
 [[nodiscard]] VioResult run_visual_inertial(const imu::Recording& rec, const std::filesystem::path& stereo_root,
                                             const imu::PositionerSettings& positioner, const VioSettings& settings,
                                             bool smooth = false, const imu::ProgressFn& progress = {});
-
-/// landmarks.ply: the visual fixed points in the run's world frame (ASCII PLY: x y z, zeta of the
-/// first and last sighting, sigma = sqrt(trace cov), id, sightings), atomically.
-void write_landmarks_ply(const std::filesystem::path& file, const std::vector<Landmark>& landmarks,
-                         const imu::PositionerSettings& settings, std::int64_t t0_ns);
-
-/// The landmark positions of a landmarks.ply (its first three properties, x y z in the run's world
-/// frame), for the report. Throws IoError when the file cannot be read and ParseError naming the
-/// file, line and field when it is not an ASCII PLY of write_landmarks_ply's layout.
-[[nodiscard]] std::vector<Eigen::Vector3d> read_landmark_positions(const std::filesystem::path& file);
 
 }  // namespace nav4d::vio
