@@ -109,6 +109,14 @@ RunResult run(const RunOptions& options) {
     geoid = std::make_shared<const geo::GeoidGrid>(geo::GeoidGrid::read_gtx(*options.geoid));
   }
   const auto t_read = std::chrono::steady_clock::now();
+  // The perception of a recording with stereo cameras needs the poses over the frames' span; its
+  // pairs are read and matched meanwhile.
+  const bool asl_perception = options.perception && stereo_root.has_value();
+  PerceptionOptions po;
+  po.settings.c = options.settings.c;
+  po.time_offset_s = options.camera_time_offset_s;
+  std::optional<AslPerception> perception;
+  if (asl_perception) perception.emplace(*options.recording, po);
   ensure_directory(options.out_dir);
   // References that need the whole recording (visual fixed points, GNSS, an indoor walk) run on it
   // in memory; IMU-only positioning runs chunk by chunk.
@@ -146,8 +154,6 @@ RunResult run(const RunOptions& options) {
   } else if (indoors) {
     traj = imu::Trajectory4D{std::move(indoors->poses), indoors->attitude_stats, false};
   }
-  // The perception of a recording with stereo cameras needs the poses over the frames' span.
-  const bool asl_perception = options.perception && stereo_root.has_value();
   const bool simulated_perception = !options.recording && options.default_stereo && !options.default_motion;
 
   RunResult r;
@@ -220,18 +226,14 @@ RunResult run(const RunOptions& options) {
   // The built-in default also shows depth: a rendered stereo pair of the simulator's scene.
   if (simulated_perception) {
     summary.stereo = simulated_stereo(options.out_dir / run_files::kStereo);
-    PerceptionOptions po;
-    po.settings.c = options.settings.c;
     imu::Recording head;
     head.truth = folder.head_truth();
     summary.perception = perceive_simulated(head, folder.head_poses(), options.out_dir / run_files::kPerception, po);
   } else if (asl_perception) {
     // A recording with stereo cameras: depth, dynamic depth and sensor maps, the 4D cloud.
-    PerceptionOptions po;
-    po.settings.c = options.settings.c;
-    po.time_offset_s = visual ? visual->stats.time_offset_s : options.camera_time_offset_s;  // estimated or given
-    summary.perception = perceive_asl(*options.recording, traj ? traj->poses : folder.all_poses(),
-                                      options.out_dir / run_files::kPerception, po);
+    if (visual) po.time_offset_s = visual->stats.time_offset_s;  // estimated or given
+    summary.perception =
+        perception->run(traj ? traj->poses : folder.all_poses(), options.out_dir / run_files::kPerception, po);
   }
   const auto t_end = std::chrono::steady_clock::now();
   const auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };

@@ -50,31 +50,62 @@ json perceive_simulated(const imu::Recording& walk, const std::vector<imu::Pose4
   return j;
 }
 
-json perceive_asl(const fs::path& recording, const std::vector<imu::Pose4D>& trajectory, const fs::path& dir,
-                  const PerceptionOptions& o) {
+struct AslPerception::Impl {
+  std::filesystem::path recording;
+  stereo::Rectifier rect;
+  std::unique_ptr<perception::Perceiver> perceiver;
+  std::unique_ptr<stereo::PairReader> reader;
+  std::unique_ptr<perception::MatchAhead> ahead;
+  std::size_t pairs = 0;  ///< the matched pairs of the recording, in the reader
+  bool ran = false;
+};
+
+AslPerception::AslPerception(const fs::path& recording, const PerceptionOptions& o, std::size_t ahead) {
   const fs::path root = io::find_stereo_root(recording);
   const io::CameraFolder cam0 = io::read_camera_folder(root / "cam0");
   const io::CameraFolder cam1 = io::read_camera_folder(root / "cam1");
-  const stereo::Rectifier rect(cam0.sensor, cam1.sensor);
-  perception::Perceiver perceiver(rect.calib(), perception::perception_matcher_settings(), o.settings);
-  runfolder::PerceptionFolder folder(dir, perceiver, o.every);
+  impl_ = std::make_unique<Impl>(Impl{recording, stereo::asl_rectifier(root, cam0, cam1), {}, {}, {}, 0, false});
+  impl_->perceiver = std::make_unique<perception::Perceiver>(impl_->rect.calib(),
+                                                             perception::perception_matcher_settings(), o.settings);
+  // Every pair in time order: which of them lie within the trajectory is known once it is.
+  std::vector<stereo::PairReader::Frame> frames = stereo::matched_frames(cam0, cam1);
+  impl_->pairs = frames.size();
+  impl_->reader = std::make_unique<stereo::PairReader>(impl_->rect, std::move(frames));
+  impl_->ahead = std::make_unique<perception::MatchAhead>(
+      impl_->perceiver->matcher(), [r = impl_->reader.get()] { return r->next(); }, ahead);
+}
+
+AslPerception::~AslPerception() = default;  // the matching thread stops before the reader goes
+
+json AslPerception::run(const std::vector<imu::Pose4D>& trajectory, const fs::path& dir, const PerceptionOptions& o) {
+  const fs::path& recording = impl_->recording;
+  if (impl_->ran) throw InvalidArgument("the perception of '" + recording.string() + "' has run already");
+  impl_->ran = true;
+  if (trajectory.empty()) throw InvalidArgument("perception of '" + recording.string() + "' needs a trajectory");
+  runfolder::PerceptionFolder folder(dir, *impl_->perceiver, o.every);
   std::size_t outside = 0;
   std::vector<std::string> unreadable;
   const auto offset = static_cast<std::int64_t>(std::llround(o.time_offset_s * 1e9));
-  if (trajectory.empty()) throw InvalidArgument("perception of '" + recording.string() + "' needs a trajectory");
-  // Each pair within the trajectory is decoded and rectified while the previous one is perceived.
-  stereo::PairReader reader(rect, stereo::frames_within(stereo::matched_frames(cam0, cam1), offset,
-                                                        trajectory.front().t_ns, trajectory.back().t_ns, &outside));
-  while (const auto next = reader.next()) {
+  const Eigen::Isometry3d t_body_cam = impl_->rect.t_body_rectified();
+  std::size_t seen = 0;
+  while (auto next = impl_->ahead->next()) {
+    ++seen;
+    const std::int64_t t_imu = next->t_ns + offset;
+    if (t_imu > trajectory.back().t_ns) {
+      outside += impl_->pairs - seen + 1;  // this pair and all after it
+      break;
+    }
+    if (t_imu < trajectory.front().t_ns) {
+      ++outside;
+      continue;
+    }
     if (!next->unreadable.empty()) {
       // A corrupt or truncated image: the pair is skipped and named in the summary.
       unreadable.push_back(next->unreadable.string());
       continue;
     }
-    const std::int64_t t_imu = next->t_ns + offset;
-    const imu::PoseAt pose = imu::pose_at(trajectory, t_imu, rect.t_body_rectified());
-    (void)folder.push(next->t_ns, t_imu, next->rectified.left, next->rectified.right, pose.t_world_sensor,
-                      pose.v_world);
+    const imu::PoseAt pose = imu::pose_at(trajectory, t_imu, t_body_cam);
+    (void)folder.push(std::move(next->frame), t_imu, pose.t_world_sensor, pose.v_world);
     if (o.max_frames && folder.frames() >= o.max_frames) break;
   }
   if (folder.frames() == 0)
@@ -85,6 +116,11 @@ json perceive_asl(const fs::path& recording, const std::vector<imu::Pose4D>& tra
   j["frames_outside_trajectory"] = outside;
   j["unreadable_images"] = unreadable;
   return j;
+}
+
+json perceive_asl(const fs::path& recording, const std::vector<imu::Pose4D>& trajectory, const fs::path& dir,
+                  const PerceptionOptions& o) {
+  return AslPerception(recording, o).run(trajectory, dir, o);
 }
 
 }  // namespace nav4d::jobs

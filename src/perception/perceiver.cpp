@@ -3,8 +3,13 @@
 /// the region finding in moving_regions.cpp, the tracking in region_tracker.cpp).
 #include "nav4d/perception/perceiver.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <exception>
 #include <future>
+#include <mutex>
 #include <opencv2/video/tracking.hpp>
 #include <string>
 #include <utility>
@@ -52,7 +57,11 @@ stereo::SgmSettings perception_matcher_settings() {
 
 Perceiver::Perceiver(const stereo::StereoCalib& calib, const stereo::SgmSettings& matcher,
                      const PerceptionSettings& settings)
-    : calib_(calib), matcher_(matcher), s_(settings), cloud_(settings) {
+    : calib_(calib),
+      matcher_settings_(matcher),
+      matcher_(calib, matcher, settings.max_depth_m),
+      s_(settings),
+      cloud_(settings) {
   s_.validate();
   impl_ =
       std::make_unique<Impl>(Impl{cv::DISOpticalFlow::create(s_.flow_preset), detail::RegionTracker(s_.track_gate_m)});
@@ -130,17 +139,17 @@ void Perceiver::insert_cloud(const cv::Mat& left, const cv::Mat& moving, const E
   });
 }
 
-FrameResult Perceiver::push(std::int64_t t_ns, const cv::Mat& left, const cv::Mat& right, const Eigen::Isometry3d& t_wc,
-                            const Eigen::Vector3d& v_robot) {
-  const auto t_start = std::chrono::steady_clock::now();
+void Perceiver::check_order(std::int64_t t_ns) const {
   if (have_prev_ && t_ns <= prev_t_ns_) {
     throw InvalidArgument("perception frames must come in time order: " + std::to_string(t_ns) + " ns after " +
                           std::to_string(prev_t_ns_) + " ns");
   }
-  FrameResult r;
-  r.t_ns = t_ns;
-  r.t_world_cam = t_wc;
-  r.robot_velocity_w = v_robot;
+}
+
+FrameResult Perceiver::push(std::int64_t t_ns, const cv::Mat& left, const cv::Mat& right, const Eigen::Isometry3d& t_wc,
+                            const Eigen::Vector3d& v_robot) {
+  const auto t_start = std::chrono::steady_clock::now();
+  check_order(t_ns);
   const cv::Mat gray = detail::gray_of(left);
   // What needs only the previous frame and the poses runs on its own thread beside the stereo
   // matcher, which keeps its own threads (neither touches global settings).
@@ -151,27 +160,139 @@ FrameResult Perceiver::push(std::int64_t t_ns, const cv::Mat& left, const cv::Ma
           return pair_work(gray, t_cur_prev);
         });
   }
-  const auto st = matcher_.match(left, right);
-  r.stereo_ms = st.compute_ms;
-  r.depth = stereo::depth_from_disparity(st.disparity, calib_);
-  r.valid_share = detail::limit_depth(r.depth, s_.max_depth_m);  // beyond the largest depth: invalid
-  if (!have_prev_) t0_ns_ = t_ns;
-  const double zeta = s_.c * static_cast<double>(t_ns - t0_ns_) * 1e-9;
+  MatchedFrame m = matcher_.match(t_ns, left, right);
+  m.gray = gray;
+  return perceive(std::move(m), std::move(side_job), t_wc, v_robot, t_start);
+}
+
+FrameResult Perceiver::push(MatchedFrame frame, const Eigen::Isometry3d& t_wc, const Eigen::Vector3d& v_robot) {
+  const auto t_start = std::chrono::steady_clock::now();
+  check_order(frame.t_ns);
+  if (frame.depth.empty() || frame.gray.size() != frame.depth.size()) {
+    throw InvalidArgument("perception of a matched frame at " + std::to_string(frame.t_ns) +
+                          " ns: it has no depth or its depth and image differ in size");
+  }
+  std::future<PairWork> side_job;
   if (have_prev_) {
-    compare_with_previous(r, side_job.get(), t_ns, t_wc, v_robot);
+    // Matched elsewhere already: the flow runs here, on the caller's thread.
+    std::promise<PairWork> flow;
+    flow.set_value(pair_work(frame.gray, t_wc.inverse() * prev_pose_));
+    side_job = flow.get_future();
+  }
+  return perceive(std::move(frame), std::move(side_job), t_wc, v_robot, t_start);
+}
+
+FrameResult Perceiver::perceive(MatchedFrame m, std::future<PairWork> side_job, const Eigen::Isometry3d& t_wc,
+                                const Eigen::Vector3d& v_robot, std::chrono::steady_clock::time_point t_start) {
+  FrameResult r;
+  r.t_ns = m.t_ns;
+  r.t_world_cam = t_wc;
+  r.robot_velocity_w = v_robot;
+  r.stereo_ms = m.stereo_ms;
+  r.depth = std::move(m.depth);
+  r.valid_share = m.valid_share;
+  if (!have_prev_) t0_ns_ = m.t_ns;
+  const double zeta = s_.c * static_cast<double>(m.t_ns - t0_ns_) * 1e-9;
+  if (have_prev_) {
+    compare_with_previous(r, side_job.get(), m.t_ns, t_wc, v_robot);
   } else {
     r.moving = cv::Mat::zeros(r.depth.rows, r.depth.cols, CV_8U);
   }
   // The previous frame's cloud insertion reads prev_gray_ and prev_depth_: done before they change.
   wait_cloud();
-  prev_gray_ = gray.clone();
+  prev_gray_ = m.gray.clone();
   prev_depth_ = r.depth.clone();
   prev_pose_ = t_wc;
-  prev_t_ns_ = t_ns;
+  prev_t_ns_ = m.t_ns;
   have_prev_ = true;
-  insert_cloud(left, r.moving, t_wc, zeta);
+  insert_cloud(m.left, r.moving, t_wc, zeta);
   r.total_ms = ms_since(t_start);
   return r;
+}
+
+FrameMatcher::FrameMatcher(const stereo::StereoCalib& calib, const stereo::SgmSettings& matcher, double max_depth_m)
+    : calib_(calib), matcher_(matcher), max_depth_m_(max_depth_m) {}
+
+MatchedFrame FrameMatcher::match(std::int64_t t_ns, const cv::Mat& left, const cv::Mat& right) {
+  MatchedFrame m;
+  m.t_ns = t_ns;
+  m.left = left;
+  m.gray = detail::gray_of(left);
+  const auto st = matcher_.match(left, right);
+  m.stereo_ms = st.compute_ms;
+  m.depth = stereo::depth_from_disparity(st.disparity, calib_);
+  m.valid_share = detail::limit_depth(m.depth, max_depth_m_);  // beyond the largest depth: invalid
+  return m;
+}
+
+/// The queue between the matching thread and the caller.
+struct MatchAhead::State {
+  State(FrameMatcher m_, Source s_, std::size_t c_) : matcher(std::move(m_)), source(std::move(s_)), capacity(c_) {}
+  FrameMatcher matcher;
+  Source source;
+  std::size_t capacity;
+  std::mutex m;
+  std::condition_variable changed;
+  std::deque<Item> ready;
+  bool done = false;  ///< the source has no more pairs (or the thread failed)
+  bool stop = false;  ///< the caller has gone
+  std::exception_ptr error;
+
+  void run() {
+    try {
+      for (;;) {
+        {
+          std::unique_lock<std::mutex> lock(m);
+          changed.wait(lock, [&] { return stop || ready.size() < capacity; });
+          if (stop) return;
+        }
+        std::optional<stereo::PairReader::Pair> pair = source();
+        if (!pair) break;
+        Item item;
+        item.t_ns = pair->t_ns;
+        item.unreadable = std::move(pair->unreadable);
+        item.problem = std::move(pair->problem);
+        if (item.unreadable.empty())
+          item.frame = matcher.match(pair->t_ns, pair->rectified.left, pair->rectified.right);
+        const std::lock_guard<std::mutex> lock(m);
+        ready.push_back(std::move(item));
+        changed.notify_all();
+      }
+    } catch (...) {
+      const std::lock_guard<std::mutex> lock(m);
+      error = std::current_exception();
+    }
+    const std::lock_guard<std::mutex> lock(m);
+    done = true;
+    changed.notify_all();
+  }
+};
+
+MatchAhead::MatchAhead(FrameMatcher matcher, Source source, std::size_t capacity)
+    : state_(std::make_unique<State>(std::move(matcher), std::move(source), std::max<std::size_t>(capacity, 1))) {
+  thread_ = std::thread([s = state_.get()] { s->run(); });
+}
+
+MatchAhead::~MatchAhead() {
+  {
+    const std::lock_guard<std::mutex> lock(state_->m);
+    state_->stop = true;
+  }
+  state_->changed.notify_all();
+  thread_.join();
+}
+
+std::optional<MatchAhead::Item> MatchAhead::next() {
+  std::unique_lock<std::mutex> lock(state_->m);
+  state_->changed.wait(lock, [&] { return !state_->ready.empty() || state_->done; });
+  if (state_->ready.empty()) {
+    if (state_->error) std::rethrow_exception(state_->error);
+    return std::nullopt;
+  }
+  Item item = std::move(state_->ready.front());
+  state_->ready.pop_front();
+  state_->changed.notify_all();
+  return item;
 }
 
 }  // namespace nav4d::perception

@@ -118,6 +118,23 @@ const perception::FrameResult& PerceptionFolder::push(std::int64_t t_ns, std::in
   const auto t0 = std::chrono::steady_clock::now();
   perception::FrameResult r = perceiver_.push(t_ns, left, right, t_world_cam, v_world);
   total_ms_ += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return keep(std::move(r), t_trajectory_ns, left);
+}
+
+const perception::FrameResult& PerceptionFolder::push(perception::MatchedFrame frame, std::int64_t t_trajectory_ns,
+                                                      const Eigen::Isometry3d& t_world_cam,
+                                                      const Eigen::Vector3d& v_world) {
+  const cv::Mat left = frame.left;
+  const double stereo_ms = frame.stereo_ms;
+  const auto t0 = std::chrono::steady_clock::now();
+  perception::FrameResult r = perceiver_.push(std::move(frame), t_world_cam, v_world);
+  // The match ran on another thread, beside the previous frame: its time counted as well.
+  total_ms_ += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() + stereo_ms;
+  return keep(std::move(r), t_trajectory_ns, left);
+}
+
+const perception::FrameResult& PerceptionFolder::keep(perception::FrameResult r, std::int64_t t_trajectory_ns,
+                                                      const cv::Mat& left) {
   stereo_ms_ += r.stereo_ms;
   const std::size_t k = frames_.size();
   if (k % every_ == 0) {

@@ -82,6 +82,17 @@ StereoPair Rectifier::rectify(const cv::Mat& left_raw, const cv::Mat& right_raw)
   return p;
 }
 
+Rectifier asl_rectifier(const std::filesystem::path& stereo_root, const io::CameraFolder& cam0,
+                        const io::CameraFolder& cam1) {
+  if (cam0.sensor.width != cam1.sensor.width || cam0.sensor.height != cam1.sensor.height) {
+    throw DataError("'" + (stereo_root / "cam1" / "sensor.yaml").string() + "': resolution " +
+                    std::to_string(cam1.sensor.width) + "x" + std::to_string(cam1.sensor.height) + ", but cam0's is " +
+                    std::to_string(cam0.sensor.width) + "x" + std::to_string(cam0.sensor.height) +
+                    ": a stereo pair needs two cameras of one size");
+  }
+  return {cam0.sensor, cam1.sensor};
+}
+
 PairReader::PairReader(const Rectifier& rect, std::vector<Frame> frames) : rect_(rect), frames_(std::move(frames)) {}
 
 PairReader::~PairReader() {

@@ -18,12 +18,6 @@ namespace nav4d::stereo {
 StereoSequence asl_sequence(const std::filesystem::path& stereo_root) {
   const io::CameraFolder cam0 = io::read_camera_folder(stereo_root / "cam0");
   const io::CameraFolder cam1 = io::read_camera_folder(stereo_root / "cam1");
-  if (cam0.sensor.width != cam1.sensor.width || cam0.sensor.height != cam1.sensor.height) {
-    throw DataError("'" + (stereo_root / "cam1" / "sensor.yaml").string() + "': resolution " +
-                    std::to_string(cam1.sensor.width) + "x" + std::to_string(cam1.sensor.height) + ", but cam0's is " +
-                    std::to_string(cam0.sensor.width) + "x" + std::to_string(cam0.sensor.height) +
-                    ": a stereo pair needs two cameras of one size");
-  }
   // What the reader needs lives as long as the sequence (and its copies).
   struct Source {
     Rectifier rect;
@@ -31,7 +25,7 @@ StereoSequence asl_sequence(const std::filesystem::path& stereo_root) {
     std::shared_ptr<PairReader> reader;
     std::size_t expect = 0;
   };
-  auto src = std::make_shared<Source>(Source{Rectifier(cam0.sensor, cam1.sensor), {}, nullptr, 0});
+  auto src = std::make_shared<Source>(Source{asl_rectifier(stereo_root, cam0, cam1), {}, nullptr, 0});
   StereoSequence seq;
   seq.calib = src->rect.calib();
   seq.t_body_cam = src->rect.t_body_rectified();

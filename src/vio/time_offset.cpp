@@ -5,8 +5,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <opencv2/calib3d.hpp>
-#include <unordered_map>
 
 #include "nav4d/core/check.hpp"
 #include "nav4d/core/error.hpp"
@@ -46,38 +44,10 @@ Eigen::Matrix3d integrate_gyro(const std::vector<imu::ImuSample>& imu, std::int6
 
 std::optional<Eigen::Matrix3d> visual_rotation(const TrackedFrame& prev, const TrackedFrame& cur,
                                                const stereo::StereoCalib& calib, const Eigen::Isometry3d& t_body_cam) {
-  std::unordered_map<std::uint64_t, Eigen::Vector3d> points;
-  points.reserve(prev.features.size());
-  for (const auto& f : prev.features) {
-    if (!f.right_u) continue;
-    const auto t = triangulate(calib, f.left.x(), f.left.y(), *f.right_u, 1.0);
-    if (t && t->p_cam.z() > 0.3 && t->p_cam.z() < 25.0) points.emplace(f.id, t->p_cam);
-  }
-  std::vector<cv::Point3d> obj;
-  std::vector<cv::Point2d> img;
-  for (const auto& f : cur.features) {
-    const auto it = points.find(f.id);
-    if (it == points.end()) continue;
-    obj.emplace_back(it->second.x(), it->second.y(), it->second.z());
-    img.emplace_back(f.left.x(), f.left.y());
-  }
-  if (obj.size() < 12) return std::nullopt;
-  const cv::Matx33d k(calib.f, 0, calib.cx0, 0, calib.f, calib.cy, 0, 0, 1);
-  cv::Mat rvec, tvec;
-  std::vector<int> inliers;
-  if (!cv::solvePnPRansac(obj, img, k, cv::noArray(), rvec, tvec, false, 50, 1.5, 0.99, inliers,
-                          cv::SOLVEPNP_ITERATIVE) ||
-      inliers.size() < 10) {
-    return std::nullopt;
-  }
-  cv::Mat rm;
-  cv::Rodrigues(rvec, rm);
-  Eigen::Matrix3d r_c1_c0;
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) r_c1_c0(r, c) = rm.at<double>(r, c);
-  }
+  const auto t_cur_prev = pnp_pose(stereo_points(prev, calib), cur, calib, 50, 0.99);
+  if (!t_cur_prev) return std::nullopt;
   const Eigen::Matrix3d r_bc = t_body_cam.linear();
-  return Eigen::Matrix3d(r_bc * r_c1_c0.transpose() * r_bc.transpose());
+  return Eigen::Matrix3d(r_bc * t_cur_prev->linear().transpose() * r_bc.transpose());
 }
 
 void TimeOffsetSettings::validate() const {

@@ -7,8 +7,6 @@
 #include <cmath>
 #include <deque>
 #include <memory>
-#include <opencv2/calib3d.hpp>
-#include <unordered_map>
 
 #include "nav4d/core/error.hpp"
 #include "nav4d/core/format.hpp"
@@ -36,43 +34,16 @@ std::optional<DynamicInit> initialise_dynamic(const std::vector<TrackedFrame>& f
                                               const Eigen::Isometry3d& t_body_cam, double gravity) {
   if (frames.size() < 5) return std::nullopt;
   // Stereo odometry against the first frame: its corners triangulated, later frames by PnP.
-  std::unordered_map<std::uint64_t, Eigen::Vector3d> points;
-  for (const auto& f : frames.front().features) {
-    if (!f.right_u) continue;
-    const auto t = triangulate(calib, f.left.x(), f.left.y(), *f.right_u, 1.0);
-    if (t && t->p_cam.z() > 0.3 && t->p_cam.z() < 25.0) points.emplace(f.id, t->p_cam);
-  }
-  const cv::Matx33d k(calib.f, 0, calib.cx0, 0, calib.f, calib.cy, 0, 0, 1);
+  const auto points = stereo_points(frames.front(), calib);
   const Eigen::Isometry3d t_cam_body = t_body_cam.inverse();
   std::vector<Eigen::Isometry3d> t_c0_b;  // body poses in the first camera's frame
   std::vector<std::int64_t> stamps;
   t_c0_b.push_back(t_cam_body);
   stamps.push_back(frames.front().t_ns);
   for (std::size_t i = 1; i < frames.size(); ++i) {
-    std::vector<cv::Point3d> obj;
-    std::vector<cv::Point2d> img;
-    for (const auto& f : frames[i].features) {
-      auto it = points.find(f.id);
-      if (it == points.end()) continue;
-      obj.emplace_back(it->second.x(), it->second.y(), it->second.z());
-      img.emplace_back(f.left.x(), f.left.y());
-    }
-    if (obj.size() < 12) break;
-    cv::Mat rvec, tvec;
-    std::vector<int> inliers;
-    if (!cv::solvePnPRansac(obj, img, k, cv::noArray(), rvec, tvec, false, 100, 1.5, 0.999, inliers,
-                            cv::SOLVEPNP_ITERATIVE) ||
-        inliers.size() < 10) {
-      break;
-    }
-    cv::Mat rm;
-    cv::Rodrigues(rvec, rm);
-    Eigen::Isometry3d t_ck_c0 = Eigen::Isometry3d::Identity();
-    for (int r = 0; r < 3; ++r) {
-      for (int c = 0; c < 3; ++c) t_ck_c0.linear()(r, c) = rm.at<double>(r, c);
-      t_ck_c0.translation()(r) = tvec.at<double>(r);
-    }
-    t_c0_b.push_back(t_ck_c0.inverse() * t_cam_body);
+    const auto t_ck_c0 = pnp_pose(points, frames[i], calib, 100, 0.999);
+    if (!t_ck_c0) break;
+    t_c0_b.push_back(t_ck_c0->inverse() * t_cam_body);
     stamps.push_back(frames[i].t_ns);
   }
   const std::size_t n = t_c0_b.size();
@@ -170,6 +141,7 @@ imu::NavState truth_state_at(const std::vector<imu::TruthSample>& truth, std::in
 void VioSettings::validate() const {
   tracker.validate();
   update.validate();
+  time_offset.validate();
   if (!std::isfinite(camera_time_offset_s) || std::abs(camera_time_offset_s) > 1.0) {
     throw InvalidArgument("camera time offset = " + std::to_string(camera_time_offset_s) +
                           " s must be finite and within +-1 s");

@@ -6,6 +6,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <opencv2/calib3d.hpp>
 
 #include "nav4d/core/check.hpp"
 #include "nav4d/core/error.hpp"
@@ -69,6 +70,49 @@ std::optional<Triangulated> triangulate(const stereo::StereoCalib& calib, double
       -dv * b / d2, b / d, dv * b / d2,      //
       -f * b / d2, 0, f * b / d2;
   t.cov = pixel_sigma * pixel_sigma * j * j.transpose();
+  return t;
+}
+
+std::unordered_map<std::uint64_t, Eigen::Vector3d> stereo_points(const TrackedFrame& frame,
+                                                                 const stereo::StereoCalib& calib, double min_depth_m,
+                                                                 double max_depth_m) {
+  std::unordered_map<std::uint64_t, Eigen::Vector3d> points;
+  points.reserve(frame.features.size());
+  for (const auto& f : frame.features) {
+    if (!f.right_u) continue;
+    const auto t = triangulate(calib, f.left.x(), f.left.y(), *f.right_u, 1.0);
+    if (t && t->p_cam.z() > min_depth_m && t->p_cam.z() < max_depth_m) points.emplace(f.id, t->p_cam);
+  }
+  return points;
+}
+
+std::optional<Eigen::Isometry3d> pnp_pose(const std::unordered_map<std::uint64_t, Eigen::Vector3d>& points,
+                                          const TrackedFrame& frame, const stereo::StereoCalib& calib, int iterations,
+                                          double confidence) {
+  std::vector<cv::Point3d> obj;
+  std::vector<cv::Point2d> img;
+  for (const auto& f : frame.features) {
+    const auto it = points.find(f.id);
+    if (it == points.end()) continue;
+    obj.emplace_back(it->second.x(), it->second.y(), it->second.z());
+    img.emplace_back(f.left.x(), f.left.y());
+  }
+  if (obj.size() < 12) return std::nullopt;
+  const cv::Matx33d k(calib.f, 0, calib.cx0, 0, calib.f, calib.cy, 0, 0, 1);
+  cv::Mat rvec, tvec;
+  std::vector<int> inliers;
+  if (!cv::solvePnPRansac(obj, img, k, cv::noArray(), rvec, tvec, false, iterations, 1.5, confidence, inliers,
+                          cv::SOLVEPNP_ITERATIVE) ||
+      inliers.size() < 10) {
+    return std::nullopt;
+  }
+  cv::Mat rm;
+  cv::Rodrigues(rvec, rm);
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) t.linear()(r, c) = rm.at<double>(r, c);
+    t.translation()(r) = tvec.at<double>(r);
+  }
   return t;
 }
 

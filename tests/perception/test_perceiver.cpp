@@ -185,6 +185,94 @@ TEST(Perceiver, FramesOutOfOrderAreRejected) {
   EXPECT_NO_THROW(stride.validate());
 }
 
+TEST(MatchAhead, FramesMatchedOnItsThreadPerceiveAsTheOneCallDoes) {
+  // A moving sphere: the flow, motion maps and regions all take part. The frames matched ahead
+  // on MatchAhead's thread give what push(t, left, right, ...) gives, bit for bit.
+  sim::StereoScene sc = room();
+  sc.spheres.push_back({{4.0, -1.6, 1.2}, 0.5, {0.0, 0.7, 0.0}, 41});
+  const auto r = rig();
+  const stereo::StereoCalib calib{r.f, r.cx, r.cy, 0.0, r.baseline_m, 0};
+  stereo::SgmSettings ms;
+  ms.num_disparities = 64;
+  const Sequence direct = run(sc, PerceptionSettings{}, 5);
+  Perceiver p(calib, ms, PerceptionSettings{});
+  std::size_t k = 0;
+  MatchAhead ahead(
+      p.matcher(),
+      [&, i = std::size_t{0}]() mutable -> std::optional<stereo::PairReader::Pair> {
+        if (i == direct.truth.size()) return std::nullopt;
+        stereo::PairReader::Pair pair;
+        pair.t_ns = std::llround(0.2 * static_cast<double>(i) * 1e9);
+        pair.rectified = {direct.truth[i].left, direct.truth[i].right, calib};
+        ++i;
+        return pair;
+      },
+      2);
+  while (auto item = ahead.next()) {
+    ASSERT_LT(k, direct.frames.size());
+    ASSERT_TRUE(item->unreadable.empty());
+    const FrameResult f = p.push(std::move(item->frame), direct.poses[k], Eigen::Vector3d(0.4, 0, 0));
+    const FrameResult& want = direct.frames[k];
+    EXPECT_EQ(f.t_ns, want.t_ns);
+    EXPECT_EQ(cv::norm(f.depth, want.depth, cv::NORM_INF), 0.0) << "frame " << k;
+    EXPECT_EQ(cv::countNonZero(f.moving != want.moving), 0) << "frame " << k;
+    EXPECT_EQ(f.moving_share, want.moving_share);
+    EXPECT_EQ(f.median_abs_residual_m, want.median_abs_residual_m);
+    EXPECT_EQ(f.regions.size(), want.regions.size());
+    ++k;
+  }
+  EXPECT_EQ(k, direct.frames.size());
+  EXPECT_GT(direct.frames.back().regions.size(), 0u);  // the case has something to compare
+}
+
+TEST(MatchAhead, NamesAnUnreadablePairRethrowsAFailureAndStopsWhenLeftEarly) {
+  const auto r = rig();
+  const stereo::StereoCalib calib{r.f, r.cx, r.cy, 0.0, r.baseline_m, 0};
+  const auto rp = sim::render_stereo(room(), r, sim::look_at({0, 0, 1.5}, {5, 0, 1.5}));
+  const auto matcher = [&] { return FrameMatcher(calib, stereo::SgmSettings{}, 20.0); };
+  {
+    // Pair 1 unreadable, pair 2 fails: pair 0 and the unreadable one arrive, then the failure.
+    MatchAhead ahead(
+        matcher(),
+        [&, i = 0]() mutable -> std::optional<stereo::PairReader::Pair> {
+          stereo::PairReader::Pair pair;
+          pair.t_ns = ++i;
+          if (i == 2) pair.unreadable = "cam0/data/2.png";
+          if (i == 3) throw IoError("cannot read 'cam0/data/3.png'");
+          if (i == 1) pair.rectified = {rp.left, rp.right, calib};
+          return pair;
+        },
+        4);
+    const auto first = ahead.next();
+    ASSERT_TRUE(first);
+    EXPECT_FALSE(first->frame.depth.empty());
+    EXPECT_GT(first->frame.valid_share, 0.5);
+    const auto second = ahead.next();
+    ASSERT_TRUE(second);
+    EXPECT_EQ(second->unreadable, "cam0/data/2.png");
+    EXPECT_TRUE(second->frame.depth.empty());
+    EXPECT_THROW((void)ahead.next(), IoError);
+  }
+  {
+    // An endless source, left after one frame: the destructor stops the thread (no hang).
+    MatchAhead ahead(
+        matcher(),
+        [&, i = 0]() mutable -> std::optional<stereo::PairReader::Pair> {
+          stereo::PairReader::Pair pair;
+          pair.t_ns = ++i;
+          pair.rectified = {rp.left, rp.right, calib};
+          return pair;
+        },
+        2);
+    EXPECT_TRUE(ahead.next());
+  }
+  // A matched frame without its depth is refused by the Perceiver.
+  Perceiver p(calib, stereo::SgmSettings{}, PerceptionSettings{});
+  MatchedFrame empty;
+  empty.t_ns = 5;
+  EXPECT_THROW((void)p.push(empty, Eigen::Isometry3d::Identity(), Eigen::Vector3d::Zero()), InvalidArgument);
+}
+
 TEST(Cloud4D, StaticAndMovingApartAndMemoryBounded) {
   PerceptionSettings ps;
   ps.max_voxels = 3;

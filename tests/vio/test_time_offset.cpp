@@ -13,6 +13,7 @@
 #include "nav4d/jobs/jobs.hpp"
 #include "nav4d/spacetime/so3.hpp"
 #include "nav4d/vio/time_offset.hpp"
+#include "nav4d/vio/vio.hpp"
 #include "support/temp_dir.hpp"
 
 namespace nav4d::test {
@@ -147,6 +148,10 @@ TEST(TimeOffsetSettings, RejectsWhatCannotWork) {
   s = {};
   s.every_frames = 0;
   EXPECT_THROW(s.validate(), InvalidArgument);
+  // The VIO's settings check theirs too: a run with a bad one stops before it starts.
+  vio::VioSettings v;
+  v.time_offset.min_pairs = 3;
+  EXPECT_THROW(v.validate(), InvalidArgument);
 }
 
 /// A simulated hand-held rig whose camera stamps lag the IMU's clock by `true_s`.

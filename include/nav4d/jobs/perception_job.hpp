@@ -5,6 +5,7 @@
 #pragma once
 
 #include <filesystem>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <vector>
 
@@ -27,6 +28,27 @@ struct PerceptionOptions {
 /// obstacles.json) and returns the summary entry.
 nlohmann::json perceive_simulated(const imu::Recording& walk, const std::vector<imu::Pose4D>& trajectory,
                                   const std::filesystem::path& dir, const PerceptionOptions& options = {});
+
+/// The perception of an ASL recording's cam0/cam1 (rectified), begun before its trajectory
+/// exists: from construction on, the pairs are read and matched on a thread of their own, up to
+/// `ahead` frames (some 2.2 MB each at 752x480), while the caller estimates the trajectory; `run`
+/// perceives them with it.
+class AslPerception {
+ public:
+  explicit AslPerception(const std::filesystem::path& recording, const PerceptionOptions& options = {},
+                         std::size_t ahead = 32);
+  ~AslPerception();
+  AslPerception(const AslPerception&) = delete;
+  AslPerception& operator=(const AslPerception&) = delete;
+  /// Ego-motion from `trajectory` (at each frame's stamp plus options.time_offset_s) and cam0's
+  /// T_BS; writes DIR and returns the summary entry. Once only.
+  nlohmann::json run(const std::vector<imu::Pose4D>& trajectory, const std::filesystem::path& dir,
+                     const PerceptionOptions& options);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 /// An ASL recording's cam0/cam1 (rectified), ego-motion from `trajectory` and cam0's T_BS.
 nlohmann::json perceive_asl(const std::filesystem::path& recording, const std::vector<imu::Pose4D>& trajectory,

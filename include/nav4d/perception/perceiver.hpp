@@ -9,16 +9,22 @@
 
 #include <Eigen/Geometry>
 #include <array>
+#include <chrono>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <future>
 #include <memory>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <span>
+#include <string>
+#include <thread>
 #include <vector>
 
 #include "nav4d/perception/cloud4d.hpp"
 #include "nav4d/perception/perception_settings.hpp"
+#include "nav4d/stereo/rectification.hpp"
 #include "nav4d/stereo/sgm_matcher.hpp"
 #include "nav4d/stereo/stereo_io.hpp"
 
@@ -74,6 +80,59 @@ struct Track {
 /// 32 (bands of 16 flag more static pixels as moving on EuRoC MH_01; see docs/benchmarks.md).
 [[nodiscard]] stereo::SgmSettings perception_matcher_settings();
 
+/// A rectified stereo frame matched: what perception needs of it besides the pose.
+struct MatchedFrame {
+  std::int64_t t_ns = 0;
+  cv::Mat left;   ///< rectified, 8-bit grey or colour
+  cv::Mat gray;   ///< `left` in grey (the same buffer when it is grey)
+  cv::Mat depth;  ///< CV_32F m, inf invalid (and beyond the settings' largest depth)
+  double valid_share = 0.0;
+  double stereo_ms = 0.0;
+};
+
+/// The half of a frame's perception that needs no pose: the stereo match and the depth. A
+/// FrameMatcher of its own lets frames be matched on one thread while a Perceiver perceives
+/// earlier ones on another (MatchAhead).
+class FrameMatcher {
+ public:
+  FrameMatcher(const stereo::StereoCalib& calib, const stereo::SgmSettings& matcher, double max_depth_m);
+  /// `left` and `right` rectified 8-bit, of one size.
+  [[nodiscard]] MatchedFrame match(std::int64_t t_ns, const cv::Mat& left, const cv::Mat& right);
+
+ private:
+  stereo::StereoCalib calib_;
+  stereo::SgmMatcher matcher_;
+  double max_depth_m_;
+};
+
+/// Rectified pairs read and matched on a thread of their own, up to `capacity` frames ahead of
+/// the caller (each some 2.2 MB at 752x480: the left image and its depth), so that reading and
+/// matching overlap perceiving, and can start before the trajectory the perception needs exists.
+class MatchAhead {
+ public:
+  /// The next pair in time order; nullopt after the last. Called on the matching thread only.
+  using Source = std::function<std::optional<stereo::PairReader::Pair>()>;
+  struct Item {
+    std::int64_t t_ns = 0;
+    std::filesystem::path unreadable;  ///< set for a pair that could not be read (then `frame` is empty)
+    std::string problem;
+    MatchedFrame frame;
+  };
+  MatchAhead(FrameMatcher matcher, Source source, std::size_t capacity);
+  /// Stops the matching thread and waits for it.
+  ~MatchAhead();
+  MatchAhead(const MatchAhead&) = delete;
+  MatchAhead& operator=(const MatchAhead&) = delete;
+  /// The next matched pair (waits for it); nullopt after the last. Rethrows what reading or
+  /// matching threw.
+  [[nodiscard]] std::optional<Item> next();
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+  std::thread thread_;
+};
+
 class Perceiver {
  public:
   Perceiver(const stereo::StereoCalib& calib, const stereo::SgmSettings& matcher, const PerceptionSettings& settings);
@@ -82,8 +141,14 @@ class Perceiver {
   Perceiver(const Perceiver&) = delete;  // a background job refers to this object
   Perceiver& operator=(const Perceiver&) = delete;
   /// `left` and `right` rectified 8-bit; `t_world_cam` the rectified left camera in the world.
+  /// The optical flow against the previous frame runs beside the stereo match.
   FrameResult push(std::int64_t t_ns, const cv::Mat& left, const cv::Mat& right, const Eigen::Isometry3d& t_world_cam,
                    const Eigen::Vector3d& robot_velocity_w);
+  /// A frame matched already (by a FrameMatcher of the same calibration and settings, e.g. on
+  /// another thread through MatchAhead).
+  FrameResult push(MatchedFrame frame, const Eigen::Isometry3d& t_world_cam, const Eigen::Vector3d& robot_velocity_w);
+  /// A FrameMatcher like this Perceiver's own.
+  [[nodiscard]] FrameMatcher matcher() const { return {calib_, matcher_settings_, s_.max_depth_m}; }
   /// The 4D cloud with every pushed frame in it (waits for the last frame's insertion, which runs
   /// in the background while the next frame is matched).
   [[nodiscard]] const Cloud4D& cloud() const {
@@ -96,7 +161,8 @@ class Perceiver {
 
  private:
   stereo::StereoCalib calib_;
-  stereo::SgmMatcher matcher_;
+  stereo::SgmSettings matcher_settings_;
+  FrameMatcher matcher_;
   PerceptionSettings s_;
   Cloud4D cloud_;
   /// OpenCV's DIS optical flow (its buffers reused across frames) and the region tracker
@@ -116,6 +182,10 @@ class Perceiver {
   PairWork pair_work(const cv::Mat& gray, const Eigen::Isometry3d& t_cur_prev);
   /// The motion maps of the frame against the previous one (`pair` the side job's work), its
   /// moving regions and their tracks, into `r`.
+  void check_order(std::int64_t t_ns) const;
+  /// The rest of push once the frame is matched (`side_job` the flow's, valid after a previous frame).
+  FrameResult perceive(MatchedFrame frame, std::future<PairWork> side_job, const Eigen::Isometry3d& t_wc,
+                       const Eigen::Vector3d& v_robot, std::chrono::steady_clock::time_point t_start);
   void compare_with_previous(FrameResult& r, const PairWork& pair, std::int64_t t_ns, const Eigen::Isometry3d& t_wc,
                              const Eigen::Vector3d& v_robot);
   /// The frame's points into the 4D cloud, in the background (from the Perceiver's copies of the

@@ -31,6 +31,9 @@ class PerceptionFolder {
   const perception::FrameResult& push(std::int64_t t_ns, std::int64_t t_trajectory_ns, const cv::Mat& left,
                                       const cv::Mat& right, const Eigen::Isometry3d& t_world_cam,
                                       const Eigen::Vector3d& v_world);
+  /// The same for a frame matched already (perception::MatchAhead).
+  const perception::FrameResult& push(perception::MatchedFrame frame, std::int64_t t_trajectory_ns,
+                                      const Eigen::Isometry3d& t_world_cam, const Eigen::Vector3d& v_world);
   [[nodiscard]] std::size_t frames() const { return frames_.size(); }
   /// What the summary and regions.json keep of each frame (its images are written and let go).
   struct FrameDigest {
@@ -51,6 +54,7 @@ class PerceptionFolder {
   perception::FrameResult last_;
   nlohmann::json written_ = nlohmann::json::array();  ///< the frames with pictures
   double stereo_ms_ = 0.0, total_ms_ = 0.0;
+  const perception::FrameResult& keep(perception::FrameResult r, std::int64_t t_trajectory_ns, const cv::Mat& left);
 };
 
 }  // namespace nav4d::runfolder

@@ -39,6 +39,11 @@ class Rectifier {
   Eigen::Isometry3d t_body_rect_ = Eigen::Isometry3d::Identity();
 };
 
+/// The rectifier of an ASL rig's cam0/ and cam1/ under `stereo_root` (read with
+/// io::read_camera_folder); cameras of different sizes: DataError naming cam1/sensor.yaml.
+[[nodiscard]] Rectifier asl_rectifier(const std::filesystem::path& stereo_root, const io::CameraFolder& cam0,
+                                      const io::CameraFolder& cam1);
+
 /// The rectified pairs of a list of frames, each decoded and rectified one pair ahead of the
 /// caller on a background thread: pair k + 1 is read while the caller works on pair k (the
 /// decoding of two PNGs and their rectification then overlap the caller's serial work). The

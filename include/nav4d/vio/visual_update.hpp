@@ -72,6 +72,19 @@ struct Triangulated {
 [[nodiscard]] std::optional<Triangulated> triangulate(const stereo::StereoCalib& calib, double u_left, double v,
                                                       double u_right, double pixel_sigma);
 
+/// The corners of `frame` matched across the pair, triangulated in its camera, by track id; those
+/// nearer than `min_depth_m` or farther than `max_depth_m` left out.
+[[nodiscard]] std::unordered_map<std::uint64_t, Eigen::Vector3d> stereo_points(const TrackedFrame& frame,
+                                                                               const stereo::StereoCalib& calib,
+                                                                               double min_depth_m = 0.3,
+                                                                               double max_depth_m = 25.0);
+/// Where the camera of `frame` is relative to the camera `points` are in (T_frame_points), by
+/// PnP with RANSAC (OpenCV, 1.5 px, `iterations` at `confidence`) of the frame's corners tracked
+/// from them; nullopt with fewer than 12 such corners or 10 inliers.
+[[nodiscard]] std::optional<Eigen::Isometry3d> pnp_pose(
+    const std::unordered_map<std::uint64_t, Eigen::Vector3d>& points, const TrackedFrame& frame,
+    const stereo::StereoCalib& calib, int iterations, double confidence);
+
 struct VisualUpdateStats {
   std::size_t frames = 0;
   std::size_t frames_updated = 0;  ///< frames whose corners updated the filter
