@@ -156,6 +156,7 @@ struct WriteJob {
   int bit_depth, color_type;
   bool bgr, swap;
   png_bytepp rows;
+  int filter;
 };
 
 bool write_all(png_structp png, png_infop info, const WriteJob& job) {
@@ -163,7 +164,7 @@ bool write_all(png_structp png, png_infop info, const WriteJob& job) {
   png_set_IHDR(png, info, job.width, job.height, job.bit_depth, job.color_type, PNG_INTERLACE_NONE,
                PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   png_set_compression_level(png, 1);
-  png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
+  png_set_filter(png, PNG_FILTER_TYPE_BASE, job.filter);
   png_write_info(png, info);
   if (job.bgr) png_set_bgr(png);
   if (job.swap) png_set_swap(png);
@@ -229,7 +230,7 @@ cv::Mat read_png(const fs::path& file, PngPixels pixels, const std::string& what
   }
 }
 
-std::vector<std::uint8_t> encode_png(const cv::Mat& image) {
+std::vector<std::uint8_t> encode_png(const cv::Mat& image, PngFilter filter) {
   if (image.empty()) throw InvalidArgument("cannot encode an empty image as PNG");
   int color_type = 0;
   switch (image.type()) {
@@ -259,15 +260,16 @@ std::vector<std::uint8_t> encode_png(const cv::Mat& image) {
                      color_type,
                      image.channels() >= 3,
                      image.depth() == CV_16U,
-                     rows.data()};
+                     rows.data(),
+                     filter == PngFilter::kNone ? PNG_FILTER_NONE : PNG_FILTER_SUB};
   if (!write_all(s.png, s.info, job)) throw IoError(std::string("cannot encode a PNG: ") + error.text.data());
   return bytes;
 }
 
-void write_png(const fs::path& file, const cv::Mat& image) {
+void write_png(const fs::path& file, const cv::Mat& image, PngFilter filter) {
   std::vector<std::uint8_t> bytes;
   try {
-    bytes = encode_png(image);
+    bytes = encode_png(image, filter);
   } catch (const Error& e) {
     throw IoError("cannot write '" + file.string() + "': " + e.what());
   }

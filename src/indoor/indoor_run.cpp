@@ -86,7 +86,7 @@ void write_map_picture(const MagneticMap& map, const io::FloorInfo& floor, const
     cv::circle(canvas, px(track.front()), 6, cv::Scalar(0, 160, 0), cv::FILLED, cv::LINE_AA);
   }
   for (const auto& w : waypoints) cv::circle(canvas, px(w), 5, cv::Scalar(0, 0, 0), 2, cv::LINE_AA);
-  image::write_png(file, canvas);
+  image::write_png(file, canvas, image::PngFilter::kNone);
 }
 
 /// Trace files: each path a file, or a folder whose *.txt (or path_data_files/*.txt) are traces.

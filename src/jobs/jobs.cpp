@@ -18,6 +18,7 @@
 #include "nav4d/runfolder/layout.hpp"
 #include "nav4d/runfolder/summary_of.hpp"
 #include "nav4d/runfolder/trajectory_folder.hpp"
+#include "nav4d/stereo/stereo_sequence.hpp"
 #include "nav4d/viz/canvas.hpp"
 
 namespace nav4d::jobs {
@@ -115,8 +116,10 @@ RunResult run(const RunOptions& options) {
   PerceptionOptions po;
   po.settings.c = options.settings.c;
   po.time_offset_s = options.camera_time_offset_s;
+  // The VIO's reader hands each pair it decodes to the perception's (64 pairs, 46 MB at 752x480).
+  const auto shared = asl_perception && options.vision ? std::make_shared<stereo::SharedPairs>(64) : nullptr;
   std::optional<AslPerception> perception;
-  if (asl_perception) perception.emplace(*options.recording, po);
+  if (asl_perception) perception.emplace(*options.recording, po, 32, shared);
   ensure_directory(options.out_dir);
   // References that need the whole recording (visual fixed points, GNSS, an indoor walk) run on it
   // in memory; IMU-only positioning runs chunk by chunk.
@@ -124,7 +127,8 @@ RunResult run(const RunOptions& options) {
   vio::VioSettings vs = options.vio;
   vs.camera_time_offset_s = options.camera_time_offset_s;
   if (options.vision && stereo_root) {
-    visual = vio::run_visual_inertial(rec, *stereo_root, options.settings, vs, options.smooth, options.progress);
+    visual = vio::run_visual_inertial(rec, stereo::asl_sequence(*stereo_root, shared), options.settings, vs,
+                                      options.smooth, options.progress);
   } else if (options.vision && !options.recording && options.default_motion) {
     visual = vio::run_visual_inertial(rec, sim::motion_stereo_sequence(rec, *options.default_motion), options.settings,
                                       vs, options.smooth, options.progress);

@@ -60,7 +60,8 @@ struct AslPerception::Impl {
   bool ran = false;
 };
 
-AslPerception::AslPerception(const fs::path& recording, const PerceptionOptions& o, std::size_t ahead) {
+AslPerception::AslPerception(const fs::path& recording, const PerceptionOptions& o, std::size_t ahead,
+                             std::shared_ptr<stereo::SharedPairs> shared) {
   const fs::path root = io::find_stereo_root(recording);
   const io::CameraFolder cam0 = io::read_camera_folder(root / "cam0");
   const io::CameraFolder cam1 = io::read_camera_folder(root / "cam1");
@@ -70,7 +71,7 @@ AslPerception::AslPerception(const fs::path& recording, const PerceptionOptions&
   // Every pair in time order: which of them lie within the trajectory is known once it is.
   std::vector<stereo::PairReader::Frame> frames = stereo::matched_frames(cam0, cam1);
   impl_->pairs = frames.size();
-  impl_->reader = std::make_unique<stereo::PairReader>(impl_->rect, std::move(frames));
+  impl_->reader = std::make_unique<stereo::PairReader>(impl_->rect, std::move(frames), std::move(shared), 1);
   impl_->ahead = std::make_unique<perception::MatchAhead>(
       impl_->perceiver->matcher(), [r = impl_->reader.get()] { return r->next(); }, ahead);
 }

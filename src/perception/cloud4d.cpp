@@ -10,6 +10,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <utility>
 #include <vector>
 
@@ -121,12 +122,19 @@ std::size_t Cloud4D::write_ply(const std::filesystem::path& file) const {
           order.reserve(map->size());
           for (const auto& [k, v] : *map) order.emplace_back(k, &v);
           std::sort(order.begin(), order.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+          // The vertices into one buffer, written at once (a write per field costs more than the
+          // sort on a million points).
+          constexpr std::size_t kVertex = 4 * sizeof(float) + 4;
+          std::vector<char> bytes(order.size() * kVertex);
+          char* out = bytes.data();
           for (const auto& [k, v] : order) {
             const float xyz[4] = {v->x, v->y, v->z, v->zeta};
             const unsigned char c[4] = {v->bgr[2], v->bgr[1], v->bgr[0], flag};
-            os.write(reinterpret_cast<const char*>(xyz), sizeof xyz);
-            os.write(reinterpret_cast<const char*>(c), sizeof c);
+            std::memcpy(out, xyz, sizeof xyz);
+            std::memcpy(out + sizeof xyz, c, sizeof c);
+            out += kVertex;
           }
+          os.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
         }
       },
       true);

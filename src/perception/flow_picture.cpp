@@ -57,7 +57,7 @@ void write_flow_picture(const std::filesystem::path& file, const cv::Mat& flow, 
               cv::LINE_AA);
   cv::putText(canvas, "wheel edge = " + fmt_num(vmax, 2) + " m/s", cv::Point(95, H + 62), cv::FONT_HERSHEY_SIMPLEX, 0.4,
               cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  image::write_png(file, canvas);
+  image::write_png(file, canvas, image::PngFilter::kNone);
 }
 
 }  // namespace nav4d::perception

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <future>
 
 #include "nav4d/core/atomic_file.hpp"
 #include "nav4d/core/json_file.hpp"
@@ -54,7 +55,7 @@ void write_perception_frame(const fs::path& d, const perception::FrameResult& r,
   cv::Mat res = r.residual.clone();
   res.setTo(std::numeric_limits<float>::infinity(), res != res);  // NaN -> invalid (black)
   stereo::write_preview(d / pe::kResidual, res, -0.5, 0.5, "m (measured - predicted)");
-  image::write_png(d / pe::kMovingMask, r.moving);
+  image::write_png(d / pe::kMovingMask, r.moving, image::PngFilter::kNone);
   perception::write_flow_picture(d / pe::kSensorMap, r.sensor_flow, 2.0, "relative to the sensor");
   // The unexplained change is kept in the world frame; drawn in the camera's axes like the other.
   cv::Mat unexplained_cam = r.unexplained_flow.clone();
@@ -138,7 +139,11 @@ const perception::FrameResult& PerceptionFolder::keep(perception::FrameResult r,
   stereo_ms_ += r.stereo_ms;
   const std::size_t k = frames_.size();
   if (k % every_ == 0) {
-    write_perception_frame(dir_ / pe::kFrames / std::to_string(k), r, left);
+    wait_pictures();
+    // The frame's images are not written to again: the job shares them.
+    pictures_ = std::async(std::launch::async, [d = dir_ / pe::kFrames / std::to_string(k), r, left] {
+      write_perception_frame(d, r, left);
+    });
     written_.push_back({{"frame", k}, {"t_ns", t_trajectory_ns}});
   }
   frames_.push_back({r.t_ns, r.has_previous, r.moving_share, r.median_abs_residual_m, r.regions});
@@ -146,7 +151,20 @@ const perception::FrameResult& PerceptionFolder::keep(perception::FrameResult r,
   return last_;
 }
 
+PerceptionFolder::~PerceptionFolder() {
+  try {
+    wait_pictures();
+  } catch (...) {
+    // Nothing left to report a failed picture to at destruction (finish reports it).
+  }
+}
+
+void PerceptionFolder::wait_pictures() {
+  if (pictures_.valid()) pictures_.get();
+}
+
 json PerceptionFolder::finish(double c) {
+  wait_pictures();
   write_json(dir_ / pe::kFramesJson, written_);
   return perception_summary(perceiver_, frames_, dir_, c, stereo_ms_, total_ms_);
 }

@@ -93,7 +93,48 @@ Rectifier asl_rectifier(const std::filesystem::path& stereo_root, const io::Came
   return {cam0.sensor, cam1.sensor};
 }
 
-PairReader::PairReader(const Rectifier& rect, std::vector<Frame> frames) : rect_(rect), frames_(std::move(frames)) {}
+namespace {
+
+std::size_t side_index(int side) {
+  if (side != 0 && side != 1)
+    throw InvalidArgument("shared stereo pairs: side " + std::to_string(side) + ", not 0 or 1");
+  return static_cast<std::size_t>(side);
+}
+
+}  // namespace
+
+std::optional<StereoPair> SharedPairs::take(int side, std::int64_t t_ns) {
+  const std::size_t me = side_index(side);
+  const std::lock_guard<std::mutex> lock(m_);
+  passed_[me] = std::max(passed_[me], t_ns);
+  for (auto it = kept_.begin(); it != kept_.end() && it->first < t_ns;) {
+    it = it->second.side != side ? kept_.erase(it) : std::next(it);
+  }
+  const auto it = kept_.find(t_ns);
+  if (it == kept_.end() || it->second.side == side) return std::nullopt;
+  StereoPair p = std::move(it->second.pair);
+  kept_.erase(it);
+  ++handed_;
+  return p;
+}
+
+void SharedPairs::offer(int side, std::int64_t t_ns, const StereoPair& pair) {
+  const std::size_t other = 1 - side_index(side);
+  const std::lock_guard<std::mutex> lock(m_);
+  // The other side has been there (and decoded it itself), or it lags too far: not kept.
+  if (t_ns <= passed_[other] || kept_.size() >= capacity_) return;
+  kept_.insert_or_assign(t_ns, Kept{pair, side});
+}
+
+std::size_t SharedPairs::handed() const {
+  const std::lock_guard<std::mutex> lock(m_);
+  return handed_;
+}
+
+PairReader::PairReader(const Rectifier& rect, std::vector<Frame> frames, std::shared_ptr<SharedPairs> shared, int side)
+    : rect_(rect), frames_(std::move(frames)), shared_(std::move(shared)), side_(side) {
+  if (shared_) (void)side_index(side);
+}
 
 PairReader::~PairReader() {
   if (!pending_.valid()) return;
@@ -108,6 +149,12 @@ PairReader::Pair PairReader::read(std::size_t i) const {
   const Frame& f = frames_[i];
   Pair p;
   p.t_ns = f.t_ns;
+  if (shared_) {
+    if (auto pair = shared_->take(side_, f.t_ns)) {
+      p.rectified = std::move(*pair);
+      return p;
+    }
+  }
   cv::Mat l, r;
   for (const auto& [img, path] : {std::pair{&l, &f.left}, std::pair{&r, &f.right}}) {
     try {
@@ -130,6 +177,7 @@ PairReader::Pair PairReader::read(std::size_t i) const {
     }
   }
   p.rectified = rect_.rectify(l, r);
+  if (shared_) shared_->offer(side_, f.t_ns, p.rectified);
   return p;
 }
 

@@ -237,7 +237,7 @@ void write_preview(const fs::path& file, const cv::Mat& values, double vmin, dou
   const std::string hi = label(vmax);
   cv::putText(canvas, hi, cv::Point(std::max(0, color.cols - 8 * static_cast<int>(hi.size())), color.rows + 34),
               cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  image::write_png(file, canvas);
+  image::write_png(file, canvas, image::PngFilter::kNone);
 }
 
 std::size_t write_ply(const fs::path& file, const cv::Mat& depth_m, const cv::Mat& color, const StereoCalib& calib) {

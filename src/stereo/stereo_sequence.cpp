@@ -15,7 +15,7 @@
 
 namespace nav4d::stereo {
 
-StereoSequence asl_sequence(const std::filesystem::path& stereo_root) {
+StereoSequence asl_sequence(const std::filesystem::path& stereo_root, std::shared_ptr<SharedPairs> shared, int side) {
   const io::CameraFolder cam0 = io::read_camera_folder(stereo_root / "cam0");
   const io::CameraFolder cam1 = io::read_camera_folder(stereo_root / "cam1");
   // What the reader needs lives as long as the sequence (and its copies).
@@ -24,8 +24,11 @@ StereoSequence asl_sequence(const std::filesystem::path& stereo_root) {
     std::vector<PairReader::Frame> frames;
     std::shared_ptr<PairReader> reader;
     std::size_t expect = 0;
+    std::shared_ptr<SharedPairs> shared;
+    int side = 0;
   };
-  auto src = std::make_shared<Source>(Source{asl_rectifier(stereo_root, cam0, cam1), {}, nullptr, 0});
+  auto src =
+      std::make_shared<Source>(Source{asl_rectifier(stereo_root, cam0, cam1), {}, nullptr, 0, std::move(shared), side});
   StereoSequence seq;
   seq.calib = src->rect.calib();
   seq.t_body_cam = src->rect.t_body_rectified();
@@ -36,7 +39,8 @@ StereoSequence asl_sequence(const std::filesystem::path& stereo_root) {
     if (!src->reader || i != src->expect) {
       src->reader = std::make_shared<PairReader>(
           src->rect,
-          std::vector<PairReader::Frame>(src->frames.begin() + static_cast<std::ptrdiff_t>(i), src->frames.end()));
+          std::vector<PairReader::Frame>(src->frames.begin() + static_cast<std::ptrdiff_t>(i), src->frames.end()),
+          src->shared, src->side);
     }
     src->expect = i + 1;
     auto pair = src->reader->next();

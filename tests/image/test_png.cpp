@@ -41,9 +41,11 @@ TEST(Png, EveryTypeRoundTripsAndOpenCvReadsWhatItWrites) {
   for (const int type : {CV_8UC1, CV_8UC3, CV_8UC4, CV_16UC1}) {
     SCOPED_TRACE(type);
     const cv::Mat m = random_image(type, 37, 53, type);
-    const auto bytes = encode_png(m);
-    EXPECT_TRUE(same(decode_png(bytes, PngPixels::kAsStored, "m.png"), m));
-    EXPECT_TRUE(same(cv::imdecode(bytes, cv::IMREAD_UNCHANGED), m));
+    for (const PngFilter filter : {PngFilter::kSub, PngFilter::kNone}) {
+      const auto bytes = encode_png(m, filter);
+      EXPECT_TRUE(same(decode_png(bytes, PngPixels::kAsStored, "m.png"), m));
+      EXPECT_TRUE(same(cv::imdecode(bytes, cv::IMREAD_UNCHANGED), m));
+    }
   }
 }
 

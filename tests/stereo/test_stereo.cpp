@@ -506,18 +506,25 @@ TEST(Rectifier, RecoversBaselineOfAKnownRig) {
   EXPECT_THROW(Rectifier(c0, c1), InvalidArgument);
 }
 
-TEST(PairReader, GivesThePairsInOrderRectifiedAndNamesAnUnreadableImage) {
-  const auto [c0, c1] = known_rig(0.0);
-  const Rectifier rect(c0, c1);
-  const auto d = test::fresh_dir();
+/// `n` uniform 320x240 pairs in `d`, grey 'step' times (i + 1), stamped 1000 (i + 1) ns.
+std::vector<PairReader::Frame> uniform_frames(const fs::path& d, int n, int step) {
   std::vector<PairReader::Frame> frames;
-  for (int i = 0; i < 4; ++i) {
-    const cv::Mat img(240, 320, CV_8U, cv::Scalar(40 * (i + 1)));
-    const auto l = d / ("l" + std::to_string(i) + ".png"), r = d / ("r" + std::to_string(i) + ".png");
+  for (int i = 0; i < n; ++i) {
+    const cv::Mat img(240, 320, CV_8U, cv::Scalar(step * (i + 1)));
+    const std::string stem = std::to_string(i) + ".png";
+    const fs::path l = d / ('l' + stem), r = d / ('r' + stem);
     cv::imwrite(l.string(), img);
     cv::imwrite(r.string(), img);
     frames.push_back({1000 * (i + 1), l, r});
   }
+  return frames;
+}
+
+TEST(PairReader, GivesThePairsInOrderRectifiedAndNamesAnUnreadableImage) {
+  const auto [c0, c1] = known_rig(0.0);
+  const Rectifier rect(c0, c1);
+  const auto d = test::fresh_dir();
+  const std::vector<PairReader::Frame> frames = uniform_frames(d, 4, 40);
   write_text(frames[2].right, "not a png");                                     // truncated or corrupt
   cv::imwrite(frames[3].left.string(), cv::Mat(48, 64, CV_8U, cv::Scalar(9)));  // of another size
   PairReader reader(rect, frames);
@@ -546,6 +553,45 @@ TEST(PairReader, GivesThePairsInOrderRectifiedAndNamesAnUnreadableImage) {
   // A reader dropped with a pair still being read waits for it.
   PairReader early(rect, frames);
   EXPECT_TRUE(early.next().has_value());
+}
+
+TEST(SharedPairs, TwoReadersOfOneSequenceDecodeEachPairOnce) {
+  const auto [c0, c1] = known_rig(0.0);
+  const Rectifier rect(c0, c1);
+  const std::vector<PairReader::Frame> frames = uniform_frames(test::fresh_dir(), 6, 30);
+  const auto read_all = [](PairReader& reader) {
+    std::vector<std::uint8_t> grey;
+    while (const auto p = reader.next()) grey.push_back(p->rectified.left.at<std::uint8_t>(120, 160));
+    return grey;
+  };
+  const std::vector<std::uint8_t> want{30, 60, 90, 120, 150, 180};
+  {
+    // The reader ahead offers all six; the one behind takes them: six pairs handed over.
+    const auto shared = std::make_shared<SharedPairs>(8);
+    PairReader ahead(rect, frames, shared, 0), behind(rect, frames, shared, 1);
+    EXPECT_EQ(read_all(ahead), want);
+    EXPECT_EQ(read_all(behind), want);
+    EXPECT_EQ(shared->handed(), 6u);
+  }
+  {
+    // Room for two: the one behind takes those two and decodes the other four itself.
+    const auto shared = std::make_shared<SharedPairs>(2);
+    PairReader ahead(rect, frames, shared, 0), behind(rect, frames, shared, 1);
+    EXPECT_EQ(read_all(ahead), want);
+    EXPECT_EQ(read_all(behind), want);
+    EXPECT_EQ(shared->handed(), 2u);
+  }
+  // What a side offered it does not take back itself, and a pair the other side passed is not
+  // kept.
+  SharedPairs pairs(4);
+  const StereoPair p{cv::Mat(2, 2, CV_8U, cv::Scalar(1)), cv::Mat(2, 2, CV_8U, cv::Scalar(1)), {}};
+  pairs.offer(0, 10, p);
+  EXPECT_FALSE(pairs.take(0, 10).has_value());
+  EXPECT_TRUE(pairs.take(1, 10).has_value());
+  EXPECT_FALSE(pairs.take(1, 10).has_value());
+  pairs.offer(0, 5, p);  // side 1 has passed 10
+  EXPECT_FALSE(pairs.take(1, 5).has_value());
+  EXPECT_THROW(pairs.offer(2, 20, p), InvalidArgument);
 }
 
 // Issue 24, item 9: a pair of two sizes is bad data (IoError, exit 1), naming both files.

@@ -39,13 +39,19 @@ inline constexpr std::size_t kMaxPngBytes = std::size_t{1} << 30;
 /// Throws IoError naming the file when it is missing, unreadable or not a valid PNG.
 [[nodiscard]] cv::Mat read_png(const std::filesystem::path& file, PngPixels pixels, const std::string& what = "image");
 
-/// Encodes CV_8UC1, CV_8UC3 (BGR), CV_8UC4 (BGRA) or CV_16UC1 as PNG (zlib level 1 with the Sub
-/// filter: nav4d writes a PNG per frame, and speed matters more than the last 10 % of size).
+/// The row filter of an encoded PNG. kSub suits camera images and depth; kNone suits pictures
+/// of flat colours (false-colour maps, charts): smaller and faster there (EuRoC MH_01's
+/// perception pictures: 20-35 % faster, 10-25 % smaller than with kSub; its camera images 35 %
+/// larger).
+enum class PngFilter { kSub, kNone };
+
+/// Encodes CV_8UC1, CV_8UC3 (BGR), CV_8UC4 (BGRA) or CV_16UC1 as PNG (zlib level 1: nav4d writes
+/// a PNG per frame, and speed matters more than the last 10 % of size).
 /// Throws InvalidArgument for any other type or an empty image.
-[[nodiscard]] std::vector<std::uint8_t> encode_png(const cv::Mat& image);
+[[nodiscard]] std::vector<std::uint8_t> encode_png(const cv::Mat& image, PngFilter filter = PngFilter::kSub);
 
 /// encode_png written to `file` atomically (temporary name, then rename). Throws IoError naming
 /// the file.
-void write_png(const std::filesystem::path& file, const cv::Mat& image);
+void write_png(const std::filesystem::path& file, const cv::Mat& image, PngFilter filter = PngFilter::kSub);
 
 }  // namespace nav4d::image

@@ -12,6 +12,7 @@
 #include "nav4d/imu/imu_types.hpp"
 #include "nav4d/imu/positioner4d.hpp"
 #include "nav4d/perception/perceiver.hpp"
+#include "nav4d/stereo/rectification.hpp"
 
 namespace nav4d::jobs {
 
@@ -35,8 +36,10 @@ nlohmann::json perceive_simulated(const imu::Recording& walk, const std::vector<
 /// perceives them with it.
 class AslPerception {
  public:
+  /// With `shared`, the pairs another reader of the recording (the VIO's, side 0) decoded are
+  /// taken from it rather than decoded again; this reader is side 1.
   explicit AslPerception(const std::filesystem::path& recording, const PerceptionOptions& options = {},
-                         std::size_t ahead = 32);
+                         std::size_t ahead = 32, std::shared_ptr<stereo::SharedPairs> shared = nullptr);
   ~AslPerception();
   AslPerception(const AslPerception&) = delete;
   AslPerception& operator=(const AslPerception&) = delete;

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <filesystem>
+#include <future>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -26,6 +27,10 @@ namespace nav4d::runfolder {
 class PerceptionFolder {
  public:
   PerceptionFolder(std::filesystem::path dir, perception::Perceiver& perceiver, int every);
+  /// Waits for the last frame's pictures.
+  ~PerceptionFolder();
+  PerceptionFolder(const PerceptionFolder&) = delete;
+  PerceptionFolder& operator=(const PerceptionFolder&) = delete;
   /// Perceives one rectified pair stamped `t_ns` (the perceiver's clock) from the camera pose
   /// `t_world_cam` moving at `v_world`; `t_trajectory_ns` is its time in frames.json.
   const perception::FrameResult& push(std::int64_t t_ns, std::int64_t t_trajectory_ns, const cv::Mat& left,
@@ -43,7 +48,8 @@ class PerceptionFolder {
     double median_abs_residual_m = 0.0;
     std::vector<perception::Region> regions;
   };
-  /// Writes frames.json, obstacles.json, regions.json and map4d.ply; returns the summary.
+  /// Writes frames.json, obstacles.json, regions.json and map4d.ply (after the last frame's
+  /// pictures); returns the summary.
   [[nodiscard]] nlohmann::json finish(double c);
 
  private:
@@ -55,6 +61,11 @@ class PerceptionFolder {
   nlohmann::json written_ = nlohmann::json::array();  ///< the frames with pictures
   double stereo_ms_ = 0.0, total_ms_ = 0.0;
   const perception::FrameResult& keep(perception::FrameResult r, std::int64_t t_trajectory_ns, const cv::Mat& left);
+  /// A frame's pictures are written on a thread of their own while the next frames are
+  /// perceived (one frame's at a time); what writing them threw comes out of the next push or
+  /// finish.
+  std::future<void> pictures_;
+  void wait_pictures();
 };
 
 }  // namespace nav4d::runfolder

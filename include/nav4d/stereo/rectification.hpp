@@ -5,9 +5,14 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <future>
+#include <limits>
+#include <map>
+#include <memory>
+#include <mutex>
 #include <opencv2/core.hpp>
 #include <optional>
 #include <string>
@@ -44,6 +49,35 @@ class Rectifier {
 [[nodiscard]] Rectifier asl_rectifier(const std::filesystem::path& stereo_root, const io::CameraFolder& cam0,
                                       const io::CameraFolder& cam1);
 
+/// Rectified pairs handed from one reader of a sequence to another: two readers of the same
+/// frames (in `nav4d run`, the VIO's and the perception's), sides 0 and 1, that share one decode
+/// each pair once as long as the one behind is at most `capacity` pairs behind (each pair two
+/// images: 722 KB at 752x480). Whoever reads a pair first offers it; the other side takes it.
+/// The images are shared, not copied: neither reader may write into them. Thread-safe.
+class SharedPairs {
+ public:
+  explicit SharedPairs(std::size_t capacity) : capacity_(capacity) {}
+  /// The pair of `t_ns` if the other side offered it; what it offered before `t_ns` is dropped
+  /// (this side has passed it). `side` 0 or 1, else InvalidArgument.
+  [[nodiscard]] std::optional<StereoPair> take(int side, std::int64_t t_ns);
+  /// Kept for the other side unless it is full or the other side has passed `t_ns` already.
+  void offer(int side, std::int64_t t_ns, const StereoPair& pair);
+  /// Pairs handed over so far (each one decode saved).
+  [[nodiscard]] std::size_t handed() const;
+
+ private:
+  struct Kept {
+    StereoPair pair;
+    int side = 0;  ///< who offered it
+  };
+  std::size_t capacity_;
+  mutable std::mutex m_;
+  std::map<std::int64_t, Kept> kept_;
+  std::array<std::int64_t, 2> passed_{std::numeric_limits<std::int64_t>::min(),
+                                      std::numeric_limits<std::int64_t>::min()};
+  std::size_t handed_ = 0;
+};
+
 /// The rectified pairs of a list of frames, each decoded and rectified one pair ahead of the
 /// caller on a background thread: pair k + 1 is read while the caller works on pair k (the
 /// decoding of two PNGs and their rectification then overlap the caller's serial work). The
@@ -60,7 +94,10 @@ class PairReader {
     std::filesystem::path unreadable;  ///< the image that could not be decoded or has the wrong size, if any
     std::string problem;               ///< what is wrong with it, a sentence naming it
   };
-  PairReader(const Rectifier& rect, std::vector<Frame> frames);
+  /// With `shared`, the pairs another reader of the same frames offered are taken rather than
+  /// decoded, and those decoded here are offered to it.
+  PairReader(const Rectifier& rect, std::vector<Frame> frames, std::shared_ptr<SharedPairs> shared = nullptr,
+             int side = 0);
   /// Waits for the pair being read.
   ~PairReader();
   PairReader(const PairReader&) = delete;
@@ -73,6 +110,8 @@ class PairReader {
   [[nodiscard]] Pair read(std::size_t i) const;
   const Rectifier& rect_;
   std::vector<Frame> frames_;
+  std::shared_ptr<SharedPairs> shared_;
+  int side_ = 0;
   std::size_t next_ = 0;
   std::future<Pair> pending_;
 };

@@ -7,9 +7,11 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "nav4d/stereo/rectification.hpp"
 #include "nav4d/stereo/stereo_io.hpp"
 
 namespace nav4d::stereo {
@@ -29,7 +31,10 @@ struct StereoSequence {
 /// (Rectifier), decoded one pair ahead on a background thread from the first frame asked for.
 /// Throws IoError / ParseError for a missing or malformed calibration, InvalidArgument for a
 /// rig that cannot be rectified.
-[[nodiscard]] StereoSequence asl_sequence(const std::filesystem::path& stereo_root);
+/// With `shared`, pairs are handed to (and taken from) another reader of the same folder, the
+/// sequence being `side` (0 or 1) of it.
+[[nodiscard]] StereoSequence asl_sequence(const std::filesystem::path& stereo_root,
+                                          std::shared_ptr<SharedPairs> shared = nullptr, int side = 0);
 
 /// Writes a sequence as ASL camera folders root/cam0 and root/cam1 (sensor.yaml: pinhole, no
 /// distortion, T_BS of the left camera and of the right one `baseline_m` along its x axis;
