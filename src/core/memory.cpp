@@ -32,6 +32,9 @@ void keep_freed_memory() noexcept {
 #if defined(__GLIBC__)
   (void)mallopt(M_MMAP_THRESHOLD, 32 << 20);
   (void)mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  // One arena for every thread: kept blocks that one thread freed are then reused by the others
+  // instead of each thread's arena holding its own peak.
+  (void)mallopt(M_ARENA_MAX, 1);
 #endif
 }
 

@@ -3,6 +3,7 @@
 #include "nav4d/jobs/jobs.hpp"
 
 #include <chrono>
+#include <future>
 #include <memory>
 
 #include "nav4d/core/atomic_file.hpp"
@@ -170,6 +171,21 @@ RunResult run(const RunOptions& options) {
   fo.head_ns = simulated_perception ? kSimulatedPerceptionHeadNs : 0;
   fo.truth_frame = stream ? stream->info().truth_frame : rec.truth_frame;
   runfolder::TrajectoryFolder folder(options.out_dir, fo);
+  // The built-in input's stereo pair needs nothing of the run, and its perception only the head
+  // of the trajectory: each runs on a thread of its own beside the positioning, the perception
+  // from the moment the head is there (or after the run, if the walk is shorter).
+  std::future<nlohmann::json> stereo_view, perceived;
+  if (simulated_perception) {
+    stereo_view =
+        std::async(std::launch::async, [dir = options.out_dir / run_files::kStereo] { return simulated_stereo(dir); });
+  }
+  const auto perceive_head = [&] {
+    imu::Recording head;
+    head.truth = folder.head_truth();
+    return std::async(std::launch::async, [head = std::move(head), poses = folder.head_poses(),
+                                           dir = options.out_dir / run_files::kPerception,
+                                           po] { return perceive_simulated(head, poses, dir, po); });
+  };
   const imu::Recording* info = &rec;  // the recording's description (a stream's samples are counted, not kept)
   std::unique_ptr<imu::RecordingSource> source;
   runfolder::SampleCounts counts;
@@ -185,7 +201,13 @@ RunResult run(const RunOptions& options) {
     source = stream ? std::move(stream) : std::make_unique<imu::MemorySource>(std::move(rec));
     imu::StreamSinks sinks;
     sinks.chunk = [&](const imu::Recording& chunk) { folder.add_truth(chunk.truth); };
-    sinks.poses = [&](const std::vector<imu::Pose4D>& poses) { folder.add_poses(poses); };
+    sinks.poses = [&](const std::vector<imu::Pose4D>& poses) {
+      folder.add_poses(poses);
+      if (simulated_perception && !perceived.valid() && !poses.empty() && !folder.head_poses().empty() &&
+          poses.back().t_ns - folder.head_poses().front().t_ns > kSimulatedPerceptionHeadNs) {
+        perceived = perceive_head();
+      }
+    };
     const imu::StreamRun run = imu::run_positioning(*source, options.settings, options.smooth, sinks, options.progress);
     info = &source->info();
     counts = {run.imu_samples, run.mag_samples, run.truth_samples};
@@ -229,10 +251,8 @@ RunResult run(const RunOptions& options) {
   }
   // The built-in default also shows depth: a rendered stereo pair of the simulator's scene.
   if (simulated_perception) {
-    summary.stereo = simulated_stereo(options.out_dir / run_files::kStereo);
-    imu::Recording head;
-    head.truth = folder.head_truth();
-    summary.perception = perceive_simulated(head, folder.head_poses(), options.out_dir / run_files::kPerception, po);
+    summary.stereo = stereo_view.get();
+    summary.perception = (perceived.valid() ? perceived : perceived = perceive_head()).get();
   } else if (asl_perception) {
     // A recording with stereo cameras: depth, dynamic depth and sensor maps, the 4D cloud.
     if (visual) po.time_offset_s = visual->stats.time_offset_s;  // estimated or given

@@ -13,10 +13,12 @@ namespace nav4d {
 void advise_huge_pages(void* data, std::size_t bytes) noexcept;
 
 /// Keeps freed large blocks in the process for reuse instead of returning them to the kernel
-/// (glibc: mmap threshold 32 MiB, trim threshold 1 GiB; a no-op elsewhere). For programs that
-/// allocate and free the same large images every frame: each fresh allocation would be paid
-/// again in page faults (measured in docs/benchmarks.md). The resident size stays at
-/// its peak. Call once at program start; nav4d's command-line tool and benchmarks do.
+/// (glibc: mmap threshold 32 MiB, trim threshold 1 GiB, one malloc arena for all threads; a
+/// no-op elsewhere). For programs that allocate and free the same large images every frame: each
+/// fresh allocation would be paid again in page faults (measured in docs/benchmarks.md). The
+/// resident size stays at its peak, one peak for the process rather than one per thread's arena
+/// (the one-hour built-in run with its perception beside the positioning: 350 -> 285 MB). Call
+/// once at program start; nav4d's command-line tool and benchmarks do.
 void keep_freed_memory() noexcept;
 
 /// v.reserve(n) for a vector about to be filled once with n elements (a trajectory of a long
