@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <string>
 
 #include "nav4d/core/error.hpp"
@@ -86,6 +87,7 @@ CameraFolder read_camera_folder(const fs::path& dir) {
   out.sensor = read_camera_yaml(dir / "sensor.yaml");
   LineReader reader(dir / "data.csv");
   std::string line;
+  std::optional<std::int64_t> last_t;  // of the previous row, whether its image is there or not
   while (reader.next(line)) {
     if (line[0] == '#') continue;
     CsvRow row(reader, line);
@@ -96,9 +98,10 @@ CameraFolder read_camera_folder(const fs::path& dir) {
     name.erase(0, name.find_first_not_of(" \t"));
     name.erase(name.find_last_not_of(" \t\r") + 1);
     f.image = dir / "data" / name;
-    if (!out.frames.empty() && f.t_ns <= out.frames.back().t_ns) {
+    if (last_t && f.t_ns <= *last_t) {
       throw ParseError(reader.name(), reader.line_number(), "timestamp [ns]", "timestamps must increase strictly");
     }
+    last_t = f.t_ns;
     if (!fs::exists(f.image)) {
       ++out.missing_images;
       continue;

@@ -56,7 +56,8 @@ struct AslPerception::Impl {
   std::unique_ptr<perception::Perceiver> perceiver;
   std::unique_ptr<stereo::PairReader> reader;
   std::unique_ptr<perception::MatchAhead> ahead;
-  std::size_t pairs = 0;  ///< the matched pairs of the recording, in the reader
+  std::size_t pairs = 0;    ///< the matched pairs of the recording, in the reader
+  std::size_t missing = 0;  ///< data.csv rows (either camera) whose image file is absent
   bool ran = false;
 };
 
@@ -71,6 +72,7 @@ AslPerception::AslPerception(const fs::path& recording, const PerceptionOptions&
   // Every pair in time order: which of them lie within the trajectory is known once it is.
   std::vector<stereo::PairReader::Frame> frames = stereo::matched_frames(cam0, cam1);
   impl_->pairs = frames.size();
+  impl_->missing = cam0.missing_images + cam1.missing_images;
   impl_->reader = std::make_unique<stereo::PairReader>(impl_->rect, std::move(frames), std::move(shared), 1);
   impl_->ahead = std::make_unique<perception::MatchAhead>(
       impl_->perceiver->matcher(), [r = impl_->reader.get()] { return r->next(); }, ahead);
@@ -116,6 +118,7 @@ json AslPerception::run(const std::vector<imu::Pose4D>& trajectory, const fs::pa
   j["source"] = recording.string();
   j["frames_outside_trajectory"] = outside;
   j["unreadable_images"] = unreadable;
+  j["missing_images"] = impl_->missing;
   return j;
 }
 

@@ -263,6 +263,7 @@ json to_json(const RunSummary& s) {
                 {"frames_used", v.frames_used},
                 {"frames_unreadable", v.frames_unreadable},
                 {"frames_unmatched", v.frames_unmatched},
+                {"frames_missing", v.frames_missing},
                 {"median_tracks_per_frame", v.median_tracks_per_frame},
                 {"median_stereo_matches_per_frame", v.median_stereo_matches_per_frame},
                 {"tracks_lost", v.tracks_lost},
@@ -375,6 +376,7 @@ RunSummary run_summary_from_json(const json& j, const std::string& file) {
     g.get("frames_used", v.frames_used);
     g.get("frames_unreadable", v.frames_unreadable);
     g.get("frames_unmatched", v.frames_unmatched);
+    g.get("frames_missing", v.frames_missing);
     g.get("median_tracks_per_frame", v.median_tracks_per_frame);
     g.get("median_stereo_matches_per_frame", v.median_stereo_matches_per_frame);
     g.get("tracks_lost", v.tracks_lost);

@@ -41,6 +41,7 @@ VioInfo vio_info(const vio::VioStats& vs, std::int64_t t0_ns) {
   v.frames_used = vs.frames_used;
   v.frames_unreadable = vs.frames_unreadable;
   v.frames_unmatched = vs.frames_unmatched;
+  v.frames_missing = vs.frames_missing;
   v.median_tracks_per_frame = vs.median_tracks;
   v.median_stereo_matches_per_frame = vs.median_stereo;
   v.tracks_lost = vs.lost;

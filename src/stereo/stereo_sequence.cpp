@@ -34,6 +34,7 @@ StereoSequence asl_sequence(const std::filesystem::path& stereo_root, std::share
   seq.t_body_cam = src->rect.t_body_rectified();
   seq.name = stereo_root.string();
   src->frames = matched_frames(cam0, cam1, &seq.unmatched);
+  seq.missing = cam0.missing_images + cam1.missing_images;
   for (const auto& f : src->frames) seq.stamps_ns.push_back(f.t_ns);
   seq.read = [src](std::size_t i) {
     if (!src->reader || i != src->expect) {

@@ -158,6 +158,7 @@ VioResult run_visual_inertial(const imu::Recording& rec, const stereo::StereoSeq
   if (!seq.read) throw InvalidArgument("stereo sequence '" + seq.name + "' has no frame reader");
   VioResult out;
   out.stats.frames_unmatched = seq.unmatched;
+  out.stats.frames_missing = seq.missing;
   // Frame i of the sequence at stamp t (camera clock).
   struct Frame {
     std::size_t index;

@@ -558,6 +558,44 @@ TEST(Cli, AStereoRigThatIsNotOneSaysWhatIsWrong) {
   EXPECT_EQ(r.exit_code, 0) << r.err;
 }
 
+TEST(Cli, CameraFramesOutOfOrderMissingOrUncalibratedAreNamedOrCounted) {
+  // Issue 22's bad input: frames out of order and a missing calibration are errors naming the
+  // file (exit 1, no output folder); a missing image is a skipped, counted frame.
+  const auto d = fresh_dir();
+  auto r = run_cli("simulate --motion handheld --duration 3 --seed 2 --out " + q(d / "rec"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const fs::path cam0 = d / "rec" / "mav0" / "cam0";
+  const std::string csv = read_all(cam0 / "data.csv");
+  // A missing image: the frame is skipped and counted by the VIO and the perception.
+  std::istringstream lines(csv);
+  std::string header, first, second;
+  std::getline(lines, header);
+  std::getline(lines, first);
+  std::getline(lines, second);
+  fs::remove(cam0 / "data" / second.substr(second.find(',') + 1));
+  r = run_cli("run " + q(d / "rec") + " --c 299792458 --no-report --quiet --out " + q(d / "a"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(read_all(d / "a" / "summary.json"));
+  EXPECT_EQ(j["vio"]["frames_missing"].get<int>(), 1);
+  EXPECT_EQ(j["perception"]["missing_images"].get<int>(), 1);
+  // Two rows swapped: the file, its line and the field.
+  std::string swapped = csv;
+  swapped.replace(swapped.find(first), first.size() + 1 + second.size(), second + "\n" + first);
+  write_text(cam0 / "data.csv", swapped);
+  r = run_cli("run " + q(d / "rec") + " --c 299792458 --no-report --quiet --out " + q(d / "b"));
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("cam0/data.csv:3"));
+  EXPECT_THAT(r.err, HasSubstr("timestamps must increase strictly"));
+  EXPECT_FALSE(fs::exists(d / "b"));
+  write_text(cam0 / "data.csv", csv);
+  // No calibration.
+  fs::remove(cam0 / "sensor.yaml");
+  r = run_cli("run " + q(d / "rec") + " --c 299792458 --no-report --quiet --out " + q(d / "c"));
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("cam0/sensor.yaml"));
+  EXPECT_FALSE(fs::exists(d / "c"));
+}
+
 TEST(Cli, PlanRandomThenReplanTheWrittenScenario) {
   const auto d = fresh_dir();
   auto r = run_cli("plan --random 15 --size 64 --seed 4 --out " + q(d / "a"));

@@ -52,7 +52,7 @@ struct RunSettings {
 
 /// summary.json's "vio" (visual fixed points).
 struct VioInfo {
-  std::size_t frames = 0, frames_used = 0, frames_unreadable = 0, frames_unmatched = 0;
+  std::size_t frames = 0, frames_used = 0, frames_unreadable = 0, frames_unmatched = 0, frames_missing = 0;
   double median_tracks_per_frame = 0.0, median_stereo_matches_per_frame = 0.0;
   std::size_t tracks_lost = 0, rejected_ransac = 0, rejected_gate = 0, landmarks = 0, anchors = 0;
   std::string initialisation;

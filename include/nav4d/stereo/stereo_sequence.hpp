@@ -21,6 +21,7 @@ struct StereoSequence {
   Eigen::Isometry3d t_body_cam = Eigen::Isometry3d::Identity();  ///< rectified left camera in the body
   std::vector<std::int64_t> stamps_ns;                           ///< camera clock, increasing
   std::size_t unmatched = 0;                                     ///< left images without a right one (not in stamps_ns)
+  std::size_t missing = 0;  ///< rows of either camera's data.csv whose image file is absent (not in stamps_ns)
   /// Reads frame i; meant to be called with i increasing (a jump back restarts the source).
   /// Empty images mean unreadable.
   std::function<StereoPair(std::size_t i)> read;

@@ -41,6 +41,7 @@ struct VioStats {
   std::size_t frames_used = 0;        ///< pairs whose corners updated the filter
   std::size_t frames_unreadable = 0;  ///< skipped: a PNG absent or not decodable
   std::size_t frames_unmatched = 0;   ///< cam0 images without a cam1 image of the same stamp
+  std::size_t frames_missing = 0;     ///< data.csv rows (either camera) whose image file is absent
   double median_tracks = 0.0;         ///< corners per frame
   double median_stereo = 0.0;         ///< corners with a stereo match per frame
   std::size_t lost = 0, rejected_ransac = 0, gated = 0;
