@@ -94,7 +94,7 @@ void RunScorer::prune_reference() {
                                ref_.begin());
 }
 
-RunAccuracy RunScorer::score(bool positions) const {
+RunAccuracy RunScorer::score(bool positions, bool heading_free) const {
   ReferenceTrajectory ref;
   ref.all.reserve(ref_.size());
   ref.scored.reserve(ref_.size());
@@ -103,7 +103,7 @@ RunAccuracy RunScorer::score(bool positions) const {
     ref.scored.push_back(r.scored);
     if (r.complete) ref.complete.push_back(r.pose);
   }
-  return score_run(ref, est_, positions);
+  return score_run(ref, est_, positions, heading_free);
 }
 
 }  // namespace nav4d::eval

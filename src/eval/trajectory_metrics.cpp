@@ -232,9 +232,30 @@ DriftErrors drift_errors(const StampedTrajectory& gt, const StampedTrajectory& e
 }
 
 OrientationErrors orientation_errors(const StampedTrajectory& gt, const std::vector<bool>& scored,
-                                     const StampedTrajectory& est, double max_dt_s) {
+                                     const StampedTrajectory& est, double max_dt_s, bool remove_heading_offset) {
   if (scored.size() != gt.size()) throw InvalidArgument("scored mask size differs from ground truth");
   const Association a = associate(gt, est, max_dt_s);
+  const auto error_of = [&](std::size_t k) { return (est[a.est[k]].q * gt[a.gt[k]].q.conjugate()).normalized(); };
+  // The heading part of an error q_e = q_heading(z) q_incl, as a rotation about world z.
+  const auto heading_of = [](const Eigen::Quaterniond& qe) {
+    const Eigen::Quaterniond qh(qe.w(), 0, 0, qe.z());
+    return qh.norm() > 0 ? qh.normalized() : Eigen::Quaterniond::Identity();
+  };
+  Eigen::Quaterniond offset = Eigen::Quaterniond::Identity();
+  std::optional<double> offset_deg;
+  if (remove_heading_offset) {
+    double s = 0.0, c = 0.0;
+    for (std::size_t k = 0; k < a.gt.size(); ++k) {
+      if (!scored[a.gt[k]]) continue;
+      const Eigen::Quaterniond qh = heading_of(error_of(k));
+      const double yaw = 2.0 * std::atan2(qh.z(), qh.w());
+      s += std::sin(yaw);
+      c += std::cos(yaw);
+    }
+    const double mean = std::atan2(s, c);
+    offset = Eigen::Quaterniond(Eigen::AngleAxisd(mean, Eigen::Vector3d::UnitZ()));
+    offset_deg = mean * kRadToDeg;
+  }
   std::vector<double> tot;
   std::vector<double> head;
   std::vector<double> incl;
@@ -244,18 +265,17 @@ OrientationErrors orientation_errors(const StampedTrajectory& gt, const std::vec
   for (std::size_t k = 0; k < a.gt.size(); ++k) {
     if (!scored[a.gt[k]]) continue;
     // Error in the world frame: q_e = q_est q_ref^-1 = q_heading(z) q_incl.
-    const Eigen::Quaterniond qe = (est[a.est[k]].q * gt[a.gt[k]].q.conjugate()).normalized();
+    const Eigen::Quaterniond qe = (offset.conjugate() * error_of(k)).normalized();
     tot.push_back(angle_of(qe) * kRadToDeg);
-    const Eigen::Quaterniond qh(qe.w(), 0, 0, qe.z());
-    const Eigen::Quaterniond qh_n = qh.norm() > 0 ? qh.normalized() : Eigen::Quaterniond::Identity();
+    const Eigen::Quaterniond qh_n = heading_of(qe);
     head.push_back(angle_of(qh_n) * kRadToDeg);
     incl.push_back(angle_of(qh_n.conjugate() * qe) * kRadToDeg);
   }
   if (tot.empty()) throw InvalidArgument("no scored orientation samples match the estimate");
-  return {stats_of(tot), stats_of(head), stats_of(incl)};
+  return {stats_of(tot), stats_of(head), stats_of(incl), offset_deg};
 }
 
-RunAccuracy score_run(const ReferenceTrajectory& ref, const StampedTrajectory& est, bool positions) {
+RunAccuracy score_run(const ReferenceTrajectory& ref, const StampedTrajectory& est, bool positions, bool heading_free) {
   RunAccuracy a;
   if (ref.complete.size() >= 3 && positions) {
     try {
@@ -267,7 +287,7 @@ RunAccuracy score_run(const ReferenceTrajectory& ref, const StampedTrajectory& e
     }
   }
   try {
-    a.orientation = orientation_errors(ref.all, ref.scored, est, 0.002);
+    a.orientation = orientation_errors(ref.all, ref.scored, est, 0.002, heading_free);
   } catch (const InvalidArgument& e) {
     a.orientation_error = e.what();
   }

@@ -218,7 +218,10 @@ RunResult run(const RunOptions& options) {
   r.groundtruth_tum = folder.commit();
   // Ground truth present (simulated, EuRoC, BROAD): scored. The samples kept for the score and the
   // pictures are freed before the perception and pictures need their memory.
-  const std::optional<eval::RunAccuracy> score = folder.score(options.settings.mode == imu::EstimatorMode::kIns);
+  // Visual fixed points alone give the world's yaw of the first camera, not north: the heading
+  // is scored after its constant offset to the truth is removed.
+  const std::optional<eval::RunAccuracy> score =
+      folder.score(options.settings.mode == imu::EstimatorMode::kIns, visual.has_value());
   const std::vector<imu::Pose4D> picture_poses = options.report ? folder.picture_poses() : std::vector<imu::Pose4D>{};
   folder.release();
   RunSummary summary = runfolder::summary_of(*info, counts, folder.figures(), folder.poses(), stats, smoothed,

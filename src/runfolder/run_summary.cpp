@@ -74,6 +74,9 @@ json accuracy_json(const AccuracyInfo& a) {
                               {"heading_rmse", a.orientation->heading_deg.rmse},
                               {"inclination_rmse", a.orientation->inclination_deg.rmse},
                               {"scored_samples", a.orientation->total_deg.count}};
+    if (a.orientation->heading_offset_deg) {
+      acc["orientation_deg"]["heading_offset_removed_deg"] = *a.orientation->heading_offset_deg;
+    }
   }
   if (a.orientation_error) acc["orientation_error"] = *a.orientation_error;
   if (a.scored_every_s) acc["scored_every_s"] = *a.scored_every_s;
@@ -122,6 +125,7 @@ AccuracyInfo accuracy_from(const Fields& f, const std::string& file) {
     o.get("heading_rmse", e.heading_deg.rmse);
     o.get("inclination_rmse", e.inclination_deg.rmse);
     o.get("scored_samples", e.total_deg.count);
+    o.get("heading_offset_removed_deg", e.heading_offset_deg);
     e.heading_deg.count = e.inclination_deg.count = e.total_deg.count;
     a.orientation = e;
   }

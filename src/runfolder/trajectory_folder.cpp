@@ -55,9 +55,9 @@ std::optional<std::filesystem::path> TrajectoryFolder::commit() {
   return std::nullopt;
 }
 
-std::optional<eval::RunAccuracy> TrajectoryFolder::score(bool positions) const {
+std::optional<eval::RunAccuracy> TrajectoryFolder::score(bool positions, bool heading_free) const {
   if (truth_samples_ == 0) return std::nullopt;
-  return scorer_.score(positions);
+  return scorer_.score(positions, heading_free);
 }
 
 }  // namespace nav4d::runfolder

@@ -488,6 +488,11 @@ TEST(Cli, RunWithCamerasUsesVisualFixedPointsAndScoresAgainstTheOrbSlamGroundTru
   const auto s = nlohmann::json::parse(read_all(d / "summary.json"));
   EXPECT_GT(s["vio"]["frames_used"].get<int>(), 100);
   EXPECT_LT(s["accuracy"]["ate_m"]["rmse"].get<double>(), 0.03);
+  // The heading of visual fixed points is the first camera's: scored after its constant offset.
+  const auto& o = s["accuracy"]["orientation_deg"];
+  EXPECT_TRUE(o.contains("heading_offset_removed_deg"));
+  EXPECT_LT(o["total_rmse"].get<double>(), 1.0);
+  EXPECT_LT(o["inclination_rmse"].get<double>(), 1.0);
   // --no-vision: the IMU alone over the whole recording (the former behaviour).
   r = run_cli("run " + q(rec) + " --c 299792458 --no-perception --no-report --no-vision --quiet --out " + q(d / "nv"));
   ASSERT_EQ(r.exit_code, 0) << r.err;

@@ -141,5 +141,27 @@ TEST(OrientationErrors, SplitsHeadingAndInclination) {
   EXPECT_THROW((void)orientation_errors(gt, none, tilted), InvalidArgument);
 }
 
+TEST(OrientationErrors, AHeadingWithoutAbsoluteReferenceIsScoredAfterItsConstantOffset) {
+  // A world yawed by 170 deg (an estimate whose yaw is its first camera's), heading errors of
+  // +-0.02 rad about it and a tilt of 0.03 rad: the offset comes out as 170 deg (a circular mean:
+  // the errors straddle +-180), the heading RMSE as 0.02 rad, the inclination as before.
+  const auto gt = helix(40);
+  std::vector<bool> scored(gt.size(), true);
+  auto est = gt;
+  for (std::size_t i = 0; i < est.size(); ++i) {
+    const double wobble = i % 2 == 0 ? 0.02 : -0.02;
+    est[i].q = Eigen::AngleAxisd(170.0 * M_PI / 180 + wobble, Eigen::Vector3d::UnitZ()) *
+               Eigen::AngleAxisd(0.03, Eigen::Vector3d::UnitX()) * est[i].q;
+  }
+  const auto raw = orientation_errors(gt, scored, est);
+  EXPECT_GT(raw.heading_deg.rmse, 160.0);
+  EXPECT_FALSE(raw.heading_offset_deg.has_value());
+  const auto e = orientation_errors(gt, scored, est, 0.002, true);
+  ASSERT_TRUE(e.heading_offset_deg.has_value());
+  EXPECT_NEAR(*e.heading_offset_deg, 170.0, 1e-6);
+  EXPECT_NEAR(e.heading_deg.rmse, 0.02 * 180 / M_PI, 1e-3);
+  EXPECT_NEAR(e.inclination_deg.rmse, 0.03 * 180 / M_PI, 1e-3);
+}
+
 }  // namespace
 }  // namespace nav4d::eval

@@ -27,7 +27,7 @@ class RunScorer {
   void add_reference(const ReferenceTrajectory& chunk);
   void add_estimate(const StampedPose& p);
   /// score_run over what is kept.
-  [[nodiscard]] RunAccuracy score(bool positions) const;
+  [[nodiscard]] RunAccuracy score(bool positions, bool heading_free = false) const;
   /// The grid step, s (0: every pose is scored).
   [[nodiscard]] double grid_s() const { return static_cast<double>(slot_ns_) * 1e-9; }
   [[nodiscard]] std::size_t estimate_kept() const { return est_.size(); }

@@ -86,14 +86,19 @@ struct DriftErrors {
                                        const std::vector<double>& segments_m, double max_dt_s = 0.01);
 
 /// Orientation error of q_est * q_ref^-1 (BROAD protocol), split into heading (about world z)
-/// and inclination. `scored[i]` selects gt samples (movement = 1 and a valid reference).
+/// and inclination. `scored[i]` selects gt samples (movement = 1 and a valid reference). With
+/// `remove_heading_offset`, for an estimate whose heading has no absolute reference (visual
+/// fixed points without a magnetometer: its world's yaw is the first camera's), the constant
+/// heading offset (the circular mean of the heading errors) is removed first and reported.
 struct OrientationErrors {
   ErrorStats total_deg;
   ErrorStats heading_deg;
   ErrorStats inclination_deg;
+  std::optional<double> heading_offset_deg;  ///< the offset removed, if it was
 };
 [[nodiscard]] OrientationErrors orientation_errors(const StampedTrajectory& gt, const std::vector<bool>& scored,
-                                                   const StampedTrajectory& est, double max_dt_s = 0.002);
+                                                   const StampedTrajectory& est, double max_dt_s = 0.002,
+                                                   bool remove_heading_offset = false);
 
 /// A run's accuracy against its reference, as summary.json's "accuracy" reports it.
 struct RunAccuracy {
@@ -108,7 +113,9 @@ struct RunAccuracy {
 };
 /// Scores an estimate against a reference: positions (when `positions`, the INS's runs) and
 /// orientation. What cannot be scored (too few matched poses) is named in the error fields.
-[[nodiscard]] RunAccuracy score_run(const ReferenceTrajectory& reference, const StampedTrajectory& est, bool positions);
+/// `heading_free`: the estimate's heading has no absolute reference (orientation_errors).
+[[nodiscard]] RunAccuracy score_run(const ReferenceTrajectory& reference, const StampedTrajectory& est, bool positions,
+                                    bool heading_free = false);
 
 /// Errors of an estimate against a reference in the same local frame (z up), without alignment:
 /// what a geo-referenced run is judged by. At each reference time inside the estimate's span

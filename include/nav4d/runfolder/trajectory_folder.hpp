@@ -39,8 +39,8 @@ class TrajectoryFolder {
   [[nodiscard]] std::size_t truth_samples() const { return truth_samples_; }
   /// The decimated copy (the whole trajectory up to its capacity) for the pictures and report.
   [[nodiscard]] std::vector<imu::Pose4D> picture_poses() const { return decimator_.poses(); }
-  /// The accuracy against the truth seen (nullopt without truth).
-  [[nodiscard]] std::optional<eval::RunAccuracy> score(bool positions) const;
+  /// The accuracy against the truth seen (nullopt without truth); `heading_free` as score_run.
+  [[nodiscard]] std::optional<eval::RunAccuracy> score(bool positions, bool heading_free = false) const;
   /// The grid the score was taken on, s (0: every pose).
   [[nodiscard]] double score_grid_s() const { return scorer_.grid_s(); }
   /// Frees the score's samples and the decimated copy (once score() and picture_poses() are taken).
