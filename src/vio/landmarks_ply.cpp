@@ -64,8 +64,12 @@ std::vector<Eigen::Vector3d> read_landmark_positions(const std::filesystem::path
   if (!counted || line != "end_header") {
     throw ParseError(name, line_no, "header", "expected 'element vertex N' and 'end_header'");
   }
+  // A vertex line holds at least "0 0 0\n": a header that announces more vertices than the
+  // file's bytes can hold reserves no more than those bytes could (the count is checked below).
+  std::error_code ec;
+  const std::uintmax_t bytes = std::filesystem::file_size(file, ec);
   std::vector<Eigen::Vector3d> out;
-  out.reserve(n);
+  out.reserve(ec ? 0 : std::min<std::size_t>(n, static_cast<std::size_t>(bytes / 6)));
   for (std::size_t i = 0; i < n; ++i) {
     if (!std::getline(in, line)) {
       throw ParseError(name, line_no, "vertex",

@@ -389,6 +389,12 @@ TEST(Landmarks, PlyRoundTripsItsPositionsAndABadFileNamesLineAndField) {
   write_text(d / "nan.ply", "ply\nformat ascii 1.0\nelement vertex 1\nend_header\n1 nan 3\n");
   EXPECT_THAT([&] { (void)vio::read_landmark_positions(d / "nan.ply"); },
               ::testing::Throws<ParseError>(::testing::Property(&ParseError::field, "y")));
+  // fuzz_landmarks_ply: a header announcing 10^8 vertices in a file of a few bytes reserved
+  // 2.4 GB before finding out (an out-of-memory finding); now the file's size bounds it.
+  write_text(d / "huge.ply", "ply\nformat ascii 1.0\nelement vertex 99999999\nend_header\n1 2 3\n");
+  EXPECT_THAT(
+      [&] { (void)vio::read_landmark_positions(d / "huge.ply"); },
+      ::testing::ThrowsMessage<ParseError>(::testing::HasSubstr("announces 99999999 vertices, the file has 1")));
   write_text(d / "bin.ply", "ply\nformat binary_little_endian 1.0\n");
   EXPECT_THROW((void)vio::read_landmark_positions(d / "bin.ply"), ParseError);
 }
