@@ -39,6 +39,67 @@ bool PeekedSource::next(Recording& chunk) {
   return true;
 }
 
+namespace {
+
+/// The recording's description without its samples.
+Recording description_of(const RecordingSource& source) {
+  Recording r = source.info();
+  r.imu.clear();
+  r.mag.clear();
+  r.truth.clear();
+  return r;
+}
+
+}  // namespace
+
+ReadAheadSource::ReadAheadSource(std::unique_ptr<RecordingSource> inner)
+    : inner_(std::move(inner)), info_(description_of(*inner_)), progress_(inner_->progress()) {
+  read_ahead();
+}
+
+ReadAheadSource::~ReadAheadSource() {
+  if (!pending_.valid()) return;
+  try {
+    (void)pending_.get();
+  } catch (...) {
+    // The chunk nobody asked for: what reading it threw has no one to go to.
+  }
+}
+
+void ReadAheadSource::read_ahead() {
+  pending_ = std::async(std::launch::async, [this] {
+    Ahead a;
+    a.more = inner_->next(a.chunk);
+    return a;
+  });
+}
+
+bool ReadAheadSource::next(Recording& chunk) {
+  chunk.imu.clear();
+  chunk.mag.clear();
+  chunk.truth.clear();
+  if (done_) return false;
+  Ahead a;
+  try {
+    a = pending_.get();
+  } catch (...) {
+    done_ = true;
+    throw;
+  }
+  // Nothing is being read now: the inner source's description can be copied safely.
+  info_ = description_of(*inner_);
+  progress_ = inner_->progress();
+  if (!a.more) {
+    done_ = true;
+    return false;
+  }
+  chunk.imu = std::move(a.chunk.imu);
+  chunk.mag = std::move(a.chunk.mag);
+  chunk.truth = std::move(a.chunk.truth);
+  read_ahead();
+  return true;
+}
+
 Recording read_all(RecordingSource& source) {
   Recording chunk;
   Recording out;

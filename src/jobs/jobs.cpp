@@ -198,7 +198,9 @@ RunResult run(const RunOptions& options) {
     stats = traj->stats;
     smoothed = traj->smoothed;
   } else {
-    source = stream ? std::move(stream) : std::make_unique<imu::MemorySource>(std::move(rec));
+    // A stream's next chunk is read or generated while the positioner works on the current one.
+    source = stream ? std::make_unique<imu::ReadAheadSource>(std::move(stream))
+                    : std::unique_ptr<imu::RecordingSource>(std::make_unique<imu::MemorySource>(std::move(rec)));
     imu::StreamSinks sinks;
     sinks.chunk = [&](const imu::Recording& chunk) { folder.add_truth(chunk.truth); };
     sinks.poses = [&](const std::vector<imu::Pose4D>& poses) {

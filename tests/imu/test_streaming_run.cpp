@@ -87,6 +87,51 @@ TEST(PeekedSource, GivesTheHeadItReadFirstThenTheRest) {
   EXPECT_THROW(PeekedSource(std::make_unique<Failing>()), IoError);
 }
 
+TEST(ReadAheadSource, GivesTheInnerChunksInOrderAndThrowsAtTheChunkThatFailed) {
+  const Recording whole = sim::simulate_walk(walk(10.0));
+  ReadAheadSource ahead(std::make_unique<sim::WalkSource>(walk(10.0), 0.73));
+  EXPECT_EQ(ahead.info().source, whole.source);  // the description from the start
+  Recording chunk;
+  std::size_t imu = 0, chunks = 0;
+  while (ahead.next(chunk)) {
+    ++chunks;
+    ASSERT_EQ(chunk.truth.size(), chunk.imu.size());
+    for (const auto& s : chunk.imu) {
+      ASSERT_EQ(s.t_ns, whole.imu[imu].t_ns);
+      ASSERT_EQ(s.accel_mps2, whole.imu[imu].accel_mps2);
+      ++imu;
+    }
+  }
+  EXPECT_EQ(imu, whole.imu.size());
+  EXPECT_GE(chunks, 13u);
+  EXPECT_FALSE(ahead.next(chunk));
+  EXPECT_TRUE(chunk.imu.empty());
+  EXPECT_DOUBLE_EQ(ahead.progress(), 1.0);
+  // Two good chunks, then a failure: the failure comes with the third next(), not before, and
+  // the repairs counted up to the last chunk handed over are in info().
+  struct FailsThird final : RecordingSource {
+    Recording info_;
+    int calls = 0;
+    bool next(Recording& c) override {
+      if (++calls == 3) throw ParseError("log.csv", 42, "t", "not a number");
+      c.imu.assign(1, ImuSample{static_cast<std::int64_t>(calls), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()});
+      info_.repairs.junk_rows_skipped = static_cast<std::size_t>(calls);
+      return true;
+    }
+    [[nodiscard]] const Recording& info() const override { return info_; }
+  };
+  ReadAheadSource failing(std::make_unique<FailsThird>());
+  ASSERT_TRUE(failing.next(chunk));
+  EXPECT_EQ(chunk.imu.front().t_ns, 1);
+  EXPECT_EQ(failing.info().repairs.junk_rows_skipped, 1u);
+  ASSERT_TRUE(failing.next(chunk));
+  EXPECT_EQ(chunk.imu.front().t_ns, 2);
+  EXPECT_THROW((void)failing.next(chunk), ParseError);
+  EXPECT_FALSE(failing.next(chunk));  // and nothing after it
+  // Left with a chunk being read: the destructor waits for it.
+  ReadAheadSource left(std::make_unique<sim::WalkSource>(walk(10.0), 0.73));
+}
+
 TEST(StreamingRun, GivesTheBatchRunsPoses) {
   const Recording whole = sim::simulate_walk(walk(60.0));
   PositionerSettings s;
