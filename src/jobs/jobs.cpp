@@ -117,10 +117,11 @@ RunResult run(const RunOptions& options) {
   PerceptionOptions po;
   po.settings.c = options.settings.c;
   po.time_offset_s = options.camera_time_offset_s;
-  // The VIO's reader hands each pair it decodes to the perception's (64 pairs, 46 MB at 752x480).
-  const auto shared = asl_perception && options.vision ? std::make_shared<stereo::SharedPairs>(64) : nullptr;
+  // The VIO's reader hands each pair it decodes to the perception's.
+  const auto shared =
+      asl_perception && options.vision ? std::make_shared<stereo::SharedPairs>(po.shared_pairs) : nullptr;
   std::optional<AslPerception> perception;
-  if (asl_perception) perception.emplace(*options.recording, po, 32, shared);
+  if (asl_perception) perception.emplace(*options.recording, po, shared);
   ensure_directory(options.out_dir);
   // References that need the whole recording (visual fixed points, GNSS, an indoor walk) run on it
   // in memory; IMU-only positioning runs chunk by chunk.
@@ -205,10 +206,7 @@ RunResult run(const RunOptions& options) {
     sinks.chunk = [&](const imu::Recording& chunk) { folder.add_truth(chunk.truth); };
     sinks.poses = [&](const std::vector<imu::Pose4D>& poses) {
       folder.add_poses(poses);
-      if (simulated_perception && !perceived.valid() && !poses.empty() && !folder.head_poses().empty() &&
-          poses.back().t_ns - folder.head_poses().front().t_ns > kSimulatedPerceptionHeadNs) {
-        perceived = perceive_head();
-      }
+      if (simulated_perception && !perceived.valid() && folder.head_complete()) perceived = perceive_head();
     };
     const imu::StreamRun run = imu::run_positioning(*source, options.settings, options.smooth, sinks, options.progress);
     info = &source->info();

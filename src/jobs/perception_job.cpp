@@ -56,12 +56,11 @@ struct AslPerception::Impl {
   std::unique_ptr<perception::Perceiver> perceiver;
   std::unique_ptr<stereo::PairReader> reader;
   std::unique_ptr<perception::MatchAhead> ahead;
-  std::size_t pairs = 0;    ///< the matched pairs of the recording, in the reader
   std::size_t missing = 0;  ///< data.csv rows (either camera) whose image file is absent
   bool ran = false;
 };
 
-AslPerception::AslPerception(const fs::path& recording, const PerceptionOptions& o, std::size_t ahead,
+AslPerception::AslPerception(const fs::path& recording, const PerceptionOptions& o,
                              std::shared_ptr<stereo::SharedPairs> shared) {
   const fs::path root = io::find_stereo_root(recording);
   const io::CameraFolder cam0 = io::read_camera_folder(root / "cam0");
@@ -71,11 +70,10 @@ AslPerception::AslPerception(const fs::path& recording, const PerceptionOptions&
                                                              perception::perception_matcher_settings(), o.settings);
   // Every pair in time order: which of them lie within the trajectory is known once it is.
   std::vector<stereo::PairReader::Frame> frames = stereo::matched_frames(cam0, cam1);
-  impl_->pairs = frames.size();
   impl_->missing = cam0.missing_images + cam1.missing_images;
   impl_->reader = std::make_unique<stereo::PairReader>(impl_->rect, std::move(frames), std::move(shared), 1);
   impl_->ahead = std::make_unique<perception::MatchAhead>(
-      impl_->perceiver->matcher(), [r = impl_->reader.get()] { return r->next(); }, ahead);
+      impl_->perceiver->matcher(), [r = impl_->reader.get()] { return r->next(); }, o.match_ahead);
 }
 
 AslPerception::~AslPerception() = default;  // the matching thread stops before the reader goes
@@ -95,7 +93,7 @@ json AslPerception::run(const std::vector<imu::Pose4D>& trajectory, const fs::pa
     ++seen;
     const std::int64_t t_imu = next->t_ns + offset;
     if (t_imu > trajectory.back().t_ns) {
-      outside += impl_->pairs - seen + 1;  // this pair and all after it
+      outside += impl_->reader->size() - seen + 1;  // this pair and all after it
       break;
     }
     if (t_imu < trajectory.front().t_ns) {

@@ -99,9 +99,11 @@ json perception_summary(const perception::Perceiver& p, const std::vector<Percep
           {"map4d_points", points},
           {"map4d_moving_points", p.cloud().moving_size()},
           {"map4d_dropped", p.cloud().dropped()},
+          // Work, not wall: a frame matched on another thread beside the trajectory's estimation
+          // (or beside the previous frame) counts its matcher's time as well.
           {"stereo_ms_per_frame", stereo_total_ms / n},
-          {"ms_per_frame", total_ms / n},
-          {"fps", n / (total_ms * 1e-3)},
+          {"work_ms_per_frame", total_ms / n},
+          {"work_fps", n / (total_ms * 1e-3)},
           {"files", {std::string(pe::kFrames.name) + "/", pe::kMap4d.name, pe::kObstacles.name, pe::kRegions.name}}};
 }
 
@@ -166,7 +168,11 @@ void PerceptionFolder::wait_pictures() {
 json PerceptionFolder::finish(double c) {
   wait_pictures();
   write_json(dir_ / pe::kFramesJson, written_);
-  return perception_summary(perceiver_, frames_, dir_, c, stereo_ms_, total_ms_);
+  json j = perception_summary(perceiver_, frames_, dir_, c, stereo_ms_, total_ms_);
+  // From the folder's opening to its last file: what the perception took beyond the work that ran
+  // beside something else.
+  j["wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - opened_).count();
+  return j;
 }
 
 json to_json(const perception::TruthTally& t) {

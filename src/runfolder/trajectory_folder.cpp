@@ -39,7 +39,13 @@ void TrajectoryFolder::add_poses(const std::vector<imu::Pose4D>& poses) {
     figures_.add(p);
     decimator_.add(p);
     scorer_.add_estimate({p.t_ns, p.p, p.q_world_body});
-    if (o_.head_ns > 0 && p.t_ns - *t0_ns_ <= o_.head_ns) head_.push_back(p);
+    if (o_.head_ns > 0) {
+      if (p.t_ns - *t0_ns_ <= o_.head_ns) {
+        head_.push_back(p);
+      } else {
+        head_complete_ = true;
+      }
+    }
   }
   if (o_.keep_poses) all_.insert(all_.end(), poses.begin(), poses.end());
 }

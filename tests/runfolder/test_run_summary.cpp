@@ -10,6 +10,7 @@
 #include "nav4d/jobs/jobs.hpp"
 #include "nav4d/runfolder/layout.hpp"
 #include "nav4d/runfolder/stereo_folder.hpp"
+#include "nav4d/runfolder/trajectory_folder.hpp"
 #include "support/temp_dir.hpp"
 
 namespace nav4d::test {
@@ -90,6 +91,34 @@ TEST(RunFolder, EachFileIsNamedOnceAndJoinsAFolder) {
     EXPECT_FALSE(top[i].caption.empty()) << top[i].name;
     for (std::size_t k = i + 1; k < top.size(); ++k) EXPECT_NE(top[i].name, top[k].name);
   }
+}
+
+// The head (the run's first head_ns) is whole once a later pose has come, in whatever chunks
+// the poses arrive, and it holds exactly the poses within its span.
+TEST(TrajectoryFolder, TheHeadIsCompleteOnceAPoseBeyondItsSpanHasCome) {
+  runfolder::TrajectoryFolderOptions o;
+  o.head_ns = 1'000'000'000;  // 1 s
+  runfolder::TrajectoryFolder folder(fresh_dir(), o);
+  const auto poses_at = [](std::int64_t first_ns, int n) {
+    std::vector<imu::Pose4D> poses(static_cast<std::size_t>(n));
+    for (int i = 0; i < n; ++i) poses[static_cast<std::size_t>(i)].t_ns = first_ns + 100'000'000LL * i;
+    return poses;
+  };
+  const std::int64_t t0 = 5'000'000'000;
+  folder.add_poses(poses_at(t0, 6));  // 0 .. 0.5 s
+  EXPECT_FALSE(folder.head_complete());
+  folder.add_poses(poses_at(t0 + 600'000'000, 5));  // 0.6 .. 1.0 s: the span's last pose, not beyond it
+  EXPECT_FALSE(folder.head_complete());
+  EXPECT_EQ(folder.head_poses().size(), 11u);
+  folder.add_poses(poses_at(t0 + 1'100'000'000, 3));
+  EXPECT_TRUE(folder.head_complete());
+  EXPECT_EQ(folder.head_poses().size(), 11u);
+  EXPECT_EQ(folder.head_poses().back().t_ns, t0 + 1'000'000'000);
+
+  runfolder::TrajectoryFolder no_head(fresh_dir(), runfolder::TrajectoryFolderOptions{});
+  no_head.add_poses(poses_at(t0, 30));
+  EXPECT_FALSE(no_head.head_complete());  // no head asked for: never complete
+  EXPECT_TRUE(no_head.head_poses().empty());
 }
 
 // Issue 24, item 10: a calibration whose doffs leaves d + doffs <= 0 gives no depth; the summary

@@ -21,6 +21,11 @@ struct PerceptionOptions {
   int every = 5;               ///< write the per-frame pictures of every N-th frame
   double time_offset_s = 0.0;  ///< t_imu = t_camera + offset
   std::size_t max_frames = 0;  ///< 0: all
+  /// An ASL recording's pairs matched ahead of the perceiver (some 2.2 MB each at 752x480).
+  std::size_t match_ahead = 32;
+  /// Pairs another reader of the recording (the VIO's) decoded and holds for this one (some 0.7 MB
+  /// each at 752x480: a bounded queue, a slower reader decodes its own).
+  std::size_t shared_pairs = 64;
 };
 
 /// Built-in default: renders stereo frames of a room with two moving spheres along the simulated
@@ -32,14 +37,14 @@ nlohmann::json perceive_simulated(const imu::Recording& walk, const std::vector<
 
 /// The perception of an ASL recording's cam0/cam1 (rectified), begun before its trajectory
 /// exists: from construction on, the pairs are read and matched on a thread of their own, up to
-/// `ahead` frames (some 2.2 MB each at 752x480), while the caller estimates the trajectory; `run`
-/// perceives them with it.
+/// options.match_ahead frames, while the caller estimates the trajectory; `run` perceives them
+/// with it.
 class AslPerception {
  public:
   /// With `shared`, the pairs another reader of the recording (the VIO's, side 0) decoded are
   /// taken from it rather than decoded again; this reader is side 1.
   explicit AslPerception(const std::filesystem::path& recording, const PerceptionOptions& options = {},
-                         std::size_t ahead = 32, std::shared_ptr<stereo::SharedPairs> shared = nullptr);
+                         std::shared_ptr<stereo::SharedPairs> shared = nullptr);
   ~AslPerception();
   AslPerception(const AslPerception&) = delete;
   AslPerception& operator=(const AslPerception&) = delete;

@@ -3,6 +3,7 @@
 /// regions.json, obstacles.json, map4d.ply and the summary's "perception".
 #pragma once
 
+#include <chrono>
 #include <filesystem>
 #include <future>
 #include <vector>
@@ -60,6 +61,7 @@ class PerceptionFolder {
   perception::FrameResult last_;
   nlohmann::json written_ = nlohmann::json::array();  ///< the frames with pictures
   double stereo_ms_ = 0.0, total_ms_ = 0.0;
+  std::chrono::steady_clock::time_point opened_ = std::chrono::steady_clock::now();
   const perception::FrameResult& keep(perception::FrameResult r, std::int64_t t_trajectory_ns, const cv::Mat& left);
   /// A frame's pictures are written on a thread of their own while the next frames are
   /// perceived (one frame's at a time); what writing them threw comes out of the next push or

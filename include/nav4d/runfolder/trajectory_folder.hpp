@@ -52,6 +52,9 @@ class TrajectoryFolder {
   [[nodiscard]] std::vector<imu::Pose4D>& all_poses() { return all_; }
   [[nodiscard]] const std::vector<imu::Pose4D>& head_poses() const { return head_; }
   [[nodiscard]] const std::vector<imu::TruthSample>& head_truth() const { return head_truth_; }
+  /// Whether the head is whole: head_ns > 0 and a pose later than the head's span has been added
+  /// (its poses and truth then no longer change).
+  [[nodiscard]] bool head_complete() const { return head_complete_; }
 
  private:
   TrajectoryFolderOptions o_;
@@ -67,6 +70,7 @@ class TrajectoryFolder {
   std::vector<imu::Pose4D> all_, head_;
   std::vector<imu::TruthSample> head_truth_;
   std::optional<std::int64_t> t0_ns_, truth_t0_ns_;
+  bool head_complete_ = false;
 };
 
 }  // namespace nav4d::runfolder

@@ -105,6 +105,8 @@ class PairReader {
   /// The next pair in the order of the frames; nullopt after the last. Rethrows what reading it
   /// threw (a raw image of the wrong size: InvalidArgument).
   [[nodiscard]] std::optional<Pair> next();
+  /// The number of frames, read or not.
+  [[nodiscard]] std::size_t size() const { return frames_.size(); }
 
  private:
   [[nodiscard]] Pair read(std::size_t i) const;
