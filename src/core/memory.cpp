@@ -2,7 +2,9 @@
 /// @brief Transparent huge page advice for large buffers.
 #include "nav4d/core/memory.hpp"
 
+#include <array>
 #include <cstdint>
+#include <cstdlib>
 
 #if defined(__linux__)
 #include <sys/mman.h>
@@ -35,6 +37,18 @@ void keep_freed_memory() noexcept {
   // One arena for every thread: kept blocks that one thread freed are then reused by the others
   // instead of each thread's arena holding its own peak.
   (void)mallopt(M_ARENA_MAX, 1);
+  // The heap's first kChunks * kChunk bytes advised as transparent huge pages: a fresh 4 KiB page
+  // costs about 10 us to fault in on a virtual machine, and a one-shot command (a stereo pair)
+  // first-touches tens of MB. The chunks stay below the mmap threshold, so they come from the
+  // heap, and once freed they stay in it (trim threshold) for the allocations that follow.
+  constexpr std::size_t kChunk = std::size_t{30} << 20;
+  constexpr int kChunks = 2;
+  std::array<void*, kChunks> chunks{};
+  for (auto& c : chunks) {
+    c = std::malloc(kChunk);
+    if (c != nullptr) advise_huge_pages(c, kChunk);
+  }
+  for (void* c : chunks) std::free(c);
 #endif
 }
 

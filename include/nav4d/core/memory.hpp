@@ -17,8 +17,12 @@ void advise_huge_pages(void* data, std::size_t bytes) noexcept;
 /// no-op elsewhere). For programs that allocate and free the same large images every frame: each
 /// fresh allocation would be paid again in page faults (measured in docs/benchmarks.md). The
 /// resident size stays at its peak, one peak for the process rather than one per thread's arena
-/// (the one-hour built-in run with its perception beside the positioning: 350 -> 285 MB). Call
-/// once at program start; nav4d's command-line tool and benchmarks do.
+/// (the one-hour built-in run with its perception beside the positioning: 350 -> 285 MB). The
+/// heap's first 60 MiB are also advised as transparent huge pages (Linux): a one-shot command
+/// first-touches tens of MB of fresh heap, and on a virtual machine each 4 KiB page costs about
+/// 10 us to fault in (a cold `nav4d stereo` on a MiddEval3-Q pair: 6 200 -> 2 100 faults, matcher
+/// 24 -> 15 ms; the one-hour run's peak about 13 MB higher). Call once at program start; nav4d's
+/// command-line tool and benchmarks do.
 void keep_freed_memory() noexcept;
 
 /// v.reserve(n) for a vector about to be filled once with n elements (a trajectory of a long
