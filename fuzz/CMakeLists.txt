@@ -1,10 +1,11 @@
 # libFuzzer harnesses for every reader and parser (scripts/fuzz.sh builds and runs them; clang only).
 # Each links only the module it fuzzes; the stereo readers are built from their one source file
 # (the matcher's vector kernels are GCC-only), with OpenCV; so is the landmarks.ply reader of vio.
+# The .npy reader, private to io, is fuzzed through its private header.
 set(nav4d_fuzz_targets
   csv_log=io asl_imu=io sensor_yaml=io indoor_trace=io floor_info=io gnss=io trajectory=io broad_hdf5=io
   pfm=stereo_io middlebury_calib=stereo_io png=stereo_io scenario=planning ros_map=planning magmap=indoor geoid=geo
-  landmarks_ply=vio_ply)
+  landmarks_ply=vio_ply npy=io_private)
 add_custom_target(nav4d_fuzzers)
 foreach(entry IN LISTS nav4d_fuzz_targets)
   string(REPLACE "=" ";" parts "${entry}")
@@ -20,6 +21,10 @@ foreach(entry IN LISTS nav4d_fuzz_targets)
     target_sources(fuzz_${name} PRIVATE ${PROJECT_SOURCE_DIR}/src/vio/landmarks_ply.cpp)
     target_include_directories(fuzz_${name} SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
     target_link_libraries(fuzz_${name} PRIVATE nav4d::imu nav4d_sanitizers)
+  elseif(module STREQUAL "io_private")
+    # A reader private to io (src/io/*.hpp), fuzzed on its own.
+    target_include_directories(fuzz_${name} PRIVATE ${PROJECT_SOURCE_DIR}/src/io)
+    target_link_libraries(fuzz_${name} PRIVATE nav4d::io nav4d_sanitizers)
   else()
     target_link_libraries(fuzz_${name} PRIVATE nav4d::${module} nav4d_sanitizers)
   endif()

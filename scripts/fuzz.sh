@@ -54,6 +54,7 @@ for t in $targets; do
     trajectory) slice "$t" "$data/euroc-mh-01-motion/evaluation/Ground_truth/EuRoC_left_cam/MH01_GT.txt" 20 ;;
     middlebury_calib) slice "$t" "$(ls "$data"/middlebury-2014-trainingQ/MiddEval3/trainingQ/*/calib.txt 2>/dev/null | head -1)" 20 ;;
     png) whole "$t" "$data/middlebury-v2/data/MiddV2/tsukuba/groundtruth.png" ;;  # an 8-bit disparity PNG, 2.4 KB
+    npy) whole "$t" "$(ls -d "$data"/comma2k19-example/Example_1/*/40/global_pose/frame_times 2>/dev/null | head -1)" ;;  # 1 200 float64
     # broad_hdf5: none (an HDF5 file cannot be cut, and BROAD's trials are 3-4 MB).
   esac
   # libhdf5 allocates what a corrupt header asks for (4 GiB for an object header) and gives it back

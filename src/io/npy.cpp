@@ -4,6 +4,7 @@
 
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "nav4d/core/error.hpp"
@@ -75,10 +76,12 @@ NpyArray parse_npy(const std::string& bytes, const std::string& name) {
   while (std::getline(ss, item, ',')) {
     const auto f = item.find_first_not_of(' ');
     if (f == std::string::npos) continue;
-    std::size_t used = 0;
+    // Digits only: std::stoull would take "-1" as 2^64 - 1 and "3x" as 3.
+    const std::string digits = item.substr(f, item.find_last_not_of(' ') - f + 1);
     unsigned long long d = 0;
     try {
-      d = std::stoull(item.substr(f), &used);
+      if (digits.find_first_not_of("0123456789") != std::string::npos) throw std::invalid_argument(digits);
+      d = std::stoull(digits);
     } catch (const std::exception&) {
       throw ParseError(name, 0, "shape", "dimension '" + item + "' is not a non-negative integer");
     }
@@ -93,7 +96,10 @@ NpyArray parse_npy(const std::string& bytes, const std::string& name) {
   a.cols = dims.size() == 2 ? dims[1] : 1;
   const std::size_t n = a.rows * a.cols;
   const std::size_t data_at = header_at + header_len;
-  if (a.cols != 0 && n / a.cols != a.rows) throw ParseError(name, 0, "shape", "shape " + shape + " overflows");
+  // (n * 8 must not wrap either: a huge shape would otherwise match a few bytes of data.)
+  if ((a.cols != 0 && n / a.cols != a.rows) || n > std::numeric_limits<std::size_t>::max() / 8) {
+    throw ParseError(name, 0, "shape", "shape " + shape + " overflows");
+  }
   if (bytes.size() - data_at != n * 8) {
     throw ParseError(name, 0, "data",
                      "holds " + std::to_string(bytes.size() - data_at) + " bytes of data; shape " + shape +

@@ -211,6 +211,29 @@ TEST(Comma2k19, BadArraysNameTheFile) {
   } catch (const ParseError& e) {
     EXPECT_EQ(e.field(), "descr") << e.what();
   }
+  // Shapes that are no sizes: a negative dimension (which std::stoull would wrap to 2^64 - 1),
+  // trailing junk, and 2^61 + 1 rows, whose byte count wraps to 8 and would match one value.
+  const auto shaped = [](const std::string& shape, std::size_t data_bytes) {
+    std::string header = "{'descr': '<f8', 'fortran_order': False, 'shape': " + shape + ", }";
+    while ((10 + header.size() + 1) % 64 != 0) header += ' ';
+    header += '\n';
+    std::string bytes("\x93NUMPY\x01\x00", 8);
+    bytes += static_cast<char>(header.size());
+    bytes += '\0';
+    return bytes + header + std::string(data_bytes, '\0');
+  };
+  for (const auto& [shape, data_bytes] : {std::pair<std::string, std::size_t>{"(-1,)", 8},
+                                          {"(3x,)", 24},
+                                          {"(2305843009213693953,)", 8},
+                                          {"(4294967296, 4294967297)", 8}}) {
+    std::ofstream(seg / "processed_log" / "IMU" / "gyro" / "t", std::ios::binary) << shaped(shape, data_bytes);
+    try {
+      (void)io::read_comma2k19(seg);
+      ADD_FAILURE() << shape << " was read";
+    } catch (const ParseError& e) {
+      EXPECT_EQ(e.field(), "shape") << shape << ": " << e.what();
+    }
+  }
   EXPECT_THROW((void)io::read_comma2k19(dir / "nothing"), IoError);
 }
 
