@@ -57,15 +57,25 @@ fs::path find_sensor_root(const fs::path& path) {
 
 void read_imu_yaml(const fs::path& file, imu::Recording& rec) {
   const YAML::Node y = detail::load_sensor_yaml(file);
-  if (y["gyroscope_noise_density"]) {
-    imu::ImuNoise n;
-    n.gyro_noise_density = detail::yaml_positive(y, "gyroscope_noise_density", file);
-    n.gyro_random_walk = detail::yaml_positive(y, "gyroscope_random_walk", file);
-    n.accel_noise_density = detail::yaml_positive(y, "accelerometer_noise_density", file);
-    n.accel_random_walk = detail::yaml_positive(y, "accelerometer_random_walk", file);
-    rec.noise = n;
+  if (!y.IsNull() && !y.IsMap()) {
+    throw ParseError(file.string(), static_cast<std::size_t>(y.Mark().line + 1), "",
+                     "unexpected YAML structure: an IMU sensor.yaml is a map of keys (gyroscope_noise_density, ...)");
   }
-  if (y["T_BS"] && y["T_BS"]["data"]) rec.t_body_sensor = detail::yaml_transform(y["T_BS"]["data"], file);
+  try {
+    if (y["gyroscope_noise_density"]) {
+      imu::ImuNoise n;
+      n.gyro_noise_density = detail::yaml_positive(y, "gyroscope_noise_density", file);
+      n.gyro_random_walk = detail::yaml_positive(y, "gyroscope_random_walk", file);
+      n.accel_noise_density = detail::yaml_positive(y, "accelerometer_noise_density", file);
+      n.accel_random_walk = detail::yaml_positive(y, "accelerometer_random_walk", file);
+      rec.noise = n;
+    }
+    if (y["T_BS"] && y["T_BS"]["data"]) rec.t_body_sensor = detail::yaml_transform(y["T_BS"]["data"], file);
+  } catch (const YAML::Exception& e) {
+    // Not a map of keys (a scalar or a list at the top, T_BS a scalar): yaml-cpp refuses the look-up.
+    throw ParseError(file.string(), static_cast<std::size_t>(e.mark.line + 1), "",
+                     "unexpected YAML structure: " + e.msg + " (an IMU sensor.yaml is a map of keys)");
+  }
 }
 
 }  // namespace

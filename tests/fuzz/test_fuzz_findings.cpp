@@ -49,6 +49,26 @@ TEST(FuzzFindings, ASensorYamlOfTheWrongShapeIsAParseError) {
   }
 }
 
+// fuzz_sensor_yaml (once it read the IMU's sensor.yaml too): a file whose top level is a scalar
+// made yaml-cpp's look-up of gyroscope_noise_density throw InvalidNode out of read_asl.
+TEST(FuzzFindings, AnImuSensorYamlThatIsNoMapIsAParseError) {
+  const auto d = fresh_dir();
+  write_text(d / "mav0" / "imu0" / "data.csv",
+             "#timestamp [ns],w_RS_S_x [rad s^-1],w_RS_S_y [rad s^-1],w_RS_S_z [rad s^-1],a_RS_S_x [m s^-2],"
+             "a_RS_S_y [m s^-2],a_RS_S_z [m s^-2]\n1000000000,0,0,0,0,0,9.81\n1005000000,0,0,0,0,0,9.81\n"
+             "1010000000,0,0,0,0,0,9.81\n");
+  for (const char* text :
+       {"sensor:ty p_ecamera\ncomment:' a made-up pisnhoensole rc", "just a scalar", "- 1\n- 2\n", "T_BS: 3\n"}) {
+    write_text(d / "mav0" / "imu0" / "sensor.yaml", text);
+    try {
+      (void)io::read_asl(d);
+      ADD_FAILURE() << "read: " << text;
+    } catch (const ParseError& e) {
+      EXPECT_THAT(e.what(), ::testing::HasSubstr("sensor.yaml")) << text;
+    }
+  }
+}
+
 // fuzz_middlebury_calib: ndisp = 4.6e43 was converted to int (undefined behaviour).
 TEST(FuzzFindings, ACalibNdispBeyondIntIsAParseError) {
   const auto d = fresh_dir();
