@@ -5,25 +5,39 @@
 #include <utility>
 
 namespace nav4d::imu {
+namespace {
 
-MemorySource::MemorySource(Recording rec) : info_(std::move(rec)) {
-  samples_.imu = std::move(info_.imu);
-  samples_.mag = std::move(info_.mag);
-  samples_.truth = std::move(info_.truth);
-  info_.imu.clear();
-  info_.mag.clear();
-  info_.truth.clear();
+/// A chunk's samples (IMU, magnetometer, truth) removed; the description stays.
+void clear_samples(Recording& r) {
+  r.imu.clear();
+  r.mag.clear();
+  r.truth.clear();
 }
 
+/// The samples of `from` moved into `to` (whose own are replaced); `from` keeps none.
+void move_samples(Recording& from, Recording& to) {
+  to.imu = std::move(from.imu);
+  to.mag = std::move(from.mag);
+  to.truth = std::move(from.truth);
+  clear_samples(from);
+}
+
+/// The recording's description without its samples.
+Recording description_of(const RecordingSource& source) {
+  Recording r = source.info();
+  clear_samples(r);
+  return r;
+}
+
+}  // namespace
+
+MemorySource::MemorySource(Recording rec) : info_(std::move(rec)) { move_samples(info_, samples_); }
+
 bool MemorySource::next(Recording& chunk) {
-  chunk.imu.clear();
-  chunk.mag.clear();
-  chunk.truth.clear();
+  clear_samples(chunk);
   if (done_) return false;
   done_ = true;
-  chunk.imu = std::move(samples_.imu);
-  chunk.mag = std::move(samples_.mag);
-  chunk.truth = std::move(samples_.truth);
+  move_samples(samples_, chunk);
   return !chunk.imu.empty();
 }
 
@@ -38,19 +52,6 @@ bool PeekedSource::next(Recording& chunk) {
   head_ = Recording{};
   return true;
 }
-
-namespace {
-
-/// The recording's description without its samples.
-Recording description_of(const RecordingSource& source) {
-  Recording r = source.info();
-  r.imu.clear();
-  r.mag.clear();
-  r.truth.clear();
-  return r;
-}
-
-}  // namespace
 
 ReadAheadSource::ReadAheadSource(std::unique_ptr<RecordingSource> inner)
     : inner_(std::move(inner)), info_(description_of(*inner_)), progress_(inner_->progress()) {
@@ -75,9 +76,7 @@ void ReadAheadSource::read_ahead() {
 }
 
 bool ReadAheadSource::next(Recording& chunk) {
-  chunk.imu.clear();
-  chunk.mag.clear();
-  chunk.truth.clear();
+  clear_samples(chunk);
   if (done_) return false;
   Ahead a;
   try {
@@ -93,9 +92,7 @@ bool ReadAheadSource::next(Recording& chunk) {
     done_ = true;
     return false;
   }
-  chunk.imu = std::move(a.chunk.imu);
-  chunk.mag = std::move(a.chunk.mag);
-  chunk.truth = std::move(a.chunk.truth);
+  move_samples(a.chunk, chunk);
   read_ahead();
   return true;
 }
